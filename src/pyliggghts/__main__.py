@@ -1,0 +1,3 @@
+from pyliggghts.cli import main
+
+raise SystemExit(main())
