@@ -1,0 +1,475 @@
+"""Pair and wall granular force kernels (spec contact_models.md §0-§4, §10).
+
+One module-level numba function per loop (pairs, walls), specialised on literal model ids
+and option flags: every `if model == ...` on a literal argument is pruned at compile time,
+so a hertz-only scene compiles no rolling, cohesion or viscous code. Each specialisation
+is cached on disk (`cache=True`); the Python wrappers compile (or load) it once and then
+call its entry point directly, which skips numba's per-call literal re-dispatch.
+
+Per contact the sub-models run in LIGGGHTS's order surface → normal → cohesion →
+tangential → rolling, into per-contact accumulators:
+ΔF = ((0 + normal) + cohesion) + tangential, Δτ_i = (0 + tangential) − rolling,
+Δτ_j = (0 + tangential) + rolling.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numba import literally, njit, types
+
+from pyliggghts.config.contact import ContactSpec
+from pyliggghts.config.materials import MaterialTable
+from pyliggghts.engine.plan import (
+    AXES,
+    CDT,
+    CYLINDER,
+    EPSD,
+    EPSD2,
+    EPSD3,
+    HERTZ,
+    HERTZ_STIFFNESS,
+    HISTORY,
+    HOOKE,
+    HOOKE_STIFFNESS,
+    NO_HISTORY,
+    PLANE,
+    ROLLING_OFF,
+    SJKR,
+    SJKR2,
+    KernelPlan,
+    contact_coefficients,
+    make_plan,
+)
+from pyliggghts.physics.cohesion import (
+    cohesion_force,
+    sjkr2_pair_area,
+    sjkr2_wall_area,
+    sjkr_pair_area,
+    sjkr_wall_area,
+)
+from pyliggghts.physics.geometry import (
+    contact_point_velocity,
+    cylinder_wall_gap,
+    normal_velocity,
+    pair_effective_mass,
+    pair_effective_radius,
+    pair_rotation_term,
+    plane_wall_gap,
+    wall_rotation_term,
+)
+from pyliggghts.physics.normal import (
+    KT_TO_KN_USER,
+    hertz_coefficients,
+    hertz_stiffness_coefficients,
+    hooke_damping,
+    hooke_stiffness,
+    normal_force,
+    viscous_log_restitution,
+)
+from pyliggghts.physics.rolling import (
+    cdt_pair_torque,
+    cdt_wall_torque,
+    epsd2_rolling_stiffness,
+    epsd3_rolling_stiffness,
+    epsd_damping_coefficient,
+    epsd_rolling_stiffness,
+    epsd_spring_torque,
+    pair_rolling_inertia,
+    remove_normal_part,
+    wall_rolling_inertia,
+)
+from pyliggghts.physics.tangential import (
+    advance_shear_history,
+    history_tangential_force,
+    no_history_tangential_force,
+    sliding_shear_history,
+    tangential_torque,
+)
+
+JIT = dict(cache=True, error_model="numpy")
+
+
+@njit(**JIT)
+def contact_coefficients_of(normal_model, tangential_damping, kt_to_kn_user, viscous, absolute_damping,
+                            c, ti, tj, r_eff, m_eff, overlap, v_n):
+    """(k_n, k_t, γ_n, γ_t) of one contact for the literal normal model (§1.2)."""
+    if normal_model == HERTZ:
+        k_n, k_t, gamma_n, gamma_t = hertz_coefficients(c.y_eff[ti, tj], c.g_eff[ti, tj], c.beta[ti, tj],
+                                                        r_eff, m_eff, overlap)
+    elif normal_model == HOOKE:
+        k_n = hooke_stiffness(c.y_eff[ti, tj], r_eff, m_eff, c.characteristic_velocity)
+        k_t = k_n
+        if kt_to_kn_user == 1:
+            k_t = k_n * KT_TO_KN_USER
+        if viscous == 1:
+            log_e = viscous_log_restitution(m_eff, v_n, r_eff, c.fluid_viscosity[ti, tj],
+                                            c.critical_stokes[ti, tj], c.log_max_restitution[ti, tj])
+        else:
+            log_e = c.log_restitution[ti, tj]
+        gamma_n = hooke_damping(k_n, m_eff, log_e)
+        gamma_t = gamma_n
+    elif normal_model == HOOKE_STIFFNESS:
+        k_n = c.kn[ti, tj]
+        k_t = c.kt[ti, tj]
+        if absolute_damping == 1:
+            gamma_n = c.gamman[ti, tj]  # the table holds gamman_abs here
+            gamma_t = c.gammat[ti, tj]
+        else:
+            gamma_n = m_eff * c.gamman[ti, tj]
+            gamma_t = m_eff * c.gammat[ti, tj]
+    else:  # HERTZ_STIFFNESS
+        k_n, k_t, gamma_n, gamma_t = hertz_stiffness_coefficients(c.kn[ti, tj], c.kt[ti, tj], c.gamman[ti, tj],
+                                                                  c.gammat[ti, tj], r_eff, m_eff, overlap)
+    if tangential_damping == 0:
+        gamma_t = 0.0
+    return k_n, k_t, gamma_n, gamma_t
+
+
+@njit(**JIT)
+def contact_response(normal_model, tangential_model, cohesion_model, rolling_model,
+                     tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+                     tangential_reduce, torsion_torque, wall,
+                     c, ti, tj, normal, overlap, r, r_eff, m_eff,
+                     radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
+                     v_n, vtr, omega_rel, history, row, shear_column, rolling_column, dt, update_history):
+    """Force on i and torques on i and j of one contact (the force on j is −ΔF).
+
+    `wall` (literal 0/1) selects the wall forms of cdt, cohesion areas and I_r; for a wall
+    R* = radius_i, m* = mass_i and the j-side values are ignored. History columns of `row`
+    are advanced only when `update_history`.
+    """
+    k_n, k_t, gamma_n, gamma_t = contact_coefficients_of(normal_model, tangential_damping, kt_to_kn_user,
+                                                         viscous, absolute_damping, c, ti, tj,
+                                                         r_eff, m_eff, overlap, v_n)
+    f_n = normal_force(k_n, gamma_n, overlap, v_n)
+    if limit_force == 1:
+        if f_n < 0.0:
+            f_n = 0.0
+    df_x = 0.0 + f_n * normal[0]
+    df_y = 0.0 + f_n * normal[1]
+    df_z = 0.0 + f_n * normal[2]
+
+    if cohesion_model == SJKR or cohesion_model == SJKR2:
+        if cohesion_model == SJKR:
+            if wall == 1:
+                area = sjkr_wall_area(radius_i, r)
+            else:
+                area = sjkr_pair_area(r, radius_i, radius_j)
+        else:
+            if wall == 1:
+                area = sjkr2_wall_area(radius_i, r)
+            else:
+                area = sjkr2_pair_area(r, radius_i, radius_j)
+        f_coh = cohesion_force(c.cohesion_energy_density[ti, tj], area)
+        df_x += f_coh * normal[0]
+        df_y += f_coh * normal[1]
+        df_z += f_coh * normal[2]
+        if tangential_reduce == 1:
+            f_n = f_n + f_coh
+
+    dti_x = 0.0
+    dti_y = 0.0
+    dti_z = 0.0
+    dtj_x = 0.0
+    dtj_y = 0.0
+    dtj_z = 0.0
+    if tangential_model == HISTORY or tangential_model == NO_HISTORY:
+        mu = c.friction[ti, tj]
+        if tangential_model == HISTORY:
+            s0 = shear_column
+            shear = (history[row, s0], history[row, s0 + 1], history[row, s0 + 2])
+            if update_history:
+                shear = advance_shear_history(shear, vtr, normal, dt)
+            f_t, capped = history_tangential_force(shear, vtr, k_t, gamma_t, f_n, mu)
+            if update_history:
+                if capped:
+                    shear = sliding_shear_history(f_t, k_t)
+                history[row, s0] = shear[0]
+                history[row, s0 + 1] = shear[1]
+                history[row, s0 + 2] = shear[2]
+        else:
+            f_t = no_history_tangential_force(vtr, gamma_t, f_n, mu)
+        t = tangential_torque(normal, f_t)
+        dti_x += -contact_radius_i * t[0]
+        dti_y += -contact_radius_i * t[1]
+        dti_z += -contact_radius_i * t[2]
+        if wall == 0:
+            dtj_x += -contact_radius_j * t[0]
+            dtj_y += -contact_radius_j * t[1]
+            dtj_z += -contact_radius_j * t[2]
+        df_x += f_t[0]
+        df_y += f_t[1]
+        df_z += f_t[2]
+
+    if rolling_model != ROLLING_OFF:
+        mu_r = c.rolling_friction[ti, tj]
+        if rolling_model == CDT:
+            if wall == 1:
+                tr = cdt_wall_torque(omega_rel, mu_r, k_n, overlap, radius_i)
+            else:
+                tr = cdt_pair_torque(omega_rel, mu_r, k_n, overlap, r_eff)
+            if torsion_torque == 0:
+                tr = remove_normal_part(tr, normal)
+        else:
+            if torsion_torque == 1:
+                omega_t = omega_rel
+            else:
+                omega_t = remove_normal_part(omega_rel, normal)
+            if rolling_model == EPSD:
+                k_r = epsd_rolling_stiffness(k_n, mu_r, r_eff)
+            elif rolling_model == EPSD2:
+                k_r = epsd2_rolling_stiffness(k_t, r_eff)
+            else:
+                k_r = epsd3_rolling_stiffness(c.rolling_stiffness, k_n, mu_r, r_eff)
+            r0 = rolling_column
+            torque_history = (history[row, r0], history[row, r0 + 1], history[row, r0 + 2])
+            tr, limited = epsd_spring_torque(torque_history, omega_t, k_r, dt, f_n, r_eff, mu_r)
+            if update_history:
+                history[row, r0] = tr[0]
+                history[row, r0 + 1] = tr[1]
+                history[row, r0 + 2] = tr[2]
+            if rolling_model != EPSD2 and not limited:
+                if wall == 1:
+                    inertia = wall_rolling_inertia(mass_i, radius_i)
+                else:
+                    inertia = pair_rolling_inertia(mass_i, radius_i, mass_j, radius_j)
+                damping = epsd_damping_coefficient(c.rolling_viscous_damping[ti, tj], inertia, k_r)
+                tr = (tr[0] + damping * omega_t[0], tr[1] + damping * omega_t[1], tr[2] + damping * omega_t[2])
+        dti_x -= tr[0]
+        dti_y -= tr[1]
+        dti_z -= tr[2]
+        dtj_x += tr[0]
+        dtj_y += tr[1]
+        dtj_z += tr[2]
+    return (df_x, df_y, df_z), (dti_x, dti_y, dti_z), (dtj_x, dtj_y, dtj_z)
+
+
+@njit(**JIT)
+def compute_pair_forces(normal_model, tangential_model, cohesion_model, rolling_model,
+                        tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+                        tangential_reduce, torsion_torque, c, shear_column, rolling_column,
+                        x, v, omega, radius, rmass, type_, frozen, nlocal, first, neighbors,
+                        history, touch, dt, update_history, f, torque):
+    """Granular pair forces over a half CSR neighbour list (newton off, §0.1, §11.3).
+
+    x, v, omega, f, torque: float64[ntotal, 3]; radius, rmass: float64[ntotal];
+    type_: int32[ntotal]; frozen: uint8[ntotal]; first: int[nlocal + 1]; neighbors: int[m];
+    history: float64[m, history_size]; touch: uint8[m] (set to 1 on overlap).
+    Forces on ghost partners (j ≥ nlocal) are discarded.
+    """
+    literally(normal_model)
+    literally(tangential_model)
+    literally(cohesion_model)
+    literally(rolling_model)
+    literally(tangential_damping)
+    literally(limit_force)
+    literally(kt_to_kn_user)
+    literally(viscous)
+    literally(absolute_damping)
+    literally(tangential_reduce)
+    literally(torsion_torque)
+    for i in range(nlocal):
+        for k in range(first[i], first[i + 1]):
+            j = neighbors[k]
+            d = (x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], x[i, 2] - x[j, 2])
+            rsq = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]
+            radius_i = radius[i]
+            radius_j = radius[j]
+            radsum = radius_i + radius_j
+            if not rsq < radsum * radsum:  # strict: touching spheres do not interact
+                continue
+            touch[k] = 1
+            r = math.sqrt(rsq)
+            rinv = 1.0 / r
+            normal = (d[0] * rinv, d[1] * rinv, d[2] * rinv)
+            overlap = radsum - r
+            m_eff = pair_effective_mass(rmass[i], rmass[j], frozen[i] != 0, frozen[j] != 0)
+            r_eff = pair_effective_radius(radius_i, radius_j)
+            v_rel = (v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2])
+            v_n = normal_velocity(v_rel, normal)
+            contact_radius_i = radius_i - 0.5 * overlap
+            contact_radius_j = radius_j - 0.5 * overlap
+            omega_i = (omega[i, 0], omega[i, 1], omega[i, 2])
+            omega_j = (omega[j, 0], omega[j, 1], omega[j, 2])
+            w = pair_rotation_term(contact_radius_i, omega_i, contact_radius_j, omega_j, rinv)
+            vtr = contact_point_velocity(v_rel, normal, v_n, d, w)
+            omega_rel = (omega_i[0] - omega_j[0], omega_i[1] - omega_j[1], omega_i[2] - omega_j[2])
+            df, dti, dtj = contact_response(
+                normal_model, tangential_model, cohesion_model, rolling_model,
+                tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+                tangential_reduce, torsion_torque, 0,
+                c, type_[i], type_[j], normal, overlap, r, r_eff, m_eff,
+                radius_i, radius_j, rmass[i], rmass[j], contact_radius_i, contact_radius_j,
+                v_n, vtr, omega_rel, history, k, shear_column, rolling_column, dt, update_history)
+            for a in range(3):
+                f[i, a] += df[a]
+                torque[i, a] += dti[a]
+            if j < nlocal:
+                for a in range(3):
+                    f[j, a] -= df[a]
+                    torque[j, a] += dtj[a]
+
+
+@njit(**JIT)
+def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_model,
+                        tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+                        tangential_reduce, torsion_torque, geometry_kind, c, shear_column, rolling_column,
+                        axis, position, cylinder_radius, center_b, center_c, wall_velocity, wall_type,
+                        x, v, omega, radius, rmass, type_, in_group, n, history, dt, update_history,
+                        f, torque):
+    """Granular forces of one primitive wall (plane or cylinder) on the atoms of a group.
+
+    The wall is a body of infinite mass and radius (R* = R_i, m* = m_i); contact iff the
+    gap D ≤ 0; overlap is recomputed from r = R − δ_w, the contact radius uses δ_w (§0.2).
+    history: float64[n, history_size], zeroed for every atom not touching the wall.
+    """
+    literally(normal_model)
+    literally(tangential_model)
+    literally(cohesion_model)
+    literally(rolling_model)
+    literally(tangential_damping)
+    literally(limit_force)
+    literally(kt_to_kn_user)
+    literally(viscous)
+    literally(absolute_damping)
+    literally(tangential_reduce)
+    literally(torsion_torque)
+    literally(geometry_kind)
+    axis_b = (axis + 1) % 3
+    axis_c = (axis + 2) % 3
+    for i in range(n):
+        radius_i = radius[i]
+        if geometry_kind == PLANE:
+            gap, d_axis = plane_wall_gap(x[i, axis], position, radius_i)
+            if axis == 0:
+                d = (d_axis, -0.0, -0.0)
+            elif axis == 1:
+                d = (-0.0, d_axis, -0.0)
+            else:
+                d = (-0.0, -0.0, d_axis)
+        else:
+            gap, d_b, d_c = cylinder_wall_gap(x[i, axis_b] - center_b, x[i, axis_c] - center_c,
+                                              cylinder_radius, radius_i)
+            if axis == 0:
+                d = (-0.0, d_b, d_c)
+            elif axis == 1:
+                d = (d_c, -0.0, d_b)
+            else:
+                d = (d_b, d_c, -0.0)
+        if in_group[i] == 0 or gap > 0.0:
+            for col in range(history.shape[1]):
+                history[i, col] = 0.0
+            continue
+        delta_w = -gap
+        r = radius_i - delta_w
+        rinv = 1.0 / r
+        normal = (d[0] * rinv, d[1] * rinv, d[2] * rinv)
+        overlap = radius_i - r
+        contact_radius = radius_i - 0.5 * delta_w
+        v_rel = (v[i, 0] - wall_velocity[0], v[i, 1] - wall_velocity[1], v[i, 2] - wall_velocity[2])
+        v_n = normal_velocity(v_rel, normal)
+        omega_i = (omega[i, 0], omega[i, 1], omega[i, 2])
+        w = wall_rotation_term(contact_radius, omega_i, rinv)
+        vtr = contact_point_velocity(v_rel, normal, v_n, d, w)
+        df, dti, _ = contact_response(
+            normal_model, tangential_model, cohesion_model, rolling_model,
+            tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+            tangential_reduce, torsion_torque, 1,
+            c, type_[i], wall_type, normal, overlap, r, radius_i, rmass[i],
+            radius_i, radius_i, rmass[i], rmass[i], contact_radius, contact_radius,
+            v_n, vtr, w, history, i, shear_column, rolling_column, dt, update_history)
+        for a in range(3):
+            f[i, a] += df[a]
+            torque[i, a] += dti[a]
+
+
+# ---------------------------------------------------------------------------------------
+# Python side: compile/load one specialisation per argument-type set, call its entry point
+# ---------------------------------------------------------------------------------------
+
+
+def _type_key(value) -> tuple:
+    if isinstance(value, np.ndarray):
+        flags = value.flags
+        return (value.dtype.str, value.ndim, flags.c_contiguous, flags.f_contiguous, flags.writeable,
+                flags.aligned)
+    return (type(value),)
+
+
+def _entry_point(dispatcher, literals: tuple[int, ...], args: tuple, cache: dict):
+    """The compiled function for these literal ids and argument types (from the on-disk
+    cache when available). Calling it directly costs ~0.3 µs instead of a re-dispatch."""
+    key = tuple(_type_key(a) for a in args)
+    entry = cache.get(key)
+    if entry is None:
+        signature = tuple(types.literal(v) for v in literals) + tuple(numba.typeof(a) for a in args)
+        dispatcher.compile(signature)
+        entry = dispatcher.overloads[signature].entry_point
+        cache[key] = entry
+    return entry
+
+
+class PairKernel:
+    """Pair forces of one `pair_style gran` law (contract: docs/architecture.md)."""
+
+    def __init__(self, spec: ContactSpec, materials: MaterialTable):
+        self.spec = spec
+        self.plan: KernelPlan = make_plan(spec)
+        self.coefficients = contact_coefficients(spec, materials)
+        self.history_size = self.plan.history_size
+        self._entries: dict = {}
+
+    def compute(self, x, v, omega, radius, rmass, type_, frozen, nlocal, first, neighbors,
+                history, touch, dt, update_history, f, torque) -> None:
+        plan = self.plan
+        args = (self.coefficients, plan.shear_column, plan.rolling_column, x, v, omega, radius, rmass,
+                type_, frozen, int(nlocal), first, neighbors, history, touch, float(dt), bool(update_history),
+                f, torque)
+        _entry_point(compute_pair_forces, plan.literals(), args, self._entries)(*plan.literals(), *args)
+
+
+class WallKernel:
+    """Forces of one primitive `fix wall/gran` (plane or cylinder) with its own law."""
+
+    def __init__(self, spec: ContactSpec, materials: MaterialTable, geometry: tuple, wall_type: int,
+                 shear=None):
+        self.spec = spec
+        self.plan: KernelPlan = make_plan(spec)
+        self.coefficients = contact_coefficients(spec, materials)
+        self.history_size = self.plan.history_size
+        self.geometry = geometry
+        self.wall_type = int(wall_type)
+        kind = geometry[0]
+        self.axis = AXES[kind[0]]
+        if kind.endswith("plane"):
+            self.geometry_kind = PLANE
+            self.position = float(geometry[1])
+            self.cylinder_radius = self.center_b = self.center_c = 0.0
+        elif kind.endswith("cylinder"):
+            self.geometry_kind = CYLINDER
+            self.position = 0.0
+            self.cylinder_radius, self.center_b, self.center_c = (float(g) for g in geometry[1:4])
+        else:
+            raise ValueError(f"unknown primitive wall {kind!r}")
+        velocity = [0.0, 0.0, 0.0]
+        if shear is not None:
+            shear_axis, speed = int(shear[0]), float(shear[1])
+            if self.geometry_kind == CYLINDER and shear_axis != self.axis:
+                # a rotating cylinder mantle; LIGGGHTS's behaviour there is unverified
+                raise ValueError("shear of a cylinder wall is supported only along its own axis")
+            velocity[shear_axis] = speed
+        self.wall_velocity = tuple(velocity)
+        self._entries: dict = {}
+
+    def compute(self, x, v, omega, radius, rmass, type_, in_group, n, history, dt, update_history,
+                f, torque) -> None:
+        plan = self.plan
+        literals = plan.literals() + (self.geometry_kind,)
+        args = (self.coefficients, plan.shear_column, plan.rolling_column, self.axis, self.position,
+                self.cylinder_radius, self.center_b, self.center_c, self.wall_velocity, self.wall_type,
+                x, v, omega, radius, rmass, type_, in_group, int(n), history, float(dt), bool(update_history),
+                f, torque)
+        _entry_point(compute_wall_forces, literals, args, self._entries)(*literals, *args)
