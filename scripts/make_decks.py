@@ -1,0 +1,686 @@
+#!/usr/bin/env python3
+"""Write the regression decks inputs/<case>/in.<case> (and the many-body data files).
+
+Every deck is written in LIGGGHTS 3.8 syntax except the `*_2x` cases, which use the seed's
+LIGGGHTS 2.x syntax (rejected by 3.8) and name, in their header, the 3.x case whose reference
+they must reproduce. Each deck starts with a few `# key: value` header lines that
+scripts/make_references.py copies into the case manifest:
+
+    # case: <name>
+    # exercises: <what the case tests>
+    # tolerance: <max normalised difference>      (1e-12 for exact cases)
+    # reference: <3.x case>                       (2.x decks only)
+
+The numbers (positions, velocities, spins, materials) are chosen so that each option's branch
+is actually visited (sliding and sticking, clipped forces, limited rolling torque, ...).
+Run from the repository root:  python scripts/make_decks.py
+"""
+
+from __future__ import annotations
+
+import pathlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+INPUTS = ROOT / "inputs"
+
+COLUMNS = "id type mass radius x y z vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz"
+# one C format for the whole line: ids and types as %d, every float at full precision
+LINE_FORMAT = " ".join(["%d", "%d"] + ["%.17g"] * (len(COLUMNS.split()) - 2))
+EXACT = 1e-12
+
+# ---------------------------------------------------------------------------------------------
+# material blocks (2 types: type 1 particle, type 2 second particle or wall)
+
+HERTZ_MATS = [
+    "fix m1 all property/global youngsModulus peratomtype 5.e6 1.e7",
+    "fix m2 all property/global poissonsRatio peratomtype 0.45 0.3",
+    "fix m3 all property/global coefficientRestitution peratomtypepair 2 0.5 0.7 0.7 0.9",
+    "fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.3 0.3 0.4",
+]
+VC = ["fix m5 all property/global characteristicVelocity scalar 1.0"]
+VISCOUS_WEAK = [
+    "fix m6 all property/global FluidViscosity peratomtypepair 2 0.001 0.001 0.001 0.001",
+    "fix m7 all property/global CriticalStokes peratomtypepair 2 10.0 8.0 8.0 12.0",
+    "fix m8 all property/global MaximumRestitution peratomtypepair 2 0.9 0.85 0.85 0.8",
+]
+VISCOUS_STRONG = [VISCOUS_WEAK[0].replace("0.001 0.001 0.001 0.001", "1.0 1.0 1.0 1.0")] + VISCOUS_WEAK[1:]
+STIFF_MATS = [
+    "fix m1 all property/global kn peratomtypepair 2 20000.0 30000.0 30000.0 40000.0",
+    "fix m2 all property/global kt peratomtypepair 2 10000.0 15000.0 15000.0 20000.0",
+    "fix m3 all property/global gamman peratomtypepair 2 500.0 400.0 400.0 300.0",
+    "fix m4 all property/global gammat peratomtypepair 2 250.0 200.0 200.0 150.0",
+    "fix m5 all property/global coefficientFriction peratomtypepair 2 0.5 0.3 0.3 0.4",
+]
+STIFF_ABS_MATS = STIFF_MATS[:2] + [
+    "fix m3 all property/global gamman_abs peratomtypepair 2 0.3 0.25 0.25 0.2",
+    "fix m4 all property/global gammat_abs peratomtypepair 2 0.15 0.1 0.1 0.05",
+] + STIFF_MATS[4:]
+HERTZ_STIFF_MATS = [  # hertz/stiffness multiplies kn, kt by sqrt(R* delta): larger values
+    "fix m1 all property/global kn peratomtypepair 2 1.e6 1.5e6 1.5e6 2.e6",
+    "fix m2 all property/global kt peratomtypepair 2 5.e5 7.5e5 7.5e5 1.e6",
+    "fix m3 all property/global gamman peratomtypepair 2 5000.0 4000.0 4000.0 3000.0",
+    "fix m4 all property/global gammat peratomtypepair 2 2500.0 2000.0 2000.0 1500.0",
+    "fix m5 all property/global coefficientFriction peratomtypepair 2 0.5 0.3 0.3 0.4",
+]
+COHESION = ["fix m9 all property/global cohesionEnergyDensity peratomtypepair 2 300000.0 200000.0 200000.0 100000.0"]
+ROLLING = [
+    "fix m10 all property/global coefficientRollingFriction peratomtypepair 2 0.05 0.04 0.04 0.03",
+    "fix m11 all property/global coefficientRollingViscousDamping peratomtypepair 2 0.3 0.2 0.2 0.1",
+    "fix m12 all property/global rollingStiffness scalar 3.0",
+]
+
+
+def with_value(lines: list[str], name: str, values: str) -> list[str]:
+    """The material block with the peratomtypepair table of `name` replaced by `values`."""
+    out = []
+    for line in lines:
+        words = line.split()
+        if words[3] == name:
+            line = " ".join(words[:6]) + " " + values
+        out.append(line)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# atoms of the small scenarios: (type, x, y, z, diameter, density, v, omega)
+
+@dataclass(frozen=True)
+class Atom:
+    type: int
+    pos: tuple
+    diameter: float
+    density: float
+    v: tuple = (0.0, 0.0, 0.0)
+    omega: tuple = (0.0, 0.0, 0.0)
+
+
+HEADON = (
+    Atom(1, (-0.005, 0.0, 0.0), 0.01, 2500.0, (0.5, 0.0, 0.0)),
+    Atom(2, (0.005, 0.0, 0.0), 0.008, 2000.0, (-0.5, 0.0, 0.0)),
+)
+OBLIQUE = (
+    Atom(1, (-0.0045, -0.002, 0.001), 0.01, 2500.0, (0.5, 0.1, -0.05), (20.0, -30.0, 50.0)),
+    Atom(2, (0.0045, 0.002, -0.001), 0.008, 2000.0, (-0.5, -0.05, 0.02), (-10.0, 40.0, 15.0)),
+)
+SLOW_OBLIQUE = (  # slow enough for cohesion to hold the pair together
+    Atom(1, (-0.00455, -0.0003, 0.0), 0.01, 2500.0, (0.05, 0.01, 0.0), (0.0, 0.0, 5.0)),
+    Atom(2, (0.00455, 0.0003, 0.0), 0.008, 2000.0, (-0.05, 0.0, 0.005), (2.0, 0.0, 0.0)),
+)
+SAME_TYPE = (
+    Atom(1, (-0.0055, -0.001, 0.0), 0.01, 2500.0, (0.5, 0.0, 0.0), (0.0, 0.0, 20.0)),
+    Atom(1, (0.0055, 0.001, 0.0), 0.01, 2500.0, (-0.5, 0.0, 0.0)),
+)
+OVERLAP = (  # 0.2 mm overlap at step 0, at rest
+    Atom(1, (-0.0044, 0.0, 0.0), 0.01, 2500.0, (0.0, 0.0, 0.0), (0.0, 0.0, 10.0)),
+    Atom(2, (0.0044, 0.0003, 0.0), 0.008, 2000.0),
+)
+WALL_DROP = (Atom(1, (0.0, 0.0, 0.0055), 0.01, 2500.0, (0.3, -0.1, -0.5), (10.0, 20.0, -5.0)),)
+WALL_SLOW = (Atom(1, (0.0, 0.0, 0.00502), 0.01, 2500.0, (0.05, 0.02, -0.05), (0.0, 5.0, 0.0)),)
+WALL_OVERLAP = (Atom(1, (0.0, 0.0, 0.0049), 0.01, 2500.0, (0.1, 0.0, 0.0)),)
+WALL_X = (Atom(1, (0.0055, 0.0, 0.0), 0.01, 2500.0, (-0.5, 0.2, 0.1), (0.0, 10.0, -20.0)),)
+SLIDE = (Atom(1, (0.0, 0.0, 0.0051), 0.01, 2500.0, (0.1, 0.0, 0.0)),)
+THREE = (
+    Atom(1, (0.0, 0.0, 0.0052), 0.01, 2500.0, (0.0, 0.0, -0.3), (0.0, 10.0, 0.0)),
+    Atom(2, (0.003, 0.001, 0.0145), 0.008, 2000.0, (0.05, 0.0, -0.5)),
+    Atom(1, (-0.004, -0.002, 0.024), 0.009, 2500.0, (0.0, 0.05, -0.6), (5.0, 0.0, 0.0)),
+)
+BOUNCE_ON_STATIC = (  # atom 1 falls on atom 2 (not integrated) and bounces several times
+    Atom(1, (0.001, 0.0005, 0.0095), 0.01, 2500.0, (0.02, 0.0, -0.1), (0.0, 0.0, 3.0)),
+    Atom(2, (0.0, 0.0, 0.0), 0.008, 2000.0),
+)
+FREEZE_HIT = (
+    Atom(1, (-0.0045, -0.002, 0.0), 0.01, 2500.0, (0.5, 0.05, 0.0), (0.0, 0.0, 20.0)),
+    Atom(2, (0.0045, 0.0, 0.0), 0.008, 2000.0),
+)
+CYL_INSIDE = (Atom(1, (0.014, 0.001, 0.0), 0.01, 2500.0, (1.0, 0.3, 0.05), (0.0, 0.0, 30.0)),)
+CYL_OUTSIDE = (Atom(1, (0.0155, 0.002, 0.0), 0.01, 2500.0, (-0.5, 0.0, 0.1), (5.0, 0.0, 0.0)),)
+CYL_X = (Atom(1, (0.0, 0.002, 0.014), 0.01, 2500.0, (0.1, 0.2, 1.0)),)
+CYL_Y = (Atom(1, (0.011, 0.0, 0.002), 0.01, 2500.0, (1.0, 0.1, 0.2), (0.0, 10.0, 0.0)),)  # axis at z=0.001, x=-0.002
+CYL_THREE = (
+    Atom(1, (0.0125, 0.001, 0.0052), 0.01, 2500.0, (0.6, 0.2, -0.1), (0.0, 0.0, 10.0)),
+    Atom(2, (-0.012, 0.003, 0.0042), 0.008, 2000.0, (-0.5, 0.3, 0.0)),
+    Atom(1, (0.0, -0.013, 0.0047), 0.009, 2500.0, (0.1, -0.8, 0.0)),
+)
+
+
+@dataclass
+class Deck:
+    name: str
+    exercises: str
+    pair: str = "pair_style gran model hertz tangential history"
+    mats: list = field(default_factory=lambda: list(HERTZ_MATS))
+    atoms: tuple = HEADON
+    fixes: list = field(default_factory=list)   # post-force fixes in deck order (gravity, walls)
+    runs: list = field(default_factory=lambda: ["run 3000"])
+    dt: str = "1e-06"
+    skin: str = "0.002"
+    neigh: str = "neigh_modify delay 0 every 1 check yes"
+    integrate: str = "fix integr all nve/sphere"
+    every: int = 100
+    tolerance: float = EXACT
+    reference: str | None = None
+    groups: list = field(default_factory=list)
+    dump_name: str | None = None   # default dump.<name>; a 2.x twin writes its reference's name
+
+    def text(self) -> str:
+        out = [f"# case: {self.name}", f"# exercises: {self.exercises}", f"# tolerance: {self.tolerance:g}"]
+        if self.reference:
+            out.append(f"# reference: {self.reference}")
+        out += [
+            "",
+            "atom_style granular",
+            "atom_modify map array",
+            "boundary f f f",
+            "newton off",
+            "communicate single vel yes",
+            "units si",
+            "",
+            "region reg block -0.1 0.1 -0.1 0.1 -0.1 0.1 units box",
+            "create_box 2 reg",
+            f"neighbor {self.skin} bin",
+            self.neigh,
+            "",
+            *self.mats,
+            "",
+            self.pair,
+            "pair_coeff * *",
+            f"timestep {self.dt}",
+            "",
+        ]
+        for k, a in enumerate(self.atoms, start=1):
+            out.append(f"create_atoms {a.type} single {a.pos[0]:g} {a.pos[1]:g} {a.pos[2]:g} units box")
+        for k, a in enumerate(self.atoms, start=1):
+            out.append(
+                f"set atom {k} diameter {a.diameter:g} density {a.density:g} "
+                f"vx {a.v[0]:g} vy {a.v[1]:g} vz {a.v[2]:g} "
+                f"omegax {a.omega[0]:g} omegay {a.omega[1]:g} omegaz {a.omega[2]:g}"
+            )
+        out.append("")
+        out += self.groups
+        out += self.fixes
+        out.append(self.integrate)
+        out += [
+            "",
+            "thermo 1000",
+            "thermo_style custom step atoms ke",
+            "thermo_modify lost ignore norm no",
+            f"dump d all custom {self.every} dump.{self.dump_name or self.name} {COLUMNS}",
+            f'dump_modify d sort id format "{LINE_FORMAT}"',
+            "",
+            *self.runs,
+        ]
+        return "\n".join(out) + "\n"
+
+
+GRAVITY = "fix gravi all gravity 9.81 vector 0.0 0.0 -1.0"
+WALL = "fix wall0 all wall/gran model hertz tangential history primitive type 2 zplane 0.0"
+
+
+def wall(models: str, geometry: str = "zplane 0.0", keywords: str = "", fid: str = "wall0") -> str:
+    line = f"fix {fid} all wall/gran model {models} primitive type 2 {geometry}"
+    return line + (f" {keywords}" if keywords else "")
+
+
+def two_body_cases() -> list[Deck]:
+    hooke = HERTZ_MATS + VC
+    c = [
+        Deck("hertz_headon", "hertz + history, head-on collision of unequal spheres (F_n<0 at the end)"),
+        Deck("hertz_same_type", "hertz + history, equal spheres of one type, slightly oblique", atoms=SAME_TYPE),
+        Deck("hertz_oblique_history", "hertz + history, oblique 3-D collision with spin (stick and slip)",
+             atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hertz_oblique_slip", "hertz + history, mu=0.05: sliding branch of the Coulomb limit",
+             mats=with_value(HERTZ_MATS, "coefficientFriction", "0.05 0.05 0.05 0.05"), atoms=OBLIQUE,
+             runs=["run 4000"]),
+        Deck("hertz_tdamp_off", "hertz + history, tangential_damping off",
+             pair="pair_style gran model hertz tangential history tangential_damping off", atoms=OBLIQUE,
+             runs=["run 4000"]),
+        Deck("hertz_limitForce", "hertz + history, limitForce on with e=0.1 (clipped attraction)",
+             pair="pair_style gran model hertz tangential history limitForce on",
+             mats=with_value(HERTZ_MATS, "coefficientRestitution", "0.1 0.1 0.1 0.1")),
+        Deck("hertz_e1", "hertz + history, e=1 (beta=0, no damping)",
+             mats=with_value(HERTZ_MATS, "coefficientRestitution", "1.0 1.0 1.0 1.0"), atoms=OBLIQUE,
+             runs=["run 4000"]),
+        Deck("hooke_history", "hooke + history, characteristicVelocity 1", pair=
+             "pair_style gran model hooke tangential history", mats=hooke, atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hooke_ktToKnUser", "hooke + history, ktToKnUser on, characteristicVelocity 0.5",
+             pair="pair_style gran model hooke tangential history ktToKnUser on",
+             mats=HERTZ_MATS + ["fix m5 all property/global characteristicVelocity scalar 0.5"],
+             atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hooke_tdamp_off_limit", "hooke + history, tangential_damping off + limitForce on",
+             pair="pair_style gran model hooke tangential history tangential_damping off limitForce on",
+             mats=with_value(hooke, "coefficientRestitution", "0.1 0.1 0.1 0.1"), atoms=OBLIQUE,
+             runs=["run 4000"]),
+        Deck("hooke_viscous", "hooke + history, viscous on, weak (FluidViscosity 1e-3)",
+             pair="pair_style gran model hooke tangential history viscous on", mats=hooke + VISCOUS_WEAK,
+             atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hooke_viscous_strong", "hooke + history, viscous on, strong (FluidViscosity 1 Pa s)",
+             pair="pair_style gran model hooke tangential history viscous on", mats=hooke + VISCOUS_STRONG),
+        Deck("hooke_stiffness", "hooke/stiffness + history (kn, kt, gamman, gammat)",
+             pair="pair_style gran model hooke/stiffness tangential history", mats=STIFF_MATS,
+             atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hooke_stiffness_absdamp", "hooke/stiffness + history, absolute_damping on (gamman_abs, gammat_abs)",
+             pair="pair_style gran model hooke/stiffness tangential history absolute_damping on",
+             mats=STIFF_ABS_MATS, atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hooke_stiffness_tdoff_limit", "hooke/stiffness, tangential_damping off + limitForce on",
+             pair="pair_style gran model hooke/stiffness tangential history tangential_damping off limitForce on",
+             mats=STIFF_MATS, atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hertz_stiffness", "hertz/stiffness + history",
+             pair="pair_style gran model hertz/stiffness tangential history", mats=HERTZ_STIFF_MATS,
+             atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hertz_stiffness_tdoff", "hertz/stiffness + history, tangential_damping off",
+             pair="pair_style gran model hertz/stiffness tangential history tangential_damping off",
+             mats=HERTZ_STIFF_MATS, atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hertz_no_history", "hertz + tangential no_history (Coulomb-capped viscous friction)",
+             pair="pair_style gran model hertz tangential no_history", atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hooke_no_history", "hooke + tangential no_history",
+             pair="pair_style gran model hooke tangential no_history", mats=hooke, atoms=OBLIQUE,
+             runs=["run 4000"]),
+        Deck("hertz_tangential_off", "hertz without a tangential model",
+             pair="pair_style gran model hertz", atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hertz_sjkr", "hertz + history + cohesion sjkr (the pair sticks)",
+             pair="pair_style gran model hertz tangential history cohesion sjkr", mats=HERTZ_MATS + COHESION,
+             atoms=SLOW_OBLIQUE, runs=["run 5000"]),
+        Deck("hertz_sjkr2", "hertz + history + cohesion sjkr2",
+             pair="pair_style gran model hertz tangential history cohesion sjkr2", mats=HERTZ_MATS + COHESION,
+             atoms=SLOW_OBLIQUE, runs=["run 5000"]),
+        Deck("hertz_sjkr_treduce", "hertz + history + sjkr + tangential_reduce on (cohesion in the Coulomb limit)",
+             pair="pair_style gran model hertz tangential history cohesion sjkr tangential_reduce on",
+             mats=HERTZ_MATS + COHESION, atoms=SLOW_OBLIQUE, runs=["run 5000"]),
+        Deck("hertz_cdt", "hertz + history + rolling_friction cdt",
+             pair="pair_style gran model hertz tangential history rolling_friction cdt",
+             mats=HERTZ_MATS + ROLLING, atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hertz_cdt_torsion", "hertz + history + cdt + torsionTorque on",
+             pair="pair_style gran model hertz tangential history rolling_friction cdt torsionTorque on",
+             mats=HERTZ_MATS + ROLLING, atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hooke_stiff_cdt", "hooke/stiffness + history + rolling_friction cdt",
+             pair="pair_style gran model hooke/stiffness tangential history rolling_friction cdt",
+             mats=STIFF_MATS + ROLLING, atoms=OBLIQUE, runs=["run 4000"]),
+    ]
+    for model in ("epsd", "epsd2", "epsd3"):
+        c.append(Deck(f"hertz_{model}", f"hertz + history + rolling_friction {model}",
+                      pair=f"pair_style gran model hertz tangential history rolling_friction {model}",
+                      mats=HERTZ_MATS + ROLLING, atoms=OBLIQUE, runs=["run 4000"]))
+    c.append(Deck("hertz_epsd_torsion", "hertz + history + epsd + torsionTorque on",
+                  pair="pair_style gran model hertz tangential history rolling_friction epsd torsionTorque on",
+                  mats=HERTZ_MATS + ROLLING, atoms=OBLIQUE, runs=["run 4000"]))
+    return c
+
+
+def wall_cases() -> list[Deck]:
+    hooke = HERTZ_MATS + VC
+    W = dict(atoms=WALL_DROP)
+    c = [
+        Deck("wall_hertz", "zplane wall, hertz + history, gravity, oblique impact with spin",
+             fixes=[GRAVITY, wall("hertz tangential history")], **W),
+        Deck("wall_hooke", "zplane wall, hooke + history", mats=hooke,
+             fixes=[GRAVITY, wall("hooke tangential history")], **W),
+        Deck("wall_hooke_stiffness", "zplane wall, hooke/stiffness + history", mats=STIFF_MATS,
+             pair="pair_style gran model hooke/stiffness tangential history",
+             fixes=[GRAVITY, wall("hooke/stiffness tangential history")], **W),
+        Deck("wall_hooke_stiffness_abs", "zplane wall, hooke/stiffness + absolute_damping on", mats=STIFF_ABS_MATS,
+             pair="pair_style gran model hooke/stiffness tangential history absolute_damping on",
+             fixes=[GRAVITY, wall("hooke/stiffness tangential history", keywords="absolute_damping on")], **W),
+        Deck("wall_hertz_stiffness", "zplane wall, hertz/stiffness + history", mats=HERTZ_STIFF_MATS,
+             pair="pair_style gran model hertz/stiffness tangential history",
+             fixes=[GRAVITY, wall("hertz/stiffness tangential history")], **W),
+        Deck("wall_hertz_limit_tdoff", "zplane wall, hertz, limitForce on + tangential_damping off on the wall",
+             mats=with_value(HERTZ_MATS, "coefficientRestitution", "0.1 0.1 0.1 0.1"),
+             fixes=[GRAVITY, wall("hertz tangential history", keywords="limitForce on tangential_damping off")], **W),
+        Deck("wall_no_history", "zplane wall, hertz + no_history",
+             fixes=[GRAVITY, wall("hertz tangential no_history")], **W),
+        Deck("wall_hooke_viscous_strong", "zplane wall, hooke viscous on, strong", mats=hooke + VISCOUS_STRONG,
+             pair="pair_style gran model hooke tangential history viscous on",
+             fixes=[GRAVITY, wall("hooke tangential history", keywords="viscous on")], **W),
+        Deck("wall_sjkr", "zplane wall, hertz + sjkr (sticks to the wall)", mats=HERTZ_MATS + COHESION,
+             pair="pair_style gran model hertz tangential history cohesion sjkr",
+             fixes=[GRAVITY, wall("hertz tangential history cohesion sjkr")], atoms=WALL_SLOW),
+        Deck("wall_sjkr2", "zplane wall, hertz + sjkr2", mats=HERTZ_MATS + COHESION,
+             pair="pair_style gran model hertz tangential history cohesion sjkr2",
+             fixes=[GRAVITY, wall("hertz tangential history cohesion sjkr2")], atoms=WALL_SLOW),
+        Deck("wall_xplane_hertz", "xplane wall, hertz + history, tilted gravity", atoms=WALL_X,
+             fixes=["fix gravi all gravity 9.81 vector -1.0 0.3 -0.5", wall("hertz tangential history", "xplane 0.0")]),
+        Deck("wall_initial_overlap", "particle overlapping the wall at step 0 (setup forces)",
+             atoms=WALL_OVERLAP, fixes=[GRAVITY, wall("hertz tangential history")]),
+        Deck("wall_two_runs_pre_yes", "wall contact split over run 800 + run 2200 (new setup)",
+             fixes=[GRAVITY, wall("hertz tangential history")], runs=["run 800", "run 2200"], **W),
+        Deck("wall_keywords_not_inherited", "pair keywords (limitForce, tangential_damping off) not copied to the wall",
+             pair="pair_style gran model hertz tangential history tangential_damping off limitForce on",
+             mats=with_value(HERTZ_MATS, "coefficientRestitution", "0.1 0.1 0.1 0.1"),
+             fixes=[GRAVITY, wall("hertz tangential history")], **W),
+        Deck("wall_model_differs_from_pair", "pair hertz, wall hooke + cdt", mats=hooke + ROLLING,
+             fixes=[GRAVITY, wall("hooke tangential history rolling_friction cdt")], **W),
+        Deck("wall_shear", "moving zplane wall (shear x 0.5) drags a resting sphere",
+             atoms=(Atom(1, (0.0, 0.0, 0.00499), 0.01, 2500.0),), dt="2e-06",
+             fixes=[GRAVITY, wall("hertz tangential history", keywords="shear x 0.5")]),
+    ]
+    for model in ("cdt", "epsd", "epsd2", "epsd3"):
+        c.append(Deck(f"wall_{model}", f"zplane wall, hertz + history + rolling_friction {model}",
+                      mats=HERTZ_MATS + ROLLING, atoms=WALL_DROP,
+                      pair=f"pair_style gran model hertz tangential history rolling_friction {model}",
+                      fixes=[GRAVITY, wall(f"hertz tangential history rolling_friction {model}")]))
+    for model in ("off", "cdt", "epsd2"):
+        roll = "" if model == "off" else f" rolling_friction {model}"
+        c.append(Deck(f"wall_slide_roll_{model}", f"slide-to-roll transition on a zplane wall, rolling {model}",
+                      mats=HERTZ_MATS + ROLLING, atoms=SLIDE, dt="4e-06", runs=["run 5000"], every=250,
+                      pair=f"pair_style gran model hertz tangential history{roll}",
+                      fixes=[GRAVITY, wall(f"hertz tangential history{roll}")]))
+    return c
+
+
+def cylinder_cases() -> list[Deck]:
+    tilted = "fix gravi all gravity 9.81 vector 0.3 -0.2 -1.0"
+    return [
+        Deck("cyl_inside_z", "inside a zcylinder wall (R 0.02), hertz + history, tilted gravity",
+             atoms=CYL_INSIDE, fixes=[tilted, wall("hertz tangential history", "zcylinder 0.02 0.0 0.0")]),
+        Deck("cyl_outside_z", "outside a zcylinder post (R 0.01), hertz + history",
+             atoms=CYL_OUTSIDE, fixes=[wall("hertz tangential history", "zcylinder 0.01 0.0 0.0")]),
+        Deck("cyl_x", "inside an xcylinder (c1 = y, c2 = z centre), hooke + history", mats=HERTZ_MATS + VC,
+             atoms=CYL_X, fixes=[tilted, wall("hooke tangential history", "xcylinder 0.02 0.0 0.0")]),
+        Deck("cyl_y", "inside a ycylinder (c1 = z centre 0.001, c2 = x centre -0.002), hertz + epsd2",
+             mats=HERTZ_MATS + ROLLING, atoms=CYL_Y,
+             fixes=[tilted, wall("hertz tangential history rolling_friction epsd2", "ycylinder 0.02 0.001 -0.002")]),
+        Deck("cyl_three", "3 spheres on a zplane inside a zcylinder and outside a post, epsd2, tilted gravity",
+             mats=HERTZ_MATS + ROLLING, atoms=CYL_THREE, dt="2e-06", runs=["run 5000"],
+             pair="pair_style gran model hertz tangential history rolling_friction epsd2",
+             fixes=[tilted, wall("hertz tangential history rolling_friction epsd2"),
+                    wall("hertz tangential history", "zcylinder 0.018 0.0 0.0", fid="wall1"),
+                    wall("hertz tangential history", "zcylinder 0.004 0.0 0.0", fid="wall2")]),
+    ]
+
+
+def history_and_run_cases() -> list[Deck]:
+    return [
+        Deck("history_bigskin_norebuild", "repeated bounces on a static sphere, skin 0.05 (no rebuild: history kept)",
+             atoms=BOUNCE_ON_STATIC, skin="0.05", dt="5e-06", runs=["run 5000"], every=250,
+             groups=["group integ id 1"], integrate="fix integr integ nve/sphere", fixes=[GRAVITY]),
+        Deck("history_smallskin_rebuilds", "oblique collision with skin 1e-4 (rebuilds during contact)",
+             atoms=OBLIQUE, skin="0.0001", runs=["run 4000"]),
+        Deck("history_smallskin_delay9_every3", "skin 1e-4 with neigh_modify delay 9 every 3",
+             atoms=OBLIQUE, skin="0.0001", neigh="neigh_modify delay 9 every 3 check yes", runs=["run 4000"]),
+        Deck("three_particles_wall", "3 spheres + zplane wall + gravity, hertz + history + epsd",
+             mats=HERTZ_MATS + ROLLING, atoms=THREE, dt="2e-06", runs=["run 5000"],
+             pair="pair_style gran model hertz tangential history rolling_friction epsd",
+             fixes=[GRAVITY, wall("hertz tangential history rolling_friction epsd")]),
+        Deck("three_particles_wall_before_gravity", "as three_particles_wall, wall fix defined before gravity",
+             mats=HERTZ_MATS + ROLLING, atoms=THREE, dt="2e-06", runs=["run 5000"],
+             pair="pair_style gran model hertz tangential history rolling_friction epsd",
+             fixes=[wall("hertz tangential history rolling_friction epsd"), GRAVITY]),
+        Deck("pair_initial_overlap", "pair overlapping at step 0 (setup forces without history update)",
+             atoms=OVERLAP),
+        Deck("two_runs_pre_yes", "oblique collision split into run 800 + run 2200 (new setup)",
+             atoms=OBLIQUE, runs=["run 1300", "run 2700"]),
+        Deck("two_runs_pre_no", "run 1300 + run 2700 pre no (identical to one run)",
+             atoms=OBLIQUE, runs=["run 1300", "run 2700 pre no"]),
+        Deck("freeze", "fix freeze on the struck sphere (m_eff = partner mass)", atoms=FREEZE_HIT,
+             groups=["group frozen id 2"], fixes=["fix fr frozen freeze"]),
+    ]
+
+
+def legacy_cases(by_name: dict[str, Deck]) -> list[Deck]:
+    """2.x-syntax twins of 3.x cases: same deck except the style lines."""
+    def twin(ref: str, pair: str, fixes: list | None = None, what: str = "") -> Deck:
+        base = by_name[ref]
+        return Deck(f"{ref}_2x", f"2.x syntax ({what or pair}) must reproduce the 3.8 case {ref}",
+                    pair=pair, mats=base.mats, atoms=base.atoms, fixes=fixes if fixes is not None else base.fixes,
+                    runs=base.runs, dt=base.dt, skin=base.skin, neigh=base.neigh, integrate=base.integrate,
+                    every=base.every, reference=ref, groups=base.groups, dump_name=ref)
+    return [
+        twin("hertz_headon", "pair_style gran/hertz/history"),
+        twin("hertz_tdamp_off", "pair_style gran/hertz/history tangential_damping off"),
+        twin("hooke_history", "pair_style gran/hooke/history"),
+        twin("hooke_no_history", "pair_style gran/hooke"),
+        twin("hooke_viscous", "pair_style gran/hooke/history viscous stokes"),
+        twin("hooke_stiffness", "pair_style gran/hooke/history/stiffness"),
+        twin("hooke_stiffness_absdamp", "pair_style gran/hooke/history/stiffness absolute_damping on"),
+        twin("hertz_stiffness", "pair_style gran/hertz/history/stiffness"),
+        twin("hertz_cdt", "pair_style gran/hertz/history rolling_friction cdt"),
+        twin("hertz_epsd2", "pair_style gran/hertz/history rolling_friction epsd2"),
+        twin("wall_hertz", "pair_style gran/hertz/history",
+             [GRAVITY, "fix wall0 all wall/gran/hertz/history primitive type 2 zplane 0.0"],
+             "gran/hertz/history, wall/gran/hertz/history"),
+        twin("wall_cdt", "pair_style gran/hertz/history rolling_friction cdt",
+             [GRAVITY, "fix wall0 all wall/gran/hertz/history primitive type 2 zplane 0.0 rolling_friction cdt"],
+             "wall/gran/hertz/history ... rolling_friction cdt"),
+    ]
+
+
+# ---------------------------------------------------------------------------------------------
+# many-body decks (read_data)
+
+def lattice_packing(rng, n, lo, hi, dmax, diameters):
+    """n non-overlapping sphere centres: a jittered cubic lattice of pitch > dmax, shuffled."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    pitch = dmax * 1.05
+    counts = np.floor((hi - lo) / pitch).astype(int)
+    grid = np.stack(np.meshgrid(*[np.arange(k) for k in counts], indexing="ij"), -1).reshape(-1, 3)
+    if len(grid) < n:
+        raise SystemExit(f"lattice too small: {len(grid)} < {n}")
+    sites = grid[rng.permutation(len(grid))[:n]]
+    slack = (pitch - diameters[:, None]) / 2.0           # jitter keeps every pair apart
+    centres = lo + pitch / 2 + sites * pitch + rng.uniform(-1, 1, (n, 3)) * slack * 0.9
+    d = centres[:, None, :] - centres[None, :, :]
+    dist = np.sqrt((d * d).sum(-1)) + np.eye(n)
+    assert (dist > (diameters[:, None] + diameters[None, :]) / 2).all()
+    return centres
+
+
+def write_data(path, rng, n, n_types, box, fill_lo, fill_hi, diam_by_type, dens_by_type, vscale, vz=0.0):
+    """A read_data file; particle types 1..len(diam_by_type), n_types declared (walls may use the rest)."""
+    types = rng.integers(1, len(diam_by_type) + 1, n)
+    diameters = np.array([diam_by_type[t - 1] for t in types])
+    centres = lattice_packing(rng, n, fill_lo, fill_hi, max(diam_by_type), diameters)
+    v = rng.normal(0.0, vscale, (n, 3))
+    v[:, 2] += vz
+    w = rng.normal(0.0, 20.0, (n, 3))
+    lines = [f"LIGGGHTS data file written by scripts/make_decks.py (numpy seeded)", "",
+             f"{n} atoms", f"{n_types} atom types", "",
+             f"{box[0]} {box[1]} xlo xhi", f"{box[2]} {box[3]} ylo yhi", f"{box[4]} {box[5]} zlo zhi",
+             "", "Atoms", ""]
+    for k in range(n):
+        x, y, z = centres[k]
+        lines.append(f"{k + 1} {types[k]} {float(diameters[k])!r} {float(dens_by_type[types[k] - 1])!r} {x:.17g} {y:.17g} {z:.17g}")
+    lines += ["", "Velocities", ""]
+    for k in range(n):
+        lines.append(f"{k + 1} " + " ".join(f"{q:.17g}" for q in (*v[k], *w[k])))
+    path.write_text("\n".join(lines) + "\n")
+
+
+def many_body_deck(name, exercises, data, n_types, boundary, mats, pair, walls, dt, steps, every,
+                   skin="0.0005", extra=()):
+    out = [f"# case: {name}", f"# exercises: {exercises}", f"# tolerance: {EXACT:g}", "",
+           "atom_style granular", "atom_modify map array", f"boundary {boundary}", "newton off",
+           "communicate single vel yes", "units si", "",
+           f"read_data {data}", "", f"neighbor {skin} bin", "neigh_modify delay 0 every 1 check yes", "",
+           *mats, "", pair, "pair_coeff * *", f"timestep {dt}", "",
+           "fix gravi all gravity 9.81 vector 0.0 0.0 -1.0", *walls, *extra,
+           "fix integr all nve/sphere", "",
+           "thermo 1000", "thermo_style custom step atoms ke", "thermo_modify lost ignore norm no",
+           f"dump d all custom {every} dump.{name} {COLUMNS}",
+           f'dump_modify d sort id format "{LINE_FORMAT}"', "", f"run {steps}"]
+    return "\n".join(out) + "\n"
+
+
+def three_type_mats(extra=()):
+    return [
+        "fix m1 all property/global youngsModulus peratomtype 5.e6 1.e7 2.e7",
+        "fix m2 all property/global poissonsRatio peratomtype 0.45 0.3 0.25",
+        "fix m3 all property/global coefficientRestitution peratomtypepair 3 0.5 0.6 0.7 0.6 0.8 0.75 0.7 0.75 0.9",
+        "fix m4 all property/global coefficientFriction peratomtypepair 3 0.5 0.4 0.3 0.4 0.3 0.35 0.3 0.35 0.2",
+        *extra,
+    ]
+
+
+def box_walls(models_by_wall, lo, hi):
+    """Six plane walls on the box faces, wall material type 3; models_by_wall: 6 model strings."""
+    geoms = [f"xplane {lo[0]}", f"xplane {hi[0]}", f"yplane {lo[1]}", f"yplane {hi[1]}",
+             f"zplane {lo[2]}", f"zplane {hi[2]}"]
+    return [f"fix w{k} all wall/gran model {m} primitive type 3 {g}" for k, (m, g) in
+            enumerate(zip(models_by_wall, geoms))]
+
+
+def many_body_cases() -> dict[str, str]:
+    decks = {}
+    rng = np.random.default_rng(20261213)
+    lo, hi = (-0.02, -0.02, 0.0), (0.02, 0.02, 0.04)
+    box = (-0.02, 0.02, -0.02, 0.02, 0.0, 0.04)
+
+    # A: 3 types, hertz + history + sjkr2 + epsd2, six walls with different models
+    d = INPUTS / "many_hertz_sjkr2_epsd2"
+    d.mkdir(parents=True, exist_ok=True)
+    write_data(d / "data.many_hertz_sjkr2_epsd2", rng, 300, 3, box, lo, hi, (0.004, 0.005, 0.003),
+               (2500.0, 2000.0, 3000.0), 0.3)
+    rolling3 = [
+        "fix m5 all property/global cohesionEnergyDensity peratomtypepair 3 20000.0 15000.0 10000.0 15000.0 "
+        "10000.0 5000.0 10000.0 5000.0 0.0",
+        "fix m6 all property/global coefficientRollingFriction peratomtypepair 3 0.05 0.04 0.03 0.04 0.03 0.02 "
+        "0.03 0.02 0.01",
+        "fix m7 all property/global coefficientRollingViscousDamping peratomtypepair 3 0.3 0.2 0.1 0.2 0.1 0.1 "
+        "0.1 0.1 0.1",
+    ]
+    decks["many_hertz_sjkr2_epsd2"] = many_body_deck(
+        "many_hertz_sjkr2_epsd2", "300 spheres, 3 types, hertz + history + sjkr2 + epsd2, six walls "
+        "(hertz/epsd2, hertz, hertz/no_history, hertz/cdt, hertz/sjkr2, hertz), gravity, sorts and rebuilds",
+        "data.many_hertz_sjkr2_epsd2", 3, "f f f", three_type_mats(rolling3),
+        "pair_style gran model hertz tangential history cohesion sjkr2 rolling_friction epsd2",
+        box_walls(["hertz tangential history rolling_friction epsd2", "hertz tangential history",
+                   "hertz tangential no_history", "hertz tangential history rolling_friction cdt",
+                   "hertz tangential history cohesion sjkr2", "hertz tangential history"], lo, hi),
+        "5e-06", 5000, 500)
+
+    # B: 2 types + wall type 3, hooke/stiffness + absolute damping + cdt
+    d = INPUTS / "many_hooke_stiff_cdt"
+    d.mkdir(parents=True, exist_ok=True)
+    write_data(d / "data.many_hooke_stiff_cdt", rng, 400, 3, box, lo, hi, (0.004, 0.0035), (2500.0, 2600.0),
+               0.4)
+    stiff3 = [
+        "fix m1 all property/global kn peratomtypepair 3 20000.0 25000.0 30000.0 25000.0 30000.0 35000.0 "
+        "30000.0 35000.0 40000.0",
+        "fix m2 all property/global kt peratomtypepair 3 10000.0 12000.0 15000.0 12000.0 15000.0 17000.0 "
+        "15000.0 17000.0 20000.0",
+        "fix m3 all property/global gamman_abs peratomtypepair 3 0.3 0.25 0.2 0.25 0.2 0.2 0.2 0.2 0.2",
+        "fix m4 all property/global gammat_abs peratomtypepair 3 0.15 0.1 0.1 0.1 0.1 0.1 0.1 0.1 0.05",
+        "fix m5 all property/global coefficientFriction peratomtypepair 3 0.5 0.4 0.3 0.4 0.3 0.35 0.3 0.35 0.2",
+        "fix m6 all property/global coefficientRollingFriction peratomtypepair 3 0.05 0.04 0.03 0.04 0.03 0.02 "
+        "0.03 0.02 0.01",
+    ]
+    stiff_model = "hooke/stiffness tangential history rolling_friction cdt"
+    decks["many_hooke_stiff_cdt"] = many_body_deck(
+        "many_hooke_stiff_cdt", "400 spheres, 2 types, hooke/stiffness + absolute_damping + history + cdt, "
+        "six walls of wall type 3, gravity",
+        "data.many_hooke_stiff_cdt", 3, "f f f", stiff3,
+        f"pair_style gran model {stiff_model} absolute_damping on",
+        [w + " absolute_damping on" for w in box_walls([stiff_model] * 6, lo, hi)], "5e-06", 5000, 500)
+
+    # C: periodic in x and y
+    d = INPUTS / "many_periodic"
+    d.mkdir(parents=True, exist_ok=True)
+    write_data(d / "data.many_periodic", rng, 300, 3, box, (-0.02, -0.02, 0.0), (0.02, 0.02, 0.04),
+               (0.004, 0.005), (2500.0, 2000.0), 0.3)
+    per_mats = three_type_mats([
+        "fix m5 all property/global cohesionEnergyDensity peratomtypepair 3 20000.0 15000.0 10000.0 15000.0 "
+        "10000.0 5000.0 10000.0 5000.0 0.0",
+        "fix m6 all property/global coefficientRollingFriction peratomtypepair 3 0.05 0.04 0.03 0.04 0.03 0.02 "
+        "0.03 0.02 0.01",
+    ])
+    decks["many_periodic"] = many_body_deck(
+        "many_periodic", "300 spheres, boundary p p f (ghost pairs from both sides), hertz + history + sjkr + "
+        "cdt, two zplane walls, gravity",
+        "data.many_periodic", 3, "p p f", per_mats,
+        "pair_style gran model hertz tangential history cohesion sjkr rolling_friction cdt",
+        ["fix w0 all wall/gran model hertz tangential history primitive type 3 zplane 0.0",
+         "fix w1 all wall/gran model hertz tangential history primitive type 3 zplane 0.04"],
+        "5e-06", 5000, 500)
+
+    # D: cylinder wall, open bottom: atoms fall out of the box and are lost
+    d = INPUTS / "many_cylinder_lost"
+    d.mkdir(parents=True, exist_ok=True)
+    write_data(d / "data.many_cylinder_lost", rng, 200, 3, (-0.02, 0.02, -0.02, 0.02, -0.01, 0.04),
+               (-0.011, -0.011, 0.0), (0.011, 0.011, 0.04), (0.004, 0.003), (2500.0, 2000.0), 0.2, vz=-1.5)
+    decks["many_cylinder_lost"] = many_body_deck(
+        "many_cylinder_lost", "200 spheres inside a zcylinder wall with an open bottom: atoms leave the box "
+        "and are deleted (lost ignore), hooke + history + epsd",
+        "data.many_cylinder_lost", 3, "f f f", three_type_mats([
+            "fix m5 all property/global characteristicVelocity scalar 1.0",
+            "fix m6 all property/global coefficientRollingFriction peratomtypepair 3 0.05 0.04 0.03 0.04 0.03 "
+            "0.02 0.03 0.02 0.01",
+            "fix m7 all property/global coefficientRollingViscousDamping peratomtypepair 3 0.3 0.2 0.1 0.2 0.1 "
+            "0.1 0.1 0.1 0.1"]),
+        "pair_style gran model hooke tangential history rolling_friction epsd",
+        ["fix w0 all wall/gran model hooke tangential history rolling_friction epsd primitive type 3 "
+         "zcylinder 0.018 0.0 0.0"],
+        "5e-06", 5000, 250)
+    return decks
+
+
+def demo_deck() -> str:
+    rng = np.random.default_rng(7)
+    d = INPUTS / "demo"
+    d.mkdir(parents=True, exist_ok=True)
+    write_data(d / "data.settle", rng, 250, 1, (-0.02, 0.02, -0.02, 0.02, 0.0, 0.08),
+               (-0.02, -0.02, 0.01), (0.02, 0.02, 0.08), (0.004,), (2500.0,), 0.05)
+    return """# case: demo
+# exercises: README demo: 250 spheres settling in a closed box (hertz + history, five walls, gravity)
+# tolerance: 1e-12
+#
+# Run it with the real program:   liggghts -in in.settle
+# or with pyliggghts:             pyliggghts in.settle
+
+atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+
+read_data data.settle
+
+neighbor 0.001 bin
+neigh_modify delay 0 every 1 check yes
+
+# one material for spheres and walls
+fix m1 all property/global youngsModulus peratomtype 5.e6
+fix m2 all property/global poissonsRatio peratomtype 0.45
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
+
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep 1e-05
+
+fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix floor all wall/gran model hertz tangential history primitive type 1 zplane 0.0
+fix xlo all wall/gran model hertz tangential history primitive type 1 xplane -0.02
+fix xhi all wall/gran model hertz tangential history primitive type 1 xplane 0.02
+fix ylo all wall/gran model hertz tangential history primitive type 1 yplane -0.02
+fix yhi all wall/gran model hertz tangential history primitive type 1 yplane 0.02
+fix integr all nve/sphere
+
+thermo 1000
+thermo_style custom step atoms ke
+thermo_modify lost ignore norm no
+dump d all custom 4000 dump.settle """ + COLUMNS + f"""
+dump_modify d sort id format "{LINE_FORMAT}"
+
+run 20000
+"""
+
+
+def main() -> None:
+    small = two_body_cases() + wall_cases() + cylinder_cases() + history_and_run_cases()
+    by_name = {d.name: d for d in small}
+    assert len(by_name) == len(small), "duplicate case name"
+    decks = {d.name: d.text() for d in small + legacy_cases(by_name)}
+    decks.update(many_body_cases())
+    for name, text in decks.items():
+        folder = INPUTS / name
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / f"in.{name}").write_text(text)
+    (INPUTS / "demo" / "in.settle").write_text(demo_deck())
+    print(f"wrote {len(decks) + 1} decks under {INPUTS}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,139 @@
+#!/usr/bin/env python3
+"""Regenerate reference_outputs/<case>/ by running the real LIGGGHTS on every inputs/<case>/in.*.
+
+For each deck: copy its folder to a scratch directory, run `liggghts -in in.<case>` there, fail
+if the log has an ERROR line, then copy every dump the deck wrote and log.liggghts (as is,
+nothing masked) into reference_outputs/<case>/, gzipping dumps above GZIP_ABOVE bytes, and
+write case.json:
+
+    deck, liggghts_version (the log's first line), liggghts_command, tolerance, exercises,
+    steps (sum of the `run N` lines), runs, dumps (file names), atoms_per_dump_frame, log
+
+Decks in the seed's 2.x syntax (header line `# reference: <case>`) are rejected by LIGGGHTS 3.8;
+they get a case.json whose "reference" names the 3.x case they must reproduce, plus the real
+program's error line ("liggghts_error") as evidence that 3.8 itself cannot run them.
+
+Usage (from the repository root):  python scripts/make_references.py [case ...] [--liggghts PATH]
+"""
+
+from __future__ import annotations
+
+import argparse
+import gzip
+import json
+import pathlib
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+INPUTS = ROOT / "inputs"
+OUTPUTS = ROOT / "reference_outputs"
+GZIP_ABOVE = 200_000
+HEADER = re.compile(r"^#\s*(case|exercises|tolerance|reference):\s*(.*?)\s*$")
+
+
+def deck_header(deck: pathlib.Path) -> dict:
+    """The `# key: value` lines at the top of a deck."""
+    meta = {}
+    for line in deck.read_text().splitlines():
+        if not line.startswith("#"):
+            break
+        m = HEADER.match(line)
+        if m:
+            meta[m.group(1)] = m.group(2)
+    return meta
+
+
+def deck_runs(deck: pathlib.Path) -> list[int]:
+    return [int(m.group(1)) for m in re.finditer(r"^\s*run\s+(\d+)", deck.read_text(), re.M)]
+
+
+def deck_dumps(deck: pathlib.Path) -> list[str]:
+    """File names of the `dump ID group style N file ...` lines."""
+    return [m.group(1) for m in re.finditer(r"^\s*dump\s+\S+\s+\S+\s+\S+\s+\d+\s+(\S+)", deck.read_text(), re.M)]
+
+
+def run_liggghts(binary: str, case_dir: pathlib.Path, deck: pathlib.Path, scratch: pathlib.Path):
+    shutil.copytree(case_dir, scratch, dirs_exist_ok=True)
+    proc = subprocess.run([binary, "-in", deck.name], cwd=scratch, capture_output=True, text=True, errors="replace", timeout=600)
+    log = scratch / "log.liggghts"
+    text = log.read_text(errors="replace") if log.exists() else ""
+    errors = [line for line in (text + proc.stdout).splitlines() if line.startswith("ERROR")]
+    return proc.returncode, text, errors, (log.read_bytes() if log.exists() else b"")
+
+
+def make_case(binary: str, deck: pathlib.Path) -> dict:
+    meta = deck_header(deck)
+    case = meta.get("case", deck.parent.name)
+    out = OUTPUTS / case
+    out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        rc, log, errors, log_bytes = run_liggghts(binary, deck.parent, deck, pathlib.Path(tmp))
+        manifest = {
+            "case": case,
+            "deck": str(deck.relative_to(ROOT)),
+            "liggghts_version": log.splitlines()[0] if log else "",
+            "liggghts_command": f"liggghts -in {deck.name}",
+            "tolerance": float(meta.get("tolerance", "1e-12")),
+            "exercises": meta.get("exercises", ""),
+            "runs": deck_runs(deck),
+            "steps": sum(deck_runs(deck)),
+        }
+        if "reference" in meta:
+            if not errors:
+                raise SystemExit(f"{case}: a 2.x deck ran in LIGGGHTS 3.8; expected it to be rejected")
+            manifest.update(reference=meta["reference"], syntax="2.x", liggghts_error=errors[0],
+                            dumps=[])
+            for stale in out.iterdir():
+                if stale.name != "case.json":
+                    stale.unlink()
+        else:
+            if errors or rc != 0:
+                raise SystemExit(f"{case}: liggghts failed (rc {rc}): {errors[:1]}")
+            manifest["syntax"] = "3.x"
+            dumps, frames = [], {}
+            for stale in out.iterdir():
+                stale.unlink()
+            for name in deck_dumps(deck):
+                for src in sorted(pathlib.Path(tmp).glob(name)):
+                    data = src.read_bytes()
+                    if len(data) > GZIP_ABOVE:
+                        target = out / (src.name + ".gz")
+                        with gzip.GzipFile(target, "wb", mtime=0) as fh:  # mtime 0: reproducible bytes
+                            fh.write(data)
+                    else:
+                        target = out / src.name
+                        target.write_bytes(data)
+                    dumps.append(target.name)
+                    frames[target.name] = data.count(b"ITEM: TIMESTEP")
+            (out / "log.liggghts").write_bytes(log_bytes)  # as written, nothing masked
+            manifest.update(dumps=dumps, frames=frames, log="log.liggghts")
+    (out / "case.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    return manifest
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("cases", nargs="*", help="case names (default: every inputs/*/in.*)")
+    ap.add_argument("--liggghts", default=shutil.which("liggghts") or "liggghts")
+    args = ap.parse_args(argv)
+    if not shutil.which(args.liggghts) and not pathlib.Path(args.liggghts).exists():
+        print("liggghts not found: install it with `apt-get install liggghts`", file=sys.stderr)
+        return 2
+    decks = sorted(INPUTS.glob("*/in.*"))
+    if args.cases:
+        decks = [d for d in decks if d.parent.name in args.cases]
+    for deck in decks:
+        m = make_case(args.liggghts, deck)
+        what = f"-> {m['reference']} (2.x, rejected by 3.8)" if "reference" in m else ", ".join(m["dumps"])
+        print(f"{m['case']:40s} {what}")
+    total = sum(f.stat().st_size for f in OUTPUTS.rglob("*") if f.is_file())
+    print(f"{len(decks)} cases, reference_outputs/ = {total / 1e6:.2f} MB")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,219 @@
+"""Readers for LIGGGHTS/LAMMPS text output: `dump custom` files and the thermo tables of a log.
+
+- `read_dump(path)`: one dump file, a `*` series (`dump.*.txt` → one frame per file, ordered by
+  the number the `*` stands for) or gzip-compressed files (`.gz`), into a list of `DumpFrame`s
+  in file order. Atoms are kept in the order written; `DumpFrame.sorted_by_id()` and the
+  compare module match atoms by id, so unsorted dumps (`dump_modify sort` off) are fine.
+- `read_log(path)`: every thermo table of a `log.liggghts` (ours or the real program's) as a
+  list of `ThermoRun`s, one per `run`, with the column names and the rows.
+
+Numbers are parsed with Python's float(), so `%.17g` values round-trip bit for bit.
+"""
+
+from __future__ import annotations
+
+import glob
+import gzip
+import os
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+
+class DumpFormatError(ValueError):
+    """A dump or log file that does not have the expected layout; the message says file:line."""
+
+
+@dataclass(frozen=True)
+class DumpFrame:
+    """One snapshot of a dump.
+
+    timestep: int; natoms: int; box: float64[3, 2] (lo, hi per axis) or float64[3, 3] for a
+    triclinic box (lo_bound, hi_bound, tilt); boundary: e.g. "ff ff ff" ("" if absent);
+    columns: names from the ITEM: ATOMS line; data: float64[natoms, len(columns)].
+    """
+
+    timestep: int
+    natoms: int
+    box: np.ndarray
+    boundary: str
+    columns: tuple
+    data: np.ndarray
+    source: str = ""
+
+    def column(self, name: str) -> np.ndarray:
+        try:
+            return self.data[:, self.columns.index(name)]
+        except ValueError:
+            raise KeyError(f"{self.source}: no column {name!r} at step {self.timestep} "
+                           f"(columns: {' '.join(self.columns)})") from None
+
+    @property
+    def ids(self) -> np.ndarray:
+        return self.column("id").astype(np.int64)
+
+    def sorted_by_id(self) -> "DumpFrame":
+        if "id" not in self.columns:
+            return self
+        order = np.argsort(self.ids, kind="stable")
+        return DumpFrame(self.timestep, self.natoms, self.box, self.boundary, self.columns,
+                         self.data[order], self.source)
+
+
+def _open_text(path: str):
+    if path.endswith(".gz"):
+        return gzip.open(path, "rt", encoding="utf-8", errors="replace")
+    return open(path, "r", encoding="utf-8", errors="replace")
+
+
+def _series(path: str) -> list[str]:
+    """The files of a `*` pattern, ordered by the integer the `*` matched."""
+    pattern = re.compile("^" + re.escape(path).replace(r"\*", r"(\d+)") + "$")
+    found = []
+    for name in glob.glob(path):
+        m = pattern.match(name)
+        if m:
+            found.append((int(m.group(1)), name))
+    if not found:
+        raise FileNotFoundError(f"no files match {path!r}")
+    return [name for _, name in sorted(found)]
+
+
+def read_dump(path) -> list[DumpFrame]:
+    """All frames of a dump file or a `*` series (plain or .gz); see the module docstring."""
+    path = os.fspath(path)
+    if "*" in os.path.basename(path):
+        frames = []
+        for name in _series(path):
+            frames.extend(_read_one(name))
+        return frames
+    if not os.path.exists(path) and os.path.exists(path + ".gz"):
+        path += ".gz"
+    return _read_one(path)
+
+
+def _parse_floats(words, where):
+    try:
+        return np.array([float(w) for w in words], dtype=np.float64)
+    except ValueError as exc:
+        raise DumpFormatError(f"{where}: not a number ({exc})") from None
+
+
+def _read_one(path: str) -> list[DumpFrame]:
+    with _open_text(path) as fh:
+        lines = fh.read().splitlines()
+    frames, i, n = [], 0, len(lines)
+
+    def where(k):
+        return f"{path}:{k + 1}"
+
+    def need(k, what):
+        if k >= n:
+            raise DumpFormatError(f"{path}:{n}: file ends inside a frame (expected {what})")
+        return lines[k]
+
+    while i < n:
+        line = lines[i].strip()
+        if not line:
+            i += 1
+            continue
+        if line != "ITEM: TIMESTEP":
+            raise DumpFormatError(f"{where(i)}: expected 'ITEM: TIMESTEP', found {line[:60]!r}")
+        try:
+            timestep = int(need(i + 1, "a timestep").split()[0])
+        except (ValueError, IndexError):
+            raise DumpFormatError(f"{where(i + 1)}: bad timestep {lines[i + 1][:40]!r}") from None
+        i += 2
+        natoms, box, boundary, columns, data = None, None, "", None, None
+        while i < n and not lines[i].startswith("ITEM: TIMESTEP"):
+            item = lines[i].strip()
+            if item.startswith("ITEM: NUMBER OF ATOMS"):
+                try:
+                    natoms = int(need(i + 1, "an atom count").split()[0])
+                except (ValueError, IndexError):
+                    raise DumpFormatError(f"{where(i + 1)}: bad atom count") from None
+                i += 2
+            elif item.startswith("ITEM: BOX BOUNDS"):
+                words = item.split()[3:]
+                triclinic = words[:3] == ["xy", "xz", "yz"]
+                boundary = " ".join(words[3:] if triclinic else words)
+                rows = [_parse_floats(need(i + 1 + k, "box bounds").split(), where(i + 1 + k)) for k in range(3)]
+                width = 3 if triclinic else 2
+                if any(len(r) < width for r in rows):
+                    raise DumpFormatError(f"{where(i + 1)}: box bounds need {width} numbers per line")
+                box = np.array([r[:width] for r in rows])
+                i += 4
+            elif item.startswith("ITEM: ATOMS"):
+                columns = tuple(item.split()[2:])
+                if natoms is None:
+                    raise DumpFormatError(f"{where(i)}: ITEM: ATOMS before ITEM: NUMBER OF ATOMS")
+                body = [need(i + 1 + k, f"{natoms} atom lines") for k in range(natoms)]
+                words = " ".join(body).split()
+                if len(words) != natoms * len(columns):
+                    bad = next((k for k, b in enumerate(body) if len(b.split()) != len(columns)), 0)
+                    raise DumpFormatError(f"{where(i + 1 + bad)}: expected {len(columns)} values per atom line "
+                                          f"({' '.join(columns)})")
+                data = _parse_floats(words, where(i + 1)).reshape(natoms, len(columns))
+                i += 1 + natoms
+            elif item.startswith("ITEM:"):
+                i += 2  # ITEM: LABEL / TIME / UNITS: one value line
+            else:
+                raise DumpFormatError(f"{where(i)}: unexpected line {item[:60]!r}")
+        if natoms is None or columns is None:
+            raise DumpFormatError(f"{path}: frame of step {timestep} has no atoms section")
+        frames.append(DumpFrame(timestep, natoms, box if box is not None else np.zeros((3, 2)), boundary,
+                                columns, data, path))
+    return frames
+
+
+# ---------------------------------------------------------------------------------------------
+# log.liggghts thermo tables
+
+@dataclass(frozen=True)
+class ThermoRun:
+    """The thermo table of one `run`: columns as printed (`Step`, `Atoms`, `KinEng`, ...),
+    rows: float64[n_rows, n_columns], line: 1-based line of the header in the log."""
+
+    columns: tuple
+    rows: np.ndarray
+    line: int = 0
+
+    def column(self, name: str) -> np.ndarray:
+        return self.rows[:, self.columns.index(name)]
+
+
+def _is_number(word: str) -> bool:
+    try:
+        float(word)
+        return True
+    except ValueError:
+        return False
+
+
+def read_log(path) -> list[ThermoRun]:
+    """The thermo tables of a log: a header line of names followed by numeric rows with as many
+    fields, up to `Loop time of ...`. WARNING/INFO lines inside a table are skipped."""
+    path = os.fspath(path)
+    with _open_text(path) as fh:
+        lines = fh.read().splitlines()
+    runs, k = [], 0
+    while k < len(lines) - 1:
+        head = lines[k].split()
+        nxt = lines[k + 1].split()
+        if (head and not any(_is_number(w) for w in head) and len(nxt) == len(head)
+                and all(_is_number(w) for w in nxt) and not lines[k].startswith(("WARNING", "INFO", "ERROR"))):
+            rows, j = [], k + 1
+            while j < len(lines):
+                words = lines[j].split()
+                if len(words) == len(head) and all(_is_number(w) for w in words):
+                    rows.append([float(w) for w in words])
+                elif lines[j].startswith("Loop time") or (words and not lines[j].startswith(("WARNING", "INFO"))
+                                                           and not lines[j].startswith(" ")):
+                    break
+                j += 1
+            runs.append(ThermoRun(tuple(head), np.array(rows, dtype=np.float64).reshape(-1, len(head)), k + 1))
+            k = j
+        else:
+            k += 1
+    return runs
