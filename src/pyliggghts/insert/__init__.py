@@ -1,0 +1,24 @@
+"""Particle insertion as in LIGGGHTS 3.8: templates, discrete distributions, `fix insert/pack`
+and `fix insert/rate/region`, driven by the same Park–Miller generators and draw order as the
+real program, so a deck inserts the same particles (spec §13, §15, §16).
+
+The interpreter builds the objects from their commands:
+    ParticleTemplate.from_command(cmd)
+    Distribution.from_command(cmd, fixes)
+    InsertPack.from_command(cmd, fixes, regions, step=system.step, groups=system.groups)
+    InsertRateRegion.from_command(cmd, fixes, regions, step=..., groups=..., dt=system.dt)
+then calls `fix.setup(domain, step)` at each run setup and `fix.maybe_insert(step, state,
+domain)` in pre_exchange of every step (after initial_integrate), printing the report's lines.
+"""
+
+from pyliggghts.insert.distribution import Distribution
+from pyliggghts.insert.pack import InsertOptions, InsertPack, InsertReport, PackTarget, mc_region_volume
+from pyliggghts.insert.random import ParkMiller
+from pyliggghts.insert.rate_region import InsertRateRegion
+from pyliggghts.insert.templates import ParticleTemplate, sphere_mass, sphere_volume
+
+__all__ = [
+    "Distribution", "InsertOptions", "InsertPack", "InsertRateRegion", "InsertReport",
+    "PackTarget", "ParkMiller", "ParticleTemplate", "mc_region_volume", "sphere_mass",
+    "sphere_volume",
+]

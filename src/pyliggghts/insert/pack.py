@@ -1,0 +1,546 @@
+"""`fix ID group insert/pack seed S distributiontemplate D [general keywords] [pack keywords]`
+
+Fills a region up to a target (particle count, volume fraction or mass) at insertion events
+(spec §13, §15, §16). Data flow of one event at step s (pre_exchange, after the drift):
+
+    atoms in region ──▶ N (+1 insert draw in volume/mass modes) ──▶ MC volume redo if the box
+    can change (region draws) ──▶ split between templates (distribution draws) ──▶ radii and
+    densities (template draws) ──▶ candidate positions (region draws) and velocities (insert
+    draws) with the overlap test ──▶ atoms appended, ids max+1, ...
+
+Three generators are involved: the region's (reset to seed + 12 at the first setup), the
+insert fix's (`seed`) and the distribution's; the templates own a fourth kind.
+The same event core serves `insert/rate/region` (rate_region.py).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pyliggghts.deck.commands import Command
+from pyliggghts.deck.errors import DeckError
+from pyliggghts.engine.state import Domain, ParticleState
+from pyliggghts.insert.distribution import Distribution
+from pyliggghts.insert.keywords import ArgReader
+from pyliggghts.insert.random import ParkMiller
+from pyliggghts.insert.templates import sphere_mass
+
+REGION_SEED_OFFSET = 12  # the region generator restarts from insert seed + 12
+FOUR_THIRDS_PI = 4.0 * math.pi / 3.0
+
+GENERAL_KEYWORDS = (
+    "seed", "distributiontemplate", "verbose", "maxattempt", "insert_every", "start",
+    "overlapcheck", "all_in", "random_distribute", "compress_tags", "vel", "omega",
+)
+PACK_KEYWORDS = (
+    "region", "volumefraction_region", "particles_in_region", "mass_in_region",
+    "check_dist_from_subdomain_border", "ntry_mc",
+)
+
+
+# ---- configuration ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class InsertOptions:
+    """The keywords every insertion fix shares (LIGGGHTS defaults)."""
+
+    seed: int
+    distribution: str
+    maxattempt: int = 50
+    insert_every: int = 0  # 0 = once
+    start: int | None = None  # first event step; None = the step after the definition
+    overlapcheck: bool = True
+    all_in: bool = False
+    exact: bool = True  # random_distribute exact | uncorrelated
+    compress_tags: bool = False
+    verbose: bool = False
+    vel_style: str = "constant"  # constant | uniform | gaussian
+    vel: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    vel_spread: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    omega: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class PackTarget:
+    """What insert/pack fills the region to: mode is 'particles' | 'volumefraction' | 'mass'."""
+
+    region: str
+    mode: str
+    value: float
+    ntry_mc: int = 100000
+    check_dist_from_subdomain_border: bool = True
+
+
+@dataclass
+class InsertReport:
+    """What one insertion event did, with the log lines LIGGGHTS would print."""
+
+    step: int
+    requested: int
+    inserted: int
+    mass: float
+    total_inserted: int
+    total_mass: float
+    lines: list[str] = field(default_factory=list)
+
+    @property
+    def complete(self) -> bool:
+        return self.inserted >= self.requested
+
+
+def read_general_keywords(reader: ArgReader, stop: tuple[str, ...]) -> InsertOptions:
+    """Generic insert keywords up to the first one in `stop` (the style's own keywords)."""
+    opts: dict = {}
+    while reader.more() and reader.peek() not in stop:
+        word = reader.next("keyword")
+        key = word.text
+        if key == "seed":
+            opts["seed"] = reader.seed("seed")
+        elif key == "distributiontemplate":
+            opts["distribution"] = reader.next(key).text
+        elif key == "maxattempt":
+            opts["maxattempt"] = reader.int_(key, minimum=1)
+        elif key == "insert_every":
+            if reader.peek() == "once":
+                reader.next(key)
+                opts["insert_every"] = 0
+            else:
+                opts["insert_every"] = reader.int_(key, minimum=1)
+        elif key == "start":
+            opts["start"] = reader.int_(key, minimum=0)
+        elif key in ("overlapcheck", "all_in", "compress_tags", "verbose"):
+            opts[key] = reader.yes_no(key)
+        elif key == "random_distribute":
+            opts["exact"] = reader.choice(key, ("exact", "uncorrelated")) == "exact"
+        elif key == "vel":
+            style = reader.choice(key, ("constant", "uniform", "gaussian"))
+            opts["vel_style"] = style
+            opts["vel"] = tuple(reader.float_(f"vel {style}") for _ in range(3))
+            if style != "constant":
+                opts["vel_spread"] = tuple(reader.float_(f"vel {style}") for _ in range(3))
+        elif key == "omega":
+            reader.choice(key, ("constant",))
+            opts["omega"] = tuple(reader.float_("omega constant") for _ in range(3))
+        else:
+            raise reader.unknown(word, GENERAL_KEYWORDS + stop)
+    for needed in ("seed", "distribution"):
+        if needed not in opts:
+            name = "distributiontemplate" if needed == "distribution" else needed
+            raise reader.error(f"missing required keyword '{name}'", reader.command.args[2])
+    return InsertOptions(**opts)
+
+
+def lookup_distribution(reader: ArgReader, fixes: Mapping[str, object], fix_id: str) -> Distribution:
+    found = fixes.get(fix_id)
+    if not isinstance(found, Distribution):
+        word = next((w for w in reader.args if w.text == fix_id), None)
+        kind = "is not a particledistribution/discrete" if found is not None else "does not exist"
+        raise reader.error(f"distributiontemplate '{fix_id}' {kind}", word)
+    return found
+
+
+def lookup_region(reader: ArgReader, regions: Mapping[str, object], region_id: str):
+    found = regions.get(region_id)
+    if found is None:
+        word = next((w for w in reader.args if w.text == region_id), None)
+        raise reader.error(f"region '{region_id}' does not exist", word)
+    return found
+
+
+# ---- region access ---------------------------------------------------------------------
+
+
+class RegionView:
+    """The region protocol of docs/architecture.md, with a fallback for region objects that
+    offer only `extent()`/`contains()` and a Block/Cylinder `shape` (spec §16.2)."""
+
+    def __init__(self, region) -> None:
+        self.region = region
+        self.id = getattr(region, "id", "?")
+
+    def bounding_box(self) -> tuple[np.ndarray, np.ndarray]:
+        if hasattr(self.region, "bounding_box"):
+            lo, hi = self.region.bounding_box()
+        else:
+            lo, hi = self.region.extent()
+        return np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+
+    def inside(self, x: np.ndarray) -> np.ndarray:
+        if hasattr(self.region, "inside"):
+            return np.asarray(self.region.inside(x), dtype=bool)
+        return np.asarray(self.region.contains(x), dtype=bool)
+
+    def near_surface(self, x: np.ndarray, cut) -> np.ndarray:
+        """Inside and closer than `cut` (scalar or per point) to the surface."""
+        if hasattr(self.region, "near_surface"):
+            return np.asarray(self.region.near_surface(x, cut), dtype=bool)
+        return _near_surface_of_shape(self.region, x, cut) & self.inside(x)
+
+
+def _near_surface_of_shape(region, x: np.ndarray, cut) -> np.ndarray:
+    shape = getattr(region, "shape", None)
+    if not getattr(region, "side_in", True) or shape is None:
+        raise NotImplementedError(f"region {getattr(region, 'id', '?')}: no near_surface test")
+    kind = type(shape).__name__
+    if kind == "Block":
+        lo, hi = np.asarray(shape.lo, float), np.asarray(shape.hi, float)
+        near = np.zeros(len(x), dtype=bool)
+        for k in range(3):
+            near |= (x[:, k] - lo[k] < cut) | (hi[k] - x[:, k] < cut)
+        return near
+    if kind == "Cylinder":
+        a, b = [k for k in range(3) if k != shape.axis]
+        d1 = x[:, a] - shape.c1
+        d2 = x[:, b] - shape.c2
+        rho = np.sqrt(d1 * d1 + d2 * d2)
+        along = x[:, shape.axis]
+        near = (rho > 0.0) & (shape.radius - rho < cut)
+        return near | (along - shape.lo < cut) | (shape.hi - along < cut)
+    raise NotImplementedError(f"region {region.id}: no near_surface test for {kind}")
+
+
+def mc_region_volume(region: RegionView, rng: ParkMiller, ntry: int, box_lo, box_hi,
+                     cut: float, all_in: bool) -> tuple[float, float]:
+    """Monte-Carlo region volume (spec §16.3), consuming 3·ntry region draws.
+
+    p = lo + u·(hi − lo) per axis over the region's bounding box; points outside the box
+    (inclusive bounds) are skipped; V_reg = (n_in/ntry)·V_bb with V_bb = (Δx·Δy)·Δz.
+    V_loc counts only points not within `cut` of the surface (all_in), then is rescaled so
+    that V_loc ← V_loc·(V_reg/V_loc). Returns (V_reg, V_loc).
+    """
+    lo, hi = region.bounding_box()
+    u = rng.uniforms(3 * ntry).reshape(ntry, 3)
+    p = lo + u * (hi - lo)
+    in_box = np.all((p >= box_lo) & (p <= box_hi), axis=1)
+    p = p[in_box]
+    inside = region.inside(p)
+    n_global = int(np.count_nonzero(inside))
+    if all_in:
+        n_local = int(np.count_nonzero(inside & ~region.near_surface(p, cut)))
+    else:
+        n_local = n_global
+    ext = hi - lo
+    v_bb = ext[0] * ext[1] * ext[2]
+    v_reg = (n_global / ntry) * v_bb
+    v_loc = (n_local / ntry) * v_bb
+    if v_loc > 0.0:
+        v_loc = v_loc * (v_reg / v_loc)
+    return v_reg, v_loc
+
+
+# ---- the event core --------------------------------------------------------------------
+
+
+class InsertFixBase:
+    """What insert/pack and insert/rate/region share: generators, schedule, the candidate
+    loop and appending atoms."""
+
+    style = "insert"
+
+    def __init__(self, id: str, group: str, options: InsertOptions, distribution: Distribution,
+                 region, step_defined: int = 0, group_bits: Mapping[str, int] | None = None) -> None:
+        self.id = id
+        self.group = group
+        self.options = options
+        self.distribution = distribution
+        self.region = RegionView(region)
+        self.step_defined = step_defined
+        self.first_step = options.start if options.start is not None else step_defined + 1
+        self.rng = ParkMiller(options.seed)
+        self.region_rng = ParkMiller(options.seed + REGION_SEED_OFFSET)
+        self.volume_region = 0.0
+        self.volume_local = 0.0
+        self.n_inserted = 0
+        self.mass_inserted = 0.0
+        self.events = 0
+        self._is_setup = False
+        self.mask = self._mask(group_bits or {"all": 0})
+
+    def _mask(self, group_bits: Mapping[str, int]) -> np.int32:
+        names = {"all", self.group, self.distribution.group,
+                 *(t.group for t in self.distribution.templates)}
+        bits = 0
+        for name in names:
+            if name in group_bits:
+                bits |= 1 << group_bits[name]
+        return np.int32(bits)
+
+    # ---- schedule ----------------------------------------------------------------------
+    def is_event(self, step: int) -> bool:
+        if step < self.first_step:
+            return False
+        if self.options.insert_every == 0:
+            return step == self.first_step
+        return (step - self.first_step) % self.options.insert_every == 0
+
+    @property
+    def ntry_mc(self) -> int:
+        return 100000
+
+    @property
+    def check_border(self) -> bool:
+        return True
+
+    def box_can_change(self, domain: Domain) -> bool:
+        return bool(domain.shrink_wrapped) or bool(getattr(domain, "box_change", False))
+
+    def compute_volume(self, domain: Domain) -> None:
+        """Region volume by Monte Carlo in the current box (region draws)."""
+        self.volume_region, self.volume_local = mc_region_volume(
+            self.region, self.region_rng, self.ntry_mc, np.asarray(domain.lo, float),
+            np.asarray(domain.hi, float), self.distribution.max_radius, self.options.all_in)
+
+    def setup(self, domain: Domain, step: int) -> list[str]:
+        """Run setup. The first time: reset the region generator to seed + 12 and measure the
+        region volume (3·ntry_mc draws). Returns the INFO lines LIGGGHTS prints."""
+        if self._is_setup:  # later runs: nothing is reset or redrawn, nothing printed
+            return []
+        self.region_rng.reset(self.options.seed + REGION_SEED_OFFSET)
+        self.compute_volume(domain)
+        self._is_setup = True
+        return [f"INFO: Resetting random generator for region {self.region.id}",
+                f"INFO: Particle insertion {self.id}: inserting every "
+                f"{self.options.insert_every} steps"]
+
+    # ---- one event ---------------------------------------------------------------------
+    def atoms_in_region(self, state: ParticleState) -> tuple[int, float, float]:
+        """(count, Σ((4π/3)·r)·r·r, Σm) of atoms whose centre is inside the region, in atom
+        order, summed left to right."""
+        if state.n == 0:
+            return 0, 0.0, 0.0
+        inside = self.region.inside(np.ascontiguousarray(state.x))
+        r = state.radius[inside]
+        volume = np.cumsum(FOUR_THIRDS_PI * r * r * r)[-1] if len(r) else 0.0
+        mass = np.cumsum(state.rmass[inside])[-1] if len(r) else 0.0
+        return int(np.count_nonzero(inside)), float(volume), float(mass)
+
+    def velocity(self) -> np.ndarray:
+        """Insertion velocity; uniform: v₀ + (Δv·2)·(u − 0.5), gaussian: v₀ + Δv·g (x, y, z)."""
+        o = self.options
+        if o.vel_style == "constant":
+            return np.array(o.vel)
+        if o.vel_style == "uniform":
+            return np.array([o.vel[k] + (o.vel_spread[k] * 2.0) * (self.rng.uniform() - 0.5)
+                             for k in range(3)])
+        return np.array([o.vel[k] + o.vel_spread[k] * self.rng.gaussian() for k in range(3)])
+
+    def candidate(self, radius: float, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """One call of the region's generator: draw x, y, z in [lo, hi] until the point is
+        inside (all_in: and not closer than `radius` to the surface)."""
+        rng = self.region_rng
+        ext = hi - lo
+        while True:
+            p = np.array([[lo[0] + rng.uniform() * ext[0],
+                           lo[1] + rng.uniform() * ext[1],
+                           lo[2] + rng.uniform() * ext[2]]])
+            if not self.region.inside(p)[0]:
+                continue
+            if self.options.all_in and self.region.near_surface(p, radius)[0]:
+                continue
+            return p[0]
+
+    def insert(self, step: int, state: ParticleState, domain: Domain, n: int, maxtry: int,
+               reason: str) -> InsertReport | None:
+        """Steps 3–6 of an event with n particles wanted and at most maxtry tries."""
+        o = self.options
+        if self.box_can_change(domain):
+            self.compute_volume(domain)
+        if not o.exact and self.volume_region > 0.0:
+            n = int((self.volume_local / self.volume_region) * n + self.rng.uniform())
+        which, radius, density = self.distribution.generate(n, o.exact)
+        wanted = len(which)
+        if wanted == 0:
+            return None
+        self.events += 1
+
+        box_lo, box_hi = np.asarray(domain.lo, float), np.asarray(domain.hi, float)
+        reg_lo, reg_hi = self.region.bounding_box()
+        lo, hi = np.maximum(reg_lo, box_lo), np.minimum(reg_hi, box_hi)
+        # partners for the overlap test: existing atoms, then this event's
+        x_all = np.empty((state.n + wanted, 3))
+        r_all = np.empty(state.n + wanted)
+        x_all[: state.n] = state.x
+        r_all[: state.n] = state.radius
+        count = state.n
+        positions = np.empty((wanted, 3))
+        velocities = np.empty((wanted, 3))
+        placed = 0
+        ntry = 0
+        border = o.overlapcheck and self.check_border
+        for k in range(wanted):
+            r = radius[k]
+            accepted = False
+            while ntry < maxtry and not accepted:
+                while True:
+                    p = self.candidate(r, lo, hi)
+                    ntry += 1
+                    if ntry >= maxtry or not (border and _dist_to_box(p, box_lo, box_hi) < r):
+                        break
+                if ntry >= maxtry:
+                    break
+                v = self.velocity()
+                if o.overlapcheck and count:
+                    d = x_all[:count] - p
+                    dist2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+                    reach = r_all[:count] + r
+                    if np.any(dist2 <= reach * reach):
+                        continue
+                accepted = True
+            if not accepted:
+                break
+            positions[placed] = p
+            velocities[placed] = v
+            x_all[count] = p
+            r_all[count] = r
+            count += 1
+            placed += 1
+
+        mass = self.append_atoms(state, which[:placed], positions[:placed], velocities[:placed],
+                                 radius[:placed], density[:placed])
+        self.n_inserted += placed
+        self.mass_inserted += mass
+        report = InsertReport(step, wanted, placed, mass, self.n_inserted, self.mass_inserted)
+        report.lines.append(f"INFO: Particle insertion {self.id}: inserted {placed} particle "
+                            f"templates (mass {mass:e}) at step {step}")
+        report.lines.append(f" - a total of {self.n_inserted} particle templates (mass "
+                            f"{self.mass_inserted:e}) inserted so far.")
+        if placed < wanted:
+            report.lines.append(
+                "WARNING: Particle insertion: Less insertions than requested "
+                f"({placed} of {wanted}: all {maxtry} tries (maxattempt {o.maxattempt}) used; "
+                f"{reason})")
+        return report
+
+    def append_atoms(self, state: ParticleState, which, x, v, radius, density) -> float:
+        """New atoms at the end of the arrays, ids max+1, max+2, ... in list order; returns
+        the inserted mass."""
+        n = len(which)
+        if n == 0:
+            return 0.0
+        types = np.array([self.distribution.templates[i].type for i in which], dtype=np.int32)
+        mass = sphere_mass(radius, density)
+        first = state.max_tag() + 1
+        state.append(n, tag=np.arange(first, first + n, dtype=np.int64), type=types,
+                     mask=self.mask, x=x, v=v, omega=np.array(self.options.omega),
+                     radius=radius, rmass=mass, density=density)
+        return float(np.cumsum(mass)[-1])
+
+
+def _dist_to_box(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
+    """Distance of p to the nearest of the six box faces, min |face − x|."""
+    return float(min(np.min(np.abs(p - lo)), np.min(np.abs(hi - p))))
+
+
+# ---- insert/pack -----------------------------------------------------------------------
+
+
+class InsertPack(InsertFixBase):
+    """`fix insert/pack`: fill `region` to a target at each event."""
+
+    style = "insert/pack"
+
+    def __init__(self, id, group, options: InsertOptions, target: PackTarget,
+                 distribution: Distribution, region, step_defined: int = 0,
+                 group_bits: Mapping[str, int] | None = None) -> None:
+        super().__init__(id, group, options, distribution, region, step_defined, group_bits)
+        self.target = target
+
+    @classmethod
+    def from_command(cls, command: Command, fixes: Mapping[str, object],
+                     regions: Mapping[str, object], step: int = 0,
+                     groups: Mapping[str, int] | None = None) -> "InsertPack":
+        """From `fix ID group insert/pack ...`; `fixes`/`regions` map ids to the objects
+        defined so far, `step` is the current timestep, `groups` maps group names to bits."""
+        words = command.args
+        reader = ArgReader(command, 3, f"fix {words[0].text if words else '?'} insert/pack")
+        options = read_general_keywords(reader, PACK_KEYWORDS)
+        target = read_pack_keywords(reader)
+        distribution = lookup_distribution(reader, fixes, options.distribution)
+        region = lookup_region(reader, regions, target.region)
+        return cls(words[0].text, words[1].text, options, target, distribution, region, step, groups)
+
+    @property
+    def ntry_mc(self) -> int:
+        return self.target.ntry_mc
+
+    @property
+    def check_border(self) -> bool:
+        return self.target.check_dist_from_subdomain_border
+
+    def maybe_insert(self, step: int, state: ParticleState, domain: Domain) -> InsertReport | None:
+        """Called in pre_exchange of every step; inserts if `step` is an event step.
+        Returns None when nothing was inserted (no event, or nothing missing)."""
+        if not self.is_event(step):
+            return None
+        t = self.target
+        count, volume, mass = self.atoms_in_region(state)
+        if t.mode == "particles":
+            n = int(t.value) - count
+            ratio = count / t.value
+            reason = f"{count} of {int(t.value)} particles were already in region {t.region}"
+        elif t.mode == "volumefraction":
+            goal = t.value * self.volume_region
+            n = int((goal - volume) / self.distribution.volume_expect + self.rng.uniform())
+            ratio = volume / goal if goal > 0.0 else 1.0
+            reason = f"volume fraction goal {t.value:g} of region {t.region} too dense to reach"
+        else:
+            n = int((t.value - mass) / self.distribution.mass_expect + self.rng.uniform())
+            ratio = mass / t.value
+            reason = f"mass goal {t.value:g} in region {t.region} too dense to reach"
+        n = max(n, 0)
+        ratio = min(max(ratio, 0.0), 1.0)
+        if ratio >= 1.0:
+            maxtry = n * self.options.maxattempt
+        else:
+            maxtry = int(float(n * self.options.maxattempt) / (1.0 - ratio))
+        if n == 0:
+            # the MC redo still happens when the box can change (step 3 precedes the split)
+            if self.box_can_change(domain):
+                self.compute_volume(domain)
+            return None
+        return self.insert(step, state, domain, n, maxtry,
+                           "the region is too full for the overlap check")
+
+
+def read_pack_keywords(reader: ArgReader) -> PackTarget:
+    opts: dict = {}
+    modes = []
+    while reader.more():
+        word = reader.next("keyword")
+        key = word.text
+        if key == "region":
+            opts["region"] = reader.next(key).text
+        elif key == "particles_in_region":
+            modes.append(("particles", float(reader.int_(key, minimum=1)), word))
+        elif key == "volumefraction_region":
+            vword = reader.args[reader.pos] if reader.more() else None
+            value = reader.float_(key)
+            if not 0.0 < value < 1.0:
+                raise reader.error(f"'{key}' must be between 0 and 1, got {value:g}", vword)
+            modes.append(("volumefraction", value, word))
+        elif key == "mass_in_region":
+            modes.append(("mass", reader.positive(key), word))
+        elif key == "ntry_mc":
+            opts["ntry_mc"] = reader.int_(key, minimum=1000)
+        elif key == "check_dist_from_subdomain_border":
+            opts[key] = reader.yes_no(key)
+        elif key in GENERAL_KEYWORDS:
+            raise reader.error(
+                f"unknown keyword '{key}' here: general insert keywords must come before the "
+                "insert/pack keywords (region, particles_in_region, volumefraction_region, "
+                "mass_in_region, ntry_mc, check_dist_from_subdomain_border)", word)
+        else:
+            raise reader.unknown(word, PACK_KEYWORDS)
+    if "region" not in opts:
+        raise reader.error("missing required keyword 'region'", reader.command.args[2])
+    if len(modes) != 1:
+        where = modes[1][2] if len(modes) > 1 else reader.command.args[2]
+        raise reader.error("exactly one of particles_in_region, volumefraction_region, "
+                           "mass_in_region must be given", where)
+    mode, value, _ = modes[0]
+    return PackTarget(mode=mode, value=value, **opts)
