@@ -1,0 +1,210 @@
+"""Binned granular half neighbour list (style bin, newton off) and the rebuild decision,
+in LIGGGHTS's exact order (spec §5.2, §11.2).
+
+The list is CSR: the partners of owned atom i are neighbors[first[i]:first[i+1]], all > i
+(ghosts have indices ≥ nlocal), in stencil order and, inside a bin, increasing index.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+def neighbor_cutoff(radius: np.ndarray, type_: np.ndarray, n_types: int, skin: float) -> float:
+    """cutneighmax = max over type pairs (I, J) of √((Rmax_I + Rmax_J)²) + skin, Rmax_T the
+    largest radius among the current atoms of type T (0 for types without atoms)."""
+    n_types = max(n_types, int(type_.max()) + 1 if len(type_) else 1)
+    rmax = np.zeros(n_types)
+    if len(radius):
+        np.maximum.at(rmax, type_, radius)
+    cut = 0.0
+    for a in range(n_types):
+        for b in range(n_types):
+            s = rmax[a] + rmax[b]
+            cut = max(cut, math.sqrt(s * s) + skin)
+    return cut
+
+
+@njit(cache=True, error_model="numpy")
+def neighbor_bin_grid(lo, hi, binsize, dimension):
+    """Neighbour bins: n_k = trunc(L_k·(1/binsize)) (≥ 1), width b_k = L_k/n_k, inverse 1/b_k.
+
+    Returns (nbin: int64[3], width: float64[3], bininv: float64[3]).
+    """
+    nbin = np.ones(3, np.int64)
+    width = np.empty(3)
+    bininv = np.empty(3)
+    inv = 1.0 / binsize
+    for k in range(3):
+        length = hi[k] - lo[k]
+        m = int(length * inv)
+        if k == 2 and dimension == 2:
+            m = 1
+        if m <= 0:
+            m = 1
+        nbin[k] = m
+        width[k] = length / m
+        bininv[k] = 1.0 / width[k]
+    return nbin, width, bininv
+
+
+@njit(cache=True, error_model="numpy")
+def _axis_distance(o, width):
+    if o > 0:
+        return (o - 1) * width
+    if o < 0:
+        return (o + 1) * width
+    return 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def make_stencil(width, cutneighmax, dimension):
+    """Full stencil: offsets (di, dj, dk), dk outer, dj middle, di inner, each in [−s_k, s_k]
+    with s_k = trunc(cut·(1/b_k)) (+1 if s_k·b_k < cut); an offset is kept if the closest
+    approach of the two bins, (Δx² + Δy²) + Δz², is < cut².
+
+    Returns int64[n_stencil, 3] (di, dj, dk).
+    """
+    s = np.zeros(3, np.int64)
+    for k in range(3):
+        sk = int(cutneighmax * (1.0 / width[k]))
+        if sk * width[k] < cutneighmax:
+            sk += 1
+        s[k] = sk
+    if dimension == 2:
+        s[2] = 0
+    cutsq = cutneighmax * cutneighmax
+    out = np.empty(((2 * s[0] + 1) * (2 * s[1] + 1) * (2 * s[2] + 1), 3), np.int64)
+    m = 0
+    for dk in range(-s[2], s[2] + 1):
+        for dj in range(-s[1], s[1] + 1):
+            for di in range(-s[0], s[0] + 1):
+                dx = _axis_distance(di, width[0])
+                dy = _axis_distance(dj, width[1])
+                dz = _axis_distance(dk, width[2])
+                if dx * dx + dy * dy + dz * dz < cutsq:
+                    out[m, 0] = di
+                    out[m, 1] = dj
+                    out[m, 2] = dk
+                    m += 1
+    return out[:m].copy()
+
+
+@njit(cache=True, error_model="numpy")
+def coord_to_bin(xk, lo, hi, nbin, bininv):
+    """Bin of one coordinate: inside [lo, hi) min(trunc((x−lo)·inv), n−1); at or above hi
+    trunc((x−hi)·inv) + n; below lo trunc((x−lo)·inv) − 1 (ghosts get bins outside the box)."""
+    if xk >= hi:
+        return int((xk - hi) * bininv) + nbin
+    if xk >= lo:
+        ib = int((xk - lo) * bininv)
+        return min(ib, nbin - 1)
+    return int((xk - lo) * bininv) - 1
+
+
+@njit(cache=True, error_model="numpy")
+def build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, skin, max_bins):
+    """Granular half list, newton off: for each owned i in index order, for each stencil offset,
+    for each atom j of that bin in increasing index, keep j if j > i and
+    (dx·dx + dy·dy) + dz·dz ≤ ((R_i + R_j) + skin)².
+
+    `x`: float64[ntotal, 3] (owned then ghosts). Returns (first: int64[nlocal + 1],
+    neighbors: int64[m], nbins_used); nbins_used < 0 means the bin grid would exceed max_bins.
+    """
+    bins = np.empty((ntotal, 3), np.int64)
+    bmin = np.zeros(3, np.int64)
+    bmax = np.zeros(3, np.int64)
+    for i in range(ntotal):
+        for k in range(3):
+            b = coord_to_bin(x[i, k], lo[k], hi[k], nbin[k], bininv[k])
+            bins[i, k] = b
+            if i == 0 or b < bmin[k]:
+                bmin[k] = b
+            if i == 0 or b > bmax[k]:
+                bmax[k] = b
+    first = np.zeros(nlocal + 1, np.int64)
+    if ntotal == 0:
+        return first, np.empty(0, np.int64), 0
+    mx = bmax[0] - bmin[0] + 1
+    my = bmax[1] - bmin[1] + 1
+    mz = bmax[2] - bmin[2] + 1
+    nb = mx * my * mz
+    if nb > max_bins:
+        return first, np.empty(0, np.int64), -1
+    head = np.full(nb, -1, np.int64)
+    nxt = np.empty(ntotal, np.int64)
+    # pushing at the head from the last index down links each bin in increasing index order
+    for i in range(ntotal - 1, -1, -1):
+        lin = ((bins[i, 2] - bmin[2]) * my + (bins[i, 1] - bmin[1])) * mx + (bins[i, 0] - bmin[0])
+        nxt[i] = head[lin]
+        head[lin] = i
+    cap = max(64, 8 * nlocal)
+    neighbors = np.empty(cap, np.int64)
+    m = 0
+    for i in range(nlocal):
+        xi = x[i, 0]
+        yi = x[i, 1]
+        zi = x[i, 2]
+        ri = radius[i]
+        for s in range(stencil.shape[0]):
+            bx = bins[i, 0] + stencil[s, 0] - bmin[0]
+            by = bins[i, 1] + stencil[s, 1] - bmin[1]
+            bz = bins[i, 2] + stencil[s, 2] - bmin[2]
+            if bx < 0 or bx >= mx or by < 0 or by >= my or bz < 0 or bz >= mz:
+                continue
+            j = head[(bz * my + by) * mx + bx]
+            while j >= 0:
+                if j > i:
+                    dx = xi - x[j, 0]
+                    dy = yi - x[j, 1]
+                    dz = zi - x[j, 2]
+                    rsq = dx * dx + dy * dy + dz * dz
+                    cut = (ri + radius[j]) + skin
+                    if rsq <= cut * cut:
+                        if m == cap:
+                            cap *= 2
+                            grown = np.empty(cap, np.int64)
+                            grown[:m] = neighbors[:m]
+                            neighbors = grown
+                        neighbors[m] = j
+                        m += 1
+                j = nxt[j]
+        first[i + 1] = m
+    return first, neighbors[:m].copy(), nb
+
+
+@njit(cache=True, error_model="numpy")
+def max_displacement_exceeds(x, xhold, n, trigger_sq):
+    """Rebuild check: any atom with (Δx·Δx + Δy·Δy) + Δz·Δz > trigger² since the last build."""
+    for i in range(n):
+        dx = x[i, 0] - xhold[i, 0]
+        dy = x[i, 1] - xhold[i, 1]
+        dz = x[i, 2] - xhold[i, 2]
+        if dx * dx + dy * dy + dz * dz > trigger_sq:
+            return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
+def brute_force_pairs(x, radius, nlocal, ntotal, skin):
+    """All (i, j > i) with r² ≤ ((R_i + R_j) + skin)², i owned: a test oracle, O(N²)."""
+    out = np.empty((max(16, nlocal * 8), 2), np.int64)
+    m = 0
+    for i in range(nlocal):
+        for j in range(i + 1, ntotal):
+            dx = x[i, 0] - x[j, 0]
+            dy = x[i, 1] - x[j, 1]
+            dz = x[i, 2] - x[j, 2]
+            cut = (radius[i] + radius[j]) + skin
+            if dx * dx + dy * dy + dz * dz <= cut * cut:
+                if m == out.shape[0]:
+                    grown = np.empty((2 * m, 2), np.int64)
+                    grown[:m] = out[:m]
+                    out = grown
+                out[m, 0] = i
+                out[m, 1] = j
+                m += 1
+    return out[:m].copy()
