@@ -1,0 +1,329 @@
+"""Execute a LIGGGHTS deck command by command onto a `System` (architecture.md, run contract).
+
+`Simulation` is the running deck: the System plus everything the interpreter keeps around
+it (variables, regions, computes, dumps, thermo, the log). Lines are read with
+`deck.source.read_deck`, substituted with `deck.parser.substitute` when they are reached,
+parsed with `deck.parser.parse_line` and dispatched through `handlers.HANDLERS`.
+Flow control (`include`, `jump`, `label`, `next`, `if`) works on a stack of files.
+
+Output follows LIGGGHTS 3.8: every input line is echoed to the log (default `echo log`),
+comments and blank lines included, with `&` continuations joined.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Callable, TextIO
+
+import numpy as np
+
+from pyliggghts.deck.commands import Command
+from pyliggghts.deck.errors import DeckError, SourceSpan, did_you_mean
+from pyliggghts.deck.parser import parse_line, substitute
+from pyliggghts.deck.source import LogicalLine, read_deck, read_text
+from pyliggghts.engine.system import System
+from pyliggghts.interp.variables import VariableError, VariableStore, evaluate_formula, format_immediate
+from pyliggghts.output import log as logout
+from pyliggghts.output.dump import DumpCustom
+from pyliggghts.output.thermo import Thermo
+
+
+class QuitDeck(Exception):
+    """`quit`: stop reading the deck (not an error)."""
+
+
+@dataclass
+class Frame:
+    """One file being read: its logical lines, the next one to run and the echo cursor."""
+
+    path: str
+    lines: list[LogicalLine]
+    raw: list[str]
+    pc: int = 0
+    echoed: int = 0  # physical lines (1-based count) already echoed
+
+
+@dataclass
+class Compute:
+    id: str
+    group: str
+    style: str
+    args: tuple[str, ...]
+    span: SourceSpan | None = None
+
+
+@dataclass
+class LostRecord:
+    count: int = 0
+    first_step: int | None = None
+    last_step: int | None = None
+
+    def add(self, count: int, step: int) -> None:
+        if count <= 0:
+            return
+        self.count += count
+        self.first_step = step if self.first_step is None else self.first_step
+        self.last_step = step
+
+
+class Simulation:
+    """A deck being run. Later the public Python API (`from_deck`, `command`, `run`)."""
+
+    def __init__(self, *, variables: dict | None = None, log_file: str | None = "log.liggghts",
+                 screen: TextIO | None = None, echo: str = "log", cwd: str | None = None,
+                 engine_run: Callable | None = None):
+        self.cwd = cwd or os.getcwd()
+        self.variables = VariableStore.from_command_line(variables)
+        log_path = None if log_file in (None, "none") else self._path(log_file)
+        self.out = logout.Output.open(log_path, screen, echo)
+        self.out.both(logout.BANNER + "\n")
+        self.engine_run = engine_run
+        self.frames: list[Frame] = []
+        self.skip_jump = False
+        self.reset()
+
+    # ---- state that `clear` resets ----------------------------------------------------
+    def reset(self) -> None:
+        self.system = System()
+        self.boundary = (("p", "p"),) * 3  # LAMMPS default until `boundary`
+        self.comm_cutoff = 0.0
+        self.regions: dict = {}
+        self.computes: dict[str, Compute] = {}
+        self.dumps: dict[str, DumpCustom] = {}
+        self.thermo = Thermo()
+        self.properties: dict[str, Command] = {}
+        self.pair_command: Command | None = None
+        self.lattice = None
+        self.soft_particles = False
+        self.hard_particles = False
+        self.dt_set = False
+        self.lost = LostRecord()
+        self.run_bounds_steps = (0, 0)
+        self.run_started = 0.0
+        self.last_stats = None
+
+    # ---- construction ------------------------------------------------------------------
+    @classmethod
+    def from_deck(cls, path: str, **kwargs) -> "Simulation":
+        return run_file(path, **kwargs)
+
+    def _path(self, name: str) -> str:
+        return name if os.path.isabs(name) else os.path.join(self.cwd, name)
+
+    # ---- read-only views ---------------------------------------------------------------
+    def _view(self, name: str) -> np.ndarray:
+        a = getattr(self.system.state, name)
+        a = a.view()
+        a.flags.writeable = False
+        return a
+
+    x = property(lambda self: self._view("x"))
+    v = property(lambda self: self._view("v"))
+    omega = property(lambda self: self._view("omega"))
+    f = property(lambda self: self._view("f"))
+    torque = property(lambda self: self._view("torque"))
+    radius = property(lambda self: self._view("radius"))
+    mass = property(lambda self: self._view("rmass"))
+    type = property(lambda self: self._view("type"))
+    id = property(lambda self: self._view("tag"))
+
+    @property
+    def step(self) -> int:
+        return self.system.step
+
+    @property
+    def natoms(self) -> int:
+        return self.system.state.n
+
+    # ---- executing text ----------------------------------------------------------------
+    def lookup(self, name: str) -> str:
+        """Replacement text of `$x`, `${name}` or `$(expr)` (KeyError if undefined)."""
+        try:
+            if name.startswith("$("):
+                return format_immediate(evaluate_formula(name[2:-1], self.variables, self))
+            text = self.variables.text(name, self)
+        except VariableError as exc:
+            raise DeckError.at(self.current_span, str(exc)) from None
+        if text is None:
+            raise KeyError(name)
+        return text
+
+    current_span: SourceSpan | None = None
+
+    def execute_line(self, line: LogicalLine) -> None:
+        self.current_span = line.span
+        line = substitute(line, self.lookup)
+        if not line.text.strip():
+            return
+        cmd = parse_line(line)
+        self.execute(cmd)
+
+    def execute(self, cmd: Command) -> None:
+        from pyliggghts.interp.handlers import HANDLERS
+
+        handler = HANDLERS.get(cmd.name)
+        if handler is None:
+            raise DeckError.at(cmd.span, f"unknown command '{cmd.name}'{did_you_mean(cmd.name, HANDLERS)}")
+        self.current_span = cmd.span
+        try:
+            handler(self, cmd)
+        except VariableError as exc:
+            raise DeckError.at(cmd.span, str(exc)) from None
+
+    def command(self, text: str) -> None:
+        """Run one command given as text (variables substituted, output to log/screen)."""
+        for line in read_deck("<command>", text=text):
+            self.out.echo(line.text)
+            self.execute_line(line)
+
+    def run(self, nsteps: int, **kwargs) -> None:
+        from pyliggghts.interp.handlers import do_run
+
+        do_run(self, nsteps, **kwargs)
+
+    # ---- files, echo and flow control --------------------------------------------------
+    def push_file(self, path: str, text: str | None = None) -> None:
+        if text is None:
+            text = read_text(path)
+        self.frames.append(Frame(path, read_deck(path, text=text), text.splitlines()))
+
+    def _echo_through(self, frame: Frame, last_line: int, joined: LogicalLine | None) -> None:
+        """Echo the physical lines up to `last_line`; the command's own lines as one joined line."""
+        first_of_command = joined.span.line if joined is not None else last_line + 1
+        while frame.echoed < min(first_of_command - 1, len(frame.raw)):
+            self.out.echo(frame.raw[frame.echoed].rstrip())
+            frame.echoed += 1
+        if joined is not None:
+            numbers = [n for n, _ in joined.sources] or [joined.span.line]
+            parts = []
+            for n in numbers:
+                text = frame.raw[n - 1].rstrip() if n - 1 < len(frame.raw) else ""
+                if n != numbers[-1] and text.endswith("&"):
+                    text = text[:-1]
+                parts.append(text)
+            self.out.echo("".join(parts))
+            frame.echoed = max(frame.echoed, numbers[-1])
+
+    def run_frames(self) -> None:
+        while self.frames:
+            frame = self.frames[-1]
+            if frame.pc >= len(frame.lines):
+                self._echo_through(frame, len(frame.raw), None)
+                self.frames.pop()
+                continue
+            line = frame.lines[frame.pc]
+            frame.pc += 1
+            self._echo_through(frame, line.span.line, line)
+            self.execute_line(line)
+
+    def jump(self, target: str, label: str | None, span: SourceSpan) -> None:
+        """`jump file|SELF [label]`: read `target` from its start, or from after `label`."""
+        if self.skip_jump:
+            self.skip_jump = False
+            return
+        current = self.frames[-1] if self.frames else None
+        if target == "SELF":
+            if current is None or current.path in ("<stdin>", "<text>", "<command>"):
+                if current is None:
+                    raise DeckError.at(span, "jump SELF needs a deck read from a file")
+                path, text = current.path, "\n".join(current.raw)
+            else:
+                path, text = current.path, None
+        else:
+            path, text = self._path(target), None
+        if current is not None:
+            self.frames.pop()
+        self.push_file(path, text)
+        frame = self.frames[-1]
+        if label is None:
+            return
+        for k, line in enumerate(frame.lines):
+            words = line.text.split()
+            if len(words) >= 2 and words[0] == "label" and words[1] == label:
+                frame.pc = k + 1
+                frame.echoed = line.span.line  # lines skipped while scanning are not echoed
+                return
+        raise DeckError.at(span, f"label '{label}' not found in '{path}'")
+
+    # ---- Environment protocol for formulas -----------------------------------------------
+    def thermo_keyword(self, name: str):
+        from pyliggghts.interp.handlers import thermo_value
+
+        return thermo_value(self, name)
+
+    def compute_value(self, ref: str, index: int | None, per_atom: bool):
+        from pyliggghts.interp.handlers import reference_value
+
+        return reference_value(self, ref, index, per_atom)
+
+    def atom_value(self, name: str):
+        from pyliggghts.output.dump import atom_column
+
+        if self.system.domain is None:
+            raise VariableError(f"atom value '{name}' used before the box exists")
+        return np.asarray(atom_column(self.system.state, self.system.domain, name), dtype=np.float64)
+
+    def group_function(self, name: str, args: list[str]):
+        from pyliggghts.interp.handlers import group_function
+
+        return group_function(self, name, args)
+
+    def run_bounds(self):
+        return self.run_bounds_steps
+
+    # ---- shutting down -------------------------------------------------------------------
+    def close(self) -> None:
+        for dump in self.dumps.values():
+            dump.close()
+        self.out.close()
+
+    def fail(self, message: str) -> None:
+        """Write an ERROR line, then close every dump and the log."""
+        self.out.both(logout.error_line(message, None))
+        self.close()
+
+
+def _report_failure(sim: Simulation, exc: BaseException) -> None:
+    if isinstance(exc, DeckError):
+        diag = exc.diagnostics[0] if exc.diagnostics else None
+        where = str(diag.span) if diag and diag.span else None
+        sim.out.both(logout.error_line(diag.message if diag else str(exc), where))
+    elif isinstance(exc, KeyboardInterrupt):
+        sim.out.both(logout.error_line(f"interrupted by the user at step {sim.system.step}", None))
+    else:
+        sim.out.both(logout.error_line(str(exc), f"step {getattr(exc, 'step', sim.system.step)}"))
+    sim.close()
+
+
+def _run(sim: Simulation, path: str, text: str | None) -> Simulation:
+    try:
+        sim.push_file(path, text)
+        sim.run_frames()
+    except QuitDeck:
+        pass
+    except BaseException as exc:
+        _report_failure(sim, exc)
+        raise
+    sim.close()
+    return sim
+
+
+def run_file(path, *, variables=None, log_file="log.liggghts", screen=sys.stdout, echo="log",
+             cwd=None, engine_run=None) -> Simulation:
+    """Run a deck like `liggghts -in path`; DeckError on bad input (outputs closed first)."""
+    path = os.fspath(path)
+    sim = Simulation(variables=variables, log_file=log_file, screen=screen, echo=echo, cwd=cwd,
+                     engine_run=engine_run)
+    return _run(sim, path if os.path.isabs(path) or cwd is None else os.path.join(cwd, path), None)
+
+
+def run_text(text: str, *, variables=None, log_file=None, screen=None, echo="log", cwd=None,
+             name="<text>", engine_run=None) -> Simulation:
+    """Run deck text (for tests and stdin); `jump SELF` re-reads the same text."""
+    sim = Simulation(variables=variables, log_file=log_file, screen=screen if screen is not None else io.StringIO(),
+                     echo=echo, cwd=cwd, engine_run=engine_run)
+    return _run(sim, name, text)

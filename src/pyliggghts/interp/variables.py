@@ -1,0 +1,498 @@
+"""Input-script variables (LIGGGHTS 3.8 `variable` command) and the LAMMPS expression evaluator.
+
+Styles: index, loop, string, getenv, equal, atom, delete (spec deck_conventions §2.2).
+`-var name v1 v2 ...` on the command line defines an index variable that a later
+`variable name index ...` line does not replace.
+
+Text substitution (`${name}`, `$x`) prints an equal-style value with %.15g (spec §17.1);
+an immediate `$(expr)` prints with %.20g. The evaluator follows LAMMPS's precedence
+table: unary > ^ > * / % > + - > comparisons > == != > && > ||, all left-associative,
+so `-2^2` is 4 and `2^3^2` is 64. Values are floats, or float64 arrays for atom style;
+every operation is one IEEE double operation in the written order.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from typing import Callable, Protocol
+
+import numpy as np
+
+
+class VariableError(Exception):
+    """A problem in a variable definition or formula (the interpreter adds file:line)."""
+
+
+class Environment(Protocol):
+    """What formulas can read from the running simulation."""
+
+    def thermo_keyword(self, name: str) -> float | None: ...
+    def compute_value(self, cid: str, index: int | None, per_atom: bool): ...
+    def atom_value(self, name: str) -> np.ndarray | None: ...
+    def group_function(self, name: str, args: list[str]) -> float: ...
+
+
+def format_equal(value) -> str:
+    """Text of an equal-style value in `${name}` substitution (%.15g)."""
+    return "%.15g" % float(value)
+
+
+def format_immediate(value) -> str:
+    """Text of an immediate `$(expr)` value (%.20g, as 3.8 prints it)."""
+    return "%.20g" % float(value)
+
+
+# ---- tokens ---------------------------------------------------------------------------
+
+_NUMBER = re.compile(r"(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_OPERATORS = ("&&", "||", "==", "!=", "<=", ">=", "<", ">", "+", "-", "*", "/", "%", "^", "!")
+
+# binary operator → precedence (higher binds tighter); LAMMPS variable.cpp order
+_BINARY = {"||": 1, "&&": 2, "==": 3, "!=": 3, "<": 4, "<=": 4, ">": 4, ">=": 4,
+           "+": 5, "-": 5, "*": 6, "/": 6, "%": 6, "^": 7}
+
+
+def _tokenize(text: str) -> list[tuple[str, str]]:
+    tokens = []
+    i = 0
+    while i < len(text):
+        c = text[i]
+        if c.isspace():
+            i += 1
+            continue
+        m = _NUMBER.match(text, i)
+        if m:
+            tokens.append(("num", m.group(0)))
+            i = m.end()
+            continue
+        m = _NAME.match(text, i)
+        if m:
+            tokens.append(("name", m.group(0)))
+            i = m.end()
+            continue
+        if c in "()[],":
+            tokens.append((c, c))
+            i += 1
+            continue
+        for op in _OPERATORS:
+            if text.startswith(op, i):
+                tokens.append(("op", op))
+                i += len(op)
+                break
+        else:
+            raise VariableError(f"Invalid syntax in variable formula '{text}' at '{text[i:]}'")
+    return tokens
+
+
+# ---- math functions -------------------------------------------------------------------
+
+
+def _per(fn_scalar, fn_array):
+    return lambda a: fn_array(a) if isinstance(a, np.ndarray) else fn_scalar(a)
+
+
+def _checked_sqrt(a):
+    if np.any(np.asarray(a) < 0.0):
+        raise VariableError("Sqrt of negative value in variable formula")
+    return np.sqrt(a) if isinstance(a, np.ndarray) else math.sqrt(a)
+
+
+def _checked_log(fn_scalar, fn_array, what):
+    def f(a):
+        if np.any(np.asarray(a) <= 0.0):
+            raise VariableError(f"{what} of zero/negative value in variable formula")
+        return fn_array(a) if isinstance(a, np.ndarray) else fn_scalar(a)
+    return f
+
+
+def _round(a):
+    # C's MYROUND: floor(a + 0.5)
+    return np.floor(a + 0.5) if isinstance(a, np.ndarray) else float(math.floor(a + 0.5))
+
+
+_UNARY_FUNCTIONS: dict[str, Callable] = {
+    "sqrt": _checked_sqrt,
+    "exp": _per(math.exp, np.exp),
+    "ln": _checked_log(math.log, np.log, "Log"),
+    "log": _checked_log(math.log10, np.log10, "Log"),
+    "abs": _per(math.fabs, np.abs),
+    "sin": _per(math.sin, np.sin),
+    "cos": _per(math.cos, np.cos),
+    "tan": _per(math.tan, np.tan),
+    "asin": _per(math.asin, np.arcsin),
+    "acos": _per(math.acos, np.arccos),
+    "atan": _per(math.atan, np.arctan),
+    "ceil": _per(lambda a: float(math.ceil(a)), np.ceil),
+    "floor": _per(lambda a: float(math.floor(a)), np.floor),
+    "round": _round,
+}
+
+_CONSTANTS = {"PI": math.pi}
+
+# thermo keywords a formula may name directly (others fall through to the environment)
+_GROUP_FUNCTIONS = {"count", "mass", "charge", "xcm", "vcm", "fcm", "bound", "gyration", "ke",
+                    "angmom", "torque", "inertia", "omega"}
+
+# per-atom vectors an atom-style formula may name
+ATOM_KEYWORDS = ("id", "mass", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "radius")
+
+
+def _truth(v):
+    return np.where(v, 1.0, 0.0) if isinstance(v, np.ndarray) else (1.0 if v else 0.0)
+
+
+def _binary(op: str, a, b):
+    arrays = isinstance(a, np.ndarray) or isinstance(b, np.ndarray)
+    if op == "+":
+        return a + b
+    if op == "-":
+        return a - b
+    if op == "*":
+        return a * b
+    if op == "/":
+        if np.any(np.asarray(b) == 0.0):
+            raise VariableError("Divide by 0 in variable formula")
+        return a / b
+    if op == "%":
+        if np.any(np.asarray(b) == 0.0):
+            raise VariableError("Modulo 0 in variable formula")
+        return np.fmod(a, b) if arrays else math.fmod(a, b)
+    if op == "^":
+        if np.any(np.asarray(b) == 0.0):
+            raise VariableError("Power by 0 in variable formula")
+        return np.power(a, b) if arrays else math.pow(a, b)
+    if op == "<":
+        return _truth(a < b)
+    if op == "<=":
+        return _truth(a <= b)
+    if op == ">":
+        return _truth(a > b)
+    if op == ">=":
+        return _truth(a >= b)
+    if op == "==":
+        return _truth(a == b)
+    if op == "!=":
+        return _truth(a != b)
+    if op == "&&":
+        return _truth((np.asarray(a) != 0.0) & (np.asarray(b) != 0.0)) if arrays else _truth(a != 0.0 and b != 0.0)
+    if op == "||":
+        return _truth((np.asarray(a) != 0.0) | (np.asarray(b) != 0.0)) if arrays else _truth(a != 0.0 or b != 0.0)
+    raise VariableError(f"unknown operator '{op}'")
+
+
+class _Parser:
+    """Precedence climbing over the token list; evaluates as it parses."""
+
+    def __init__(self, text: str, store: "VariableStore", env: Environment | None, per_atom: bool):
+        self.text = text
+        self.tokens = _tokenize(text)
+        self.pos = 0
+        self.store = store
+        self.env = env
+        self.per_atom = per_atom
+
+    def error(self, what: str = "") -> VariableError:
+        return VariableError(f"Invalid syntax in variable formula '{self.text}'" + (f": {what}" if what else ""))
+
+    def peek(self):
+        return self.tokens[self.pos] if self.pos < len(self.tokens) else (None, None)
+
+    def take(self, kind: str | None = None, value: str | None = None):
+        tok = self.peek()
+        if tok[0] is None or (kind and tok[0] != kind) or (value and tok[1] != value):
+            raise self.error(f"expected {value or kind}")
+        self.pos += 1
+        return tok
+
+    def parse(self):
+        if not self.tokens:
+            raise self.error("empty formula")
+        value = self.expression(0)
+        if self.pos != len(self.tokens):
+            raise self.error(f"unexpected '{self.peek()[1]}'")
+        return value
+
+    def expression(self, min_prec: int):
+        left = self.unary()
+        while True:
+            kind, op = self.peek()
+            if kind != "op" or op not in _BINARY or _BINARY[op] < min_prec:
+                return left
+            self.pos += 1
+            right = self.expression(_BINARY[op] + 1)  # left-associative
+            left = _binary(op, left, right)
+
+    def unary(self):
+        kind, op = self.peek()
+        if kind == "op" and op in ("-", "!"):
+            self.pos += 1
+            value = self.unary()
+            if op == "-":
+                return -value
+            return _truth(np.asarray(value) == 0.0) if isinstance(value, np.ndarray) else _truth(value == 0.0)
+        return self.primary()
+
+    def arguments(self) -> list[str]:
+        """Raw text of comma-separated arguments up to the matching ')'."""
+        self.take("(")
+        args, depth, current = [], 0, []
+        while True:
+            kind, val = self.take()
+            if kind == "(":
+                depth += 1
+            elif kind == ")":
+                if depth == 0:
+                    args.append(" ".join(current))
+                    return [a for a in args if a != ""] if args != [""] else []
+                depth -= 1
+            elif kind == "," and depth == 0:
+                args.append(" ".join(current))
+                current = []
+                continue
+            current.append(val)
+
+    def primary(self):
+        kind, val = self.take()
+        if kind == "num":
+            return float(val)
+        if kind == "(":
+            value = self.expression(0)
+            self.take(")")
+            return value
+        if kind != "name":
+            raise self.error(f"unexpected '{val}'")
+        nxt = self.peek()[0]
+        if val.startswith("v_"):
+            return self.store.evaluate(val[2:], self.env, per_atom=self.per_atom)
+        if val.startswith(("c_", "f_")):
+            index = None
+            if nxt == "[":
+                self.take("[")
+                index = int(self.take("num")[1])
+                self.take("]")
+            if self.env is None:
+                raise VariableError(f"'{val}' needs a running simulation")
+            return self.env.compute_value(val, index, self.per_atom)
+        if nxt == "(":
+            return self.function(val)
+        if val in _CONSTANTS:
+            return _CONSTANTS[val]
+        if self.per_atom and val in ATOM_KEYWORDS and self.env is not None:
+            return self.env.atom_value(val)
+        if self.env is not None:
+            value = self.env.thermo_keyword(val)
+            if value is not None:
+                return value
+        raise VariableError(f"Invalid thermo keyword '{val}' in variable formula")
+
+    def function(self, name: str):
+        if name in _UNARY_FUNCTIONS:
+            self.take("(")
+            value = self.expression(0)
+            self.take(")")
+            return _UNARY_FUNCTIONS[name](value)
+        if name == "atan2":
+            self.take("(")
+            y = self.expression(0)
+            self.take(",")
+            x = self.expression(0)
+            self.take(")")
+            return np.arctan2(y, x) if isinstance(y, np.ndarray) or isinstance(x, np.ndarray) else math.atan2(y, x)
+        if name in ("ramp", "stagger", "logfreq", "stride"):
+            return self.time_function(name)
+        if name in _GROUP_FUNCTIONS:
+            args = self.arguments()
+            if self.env is None:
+                raise VariableError(f"group function '{name}()' needs a running simulation")
+            return self.env.group_function(name, args)
+        raise VariableError(f"Invalid math/group function '{name}()' in variable formula")
+
+    def time_function(self, name: str):
+        self.take("(")
+        args = [self.expression(0)]
+        while self.peek()[0] == ",":
+            self.take(",")
+            args.append(self.expression(0))
+        self.take(")")
+        env = self.env
+        step = env.thermo_keyword("step") if env else 0.0
+        if name == "ramp":
+            begin, end = env.run_bounds() if env and hasattr(env, "run_bounds") else (0, 0)
+            delta = 0.0 if end == begin else (step - begin) / (end - begin)
+            return args[0] + delta * (args[1] - args[0])
+        if name == "stagger":
+            x, y = args
+            last = math.floor(step / x) * x
+            nxt = last + y
+            return nxt if nxt > step else last + x
+        if name == "logfreq":
+            return _logfreq(step, *args)
+        if name == "stride":
+            x, y, z = args
+            if step < x:
+                return x
+            if step < y:
+                offset = step - x
+                return x + (math.floor(offset / z) + 1) * z if x + (math.floor(offset / z) + 1) * z <= y else 1e300
+            return 1e300
+        raise self.error(name)
+
+
+def _logfreq(step, x, y, z):
+    """Next step in the sequence x, 2x, ..., yx, z·x, 2z·x, ... (LAMMPS logfreq)."""
+    if step < x:
+        return x
+    lower = x
+    while step >= z * lower:
+        lower *= z
+    multiple = math.floor(step / lower)
+    if multiple < y:
+        return (multiple + 1) * lower
+    return z * lower
+
+
+# ---- the store ------------------------------------------------------------------------
+
+
+@dataclass
+class Variable:
+    name: str
+    style: str  # index | loop | string | getenv | equal | atom
+    values: list[str]
+    which: int = 0
+    pad: int = 0  # loop pad width (0 = none)
+
+    def text(self) -> str:
+        return self.values[self.which]
+
+
+@dataclass
+class VariableStore:
+    """All variables of one interpreter. Command-line `-var` values are index variables."""
+
+    variables: dict[str, Variable] = field(default_factory=dict)
+
+    @classmethod
+    def from_command_line(cls, pairs: dict[str, object] | None) -> "VariableStore":
+        store = cls()
+        for name, value in (pairs or {}).items():
+            values = [str(v) for v in value] if isinstance(value, (list, tuple)) else [str(value)]
+            store.variables[name] = Variable(name, "index", values)
+        return store
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.variables
+
+    def define(self, name: str, style: str, args: list[str]) -> None:
+        """`variable name style args...` with LAMMPS's redefinition rules."""
+        if not re.fullmatch(r"[A-Za-z0-9_]+", name):
+            raise VariableError(f"Variable name '{name}' must have only alphanumeric characters or underscores")
+        old = self.variables.get(name)
+        if style == "delete":
+            self.variables.pop(name, None)
+            return
+        if old is not None and old.style != style:
+            raise VariableError(f"Cannot redefine variable '{name}' as a different style "
+                                f"(it is '{old.style}', this line says '{style}')")
+        if style in ("index", "loop") and old is not None:
+            return  # first definition (or -var) wins
+        if style == "index":
+            if not args:
+                raise VariableError("Illegal variable command: index needs at least one value")
+            self.variables[name] = Variable(name, style, list(args))
+        elif style == "loop":
+            self.variables[name] = self._loop(name, args)
+        elif style in ("string", "equal", "atom", "getenv"):
+            if len(args) != 1:
+                raise VariableError(f"Illegal variable command: {style} takes one argument (quote a formula with spaces)")
+            self.variables[name] = Variable(name, style, [args[0]])
+        elif style in ("world", "universe", "uloop"):
+            # one world only: these behave like the first value of an index variable
+            if not args:
+                raise VariableError(f"Illegal variable command: {style} needs a value")
+            self.variables[name] = Variable(name, "index" if style != "uloop" else "loop",
+                                            list(args) if style != "uloop" else [str(k) for k in range(1, int(args[0]) + 1)])
+        else:
+            raise VariableError(f"Unknown variable style '{style}' (choices: index, loop, string, getenv, equal, atom, delete)")
+
+    @staticmethod
+    def _loop(name: str, args: list[str]) -> Variable:
+        pad = 0
+        if args and args[-1] == "pad":
+            args = args[:-1]
+            pad = 1
+        try:
+            numbers = [int(a) for a in args]
+        except ValueError:
+            raise VariableError("Illegal variable loop command: bounds must be integers") from None
+        if len(numbers) == 1:
+            lo, hi = 1, numbers[0]
+        elif len(numbers) == 2:
+            lo, hi = numbers
+        else:
+            raise VariableError("Illegal variable loop command: use 'loop N' or 'loop N1 N2'")
+        if hi < lo or hi < 1:
+            raise VariableError("Invalid variable loop bounds")
+        width = len(str(hi)) if pad else 0
+        values = [str(k).zfill(width) for k in range(lo, hi + 1)]
+        return Variable(name, "loop", values, pad=width)
+
+    def next(self, names: list[str]) -> bool:
+        """`next a b ...`: advance; True when a list ran out (the variables are deleted)."""
+        exhausted = False
+        for name in names:
+            var = self.variables.get(name)
+            if var is None:
+                raise VariableError(f"Invalid variable '{name}' in next command")
+            if var.style not in ("index", "loop"):
+                raise VariableError(f"Invalid variable style '{var.style}' with next command")
+        for name in names:
+            var = self.variables[name]
+            var.which += 1
+            if var.which >= len(var.values):
+                exhausted = True
+                del self.variables[name]
+        return exhausted
+
+    def text(self, name: str, env: Environment | None) -> str | None:
+        """What `${name}` becomes, or None if there is no such variable."""
+        var = self.variables.get(name)
+        if var is None:
+            return None
+        if var.style in ("index", "loop", "string"):
+            return var.text()
+        if var.style == "getenv":
+            return os.environ.get(var.values[0], "")
+        if var.style == "equal":
+            return format_equal(self.evaluate(name, env))
+        raise VariableError(f"Variable '{name}' is atom-style: it cannot be substituted as text")
+
+    def evaluate(self, name: str, env: Environment | None, per_atom: bool = False):
+        """Numeric value of variable `name` (a float, or an array for atom style)."""
+        var = self.variables.get(name)
+        if var is None:
+            raise VariableError(f"Invalid variable name 'v_{name}' in variable formula")
+        if var.style == "atom":
+            if not per_atom:
+                raise VariableError(f"Atom-style variable '{name}' used in an equal-style formula")
+            return evaluate_formula(var.values[0], self, env, per_atom=True)
+        if var.style == "equal":
+            return evaluate_formula(var.values[0], self, env, per_atom=per_atom)
+        text = var.text() if var.style != "getenv" else os.environ.get(var.values[0], "")
+        try:
+            return float(text)
+        except ValueError:
+            return evaluate_formula(text, self, env, per_atom=per_atom)
+
+    def is_equal_style(self, name: str) -> bool:
+        var = self.variables.get(name)
+        return var is not None and var.style == "equal"
+
+
+def evaluate_formula(text: str, store: VariableStore, env: Environment | None, per_atom: bool = False):
+    """Value of a LAMMPS formula (float; float64[n] if per_atom and it reads atom data)."""
+    return _Parser(text, store, env, per_atom).parse()

@@ -1,0 +1,144 @@
+"""Screen and log file, shaped like LIGGGHTS 3.8 (spec deck_conventions §2.3).
+
+`Output` holds the two streams and the echo setting; messages go to both (`both`), to the
+screen only (`screen_only`: LIGGGHTS prints e.g. "Setting atom values ..." there but not in
+the log) or follow the echo setting (`echo`). The run summary (loop line, timing block,
+histograms, neighbour counters) is built by `run_summary`.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import TextIO
+
+VERSION = "Version LIGGGHTS-PUBLIC 3.8.0, pyliggghts 0.1.0"
+BANNER = f"LIGGGHTS ({VERSION})"
+
+
+def ctime(t: float | None = None) -> str:
+    """C ctime() text without the newline ('Sun Dec 13 07:12:43 2026')."""
+    return time.ctime(time.time() if t is None else t)
+
+
+@dataclass
+class Output:
+    """Screen + log + echo mode ('none' | 'screen' | 'log' | 'both')."""
+
+    screen: TextIO | None = None
+    log: TextIO | None = None
+    echo_mode: str = "log"
+    _owned_log: bool = field(default=False, repr=False)
+
+    @classmethod
+    def open(cls, log_file: str | None, screen: TextIO | None, echo: str = "log") -> "Output":
+        log = open(log_file, "w") if log_file and log_file != "none" else None
+        return cls(screen=screen, log=log, echo_mode=echo, _owned_log=log is not None)
+
+    def both(self, text: str) -> None:
+        for stream in (self.screen, self.log):
+            if stream is not None:
+                stream.write(text)
+
+    def screen_only(self, text: str) -> None:
+        if self.screen is not None:
+            self.screen.write(text)
+
+    def log_only(self, text: str) -> None:
+        if self.log is not None:
+            self.log.write(text)
+
+    def echo(self, line: str) -> None:
+        """Copy one input line to the streams the echo mode names."""
+        text = line.rstrip("\n") + "\n"
+        if self.echo_mode in ("screen", "both") and self.screen is not None:
+            self.screen.write(text)
+        if self.echo_mode in ("log", "both") and self.log is not None:
+            self.log.write(text)
+
+    def switch_log(self, path: str | None, append: bool = False) -> None:
+        """`log file [append]` / `log none`."""
+        self.close_log()
+        if path and path != "none":
+            self.log = open(path, "a" if append else "w")
+            self._owned_log = True
+
+    def flush(self) -> None:
+        for stream in (self.screen, self.log):
+            if stream is not None:
+                try:
+                    stream.flush()
+                except ValueError:
+                    pass
+
+    def close_log(self) -> None:
+        if self.log is not None and self._owned_log:
+            self.log.close()
+        self.log = None
+        self._owned_log = False
+
+    def close(self) -> None:
+        self.flush()
+        self.close_log()
+
+
+def histogram_block(label: str, value: float) -> str:
+    """One proc: ave = max = min = value; all counts in the first of ten bins."""
+    return ("%-11s%g ave %g max %g min\n" % (label + ":", value, value, value)
+            + "Histogram: 1 0 0 0 0 0 0 0 0 0\n")
+
+
+def loop_line(seconds: float, nsteps: int, natoms: int) -> str:
+    return "Loop time of %g on 1 procs for %d steps with %d atoms, finish time %s\n\n" % (
+        seconds, nsteps, natoms, ctime())
+
+
+def run_summary(seconds: float, nsteps: int, natoms: int, *, pair_time: float = 0.0,
+                neigh_time: float = 0.0, comm_time: float = 0.0, output_time: float = 0.0,
+                nghost: int = 0, neighbors: int = 0, builds: int = 0, dangerous: int = 0,
+                post: bool = True) -> str:
+    """The text LIGGGHTS prints after a run (without `post no` it is the full block)."""
+    out = [loop_line(seconds, nsteps, natoms)]
+    if not post:
+        return "".join(out)
+    other = seconds - pair_time - neigh_time - comm_time - output_time
+    total = seconds if seconds > 0 else 1.0
+    out.append("\n")
+    for name, t in (("Pair ", pair_time), ("Neigh", neigh_time), ("Comm ", comm_time),
+                    ("Outpt", output_time), ("Other", other)):
+        out.append("%s time (%%) = %g (%g)\n" % (name, t, t / total * 100.0))
+    out.append("\n")
+    out.append(histogram_block("Nlocal", natoms))
+    out.append(histogram_block("Nghost", nghost))
+    out.append(histogram_block("Neighs", neighbors))
+    out.append("\n")
+    out.append("Total # of neighbors = %d\n" % neighbors)
+    out.append("Ave neighs/atom = %g\n" % (neighbors / natoms if natoms else 0))
+    out.append("Neighbor list builds = %d\n" % builds)
+    out.append("Dangerous builds = %d\n" % dangerous)
+    return "".join(out)
+
+
+def setup_lines(memory_mbytes: float) -> str:
+    return "Setting up run at %s\n\nMemory usage per processor = %g Mbytes\n" % (ctime(), memory_mbytes)
+
+
+def lost_line(lost: int, first_step: int | None, last_step: int | None) -> str:
+    """pyliggghts's own closing note on particles that left the domain (silent in LIGGGHTS)."""
+    if lost == 0:
+        return "Lost atoms: none left the domain\n"
+    when = f"at step {first_step}" if first_step == last_step else f"between steps {first_step} and {last_step}"
+    return f"Lost atoms: {lost} particle{'s' if lost != 1 else ''} left the domain {when}\n"
+
+
+def error_line(message: str, where: str | None) -> str:
+    return f"ERROR: {message}" + (f" ({where})" if where else "") + "\n"
+
+
+def warning_line(message: str, where: str | None = None) -> str:
+    return f"WARNING: {message}" + (f" ({where})" if where else "") + "\n"
+
+
+def stdout() -> TextIO:
+    return sys.stdout
