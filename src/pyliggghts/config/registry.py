@@ -230,3 +230,23 @@ def history_layout(spec: ContactSpec) -> dict[str, slice]:
 
 def history_size(spec: ContactSpec) -> int:
     return sum(s.stop - s.start for s in history_layout(spec).values())
+
+# --------------------------------------------------------------------------------------
+# names LIGGGHTS 3.8 accepts that pyliggghts does not implement (yet): the checker answers
+# "not supported yet: ..." for them instead of "unknown ..." (liggghts -h, 3.8.0)
+# --------------------------------------------------------------------------------------
+
+UNSUPPORTED_SUBMODELS: dict[str, tuple[str, ...]] = {
+    "normal": ("edinburgh", "edinburgh/stiffness", "hooke/hysteresis", "luding", "thornton_ning"),
+    "tangential": ("tan_luding",),
+    "cohesion": ("easo/capillary/viscous", "washino/capillary/viscous"),
+    "rolling": ("luding",),
+    "surface": ("multicontact", "superquadric"),
+}
+
+# accepted by some 3.8 models, not implemented here (energy bookkeeping, heat sources)
+UNSUPPORTED_MODEL_KEYWORDS: tuple[str, ...] = (
+    "heating_normal_hertz", "heating_normal_hooke", "heating_tangential_history",
+    "heating_rolling_epsd", "heating_cohesion_sjkr", "computeDissipatedEnergy",
+    "computeElasticPotential", "elasticpotential", "dissipatedflag",
+)

@@ -34,3 +34,69 @@ class Command:
 
     def arg_texts(self) -> list[str]:
         return [a.text for a in self.args]
+
+
+# ---- typed commands (built by deck/transform.py from their own grammar rules) ------------
+# They are `Command`s (name "pair_style", "fix", ...; args = every word after the name), with
+# named views of the words whose position matters. Nothing is validated here.
+
+
+@dataclass(frozen=True)
+class PairStyle(Command):
+    """`pair_style STYLE args...`."""
+
+    @property
+    def style(self) -> Word | None:
+        return self.args[0] if self.args else None
+
+    @property
+    def style_args(self) -> tuple[Word, ...]:
+        return self.args[1:]
+
+
+@dataclass(frozen=True)
+class PairCoeff(Command):
+    """`pair_coeff I J [args]` (granular styles take `pair_coeff * *`)."""
+
+
+@dataclass(frozen=True)
+class FixCommand(Command):
+    """`fix ID GROUP STYLE args...`."""
+
+    @property
+    def fix_id(self) -> Word | None:
+        return self.args[0] if len(self.args) > 0 else None
+
+    @property
+    def group(self) -> Word | None:
+        return self.args[1] if len(self.args) > 1 else None
+
+    @property
+    def style(self) -> Word | None:
+        return self.args[2] if len(self.args) > 2 else None
+
+    @property
+    def style_args(self) -> tuple[Word, ...]:
+        return self.args[3:]
+
+
+@dataclass(frozen=True)
+class FixPropertyGlobal(FixCommand):
+    """`fix ID GROUP property/global NAME STYLE values...`."""
+
+    @property
+    def property_name(self) -> Word | None:
+        return self.args[3] if len(self.args) > 3 else None
+
+    @property
+    def property_style(self) -> Word | None:
+        return self.args[4] if len(self.args) > 4 else None
+
+    @property
+    def values(self) -> tuple[Word, ...]:
+        return self.args[5:]
+
+
+@dataclass(frozen=True)
+class FixWallGran(FixCommand):
+    """`fix ID GROUP wall/gran[/<2.x style>] args...`."""

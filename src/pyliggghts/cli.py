@@ -1,0 +1,198 @@
+"""`pyliggghts`: run a LIGGGHTS deck, or check it without running (`--check`, `-sr`).
+
+    pyliggghts [deck] [-in/-i F] [-var/-v NAME V...] [-log/-l F|none] [-screen/-sc F|none]
+               [-echo/-e none|screen|log|both] [-nocite/-nc] [--check | -sr | -skiprun]
+               [--version] [-h]
+
+The LIGGGHTS single-dash flags are parsed by hand (argparse cannot express `-var NAME V...`
+ending at the next dash word). Bad input prints `file:line:col: error: ...` with a caret and
+exits 2; Ctrl-C exits 130. The first positional word is reserved for later subcommands
+(compare, regress, translate, plot).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from dataclasses import dataclass, field
+
+from pyliggghts import __version__
+from pyliggghts.deck.errors import DeckError
+
+USAGE = """usage: pyliggghts [deck] [options]
+
+Run a LIGGGHTS 3.8 input script with the pyliggghts engine, or check it without running.
+
+options:
+  -in, -i FILE          read the deck from FILE (default: the positional deck, else stdin)
+  -var, -v NAME V...    define index-style variable NAME with values V... (repeatable)
+  -log, -l FILE|none    log file (default log.liggghts)
+  -screen, -sc FILE|none
+                        screen output (default: the terminal)
+  -echo, -e none|screen|log|both
+                        echo input lines (default log)
+  -nocite, -nc          accepted and ignored
+  -nonbuf               accepted and ignored
+  --check, -sr, -skiprun
+                        parse and validate everything up to each run; run nothing
+  --version             print the version and exit
+  -h, -help, --help     print this help and exit
+"""
+
+# LAMMPS-only options LIGGGHTS 3.8 does not have (deck_conventions §2.1)
+LAMMPS_ONLY = ("-restart2data", "-r2data", "-restart2dump", "-kokkos", "-k", "-package", "-pk", "-suffix",
+               "-sf", "-mpicolor", "-cite", "-mdi", "-partition", "-p", "-plog", "-pl", "-pscreen", "-ps",
+               "-reorder")
+
+
+class UsageError(Exception):
+    pass
+
+
+@dataclass
+class Options:
+    deck: str | None = None
+    variables: dict[str, list[str]] = field(default_factory=dict)
+    log: str | None = "log.liggghts"
+    screen: str | None = "-"
+    echo: str = "log"
+    check: bool = False
+    version: bool = False
+    help: bool = False
+
+
+def _value(argv: list[str], k: int, flag: str) -> str:
+    if k + 1 >= len(argv):
+        raise UsageError(f"option {flag} needs a value")
+    return argv[k + 1]
+
+
+def parse_args(argv: list[str]) -> Options:
+    opts = Options()
+    k = 0
+    while k < len(argv):
+        arg = argv[k]
+        if arg in ("-h", "-help", "--help"):
+            opts.help = True
+            k += 1
+        elif arg == "--version":
+            opts.version = True
+            k += 1
+        elif arg in ("--check", "-sr", "-skiprun"):
+            opts.check = True
+            k += 1
+        elif arg in ("-in", "-i"):
+            opts.deck = _value(argv, k, arg)
+            k += 2
+        elif arg in ("-var", "-v"):
+            name = _value(argv, k, arg)
+            values = []
+            k += 2
+            while k < len(argv) and not argv[k].startswith("-") or (k < len(argv) and not values
+                                                                     and argv[k].startswith("-")
+                                                                     and argv[k][1:2].isdigit()):
+                values.append(argv[k])
+                k += 1
+            if not values:
+                raise UsageError(f"option {arg} {name} needs at least one value")
+            opts.variables[name] = values
+        elif arg in ("-log", "-l"):
+            value = _value(argv, k, arg)
+            opts.log = None if value == "none" else value
+            k += 2
+        elif arg in ("-screen", "-sc"):
+            value = _value(argv, k, arg)
+            opts.screen = None if value == "none" else value
+            k += 2
+        elif arg in ("-echo", "-e"):
+            value = _value(argv, k, arg)
+            if value not in ("none", "screen", "log", "both"):
+                raise UsageError(f"-echo takes none, screen, log or both, not '{value}'")
+            opts.echo = value
+            k += 2
+        elif arg in ("-nocite", "-nc", "-nonbuf"):
+            k += 1
+        elif arg in LAMMPS_ONLY:
+            raise UsageError(f"option {arg} is not supported (LAMMPS-only or multi-partition)")
+        elif arg.startswith("-") and arg != "-":
+            raise UsageError(f"unknown option '{arg}' (see pyliggghts -h)")
+        else:
+            if opts.deck is not None:
+                raise UsageError(f"only one deck can be given (got '{opts.deck}' and '{arg}')")
+            opts.deck = arg
+            k += 1
+    return opts
+
+
+def _run_check(path: str, opts: Options, out, err) -> int:
+    from pyliggghts.deck.check import analyse
+
+    report = analyse(path, opts.variables)
+    for diagnostic in report.diagnostics:
+        print(diagnostic.render(), file=err)
+    if not report.ok:
+        n = len(report.errors)
+        print(f"{path}: {n} error{'s' if n != 1 else ''}", file=err)
+        return 2
+    print(f"{path}: OK", file=out)
+    for line in report.summary:
+        print("  " + line, file=out)
+    return 0
+
+
+def _run_deck(path: str, opts: Options) -> int:
+    from pyliggghts.interp.interpreter import run_file
+
+    screen = sys.stdout
+    handle = None
+    if opts.screen is None:
+        screen = None
+    elif opts.screen != "-":
+        handle = screen = open(opts.screen, "w")
+    try:
+        run_file(path, variables=opts.variables, log_file=opts.log, screen=screen, echo=opts.echo)
+    finally:
+        if handle is not None:
+            handle.close()
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        opts = parse_args(argv)
+    except UsageError as exc:
+        print(f"pyliggghts: error: {exc}", file=sys.stderr)
+        return 2
+    if opts.help:
+        print(USAGE, end="")
+        return 0
+    if opts.version:
+        print(f"pyliggghts {__version__}")
+        return 0
+    stdin_copy = None
+    try:
+        path = opts.deck
+        if path is None or path == "-":
+            # a deck from stdin gets a real file, so spans and the checker have a name to show
+            text = sys.stdin.read()
+            handle = tempfile.NamedTemporaryFile("w", suffix=".in", prefix="stdin-", delete=False)
+            with handle:
+                handle.write(text)
+            stdin_copy = path = handle.name
+        if opts.check:
+            return _run_check(path, opts, sys.stdout, sys.stderr)
+        return _run_deck(path, opts)
+    except DeckError as exc:
+        print(str(exc), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("pyliggghts: interrupted", file=sys.stderr)
+        return 130
+    finally:
+        if stdin_copy is not None:
+            try:
+                os.unlink(stdin_copy)
+            except OSError:
+                pass

@@ -1,0 +1,139 @@
+"""Logical line → Command through the Lark grammar, and textual variable substitution.
+
+The grammar (grammars/liggghts.lark) is loaded once, lazily, from the installed package
+(`pyliggghts/grammars/`, see pyproject's force-include) or, in the source layout, from the
+repository's top-level `grammars/`. Any Lark exception becomes a DeckError with a span.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.resources
+import os
+from pathlib import Path
+from typing import Callable
+
+from lark import Lark
+from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+
+from pyliggghts.deck.commands import Command
+from pyliggghts.deck.errors import DeckError, SourceSpan
+from pyliggghts.deck.source import LogicalLine, read_deck
+from pyliggghts.deck.transform import to_command
+
+GRAMMAR_NAME = "liggghts.lark"
+
+
+def grammar_text() -> str:
+    """The grammar source: package data first, then <repo>/grammars/ (PYTHONPATH=src layout)."""
+    try:
+        resource = importlib.resources.files("pyliggghts") / "grammars" / GRAMMAR_NAME
+        if resource.is_file():
+            return resource.read_text(encoding="utf-8")
+    except (FileNotFoundError, ModuleNotFoundError, NotADirectoryError):
+        pass
+    repo = Path(__file__).resolve().parents[3] / "grammars" / GRAMMAR_NAME
+    return repo.read_text(encoding="utf-8")
+
+
+@functools.lru_cache(maxsize=1)
+def grammar() -> Lark:
+    """The LALR parser for one logical line (built on first use, then reused)."""
+    return Lark(grammar_text(), parser="lalr", lexer="contextual", propagate_positions=True)
+
+
+def parse_line(line: LogicalLine) -> Command:
+    """Grammar parse of one (substituted) logical line → Command or typed subclass."""
+    try:
+        tree = grammar().parse(line.text)
+    except UnexpectedInput as exc:
+        offset = getattr(exc, "pos_in_stream", None) or 0
+        if isinstance(exc, UnexpectedToken) and exc.token is not None and exc.token.start_pos is not None:
+            offset = exc.token.start_pos
+            text = str(exc.token)
+        elif isinstance(exc, UnexpectedCharacters):
+            offset = exc.pos_in_stream
+            text = line.text[offset:offset + 1]
+        else:
+            text = line.text[offset:offset + 1]
+        if offset == len(line.text) - len(line.text.lstrip()):
+            message = f"a command must start with its name, not with {text!r}"
+        else:
+            message = f"cannot read {text!r} here"
+        raise DeckError.at(line.span_at(offset, offset + max(1, len(text))), message) from None
+    except LarkError as exc:  # pragma: no cover - any other lark failure still gets a span
+        raise DeckError.at(line.span, f"cannot parse this line ({exc.__class__.__name__})") from None
+    return to_command(tree, line)
+
+
+def _reference_end(text: str, k: int, span_of) -> tuple[int, str]:
+    """For a '$' at text[k]: (index after the reference, lookup key)."""
+    if k + 1 >= len(text) or text[k + 1].isspace():
+        raise DeckError.at(span_of(k, k + 1), "a '$' must be followed by a variable name")
+    nxt = text[k + 1]
+    if nxt == "{":
+        close = text.find("}", k + 2)
+        if close < 0:
+            raise DeckError.at(span_of(k, len(text)), "'${' without a closing '}'")
+        name = text[k + 2:close]
+        if not name or "$" in name or "{" in name:
+            raise DeckError.at(span_of(k, close + 1), f"invalid variable name {name!r} in '${{...}}'")
+        return close + 1, name
+    if nxt == "(":
+        depth = 0
+        for j in range(k + 1, len(text)):
+            if text[j] == "(":
+                depth += 1
+            elif text[j] == ")":
+                depth -= 1
+                if depth == 0:
+                    return j + 1, "$(" + text[k + 2:j] + ")"
+        raise DeckError.at(span_of(k, len(text)), "'$(' without a closing ')'")
+    return k + 2, nxt
+
+
+def substitute(line: LogicalLine, lookup: Callable[[str], str]) -> LogicalLine:
+    """Replace $x, ${name} and $(expr) outside quotes (deck_conventions §2.2).
+
+    One left-to-right pass; the inserted text is not scanned again. `lookup(name)` returns
+    the replacement or raises KeyError (→ DeckError "undefined variable 'name'");
+    `$(expr)` calls lookup("$(" + expr + ")"). Inserted characters take the position of the
+    `$` they replace, so carets still point into the original file.
+    """
+    text = line.text
+    if "$" not in text:
+        return line
+    out: list[str] = []
+    positions: list[tuple[int, int]] = []
+    quote = None
+    k = 0
+    while k < len(text):
+        ch = text[k]
+        if quote:
+            if ch == quote:
+                quote = None
+        elif ch in "\"'":
+            quote = ch
+        elif ch == "$":
+            end, name = _reference_end(text, k, line.span_at)
+            try:
+                value = lookup(name)
+            except KeyError:
+                shown = name if name.startswith("$(") else name
+                raise DeckError.at(line.span_at(k, end), f"undefined variable '{shown}'") from None
+            where = line.position(k)
+            out.append(value)
+            positions.extend([where] * len(value))
+            if len(value) > 1:  # so a word made of the value spans the whole reference
+                positions[-1] = line.position(end - 1)
+            k = end
+            continue
+        out.append(ch)
+        positions.append(line.position(k))
+        k += 1
+    return LogicalLine("".join(out), line.span, tuple(positions), line.sources)
+
+
+def parse_deck(path: str | os.PathLike) -> list[Command]:
+    """Every line of a file parsed statically (no substitution, `include` not followed)."""
+    return [parse_line(line) for line in read_deck(path)]
