@@ -828,6 +828,7 @@ def do_unfix(sim, cmd):
         sim.properties.pop(name, None)
 
 
+REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
 COMPUTE_STYLES = ("erotate/sphere", "ke", "property/atom", "reduce")
 PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "vy", "vz", "fx", "fy", "fz",
                  "omegax", "omegay", "omegaz", "tqx", "tqy", "tqz", "radius", "diameter", "density",
@@ -854,6 +855,9 @@ def do_compute(sim, cmd):
         if len(args) < 2:
             raise DeckError.at(cmd.span, "compute reduce needs a mode and at least one input")
         _choice(cmd.args[3], ("sum", "min", "max", "ave", "sumsq", "avesq"), "reduce mode")
+        for w in cmd.args[4:]:
+            if not w.text.startswith(("c_", "f_", "v_")):
+                _choice(w, REDUCE_INPUTS, "compute reduce input")
     sim.computes[cid] = Compute(cid, group, style, args, cmd.span)
 
 
@@ -1260,6 +1264,11 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
     sim.run_bounds_steps = (start, start + nsteps)
     if not hasattr(sim, "atimestep"):
         sim.atime, sim.atimestep = 0.0, 0
+    if pre or not getattr(sim, "has_run", False):
+        if s.pair is not None and s.neighbor.delay != 0:
+            sim.out.both(logout.warning_line("It is heavily recommended to use 'neigh_modify delay 0' with "
+                                             "granular pair styles", "./src/pair_gran.cpp:237"))
+    sim.has_run = True
     if pre:
         sim.out.both(logout.setup_lines(_memory_mbytes(sim)))
     sim.out.both(thermomod.header_line(sim.thermo.keywords) + "\n")
@@ -1270,8 +1279,11 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
     def output_setup():
         state["setup_done"] = True
         state["output_time"] += write_dumps(sim, force=True)
+        sim.in_run = False  # the first row's cpu is 0, as LIGGGHTS prints it
         sim.out.both(thermomod.row_line(sim.thermo.keywords, thermo_row(sim)) + "\n")
         sim.out.flush()
+        sim.in_run = True
+        sim.run_started = time.perf_counter()
 
     def on_step(step: int) -> None:
         lost = state["natoms"] - s.state.n
@@ -1295,7 +1307,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         sim.in_run = False
     if not state["setup_done"]:
         output_setup()
-    seconds = time.perf_counter() - sim.run_started
+    seconds = getattr(stats, "loop_time", 0.0) or time.perf_counter() - sim.run_started
     sim.last_stats = stats
     timings = getattr(stats, "timings", {}) or {}
     sim.out.both(logout.run_summary(
@@ -1360,24 +1372,22 @@ def do_print(sim, cmd):
 
 @handler("if")
 def do_if(sim, cmd):
+    """`if "c" then cmds... [elif "c" cmds...]... [else cmds...]` (3.8: no 'then' after elif)."""
     _need(cmd, 3, "if \"condition\" then \"command\" ...")
     args = cmd.args
-    k = 0
-    while k < len(args):
-        cond = _resubstitute(sim, args[k])
-        if args[k + 1].text != "then" if k + 1 < len(args) else True:
-            raise DeckError.at(args[k].span, "if: expected 'then' after the condition")
-        j = k + 2
-        commands = []
+    if args[1].text != "then":
+        raise DeckError.at(args[1].span, "Illegal if command: expected 'then' after the condition")
+    k, first = 0, 2
+    while True:
+        j = first
         while j < len(args) and args[j].text not in ("elif", "else"):
-            commands.append(args[j])
             j += 1
         try:
-            value = evaluate_formula(cond, sim.variables, sim)
+            value = evaluate_formula(_resubstitute(sim, args[k]), sim.variables, sim)
         except VariableError as exc:
             raise DeckError.at(args[k].span, str(exc)) from None
         if value != 0.0:
-            for c in commands:
+            for c in args[first:j]:
                 sim.command(c.text)
             return
         if j >= len(args):
@@ -1386,7 +1396,9 @@ def do_if(sim, cmd):
             for c in args[j + 1:]:
                 sim.command(c.text)
             return
-        k = j + 1
+        if j + 1 >= len(args):
+            raise DeckError.at(args[j].span, "Illegal if command: elif needs a condition")
+        k, first = j + 1, j + 2
 
 
 @handler("log")
