@@ -16,7 +16,7 @@ The same event core serves `insert/rate/region` (rate_region.py).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -93,13 +93,18 @@ class InsertReport:
         return self.inserted >= self.requested
 
 
-def read_general_keywords(reader: ArgReader, stop: tuple[str, ...]) -> InsertOptions:
-    """Generic insert keywords up to the first one in `stop` (the style's own keywords)."""
+def read_general_keywords(reader: ArgReader, stop: tuple[str, ...],
+                          extra: Mapping[str, Callable] | None = None) -> InsertOptions:
+    """Generic insert keywords up to the first one in `stop` (the style's own keywords).
+    `extra` maps further keywords of this section to readers `f(reader, word)`."""
     opts: dict = {}
+    extra = extra or {}
     while reader.more() and reader.peek() not in stop:
         word = reader.next("keyword")
         key = word.text
-        if key == "seed":
+        if key in extra:
+            extra[key](reader, word)
+        elif key == "seed":
             opts["seed"] = reader.seed("seed")
         elif key == "distributiontemplate":
             opts["distribution"] = reader.next(key).text
@@ -127,7 +132,7 @@ def read_general_keywords(reader: ArgReader, stop: tuple[str, ...]) -> InsertOpt
             reader.choice(key, ("constant",))
             opts["omega"] = tuple(reader.float_("omega constant") for _ in range(3))
         else:
-            raise reader.unknown(word, GENERAL_KEYWORDS + stop)
+            raise reader.unknown(word, GENERAL_KEYWORDS + tuple(extra) + stop)
     for needed in ("seed", "distribution"):
         if needed not in opts:
             name = "distributiontemplate" if needed == "distribution" else needed

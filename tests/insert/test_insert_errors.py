@@ -1,0 +1,109 @@
+"""Bad insertion commands give a DeckError at the offending word, naming the keyword."""
+
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from deckutil import DATA, BlockRegion, command_from_line, read_dump
+from pyliggghts.deck.errors import DeckError
+from pyliggghts.insert import Distribution, InsertPack, InsertRateRegion, ParticleTemplate
+
+TEMPLATE = "fix pts1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.005"
+DIST = "fix pdd1 all particledistribution/discrete 32452843 1 pts1 1.0"
+PACK = "fix ins all insert/pack seed 49979687 distributiontemplate pdd1 {} region ins {}"
+
+
+def fixes():
+    t = ParticleTemplate.from_command(command_from_line(TEMPLATE))
+    d = Distribution.from_command(command_from_line(DIST), {"pts1": t})
+    return {"pts1": t, "pdd1": d}
+
+
+REGIONS = {"ins": BlockRegion("ins", (-0.03, -0.03, 0.01), (0.03, 0.03, 0.05))}
+
+
+def error_of(line, build):
+    with pytest.raises(DeckError) as info:
+        build(command_from_line(line, "in.bad", 7))
+    return info.value
+
+
+def pack(cmd):
+    return InsertPack.from_command(cmd, fixes(), REGIONS)
+
+
+def test_non_prime_seed():
+    err = error_of(TEMPLATE.replace("15485863", "15485864"), ParticleTemplate.from_command)
+    d = err.diagnostics[0]
+    assert d.line == 7 and d.column == TEMPLATE.index("15485863") + 1
+    assert "random seed 15485864 must be a prime number > 10000" in d.message
+    assert "32452843" in d.hint
+
+
+def test_unknown_template_keyword_suggests_the_right_one():
+    err = error_of(TEMPLATE.replace("atom_type", "atomtype"), ParticleTemplate.from_command)
+    assert "unknown keyword 'atomtype' — did you mean 'atom_type'?" in str(err)
+
+
+def test_bad_radius_style():
+    err = error_of(TEMPLATE.replace("radius constant", "radius constnt"), ParticleTemplate.from_command)
+    assert "'radius' expects one of constant, uniform, gaussian, lognormal, got 'constnt'" in str(err)
+
+
+def test_distribution_needs_existing_templates():
+    err = error_of(DIST.replace("pts1", "pts9"), lambda c: Distribution.from_command(c, fixes()))
+    assert "particle template fix 'pts9' does not exist" in str(err)
+    err = error_of(DIST.replace(" 1 pts1", " 2 pts1"), lambda c: Distribution.from_command(c, fixes()))
+    assert "2 templates announced but only 1 template/weight pairs given" in str(err)
+
+
+def test_general_keyword_after_pack_keywords_is_rejected():
+    err = error_of(PACK.format("", "particles_in_region 20 random_distribute uncorrelated"), pack)
+    assert "unknown keyword 'random_distribute' here: general insert keywords must come before" in str(err)
+
+
+def test_pack_needs_exactly_one_target():
+    err = error_of(PACK.format("", ""), pack)
+    assert "exactly one of particles_in_region, volumefraction_region, mass_in_region" in str(err)
+    err = error_of(PACK.format("", "particles_in_region 5 mass_in_region 1.0"), pack)
+    assert "exactly one of" in str(err)
+
+
+def test_missing_region_and_distribution():
+    err = error_of(PACK.format("", "particles_in_region 5").replace("region ins", "region nowhere"), pack)
+    assert "region 'nowhere' does not exist" in str(err)
+    err = error_of(PACK.format("", "particles_in_region 5").replace("pdd1", "pts1"), pack)
+    assert "distributiontemplate 'pts1' is not a particledistribution/discrete" in str(err)
+
+
+def test_bad_values_name_their_keyword():
+    err = error_of(PACK.format("maxattempt many", "particles_in_region 5"), pack)
+    assert "'maxattempt' expects an integer, got 'many'" in str(err)
+    err = error_of(PACK.format("", "volumefraction_region 1.5"), pack)
+    assert "'volumefraction_region' must be between 0 and 1" in str(err)
+    err = error_of(PACK.format("vel constant 0 0", "particles_in_region 5"), pack)
+    assert "'vel constant' expects a number, got 'region'" in str(err)
+    err = error_of(PACK.format("", "particles_in_region 5 ntry_mc 10"), pack)
+    assert "'ntry_mc' must be >= 1000" in str(err)
+
+
+def test_rate_region_needs_count_and_rate():
+    line = "fix ins all insert/rate/region seed 49979687 distributiontemplate pdd1 {} insert_every 100 region ins"
+    build = lambda c: InsertRateRegion.from_command(c, fixes(), REGIONS, dt=1e-5)
+    assert "exactly one of 'nparticles' or 'mass'" in str(error_of(line.format("particlerate 10"), build))
+    assert "exactly one of 'particlerate' or 'massrate'" in str(error_of(line.format("nparticles 10"), build))
+    fix = build(command_from_line(line.format("nparticles INF particlerate 1000")))
+    assert fix.total_particles == float("inf") and fix.particles_per_event == 1000 * 100 * 1e-5
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs Debian's liggghts")
+def test_reference_dump_is_reproduced_by_liggghts(tmp_path):
+    deck = (DATA / "in.two").read_text().replace("dump.two", str(tmp_path / "dump.two"))
+    (tmp_path / "in.two").write_text(deck)
+    subprocess.run(["liggghts", "-in", "in.two", "-log", "none"], cwd=tmp_path,
+                   capture_output=True, check=True, timeout=60)
+    fresh = read_dump(tmp_path / "dump.two")[1]
+    assert np.array_equal(fresh, read_dump(DATA / "dump.two")[1])

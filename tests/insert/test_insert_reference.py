@@ -1,0 +1,121 @@
+"""Insertions bit-identical to LIGGGHTS 3.8 (id, type, radius, mass, x, v).
+
+Every deck under data/ was run with Debian's `liggghts`; dump.<name> holds its frames of the
+insertion steps (%.17g). The test builds the insertion fixes from the deck's own commands and
+inserts with our API. For repeated events the atoms already present are taken from the
+reference frame of the event step (their motion in between is the engine's business), and the
+reference velocities of new atoms include the final half-kick of gravity where the deck has it.
+"""
+
+import numpy as np
+import pytest
+
+from deckutil import DATA, load_deck, read_dump, state_from_rows, state_rows
+from pyliggghts.engine.state import ParticleState
+
+GRAVITY = {"cohesion": 9.81, "cohesion500": 9.81, "rate": 9.81, "rate2": 9.81}
+
+
+def kicked(rows: np.ndarray, dt: float, g: float) -> np.ndarray:
+    """v_z after nve/sphere's final half-kick with only gravity acting: v + (dtf/m)·(m·g_z)."""
+    out = rows.copy()
+    m = out[:, 3]
+    out[:, 9] = out[:, 9] + (0.5 * dt / m) * (m * (g * -1.0))
+    return out
+
+
+def replay(name: str):
+    """Yield (step, ours, reference) for the new atoms of each dumped insertion step."""
+    deck = load_deck(DATA / f"in.{name}")
+    frames = read_dump(DATA / f"dump.{name}")
+    fix = deck.inserters[0]
+    fix.setup(deck.domain, 0)
+    previous_max = 0
+    for step in sorted(frames):
+        ref = frames[step]
+        state = state_from_rows(ref[ref[:, 0] <= previous_max]) if previous_max else ParticleState()
+        # the steps in between are not events: nothing happens and nothing is drawn
+        assert fix.maybe_insert(step - 1, state, deck.domain) is None or step == 1
+        report = fix.maybe_insert(step, state, deck.domain)
+        got = state_rows(state)
+        new = got[:, 0] > previous_max
+        ours = got[new]
+        if name in GRAVITY:
+            ours = kicked(ours, deck.dt, GRAVITY[name])
+        yield step, ours, ref[ref[:, 0] > previous_max], report
+        previous_max = int(ref[:, 0].max()) if len(ref) else 0
+
+
+SINGLE = {
+    # name: atoms inserted by LIGGGHTS
+    "one": 20,        # one template, block region, all_in, overlap check
+    "two": 20,        # two templates 0.4/0.6 (exact split 11 + 9, large first)
+    "three": 37,      # three templates, vel uniform
+    "uncorr": 36,     # random_distribute uncorrelated
+    "cyly": 64,       # cylinder along y, volumefraction_region, vel gaussian, ntry_mc 20000
+    "cylzm": 96,      # cylinder along z, boundary m m m (MC volume redone at the event)
+    "massno": 36,     # mass_in_region, all_in no, region on two box faces (border redraw)
+    "nocheck": 60,    # overlapcheck no
+    "packing": 338,   # Tutorials_public/packing, first insertion
+}
+
+
+@pytest.mark.parametrize("name", sorted(SINGLE))
+def test_single_event_is_bit_identical(name):
+    (step, ours, ref, report), = list(replay(name))
+    assert step == 1
+    assert len(ref) == SINGLE[name]
+    assert report.inserted == len(ref)
+    assert np.array_equal(ours, ref)
+
+
+@pytest.mark.parametrize("name, counts", [
+    ("cohesion", {1: 250, 3001: 250, 6001: 250}),   # the cohesion tutorial, insert_every 3000
+    ("cohesion500", {1: 250, 501: 0, 1001: 50}),    # insert_every 500: refill only what fell out
+    ("rate", {1: 12, 101: 12, 201: 12, 301: 4, 401: 2, 501: 1, 601: 1, 701: 1}),
+    ("rate2", {1: 21, 151: 7, 301: 0, 451: 0, 601: 0, 751: 0, 901: 0}),
+])
+def test_repeated_events_are_bit_identical(name, counts):
+    seen = {}
+    for step, ours, ref, report in replay(name):
+        seen[step] = len(ref)
+        assert np.array_equal(ours, ref), f"step {step}"
+        assert (report.inserted if report else 0) == len(ref)
+    assert seen == counts
+
+
+def test_packing_tutorial_info_line_and_volume():
+    deck = load_deck(DATA / "in.packing")
+    fix = deck.inserters[0]
+    assert fix.setup(deck.domain, 0) == [
+        "INFO: Resetting random generator for region reg",
+        "INFO: Particle insertion ins: inserting every 0 steps",
+    ]
+    assert fix.volume_region == 0.0015000000000000002  # region = whole box: n_in = ntry_mc
+    report = fix.maybe_insert(1, ParticleState(), deck.domain)
+    assert report.lines == [
+        "INFO: Particle insertion ins: inserted 338 particle templates (mass 9.409175e-01) at step 1",
+        " - a total of 338 particle templates (mass 9.409175e-01) inserted so far.",
+    ]
+    assert fix.setup(deck.domain, 1) == []  # a later run resets nothing
+
+
+def test_shortfall_reports_why():
+    reports = {step: rep for step, _, _, rep in replay("rate")}
+    assert reports[301].inserted == 4 and reports[301].requested == 12
+    assert reports[301].lines[2].startswith("WARNING: Particle insertion: Less insertions than requested (4 of 12")
+    assert "600 tries" in reports[301].lines[2]
+
+
+def test_without_the_mc_redo_the_positions_differ():
+    # negative control: with m m m the event redoes the MC volume; skipping it shifts the stream
+    deck = load_deck(DATA / "in.cylzm")
+    fix = deck.inserters[0]
+    fix.setup(deck.domain, 0)
+    fix.box_can_change = lambda domain: False
+    state = ParticleState()
+    fix.maybe_insert(1, state, deck.domain)
+    ref = read_dump(DATA / "dump.cylzm")[1]
+    got = state_rows(state)
+    n = min(len(got), len(ref))
+    assert not np.array_equal(got[:n, 4:7], ref[:n, 4:7])
