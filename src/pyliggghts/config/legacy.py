@@ -142,7 +142,7 @@ def legacy_spec(style: Word, words: Sequence[Word], problems) -> ContactSpec | N
             hint = f"'{style.text}' already names its model; the 3.x syntax is 'pair_style gran model ...'"
         problems.error(word.span, f"unknown keyword '{word.text}' for pair_style {style.text}"
                                   f"{did_you_mean(word.text, LEGACY_KEYWORDS)}", hint)
-        k += 1
+        k += 2 if k + 1 < len(words) and words[k + 1].text not in LEGACY_KEYWORDS else 1
     finish_legacy(style, chosen, options, problems)
     spec = spec_from_choices(chosen) if chosen else None
     return spec.with_options(**options) if spec else None

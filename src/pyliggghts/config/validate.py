@@ -208,6 +208,8 @@ def _skip_value(words: Sequence[Word], k: int) -> int:
 
 def _spec_3x(words: Sequence[Word], problems: Problems) -> ContactSpec | None:
     chosen, k = parse_selectors(words, problems, "pair_style gran")
+    if k == 0:
+        return None  # no 'model' first: the rest cannot be read in order
     options: dict[str, bool] = {}
     while k < len(words):
         word = words[k]
@@ -299,20 +301,23 @@ def _parse_primitive(cmd: Command, words: Sequence[Word], k: int, n_types: int, 
         span = words[k].span if k < len(words) else _end_span(cmd)
         problems.error(span, f"Fix wall/gran (id {fix_id}): expecting keyword 'type'",
                        "e.g. primitive type 1 zplane 0.0")
-        return None, None, k
-    if k + 1 >= len(words):
+        if k >= len(words) or words[k].text not in PLANES + CYLINDERS:
+            return None, None, k
+        # the geometry follows directly: read it, so its words raise no further errors
+    elif k + 1 >= len(words):
         problems.error(words[k].span, "'type' needs the wall's material type")
         return None, None, k + 1
-    try:
-        t = parse_int(words[k + 1], "the wall type")
-        if not 1 <= t <= n_types:
-            problems.error(words[k + 1].span, f"Fix wall/gran (id {fix_id}): 1 <= type <= max type as "
-                                              f"defined in create_box ({n_types}) required, got {t}")
-        else:
-            wall_type = t - 1
-    except DeckError as exc:
-        problems.extend(exc)
-    k += 2
+    else:
+        try:
+            t = parse_int(words[k + 1], "the wall type")
+            if not 1 <= t <= n_types:
+                problems.error(words[k + 1].span, f"Fix wall/gran (id {fix_id}): 1 <= type <= max type as "
+                                                  f"defined in create_box ({n_types}) required, got {t}")
+            else:
+                wall_type = t - 1
+        except DeckError as exc:
+            problems.extend(exc)
+        k += 2
     if k >= len(words):
         problems.error(_end_span(cmd), "primitive wall needs a geometry",
                        f"choices: {', '.join(PLANES + CYLINDERS)}")
@@ -326,7 +331,10 @@ def _parse_primitive(cmd: Command, words: Sequence[Word], k: int, n_types: int, 
         problems.error(kind.span, f"unknown primitive wall '{kind.text}'"
                                   f"{did_you_mean(kind.text, PLANES + CYLINDERS)}",
                        f"choices: {', '.join(PLANES + CYLINDERS)}")
-        return wall_type, None, k + 1
+        k += 1
+        while k < len(words) and _FLOAT.match(words[k].text):  # its numbers
+            k += 1
+        return wall_type, None, k
     args = words[k + 1:k + 1 + need]
     if len(args) < need:
         problems.error(kind.span, f"'{kind.text}' needs {need} number{'s' if need > 1 else ''} "
@@ -367,6 +375,8 @@ def wall_from_fix(cmd: Command, n_types: int):
         chosen, k = legacy.legacy_choices(style, problems, wall=True)
     else:
         chosen, k = parse_selectors(words, problems, "fix wall/gran")
+        if k == 0:
+            problems.raise_if_any()
     options: dict[str, bool] = {}
     wall_type = geometry = shear = None
     seen_primitive = False
@@ -454,9 +464,9 @@ def example_line(name: str, n_types: int, fix_id: str = "m") -> str:
 def _youngs_limits(units: str, soft: bool, hard: bool):
     """(lower, upper, unit label) of the 3.8 youngsModulus check, None for no check."""
     if units == "si":
-        return (None if soft else 5e6), (None if hard else 1e9), "SI"
+        return (None if soft else (5e6, "5e6")), (None if hard else (1e9, "1e9")), "SI"
     if units == "cgs":
-        return (None if soft else 5e7), (None if hard else 1e10), "CGS"
+        return (None if soft else (5e7, "5e7")), (None if hard else (1e10, "1e10")), "CGS"
     return None, None, ""
 
 
@@ -468,10 +478,10 @@ def _range_problems(name: str, values: np.ndarray, words: Sequence[Word], units:
     for idx, v in enumerate(values.ravel()):
         message = None
         if name == "youngsModulus":
-            if lo is not None and v < lo:
-                message = f"youngsModulus >= {lo:g} required for {label} units (use command 'soft_particles yes' to override)"
-            elif hi is not None and v > hi:
-                message = f"youngsModulus <= {hi:g} required for {label} units (use command 'hard_particles yes' to override)"
+            if lo is not None and v < lo[0]:
+                message = f"youngsModulus >= {lo[1]} required for {label} units (use command 'soft_particles yes' to override)"
+            elif hi is not None and v > hi[0]:
+                message = f"youngsModulus <= {hi[1]} required for {label} units (use command 'hard_particles yes' to override)"
         elif name == "poissonsRatio" and (v < 0 or v > 0.5):
             message = "0 <= poissonsRatio <= 0.5 required"
         elif name == "coefficientRestitution" and (v <= 0.05 or v > 1):

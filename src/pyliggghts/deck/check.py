@@ -290,6 +290,7 @@ class Checker:
         self.variables: dict[str, _Variable] = {k: _Variable("index", v[0] if v else "")
                                                 for k, v in self.cli_variables.items()}
         self.include_depth = 0
+        self.misspelt: set[str] = set()  # commands the user probably meant (no cascades)
         self.reset()
 
     def reset(self) -> None:
@@ -412,6 +413,8 @@ class Checker:
         problem = command_problem(cmd)
         if problem is not None:
             self.add(problem)
+            if cmd.name not in LIGGGHTS_COMMANDS:
+                self.misspelt.add(suggest(cmd.name, LIGGGHTS_COMMANDS) or cmd.name)
             if cmd.name == "fix" and len(cmd.args) >= 1:
                 self.fixes[cmd.args[0].text] = "?"
             return
@@ -593,6 +596,8 @@ def _pair_style(ch: Checker, cmd: Command) -> None:
 
 def _pair_coeff(ch: Checker, cmd: Command) -> None:
     if ch.pair is None:
+        if "pair_style" in ch.misspelt:
+            return  # the misspelt pair_style line has its own error
         raise DeckError.at(cmd.span, "pair_coeff before pair_style", "define pair_style first")
     if len(cmd.args) < 2:
         raise DeckError.at(cmd.span, "pair_coeff needs two atom types (granular styles: pair_coeff * *)")
