@@ -13,7 +13,7 @@ import pytest
 from deckutil import DATA, load_deck, read_dump, state_from_rows, state_rows
 from pyliggghts.engine.state import ParticleState
 
-GRAVITY = {"cohesion": 9.81, "cohesion500": 9.81, "rate": 9.81, "rate2": 9.81}
+GRAVITY = {"fewrep": 9.81, "cohesion": 9.81, "cohesion500": 9.81, "rate": 9.81, "rate2": 9.81}
 
 
 def kicked(rows: np.ndarray, dt: float, g: float) -> np.ndarray:
@@ -56,6 +56,7 @@ SINGLE = {
     "cylzm": 96,      # cylinder along z, boundary m m m (MC volume redone at the event)
     "massno": 36,     # mass_in_region, all_in no, region on two box faces (border redraw)
     "nocheck": 60,    # overlapcheck no
+    "nocheckface": 60,  # overlapcheck no, all_in no, region on three box faces (no border redraw)
     "packing": 338,   # Tutorials_public/packing, first insertion
 }
 
@@ -72,6 +73,8 @@ def test_single_event_is_bit_identical(name):
 @pytest.mark.parametrize("name, counts", [
     ("cohesion", {1: 250, 3001: 250, 6001: 250}),   # the cohesion tutorial, insert_every 3000
     ("cohesion500", {1: 250, 501: 0, 1001: 50}),    # insert_every 500: refill only what fell out
+    # insert/pack short of tries at every event (maxattempt 3), partly filled region later
+    ("fewrep", {1: 54, 201: 14, 401: 9, 601: 4}),
     ("rate", {1: 12, 101: 12, 201: 12, 301: 4, 401: 2, 501: 1, 601: 1, 701: 1}),
     ("rate2", {1: 21, 151: 7, 301: 0, 451: 0, 601: 0, 751: 0, 901: 0}),
 ])
@@ -119,3 +122,49 @@ def test_without_the_mc_redo_the_positions_differ():
     got = state_rows(state)
     n = min(len(got), len(ref))
     assert not np.array_equal(got[:n, 4:7], ref[:n, 4:7])
+
+
+def test_start_keyword_delays_the_only_event():
+    deck = load_deck(DATA / "in.start")
+    fix = deck.inserters[0]
+    fix.setup(deck.domain, 0)
+    state = ParticleState()
+    assert [fix.maybe_insert(s, state, deck.domain) is None for s in (1, 2)] == [True, True]
+    report = fix.maybe_insert(3, state, deck.domain)
+    assert report.inserted == 30 and fix.maybe_insert(4, state, deck.domain) is None
+    assert np.array_equal(state_rows(state), read_dump(DATA / "dump.start")[3])
+
+
+def test_saved_generator_states_continue_bit_identically():
+    # cohesion500: save after the first event, rebuild every fix from the deck, restore, go on
+    deck = load_deck(DATA / "in.cohesion500")
+    frames = read_dump(DATA / "dump.cohesion500")
+    fix = deck.inserters[0]
+    fix.setup(deck.domain, 0)
+    fix.maybe_insert(1, ParticleState(), deck.domain)
+    saved = {k: f.get_state() for k, f in deck.fixes.items()}
+    fresh = load_deck(DATA / "in.cohesion500")
+    for k, f in fresh.fixes.items():
+        f.set_state(saved[k])
+    assert fresh.inserters[0].setup(fresh.domain, 1) == []  # restored as already set up
+    for step in (501, 1001):
+        ref = frames[step]
+        state = state_from_rows(ref[ref[:, 0] <= 250])
+        fresh.inserters[0].maybe_insert(step, state, fresh.domain)
+        new = state_rows(state)[250:]
+        assert np.array_equal(kicked(new, deck.dt, 9.81), ref[250:])
+    assert fresh.inserters[0].n_inserted == 300
+
+
+def test_regions_of_the_interpreter_work_through_the_fallback():
+    # interp/regions.py offers extent()/contains() and a shape: the packing deck with it
+    regions = pytest.importorskip("pyliggghts.interp.regions")
+    deck = load_deck(DATA / "in.cylzm")
+    fix = deck.inserters[0]
+    r = deck.regions["ins"]
+    from pyliggghts.insert.pack import RegionView
+    fix.region = RegionView(regions.Region("ins", regions.Cylinder(r.axis, r.c1, r.c2, r.radius, r.lo, r.hi)))
+    fix.setup(deck.domain, 0)
+    state = ParticleState()
+    fix.maybe_insert(1, state, deck.domain)
+    assert np.array_equal(state_rows(state), read_dump(DATA / "dump.cylzm")[1])

@@ -136,6 +136,13 @@ class Distribution:
         return cls(words[0].text, words[1].text, seed, templates, weights,
                    mass_based=not style.endswith("numberbased"))
 
+    def get_state(self):
+        """The generator state (for restart files)."""
+        return self.rng.get_state()
+
+    def set_state(self, saved) -> None:
+        self.rng.set_state(saved)
+
     @property
     def max_radius(self) -> float:
         return max(t.max_radius for t in self.templates)

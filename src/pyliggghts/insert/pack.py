@@ -120,6 +120,9 @@ def read_general_keywords(reader: ArgReader, stop: tuple[str, ...],
             opts["start"] = reader.int_(key, minimum=0)
         elif key in ("overlapcheck", "all_in", "compress_tags", "verbose"):
             opts[key] = reader.yes_no(key)
+            if key == "compress_tags" and opts[key]:
+                raise reader.error("'compress_tags yes' (renumbering all atom ids after each "
+                                   "insertion) is not supported", word)
         elif key == "random_distribute":
             opts["exact"] = reader.choice(key, ("exact", "uncorrelated")) == "exact"
         elif key == "vel":
@@ -274,6 +277,25 @@ class InsertFixBase:
             if name in group_bits:
                 bits |= 1 << group_bits[name]
         return np.int32(bits)
+
+    # ---- restart -----------------------------------------------------------------------
+    def get_state(self) -> dict:
+        """Everything a continued run needs: generator states, counters, region volume.
+        (The distribution's and templates' generators are saved with their own fixes.)"""
+        return {
+            "rng": self.rng.get_state(), "region_rng": self.region_rng.get_state(),
+            "volume_region": self.volume_region, "volume_local": self.volume_local,
+            "n_inserted": self.n_inserted, "mass_inserted": self.mass_inserted,
+            "events": self.events, "is_setup": self._is_setup, "first_step": self.first_step,
+        }
+
+    def set_state(self, saved: dict) -> None:
+        self.rng.set_state(saved["rng"])
+        self.region_rng.set_state(saved["region_rng"])
+        self.volume_region, self.volume_local = saved["volume_region"], saved["volume_local"]
+        self.n_inserted, self.mass_inserted = saved["n_inserted"], saved["mass_inserted"]
+        self.events, self._is_setup = saved["events"], saved["is_setup"]
+        self.first_step = saved["first_step"]
 
     # ---- schedule ----------------------------------------------------------------------
     def is_event(self, step: int) -> bool:

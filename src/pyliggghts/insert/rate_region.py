@@ -61,6 +61,8 @@ class InsertRateRegion(InsertFixBase):
         reader = ArgReader(command, 3, f"fix {words[0].text if words else '?'} insert/rate/region")
         rate_words: dict = {}
         options = read_general_keywords(reader, RATE_REGION_KEYWORDS, _rate_keyword_readers(rate_words))
+        if "insert_every" not in command.arg_texts():
+            raise reader.error("missing required keyword 'insert_every'", reader.command.args[2])
         if options.insert_every == 0:
             raise reader.error("'insert_every' must be a number of steps for insert/rate/region "
                                "('once' is for insert/pack)", reader.command.args[2])

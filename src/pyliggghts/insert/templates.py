@@ -166,6 +166,13 @@ class ParticleTemplate:
             )
         return template
 
+    def get_state(self):
+        """The generator state (for restart files)."""
+        return self.rng.get_state()
+
+    def set_state(self, saved) -> None:
+        self.rng.set_state(saved)
+
     # ---- what the distribution needs --------------------------------------------------
     @property
     def type(self) -> int:
