@@ -1273,6 +1273,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         sim.out.both(logout.setup_lines(_memory_mbytes(sim)))
     sim.out.both(thermomod.header_line(sim.thermo.keywords) + "\n")
     state = {"setup_done": False, "natoms": s.state.n, "output_time": 0.0}
+    sim.lost = type(sim.lost)()  # lost atoms of this run only
     sim.run_started = time.perf_counter()
     sim.in_run = True
 

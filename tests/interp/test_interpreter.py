@@ -1,0 +1,183 @@
+"""The interpreter end to end: flow control, messages, errors with file:line, run output."""
+
+from __future__ import annotations
+
+import io
+import re
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pyliggghts.deck.errors import DeckError
+from pyliggghts.interp.interpreter import run_file, run_text
+
+DATA = Path(__file__).parent / "data"
+
+HEAD = """atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+region reg block -0.1 0.1 -0.1 0.1 -0.1 0.1 units box
+create_box 2 reg
+"""
+
+VARYING = re.compile(r"^(LIGGGHTS \(Version|Setting up run at|Memory usage|Loop time|Pair  time|Neigh time|"
+                     r"Comm  time|Outpt time|Other time).*$", re.M)
+
+
+def masked(text: str) -> str:
+    return VARYING.sub(r"\1", text)
+
+
+def run_in(tmp_path, deck: str, **kw):
+    (tmp_path / "in.deck").write_text(deck)
+    screen = io.StringIO()
+    sim = run_file("in.deck", cwd=str(tmp_path), screen=screen, **kw)
+    return sim, (tmp_path / "log.liggghts").read_text(), screen.getvalue()
+
+
+def test_flow_control_log_matches_liggghts(tmp_path):
+    for name in ("in.e", "inc.e"):
+        shutil.copy(DATA / name, tmp_path / name)
+    run_file("in.e", cwd=str(tmp_path), screen=io.StringIO())
+    ours = (tmp_path / "log.liggghts").read_text()
+    assert masked(ours) == masked((DATA / "log.flow.liggghts").read_text())
+    assert "third=0.333333333333333\n" in ours and "big 3\n" in ours
+
+
+def test_box_atoms_set_group_messages_match_liggghts(tmp_path):
+    deck = HEAD + """lattice sc 0.02
+region r2 block -0.05 0.05 -0.05 0.05 -0.05 0.05
+create_atoms 1 region r2
+set group all diameter 0.01 density 2500 vx 0.5
+group g3 id 1 2 3 10:20
+group g4 id <> 5 9
+group g5 subtract all g4
+"""
+    sim, log, screen = run_in(tmp_path, deck)
+    assert "Created orthogonal box = (-0.1 -0.1 -0.1) to (0.1 0.1 0.1)\n  1 by 1 by 1 MPI processor grid\n" in log
+    assert "lattice sc 0.02\nLattice spacing in x,y,z = 0.02 0.02 0.02\n" in log
+    assert "create_atoms 1 region r2\nCreated 125 atoms\n" in log
+    assert "  125 settings made for diameter\n  125 settings made for density\n" in log
+    assert "\n14 atoms in group g3\ngroup g4 id <> 5 9\n5 atoms in group g4\n" in log
+    assert "\n120 atoms in group g5\n" in log
+    assert "Setting atom values ...\n" in screen and "Setting atom values ..." not in log
+    # lattice order: x fastest, then y, then z
+    assert sim.x[:3].tolist() == [[-0.04, -0.04, -0.04], [-0.02, -0.04, -0.04], [0.0, -0.04, -0.04]]
+    assert sim.mass[0] == 4.0 * np.pi / 3.0 * 0.005 * 0.005 * 0.005 * 2500.0
+    assert np.all(sim.v[:, 0] == 0.5)
+
+
+def test_set_density_then_diameter_recomputes_the_mass(tmp_path):
+    deck = HEAD + """create_atoms 1 single 0.0 0.0 0.05
+create_atoms 1 single 0.01 0.0 0.05
+set atom 1 density 2500 diameter 0.01
+set atom 2 diameter 0.01 density 2500
+set atom 2 mass 0.3
+"""
+    sim, _, _ = run_in(tmp_path, deck)
+    assert sim.mass.tolist() == [0.001308996938995747, 0.3]
+
+
+def test_velocity_set_with_variables_and_sum(tmp_path):
+    deck = HEAD + """create_atoms 1 single 0.0 0.0 0.05
+create_atoms 1 single 0.01 0.0 0.05
+variable vz equal 2*3
+variable ax atom 10*x
+velocity all set 0.1 NULL v_vz
+velocity all set v_ax NULL NULL sum yes
+"""
+    sim, _, _ = run_in(tmp_path, deck)
+    assert sim.v.tolist() == [[0.1, 0.0, 6.0], [0.1 + 0.1, 0.0, 6.0]]
+
+
+@pytest.mark.parametrize("line, message", [
+    ("atom_stlye granular", "unknown command 'atom_stlye' — did you mean 'atom_style'?"),
+    ("create_atoms 3 single 0 0 0", "Invalid atom type 3 in create_atoms command (the box has 2 types)"),
+    ("region r sphere 0 0 0 x", "radius must be a number, not 'x'"),
+    ("group g region nowhere", "could not find region ID 'nowhere'"),
+    ("fix 1 all gravty 9.81 vector 0 0 -1", "unknown fix style 'gravty' — did you mean 'gravity'?"),
+    ("dump d all custom 10 d.txt id x vel", "Invalid attribute 'vel' in dump custom command"),
+    ("thermo_style custom step kee", "Invalid keyword 'kee' in thermo_style custom command — did you mean 'ke'?"),
+    ("velocity all create 1.0 4928459", "velocity create does not exist in LIGGGHTS 3.8"),
+    ("print \"${nope}\"", "undefined variable 'nope'"),
+])
+def test_errors_point_at_file_and_line(tmp_path, line, message):
+    deck = HEAD + line + "\n"
+    (tmp_path / "in.bad").write_text(deck)
+    with pytest.raises(DeckError) as info:
+        run_file("in.bad", cwd=str(tmp_path), screen=io.StringIO())
+    diag = info.value.diagnostics[0]
+    assert message in diag.message
+    assert (Path(diag.span.file).name, diag.span.line) == ("in.bad", 9)
+    log = (tmp_path / "log.liggghts").read_text()
+    assert log.rstrip().splitlines()[-1].startswith(f"ERROR: {diag.message} (")
+
+
+class FakeEngine:
+    """Moves atom 1 by 1e-3 per step and loses atom 2 at step 7; calls on_step like engine.loop."""
+
+    def __init__(self):
+        self.calls = []
+
+    def __call__(self, system, nsteps, *, pre=True, on_step=None):
+        self.calls.append((system.step, nsteps, pre))
+        on_step(system.step)
+        for _ in range(nsteps):
+            system.step += 1
+            if system.state.n:
+                system.state.x[0, 2] += 1e-3
+            if system.step == 7 and system.state.n == 2:
+                system.state.take(np.array([0]))
+            on_step(system.step)
+        return None
+
+
+def test_thermo_and_dump_schedule_across_runs(tmp_path):
+    deck = HEAD + """create_atoms 1 single 0.0 0.0 0.05
+create_atoms 2 single 0.01 0.0 0.05
+thermo_style custom step atoms
+thermo 4
+dump d all custom 5 dump.txt id z
+run 10
+run 3 pre no post no
+"""
+    engine = FakeEngine()
+    (tmp_path / "in.deck").write_text(deck)
+    run_file("in.deck", cwd=str(tmp_path), screen=io.StringIO(), engine_run=engine)
+    log = (tmp_path / "log.liggghts").read_text()
+    rows = [line for line in log.splitlines() if re.fullmatch(r" +\d+ +\d+ ", line)]
+    assert rows == ["%8d %8d " % r for r in [(0, 2), (4, 2), (8, 1), (10, 1), (10, 1), (12, 1), (13, 1)]]
+    assert engine.calls == [(0, 10, True), (10, 3, False)]
+    frames = (tmp_path / "dump.txt").read_text().split("ITEM: TIMESTEP\n")[1:]
+    assert [int(f.split("\n", 1)[0]) for f in frames] == [0, 5, 10]  # step 10 is not written twice
+    assert log.count("Setting up run at") == 1
+    assert "Lost atoms: 1 particle left the domain at step 7\n" in log
+    assert "Loop time of" in log and log.count("Neighbor list builds") == 1
+
+
+def test_run_upto_and_its_error(tmp_path):
+    engine = FakeEngine()
+    deck = HEAD + "run 5\nrun 8 upto\nrun 3 upto\n"
+    with pytest.raises(DeckError, match="Invalid run command upto value: step 3 is before the current step 8"):
+        run_in(tmp_path, deck, engine_run=engine)
+    assert engine.calls == [(0, 5, True), (5, 3, True)]
+
+
+@pytest.mark.slow
+def test_cylinder_wall_deck_with_lost_atoms_matches_liggghts(tmp_path):
+    """185 spheres from a data file in a zcylinder wall, falling out of the box; 3500 steps."""
+    for name in ("in.cyl", "data.cyl"):
+        shutil.copy(DATA / name, tmp_path / name)
+    run_file("in.cyl", cwd=str(tmp_path), screen=io.StringIO())
+    assert (tmp_path / "dump.cyl").read_bytes() == (DATA / "dump.cyl.liggghts").read_bytes()
+    ours = (tmp_path / "log.liggghts").read_text()
+    lost = [line for line in ours.splitlines() if line.startswith("Lost atoms:")]
+    assert lost == ["Lost atoms: 96 particles left the domain between steps 124 and 2983",
+                    "Lost atoms: 10 particles left the domain between steps 3073 and 3496"]
+    ours = "".join(line + "\n" for line in ours.splitlines() if not line.startswith("Lost atoms:"))
+    assert masked(ours) == masked((DATA / "log.cyl.liggghts").read_text())
