@@ -1,0 +1,103 @@
+"""The `pyliggghts` command line: --check output and exit codes, options, stdin."""
+
+import io
+import subprocess
+import sys
+from contextlib import redirect_stderr, redirect_stdout
+from pathlib import Path
+
+import pytest
+
+from pyliggghts.cli import main, parse_args, UsageError
+from deck_helpers import deck
+
+
+def run(argv, stdin=None):
+    out, err = io.StringIO(), io.StringIO()
+    old = sys.stdin
+    if stdin is not None:
+        sys.stdin = io.StringIO(stdin)
+    try:
+        with redirect_stdout(out), redirect_stderr(err):
+            code = main(argv)
+    finally:
+        sys.stdin = old
+    return code, out.getvalue(), err.getvalue()
+
+
+def test_check_valid_deck_exits_0_with_summary(tmp_path):
+    path = tmp_path / "in.ok"
+    path.write_text(deck())
+    code, out, err = run(["--check", str(path)])
+    assert (code, err) == (0, "")
+    assert out.splitlines()[1:4] == [
+        "  units si, 2 atom type(s), 1 run command(s) checked",
+        "  pair_style gran: model hertz tangential history",
+        "  fix wall wall/gran (zplane 0, wall type 2): model hertz tangential history",
+    ]
+    # r = 5 mm, rho = 2500, type 1: Y = 5e6, nu = 0.45 → t_R = 6.296e-4 s; dt = 1e-6
+    assert out.splitlines()[-1] == ("  time step 1e-06 s = 0.159 % of the Rayleigh time 0.0006296 s of the "
+                                    "smallest particle (r = 0.005, density 2500, type 1)")
+
+
+def test_check_bad_deck_exits_2_with_caret_and_hint(tmp_path):
+    path = tmp_path / "in.bad"
+    path.write_text(deck({15: "pair_style gran model herz tangential history"}))
+    code, out, err = run(["-sr", str(path)])
+    assert code == 2 and out == ""
+    assert err.splitlines() == [
+        f"{path}:15:23: error: unknown normal model 'herz' — did you mean 'hertz'?",
+        "    pair_style gran model herz tangential history",
+        "                          ^~~~",
+        "    hint: choices: hooke, hertz, hooke/stiffness, hertz/stiffness",
+        f"{path}: 1 error",
+    ]
+
+
+def test_var_option_feeds_the_check(tmp_path):
+    path = tmp_path / "in.var"
+    path.write_text(deck({17: "timestep ${dt}"}))
+    assert run(["-skiprun", "-in", str(path), "-var", "dt", "1e-6"])[0] == 0
+    code, _, err = run(["--check", str(path)])
+    assert code == 2 and "undefined variable 'dt'" in err
+
+
+def test_check_reads_stdin():
+    code, out, _ = run(["--check"], stdin=deck())
+    first = out.splitlines()[0]
+    assert code == 0 and "stdin-" in first and first.endswith(": OK")
+
+
+def test_var_values_end_at_next_option():
+    opts = parse_args(["-v", "a", "1", "2", "-v", "b", "x", "-echo", "both", "-nc", "in.x", "-l", "none"])
+    assert opts.variables == {"a": ["1", "2"], "b": ["x"]}
+    assert (opts.echo, opts.log, opts.deck) == ("both", None, "in.x")
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["-echo", "loud"], "pyliggghts: error: -echo takes none, screen, log or both, not 'loud'"),
+    (["-kokkos", "on"], "pyliggghts: error: option -kokkos is not supported (LAMMPS-only or multi-partition)"),
+    (["--chek"], "pyliggghts: error: unknown option '--chek' (see pyliggghts -h)"),
+    (["-in"], "pyliggghts: error: option -in needs a value"),
+])
+def test_usage_errors_exit_2(argv, message):
+    code, _, err = run(argv)
+    assert (code, err.strip()) == (2, message)
+
+
+def test_version_and_help():
+    assert run(["--version"])[1].strip() == "pyliggghts 0.1.0"
+    code, out, _ = run(["-h"])
+    assert code == 0 and "--check, -sr, -skiprun" in out
+
+
+def test_python_dash_m_entry_point(tmp_path):
+    path = tmp_path / "in.bad"
+    path.write_text("units si\npair_stlye gran\n")
+    src = Path(__file__).resolve().parents[2] / "src"
+    result = subprocess.run([sys.executable, "-m", "pyliggghts", "--check", str(path)], capture_output=True,
+                            text=True, env={"PYTHONPATH": str(src), "PATH": "/usr/bin:/bin"}, timeout=120)
+    assert result.returncode == 2
+    assert result.stderr.splitlines()[0] == (
+        f"{path}:2:1: error: unknown command 'pair_stlye' — did you mean 'pair_style'?")
+    assert "Traceback" not in result.stderr
