@@ -107,3 +107,27 @@ def test_reference_dump_is_reproduced_by_liggghts(tmp_path):
                    capture_output=True, check=True, timeout=60)
     fresh = read_dump(tmp_path / "dump.two")[1]
     assert np.array_equal(fresh, read_dump(DATA / "dump.two")[1])
+
+
+def test_region_outside_a_fixed_box_face_is_refused():
+    from pyliggghts.engine.state import Domain
+    fix = InsertPack.from_command(command_from_line(PACK.format("", "particles_in_region 5"), "in.bad", 9),
+                                  fixes(), {"ins": BlockRegion("ins", (-0.08, -0.03, 0.0), (0.0, 0.03, 0.05))})
+    box = Domain(np.array([-0.05, -0.05, 0.0]), np.array([0.05, 0.05, 0.1]), (("f", "f"),) * 3)
+    with pytest.raises(DeckError) as info:
+        fix.setup(box, 0)
+    assert info.value.diagnostics[0].line == 9
+    assert "extends outside the simulation box through the fixed xlo boundary" in str(info.value)
+    shrink = Domain(box.lo, box.hi, (("m", "m"),) * 3)
+    assert fix.setup(shrink, 0)[0] == "INFO: Resetting random generator for region ins"
+
+
+def test_build_fix_dispatches_on_the_style():
+    from pyliggghts.insert import build_fix
+    made = {}
+    for line in (TEMPLATE, DIST, PACK.format("", "particles_in_region 5")):
+        cmd = command_from_line(line)
+        made[cmd.args[0].text] = build_fix(cmd, fixes=made, regions=REGIONS, groups={"all": 0})
+    assert isinstance(made["pts1"], ParticleTemplate)
+    assert isinstance(made["pdd1"], Distribution)
+    assert isinstance(made["ins"], InsertPack) and made["ins"].mask == 1

@@ -57,6 +57,7 @@ SINGLE = {
     "massno": 36,     # mass_in_region, all_in no, region on two box faces (border redraw)
     "nocheck": 60,    # overlapcheck no
     "nocheckface": 60,  # overlapcheck no, all_in no, region on three box faces (no border redraw)
+    "outsidecyl": 19,  # m m m, cylinder x sticking out of the box, uncorrelated, all_in no
     "packing": 338,   # Tutorials_public/packing, first insertion
 }
 

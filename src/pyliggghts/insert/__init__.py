@@ -2,7 +2,8 @@
 and `fix insert/rate/region`, driven by the same Park–Miller generators and draw order as the
 real program, so a deck inserts the same particles (spec §13, §15, §16).
 
-The interpreter builds the objects from their commands:
+The interpreter builds the objects from their commands, through `build_fix(cmd, fixes=...,
+regions=..., step=..., groups=..., dt=...)` (styles in FIX_STYLES) or directly:
     ParticleTemplate.from_command(cmd)
     Distribution.from_command(cmd, fixes)
     InsertPack.from_command(cmd, fixes, regions, step=system.step, groups=system.groups)
@@ -11,6 +12,7 @@ then calls `fix.setup(domain, step)` at each run setup and `fix.maybe_insert(ste
 domain)` in pre_exchange of every step (after initial_integrate), printing the report's lines.
 """
 
+from pyliggghts.insert.build import FIX_STYLES, build_fix
 from pyliggghts.insert.distribution import Distribution
 from pyliggghts.insert.pack import InsertOptions, InsertPack, InsertReport, PackTarget, mc_region_volume
 from pyliggghts.insert.random import ParkMiller
@@ -18,7 +20,7 @@ from pyliggghts.insert.rate_region import InsertRateRegion
 from pyliggghts.insert.templates import ParticleTemplate, sphere_mass, sphere_volume
 
 __all__ = [
-    "Distribution", "InsertOptions", "InsertPack", "InsertRateRegion", "InsertReport",
+    "FIX_STYLES", "build_fix", "Distribution", "InsertOptions", "InsertPack", "InsertRateRegion", "InsertReport",
     "PackTarget", "ParkMiller", "ParticleTemplate", "mc_region_volume", "sphere_mass",
     "sphere_volume",
 ]

@@ -267,6 +267,7 @@ class InsertFixBase:
         self.mass_inserted = 0.0
         self.events = 0
         self._is_setup = False
+        self.span = None  # where the fix was defined (set by from_command), for messages
         self.mask = self._mask(group_bits or {"all": 0})
 
     def _mask(self, group_bits: Mapping[str, int]) -> np.int32:
@@ -327,12 +328,27 @@ class InsertFixBase:
         region volume (3·ntry_mc draws). Returns the INFO lines LIGGGHTS prints."""
         if self._is_setup:  # later runs: nothing is reset or redrawn, nothing printed
             return []
+        self.check_region_in_box(domain)
         self.region_rng.reset(self.options.seed + REGION_SEED_OFFSET)
         self.compute_volume(domain)
         self._is_setup = True
         return [f"INFO: Resetting random generator for region {self.region.id}",
                 f"INFO: Particle insertion {self.id}: inserting every "
                 f"{self.options.insert_every} steps"]
+
+    def check_region_in_box(self, domain: Domain) -> None:
+        """A region sticking out of the box through a fixed ('f') face is an error: the
+        part outside could never hold atoms (LIGGGHTS refuses it too)."""
+        lo, hi = self.region.bounding_box()
+        for k in range(3):
+            for side, outside in ((0, lo[k] < domain.lo[k]), (1, hi[k] > domain.hi[k])):
+                if outside and domain.boundary[k][side] == "f":
+                    raise DeckError.at(
+                        self.span,
+                        f"fix {self.id} {self.style}: insertion region '{self.region.id}' extends "
+                        f"outside the simulation box through the fixed {'xyz'[k]}{('lo', 'hi')[side]} "
+                        "boundary",
+                        hint="use a non-fixed boundary (m or s) there, or shrink the region")
 
     # ---- one event ---------------------------------------------------------------------
     def atoms_in_region(self, state: ParticleState) -> tuple[int, float, float]:
@@ -489,7 +505,9 @@ class InsertPack(InsertFixBase):
         target = read_pack_keywords(reader)
         distribution = lookup_distribution(reader, fixes, options.distribution)
         region = lookup_region(reader, regions, target.region)
-        return cls(words[0].text, words[1].text, options, target, distribution, region, step, groups)
+        fix = cls(words[0].text, words[1].text, options, target, distribution, region, step, groups)
+        fix.span = words[0].span
+        return fix
 
     @property
     def ntry_mc(self) -> int:

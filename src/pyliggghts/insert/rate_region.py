@@ -69,8 +69,10 @@ class InsertRateRegion(InsertFixBase):
         target = _read_region_keywords(reader, rate_words)
         distribution = lookup_distribution(reader, fixes, options.distribution)
         region = lookup_region(reader, regions, target.region)
-        return cls(words[0].text, words[1].text, options, target, distribution, region, step,
-                   groups, dt)
+        fix = cls(words[0].text, words[1].text, options, target, distribution, region, step,
+                  groups, dt)
+        fix.span = words[0].span
+        return fix
 
     @property
     def ntry_mc(self) -> int:

@@ -1,0 +1,31 @@
+"""One table from fix style to constructor, for the interpreter's `fix` handler."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from pyliggghts.deck.commands import Command
+from pyliggghts.insert.distribution import DISTRIBUTION_STYLES, Distribution
+from pyliggghts.insert.pack import InsertPack
+from pyliggghts.insert.rate_region import InsertRateRegion
+from pyliggghts.insert.templates import ParticleTemplate
+
+FIX_STYLES = {
+    "particletemplate/sphere": lambda cmd, ctx: ParticleTemplate.from_command(cmd),
+    **{style: (lambda cmd, ctx: Distribution.from_command(cmd, ctx["fixes"]))
+       for style in DISTRIBUTION_STYLES},
+    "insert/pack": lambda cmd, ctx: InsertPack.from_command(
+        cmd, ctx["fixes"], ctx["regions"], step=ctx["step"], groups=ctx["groups"]),
+    "insert/rate/region": lambda cmd, ctx: InsertRateRegion.from_command(
+        cmd, ctx["fixes"], ctx["regions"], step=ctx["step"], groups=ctx["groups"], dt=ctx["dt"]),
+}
+
+
+def build_fix(command: Command, *, fixes: Mapping[str, object], regions: Mapping[str, object],
+              step: int = 0, groups: Mapping[str, int] | None = None, dt: float = 1.0):
+    """The insertion object of `fix ID group STYLE ...` (STYLE = command.args[2]), which must
+    be one of FIX_STYLES. `fixes`/`regions` map ids to objects defined so far, `step` is the
+    current timestep, `groups` maps group names to mask bits, `dt` the timestep size."""
+    style = command.args[2].text
+    ctx = {"fixes": fixes, "regions": regions, "step": step, "groups": groups, "dt": dt}
+    return FIX_STYLES[style](command, ctx)
