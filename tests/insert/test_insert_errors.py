@@ -131,3 +131,25 @@ def test_build_fix_dispatches_on_the_style():
     assert isinstance(made["pts1"], ParticleTemplate)
     assert isinstance(made["pdd1"], Distribution)
     assert isinstance(made["ins"], InsertPack) and made["ins"].mask == 1
+
+
+def test_overlap_test_sees_periodic_images_of_existing_atoms():
+    from pyliggghts.engine.state import Domain, ParticleState
+    from pyliggghts.insert.pack import existing_partners
+    state = ParticleState()
+    state.append(2, tag=np.array([1, 2]), x=np.array([[0.049, 0.0, 0.05], [0.0, 0.0, 0.05]]),
+                 radius=np.array([0.005, 0.005]))
+    periodic = Domain(np.array([-0.05, -0.05, 0.0]), np.array([0.05, 0.05, 0.1]),
+                      (("p", "p"), ("f", "f"), ("f", "f")))
+    x, r = existing_partners(state, periodic, 0.01)
+    assert len(r) == 3 and x[2, 0] == 0.049 - 0.1  # the image of atom 1 across xlo
+    fixed = Domain(periodic.lo, periodic.hi, (("f", "f"),) * 3)
+    assert len(existing_partners(state, fixed, 0.01)[1]) == 2
+    # an insertion next to xlo then never overlaps the image
+    fix = InsertPack.from_command(command_from_line(PACK.format("", "particles_in_region 30")), fixes(),
+                                  {"ins": BlockRegion("ins", (-0.05, -0.01, 0.04), (-0.03, 0.01, 0.06))})
+    fix.setup(periodic, 0)
+    fix.maybe_insert(1, state, periodic)
+    new = state.x[2:]
+    d = np.linalg.norm(new - np.array([0.049 - 0.1, 0.0, 0.05]), axis=1)
+    assert len(new) > 0 and np.all(d > 0.005 + state.radius[2:])

@@ -404,12 +404,14 @@ class InsertFixBase:
         box_lo, box_hi = np.asarray(domain.lo, float), np.asarray(domain.hi, float)
         reg_lo, reg_hi = self.region.bounding_box()
         lo, hi = np.maximum(reg_lo, box_lo), np.minimum(reg_hi, box_hi)
-        # partners for the overlap test: existing atoms, then this event's
-        x_all = np.empty((state.n + wanted, 3))
-        r_all = np.empty(state.n + wanted)
-        x_all[: state.n] = state.x
-        r_all[: state.n] = state.radius
-        count = state.n
+        # partners for the overlap test: existing atoms (with their periodic images), then
+        # this event's
+        x_old, r_old = existing_partners(state, domain, 2.0 * self.distribution.max_radius)
+        count = len(r_old)
+        x_all = np.empty((count + wanted, 3))
+        r_all = np.empty(count + wanted)
+        x_all[:count] = x_old
+        r_all[:count] = r_old
         positions = np.empty((wanted, 3))
         velocities = np.empty((wanted, 3))
         placed = 0
@@ -472,6 +474,28 @@ class InsertFixBase:
                      mask=self.mask, x=x, v=v, omega=np.array(self.options.omega),
                      radius=radius, rmass=mass, density=density)
         return float(np.cumsum(mass)[-1])
+
+
+def existing_partners(state: ParticleState, domain: Domain, extra: float):
+    """Existing atoms plus, on periodic axes, their images x ± L for atoms within
+    max radius + `extra` of a face (axis by axis, so edge and corner images come too),
+    like the ghost atoms an overlap test sees."""
+    x = np.array(state.x, dtype=np.float64).reshape(-1, 3)
+    r = np.array(state.radius, dtype=np.float64)
+    if len(r) == 0:
+        return x, r
+    cut = float(r.max()) + extra
+    lo, hi = np.asarray(domain.lo, float), np.asarray(domain.hi, float)
+    for k in np.flatnonzero(domain.periodic):
+        length = hi[k] - lo[k]
+        near_lo = x[:, k] < lo[k] + cut
+        near_hi = x[:, k] > hi[k] - cut
+        up, down = x[near_lo].copy(), x[near_hi].copy()
+        up[:, k] = up[:, k] + length
+        down[:, k] = down[:, k] - length
+        x = np.concatenate([x, up, down])
+        r = np.concatenate([r, r[near_lo], r[near_hi]])
+    return x, r
 
 
 def _dist_to_box(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
