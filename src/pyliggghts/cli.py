@@ -125,10 +125,10 @@ def parse_args(argv: list[str]) -> Options:
     return opts
 
 
-def _run_check(path: str, opts: Options, out, err) -> int:
+def _run_check(path: str, opts: Options, out, err, text: str | None = None) -> int:
     from pyliggghts.deck.check import analyse
 
-    report = analyse(path, opts.variables)
+    report = analyse(path, opts.variables, text=text)
     for diagnostic in report.diagnostics:
         print(diagnostic.render(), file=err)
     if not report.ok:
@@ -175,8 +175,10 @@ def main(argv: list[str] | None = None) -> int:
     try:
         path = opts.deck
         if path is None or path == "-":
-            # a deck from stdin gets a real file, so spans and the checker have a name to show
             text = sys.stdin.read()
+            if opts.check:
+                return _run_check("<stdin>", opts, sys.stdout, sys.stderr, text=text)
+            # the interpreter reads files: give the stdin deck one
             handle = tempfile.NamedTemporaryFile("w", suffix=".in", prefix="stdin-", delete=False)
             with handle:
                 handle.write(text)

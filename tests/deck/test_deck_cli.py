@@ -64,8 +64,10 @@ def test_var_option_feeds_the_check(tmp_path):
 
 def test_check_reads_stdin():
     code, out, _ = run(["--check"], stdin=deck())
-    first = out.splitlines()[0]
-    assert code == 0 and "stdin-" in first and first.endswith(": OK")
+    assert code == 0 and out.splitlines()[0] == "<stdin>: OK"
+    code, _, err = run(["--check"], stdin="units si\npair_stlye gran\n")
+    assert code == 2 and err.splitlines()[0] == (
+        "<stdin>:2:1: error: unknown command 'pair_stlye' — did you mean 'pair_style'?")
 
 
 def test_var_values_end_at_next_option():

@@ -235,7 +235,10 @@ class ConstantFormula:
             self._take()
             return float(_FUNCTIONS[token](*args))
         if token.startswith("v_"):
-            return float(self.variable(token[2:]))
+            try:
+                return float(self.variable(token[2:]))
+            except KeyError:
+                raise Dynamic(token) from None  # defined in a way the static walk cannot follow
         raise Dynamic(token)
 
 
