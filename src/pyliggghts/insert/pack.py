@@ -387,6 +387,34 @@ class InsertFixBase:
                 continue
             return p[0]
 
+    def place_one(self, r, lo, hi, box_lo, box_hi, x_partners, r_partners, tries):
+        """Position and velocity of one sphere of radius r, or None when the event's tries
+        run out (the candidate drawn on the last try is discarded).
+
+        Per try: a region-generator call (its internal redraws included); with the overlap
+        check, another call while the point is closer than r to a box face. Then the velocity
+        draws, then the overlap test ((dx·dx + dy·dy) + dz·dz) ≤ (r + r_o)² against all partners.
+        """
+        o = self.options
+        border = o.overlapcheck and self.check_border
+        while tries[0] < tries[1]:
+            while True:
+                p = self.candidate(r, lo, hi)
+                tries[0] += 1
+                if tries[0] >= tries[1] or not (border and _dist_to_box(p, box_lo, box_hi) < r):
+                    break
+            if tries[0] >= tries[1]:
+                return None
+            v = self.velocity()
+            if o.overlapcheck and len(r_partners):
+                d = x_partners - p
+                dist2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+                reach = r_partners + r
+                if np.any(dist2 <= reach * reach):
+                    continue
+            return p, v
+        return None
+
     def insert(self, step: int, state: ParticleState, domain: Domain, n: int, maxtry: int,
                reason: str) -> InsertReport | None:
         """Steps 3–6 of an event with n particles wanted and at most maxtry tries."""
@@ -415,33 +443,14 @@ class InsertFixBase:
         positions = np.empty((wanted, 3))
         velocities = np.empty((wanted, 3))
         placed = 0
-        ntry = 0
-        border = o.overlapcheck and self.check_border
+        tries = [0, maxtry]  # used, allowed: one budget for the whole event
         for k in range(wanted):
-            r = radius[k]
-            accepted = False
-            while ntry < maxtry and not accepted:
-                while True:
-                    p = self.candidate(r, lo, hi)
-                    ntry += 1
-                    if ntry >= maxtry or not (border and _dist_to_box(p, box_lo, box_hi) < r):
-                        break
-                if ntry >= maxtry:
-                    break
-                v = self.velocity()
-                if o.overlapcheck and count:
-                    d = x_all[:count] - p
-                    dist2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
-                    reach = r_all[:count] + r
-                    if np.any(dist2 <= reach * reach):
-                        continue
-                accepted = True
-            if not accepted:
+            found = self.place_one(radius[k], lo, hi, box_lo, box_hi, x_all[:count], r_all[:count], tries)
+            if found is None:
                 break
-            positions[placed] = p
-            velocities[placed] = v
-            x_all[count] = p
-            r_all[count] = r
+            positions[placed], velocities[placed] = found
+            x_all[count] = found[0]
+            r_all[count] = radius[k]
             count += 1
             placed += 1
 
