@@ -51,6 +51,7 @@ SINGLE = {
     "one": 20,        # one template, block region, all_in, overlap check
     "two": 20,        # two templates 0.4/0.6 (exact split 11 + 9, large first)
     "three": 37,      # three templates, vel uniform
+    "numberbased": 37,  # the same with particledistribution/discrete/numberbased
     "uncorr": 36,     # random_distribute uncorrelated
     "cyly": 64,       # cylinder along y, volumefraction_region, vel gaussian, ntry_mc 20000
     "cylzm": 96,      # cylinder along z, boundary m m m (MC volume redone at the event)
@@ -178,3 +179,19 @@ def test_rate_region_setup_line_matches_liggghts():
         "INFO: Particle insertion ins: 21.695063 particles every 150 steps - particle rate "
         "14463.375491  (mass rate 2.000000e+01)")
     assert int(fix.total_particles) == 28  # mass 0.04 / expected particle mass
+
+
+def test_distribution_summary_lines_match_liggghts():
+    deck = load_deck(DATA / "in.three")
+    assert deck.fixes["pdd1"].info_lines() == [
+        "Fix particledistribution/discrete (id pdd1): distribution based on mass%:",
+        "    pts1: d=8.000000e-03 (max. bounding sphere) mass%=20.000000%",
+        "    pts2: d=1.200000e-02 (max. bounding sphere) mass%=50.000000%",
+        "    pts3: d=1.000000e-02 (max. bounding sphere) mass%=30.000000%",
+        "Fix particledistribution/discrete (id pdd1): distribution based on number%:",
+        "    pts1: d=8.000000e-03 (max. bounding sphere) number%=41.264989%",
+        "    pts2: d=1.200000e-02 (max. bounding sphere) number%=29.391018%",
+        "    pts3: d=1.000000e-02 (max. bounding sphere) number%=29.343992%",
+    ]
+    assert load_deck(DATA / "in.numberbased").fixes["pdd1"].info_lines()[0] == (
+        "Fix particledistribution/discrete (id pdd1): distribution based on number%:")

@@ -170,13 +170,15 @@ class Distribution:
         return np.concatenate(index), np.concatenate(radius), np.concatenate(density)
 
     def info_lines(self) -> list[str]:
-        """The two summaries LIGGGHTS prints when the fix is defined."""
+        """The summaries LIGGGHTS prints when the fix is defined (mass% only if mass-based)."""
         masses = [t.expected_mass() for t in self.templates]
         mass_share = [w * m for w, m in zip(self.fractions, masses)]
         total = sum(mass_share)
-        out = [f"Fix {self.id_style} (id {self.id}): distribution based on mass%:"]
-        out += [f"    {t.id}: d={2.0 * t.max_radius:e} (max. bounding sphere) mass%={100.0 * s / total:f}%"
-                for t, s in zip(self.templates, mass_share)]
+        out = []
+        if self.mass_based:
+            out.append(f"Fix {self.id_style} (id {self.id}): distribution based on mass%:")
+            out += [f"    {t.id}: d={2.0 * t.max_radius:e} (max. bounding sphere) mass%={100.0 * s / total:f}%"
+                    for t, s in zip(self.templates, mass_share)]
         out.append(f"Fix {self.id_style} (id {self.id}): distribution based on number%:")
         out += [f"    {t.id}: d={2.0 * t.max_radius:e} (max. bounding sphere) number%={100.0 * w:f}%"
                 for t, w in zip(self.templates, self.fractions)]
