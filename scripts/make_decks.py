@@ -78,8 +78,8 @@ def with_value(lines: list[str], name: str, values: str) -> list[str]:
     out = []
     for line in lines:
         words = line.split()
-        if words[3] == name:
-            line = " ".join(words[:6]) + " " + values
+        if words[4] == name:  # fix ID all property/global NAME peratomtypepair N v11 ...
+            line = " ".join(words[:7]) + " " + values
         out.append(line)
     return out
 
@@ -122,10 +122,10 @@ WALL_SLOW = (Atom(1, (0.0, 0.0, 0.00502), 0.01, 2500.0, (0.05, 0.02, -0.05), (0.
 WALL_OVERLAP = (Atom(1, (0.0, 0.0, 0.0049), 0.01, 2500.0, (0.1, 0.0, 0.0)),)
 WALL_X = (Atom(1, (0.0055, 0.0, 0.0), 0.01, 2500.0, (-0.5, 0.2, 0.1), (0.0, 10.0, -20.0)),)
 SLIDE = (Atom(1, (0.0, 0.0, 0.00499), 0.01, 2500.0, (0.1, 0.0, 0.0)),)  # ~ static overlap
-THREE = (
-    Atom(1, (0.0, 0.0, 0.0052), 0.01, 2500.0, (0.0, 0.0, -0.3), (0.0, 10.0, 0.0)),
-    Atom(2, (0.003, 0.001, 0.0145), 0.008, 2000.0, (0.05, 0.0, -0.5)),
-    Atom(1, (-0.004, -0.002, 0.024), 0.009, 2500.0, (0.0, 0.05, -0.6), (5.0, 0.0, 0.0)),
+THREE = (  # a resting stack: atom 1 on the wall carries atom 2, atom 3 rolls against atom 1
+    Atom(1, (0.0, 0.0, 0.00499), 0.01, 2500.0, (0.0, 0.0, 0.0), (0.0, 10.0, 0.0)),
+    Atom(2, (0.002694, 0.000898, 0.01352), 0.008, 2000.0, (0.05, 0.0, -0.01)),
+    Atom(1, (0.0095, 0.001, 0.00449), 0.009, 2500.0, (-0.05, 0.0, 0.0), (0.0, -5.0, 0.0)),
 )
 BOUNCE_ON_STATIC = (  # atom 1 falls on atom 2 (not integrated) and bounces several times
     Atom(1, (0.001, 0.0005, 0.009031), 0.01, 2500.0, (0.02, 0.0, -0.05), (0.0, 0.0, 3.0)),
@@ -344,8 +344,8 @@ def wall_cases() -> list[Deck]:
              fixes=["fix gravi all gravity 9.81 vector -1.0 0.3 -0.5", wall("hertz tangential history", "xplane 0.0")]),
         Deck("wall_initial_overlap", "particle overlapping the wall at step 0 (setup forces)",
              atoms=WALL_OVERLAP, fixes=[GRAVITY, wall("hertz tangential history")]),
-        Deck("wall_two_runs_pre_yes", "wall contact split over run 800 + run 2200 (new setup)",
-             fixes=[GRAVITY, wall("hertz tangential history")], runs=["run 800", "run 2200"], **W),
+        Deck("wall_two_runs_pre_yes", "wall contact split over run 1300 + run 1700 (new setup during contact)",
+             fixes=[GRAVITY, wall("hertz tangential history")], runs=["run 1300", "run 1700"], **W),
         Deck("wall_keywords_not_inherited", "pair keywords (limitForce, tangential_damping off) not copied to the wall",
              pair="pair_style gran model hertz tangential history tangential_damping off limitForce on",
              mats=with_value(HERTZ_MATS, "coefficientRestitution", "0.1 0.1 0.1 0.1"),
@@ -400,17 +400,19 @@ def history_and_run_cases() -> list[Deck]:
              atoms=OBLIQUE, skin="0.0001", runs=["run 4000"]),
         Deck("history_smallskin_delay9_every3", "skin 1e-4 with neigh_modify delay 9 every 3",
              atoms=OBLIQUE, skin="0.0001", neigh="neigh_modify delay 9 every 3 check yes", runs=["run 4000"]),
+        # the order of gravity and wall forces changes f at ~1e-14: only a bit-exact check sees it
         Deck("three_particles_wall", "3 spheres + zplane wall + gravity, hertz + history + epsd",
-             mats=HERTZ_MATS + ROLLING, atoms=THREE, dt="2e-06", runs=["run 5000"],
+             mats=HERTZ_MATS + ROLLING, atoms=THREE, dt="2e-06", runs=["run 5000"], tolerance=0.0,
              pair="pair_style gran model hertz tangential history rolling_friction epsd",
              fixes=[GRAVITY, wall("hertz tangential history rolling_friction epsd")]),
-        Deck("three_particles_wall_before_gravity", "as three_particles_wall, wall fix defined before gravity",
-             mats=HERTZ_MATS + ROLLING, atoms=THREE, dt="2e-06", runs=["run 5000"],
+        Deck("three_particles_wall_before_gravity", "as three_particles_wall, wall fix defined before gravity "
+             "(post-force fixes add in deck order)",
+             mats=HERTZ_MATS + ROLLING, atoms=THREE, dt="2e-06", runs=["run 5000"], tolerance=0.0,
              pair="pair_style gran model hertz tangential history rolling_friction epsd",
              fixes=[wall("hertz tangential history rolling_friction epsd"), GRAVITY]),
         Deck("pair_initial_overlap", "pair overlapping at step 0 (setup forces without history update)",
              atoms=OVERLAP),
-        Deck("two_runs_pre_yes", "oblique collision split into run 800 + run 2200 (new setup)",
+        Deck("two_runs_pre_yes", "oblique collision split into run 1300 + run 2700 (new setup during contact)",
              atoms=OBLIQUE, runs=["run 1300", "run 2700"]),
         Deck("two_runs_pre_no", "run 1300 + run 2700 pre no (identical to one run)",
              atoms=OBLIQUE, runs=["run 1300", "run 2700 pre no"]),

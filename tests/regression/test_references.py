@@ -124,7 +124,7 @@ def test_manifest_is_complete(case):
     assert (ROOT / case["deck"]).is_file()
     assert case["steps"] == sum(case["runs"]) and case["steps"] >= 2000
     assert case["liggghts_version"].startswith("LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0")
-    assert 0 < case["tolerance"] <= 1e-6
+    assert 0 <= case["tolerance"] <= 1e-6
     if case["syntax"] == "2.x":
         ref_dir, ref = reference_of(case)
         assert ref["syntax"] == "3.x" and ref["runs"] == case["runs"]
