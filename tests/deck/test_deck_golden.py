@@ -456,9 +456,21 @@ CASES = [
         {8: '# no box'},
         '',
         [
+            'in.bad:11:1: error: Fix command before simulation box is defined',
+            'in.bad:16:1: error: Pair_coeff command before simulation box is defined',
+            'in.bad:19:1: error: Create_atoms command before simulation box is defined',
+            'in.bad:20:1: error: Set command before simulation box is defined',
             'in.bad:22:1: error: Run command before simulation box is defined',
         ],
         id='run_before_box',
+    ),
+    pytest.param(
+        {9: 'create_box 2 reg'},
+        '',
+        [
+            'in.bad:9:1: error: Cannot create_box after simulation box is defined',
+        ],
+        id='create_box_twice',
     ),
     pytest.param(
         {21: 'unfix integ'},

@@ -293,6 +293,7 @@ class Checker:
         self.variables: dict[str, _Variable] = {k: _Variable("index", v[0] if v else "")
                                                 for k, v in self.cli_variables.items()}
         self.include_depth = 0
+        self.before_box: set[str] = set()
         self.misspelt: set[str] = set()  # commands the user probably meant (no cascades)
         self.reset()
 
@@ -421,6 +422,12 @@ class Checker:
             if cmd.name == "fix" and len(cmd.args) >= 1:
                 self.fixes[cmd.args[0].text] = "?"
             return
+        if not self.box and cmd.name in NEED_BOX:
+            if cmd.name not in self.before_box:  # once per command name: the cause is the same
+                self.before_box.add(cmd.name)
+                self.error(cmd.span, f"{cmd.name.capitalize()} command before simulation box is defined",
+                           "define the box first with create_box, read_data or read_restart")
+            return
         handler = HANDLERS.get(cmd.name)
         if handler is not None:
             handler(self, cmd)
@@ -541,6 +548,8 @@ def _dimension(ch: Checker, cmd: Command) -> None:
 
 
 def _create_box(ch: Checker, cmd: Command) -> None:
+    if ch.box:
+        raise DeckError.at(cmd.span, "Cannot create_box after simulation box is defined")
     if len(cmd.args) < 2:
         raise DeckError.at(cmd.span, "create_box needs the number of atom types and a region")
     n = validate.parse_int(cmd.args[0], "the number of atom types")
@@ -771,6 +780,11 @@ def _region(ch: Checker, cmd: Command) -> None:
 def _clear(ch: Checker, cmd: Command) -> None:
     ch.reset()
 
+
+# commands LIGGGHTS refuses before create_box / read_data / read_restart ("X command before
+# simulation box is defined"; checked with the 3.8 binary for fix, pair_coeff, create_atoms, set)
+NEED_BOX = frozenset("fix compute dump pair_coeff create_atoms set group velocity displace_atoms "
+                     "delete_atoms write_data write_restart".split())
 
 HANDLERS: dict[str, Callable[[Checker, Command], None]] = {
     "units": _units,
