@@ -670,12 +670,157 @@ run 20000
 """
 
 
+# ---------------------------------------------------------------------------------------------
+# tutorial-like insertion decks (Tutorials_public/cohesion and packing, shortened; text dumps)
+
+def tutorial_cohesion_deck() -> str:
+    return f"""# case: tutorial_cohesion
+# exercises: the cohesion tutorial shortened to 5001 steps: boundary m m m, insert/pack in a cylinder region every 3000 steps (events at 1 and 3001), hertz + sjkr, zplane + zcylinder walls, compute erotate/sphere in thermo
+# tolerance: 1e-12
+
+atom_style		granular
+atom_modify		map array
+boundary		m m m
+newton			off
+
+communicate		single vel yes
+
+units			si
+
+region			reg block -0.05 0.05 -0.05 0.05 0. 0.15 units box
+create_box		1 reg
+
+neighbor		0.002 bin
+neigh_modify	delay 0
+
+fix 		m1 all property/global youngsModulus peratomtype 5.e6
+fix 		m2 all property/global poissonsRatio peratomtype 0.45
+fix 		m3 all property/global coefficientRestitution peratomtypepair 1 0.9
+fix 		m4 all property/global coefficientFriction peratomtypepair 1 0.05
+fix 		m5 all property/global characteristicVelocity scalar 2.
+fix 		m6 all property/global cohesionEnergyDensity peratomtypepair 1 300000
+
+pair_style gran model hertz tangential history cohesion sjkr
+pair_coeff	* *
+
+timestep	0.00001
+
+fix			gravi all gravity 9.81 vector 0.0 0.0 -1.0
+
+fix zwalls1 all wall/gran model hertz tangential history primitive type 1  zplane 0.0
+fix zwalls2 all wall/gran model hertz tangential history primitive type 1  zplane 0.15
+fix cylwalls all wall/gran model hertz tangential history primitive type 1  zcylinder 0.05 0. 0.
+
+region		bc cylinder z 0.01 0.01 0.025 0.05 0.0603 units box
+group		nve_group region reg
+
+fix			pts1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.0015
+fix			pdd1 all particledistribution/discrete 15485867 1 pts1 1.0
+
+fix		ins nve_group insert/pack seed 32452843 distributiontemplate pdd1 &
+			maxattempt 100 insert_every 3000 overlapcheck yes all_in yes vel constant 0.0 0.0 -0.2 &
+			region bc particles_in_region 250 ntry_mc 10000
+
+fix		integr nve_group nve/sphere
+
+compute			rke all erotate/sphere
+thermo_style	custom step atoms ke c_rke vol
+thermo			1000
+thermo_modify	lost ignore norm no
+
+run			1
+dump		d all custom 500 dump.tutorial_cohesion {COLUMNS}
+dump_modify	d sort id format "{LINE_FORMAT}"
+
+run			5000
+"""
+
+
+def tutorial_packing_deck() -> str:
+    return f"""# case: tutorial_packing
+# exercises: the packing tutorial shortened (grow 2000 steps, relax 1000): m m m, insert/pack volumefraction_region with 2 templates, variables with ${{}} and %.15g rounding, fix adapt diameter growth, six plane walls
+# tolerance: 1e-12
+
+atom_style	granular
+atom_modify	map array
+boundary	m m m
+newton		off
+communicate	single vel yes
+units		si
+
+region		reg block -0.05 0.05 -0.05 0.05 0. 0.15 units box
+create_box	1 reg
+
+neighbor	0.002 bin
+neigh_modify	delay 0
+
+fix 		m1 all property/global youngsModulus peratomtype 5.e6
+fix 		m2 all property/global poissonsRatio peratomtype 0.45
+fix 		m3 all property/global coefficientRestitution peratomtypepair 1 0.3
+fix 		m4 all property/global coefficientFriction peratomtypepair 1 0.5
+
+pair_style gran model hertz tangential history
+pair_coeff	* *
+
+timestep	0.00001
+
+fix xwalls1 all wall/gran model hertz tangential history primitive type 1 xplane -0.05
+fix xwalls2 all wall/gran model hertz tangential history primitive type 1 xplane +0.05
+fix ywalls1 all wall/gran model hertz tangential history primitive type 1 yplane -0.05
+fix ywalls2 all wall/gran model hertz tangential history primitive type 1 yplane +0.05
+fix zwalls1 all wall/gran model hertz tangential history primitive type 1 zplane  0.00
+fix zwalls2 all wall/gran model hertz tangential history primitive type 1 zplane  0.15
+
+fix		pts1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.005
+fix		pts2 all particletemplate/sphere 15485867 atom_type 1 density constant 2500 radius constant 0.008
+fix		pdd1 all particledistribution/discrete 32452843 2 pts1 0.3 pts2 0.7
+
+variable	alphastart equal 0.25
+variable	alphatarget equal 0.67
+variable	growts equal 2000
+variable	growevery equal 40
+variable	relaxts equal 1000
+
+group		nve_group region reg
+
+fix		ins nve_group insert/pack seed 32452867 distributiontemplate pdd1 &
+			maxattempt 200 insert_every once overlapcheck yes all_in yes vel constant 0. 0. 0. &
+			region reg volumefraction_region ${{alphastart}}
+
+fix		integr nve_group nve/sphere
+
+compute		1 all erotate/sphere
+thermo_style	custom step atoms ke c_1 vol
+thermo		1000
+thermo_modify	lost ignore norm no
+
+run		1
+dump		d all custom 250 dump.tutorial_packing {COLUMNS}
+dump_modify	d sort id format "{LINE_FORMAT}"
+unfix		ins
+
+variable	Rgrowrate equal (${{alphatarget}}/${{alphastart}})^(${{growevery}}/(3.*${{growts}}))
+print		"The radius grow rate is ${{Rgrowrate}}"
+
+compute 	rad all property/atom radius
+variable	dgrown atom ${{Rgrowrate}}*2.*c_rad
+fix		grow all adapt ${{growevery}} atom diameter v_dgrown
+
+run		${{growts}}
+
+unfix	grow
+run		${{relaxts}}
+"""
+
+
 def main() -> None:
     small = two_body_cases() + wall_cases() + cylinder_cases() + history_and_run_cases()
     by_name = {d.name: d for d in small}
     assert len(by_name) == len(small), "duplicate case name"
     decks = {d.name: d.text() for d in small + legacy_cases(by_name)}
     decks.update(many_body_cases())
+    decks["tutorial_cohesion"] = tutorial_cohesion_deck()
+    decks["tutorial_packing"] = tutorial_packing_deck()
     for name, text in decks.items():
         folder = INPUTS / name
         folder.mkdir(parents=True, exist_ok=True)

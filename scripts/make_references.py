@@ -51,6 +51,11 @@ def deck_runs(deck: pathlib.Path) -> list[int]:
     return [int(m.group(1)) for m in re.finditer(r"^\s*run\s+(\d+)", deck.read_text(), re.M)]
 
 
+def log_runs(log: str) -> list[int]:
+    """Steps of each run as the real program reports them (`... for N steps with ...`)."""
+    return [int(m.group(1)) for m in re.finditer(r"^Loop time of \S+ on \d+ procs for (\d+) steps", log, re.M)]
+
+
 def deck_dumps(deck: pathlib.Path) -> list[str]:
     """File names of the `dump ID group style N file ...` lines."""
     return [m.group(1) for m in re.finditer(r"^\s*dump\s+\S+\s+\S+\s+\S+\s+\d+\s+(\S+)", deck.read_text(), re.M)]
@@ -94,6 +99,8 @@ def make_case(binary: str, deck: pathlib.Path) -> dict:
             if errors or rc != 0:
                 raise SystemExit(f"{case}: liggghts failed (rc {rc}): {errors[:1]}")
             manifest["syntax"] = "3.x"
+            manifest["runs"] = log_runs(log)  # counts `run ${var}` lines too
+            manifest["steps"] = sum(manifest["runs"])
             dumps, frames = [], {}
             for stale in out.iterdir():
                 stale.unlink()
