@@ -4,6 +4,10 @@ Every case is the valid BASE_DECK (tests/deck/deck_helpers.py) with one or a few
 replaced, so the expected line numbers are those of BASE_DECK.
 """
 
+import re
+import shutil
+import subprocess
+
 import pytest
 
 from deck_helpers import deck, errors
@@ -109,7 +113,7 @@ CASES = [
         {15: 'pair_style gran model hertz tangential history limitForce on limitForce off'},
         '',
         [
-            "in.bad:15:62: error: 'limitForce' is given twice",
+            "in.bad:15:62: warning: 'limitForce' is given twice; the last value (off) is used",
         ],
         id='keyword_twice',
     ),
@@ -240,7 +244,7 @@ CASES = [
         {11: 'fix m1 all property/global youngsModulus peratomtype 5.e6'},
         '',
         [
-            'in.bad:11:58: error: Fix property/global (id m1): Length not correct for variable youngsModulus, length should be equal to 2 (= number of atom types), got 1',
+            'in.bad:11:58: error: Fix property/global (id m1): Length not sufficient for variable youngsModulus for usage with model hertz (1 value for 2 atom types)',
         ],
         id='short_peratomtype',
     ),
@@ -331,6 +335,14 @@ CASES = [
             "in.bad:1:7: error: granular pair styles need units si, cgs or lj, not 'metal'",
         ],
         id='units_metal',
+    ),
+    pytest.param(
+        {11: 'fix m1 all property/global youngsModulus peratomtype 5.e6 1.e7 1e7'},
+        '',
+        [
+            'in.bad:11:64: error: Fix property/global (id m1): Length not correct for variable youngsModulus, length should be equal to 2 (= number of atom types), got 3',
+        ],
+        id='long_peratomtype',
     ),
     pytest.param(
         {1: 'units cgs'},
@@ -476,7 +488,7 @@ CASES = [
         {21: 'unfix integ'},
         '',
         [
-            "in.bad:21:7: error: Could not find fix ID 'integ' to delete",
+            "in.bad:21:7: error: Could not find fix ID to delete ('integ')",
         ],
         id='unfix_unknown',
     ),
@@ -547,3 +559,28 @@ def test_bad_deck_reports_exact_messages(replace, append, expected):
 def test_there_are_at_least_forty_distinct_bad_decks():
     decks = {deck(p.values[0], p.values[1]) for p in CASES}
     assert len(decks) == len(CASES) >= 40
+
+
+# cases whose first message carries LIGGGHTS 3.8's own text (our detail is appended)
+LIGGGHTS_TEXT = ["missing_friction", "missing_characteristic_velocity", "missing_cohesion_energy",
+                 "missing_rolling_friction", "missing_stiffness", "wrong_style_scalar", "short_peratomtype",
+                 "long_peratomtype", "pair_matrix_asymmetric", "youngs_too_small", "youngs_too_large",
+                 "poisson_out_of_range", "restitution_too_small", "restitution_too_large", "cgs_youngs",
+                 "missing_pair_coeff", "missing_comm_vel", "newton_on", "characteristic_velocity_small",
+                 "wall_missing_type", "create_box_twice", "unfix_unknown"]
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs Debian's liggghts binary")
+@pytest.mark.parametrize("replace, append, expected", [p for p in CASES if p.id in LIGGGHTS_TEXT])
+def test_liggghts_reports_the_same_error_text(replace, append, expected, tmp_path):
+    (tmp_path / "in.bad").write_text(deck(replace, append))
+    result = subprocess.run(["liggghts", "-in", "in.bad", "-log", "none"], cwd=tmp_path, capture_output=True,
+                            timeout=300)
+    output = (result.stdout + result.stderr).decode("utf-8", "replace")
+    found = re.search(r"^ERROR: (.*?)(?: \(\./src/[^)]*\))?$", output, re.M)
+    assert found, output[-2000:]
+    liggghts = found.group(1).replace("Fix property/global: ", "").replace(" ( = ", " (= ")
+    ours = expected[0].split(": error: ", 1)[1]
+    assert ours.startswith(liggghts.rstrip(".")) or ours.replace("'", "").startswith(liggghts.replace("'", "")), \
+        (liggghts, ours)

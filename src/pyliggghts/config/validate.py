@@ -49,12 +49,16 @@ class Problems:
     def extend(self, error: DeckError) -> None:
         self.items.extend(error.diagnostics)
 
-    def raise_if_any(self) -> None:
-        if self.items:
+    def raise_if_any(self, warnings: list[Diagnostic] | None = None) -> None:
+        """DeckError if there is any error (warnings ride along); otherwise hand the warnings
+        to `warnings` when the caller collects them."""
+        if any(d.severity == "error" for d in self.items):
             raise DeckError(list(self.items))
+        if warnings is not None:
+            warnings.extend(self.items)
 
     def __bool__(self) -> bool:
-        return bool(self.items)
+        return any(d.severity == "error" for d in self.items)
 
 
 def not_supported(span: SourceSpan | None, what: str) -> Diagnostic:
@@ -186,8 +190,9 @@ def apply_keyword(words: Sequence[Word], k: int, chosen: dict[str, str], options
         problems.error(word.span, f"'{word.text}' is only accepted with {owner} {accepted} "
                                   f"(this one uses {owner} {model})")
         return k + 2
-    if spec.field in options:
-        problems.error(word.span, f"'{word.text}' is given twice")
+    if spec.field in options:  # LIGGGHTS 3.8 accepts this; the last value wins
+        problems.items.append(Diagnostic(word.span, f"'{word.text}' is given twice; the last value "
+                                                    f"({value.text}) is used", "warning"))
     options[spec.field] = value.text == "on"
     return k + 2
 
@@ -234,11 +239,13 @@ UNSUPPORTED_PAIR_STYLES = ("bubble", "gran_bubble", "hybrid", "hybrid/overlay", 
                            "sph/artVisc/tensCorr", "none")
 
 
-def contact_from_pair_style(cmd: Command, *, dimension: int = 3) -> ContactSpec:
+def contact_from_pair_style(cmd: Command, *, dimension: int = 3,
+                            warnings: list[Diagnostic] | None = None) -> ContactSpec:
     """The ContactSpec of a `pair_style` command in any of its three syntaxes.
 
     DeckError listing every problem of the line (unknown models with suggestions, keyword
     order, on/off values, keywords the chosen model does not accept, positional numbers).
+    `warnings`, if given, receives the non-fatal remarks (e.g. a keyword given twice).
     """
     from pyliggghts.config import legacy
 
@@ -261,7 +268,7 @@ def contact_from_pair_style(cmd: Command, *, dimension: int = 3) -> ContactSpec:
     else:
         choices = ["gran", *legacy.LEGACY_PAIR_STYLES, *UNSUPPORTED_PAIR_STYLES]
         problems.error(style.span, f"unknown pair style '{style.text}'{did_you_mean(style.text, choices)}")
-    problems.raise_if_any()
+    problems.raise_if_any(warnings)
     assert spec is not None
     return spec
 
@@ -353,8 +360,9 @@ def _parse_primitive(cmd: Command, words: Sequence[Word], k: int, n_types: int, 
     return wall_type, geometry, k + 1 + need
 
 
-def wall_from_fix(cmd: Command, n_types: int):
-    """`fix ID group wall/gran ...` (3.x form or 2.x `wall/gran/<style>`) → WallGranFix."""
+def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | None = None):
+    """`fix ID group wall/gran ...` (3.x form or 2.x `wall/gran/<style>`) → WallGranFix.
+    `warnings`, if given, receives the non-fatal remarks."""
     from pyliggghts.config import legacy
     from pyliggghts.engine.system import WallGranFix
 
@@ -430,7 +438,7 @@ def wall_from_fix(cmd: Command, n_types: int):
     if legacy_style:
         legacy.finish_legacy(style, chosen, options, problems)
     spec = spec_from_choices(chosen)
-    problems.raise_if_any()
+    problems.raise_if_any(warnings)
     assert spec is not None and geometry is not None and wall_type is not None
     return WallGranFix(fix_id.text, group.text, spec.with_options(**options), geometry, wall_type, shear)
 
@@ -554,7 +562,11 @@ def _read_property(name: str, caller: str, cmd: Command, n_types: int, problems:
         expected = 1
     if len(values) != expected:
         span = values[expected].span if len(values) > expected else _end_span(cmd)
-        if prop.style == "peratomtype":
+        if prop.style == "peratomtype" and len(values) < expected:
+            message = (f"Fix property/global (id {fix_id}): Length not sufficient for variable {name} for "
+                       f"usage with {caller} ({len(values)} value{'s' if len(values) != 1 else ''} for "
+                       f"{n_types} atom types)")
+        elif prop.style == "peratomtype":
             message = (f"Fix property/global (id {fix_id}): Length not correct for variable {name}, length "
                        f"should be equal to {n_types} (= number of atom types), got {len(values)}")
         elif prop.style == "peratomtypepair":

@@ -602,7 +602,10 @@ def _communicate(ch: Checker, cmd: Command) -> None:
 
 def _pair_style(ch: Checker, cmd: Command) -> None:
     ch.pair, ch.pair_spec, ch.pair_implied, ch.pair_coeff = cmd, None, {}, False
-    ch.pair_spec = validate.contact_from_pair_style(cmd, dimension=ch.dimension)
+    warnings: list[Diagnostic] = []
+    ch.pair_spec = validate.contact_from_pair_style(cmd, dimension=ch.dimension, warnings=warnings)
+    for warning in warnings:
+        ch.add(warning)
     ch.pair_implied = validate.positional_properties(cmd)
 
 
@@ -659,7 +662,10 @@ def _fix_property_global(ch: Checker, cmd: Command) -> None:
 def _fix_wall_gran(ch: Checker, cmd: Command) -> None:
     fix_id = cmd.args[0].text
     ch.walls[fix_id] = (cmd, None)
-    wall = validate.wall_from_fix(cmd, ch.n_types if ch.n_types is not None else 10 ** 9)
+    warnings: list[Diagnostic] = []
+    wall = validate.wall_from_fix(cmd, ch.n_types if ch.n_types is not None else 10 ** 9, warnings=warnings)
+    for warning in warnings:
+        ch.add(warning)
     ch.walls[fix_id] = (cmd, wall)
 
 
@@ -700,7 +706,7 @@ def _fix_particletemplate(ch: Checker, cmd: Command) -> None:
 def _unfix(ch: Checker, cmd: Command) -> None:
     word = _first(cmd, "a fix ID")
     if word.text not in ch.fixes:
-        raise DeckError.at(word.span, f"Could not find fix ID '{word.text}' to delete"
+        raise DeckError.at(word.span, f"Could not find fix ID to delete ('{word.text}')"
                                       f"{did_you_mean(word.text, ch.fixes)}")
     del ch.fixes[word.text]
     ch.walls.pop(word.text, None)
