@@ -20,10 +20,10 @@ from pyliggghts.config.contact import CohesionModel, ContactSpec, NormalModel, R
 from pyliggghts.config.materials import MaterialTable
 from pyliggghts.engine.kernels import PairKernel, WallKernel
 
-try:
-    from driver import Bodies, Gravity, Simulation
-except ImportError:  # imported as tests.physics.liggghts_cases
+if __package__:
     from .driver import Bodies, Gravity, Simulation
+else:  # run as a script
+    from driver import Bodies, Gravity, Simulation
 
 NAMES = {
     "normal": {"hooke": NormalModel.HOOKE, "hertz": NormalModel.HERTZ,
@@ -150,7 +150,7 @@ class Case:
             arrays[name] = a.reshape(2, 2) if style == "peratomtypepair" else (a if style == "peratomtype" else a[0])
         return MaterialTable.from_properties(2, arrays)
 
-    def simulate(self, kernels: dict) -> np.ndarray:
+    def simulate(self) -> np.ndarray:
         """Our frames: float64[n_frames, n_atoms, 15], like the dump (sorted by id)."""
         mat = self.materials()
         bodies = Bodies.spheres([a.x for a in self.atoms], [a.v for a in self.atoms],
@@ -177,10 +177,16 @@ class Case:
             integrate = np.array([k + 1 in self.integrate for k in range(len(self.atoms))])
         sim = Simulation(bodies, self.dt, pair=pair, fixes=fixes, integrate=integrate)
         frames = []
+        self.contact_frames = 0  # dumped frames with a contact force on some atom
 
         def record(s):
             b = s.bodies
             frames.append(np.hstack([b.x, b.v, b.f, b.omega, b.torque]).copy())
+            body_force = np.zeros_like(b.f)
+            for fix in fixes:
+                if isinstance(fix, Gravity):
+                    fix.apply(Bodies(b.x, b.v, b.omega, b.radius, b.rmass, b.type_, body_force, None))
+            self.contact_frames += bool(np.any(b.f != body_force))
 
         sim.run(self.steps, self.every, record)
         return np.array(frames)
@@ -321,10 +327,11 @@ def main(names: list[str]) -> int:
     for name in names or list(CASES):
         case = CASES[name]
         ref = case.reference(os.path.join(root, name))
-        ours = case.simulate({})
+        ours = case.simulate()
         diff = normalised_difference(ours, ref)
         worst = max(worst, diff)
-        print(f"{name:32s} frames={len(ref):4d} max normalised diff = {diff:.3g}", flush=True)
+        print(f"{name:28s} frames={len(ref):4d} with contact={case.contact_frames:4d}  "
+              f"max normalised diff = {diff:.3g}", flush=True)
     print("worst", worst)
     return 0
 

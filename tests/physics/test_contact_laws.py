@@ -7,11 +7,13 @@ import math
 
 import numpy as np
 import pytest
-from conftest import HERTZ_CDT, HERTZ_HISTORY, HERTZ_SJKR, HERTZ_SJKR2, HOOKE_HISTORY, POISSON, YOUNGS, materials
-from driver import Bodies, Gravity, Simulation, sphere_mass
+
 
 from pyliggghts.engine.kernels import PairKernel, WallKernel
 from pyliggghts.physics.normal import hooke_stiffness
+
+from .common import HERTZ_CDT, HERTZ_HISTORY, HERTZ_SJKR, HERTZ_SJKR2, HOOKE_HISTORY, Y_EFF, materials
+from .driver import Bodies, Gravity, Simulation, sphere_mass
 
 RADIUS = 0.005
 DENSITY = 2500.0
@@ -54,6 +56,11 @@ def crossing_times(gaps, dt):
 @pytest.fixture(scope="module")
 def elastic():
     return materials(restitution=1.0, friction=0.0)
+
+
+@pytest.fixture(scope="module")
+def y_eff():
+    return Y_EFF
 
 
 def test_elastic_hertz_contact_duration_matches_closed_form(elastic, y_eff):
@@ -106,7 +113,7 @@ def wall_contact_time(y_eff_wall, speed):
 def test_coulomb_limit_holds_while_sliding():
     mu = 0.3
     mat = materials(restitution=0.5, friction=mu)
-    y_wall = YOUNGS / (2.0 * (1.0 - POISSON**2))
+    y_wall = Y_EFF
     dt = wall_contact_time(y_wall, 0.5) / 100
     sim = wall_sim(HERTZ_HISTORY, mat, (0.0, 0.0, RADIUS + 1e-5), (2.0, 0.0, -0.5), (0.0, 0.0, 0.0), dt,
                    gravity=False)
@@ -138,7 +145,7 @@ def resting_overlap(y_wall):
 def test_sliding_sphere_reaches_rolling_at_five_sevenths_of_initial_speed():
     mu, v0 = 0.5, 0.1
     mat = materials(restitution=0.1, friction=mu)
-    y_wall = YOUNGS / (2.0 * (1.0 - POISSON**2))
+    y_wall = Y_EFF
     dt = wall_contact_time(y_wall, v0) / 100
     z0 = RADIUS - resting_overlap(y_wall)
     sim = wall_sim(HERTZ_HISTORY, mat, (0.0, 0.0, z0), (v0, 0.0, 0.0), (0.0, 0.0, 0.0), dt)
@@ -153,7 +160,7 @@ def test_sliding_sphere_reaches_rolling_at_five_sevenths_of_initial_speed():
 def test_cdt_rolling_resistance_decelerates_at_the_rate_of_its_torque():
     mu_r, v0 = 0.2, 0.05
     mat = materials(restitution=0.1, friction=0.5, rolling_friction=mu_r)
-    y_wall = YOUNGS / (2.0 * (1.0 - POISSON**2))
+    y_wall = Y_EFF
     dt = wall_contact_time(y_wall, v0) / 100
     z0 = RADIUS - resting_overlap(y_wall)
     sim = wall_sim(HERTZ_CDT, mat, (0.0, 0.0, z0), (v0, 0.0, 0.0), (0.0, v0 / RADIUS, 0.0), dt)
@@ -186,7 +193,7 @@ def test_pair_cohesion_force_is_energy_density_times_area(spec, y_eff):
     r = RADIUS + radius_j - 2e-4
     overlap = RADIUS + radius_j - r
     r_eff = RADIUS * radius_j / (RADIUS + radius_j)
-    y_pair = YOUNGS / (2.0 * (1.0 - POISSON**2))
+    y_pair = Y_EFF
     elastic = (4.0 / 3.0) * y_pair * math.sqrt(r_eff) * overlap**1.5
     if spec is HERTZ_SJKR:
         # circle of intersection of the two spheres: radius a with a² from the lens geometry
@@ -208,7 +215,7 @@ def test_wall_cohesion_force_is_energy_density_times_area(spec):
     history = np.zeros((1, wall.history_size))
     wall.compute(bodies.x, bodies.v, bodies.omega, bodies.radius, bodies.rmass, bodies.type_,
                  np.ones(1, np.uint8), 1, history, 1e-6, False, bodies.f, bodies.torque)
-    y_wall = YOUNGS / (2.0 * (1.0 - POISSON**2))
+    y_wall = Y_EFF
     elastic = (4.0 / 3.0) * y_wall * math.sqrt(RADIUS) * overlap**1.5
     r = RADIUS - overlap
     area = math.pi * (RADIUS**2 - r**2) if spec is HERTZ_SJKR else 2.0 * math.pi * RADIUS * overlap

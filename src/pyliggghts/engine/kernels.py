@@ -1,8 +1,12 @@
 """Pair and wall granular force kernels (spec contact_models.md §0-§4, §10).
 
 One module-level numba function per loop (pairs, walls), specialised on literal model ids
-and option flags: every `if model == ...` on a literal argument is pruned at compile time,
-so a hertz-only scene compiles no rolling, cohesion or viscous code. Each specialisation
+and option flags. The per-contact laws are chosen by two `@overload` selectors
+(`normal_coefficients`, `contact_response`) that bake the literal ids into their
+implementation as constants; numba prunes the branches of absent sub-models before typing,
+so a hertz-only scene neither types nor compiles any rolling, cohesion or viscous code.
+(A plain `if model == 2` on a literal argument is NOT pruned by numba 0.68: its branch
+pruner resolves literal arguments only against None.) Each specialisation
 is cached on disk (`cache=True`); the Python wrappers compile (or load) it once and then
 call its entry point directly, which skips numba's per-call literal re-dispatch.
 
@@ -19,12 +23,14 @@ import math
 import numba
 import numpy as np
 from numba import literally, njit, types
+from numba.extending import overload
 
 from pyliggghts.config.contact import ContactSpec
 from pyliggghts.config.materials import MaterialTable
 from pyliggghts.engine.plan import (
     AXES,
     CDT,
+    COHESION_OFF,
     CYLINDER,
     EPSD,
     EPSD2,
@@ -34,11 +40,10 @@ from pyliggghts.engine.plan import (
     HISTORY,
     HOOKE,
     HOOKE_STIFFNESS,
-    NO_HISTORY,
     PLANE,
     ROLLING_OFF,
+    TANGENTIAL_OFF,
     SJKR,
-    SJKR2,
     KernelPlan,
     contact_coefficients,
     make_plan,
@@ -92,43 +97,68 @@ from pyliggghts.physics.tangential import (
 JIT = dict(cache=True, error_model="numpy")
 
 
-@njit(**JIT)
-def contact_coefficients_of(normal_model, tangential_damping, kt_to_kn_user, viscous, absolute_damping,
-                            c, ti, tj, r_eff, m_eff, overlap, v_n):
-    """(k_n, k_t, γ_n, γ_t) of one contact for the literal normal model (§1.2)."""
-    if normal_model == HERTZ:
-        k_n, k_t, gamma_n, gamma_t = hertz_coefficients(c.y_eff[ti, tj], c.g_eff[ti, tj], c.beta[ti, tj],
-                                                        r_eff, m_eff, overlap)
-    elif normal_model == HOOKE:
-        k_n = hooke_stiffness(c.y_eff[ti, tj], r_eff, m_eff, c.characteristic_velocity)
-        k_t = k_n
-        if kt_to_kn_user == 1:
-            k_t = k_n * KT_TO_KN_USER
-        if viscous == 1:
-            log_e = viscous_log_restitution(m_eff, v_n, r_eff, c.fluid_viscosity[ti, tj],
-                                            c.critical_stokes[ti, tj], c.log_max_restitution[ti, tj])
-        else:
-            log_e = c.log_restitution[ti, tj]
-        gamma_n = hooke_damping(k_n, m_eff, log_e)
-        gamma_t = gamma_n
-    elif normal_model == HOOKE_STIFFNESS:
-        k_n = c.kn[ti, tj]
-        k_t = c.kt[ti, tj]
-        if absolute_damping == 1:
-            gamma_n = c.gamman[ti, tj]  # the table holds gamman_abs here
-            gamma_t = c.gammat[ti, tj]
-        else:
-            gamma_n = m_eff * c.gamman[ti, tj]
-            gamma_t = m_eff * c.gammat[ti, tj]
-    else:  # HERTZ_STIFFNESS
-        k_n, k_t, gamma_n, gamma_t = hertz_stiffness_coefficients(c.kn[ti, tj], c.kt[ti, tj], c.gamman[ti, tj],
-                                                                  c.gammat[ti, tj], r_eff, m_eff, overlap)
-    if tangential_damping == 0:
-        gamma_t = 0.0
-    return k_n, k_t, gamma_n, gamma_t
+def _literal(value_type):
+    """The Python value of a numba literal argument type (model ids and flags)."""
+    if not isinstance(value_type, types.Literal):
+        raise numba.errors.TypingError("contact kernels need literal model ids and flags")
+    return value_type.literal_value
 
 
-@njit(**JIT)
+def normal_coefficients(normal_model, tangential_damping, kt_to_kn_user, viscous, absolute_damping,
+                        c, ti, tj, r_eff, m_eff, overlap, v_n):
+    """(k_n, k_t, γ_n, γ_t) of one contact for the literal normal model (§1.2).
+
+    Resolved at compile time by the overload below: the literal ids become constants of
+    the returned implementation, so numba prunes the branches of absent models before
+    typing them (they are neither typed nor compiled)."""
+    raise NotImplementedError("only callable from numba-compiled code")
+
+
+@overload(normal_coefficients, prefer_literal=True)
+def _normal_coefficients(normal_model, tangential_damping, kt_to_kn_user, viscous, absolute_damping,
+                         c, ti, tj, r_eff, m_eff, overlap, v_n):
+    NORMAL = _literal(normal_model)
+    DAMP_T = _literal(tangential_damping)
+    KT_TO_KN = _literal(kt_to_kn_user)
+    VISCOUS = _literal(viscous)
+    ABSOLUTE = _literal(absolute_damping)
+
+    def impl(normal_model, tangential_damping, kt_to_kn_user, viscous, absolute_damping,
+             c, ti, tj, r_eff, m_eff, overlap, v_n):
+        if NORMAL == HERTZ:
+            k_n, k_t, gamma_n, gamma_t = hertz_coefficients(c.y_eff[ti, tj], c.g_eff[ti, tj], c.beta[ti, tj],
+                                                            r_eff, m_eff, overlap)
+        elif NORMAL == HOOKE:
+            k_n = hooke_stiffness(c.y_eff[ti, tj], r_eff, m_eff, c.characteristic_velocity)
+            k_t = k_n
+            if KT_TO_KN:
+                k_t = k_n * KT_TO_KN_USER
+            if VISCOUS:
+                log_e = viscous_log_restitution(m_eff, v_n, r_eff, c.fluid_viscosity[ti, tj],
+                                                c.critical_stokes[ti, tj], c.log_max_restitution[ti, tj])
+            else:
+                log_e = c.log_restitution[ti, tj]
+            gamma_n = hooke_damping(k_n, m_eff, log_e)
+            gamma_t = gamma_n
+        elif NORMAL == HOOKE_STIFFNESS:
+            k_n = c.kn[ti, tj]
+            k_t = c.kt[ti, tj]
+            if ABSOLUTE:
+                gamma_n = c.gamman[ti, tj]  # the tables hold gamman_abs/gammat_abs here
+                gamma_t = c.gammat[ti, tj]
+            else:
+                gamma_n = m_eff * c.gamman[ti, tj]
+                gamma_t = m_eff * c.gammat[ti, tj]
+        else:  # HERTZ_STIFFNESS
+            k_n, k_t, gamma_n, gamma_t = hertz_stiffness_coefficients(
+                c.kn[ti, tj], c.kt[ti, tj], c.gamman[ti, tj], c.gammat[ti, tj], r_eff, m_eff, overlap)
+        if not DAMP_T:
+            gamma_t = 0.0
+        return k_n, k_t, gamma_n, gamma_t
+
+    return impl
+
+
 def contact_response(normal_model, tangential_model, cohesion_model, rolling_model,
                      tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
                      tangential_reduce, torsion_torque, wall,
@@ -137,114 +167,144 @@ def contact_response(normal_model, tangential_model, cohesion_model, rolling_mod
                      v_n, vtr, omega_rel, history, row, shear_column, rolling_column, dt, update_history):
     """Force on i and torques on i and j of one contact (the force on j is −ΔF).
 
-    `wall` (literal 0/1) selects the wall forms of cdt, cohesion areas and I_r; for a wall
-    R* = radius_i, m* = mass_i and the j-side values are ignored. History columns of `row`
-    are advanced only when `update_history`.
+    The first twelve arguments are literal ints (model ids, on/off flags, `wall`); the
+    overload below turns them into constants, so the sub-models a scene does not use are
+    pruned before typing. `wall` = 1 selects the wall forms of cdt, the cohesion areas and
+    I_r (R* = radius_i, m* = mass_i; the j-side values are then ignored). History columns
+    of `row` are advanced only when `update_history`.
     """
-    k_n, k_t, gamma_n, gamma_t = contact_coefficients_of(normal_model, tangential_damping, kt_to_kn_user,
+    raise NotImplementedError("only callable from numba-compiled code")
+
+
+@overload(contact_response, prefer_literal=True)
+def _contact_response(normal_model, tangential_model, cohesion_model, rolling_model,
+                      tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+                      tangential_reduce, torsion_torque, wall,
+                      c, ti, tj, normal, overlap, r, r_eff, m_eff,
+                      radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
+                      v_n, vtr, omega_rel, history, row, shear_column, rolling_column, dt, update_history):
+    TANGENTIAL = _literal(tangential_model)
+    COHESION = _literal(cohesion_model)
+    ROLLING = _literal(rolling_model)
+    LIMIT_FORCE = _literal(limit_force)
+    REDUCE = _literal(tangential_reduce)
+    TORSION = _literal(torsion_torque)
+    WALL = _literal(wall)
+
+    def impl(normal_model, tangential_model, cohesion_model, rolling_model,
+             tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+             tangential_reduce, torsion_torque, wall,
+             c, ti, tj, normal, overlap, r, r_eff, m_eff,
+             radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
+             v_n, vtr, omega_rel, history, row, shear_column, rolling_column, dt, update_history):
+        k_n, k_t, gamma_n, gamma_t = normal_coefficients(normal_model, tangential_damping, kt_to_kn_user,
                                                          viscous, absolute_damping, c, ti, tj,
                                                          r_eff, m_eff, overlap, v_n)
-    f_n = normal_force(k_n, gamma_n, overlap, v_n)
-    if limit_force == 1:
-        if f_n < 0.0:
-            f_n = 0.0
-    df_x = 0.0 + f_n * normal[0]
-    df_y = 0.0 + f_n * normal[1]
-    df_z = 0.0 + f_n * normal[2]
+        f_n = normal_force(k_n, gamma_n, overlap, v_n)
+        if LIMIT_FORCE:
+            if f_n < 0.0:
+                f_n = 0.0
+        df_x = 0.0 + f_n * normal[0]
+        df_y = 0.0 + f_n * normal[1]
+        df_z = 0.0 + f_n * normal[2]
 
-    if cohesion_model == SJKR or cohesion_model == SJKR2:
-        if cohesion_model == SJKR:
-            if wall == 1:
-                area = sjkr_wall_area(radius_i, r)
-            else:
-                area = sjkr_pair_area(r, radius_i, radius_j)
-        else:
-            if wall == 1:
-                area = sjkr2_wall_area(radius_i, r)
-            else:
-                area = sjkr2_pair_area(r, radius_i, radius_j)
-        f_coh = cohesion_force(c.cohesion_energy_density[ti, tj], area)
-        df_x += f_coh * normal[0]
-        df_y += f_coh * normal[1]
-        df_z += f_coh * normal[2]
-        if tangential_reduce == 1:
-            f_n = f_n + f_coh
-
-    dti_x = 0.0
-    dti_y = 0.0
-    dti_z = 0.0
-    dtj_x = 0.0
-    dtj_y = 0.0
-    dtj_z = 0.0
-    if tangential_model == HISTORY or tangential_model == NO_HISTORY:
-        mu = c.friction[ti, tj]
-        if tangential_model == HISTORY:
-            s0 = shear_column
-            shear = (history[row, s0], history[row, s0 + 1], history[row, s0 + 2])
-            if update_history:
-                shear = advance_shear_history(shear, vtr, normal, dt)
-            f_t, capped = history_tangential_force(shear, vtr, k_t, gamma_t, f_n, mu)
-            if update_history:
-                if capped:
-                    shear = sliding_shear_history(f_t, k_t)
-                history[row, s0] = shear[0]
-                history[row, s0 + 1] = shear[1]
-                history[row, s0 + 2] = shear[2]
-        else:
-            f_t = no_history_tangential_force(vtr, gamma_t, f_n, mu)
-        t = tangential_torque(normal, f_t)
-        dti_x += -contact_radius_i * t[0]
-        dti_y += -contact_radius_i * t[1]
-        dti_z += -contact_radius_i * t[2]
-        if wall == 0:
-            dtj_x += -contact_radius_j * t[0]
-            dtj_y += -contact_radius_j * t[1]
-            dtj_z += -contact_radius_j * t[2]
-        df_x += f_t[0]
-        df_y += f_t[1]
-        df_z += f_t[2]
-
-    if rolling_model != ROLLING_OFF:
-        mu_r = c.rolling_friction[ti, tj]
-        if rolling_model == CDT:
-            if wall == 1:
-                tr = cdt_wall_torque(omega_rel, mu_r, k_n, overlap, radius_i)
-            else:
-                tr = cdt_pair_torque(omega_rel, mu_r, k_n, overlap, r_eff)
-            if torsion_torque == 0:
-                tr = remove_normal_part(tr, normal)
-        else:
-            if torsion_torque == 1:
-                omega_t = omega_rel
-            else:
-                omega_t = remove_normal_part(omega_rel, normal)
-            if rolling_model == EPSD:
-                k_r = epsd_rolling_stiffness(k_n, mu_r, r_eff)
-            elif rolling_model == EPSD2:
-                k_r = epsd2_rolling_stiffness(k_t, r_eff)
-            else:
-                k_r = epsd3_rolling_stiffness(c.rolling_stiffness, k_n, mu_r, r_eff)
-            r0 = rolling_column
-            torque_history = (history[row, r0], history[row, r0 + 1], history[row, r0 + 2])
-            tr, limited = epsd_spring_torque(torque_history, omega_t, k_r, dt, f_n, r_eff, mu_r)
-            if update_history:
-                history[row, r0] = tr[0]
-                history[row, r0 + 1] = tr[1]
-                history[row, r0 + 2] = tr[2]
-            if rolling_model != EPSD2 and not limited:
-                if wall == 1:
-                    inertia = wall_rolling_inertia(mass_i, radius_i)
+        if COHESION != COHESION_OFF:
+            if COHESION == SJKR:
+                if WALL:
+                    area = sjkr_wall_area(radius_i, r)
                 else:
-                    inertia = pair_rolling_inertia(mass_i, radius_i, mass_j, radius_j)
-                damping = epsd_damping_coefficient(c.rolling_viscous_damping[ti, tj], inertia, k_r)
-                tr = (tr[0] + damping * omega_t[0], tr[1] + damping * omega_t[1], tr[2] + damping * omega_t[2])
-        dti_x -= tr[0]
-        dti_y -= tr[1]
-        dti_z -= tr[2]
-        dtj_x += tr[0]
-        dtj_y += tr[1]
-        dtj_z += tr[2]
-    return (df_x, df_y, df_z), (dti_x, dti_y, dti_z), (dtj_x, dtj_y, dtj_z)
+                    area = sjkr_pair_area(r, radius_i, radius_j)
+            else:
+                if WALL:
+                    area = sjkr2_wall_area(radius_i, r)
+                else:
+                    area = sjkr2_pair_area(r, radius_i, radius_j)
+            f_coh = cohesion_force(c.cohesion_energy_density[ti, tj], area)
+            df_x += f_coh * normal[0]
+            df_y += f_coh * normal[1]
+            df_z += f_coh * normal[2]
+            if REDUCE:
+                f_n = f_n + f_coh
+
+        dti_x = 0.0
+        dti_y = 0.0
+        dti_z = 0.0
+        dtj_x = 0.0
+        dtj_y = 0.0
+        dtj_z = 0.0
+        if TANGENTIAL != TANGENTIAL_OFF:
+            mu = c.friction[ti, tj]
+            if TANGENTIAL == HISTORY:
+                s0 = shear_column
+                shear = (history[row, s0], history[row, s0 + 1], history[row, s0 + 2])
+                if update_history:
+                    shear = advance_shear_history(shear, vtr, normal, dt)
+                f_t, capped = history_tangential_force(shear, vtr, k_t, gamma_t, f_n, mu)
+                if update_history:
+                    if capped:
+                        shear = sliding_shear_history(f_t, k_t)
+                    history[row, s0] = shear[0]
+                    history[row, s0 + 1] = shear[1]
+                    history[row, s0 + 2] = shear[2]
+            else:
+                f_t = no_history_tangential_force(vtr, gamma_t, f_n, mu)
+            t = tangential_torque(normal, f_t)
+            dti_x += -contact_radius_i * t[0]
+            dti_y += -contact_radius_i * t[1]
+            dti_z += -contact_radius_i * t[2]
+            if not WALL:
+                dtj_x += -contact_radius_j * t[0]
+                dtj_y += -contact_radius_j * t[1]
+                dtj_z += -contact_radius_j * t[2]
+            df_x += f_t[0]
+            df_y += f_t[1]
+            df_z += f_t[2]
+
+        if ROLLING != ROLLING_OFF:
+            mu_r = c.rolling_friction[ti, tj]
+            if ROLLING == CDT:
+                if WALL:
+                    tr = cdt_wall_torque(omega_rel, mu_r, k_n, overlap, radius_i)
+                else:
+                    tr = cdt_pair_torque(omega_rel, mu_r, k_n, overlap, r_eff)
+                if not TORSION:
+                    tr = remove_normal_part(tr, normal)
+            else:
+                if TORSION:
+                    omega_t = omega_rel
+                else:
+                    omega_t = remove_normal_part(omega_rel, normal)
+                if ROLLING == EPSD:
+                    k_r = epsd_rolling_stiffness(k_n, mu_r, r_eff)
+                elif ROLLING == EPSD2:
+                    k_r = epsd2_rolling_stiffness(k_t, r_eff)
+                else:
+                    k_r = epsd3_rolling_stiffness(c.rolling_stiffness, k_n, mu_r, r_eff)
+                r0 = rolling_column
+                torque_history = (history[row, r0], history[row, r0 + 1], history[row, r0 + 2])
+                tr, limited = epsd_spring_torque(torque_history, omega_t, k_r, dt, f_n, r_eff, mu_r)
+                if update_history:
+                    history[row, r0] = tr[0]
+                    history[row, r0 + 1] = tr[1]
+                    history[row, r0 + 2] = tr[2]
+                if ROLLING != EPSD2:
+                    if not limited:  # the dashpot acts only below the plastic limit
+                        if WALL:
+                            inertia = wall_rolling_inertia(mass_i, radius_i)
+                        else:
+                            inertia = pair_rolling_inertia(mass_i, radius_i, mass_j, radius_j)
+                        damping = epsd_damping_coefficient(c.rolling_viscous_damping[ti, tj], inertia, k_r)
+                        tr = (tr[0] + damping * omega_t[0], tr[1] + damping * omega_t[1],
+                              tr[2] + damping * omega_t[2])
+            dti_x -= tr[0]
+            dti_y -= tr[1]
+            dti_z -= tr[2]
+            dtj_x += tr[0]
+            dtj_y += tr[1]
+            dtj_z += tr[2]
+        return (df_x, df_y, df_z), (dti_x, dti_y, dti_z), (dtj_x, dtj_y, dtj_z)
+
+    return impl
 
 
 @njit(**JIT)

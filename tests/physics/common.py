@@ -1,18 +1,12 @@
-"""Shared kernels and materials for the physics tests.
+"""Shared contact specs and materials for the physics tests.
 
-Kernels are built once per session and reused: every distinct ContactSpec costs a numba
-compile (seconds when cold, a cache load afterwards).
+Tests reuse these few ContactSpecs: every distinct spec costs a numba compile (seconds
+when cold, a cache load afterwards).
 """
 
 from __future__ import annotations
 
-import os
-import sys
-
 import numpy as np
-import pytest
-
-sys.path.insert(0, os.path.dirname(__file__))
 
 from pyliggghts.config.contact import CohesionModel, ContactSpec, NormalModel, RollingModel, TangentialModel
 from pyliggghts.config.materials import MaterialTable
@@ -40,8 +34,5 @@ def materials(restitution=0.5, friction=0.5, rolling_friction=0.05, cohesion=3e5
         "characteristicVelocity": np.array(1.0),
     })
 
-
-@pytest.fixture(scope="session")
-def y_eff() -> float:
-    """Y* of two identical materials: Y / (2 (1 − ν²))."""
-    return YOUNGS / (2.0 * (1.0 - POISSON**2))
+# Y* of two identical materials (and of a wall of the same material): Y / (2 (1 − ν²)).
+Y_EFF = YOUNGS / (2.0 * (1.0 - POISSON**2))
