@@ -82,8 +82,8 @@ fix m3 all property/global coefficientRestitution peratomtypepair 2 0.5 0.6 0.7 
     with pytest.raises(DeckError) as info:
         material_table(props(text), [HERTZ], 2, "si", origins=[SourceSpan("in.mat", 9)])
     assert [(d.line, d.message) for d in info.value.diagnostics] == [
-        (1, "Fix property/global (id m1): Length not correct for variable youngsModulus, length should be "
-            "equal to 2 (= number of atom types), got 1"),
+        (1, "Fix property/global (id m1): Length not sufficient for variable youngsModulus for usage with "
+            "model hertz (1 value for 2 atom types)"),
         (2, "0 <= poissonsRatio <= 0.5 required (type 2: 0.7)"),
         (3, "Fix property/global (id m3): per-atomtype property matrix must be symmetric "
             "(coefficientRestitution: value for types 1-2 is 0.6, for types 2-1 it is 0.7)"),
