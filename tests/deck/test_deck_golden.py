@@ -345,6 +345,23 @@ CASES = [
         id='long_peratomtype',
     ),
     pytest.param(
+        {10: '# no neigh_modify'},
+        '',
+        [
+            "in.bad:22:1: warning: It is heavily recommended to use 'neigh_modify delay 0' with granular pair styles",
+        ],
+        id='neigh_delay_warning',
+    ),
+    pytest.param(
+        {10: 'neigh_modify delay 5 every 2'},
+        '',
+        [
+            'in.bad:10:1: error: Neighbor delay must be 0 or multiple of every setting',
+            "in.bad:10:1: warning: It is heavily recommended to use 'neigh_modify delay 0' with granular pair styles",
+        ],
+        id='neigh_delay_every',
+    ),
+    pytest.param(
         {1: 'units cgs'},
         '',
         [

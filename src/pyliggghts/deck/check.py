@@ -315,6 +315,8 @@ class Checker:
         self.newton_pair = True
         self.soft = self.hard = False
         self.dt: float | None = None
+        self.neigh_delay, self.neigh_every = 10, 1  # LIGGGHTS defaults
+        self.neigh_span: SourceSpan | None = None
         self.templates: dict[str, Template] = {}
         self.sizes: list[Template] = []
         self.table: MaterialTable | None = None
@@ -459,6 +461,9 @@ class Checker:
                                  "'communicate single vel yes'")
         if self.newton_pair and self.pair_spec.tangential == TangentialModel.HISTORY:
             self.error(cmd.span, "Pair granular with shear history requires newton pair off: add 'newton off'")
+        if self.neigh_delay != 0:
+            self.add(Diagnostic(self.neigh_span or cmd.span, "It is heavily recommended to use "
+                                "'neigh_modify delay 0' with granular pair styles", "warning"))
         if self.n_types is None:
             return
         specs = [self.pair_spec]
@@ -783,6 +788,20 @@ def _region(ch: Checker, cmd: Command) -> None:
                                        f"{did_you_mean(style.text, REGION_STYLES)}")
 
 
+def _neigh_modify(ch: Checker, cmd: Command) -> None:
+    words = cmd.args
+    for k, word in enumerate(words):
+        if word.text in ("delay", "every") and k + 1 < len(words):
+            value = validate.parse_int(words[k + 1], f"neigh_modify {word.text}")
+            if value < (0 if word.text == "delay" else 1):
+                raise DeckError.at(words[k + 1].span, f"neigh_modify {word.text} must be "
+                                                      f"{'>= 0' if word.text == 'delay' else '>= 1'}")
+            setattr(ch, "neigh_" + word.text, value)
+            ch.neigh_span = cmd.span
+    if ch.neigh_delay % ch.neigh_every:
+        raise DeckError.at(cmd.span, "Neighbor delay must be 0 or multiple of every setting")
+
+
 def _clear(ch: Checker, cmd: Command) -> None:
     ch.reset()
 
@@ -814,6 +833,7 @@ HANDLERS: dict[str, Callable[[Checker, Command], None]] = {
     "variable": lambda ch, cmd: ch.define_variable(cmd),
     "run": lambda ch, cmd: ch.validate_run(cmd),
     "clear": _clear,
+    "neigh_modify": _neigh_modify,
 }
 
 _FIX_HANDLERS: dict[str, Callable[[Checker, Command], None]] = {
