@@ -110,5 +110,6 @@ def test_liggghts_also_rejects_the_fix_styles_we_call_unknown(tmp_path):
         deck = tmp_path / "in.t"
         deck.write_text(f"units si\nregion r block 0 1 0 1 0 1\ncreate_box 1 r\nfix a all {style}\n")
         result = subprocess.run(["liggghts", "-in", "in.t", "-log", "none"], cwd=tmp_path,
-                                capture_output=True, text=True, timeout=300)
-        assert f'Invalid fix style: "{style}"' in result.stdout + result.stderr
+                                capture_output=True, timeout=300)
+        output = (result.stdout + result.stderr).decode("utf-8", "replace")  # 3.8 may print stray bytes
+        assert f'Invalid fix style: "{style}"' in output
