@@ -35,6 +35,7 @@ def test_check_valid_deck_exits_0_with_summary(tmp_path):
         "  pair_style gran: model hertz tangential history",
         "  fix wall wall/gran (zplane 0, wall type 2): model hertz tangential history",
     ]
+    assert "    coefficientRestitution             0.5 0.7 / 0.7 0.9" in out.splitlines()
     # r = 5 mm, rho = 2500, type 1: Y = 5e6, nu = 0.45 → t_R = 6.296e-4 s; dt = 1e-6
     assert out.splitlines()[-1] == ("  time step 1e-06 s = 0.159 % of the Rayleigh time 0.0006296 s of the "
                                     "smallest particle (r = 0.005, density 2500, type 1)")

@@ -86,7 +86,7 @@ def test_packing_tutorial_summary_reports_models_materials_and_rayleigh_fraction
     assert lines[0] == "in.packing: OK"
     assert "  pair_style gran: model hertz tangential history" in lines
     assert "  fix zwalls2 wall/gran (zplane 0.15, wall type 1): model hertz tangential history" in lines
-    assert any(line.split() == ["youngsModulus", "[5e+06]"] for line in lines)
+    assert any(line.split() == ["youngsModulus", "5e+06"] for line in lines)
     # r = 5 mm, rho = 2500, Y = 5e6, nu = 0.45: G = Y/2.9, t_R = pi r sqrt(rho/G)/(0.1631 nu + 0.8766)
     assert lines[-1] == ("  time step 1e-05 s = 1.59 % of the Rayleigh time 0.0006296 s of the smallest "
                          "particle (r = 0.005, density 2500, type 1)")

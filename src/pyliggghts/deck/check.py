@@ -496,8 +496,7 @@ class Checker:
             lines.append(f"material table ({self.table.n_types} type(s)):")
             deck_names = {p.field: p.name for p in PROPERTIES.values()}
             for name, array in self.table.values.items():
-                shown = np.array2string(array, separator=", ", formatter={"float_kind": lambda v: f"{v:g}"})
-                lines.append(f"  {deck_names.get(name, name):34s} {shown}")
+                lines.append(f"  {deck_names.get(name, name):34s} {_show(array)}")
         rayleigh = self.rayleigh()
         if rayleigh:
             lines.append(rayleigh)
@@ -522,6 +521,15 @@ class Checker:
         unit = {"si": " s", "cgs": " s"}.get(self.units, "")
         return (f"time step {dt:g}{unit} = {100.0 * dt / t_r:.3g} % of the Rayleigh time {t_r:.4g}{unit} of the "
                 f"smallest particle (r = {smallest.radius:g}, density {smallest.density:g}, type {t + 1})")
+
+
+def _show(array: np.ndarray) -> str:
+    """A material array on one line: '0.5', '5e+06 1e+07' or '0.5 0.7 / 0.7 0.9' (rows)."""
+    if array.ndim == 0:
+        return f"{float(array):g}"
+    if array.ndim == 1:
+        return " ".join(f"{v:g}" for v in array)
+    return " / ".join(" ".join(f"{v:g}" for v in row) for row in array)
 
 
 # ---------------------------------------------------------------------------------------
