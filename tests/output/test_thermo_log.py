@@ -31,8 +31,17 @@ def test_kinetic_energy_goes_through_the_temperature_dof():
     ke = thermo.translational_ke(v, np.array([m1, 1.0]), "si")
     assert "%14.8g" % ke == " 0.00016362462"
     assert abs(ke - 0.5 * m1 * 0.25) < 1e-18
-    # one atom: 3N - 3 = 0 degrees of freedom, LIGGGHTS prints KinEng 0
-    assert thermo.translational_ke(v[:1], np.array([m1]), "si") == 0.0
+    # one moving atom: LIGGGHTS removes no degrees of freedom, KinEng is 0.5·m·v² (cyl_x reference log)
+    m = 0.001308996938995747
+    one = thermo.translational_ke(np.array([[0.1, 0.2, 1.0]]), np.array([m]), "si")
+    assert "%14.8g" % one == " 0.00068722339"
+
+
+def test_thermo_modify_float_format_keeps_the_header_width():
+    keys = ("step", "atoms", "ke", "c_k")
+    row = thermo.row_line(keys, (0, 3, 0.0018714524041192867, 0.0018714524041192867), float_format="%25.17g")
+    # the row LIGGGHTS printed for data/in.ke-like deck with `thermo_modify format float %25.17g`
+    assert row == "       0        3     0.0018714524041192867     0.0018714524041192867 "
 
 
 def test_run_summary_has_liggghts_block_structure():

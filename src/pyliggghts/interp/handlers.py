@@ -789,7 +789,10 @@ def _fix_wall_gran(sim, cmd, fid, group):
     from pyliggghts.config import validate
 
     _box(sim, cmd)
-    return validate.wall_from_fix(cmd, sim.system.n_types)
+    fix = validate.wall_from_fix(cmd, sim.system.n_types)
+    if len(cmd.args) > 3 and cmd.args[3].text == "model":
+        _whitelist_warning(sim, fix.contact)
+    return fix
 
 
 def _fix_property_global(sim, cmd, fid, group):
@@ -991,6 +994,11 @@ def thermo_value(sim, name: str):
     return None
 
 
+def _row_text(sim) -> str:
+    t = sim.thermo
+    return thermomod.row_line(t.keywords, thermo_row(sim), t.float_format, t.int_format, t.column_formats)
+
+
 def thermo_row(sim) -> tuple:
     values = []
     norm = sim.thermo.normalise(sim.system.units)
@@ -1046,9 +1054,7 @@ def do_thermo_style(sim, cmd):
     if sim.thermo.modified:
         sim.out.both(logout.warning_line("New thermo_style command, previous thermo_modify settings will be lost",
                                          str(cmd.span)))
-    sim.thermo.keywords = keys
-    sim.thermo.norm = None
-    sim.thermo.modified = False
+    sim.thermo = thermomod.Thermo(keywords=keys, every=sim.thermo.every, lost=sim.thermo.lost)
 
 
 @handler("thermo_modify")
@@ -1065,7 +1071,15 @@ def do_thermo_modify(sim, cmd):
         elif key == "norm":
             sim.thermo.norm = _yes_no(value, "norm")
         elif key == "format":
-            raise DeckError.at(args[k].span, "thermo_modify format is not supported")
+            fmt = _word(cmd, k + 2, "format int|float|N string")
+            if value.text == "float":
+                sim.thermo.float_format = fmt.text
+            elif value.text == "int":
+                sim.thermo.int_format = fmt.text
+            else:
+                sim.thermo.column_formats[_int(value, "thermo column")] = fmt.text
+            k += 3
+            continue
         k += 2
     sim.thermo.modified = True
 
@@ -1181,6 +1195,15 @@ def do_pair_style(sim, cmd):
 
     sim.system.pair = validate.contact_from_pair_style(cmd)
     sim.pair_command = cmd
+    if len(cmd.args) > 1 and cmd.args[1].text == "model":  # 2.x style names never warn
+        _whitelist_warning(sim, sim.system.pair)
+
+
+def _whitelist_warning(sim, spec) -> None:
+    from pyliggghts.interp import whitelist
+
+    if not whitelist.is_compiled(spec):
+        sim.out.both(whitelist.WARNING_TEXT)
 
 
 @handler("pair_coeff")
@@ -1281,7 +1304,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         state["setup_done"] = True
         state["output_time"] += write_dumps(sim, force=True)
         sim.in_run = False  # the first row's cpu is 0, as LIGGGHTS prints it
-        sim.out.both(thermomod.row_line(sim.thermo.keywords, thermo_row(sim)) + "\n")
+        sim.out.both(_row_text(sim) + "\n")
         sim.out.flush()
         sim.in_run = True
         sim.run_started = time.perf_counter()
@@ -1299,7 +1322,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
                 return
         state["output_time"] += write_dumps(sim)
         if step == start + nsteps or (sim.thermo.every > 0 and step % sim.thermo.every == 0):
-            sim.out.both(thermomod.row_line(sim.thermo.keywords, thermo_row(sim)) + "\n")
+            sim.out.both(_row_text(sim) + "\n")
             sim.out.flush()
 
     try:

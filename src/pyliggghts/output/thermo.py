@@ -6,7 +6,8 @@ Header cells are `%8s ` for integer keywords and `%14s ` for the rest; row cells
 `step atoms ke cpu` [obs].
 
 Kinetic energy goes through the temperature compute as in LAMMPS: t = Σ(v·v)·m, t·= mvv2e/(dof·k_B),
-ke = t·(0.5·dof·k_B); with dof = 3N − 3 ≤ 0 it is 0 (one atom shows KinEng 0).
+ke = t·(0.5·dof·k_B) with dof = 3N (LIGGGHTS removes no extra degrees of freedom: a single moving
+atom has a non-zero KinEng [obs]).
 """
 
 from __future__ import annotations
@@ -52,10 +53,16 @@ def header_line(keywords) -> str:
     return "".join(header_cell(k) for k in keywords)
 
 
-def row_line(keywords, values) -> str:
+def row_line(keywords, values, float_format: str = "%14.8g", int_format: str = "%8d",
+             column_formats: dict[int, str] | None = None) -> str:
+    """One row; `thermo_modify format float|int|N` replace the cell formats (header unchanged)."""
     cells = []
-    for k, v in zip(keywords, values):
-        cells.append("%8d " % int(v) if k in INT_KEYWORDS else "%14.8g " % float(v))
+    for col, (k, v) in enumerate(zip(keywords, values)):
+        fmt = (column_formats or {}).get(col + 1)
+        if fmt is None:
+            fmt = int_format if k in INT_KEYWORDS else float_format
+        value = int(v) if fmt[-1] in "di" else float(v)
+        cells.append(fmt % value + " ")
     return "".join(cells)
 
 
@@ -65,7 +72,7 @@ def translational_ke(v: np.ndarray, rmass: np.ndarray, units: str, dimension: in
     t = 0.0
     for i in range(n):
         t += (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]) * rmass[i]
-    dof = dimension * n - dimension
+    dof = dimension * n  # LIGGGHTS: no extra dof removed (one atom has a non-zero KinEng)
     boltz = BOLTZ.get(units, 1.0)
     mvv2e = MVV2E.get(units, 1.0)
     tfactor = mvv2e / (dof * boltz) if dof > 0 else 0.0
@@ -78,7 +85,7 @@ def temperature(v: np.ndarray, rmass: np.ndarray, units: str, dimension: int = 3
     t = 0.0
     for i in range(n):
         t += (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]) * rmass[i]
-    dof = dimension * n - dimension
+    dof = dimension * n
     tfactor = MVV2E.get(units, 1.0) / (dof * BOLTZ.get(units, 1.0)) if dof > 0 else 0.0
     return t * tfactor
 
@@ -92,6 +99,9 @@ class Thermo:
     norm: bool | None = None  # None = the unit system's default (yes for lj only)
     lost: str = "ignore"
     modified: bool = False  # thermo_modify was used since the last thermo_style
+    float_format: str = "%14.8g"
+    int_format: str = "%8d"
+    column_formats: dict[int, str] = field(default_factory=dict)
     rows: list[tuple[int, tuple]] = field(default_factory=list)
     last_step: int | None = None
 
