@@ -1,0 +1,91 @@
+"""The static walk of --check: variables, include, -var, clear, unfix, several runs."""
+
+import pytest
+
+from deck_helpers import deck, errors
+from pyliggghts.deck.check import ConstantFormula, analyse, format_equal
+
+
+def test_equal_variable_is_substituted_with_15_significant_digits():
+    # the packing tutorial's grow rate (spec §17.1): %.15g of the formula's value
+    text = deck({17: "variable g equal (0.67/0.25)^(40/(3.*50000))"},
+                "variable shown string ${g}\nprint 'unused'\n")
+    report = analyse("in.v", text=text)
+    assert report.ok
+    assert format_equal(ConstantFormula("(0.67/0.25)^(40/(3.*50000))", lambda n: 1 / 0).value()) == \
+        "1.00026291903569"
+
+
+def test_immediate_expression_and_index_variables_feed_numbers():
+    text = deck({17: "variable dt index 1e-6 2e-6", 20: "set atom 1 diameter $(2*0.005) density ${rho}"})
+    assert errors(text, variables={"rho": ["2500"]}) == []
+    assert errors(text) == ["in.bad:20:40: error: undefined variable 'rho'"]
+
+
+def test_run_time_values_are_not_guessed():
+    # an atom-style variable (or c_/f_ references) only exists while running: no false errors
+    text = deck({17: "variable r atom 0.5*c_rad"}, "variable t equal step*dt\nrun ${t}\nrun $(v_r+1)\n")
+    assert errors(text) == []
+
+
+def test_command_line_variable_cannot_change_style():
+    text = deck({17: "variable dt equal 1e-6"})
+    assert errors(text, variables={"dt": ["1e-6"]}) == [
+        "in.bad:17:13: error: Cannot redefine variable as a different style: 'dt' is set with -var "
+        "(index style) on the command line"]
+
+
+def test_include_is_followed_and_its_lines_are_checked(tmp_path):
+    (tmp_path / "in.materials").write_text(
+        "fix m1 all property/global youngsModulus peratomtype 5.e6 1.e7\n"
+        "fix m2 all property/global poissonsRatio peratomtype 0.45 0.9\n")
+    main = tmp_path / "in.main"
+    main.write_text(deck({11: "include in.materials", 12: "# (in the include)"}))
+    report = analyse(main)
+    assert [(d.file, d.line, d.message) for d in report.errors] == [
+        (str(tmp_path / "in.materials"), 2, "0 <= poissonsRatio <= 0.5 required (type 2: 0.9)")]
+
+
+def test_missing_include_is_an_error():
+    assert errors(deck({11: "include in.nowhere"}))[0] == "in.bad:11:9: error: include file 'in.nowhere' not found"
+
+
+def test_unfix_removes_the_property_and_the_next_run_misses_it():
+    text = deck(append="unfix m4\nrun 10\n")
+    assert errors(text) == [
+        "in.bad:15:1: error: Could not locate a fix/property storing value(s) for coefficientFriction as "
+        "requested by tangential_model history."]
+
+
+def test_misspelt_property_name_warns_and_the_missing_one_is_reported():
+    text = deck({14: "fix m4 all property/global coefficientFricton peratomtypepair 2 0.5 0.3 0.3 0.4"})
+    assert errors(text) == [
+        "in.bad:14:28: warning: property 'coefficientFricton' is not used by any contact model — did you "
+        "mean 'coefficientFriction'?",
+        "in.bad:15:1: error: Could not locate a fix/property storing value(s) for coefficientFriction as "
+        "requested by tangential_model history.",
+    ]
+
+
+def test_wall_may_use_its_own_model_and_its_properties_are_required():
+    # spec §0.2: the wall keeps its own contact law (here hooke, which needs characteristicVelocity)
+    text = deck({18: "fix wall all wall/gran model hooke tangential history rolling_friction cdt "
+                     "primitive type 2 zplane 0.0"})
+    assert errors(text) == [
+        "in.bad:18:1: error: Could not locate a fix/property storing value(s) for characteristicVelocity as "
+        "requested by model hooke.",
+        "in.bad:18:1: error: Could not locate a fix/property storing value(s) for coefficientRollingFriction "
+        "as requested by rolling_model cdt.",
+    ]
+
+
+def test_clear_resets_the_box_and_materials():
+    text = deck(append="clear\nunits si\nregion r block 0 1 0 1 0 1\ncreate_box 1 r\nrun 1\n")
+    assert errors(text) == []
+    text = deck(append="clear\nrun 1\n")
+    assert errors(text) == ["in.bad:24:1: error: Run command before simulation box is defined"]
+
+
+def test_problems_repeated_at_every_run_are_reported_once():
+    text = deck({14: "# no friction"}, "run 10\nrun 20\n")
+    assert len(errors(text)) == 1
