@@ -26,6 +26,7 @@ from pyliggghts.deck.errors import DeckError
 from pyliggghts.engine.state import Domain, ParticleState
 from pyliggghts.insert.distribution import Distribution
 from pyliggghts.insert.keywords import ArgReader
+from pyliggghts.insert.placement import EXHAUSTED, REFILL, CandidateStream, PartnerGrid, scan_candidates
 from pyliggghts.insert.random import ParkMiller
 from pyliggghts.insert.templates import sphere_mass
 
@@ -372,48 +373,34 @@ class InsertFixBase:
                              for k in range(3)])
         return np.array([o.vel[k] + o.vel_spread[k] * self.rng.gaussian() for k in range(3)])
 
-    def candidate(self, radius: float, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """One call of the region's generator: draw x, y, z in [lo, hi] until the point is
-        inside (all_in: and not closer than `radius` to the surface)."""
-        rng = self.region_rng
-        ext = hi - lo
-        while True:
-            p = np.array([[lo[0] + rng.uniform() * ext[0],
-                           lo[1] + rng.uniform() * ext[1],
-                           lo[2] + rng.uniform() * ext[2]]])
-            if not self.region.inside(p)[0]:
-                continue
-            if self.options.all_in and self.region.near_surface(p, radius)[0]:
-                continue
-            return p[0]
+    def place_one(self, r, stream: CandidateStream, grid: PartnerGrid, box_lo, box_hi,
+                  tries: int, maxtry: int):
+        """((position, velocity) or None, tries) for one sphere of radius r.
 
-    def place_one(self, r, lo, hi, box_lo, box_hi, x_partners, r_partners, tries):
-        """Position and velocity of one sphere of radius r, or None when the event's tries
-        run out (the candidate drawn on the last try is discarded).
-
-        Per try: a region-generator call (its internal redraws included); with the overlap
+        Per try: one region-generator call (its internal redraws included); with the overlap
         check, another call while the point is closer than r to a box face. Then the velocity
-        draws, then the overlap test ((dx·dx + dy·dy) + dz·dz) ≤ (r + r_o)² against all partners.
+        draws, then the overlap test ((dx·dx + dy·dy) + dz·dz) ≤ (r + r_o)² against every
+        partner. When the tries run out, the candidate drawn on the last one is discarded.
         """
         o = self.options
         border = o.overlapcheck and self.check_border
-        while tries[0] < tries[1]:
-            while True:
-                p = self.candidate(r, lo, hi)
-                tries[0] += 1
-                if tries[0] >= tries[1] or not (border and _dist_to_box(p, box_lo, box_hi) < r):
-                    break
-            if tries[0] >= tries[1]:
-                return None
+        n_velocity = 0
+        while True:
+            status, last, n_v, tries = scan_candidates(
+                stream.points, stream.ok(r), stream.pos, r, box_lo, box_hi, border,
+                o.overlapcheck, tries, maxtry, grid.x, grid.radius, grid.grid_lo, grid.inv_cell,
+                grid.ncell, grid.head, grid.next_in_cell)
+            n_velocity += n_v
+            stream.pos = last + 1
+            if status != REFILL:
+                break
+            stream.refill()
+        v = None
+        for _ in range(n_velocity):
             v = self.velocity()
-            if o.overlapcheck and len(r_partners):
-                d = x_partners - p
-                dist2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
-                reach = r_partners + r
-                if np.any(dist2 <= reach * reach):
-                    continue
-            return p, v
-        return None
+        if status == EXHAUSTED:
+            return None, tries
+        return (stream.points[last].copy(), v), tries
 
     def insert(self, step: int, state: ParticleState, domain: Domain, n: int, maxtry: int,
                reason: str) -> InsertReport | None:
@@ -433,26 +420,22 @@ class InsertFixBase:
         reg_lo, reg_hi = self.region.bounding_box()
         lo, hi = np.maximum(reg_lo, box_lo), np.minimum(reg_hi, box_hi)
         # partners for the overlap test: existing atoms (with their periodic images), then
-        # this event's
+        # this event's spheres
         x_old, r_old = existing_partners(state, domain, 2.0 * self.distribution.max_radius)
-        count = len(r_old)
-        x_all = np.empty((count + wanted, 3))
-        r_all = np.empty(count + wanted)
-        x_all[:count] = x_old
-        r_all[:count] = r_old
+        grid = PartnerGrid(x_old, r_old, wanted, lo, hi, float(radius.max()))
+        stream = CandidateStream(self.region, self.region_rng, lo, hi, o.all_in)
         positions = np.empty((wanted, 3))
         velocities = np.empty((wanted, 3))
         placed = 0
-        tries = [0, maxtry]  # used, allowed: one budget for the whole event
+        tries = 0
         for k in range(wanted):
-            found = self.place_one(radius[k], lo, hi, box_lo, box_hi, x_all[:count], r_all[:count], tries)
+            found, tries = self.place_one(radius[k], stream, grid, box_lo, box_hi, tries, maxtry)
             if found is None:
                 break
             positions[placed], velocities[placed] = found
-            x_all[count] = found[0]
-            r_all[count] = radius[k]
-            count += 1
+            grid.add(found[0], radius[k])
             placed += 1
+        stream.rewind()
 
         mass = self.append_atoms(state, which[:placed], positions[:placed], velocities[:placed],
                                  radius[:placed], density[:placed])
@@ -505,11 +488,6 @@ def existing_partners(state: ParticleState, domain: Domain, extra: float):
         x = np.concatenate([x, up, down])
         r = np.concatenate([r, r[near_lo], r[near_hi]])
     return x, r
-
-
-def _dist_to_box(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
-    """Distance of p to the nearest of the six box faces, min |face − x|."""
-    return float(min(np.min(np.abs(p - lo)), np.min(np.abs(hi - p))))
 
 
 # ---- insert/pack -----------------------------------------------------------------------

@@ -41,6 +41,19 @@ def park_miller_uniforms(seed, n):
     return out, seed
 
 
+@njit(cache=True, error_model="numpy")
+def park_miller_uniforms_states(seed, n):
+    """Like park_miller_uniforms, plus the state after each draw (int64[n]), so a caller that
+    draws ahead can rewind the generator to just after the last draw it really used."""
+    out = np.empty(n, dtype=np.float64)
+    states = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        seed = park_miller_step(seed)
+        out[i] = seed * RECIPROCAL
+        states[i] = seed
+    return out, states
+
+
 def _step(seed: int) -> int:
     # pure-Python twin of park_miller_step (one draw is cheaper without the dispatch)
     k = seed // SCHRAGE_Q
