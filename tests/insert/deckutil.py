@@ -76,6 +76,29 @@ class CylinderRegion:
         return near & self.inside(x)
 
 
+@dataclass(frozen=True)
+class SphereRegion:
+    id: str
+    centre: tuple
+    radius: float
+    volume_exact = None
+
+    def _rho(self, x):
+        d = np.asarray(x, float).reshape(-1, 3) - np.array(self.centre)
+        return np.sqrt((d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) + d[:, 2] * d[:, 2])
+
+    def bounding_box(self):
+        c = np.array(self.centre, float)
+        return c - self.radius, c + self.radius
+
+    def inside(self, x):
+        return self._rho(x) <= self.radius
+
+    def near_surface(self, x, cut):
+        rho = self._rho(x)
+        return (rho <= self.radius) & (self.radius - rho < cut)
+
+
 def command_from_line(line: str, file: str = "in.test", lineno: int = 1) -> Command:
     words, col = [], 1
     for tok in shlex.split(line):
@@ -114,6 +137,9 @@ def load_deck(path: Path) -> Deck:
             if a[1] == "block":
                 v = [float(t) for t in a[2:8]]
                 regions[a[0]] = BlockRegion(a[0], (v[0], v[2], v[4]), (v[1], v[3], v[5]))
+            elif a[1] == "sphere":
+                v = [float(t) for t in a[2:6]]
+                regions[a[0]] = SphereRegion(a[0], tuple(v[:3]), v[3])
             elif a[1] == "cylinder":
                 regions[a[0]] = CylinderRegion(a[0], "xyz".index(a[2]), *[float(t) for t in a[3:8]])
         elif cmd.name == "create_box":

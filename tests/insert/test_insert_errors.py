@@ -153,3 +153,16 @@ def test_overlap_test_sees_periodic_images_of_existing_atoms():
     new = state.x[2:]
     d = np.linalg.norm(new - np.array([0.049 - 0.1, 0.0, 0.05]), axis=1)
     assert len(new) > 0 and np.all(d > 0.005 + state.radius[2:])
+
+
+def test_all_in_with_a_region_without_surface_test_is_a_deck_error():
+    regions = pytest.importorskip("pyliggghts.interp.regions")
+    from pyliggghts.engine.state import Domain
+    outside = regions.Region("ins", regions.Block((-0.03, -0.03, 0.01), (0.03, 0.03, 0.05)), side_in=False)
+    cmd = command_from_line(PACK.format("all_in yes", "particles_in_region 5"), "in.bad", 4)
+    fix = InsertPack.from_command(cmd, fixes(), {"ins": outside})
+    box = Domain(np.array([-0.05, -0.05, 0.0]), np.array([0.05, 0.05, 0.1]), (("m", "m"),) * 3)
+    with pytest.raises(DeckError) as info:
+        fix.setup(box, 0)
+    assert "'all_in yes' is not supported for this region" in str(info.value)
+    assert info.value.diagnostics[0].line == 4

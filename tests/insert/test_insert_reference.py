@@ -59,6 +59,7 @@ SINGLE = {
     "nocheck": 60,    # overlapcheck no
     "nocheckface": 60,  # overlapcheck no, all_in no, region on three box faces (no border redraw)
     "outsidecyl": 19,  # m m m, cylinder x sticking out of the box, uncorrelated, all_in no
+    "sphere": 53,     # sphere region, all_in (closer than r: R − ρ < r), volumefraction_region
     "packing": 338,   # Tutorials_public/packing, first insertion
 }
 
@@ -158,18 +159,24 @@ def test_saved_generator_states_continue_bit_identically():
     assert fresh.inserters[0].n_inserted == 300
 
 
-def test_regions_of_the_interpreter_work_through_the_fallback():
+@pytest.mark.parametrize("name", ["cylzm", "sphere", "massno"])
+def test_regions_of_the_interpreter_work_through_the_fallback(name):
     # interp/regions.py offers extent()/contains() and a shape: the packing deck with it
     regions = pytest.importorskip("pyliggghts.interp.regions")
-    deck = load_deck(DATA / "in.cylzm")
+    deck = load_deck(DATA / f"in.{name}")
     fix = deck.inserters[0]
     r = deck.regions["ins"]
+    shape = {
+        "cylzm": lambda: regions.Cylinder(r.axis, r.c1, r.c2, r.radius, r.lo, r.hi),
+        "sphere": lambda: regions.Sphere(r.centre, r.radius),
+        "massno": lambda: regions.Block(r.lo, r.hi),
+    }[name]()
     from pyliggghts.insert.pack import RegionView
-    fix.region = RegionView(regions.Region("ins", regions.Cylinder(r.axis, r.c1, r.c2, r.radius, r.lo, r.hi)))
+    fix.region = RegionView(regions.Region("ins", shape))
     fix.setup(deck.domain, 0)
     state = ParticleState()
     fix.maybe_insert(1, state, deck.domain)
-    assert np.array_equal(state_rows(state), read_dump(DATA / "dump.cylzm")[1])
+    assert np.array_equal(state_rows(state), read_dump(DATA / f"dump.{name}")[1])
 
 
 def test_rate_region_setup_line_matches_liggghts():

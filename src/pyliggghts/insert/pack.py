@@ -210,6 +210,10 @@ def _near_surface_of_shape(region, x: np.ndarray, cut) -> np.ndarray:
         along = x[:, shape.axis]
         near = (rho > 0.0) & (shape.radius - rho < cut)
         return near | (along - shape.lo < cut) | (shape.hi - along < cut)
+    if kind == "Sphere":
+        d = x - np.asarray(shape.centre, float)
+        rho = np.sqrt((d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) + d[:, 2] * d[:, 2])
+        return shape.radius - rho < cut
     raise NotImplementedError(f"region {region.id}: no near_surface test for {kind}")
 
 
@@ -330,6 +334,12 @@ class InsertFixBase:
         if self._is_setup:  # later runs: nothing is reset or redrawn, nothing printed
             return []
         self.check_region_in_box(domain)
+        if self.options.all_in:
+            try:
+                self.region.near_surface(np.zeros((1, 3)), 0.0)
+            except NotImplementedError as exc:
+                raise DeckError.at(self.span, f"fix {self.id} {self.style}: 'all_in yes' is not "
+                                   f"supported for this region ({exc})") from None
         self.region_rng.reset(self.options.seed + REGION_SEED_OFFSET)
         self.compute_volume(domain)
         self._is_setup = True
