@@ -155,13 +155,28 @@ def test_overlap_test_sees_periodic_images_of_existing_atoms():
     assert len(new) > 0 and np.all(d > 0.005 + state.radius[2:])
 
 
-def test_all_in_with_a_region_without_surface_test_is_a_deck_error():
+def test_side_out_region_and_all_in_without_surface_test_are_deck_errors():
     regions = pytest.importorskip("pyliggghts.interp.regions")
     from pyliggghts.engine.state import Domain
-    outside = regions.Region("ins", regions.Block((-0.03, -0.03, 0.01), (0.03, 0.03, 0.05)), side_in=False)
+
+    class Torus:  # a shape the fallback has no surface test for
+        lo, hi = (-0.03, -0.03, 0.01), (0.03, 0.03, 0.05)
+
+        def inside(self, x):
+            return np.ones(len(x), bool)
+
+        def extent(self):
+            return np.array(self.lo), np.array(self.hi)
+
+    box = Domain(np.array([-0.05, -0.05, 0.0]), np.array([0.05, 0.05, 0.1]), (("m", "m"),) * 3)
+    side_out = regions.Region("ins", regions.Block((-0.03, -0.03, 0.01), (0.03, 0.03, 0.05)), side_in=False)
+    cmd = command_from_line(PACK.format("", "particles_in_region 5"), "in.bad", 3)
+    with pytest.raises(DeckError) as info:
+        InsertPack.from_command(cmd, fixes(), {"ins": side_out}).setup(box, 0)
+    assert "inserting into the 'side out' region 'ins' is not supported" in str(info.value)
+    outside = regions.Region("ins", Torus())
     cmd = command_from_line(PACK.format("all_in yes", "particles_in_region 5"), "in.bad", 4)
     fix = InsertPack.from_command(cmd, fixes(), {"ins": outside})
-    box = Domain(np.array([-0.05, -0.05, 0.0]), np.array([0.05, 0.05, 0.1]), (("m", "m"),) * 3)
     with pytest.raises(DeckError) as info:
         fix.setup(box, 0)
     assert "'all_in yes' is not supported for this region" in str(info.value)

@@ -333,6 +333,9 @@ class InsertFixBase:
         region volume (3·ntry_mc draws). Returns the INFO lines LIGGGHTS prints."""
         if self._is_setup:  # later runs: nothing is reset or redrawn, nothing printed
             return []
+        if getattr(self.region.region, "side_in", True) is False:
+            raise DeckError.at(self.span, f"fix {self.id} {self.style}: inserting into the 'side out' "
+                               f"region '{self.region.id}' is not supported")
         self.check_region_in_box(domain)
         if self.options.all_in:
             try:
