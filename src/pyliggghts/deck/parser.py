@@ -14,12 +14,13 @@ from pathlib import Path
 from typing import Callable
 
 from lark import Lark
+from lark.lexer import PatternRE
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from pyliggghts.deck.commands import Command
 from pyliggghts.deck.errors import DeckError, SourceSpan
-from pyliggghts.deck.source import LogicalLine, read_deck
-from pyliggghts.deck.transform import to_command
+from pyliggghts.deck.source import LogicalLine, read_deck, read_text
+from pyliggghts.deck.transform import deck_commands, to_command
 
 GRAMMAR_NAME = "liggghts.lark"
 
@@ -134,6 +135,37 @@ def substitute(line: LogicalLine, lookup: Callable[[str], str]) -> LogicalLine:
     return LogicalLine("".join(out), line.span, tuple(positions), line.sources)
 
 
-def parse_deck(path: str | os.PathLike) -> list[Command]:
-    """Every line of a file parsed statically (no substitution, `include` not followed)."""
-    return [parse_line(line) for line in read_deck(path)]
+# In a whole file a word also ends at '#' (a comment starts there, even inside a word) and
+# before an '&' that ends its line (a continuation), as LIGGGHTS cuts them before splitting.
+DECK_WORD = r"""[^\s"'#](?:[^\s#&]|&(?![ \t]*\r?\n))*"""
+
+
+def _deck_terminals(terminal) -> None:
+    if terminal.name == "WORD":
+        terminal.pattern = PatternRE(DECK_WORD)
+
+
+@functools.lru_cache(maxsize=1)
+def deck_grammar() -> Lark:
+    """The LALR parser for a whole file (entry point `deck`)."""
+    return Lark(grammar_text(), parser="lalr", lexer="contextual", propagate_positions=True,
+                start="deck", edit_terminals=_deck_terminals)
+
+
+def parse_deck(path: str | os.PathLike, text: str | None = None) -> list[Command]:
+    """Every command of a file, parsed statically by the grammar's `deck` entry point (no
+    substitution, `include` not followed). Gives the same commands and spans as
+    `read_deck` + `parse_line` without substitution (tests/deck check this on real decks)."""
+    file = os.fspath(path)
+    if text is None:
+        text = read_text(file)
+    read_deck(file, text)  # the same DeckErrors (quotes, dangling '&', binary) as the line reader
+    sources = text.splitlines() or [""]
+    try:
+        tree = deck_grammar().parse(text + "\n")
+    except UnexpectedInput as exc:
+        line = getattr(exc, "line", 1) or 1
+        column = getattr(exc, "column", 1) or 1
+        where = SourceSpan(file, line, column, line, column + 1, sources[min(line, len(sources)) - 1])
+        raise DeckError.at(where, "cannot read this line") from None
+    return deck_commands(tree, file, sources)

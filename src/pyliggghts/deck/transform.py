@@ -7,6 +7,8 @@ the interpreter).
 
 from __future__ import annotations
 
+from typing import Callable
+
 from lark import Token, Tree
 
 from pyliggghts.deck.commands import (
@@ -18,6 +20,7 @@ from pyliggghts.deck.commands import (
     PairStyle,
     Word,
 )
+from pyliggghts.deck.errors import SourceSpan
 from pyliggghts.deck.source import LogicalLine
 
 # grammar rule → (command name, class); `command` takes its name from its first word
@@ -30,27 +33,49 @@ RULE_COMMANDS: dict[str, tuple[str, type[Command]]] = {
 }
 
 
-def _words(tree: Tree, line: LogicalLine) -> list[Word]:
+def _words(tree: Tree, span_of: Callable[[Token], SourceSpan]) -> list[Word]:
     out = []
     for child in tree.children:
         if isinstance(child, Tree):  # wall_gran_style wraps its one token
-            out.extend(_words(child, line))
+            out.extend(_words(child, span_of))
             continue
         token: Token = child
-        start, end = token.start_pos, token.end_pos
         quoted = token.type in ("DQ_STRING", "SQ_STRING")
         text = str(token)[1:-1] if quoted else str(token)
-        out.append(Word(text, line.span_at(start, end), quoted))
+        out.append(Word(text, span_of(token), quoted))
     return out
 
 
-def to_command(tree: Tree, line: LogicalLine) -> Command:
-    """The Command for one parsed line."""
-    words = _words(tree, line)
+def _build(tree: Tree, words: list[Word], name_span: Callable[[str], SourceSpan]) -> Command:
     rule = tree.data
     if rule == "command":
         name = words[0]
         return Command(name.text, tuple(words[1:]), name.span)
     name, cls = RULE_COMMANDS[rule]
+    return cls(name, tuple(words), name_span(name))
+
+
+def to_command(tree: Tree, line: LogicalLine) -> Command:
+    """The Command for one parsed logical line."""
+    words = _words(tree, lambda token: line.span_at(token.start_pos, token.end_pos))
     lead = len(line.text) - len(line.text.lstrip())
-    return cls(name, tuple(words), line.span_at(lead, lead + len(name)))
+    return _build(tree, words, lambda name: line.span_at(lead, lead + len(name)))
+
+
+def deck_commands(tree: Tree, file: str, sources: list[str]) -> list[Command]:
+    """The Commands of a whole-file parse (grammar entry point `deck`)."""
+
+    def span_of(token: Token) -> SourceSpan:
+        end_line = token.end_line if token.end_line == token.line else None
+        end_column = token.end_column if end_line is not None else None
+        return SourceSpan(file, token.line, token.column, end_line, end_column, sources[token.line - 1])
+
+    def name_span(meta, name: str) -> SourceSpan:
+        return SourceSpan(file, meta.line, meta.column, meta.line, meta.column + len(name),
+                          sources[meta.line - 1])
+
+    out = []
+    for child in tree.children:
+        words = _words(child, span_of)
+        out.append(_build(child, words, lambda name, meta=child.meta: name_span(meta, name)))
+    return out
