@@ -128,3 +128,12 @@ def test_read_log_counts_lost_atoms_and_skips_warnings(tmp_path):
                    "Loop time of 0.004 on 1 procs for 500 steps with 20 atoms\n")
     (run,) = read_log(log)
     assert run.rows.shape == (2, 3) and run.column("KinEng")[1] == 3.1430235e-05
+
+
+def test_read_log_with_a_compute_column_printed_as_a_number():
+    """thermo_style custom step atoms ke c_1 vol prints the header `Step Atoms KinEng 1 Volume`."""
+    runs = read_log(REFS / "tutorial_packing" / "log.liggghts")
+    assert [r.columns for r in runs] == [("Step", "Atoms", "KinEng", "1", "Volume")] * 3
+    assert runs[0].column("Atoms").tolist() == [0, 338]       # INFO lines between the rows skipped
+    assert runs[1].column("Step").tolist() == [1, 1000, 2000, 2001]
+    assert runs[2].column("1")[-1] == 0.0046074118

@@ -192,8 +192,8 @@ def _is_number(word: str) -> bool:
 
 
 def read_log(path) -> list[ThermoRun]:
-    """The thermo tables of a log: a header line of names followed by numeric rows with as many
-    fields, up to `Loop time of ...`. WARNING/INFO lines inside a table are skipped."""
+    """The thermo tables of a log: a header line (first word a name) followed by numeric rows with
+    as many fields, up to `Loop time of ...`. WARNING/INFO lines inside a table are skipped."""
     path = os.fspath(path)
     with _open_text(path) as fh:
         lines = fh.read().splitlines()
@@ -201,7 +201,8 @@ def read_log(path) -> list[ThermoRun]:
     while k < len(lines) - 1:
         head = lines[k].split()
         nxt = lines[k + 1].split()
-        if (head and not any(_is_number(w) for w in head) and len(nxt) == len(head)
+        # a header starts with a name (`Step`); later names may look numeric (c_1 prints as `1`)
+        if (head and not _is_number(head[0]) and len(nxt) == len(head)
                 and all(_is_number(w) for w in nxt) and not lines[k].startswith(("WARNING", "INFO", "ERROR"))):
             rows, j = [], k + 1
             while j < len(lines):
