@@ -204,3 +204,12 @@ def test_distribution_summary_lines_match_liggghts():
     ]
     assert load_deck(DATA / "in.numberbased").fixes["pdd1"].info_lines()[0] == (
         "Fix particledistribution/discrete (id pdd1): distribution based on number%:")
+
+
+def test_event_schedule():
+    cohesion = load_deck(DATA / "in.cohesion").inserters[0]  # insert_every 3000, defined at step 0
+    assert [cohesion.is_event(s) for s in (0, 1, 2, 3000, 3001, 6001)] == [False, True, False, False, True, True]
+    assert [cohesion.next_event_step(s) for s in (0, 1, 2, 3001, 3002)] == [1, 1, 3001, 3001, 6001]
+    once = load_deck(DATA / "in.one").inserters[0]
+    assert once.next_event_step(1) == 1 and once.next_event_step(2) is None
+    assert load_deck(DATA / "in.start").inserters[0].next_event_step(0) == 3

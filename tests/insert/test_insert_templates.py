@@ -83,6 +83,8 @@ def test_uniform_radius_extension_draws_from_the_template_generator():
     r, _ = t.generate(3)
     assert list(r) == [0.004 + ref.uniform() * (0.006 - 0.004) for _ in range(3)]
     assert t.max_radius == 0.006
+    assert t.warnings == ["in.test:1:5: warning: fix p: 'radius uniform' is a pyliggghts extension; "
+                          "LIGGGHTS 3.8 accepts only 'constant'"]
     assert t.expected_volume() == pytest.approx(4 * math.pi / 3 * (0.006**4 - 0.004**4) / (4 * 0.002))
 
 

@@ -311,6 +311,15 @@ class InsertFixBase:
             return step == self.first_step
         return (step - self.first_step) % self.options.insert_every == 0
 
+    def next_event_step(self, step: int) -> int | None:
+        """The first event step >= `step` (None if no event is left)."""
+        if step <= self.first_step:
+            return self.first_step
+        every = self.options.insert_every
+        if every == 0:
+            return None
+        return self.first_step + -(-(step - self.first_step) // every) * every
+
     @property
     def ntry_mc(self) -> int:
         return 100000

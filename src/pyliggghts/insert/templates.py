@@ -132,6 +132,7 @@ class ParticleTemplate:
         self.volume_limit = volume_limit
         self.relative = relative
         self.rng = ParkMiller(seed)
+        self.warnings: list[str] = []  # for the interpreter to print (non-LIGGGHTS styles)
 
     @classmethod
     def from_command(cls, command: Command) -> "ParticleTemplate":
@@ -157,6 +158,12 @@ class ParticleTemplate:
             else:
                 raise reader.unknown(word, TEMPLATE_KEYWORDS)
         template = cls(words[0].text, words[1].text, seed, **opts)
+        for name in ("radius", "density"):
+            pdf = getattr(template, name)
+            if not pdf.is_constant:
+                template.warnings.append(
+                    f"{command.args[0].span}: warning: fix {template.id}: '{name} {pdf.style}' is a "
+                    "pyliggghts extension; LIGGGHTS 3.8 accepts only 'constant'")
         if sphere_volume(template.radius.min_value) < template.volume_limit:
             raise reader.error(
                 f"particle volume {sphere_volume(template.radius.min_value):g} is below "
