@@ -42,8 +42,9 @@ options:
 
 # LAMMPS-only options LIGGGHTS 3.8 does not have (deck_conventions §2.1)
 LAMMPS_ONLY = ("-restart2data", "-r2data", "-restart2dump", "-kokkos", "-k", "-package", "-pk", "-suffix",
-               "-sf", "-mpicolor", "-cite", "-mdi", "-partition", "-p", "-plog", "-pl", "-pscreen", "-ps",
-               "-reorder")
+               "-sf", "-mpicolor", "-cite", "-mdi", "-restart", "-r")
+# LIGGGHTS multi-partition (MPI world) options: real, but not implemented here
+PARTITION = ("-partition", "-p", "-plog", "-pl", "-pscreen", "-ps", "-reorder")
 
 
 class UsageError(Exception):
@@ -87,15 +88,13 @@ def parse_args(argv: list[str]) -> Options:
             k += 2
         elif arg in ("-var", "-v"):
             name = _value(argv, k, arg)
-            values = []
-            k += 2
-            while k < len(argv) and not argv[k].startswith("-") or (k < len(argv) and not values
-                                                                     and argv[k].startswith("-")
-                                                                     and argv[k][1:2].isdigit()):
+            if k + 2 >= len(argv):
+                raise UsageError(f"option {arg} {name} needs at least one value")
+            values = [argv[k + 2]]  # the first value may start with '-' (e.g. -var x -1)
+            k += 3
+            while k < len(argv) and not argv[k].startswith("-"):
                 values.append(argv[k])
                 k += 1
-            if not values:
-                raise UsageError(f"option {arg} {name} needs at least one value")
             opts.variables[name] = values
         elif arg in ("-log", "-l"):
             value = _value(argv, k, arg)
@@ -114,7 +113,9 @@ def parse_args(argv: list[str]) -> Options:
         elif arg in ("-nocite", "-nc", "-nonbuf"):
             k += 1
         elif arg in LAMMPS_ONLY:
-            raise UsageError(f"option {arg} is not supported (LAMMPS-only or multi-partition)")
+            raise UsageError(f"option {arg} is not supported (LAMMPS-only)")
+        elif arg in PARTITION:
+            raise UsageError(f"not supported yet: option {arg} (multi-partition runs)")
         elif arg.startswith("-") and arg != "-":
             raise UsageError(f"unknown option '{arg}' (see pyliggghts -h)")
         else:

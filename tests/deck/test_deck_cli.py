@@ -75,11 +75,14 @@ def test_var_values_end_at_next_option():
     opts = parse_args(["-v", "a", "1", "2", "-v", "b", "x", "-echo", "both", "-nc", "in.x", "-l", "none"])
     assert opts.variables == {"a": ["1", "2"], "b": ["x"]}
     assert (opts.echo, opts.log, opts.deck) == ("both", None, "in.x")
+    assert parse_args(["-var", "x", "-1", "-in", "in.y"]).variables == {"x": ["-1"]}
 
 
 @pytest.mark.parametrize("argv, message", [
     (["-echo", "loud"], "pyliggghts: error: -echo takes none, screen, log or both, not 'loud'"),
-    (["-kokkos", "on"], "pyliggghts: error: option -kokkos is not supported (LAMMPS-only or multi-partition)"),
+    (["-kokkos", "on"], "pyliggghts: error: option -kokkos is not supported (LAMMPS-only)"),
+    (["-partition", "2x1"], "pyliggghts: error: not supported yet: option -partition (multi-partition runs)"),
+    (["-var", "a"], "pyliggghts: error: option -var a needs at least one value"),
     (["--chek"], "pyliggghts: error: unknown option '--chek' (see pyliggghts -h)"),
     (["-in"], "pyliggghts: error: option -in needs a value"),
 ])
