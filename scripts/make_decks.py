@@ -261,6 +261,11 @@ def two_body_cases() -> list[Deck]:
         Deck("hooke_stiffness", "hooke/stiffness + history (kn, kt, gamman, gammat)",
              pair="pair_style gran model hooke/stiffness tangential history", mats=STIFF_MATS,
              atoms=OBLIQUE, runs=["run 4000"]),
+        Deck("hooke_stiffness_uniform", "hooke/stiffness + history, one coefficient set for all type pairs",
+             pair="pair_style gran model hooke/stiffness tangential history", atoms=OBLIQUE, runs=["run 4000"],
+             mats=[f"fix m{k} all property/global {n} peratomtypepair 2 {v} {v} {v} {v}" for k, (n, v) in
+                   enumerate([("kn", "20000.0"), ("kt", "10000.0"), ("gamman", "500.0"), ("gammat", "250.0"),
+                              ("coefficientFriction", "0.5")], start=1)]),
         Deck("hooke_stiffness_absdamp", "hooke/stiffness + history, absolute_damping on (gamman_abs, gammat_abs)",
              pair="pair_style gran model hooke/stiffness tangential history absolute_damping on",
              mats=STIFF_ABS_MATS, atoms=OBLIQUE, runs=["run 4000"]),
@@ -423,10 +428,11 @@ def history_and_run_cases() -> list[Deck]:
 
 def legacy_cases(by_name: dict[str, Deck]) -> list[Deck]:
     """2.x-syntax twins of 3.x cases: same deck except the style lines."""
-    def twin(ref: str, pair: str, fixes: list | None = None, what: str = "") -> Deck:
+    def twin(ref: str, pair: str, fixes: list | None = None, what: str = "", mats: list | None = None,
+             name: str | None = None) -> Deck:
         base = by_name[ref]
-        return Deck(f"{ref}_2x", f"2.x syntax ({what or pair}) must reproduce the 3.8 case {ref}",
-                    pair=pair, mats=base.mats, atoms=base.atoms, fixes=fixes if fixes is not None else base.fixes,
+        return Deck(name or f"{ref}_2x", f"2.x syntax ({what or pair}) must reproduce the 3.8 case {ref}",
+                    pair=pair, mats=base.mats if mats is None else mats, atoms=base.atoms, fixes=fixes if fixes is not None else base.fixes,
                     runs=base.runs, dt=base.dt, skin=base.skin, neigh=base.neigh, integrate=base.integrate,
                     every=base.every, reference=ref, groups=base.groups, dump_name=ref)
     return [
@@ -446,6 +452,22 @@ def legacy_cases(by_name: dict[str, Deck]) -> list[Deck]:
         twin("wall_cdt", "pair_style gran/hertz/history rolling_friction cdt",
              [GRAVITY, "fix wall0 all wall/gran/hertz/history primitive type 2 zplane 0.0 rolling_friction cdt"],
              "wall/gran/hertz/history ... rolling_friction cdt"),
+        twin("hertz_oblique_history", "pair_style gran/hertz/history rolling_friction off cohesion off "
+             "tangential_damping on absolute_damping off"),
+        twin("hertz_sjkr", "pair_style gran/hertz/history cohesion sjkr"),
+        twin("hertz_sjkr2", "pair_style gran/hertz/history cohesion sjkr2"),
+        twin("hertz_epsd", "pair_style gran/hertz/history rolling_friction epsd"),
+        twin("wall_sjkr", "pair_style gran/hertz/history cohesion sjkr",
+             [GRAVITY, "fix wall0 all wall/gran/hertz/history primitive type 2 zplane 0.0 cohesion sjkr"],
+             "wall/gran/hertz/history ... cohesion sjkr"),
+        twin("wall_hooke_stiffness", "pair_style gran/hooke/history/stiffness",
+             [GRAVITY, "fix wall0 all wall/gran/hooke/history/stiffness primitive type 2 zplane 0.0"],
+             "gran/hooke/history/stiffness, wall/gran/hooke/history/stiffness"),
+        # LAMMPS positional form Kn Kt gamma_n gamma_t xmu dampflag: the stiffness model with the
+        # same coefficients for every type pair, so no kn/kt/gamman/gammat/friction properties
+        twin("hooke_stiffness_uniform", "pair_style gran/hooke/history 20000.0 10000.0 500.0 250.0 0.5 1",
+             what="LAMMPS positional gran/hooke/history Kn Kt gamma_n gamma_t xmu dampflag", mats=[],
+             name="hooke_stiffness_positional_2x"),
     ]
 
 
