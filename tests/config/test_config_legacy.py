@@ -147,3 +147,18 @@ def test_positional_form_of_stiffness_style_is_rejected_with_reason():
     assert info.value.diagnostics[0].message == (
         "'gran/hertz/history/stiffness' has no LAMMPS positional form; only gran/hooke, gran/hooke/history, "
         "gran/hertz/history take 'Kn Kt gamma_n gamma_t xmu dampflag'")
+
+
+def test_legacy_keyword_given_twice_is_an_error():
+    with pytest.raises(DeckError) as info:
+        pair("pair_style gran/hertz/history cohesion sjkr rolling_friction cdt cohesion off")
+    d = info.value.diagnostics[0]
+    assert (d.message, d.column) == ("'cohesion' is given twice", 67)
+
+
+def test_positional_wall_is_rejected_with_a_3x_rewrite_hint():
+    with pytest.raises(DeckError) as info:
+        wall_from_fix(command("fix zwalls all wall/gran 266000.0 NULL 500.0 NULL 0.5 1 zplane 0.0 0.15"), 1)
+    d = info.value.diagnostics[0]
+    assert d.message == "not supported yet: LAMMPS-style positional coefficients in fix wall/gran"
+    assert d.hint.startswith("write it in 3.x form, e.g. fix w all wall/gran model hertz/stiffness")

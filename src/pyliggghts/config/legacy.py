@@ -79,8 +79,9 @@ def legacy_choices(style: Word, problems, wall: bool = False) -> tuple[dict[str,
 
 
 def apply_legacy_keyword(words: Sequence[Word], k: int, chosen: dict[str, str], options: dict[str, bool],
-                         problems) -> int:
-    """Read the 2.x keyword at words[k]; returns the next index."""
+                         problems, given: set[str]) -> int:
+    """Read the 2.x keyword at words[k] into `chosen` / `options`; returns the next index.
+    `given` collects the keywords seen so far on the line (to report repeats)."""
     word = words[k]
     target, values = LEGACY_KEYWORDS[word.text]
     if k + 1 >= len(words):
@@ -98,28 +99,25 @@ def apply_legacy_keyword(words: Sequence[Word], k: int, chosen: dict[str, str], 
                                    f"{did_you_mean(value.text, values)}", hint)
         return k + 2
     mapped = values[value.text]
+    if word.text in given:
+        problems.error(word.span, f"'{word.text}' is given twice")
+        return k + 2
+    given.add(word.text)
     if target in ("rolling", "cohesion"):
-        if target in chosen and chosen.get(f"_{target}_given"):
-            problems.error(word.span, f"'{word.text}' is given twice")
         chosen[target] = mapped  # type: ignore[assignment]
-        chosen[f"_{target}_given"] = "1"
     else:
         normal = chosen.get("normal")
         accepted = LEGACY_OPTION_MODELS[target]
         if normal is not None and normal not in accepted and mapped:
             problems.error(word.span, f"'{word.text} {value.text}' needs model {' or '.join(accepted)} in "
                                       f"LIGGGHTS 3.8 (this style is model {normal})")
-        elif target in options:
-            problems.error(word.span, f"'{word.text}' is given twice")
         elif normal in accepted:
             options[target] = bool(mapped)
     return k + 2
 
 
 def finish_legacy(style: Word, chosen: dict[str, str], options: dict[str, bool], problems) -> None:
-    """Drop the bookkeeping entries legacy parsing put into `chosen`."""
-    for key in [key for key in chosen if key.startswith("_")]:
-        del chosen[key]
+    """`rolling_friction off` / `cohesion off` mean the family is absent."""
     for family in ("rolling", "cohesion"):
         if chosen.get(family) == "off":
             del chosen[family]
@@ -131,11 +129,12 @@ def legacy_spec(style: Word, words: Sequence[Word], problems) -> ContactSpec | N
 
     chosen, _ = legacy_choices(style, problems)
     options: dict[str, bool] = {}
+    given: set[str] = set()
     k = 0
     while k < len(words):
         word = words[k]
         if word.text in LEGACY_KEYWORDS:
-            k = apply_legacy_keyword(words, k, chosen, options, problems)
+            k = apply_legacy_keyword(words, k, chosen, options, problems, given)
             continue
         hint = None
         if word.text in ("model", "tangential", "surface"):

@@ -372,12 +372,11 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
     fix_id, group, style = cmd.args[0], cmd.args[1], cmd.args[2]
     words = cmd.args[3:]
     if style.text == "wall/gran" and words and legacy.looks_positional(words[0]):
-        problems.items.append(not_supported(
-            words[0].span, "LAMMPS-style positional coefficients in fix wall/gran"))
-        problems.items[-1] = Diagnostic(problems.items[-1].span, problems.items[-1].message, "error",
-                                        "write it in 3.x form, e.g. fix w all wall/gran model "
-                                        "hertz/stiffness tangential history primitive type 1 zplane 0.0")
-        problems.raise_if_any()
+        # the coefficients would need a wall material type of their own; ask for the 3.x form
+        raise DeckError.at(words[0].span, "not supported yet: LAMMPS-style positional coefficients in "
+                                          "fix wall/gran",
+                           "write it in 3.x form, e.g. fix w all wall/gran model hertz/stiffness "
+                           "tangential history primitive type 1 zplane 0.0")
     legacy_style = style.text != "wall/gran"
     if legacy_style:
         chosen, k = legacy.legacy_choices(style, problems, wall=True)
@@ -388,6 +387,7 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
     options: dict[str, bool] = {}
     wall_type = geometry = shear = None
     seen_primitive = False
+    given: set[str] = set()  # 2.x keywords seen
     while k < len(words):
         word = words[k]
         text = word.text
@@ -418,7 +418,7 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
             problems.items.append(not_supported(word.span, f"fix wall/gran {text}"))
             k = len(words)  # the rest belongs to the unsupported feature
         elif legacy_style and text in legacy.LEGACY_KEYWORDS:
-            k = legacy.apply_legacy_keyword(words, k, chosen, options, problems)
+            k = legacy.apply_legacy_keyword(words, k, chosen, options, problems, given)
         elif not legacy_style and text in KEYWORDS:
             k = apply_keyword(words, k, chosen, options, problems)
         elif not legacy_style and text in SELECTOR_ORDER:
