@@ -90,7 +90,7 @@ def _deck(case, x, r, v, om, types, dump):
     return "\n".join(lines) + "\n"
 
 
-def _read_dump(path):
+def _read_dump(path, boxes=None):
     frames = {}
     lines = open(path).read().split("\n")
     k = 0
@@ -100,6 +100,8 @@ def _read_dump(path):
             n = int(lines[k + 3])
             rows = [list(map(float, lines[k + 9 + a].split())) for a in range(n)]
             frames.setdefault(step, np.array(rows).reshape(n, 16))
+            if boxes is not None:
+                boxes.setdefault(step, [lines[k + 5 + a] for a in range(3)])
             k += 9 + n
         else:
             k += 1
@@ -130,11 +132,14 @@ def _system(case, x, r, v, om, types):
     return system
 
 
-def _ours(system, case):
+def _ours(system, case, boxes=None):
     frames = {}
 
     def grab(step):
         if step % case["every"] == 0 and step not in frames:
+            if boxes is not None:
+                lo, hi = system.domain.lo, system.domain.hi
+                boxes[step] = [f"{lo[k]:g} {hi[k]:g}" for k in range(3)]
             st = system.state
             o = np.argsort(st.tag)
             frames[step] = np.column_stack([st.tag[o], st.x[o], st.v[o], st.f[o], st.omega[o], st.torque[o]])
@@ -159,6 +164,10 @@ CASES = {
     "cylinder_lost": dict(boundary="f f f", lo=(-0.03, -0.03, 0.0), hi=(0.03, 0.03, 0.06), skin=0.0015,
                           dt=2e-6, every=250, runs=[(5000, True)], n=75, seed=12, fill=(0.018, 0.05),
                           walls=[(WALL_HERTZ, "zplane 0.0", 1), (WALL_CDT, "zcylinder 0.028 0.0 0.0", 2)]),
+    # shrink-wrapped box: atoms fly out of the initial box through the top and the sides
+    "shrink_wrapped": dict(boundary="m m m", lo=(-0.025, -0.025, 0.0), hi=(0.025, 0.025, 0.05), skin=0.001,
+                           dt=2e-6, every=250, runs=[(2500, True), (2500, True)], n=110, seed=21,
+                           fill=(0.025, 0.05), walls=[(WALL_HERTZ, "zplane 0.0", 1)]),
 }
 
 
@@ -166,15 +175,22 @@ CASES = {
 def test_many_body_run_is_bit_identical_to_liggghts(name, tmp_path):
     case = CASES[name]
     x, r, v, om, types = _atoms(case["n"], case["seed"], case["fill"][0], 0.0, case["fill"][1])
-    if name == "cylinder_lost":
-        v[:10, 2] += 6.0  # these leave through the open top (a fixed face): lost atoms
+    if name in ("cylinder_lost", "shrink_wrapped"):
+        v[:10, 2] += 6.0  # these leave through the open top
     (tmp_path / "in.deck").write_text(_deck(case, x, r, v, om, types, "dump.txt"))
     proc = subprocess.run(["liggghts", "-in", "in.deck", "-log", "log.txt", "-screen", "none"],
                           cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    ref = _read_dump(tmp_path / "dump.txt")
-    ours, stats = _ours(_system(case, x, r, v, om, types), case)
+    ref_boxes, our_boxes = {}, {}
+    ref = _read_dump(tmp_path / "dump.txt", ref_boxes)
+    ours, stats = _ours(_system(case, x, r, v, om, types), case, our_boxes)
     assert sorted(ref) == sorted(ours)
+    assert ref_boxes == our_boxes
+    log = (tmp_path / "log.txt").read_text()
+    builds = [int(line.split("=")[1]) for line in log.splitlines() if line.startswith("Neighbor list builds")]
+    danger = [int(line.split("=")[1]) for line in log.splitlines() if line.startswith("Dangerous builds")]
+    assert builds == [s.neighbor_builds for s in stats]
+    assert danger == [s.dangerous_builds for s in stats]
     worst = 0.0
     for step in sorted(ref):
         a, b = ref[step], ours[step]

@@ -86,7 +86,7 @@ def test_run_pre_no_equals_one_run_bit_for_bit():
     loop.run(split, 1100)
     s2 = loop.run(split, 1300, pre=False)
     assert s1.neighbor_builds > 3
-    assert s2.neighbor_builds > 0
+    assert s2.neighbor_builds == s1.neighbor_builds  # LIGGGHTS counts on through `pre no`
     for name in ("x", "v", "omega", "f", "torque"):
         assert (by_tag(one, name) == by_tag(split, name)).all(), name
     assert one.step == split.step == 2400

@@ -63,7 +63,9 @@ class RunStats:
 
     nsteps: int = 0
     natoms: int = 0
-    neighbor_builds: int = 0  # rebuilds during the steps (the setup build is not counted)
+    # rebuilds since the last setup, as LIGGGHTS counts them: the setup build is not counted and
+    # `pre no` runs keep counting from the run they continue
+    neighbor_builds: int = 0
     dangerous_builds: int = 0
     timings: dict[str, float] = field(
         default_factory=lambda: {"pair": 0.0, "neigh": 0.0, "comm": 0.0, "output": 0.0, "other": 0.0})
@@ -129,6 +131,8 @@ class _Engine:
     wall_store: dict = field(default_factory=dict)  # fix id -> (tags, history)
     tags_end: np.ndarray | None = None
     valid: bool = False  # True after a run finished cleanly (a `pre no` run may continue it)
+    builds: int = 0  # neighbour builds since the last setup
+    dangerous: int = 0
 
     @property
     def nghost(self) -> int:
@@ -206,11 +210,11 @@ def run(system: System, nsteps: int, *, pre: bool = True,
                     deltasq = _box_trigger_sq(system, eng)
                 rebuild = bool(max_displacement_exceeds(a["x"], eng.xhold, n, deltasq))
                 if rebuild and eng.ago == max(nb.every, nb.delay):
-                    stats.dangerous_builds += 1
+                    eng.dangerous += 1
         timings["neigh"] += time.perf_counter() - t0
         if rebuild:
             _reneighbor(system, eng, stats, setup=False)
-            stats.neighbor_builds += 1
+            eng.builds += 1
             plan.refresh_groups(system, eng)
         else:
             t0 = time.perf_counter()
@@ -315,6 +319,7 @@ def _setup(system: System, eng: _Engine, plan: _FixPlan, stats: RunStats) -> Non
         raise RunError(system.step, "non-finite position", st.tag[bad[:10]])
     eng.first = None  # the history of the previous list is already in eng.store
     _reneighbor(system, eng, stats, setup=True)
+    eng.builds = eng.dangerous = 0
     plan.refresh_groups(system, eng)
     _compute_forces(system, eng, plan, update_history=False, timings=stats.timings)
     _check_forces(system, eng, system.step)
@@ -544,5 +549,7 @@ def _finish(system: System, eng: _Engine, stats: RunStats) -> None:
     eng.tags_end = tags
     eng.valid = True
     stats.natoms = st.n
+    stats.neighbor_builds = eng.builds
+    stats.dangerous_builds = eng.dangerous
     stats.n_neighbors = len(eng.neighbors) if eng.neighbors is not None else 0
     stats.n_ghosts = eng.nghost
