@@ -153,7 +153,7 @@ def test_legacy_keyword_given_twice_is_an_error():
     with pytest.raises(DeckError) as info:
         pair("pair_style gran/hertz/history cohesion sjkr rolling_friction cdt cohesion off")
     d = info.value.diagnostics[0]
-    assert (d.message, d.column) == ("'cohesion' is given twice", 67)
+    assert (d.message, d.column) == ("'cohesion' is given twice", 66)
 
 
 def test_positional_wall_is_rejected_with_a_3x_rewrite_hint():
