@@ -13,7 +13,7 @@ import pytest
 from deckutil import DATA, load_deck, read_dump, state_from_rows, state_rows
 from pyliggghts.engine.state import ParticleState
 
-GRAVITY = {"volrep": 9.81, "fewrep": 9.81, "cohesion": 9.81, "cohesion500": 9.81, "rate": 9.81, "rate2": 9.81}
+GRAVITY = {"allinno": 9.81, "volrep": 9.81, "fewrep": 9.81, "cohesion": 9.81, "cohesion500": 9.81, "rate": 9.81, "rate2": 9.81}
 
 
 def kicked(rows: np.ndarray, dt: float, g: float) -> np.ndarray:
@@ -80,6 +80,8 @@ def test_single_event_is_bit_identical(name):
     ("fewrep", {1: 54, 201: 14, 401: 9, 601: 4}),
     # volumefraction_region refills with m m m (MC redo per event), vel gaussian
     ("volrep", {1: 107, 301: 16, 601: 22, 901: 25}),
+    # all_in no with settled atoms just outside the region's bottom face as overlap partners
+    ("allinno", {1: 45, 601: 11, 1201: 8, 1801: 6}),
     ("rate", {1: 12, 101: 12, 201: 12, 301: 4, 401: 2, 501: 1, 601: 1, 701: 1}),
     ("rate2", {1: 21, 151: 7, 301: 0, 451: 0, 601: 0, 751: 0, 901: 0}),
 ])
