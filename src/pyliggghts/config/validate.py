@@ -30,7 +30,7 @@ from pyliggghts.config.registry import (
     submodels,
 )
 from pyliggghts.deck.commands import Command, Word
-from pyliggghts.deck.errors import DeckError, Diagnostic, SourceSpan, did_you_mean, suggest
+from pyliggghts.deck.errors import DeckError, Diagnostic, SourceSpan, did_you_mean
 
 # ---------------------------------------------------------------------------------------
 # collecting problems

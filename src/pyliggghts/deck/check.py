@@ -23,7 +23,7 @@ from typing import Callable
 import numpy as np
 
 from pyliggghts.config import validate
-from pyliggghts.config.contact import ContactSpec, NormalModel, TangentialModel
+from pyliggghts.config.contact import ContactSpec, TangentialModel
 from pyliggghts.config.legacy import LEGACY_WALL_STYLES
 from pyliggghts.config.materials import MaterialTable
 from pyliggghts.config.registry import PROPERTIES
