@@ -790,6 +790,8 @@ def _fix_wall_gran(sim, cmd, fid, group):
 
     _box(sim, cmd)
     fix = validate.wall_from_fix(cmd, sim.system.n_types)
+    sim.wall_spans = getattr(sim, "wall_spans", {})
+    sim.wall_spans[fid] = cmd.span
     if len(cmd.args) > 3 and cmd.args[3].text == "model":
         _whitelist_warning(sim, fix.contact)
     return fix
@@ -817,6 +819,14 @@ FIX_STYLES = {
     "property/global": _fix_property_global,
     "check/timestep/gran": _fix_inert,
 }
+# LIGGGHTS 2.x wall styles (wall/gran/hertz/history, ...): config.validate translates them
+def _legacy_wall_styles():
+    from pyliggghts.config.legacy import LEGACY_WALL_STYLES
+
+    return LEGACY_WALL_STYLES
+
+
+FIX_STYLES.update({style: _fix_wall_gran for style in _legacy_wall_styles()})
 
 
 @handler("unfix")
@@ -1219,12 +1229,19 @@ def do_pair_coeff(sim, cmd):
 def build_materials(sim):
     from pyliggghts.config import validate
 
-    specs = [sim.system.pair] if sim.system.pair is not None else []
-    specs += [f.contact for f in sim.system.fixes if isinstance(f, sysmod.WallGranFix)]
+    specs, origins = [], []
+    if sim.system.pair is not None:
+        specs.append(sim.system.pair)
+        origins.append(sim.pair_command.span if sim.pair_command is not None else None)
+    for f in sim.system.fixes:
+        if isinstance(f, sysmod.WallGranFix):
+            specs.append(f.contact)
+            origins.append(getattr(sim, "wall_spans", {}).get(f.id))
     if not specs:
         return None
+    implied = validate.positional_properties(sim.pair_command) if sim.pair_command is not None else {}
     return validate.material_table(sim.properties, specs, sim.system.n_types, sim.system.units,
-                                   sim.soft_particles, sim.hard_particles)
+                                   sim.soft_particles, sim.hard_particles, origins=origins, implied=implied)
 
 
 # ---- run ------------------------------------------------------------------------------------
