@@ -13,7 +13,7 @@ import pytest
 from deckutil import DATA, load_deck, read_dump, state_from_rows, state_rows
 from pyliggghts.engine.state import ParticleState
 
-GRAVITY = {"allinno": 9.81, "volrep": 9.81, "fewrep": 9.81, "cohesion": 9.81, "cohesion500": 9.81, "rate": 9.81, "rate2": 9.81}
+GRAVITY = {"periodic": 9.81, "allinno": 9.81, "volrep": 9.81, "fewrep": 9.81, "cohesion": 9.81, "cohesion500": 9.81, "rate": 9.81, "rate2": 9.81}
 
 
 def kicked(rows: np.ndarray, dt: float, g: float) -> np.ndarray:
@@ -82,6 +82,8 @@ def test_single_event_is_bit_identical(name):
     ("volrep", {1: 107, 301: 16, 601: 22, 901: 25}),
     # all_in no with settled atoms just outside the region's bottom face as overlap partners
     ("allinno", {1: 45, 601: 11, 1201: 8, 1801: 6}),
+    # boundary p p f, region spanning the periodic box: overlap with periodic images
+    ("periodic", {1: 80, 501: 15, 1001: 17, 1501: 15}),
     ("rate", {1: 12, 101: 12, 201: 12, 301: 4, 401: 2, 501: 1, 601: 1, 701: 1}),
     ("rate2", {1: 21, 151: 7, 301: 0, 451: 0, 601: 0, 751: 0, 901: 0}),
 ])
@@ -215,3 +217,12 @@ def test_event_schedule():
     once = load_deck(DATA / "in.one").inserters[0]
     assert once.next_event_step(1) == 1 and once.next_event_step(2) is None
     assert load_deck(DATA / "in.start").inserters[0].next_event_step(0) == 3
+
+
+def test_without_periodic_images_the_refill_differs(monkeypatch):
+    # negative control for the periodic deck: ignoring images changes the event at step 1001
+    import pyliggghts.insert.pack as pack
+    monkeypatch.setattr(pack, "existing_partners",
+                        lambda state, domain, extra: (np.array(state.x).reshape(-1, 3), np.array(state.radius)))
+    same = {step: np.array_equal(ours, ref) for step, ours, ref, _ in replay("periodic")}
+    assert same == {1: True, 501: True, 1001: False, 1501: True}
