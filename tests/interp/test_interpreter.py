@@ -181,3 +181,49 @@ def test_cylinder_wall_deck_with_lost_atoms_matches_liggghts(tmp_path):
                     "Lost atoms: 10 particles left the domain between steps 3073 and 3496"]
     ours = "".join(line + "\n" for line in ours.splitlines() if not line.startswith("Lost atoms:"))
     assert masked(ours) == masked((DATA / "log.cyl.liggghts").read_text())
+
+
+class ExplodingEngine(FakeEngine):
+    """Raises engine.loop.RunError at step 3 after two complete dump frames."""
+
+    def __call__(self, system, nsteps, *, pre=True, on_step=None):
+        from pyliggghts.engine.loop import RunError
+
+        on_step(system.step)
+        for _ in range(nsteps):
+            system.step += 1
+            if system.step == 3:
+                raise RunError(3, "NaN in the position of an atom", (2,))
+            on_step(system.step)
+
+
+def test_blow_up_keeps_complete_dumps_and_says_why_in_the_log(tmp_path):
+    from pyliggghts.engine.loop import RunError
+
+    deck = HEAD + """create_atoms 1 single 0.0 0.0 0.05
+create_atoms 2 single 0.01 0.0 0.05
+dump d all custom 1 dump.txt id z
+run 10
+"""
+    (tmp_path / "in.deck").write_text(deck)
+    with pytest.raises(RunError):
+        run_file("in.deck", cwd=str(tmp_path), screen=io.StringIO(), engine_run=ExplodingEngine())
+    text = (tmp_path / "dump.txt").read_text()
+    assert text.count("ITEM: TIMESTEP") == 3 and text.endswith("ITEM: ATOMS id z \n1 0.05 \n2 0.05 \n")
+    last = (tmp_path / "log.liggghts").read_text().splitlines()[-1]
+    assert last == "ERROR: run stopped: step 3: NaN in the position of an atom (atoms 2)"
+
+
+def test_progress_line_is_cleared_before_other_output():
+    from pyliggghts.output import log
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    out = log.Output(screen=Tty())
+    assert out.screen_is_terminal()
+    out.progress(log.progress_text(250, 0, 1000, 1.0))
+    out.both("row\n")
+    assert out.screen.getvalue() == ("\rstep 250 of 0..1000  25% [#####               ] 1.0 s, about 3.0 s left"
+                                     "\033[K\r\033[Krow\n")

@@ -1316,6 +1316,8 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
     sim.lost = type(sim.lost)()  # lost atoms of this run only
     sim.run_started = time.perf_counter()
     sim.in_run = True
+    show_progress = nsteps >= 1000 and sim.out.screen_is_terminal()
+    state["shown"] = sim.run_started
 
     def output_setup():
         state["setup_done"] = True
@@ -1338,6 +1340,9 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
             if step == start:
                 return
         state["output_time"] += write_dumps(sim)
+        if show_progress and time.perf_counter() - state["shown"] > 0.5:
+            state["shown"] = time.perf_counter()
+            sim.out.progress(logout.progress_text(step, start, start + nsteps, state["shown"] - sim.run_started))
         if step == start + nsteps or (sim.thermo.every > 0 and step % sim.thermo.every == 0):
             sim.out.both(_row_text(sim) + "\n")
             sim.out.flush()

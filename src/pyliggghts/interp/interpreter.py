@@ -294,8 +294,10 @@ def _report_failure(sim: Simulation, exc: BaseException) -> None:
         sim.out.both(logout.error_line(diag.message if diag else str(exc), where))
     elif isinstance(exc, KeyboardInterrupt):
         sim.out.both(logout.error_line(f"interrupted by the user at step {sim.system.step}", None))
+    elif hasattr(exc, "step") and hasattr(exc, "atom_ids"):  # engine.loop.RunError: names step and atoms
+        sim.out.both(logout.error_line(f"run stopped: {exc}", None))
     else:
-        sim.out.both(logout.error_line(str(exc), f"step {getattr(exc, 'step', sim.system.step)}"))
+        sim.out.both(logout.error_line(f"{type(exc).__name__}: {exc}", f"step {sim.system.step}"))
     sim.close()
 
 

@@ -30,18 +30,39 @@ class Output:
     log: TextIO | None = None
     echo_mode: str = "log"
     _owned_log: bool = field(default=False, repr=False)
+    _progress_shown: bool = field(default=False, repr=False)
 
     @classmethod
     def open(cls, log_file: str | None, screen: TextIO | None, echo: str = "log") -> "Output":
         log = open(log_file, "w") if log_file and log_file != "none" else None
         return cls(screen=screen, log=log, echo_mode=echo, _owned_log=log is not None)
 
+    def _clear_progress(self) -> None:
+        if self._progress_shown and self.screen is not None:
+            self.screen.write("\r\033[K")
+            self._progress_shown = False
+
+    def progress(self, text: str) -> None:
+        """Overwrite one status line on a terminal screen (never written to the log)."""
+        if self.screen is not None:
+            self.screen.write("\r" + text + "\033[K")
+            self.screen.flush()
+            self._progress_shown = True
+
+    def screen_is_terminal(self) -> bool:
+        try:
+            return bool(self.screen is not None and self.screen.isatty())
+        except (AttributeError, ValueError):
+            return False
+
     def both(self, text: str) -> None:
+        self._clear_progress()
         for stream in (self.screen, self.log):
             if stream is not None:
                 stream.write(text)
 
     def screen_only(self, text: str) -> None:
+        self._clear_progress()
         if self.screen is not None:
             self.screen.write(text)
 
@@ -52,6 +73,7 @@ class Output:
     def echo(self, line: str) -> None:
         """Copy one input line to the streams the echo mode names."""
         text = line.rstrip("\n") + "\n"
+        self._clear_progress()
         if self.echo_mode in ("screen", "both") and self.screen is not None:
             self.screen.write(text)
         if self.echo_mode in ("log", "both") and self.log is not None:
@@ -81,6 +103,16 @@ class Output:
     def close(self) -> None:
         self.flush()
         self.close_log()
+
+
+def progress_text(step: int, first: int, last: int, elapsed: float) -> str:
+    """'step 1200 of 0..5000  24% [#####               ] 3.1 s, about 9.8 s left'."""
+    total = max(last - first, 1)
+    done = min(max(step - first, 0), total)
+    frac = done / total
+    bar = "#" * int(20 * frac)
+    left = elapsed / frac - elapsed if frac > 0 else 0.0
+    return f"step {step} of {first}..{last} {100 * frac:3.0f}% [{bar:<20s}] {elapsed:.1f} s, about {left:.1f} s left"
 
 
 def histogram_block(label: str, value: float) -> str:
