@@ -2,7 +2,18 @@
 
 import pytest
 
-from pyliggghts.deck.commands import FixPropertyGlobal, FixWallGran, PairCoeff, PairStyle, FixCommand, Command
+from pyliggghts.deck.commands import (
+    Command,
+    DumpCommand,
+    FixCommand,
+    FixPropertyGlobal,
+    FixWallGran,
+    IncludeCommand,
+    PairCoeff,
+    PairStyle,
+    RunCommand,
+    VariableCommand,
+)
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.deck.parser import grammar, grammar_text, parse_deck, parse_line, substitute
 from pyliggghts.deck.source import read_deck
@@ -109,11 +120,19 @@ def test_typed_commands_from_their_grammar_rules():
     deck = ("pair_style gran model hertz\npair_coeff * *\n"
             "fix m all property/global kn peratomtypepair 1 2e4\n"
             "fix w all wall/gran/hertz/history primitive type 1 zplane 0\n"
-            "fix i all nve/sphere\nfix\nrun 10\n")
+            "fix i all nve/sphere\nfix\nrun 10\ndump d all custom 10 dump.txt id x\n"
+            "variable a equal 2\ninclude in.more\nthermo 10\n")
     cmds = [parse_line(l) for l in lines(deck)]
     assert [type(c) for c in cmds] == [PairStyle, PairCoeff, FixPropertyGlobal, FixWallGran, FixCommand,
-                                       FixCommand, Command]
-    assert [c.name for c in cmds] == ["pair_style", "pair_coeff", "fix", "fix", "fix", "fix", "run"]
+                                       FixCommand, RunCommand, DumpCommand, VariableCommand, IncludeCommand,
+                                       Command]
+    assert [c.name for c in cmds] == ["pair_style", "pair_coeff", "fix", "fix", "fix", "fix", "run", "dump",
+                                      "variable", "include", "thermo"]
+    assert cmds[6].steps.text == "10"
+    assert (cmds[7].style.text, cmds[7].every.text, cmds[7].file.text, [w.text for w in cmds[7].columns]) == (
+        "custom", "10", "dump.txt", ["id", "x"])
+    assert (cmds[8].var_name.text, cmds[8].var_style.text) == ("a", "equal")
+    assert cmds[9].file.text == "in.more" and cmds[10].args[0].span.column == 8
     prop = cmds[2]
     assert (prop.property_name.text, prop.property_style.text, [w.text for w in prop.values]) == (
         "kn", "peratomtypepair", ["1", "2e4"])

@@ -100,3 +100,74 @@ class FixPropertyGlobal(FixCommand):
 @dataclass(frozen=True)
 class FixWallGran(FixCommand):
     """`fix ID GROUP wall/gran[/<2.x style>] args...`."""
+
+
+@dataclass(frozen=True)
+class RunCommand(Command):
+    """`run N [keyword value ...]`."""
+
+    @property
+    def steps(self) -> Word | None:
+        return self.args[0] if self.args else None
+
+    @property
+    def keywords(self) -> tuple[Word, ...]:
+        return self.args[1:]
+
+
+@dataclass(frozen=True)
+class DumpCommand(Command):
+    """`dump ID GROUP STYLE N FILE columns...`."""
+
+    def _arg(self, k: int) -> Word | None:
+        return self.args[k] if len(self.args) > k else None
+
+    @property
+    def dump_id(self) -> Word | None:
+        return self._arg(0)
+
+    @property
+    def group(self) -> Word | None:
+        return self._arg(1)
+
+    @property
+    def style(self) -> Word | None:
+        return self._arg(2)
+
+    @property
+    def every(self) -> Word | None:
+        return self._arg(3)
+
+    @property
+    def file(self) -> Word | None:
+        return self._arg(4)
+
+    @property
+    def columns(self) -> tuple[Word, ...]:
+        return self.args[5:]
+
+
+@dataclass(frozen=True)
+class VariableCommand(Command):
+    """`variable NAME STYLE args...`."""
+
+    @property
+    def var_name(self) -> Word | None:
+        return self.args[0] if self.args else None
+
+    @property
+    def var_style(self) -> Word | None:
+        return self.args[1] if len(self.args) > 1 else None
+
+    @property
+    def values(self) -> tuple[Word, ...]:
+        return self.args[2:]
+
+
+@dataclass(frozen=True)
+class IncludeCommand(Command):
+    """`include FILE`."""
+
+    @property
+    def file(self) -> Word | None:
+        return self.args[0] if self.args else None

@@ -13,11 +13,15 @@ from lark import Token, Tree
 
 from pyliggghts.deck.commands import (
     Command,
+    DumpCommand,
     FixCommand,
+    IncludeCommand,
     FixPropertyGlobal,
     FixWallGran,
     PairCoeff,
     PairStyle,
+    RunCommand,
+    VariableCommand,
     Word,
 )
 from pyliggghts.deck.errors import SourceSpan
@@ -30,6 +34,10 @@ RULE_COMMANDS: dict[str, tuple[str, type[Command]]] = {
     "fix_property_global": ("fix", FixPropertyGlobal),
     "fix_wall_gran": ("fix", FixWallGran),
     "fix": ("fix", FixCommand),
+    "run": ("run", RunCommand),
+    "dump": ("dump", DumpCommand),
+    "variable": ("variable", VariableCommand),
+    "include": ("include", IncludeCommand),
 }
 
 
