@@ -89,3 +89,19 @@ def test_clear_resets_the_box_and_materials():
 def test_problems_repeated_at_every_run_are_reported_once():
     text = deck({14: "# no friction"}, "run 10\nrun 20\n")
     assert len(errors(text)) == 1
+
+
+@pytest.mark.parametrize("first, second", [("1 1", "2 2"), ("1* *", "2 2"), ("1 *", "2 2"), ("* *2", "2 2")])
+def test_pair_coeff_coverage_from_ranges(first, second):
+    text = deck({16: f"pair_coeff {first}", 17: f"pair_coeff {second}"})
+    missing = errors(text)
+    if first == "1 1":
+        assert missing == ["in.bad:22:1: error: All pair coeffs are not set: no pair_coeff for types 1-2"]
+    else:
+        assert missing == []
+
+
+def test_new_pair_style_needs_pair_coeff_again():
+    # LIGGGHTS 3.8 does the same (checked with the binary: "All pair coeffs are not set" at the 2nd run)
+    text = deck(append="pair_style gran model hertz tangential history limitForce on\nrun 10\n")
+    assert errors(text) == ["in.bad:24:1: error: All pair coeffs are not set: add 'pair_coeff * *' after pair_style"]

@@ -362,6 +362,14 @@ CASES = [
         id='neigh_delay_every',
     ),
     pytest.param(
+        {16: 'pair_coeff 1 1'},
+        '',
+        [
+            'in.bad:22:1: error: All pair coeffs are not set: no pair_coeff for types 1-2, 2-2',
+        ],
+        id='pair_coeff_partial',
+    ),
+    pytest.param(
         {1: 'units cgs'},
         '',
         [
@@ -583,7 +591,7 @@ LIGGGHTS_TEXT = ["missing_friction", "missing_characteristic_velocity", "missing
                  "missing_rolling_friction", "missing_stiffness", "wrong_style_scalar", "short_peratomtype",
                  "long_peratomtype", "pair_matrix_asymmetric", "youngs_too_small", "youngs_too_large",
                  "poisson_out_of_range", "restitution_too_small", "restitution_too_large", "cgs_youngs",
-                 "missing_pair_coeff", "missing_comm_vel", "newton_on", "characteristic_velocity_small",
+                 "missing_pair_coeff", "pair_coeff_partial", "missing_comm_vel", "newton_on", "characteristic_velocity_small",
                  "wall_missing_type", "create_box_twice", "unfix_unknown"]
 
 

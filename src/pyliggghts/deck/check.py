@@ -308,7 +308,7 @@ class Checker:
         self.pair: Command | None = None
         self.pair_spec: ContactSpec | None = None
         self.pair_implied: dict[str, float] = {}
-        self.pair_coeff = False
+        self.pair_coeff_pairs: set[tuple[int, int]] = set()  # 1-based (i <= j) pairs covered
         self.walls: dict[str, tuple[Command, object | None]] = {}
         self.fixes: dict[str, str] = {}
         self.comm_vel = False
@@ -453,9 +453,15 @@ class Checker:
         if self.units not in GRANULAR_UNITS:
             self.error(self.units_span or self.pair.span,
                        f"granular pair styles need units si, cgs or lj, not '{self.units}'")
-        if not self.pair_coeff:
+        missing = [(i, j) for i in range(1, (self.n_types or 0) + 1) for j in range(i, (self.n_types or 0) + 1)
+                   if (i, j) not in self.pair_coeff_pairs]
+        if missing and not self.pair_coeff_pairs:
             self.error(cmd.span, "All pair coeffs are not set: add 'pair_coeff * *' after pair_style",
                        "granular styles take their coefficients from fix property/global; pair_coeff * * is still required")
+        elif missing:
+            shown = ", ".join(f"{i}-{j}" for i, j in missing[:6]) + (", ..." if len(missing) > 6 else "")
+            self.error(cmd.span, f"All pair coeffs are not set: no pair_coeff for types {shown}",
+                       "granular styles normally use 'pair_coeff * *'")
         if not self.comm_vel:
             self.error(cmd.span, "Pair granular requires ghost atoms store velocity: add "
                                  "'communicate single vel yes'")
@@ -614,12 +620,28 @@ def _communicate(ch: Checker, cmd: Command) -> None:
 
 
 def _pair_style(ch: Checker, cmd: Command) -> None:
-    ch.pair, ch.pair_spec, ch.pair_implied, ch.pair_coeff = cmd, None, {}, False
+    ch.pair, ch.pair_spec, ch.pair_implied = cmd, None, {}
+    ch.pair_coeff_pairs = set()  # a new pair style needs its coefficients again
     warnings: list[Diagnostic] = []
     ch.pair_spec = validate.contact_from_pair_style(cmd, dimension=ch.dimension, warnings=warnings)
     for warning in warnings:
         ch.add(warning)
     ch.pair_implied = validate.positional_properties(cmd)
+
+
+def _type_range(word: Word, n_types: int | None) -> range:
+    """The 1-based types a pair_coeff index stands for: '*', 'n', 'n*', '*n', 'm*n'."""
+    top = n_types if n_types is not None else 10 ** 6
+    m = re.fullmatch(r"(\d*)\*(\d*)", word.text)
+    if m:
+        lo = int(m.group(1)) if m.group(1) else 1
+        hi = int(m.group(2)) if m.group(2) else top
+    else:
+        lo = hi = validate.parse_int(word, "an atom type in pair_coeff")
+    if n_types is not None and not (1 <= lo <= hi <= n_types):
+        raise DeckError.at(word.span, f"pair_coeff atom type {word.text} is outside 1..{n_types}"
+                           if not m else f"pair_coeff type range {word.text} is outside 1..{n_types}")
+    return range(lo, hi + 1)
 
 
 def _pair_coeff(ch: Checker, cmd: Command) -> None:
@@ -629,16 +651,12 @@ def _pair_coeff(ch: Checker, cmd: Command) -> None:
         raise DeckError.at(cmd.span, "pair_coeff before pair_style", "define pair_style first")
     if len(cmd.args) < 2:
         raise DeckError.at(cmd.span, "pair_coeff needs two atom types (granular styles: pair_coeff * *)")
-    for word in cmd.args[:2]:
-        if word.text == "*" or re.fullmatch(r"\d*\*\d*", word.text):
-            continue
-        t = validate.parse_int(word, "an atom type in pair_coeff")
-        if ch.n_types is not None and not 1 <= t <= ch.n_types:
-            raise DeckError.at(word.span, f"pair_coeff atom type {t} is outside 1..{ch.n_types}")
+    rows, columns = (_type_range(word, ch.n_types) for word in cmd.args[:2])
     if len(cmd.args) > 2 and ch.pair_spec is not None:
         raise DeckError.at(cmd.args[2].span, "granular pair styles take no pair_coeff coefficients: "
                                              "write 'pair_coeff * *'")
-    ch.pair_coeff = True
+    if ch.n_types is not None:
+        ch.pair_coeff_pairs.update((min(i, j), max(i, j)) for i in rows for j in columns)
 
 
 def _check_type(ch: Checker, word: Word, what: str) -> int | None:
