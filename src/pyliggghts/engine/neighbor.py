@@ -105,7 +105,6 @@ def coord_to_bin(xk, lo, hi, nbin, bininv):
     return int((xk - lo) * bininv) - 1
 
 
-@njit(cache=True, error_model="numpy")
 def build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, skin, max_bins):
     """Granular half list, newton off: for each owned i in index order, for each stencil offset,
     for each atom j of that bin in increasing index, keep j if j > i and
@@ -114,6 +113,28 @@ def build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, sk
     `x`: float64[ntotal, 3] (owned then ghosts). Returns (first: int64[nlocal + 1],
     neighbors: int64[m], nbins_used); nbins_used < 0 means the bin grid would exceed max_bins.
     """
+    capacity = max(64, 8 * nlocal)
+    while True:
+        first, neighbors, m, nb = _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv,
+                                                   stencil, skin, max_bins, capacity)
+        if m >= 0 or nb < 0:
+            return first, neighbors[: max(m, 0)].copy(), nb
+        capacity *= 4
+
+
+@njit(cache=True, error_model="numpy")
+def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, skin, max_bins, capacity):
+    """The build into a fixed `capacity`; returns m = −1 if it does not fit (the caller retries:
+    a growable array inside the hot loop would cost numba reference counting per pair)."""
+    first = np.zeros(nlocal + 1, np.int64)
+    neighbors = np.empty(capacity, np.int64)
+    if ntotal == 0:
+        return first, neighbors, 0, 0
+    # grid over the occupied bins, padded by the stencil reach so no offset needs a bounds test
+    reach = np.zeros(3, np.int64)
+    for s in range(stencil.shape[0]):
+        for k in range(3):
+            reach[k] = max(reach[k], abs(stencil[s, k]))
     bins = np.empty((ntotal, 3), np.int64)
     bmin = np.zeros(3, np.int64)
     bmax = np.zeros(3, np.int64)
@@ -125,37 +146,36 @@ def build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, sk
                 bmin[k] = b
             if i == 0 or b > bmax[k]:
                 bmax[k] = b
-    first = np.zeros(nlocal + 1, np.int64)
-    if ntotal == 0:
-        return first, np.empty(0, np.int64), 0
+    for k in range(3):
+        bmin[k] -= reach[k]
+        bmax[k] += reach[k]
     mx = bmax[0] - bmin[0] + 1
     my = bmax[1] - bmin[1] + 1
     mz = bmax[2] - bmin[2] + 1
     nb = mx * my * mz
     if nb > max_bins:
-        return first, np.empty(0, np.int64), -1
+        return first, neighbors, 0, -1
+    offsets = np.empty(stencil.shape[0], np.int64)
+    for s in range(stencil.shape[0]):
+        offsets[s] = (stencil[s, 2] * my + stencil[s, 1]) * mx + stencil[s, 0]
     head = np.full(nb, -1, np.int64)
     nxt = np.empty(ntotal, np.int64)
+    home = np.empty(ntotal, np.int64)
     # pushing at the head from the last index down links each bin in increasing index order
     for i in range(ntotal - 1, -1, -1):
         lin = ((bins[i, 2] - bmin[2]) * my + (bins[i, 1] - bmin[1])) * mx + (bins[i, 0] - bmin[0])
+        home[i] = lin
         nxt[i] = head[lin]
         head[lin] = i
-    cap = max(64, 8 * nlocal)
-    neighbors = np.empty(cap, np.int64)
     m = 0
     for i in range(nlocal):
         xi = x[i, 0]
         yi = x[i, 1]
         zi = x[i, 2]
         ri = radius[i]
-        for s in range(stencil.shape[0]):
-            bx = bins[i, 0] + stencil[s, 0] - bmin[0]
-            by = bins[i, 1] + stencil[s, 1] - bmin[1]
-            bz = bins[i, 2] + stencil[s, 2] - bmin[2]
-            if bx < 0 or bx >= mx or by < 0 or by >= my or bz < 0 or bz >= mz:
-                continue
-            j = head[(bz * my + by) * mx + bx]
+        base = home[i]
+        for s in range(offsets.shape[0]):
+            j = head[base + offsets[s]]
             while j >= 0:
                 if j > i:
                     dx = xi - x[j, 0]
@@ -164,16 +184,13 @@ def build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, sk
                     rsq = dx * dx + dy * dy + dz * dz
                     cut = (ri + radius[j]) + skin
                     if rsq <= cut * cut:
-                        if m == cap:
-                            cap *= 2
-                            grown = np.empty(cap, np.int64)
-                            grown[:m] = neighbors[:m]
-                            neighbors = grown
+                        if m == capacity:
+                            return first, neighbors, -1, nb
                         neighbors[m] = j
                         m += 1
                 j = nxt[j]
         first[i + 1] = m
-    return first, neighbors[:m].copy(), nb
+    return first, neighbors, m, nb
 
 
 @njit(cache=True, error_model="numpy")

@@ -30,19 +30,28 @@ def wrap_positions(x, image, n, lo, hi, periodic):
                         x[i, k] = lo[k]
 
 
-@njit(cache=True, error_model="numpy")
 def find_ghosts(x, radius, n, lo, hi, periodic, half_slab):
+    """Ghost images (see `_find_ghosts`): (owner: int64[ng], shift: int64[ng, 3])."""
+    capacity = max(64, n)
+    while True:
+        owner, shift, ng = _find_ghosts(x, radius, n, lo, hi, periodic, half_slab, capacity)
+        if ng >= 0:
+            return owner[:ng].copy(), shift[:ng].copy()
+        capacity *= 4
+
+
+@njit(cache=True, error_model="numpy")
+def _find_ghosts(x, radius, n, lo, hi, periodic, half_slab, capacity):
     """Ghost images of the granular border rule, per periodic axis k in x, y, z order:
     candidates are the owned atoms plus the ghosts of earlier axes (index order);
     pass 1 gives a +L_k image to every candidate with x_k ≤ (lo_k + h) + R, pass 2 a −L_k image
     to every candidate with x_k ≥ (hi_k − h) − R (both passes over the same candidates);
     h = half_slab = cutghost/2 + skin/2.
 
-    Returns (owner: int64[ng], shift: int64[ng, 3]) in creation order.
+    Fills fixed-capacity arrays in creation order; ng = −1 when they are too small.
     """
-    cap = max(16, n)
-    owner = np.empty(cap, np.int64)
-    shift = np.zeros((cap, 3), np.int64)
+    owner = np.empty(capacity, np.int64)
+    shift = np.zeros((capacity, 3), np.int64)
     ng = 0
     for k in range(3):
         if not periodic[k]:
@@ -59,14 +68,8 @@ def find_ghosts(x, radius, n, lo, hi, periodic, half_slab):
                     take = xk >= (hi[k] - half_slab) - radius[o]
                 if not take:
                     continue
-                if ng == cap:
-                    cap *= 2
-                    grown_o = np.empty(cap, np.int64)
-                    grown_o[:ng] = owner[:ng]
-                    grown_s = np.zeros((cap, 3), np.int64)
-                    grown_s[:ng] = shift[:ng]
-                    owner = grown_o
-                    shift = grown_s
+                if ng == capacity:
+                    return owner, shift, -1
                 owner[ng] = o
                 if c >= n:
                     for a in range(3):
@@ -76,7 +79,7 @@ def find_ghosts(x, radius, n, lo, hi, periodic, half_slab):
                         shift[ng, a] = 0
                 shift[ng, k] = 1 if side == 0 else -1
                 ng += 1
-    return owner[:ng].copy(), shift[:ng].copy()
+    return owner, shift, ng
 
 
 @njit(cache=True, error_model="numpy")
