@@ -131,6 +131,11 @@ BOUNCE_ON_STATIC = (  # atom 1 falls on atom 2 (not integrated) and bounces seve
     Atom(1, (0.001, 0.0005, 0.009031), 0.01, 2500.0, (0.02, 0.0, -0.05), (0.0, 0.0, 3.0)),
     Atom(2, (0.0, 0.0, 0.0), 0.008, 2000.0),
 )
+SORT_FLIP = (  # y = 0 is a sort-bin boundary: atom 1 crosses it during the contact, the sort at the
+    # first rebuild after step 1000 then puts atom 2 first (the pair's i/j order flips mid-contact)
+    Atom(1, (0.00455, -0.0003, 0.0), 0.01, 2500.0, (-0.1, 0.5, 0.0), (0.0, 0.0, 20.0)),
+    Atom(2, (-0.00455, 0.0007, 0.0), 0.008, 2000.0, (0.1, 0.5, 0.0), (5.0, 0.0, 0.0)),
+)
 FREEZE_HIT = (
     Atom(1, (-0.0045, -0.002, 0.0), 0.01, 2500.0, (0.5, 0.05, 0.0), (0.0, 0.0, 20.0)),
     Atom(2, (0.0045, 0.0, 0.0), 0.008, 2000.0),
@@ -401,6 +406,14 @@ def history_and_run_cases() -> list[Deck]:
         Deck("history_bigskin_norebuild", "repeated bounces on a static sphere, skin 0.05 (no rebuild: history kept)",
              atoms=BOUNCE_ON_STATIC, skin="0.05", dt="5e-06", runs=["run 5000"], every=250,
              groups=["group integ id 1"], integrate="fix integr integ nve/sphere", fixes=[GRAVITY]),
+        Deck("history_smallskin_bounce", "repeated bounces on a static sphere, skin 2e-4: rebuilds while apart "
+             "drop the history before the next contact",
+             atoms=BOUNCE_ON_STATIC, skin="0.0002", dt="5e-06", runs=["run 5000"], every=250,
+             groups=["group integ id 1"], integrate="fix integr integ nve/sphere", fixes=[GRAVITY]),
+        Deck("history_sort_flip", "sticky-free oblique contact across a sort that swaps the pair's local order "
+             "(history of i/j stored negated), hertz + history + epsd, skin 5e-4",
+             atoms=SORT_FLIP, skin="0.0005", mats=HERTZ_MATS + ROLLING, runs=["run 3000"],
+             pair="pair_style gran model hertz tangential history rolling_friction epsd"),
         Deck("history_smallskin_rebuilds", "oblique collision with skin 1e-4 (rebuilds during contact)",
              atoms=OBLIQUE, skin="0.0001", runs=["run 4000"]),
         Deck("history_smallskin_delay9_every3", "skin 1e-4 with neigh_modify delay 9 every 3",
