@@ -162,3 +162,31 @@ def test_positional_wall_is_rejected_with_a_3x_rewrite_hint():
     d = info.value.diagnostics[0]
     assert d.message == "not supported yet: LAMMPS-style positional coefficients in fix wall/gran"
     assert d.hint.startswith("write it in 3.x form, e.g. fix w all wall/gran model hertz/stiffness")
+
+
+def test_whole_2x_deck_checks_to_the_same_models_as_its_3x_form():
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "deck"))
+    from deck_helpers import deck
+    from pyliggghts.deck.check import analyse
+
+    extra = {21: "fix m5 all property/global coefficientRollingFriction peratomtypepair 2 0.1 0.1 0.1 0.1",
+             22: "fix m6 all property/global characteristicVelocity scalar 1.0"}
+    old = deck({**extra, 15: "pair_style gran/hertz/history rolling_friction cdt tangential_damping off",
+                18: "fix wall all wall/gran/hooke/history primitive type 2 zplane 0.0 cohesion sjkr"},
+               "fix m7 all property/global cohesionEnergyDensity peratomtypepair 2 1e5 1e5 1e5 1e5\n"
+               "fix integr all nve/sphere\nrun 10\n")
+    new = old.replace("pair_style gran/hertz/history rolling_friction cdt tangential_damping off",
+                      "pair_style gran model hertz tangential history rolling_friction cdt tangential_damping off")
+    new = new.replace("fix wall all wall/gran/hooke/history primitive type 2 zplane 0.0 cohesion sjkr",
+                      "fix wall all wall/gran model hooke tangential history cohesion sjkr primitive type 2 zplane 0.0")
+    assert new != old
+    a, b = analyse("in.2x", text=old), analyse("in.3x", text=new)
+    assert a.ok and b.ok, (a.diagnostics, b.diagnostics)
+    assert a.summary[1] == "pair_style gran/hertz/history: model hertz tangential history rolling_friction cdt " \
+                           "tangential_damping off"
+    # the same wall law, material table and Rayleigh fraction; only the pair_style label differs
+    assert a.summary[2:] == b.summary[2:]
+    assert a.summary[2] == "fix wall wall/gran (zplane 0, wall type 2): model hooke tangential history cohesion sjkr"
