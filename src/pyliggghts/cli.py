@@ -4,10 +4,12 @@
                [-echo/-e none|screen|log|both] [-nocite/-nc] [--check | -sr | -skiprun]
                [--version] [-h]
 
+    pyliggghts compare A B ... | regress in.deck ... | translate in.deck [-o out]
+
 The LIGGGHTS single-dash flags are parsed by hand (argparse cannot express `-var NAME V...`
 ending at the next dash word). Bad input prints `file:line:col: error: ...` with a caret and
-exits 2; Ctrl-C exits 130. The first positional word is reserved for later subcommands
-(compare, regress, translate, plot).
+exits 2; Ctrl-C exits 130. A first word naming a subcommand runs that tool (its own
+options follow); a deck file of that name is still reachable as `-in compare` or `./compare`.
 """
 
 from __future__ import annotations
@@ -38,6 +40,11 @@ options:
                         parse and validate everything up to each run; run nothing
   --version             print the version and exit
   -h, -help, --help     print this help and exit
+
+subcommands (each has its own -h):
+  compare A B           compare two dumps, dump series or logs
+  regress in.deck       run a deck in pyliggghts and in LIGGGHTS and compare the outputs
+  translate in.deck     rewrite LIGGGHTS 2.x / LAMMPS granular syntax as LIGGGHTS 3.8
 """
 
 # LAMMPS-only options LIGGGHTS 3.8 does not have (deck_conventions §2.1)
@@ -47,8 +54,30 @@ LAMMPS_ONLY = ("-restart2data", "-r2data", "-restart2dump", "-kokkos", "-k", "-p
 PARTITION = ("-partition", "-p", "-plog", "-pl", "-pscreen", "-ps", "-reorder")
 
 
+# subcommand → "module:function" taking argv (the words after the subcommand) → exit status
+SUBCOMMANDS = {
+    "compare": "pyliggghts.compare_cli:compare_main",
+    "regress": "pyliggghts.regress:regress_main",
+    "translate": "pyliggghts.translate:translate_main",
+}
+
+
 class UsageError(Exception):
     pass
+
+
+def _subcommand(name: str, argv: list[str]) -> int:
+    import importlib
+
+    module, function = SUBCOMMANDS[name].split(":")
+    try:
+        return int(getattr(importlib.import_module(module), function)(argv) or 0)
+    except DeckError as exc:
+        print(str(exc), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("pyliggghts: interrupted", file=sys.stderr)
+        return 130
 
 
 @dataclass
@@ -161,6 +190,8 @@ def _run_deck(path: str, opts: Options) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in SUBCOMMANDS:
+        return _subcommand(argv[0], argv[1:])
     try:
         opts = parse_args(argv)
     except UsageError as exc:

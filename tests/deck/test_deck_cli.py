@@ -107,3 +107,17 @@ def test_python_dash_m_entry_point(tmp_path):
     assert result.stderr.splitlines()[0] == (
         f"{path}:2:1: error: unknown command 'pair_stlye' — did you mean 'pair_style'?")
     assert "Traceback" not in result.stderr
+
+
+def test_subcommand_translate_is_dispatched(tmp_path):
+    old = tmp_path / "in.old"
+    old.write_text(deck({15: "pair_style gran/hertz/history rolling_friction cdt"}))
+    new = tmp_path / "in.new"
+    code, _, err = run(["translate", str(old), "-o", str(new)])
+    assert code == 0, err
+    assert "pair_style gran model hertz tangential history rolling_friction cdt" in new.read_text()
+
+
+def test_subcommand_errors_exit_2_without_traceback(tmp_path):
+    code, _, err = run(["translate", str(tmp_path / "missing")])
+    assert code == 2 and "Traceback" not in err
