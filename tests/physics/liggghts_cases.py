@@ -313,6 +313,32 @@ CASES["pair_initial_overlap_epsd"] = Case(
     [Atom(1, (0.0, 0.0, 0.0), D1, 2500.0, (0.1, 0.0, 0.0), (0.0, 3.0, 20.0)),
      Atom(2, (0.0108, 0.001, 0.0), D2, 2000.0, (-0.1, 0.0, 0.0), (5.0, -3.0, 0.0))],
     pair="model hertz tangential history rolling_friction epsd", steps=2000)
+CASES["cylinder_shear_axis"] = Case(
+    "cylinder_shear_axis", [wall_atom(x=(0.0152, 0.0, 0.0), v=(0.3, 0.05, 0.0), omega=(0.0, 0.0, 30.0))],
+    pair="model hertz tangential history",
+    walls=[("model hertz tangential history rolling_friction cdt", "zcylinder 0.02 0.0 0.0", "shear z 0.3", 2)],
+    steps=3000)
+CASES["wall_hooke_viscous"] = Case(
+    "wall_hooke_viscous", [wall_atom()], pair="model hertz tangential history",
+    walls=[("model hooke tangential history", "zplane 0.0", "viscous on ktToKnUser on", 2)],
+    gravity=(9.81, (0.0, 0.0, -1.0)), properties={"FluidViscosity": ("peratomtypepair", [1.0, 1.0, 1.0, 1.0])})
+CASES["wall_epsd_torsion_treduce"] = Case(
+    "wall_epsd_torsion_treduce", [wall_atom(omega=(10.0, -5.0, 40.0))], pair="model hertz tangential history",
+    walls=[("model hertz tangential history cohesion sjkr rolling_friction epsd", "zplane 0.0",
+            "torsionTorque on tangential_reduce on", 2)], gravity=(9.81, (0.0, 0.0, -1.0)))
+CASES["hooke_no_history"] = pair_case("hooke_no_history", "model hooke tangential no_history")
+CASES["hooke_stiffness_tdoff_limit"] = pair_case(
+    "hooke_stiffness_tdoff_limit", "model hooke/stiffness tangential history tangential_damping off limitForce on")
+CASES["hertz_stiffness_tdoff"] = pair_case("hertz_stiffness_tdoff",
+                                           "model hertz/stiffness tangential history tangential_damping off")
+CASES["three_bodies_wall_gravity_first"] = Case(
+    "three_bodies_wall_gravity_first",
+    [Atom(1, (0.0, 0.0, 0.0052), D1, 2500.0, (0.05, 0.0, -0.1), (0.0, 0.0, 0.0)),
+     Atom(2, (0.0108, 0.0005, 0.0064), D2, 2000.0, (-0.05, 0.0, -0.1), (0.0, 5.0, 0.0)),
+     Atom(1, (0.005, 0.0002, 0.0165), D1, 2500.0, (0.0, 0.0, -0.3), (1.0, 0.0, 0.0))],
+    pair="model hertz tangential history rolling_friction epsd2",
+    walls=[("model hertz tangential history rolling_friction epsd2", "zplane 0.0", "", 2)],
+    gravity=(9.81, (0.0, 0.0, -1.0)), steps=4000)
 CASES["wall_xplane"] = Case(
     "wall_xplane", [wall_atom(x=(0.0052, 0.0, 0.0), v=(-0.4, 0.1, 0.2))], pair="model hertz tangential history",
     walls=[("model hertz tangential history", "xplane 0.0", "", 2)], gravity=(9.81, (-1.0, 0.0, -0.3)))

@@ -29,3 +29,13 @@ def test_dumps_match_liggghts(name, tmp_path):
     ours = case.simulate()
     assert case.contact_frames > 10  # the scenario really exercises the contact law
     assert normalised_difference(ours, reference) <= 1e-12, f"{name}: differs from liggghts"
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs Debian's liggghts binary")
+def test_comparison_detects_a_wrong_option(tmp_path):
+    """Negative control: our run with `tangential_damping off` against LIGGGHTS's run with
+    it on must differ, so a zero difference above really means agreement."""
+    reference = CASES["hertz_history"].reference(str(tmp_path))
+    wrong = CASES["hertz_tdamp_off"].simulate()
+    assert normalised_difference(wrong, reference) > 1e-6

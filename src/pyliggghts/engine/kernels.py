@@ -45,6 +45,7 @@ from pyliggghts.engine.plan import (
     TANGENTIAL_OFF,
     SJKR,
     KernelPlan,
+    TypePairParameters,
     contact_coefficients,
     make_plan,
 )
@@ -97,6 +98,19 @@ from pyliggghts.physics.tangential import (
 JIT = dict(cache=True, error_model="numpy")
 
 
+@njit(inline="always")
+def type_pair_parameters(c, ti, tj):
+    """TypePairParameters of types (ti, tj). Inlined into the loops on purpose: handing
+    the table arrays to a per-contact function costs atomic reference-count updates on
+    every contact (numba cannot prune them there); scalars by value cost nothing, and
+    LLVM drops the loads a model does not use."""
+    return TypePairParameters(
+        c.y_eff[ti, tj], c.g_eff[ti, tj], c.beta[ti, tj], c.log_restitution[ti, tj], c.characteristic_velocity,
+        c.kn[ti, tj], c.kt[ti, tj], c.gamman[ti, tj], c.gammat[ti, tj], c.fluid_viscosity[ti, tj],
+        c.critical_stokes[ti, tj], c.log_max_restitution[ti, tj], c.friction[ti, tj], c.rolling_friction[ti, tj],
+        c.rolling_viscous_damping[ti, tj], c.rolling_stiffness, c.cohesion_energy_density[ti, tj])
+
+
 def _literal(value_type):
     """The Python value of a numba literal argument type (model ids and flags)."""
     if not isinstance(value_type, types.Literal):
@@ -105,7 +119,7 @@ def _literal(value_type):
 
 
 def normal_coefficients(normal_model, tangential_damping, kt_to_kn_user, viscous, absolute_damping,
-                        c, ti, tj, r_eff, m_eff, overlap, v_n):
+                        p, r_eff, m_eff, overlap, v_n):
     """(k_n, k_t, γ_n, γ_t) of one contact for the literal normal model (§1.2).
 
     Resolved at compile time by the overload below: the literal ids become constants of
@@ -116,7 +130,7 @@ def normal_coefficients(normal_model, tangential_damping, kt_to_kn_user, viscous
 
 @overload(normal_coefficients, prefer_literal=True)
 def _normal_coefficients(normal_model, tangential_damping, kt_to_kn_user, viscous, absolute_damping,
-                         c, ti, tj, r_eff, m_eff, overlap, v_n):
+                         p, r_eff, m_eff, overlap, v_n):
     NORMAL = _literal(normal_model)
     DAMP_T = _literal(tangential_damping)
     KT_TO_KN = _literal(kt_to_kn_user)
@@ -124,34 +138,34 @@ def _normal_coefficients(normal_model, tangential_damping, kt_to_kn_user, viscou
     ABSOLUTE = _literal(absolute_damping)
 
     def impl(normal_model, tangential_damping, kt_to_kn_user, viscous, absolute_damping,
-             c, ti, tj, r_eff, m_eff, overlap, v_n):
+             p, r_eff, m_eff, overlap, v_n):
         if NORMAL == HERTZ:
-            k_n, k_t, gamma_n, gamma_t = hertz_coefficients(c.y_eff[ti, tj], c.g_eff[ti, tj], c.beta[ti, tj],
+            k_n, k_t, gamma_n, gamma_t = hertz_coefficients(p.y_eff, p.g_eff, p.beta,
                                                             r_eff, m_eff, overlap)
         elif NORMAL == HOOKE:
-            k_n = hooke_stiffness(c.y_eff[ti, tj], r_eff, m_eff, c.characteristic_velocity)
+            k_n = hooke_stiffness(p.y_eff, r_eff, m_eff, p.characteristic_velocity)
             k_t = k_n
             if KT_TO_KN:
                 k_t = k_n * KT_TO_KN_USER
             if VISCOUS:
-                log_e = viscous_log_restitution(m_eff, v_n, r_eff, c.fluid_viscosity[ti, tj],
-                                                c.critical_stokes[ti, tj], c.log_max_restitution[ti, tj])
+                log_e = viscous_log_restitution(m_eff, v_n, r_eff, p.fluid_viscosity,
+                                                p.critical_stokes, p.log_max_restitution)
             else:
-                log_e = c.log_restitution[ti, tj]
+                log_e = p.log_restitution
             gamma_n = hooke_damping(k_n, m_eff, log_e)
             gamma_t = gamma_n
         elif NORMAL == HOOKE_STIFFNESS:
-            k_n = c.kn[ti, tj]
-            k_t = c.kt[ti, tj]
+            k_n = p.kn
+            k_t = p.kt
             if ABSOLUTE:
-                gamma_n = c.gamman[ti, tj]  # the tables hold gamman_abs/gammat_abs here
-                gamma_t = c.gammat[ti, tj]
+                gamma_n = p.gamman  # the tables hold gamman_abs/gammat_abs here
+                gamma_t = p.gammat
             else:
-                gamma_n = m_eff * c.gamman[ti, tj]
-                gamma_t = m_eff * c.gammat[ti, tj]
+                gamma_n = m_eff * p.gamman
+                gamma_t = m_eff * p.gammat
         else:  # HERTZ_STIFFNESS
             k_n, k_t, gamma_n, gamma_t = hertz_stiffness_coefficients(
-                c.kn[ti, tj], c.kt[ti, tj], c.gamman[ti, tj], c.gammat[ti, tj], r_eff, m_eff, overlap)
+                p.kn, p.kt, p.gamman, p.gammat, r_eff, m_eff, overlap)
         if not DAMP_T:
             gamma_t = 0.0
         return k_n, k_t, gamma_n, gamma_t
@@ -162,16 +176,19 @@ def _normal_coefficients(normal_model, tangential_damping, kt_to_kn_user, viscou
 def contact_response(normal_model, tangential_model, cohesion_model, rolling_model,
                      tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
                      tangential_reduce, torsion_torque, wall,
-                     c, ti, tj, normal, overlap, r, r_eff, m_eff,
+                     p, normal, overlap, r, r_eff, m_eff,
                      radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
-                     v_n, vtr, omega_rel, history, row, shear_column, rolling_column, dt, update_history):
-    """Force on i and torques on i and j of one contact (the force on j is −ΔF).
+                     v_n, vtr, omega_rel, shear, torque_history, dt, update_history):
+    """Force on i, torques on i and j (the force on j is −ΔF) and the new history
+    (shear ξ, rolling T_h) of one contact: (ΔF, Δτ_i, Δτ_j, ξ', T_h').
 
     The first twelve arguments are literal ints (model ids, on/off flags, `wall`); the
     overload below turns them into constants, so the sub-models a scene does not use are
     pruned before typing. `wall` = 1 selects the wall forms of cdt, the cohesion areas and
-    I_r (R* = radius_i, m* = mass_i; the j-side values are then ignored). History columns
-    of `row` are advanced only when `update_history`.
+    I_r (R* = radius_i, m* = mass_i; the j-side values are then ignored). The history
+    comes in and goes out as tuples (passing the history array itself would cost two
+    atomic reference-count updates per contact); it is advanced only when
+    `update_history`, and returned unchanged by models that keep none.
     """
     raise NotImplementedError("only callable from numba-compiled code")
 
@@ -180,9 +197,9 @@ def contact_response(normal_model, tangential_model, cohesion_model, rolling_mod
 def _contact_response(normal_model, tangential_model, cohesion_model, rolling_model,
                       tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
                       tangential_reduce, torsion_torque, wall,
-                      c, ti, tj, normal, overlap, r, r_eff, m_eff,
+                      p, normal, overlap, r, r_eff, m_eff,
                       radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
-                      v_n, vtr, omega_rel, history, row, shear_column, rolling_column, dt, update_history):
+                      v_n, vtr, omega_rel, shear, torque_history, dt, update_history):
     TANGENTIAL = _literal(tangential_model)
     COHESION = _literal(cohesion_model)
     ROLLING = _literal(rolling_model)
@@ -194,11 +211,11 @@ def _contact_response(normal_model, tangential_model, cohesion_model, rolling_mo
     def impl(normal_model, tangential_model, cohesion_model, rolling_model,
              tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
              tangential_reduce, torsion_torque, wall,
-             c, ti, tj, normal, overlap, r, r_eff, m_eff,
+             p, normal, overlap, r, r_eff, m_eff,
              radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
-             v_n, vtr, omega_rel, history, row, shear_column, rolling_column, dt, update_history):
+             v_n, vtr, omega_rel, shear, torque_history, dt, update_history):
         k_n, k_t, gamma_n, gamma_t = normal_coefficients(normal_model, tangential_damping, kt_to_kn_user,
-                                                         viscous, absolute_damping, c, ti, tj,
+                                                         viscous, absolute_damping, p,
                                                          r_eff, m_eff, overlap, v_n)
         f_n = normal_force(k_n, gamma_n, overlap, v_n)
         if LIMIT_FORCE:
@@ -219,7 +236,7 @@ def _contact_response(normal_model, tangential_model, cohesion_model, rolling_mo
                     area = sjkr2_wall_area(radius_i, r)
                 else:
                     area = sjkr2_pair_area(r, radius_i, radius_j)
-            f_coh = cohesion_force(c.cohesion_energy_density[ti, tj], area)
+            f_coh = cohesion_force(p.cohesion_energy_density, area)
             df_x += f_coh * normal[0]
             df_y += f_coh * normal[1]
             df_z += f_coh * normal[2]
@@ -233,19 +250,13 @@ def _contact_response(normal_model, tangential_model, cohesion_model, rolling_mo
         dtj_y = 0.0
         dtj_z = 0.0
         if TANGENTIAL != TANGENTIAL_OFF:
-            mu = c.friction[ti, tj]
+            mu = p.friction
             if TANGENTIAL == HISTORY:
-                s0 = shear_column
-                shear = (history[row, s0], history[row, s0 + 1], history[row, s0 + 2])
                 if update_history:
                     shear = advance_shear_history(shear, vtr, normal, dt)
                 f_t, capped = history_tangential_force(shear, vtr, k_t, gamma_t, f_n, mu)
-                if update_history:
-                    if capped:
-                        shear = sliding_shear_history(f_t, k_t)
-                    history[row, s0] = shear[0]
-                    history[row, s0 + 1] = shear[1]
-                    history[row, s0 + 2] = shear[2]
+                if update_history and capped:
+                    shear = sliding_shear_history(f_t, k_t)
             else:
                 f_t = no_history_tangential_force(vtr, gamma_t, f_n, mu)
             t = tangential_torque(normal, f_t)
@@ -261,7 +272,7 @@ def _contact_response(normal_model, tangential_model, cohesion_model, rolling_mo
             df_z += f_t[2]
 
         if ROLLING != ROLLING_OFF:
-            mu_r = c.rolling_friction[ti, tj]
+            mu_r = p.rolling_friction
             if ROLLING == CDT:
                 if WALL:
                     tr = cdt_wall_torque(omega_rel, mu_r, k_n, overlap, radius_i)
@@ -279,21 +290,17 @@ def _contact_response(normal_model, tangential_model, cohesion_model, rolling_mo
                 elif ROLLING == EPSD2:
                     k_r = epsd2_rolling_stiffness(k_t, r_eff)
                 else:
-                    k_r = epsd3_rolling_stiffness(c.rolling_stiffness, k_n, mu_r, r_eff)
-                r0 = rolling_column
-                torque_history = (history[row, r0], history[row, r0 + 1], history[row, r0 + 2])
+                    k_r = epsd3_rolling_stiffness(p.rolling_stiffness, k_n, mu_r, r_eff)
                 tr, limited = epsd_spring_torque(torque_history, omega_t, k_r, dt, f_n, r_eff, mu_r)
                 if update_history:
-                    history[row, r0] = tr[0]
-                    history[row, r0 + 1] = tr[1]
-                    history[row, r0 + 2] = tr[2]
+                    torque_history = tr  # stored without the dashpot
                 if ROLLING != EPSD2:
                     if not limited:  # the dashpot acts only below the plastic limit
                         if WALL:
                             inertia = wall_rolling_inertia(mass_i, radius_i)
                         else:
                             inertia = pair_rolling_inertia(mass_i, radius_i, mass_j, radius_j)
-                        damping = epsd_damping_coefficient(c.rolling_viscous_damping[ti, tj], inertia, k_r)
+                        damping = epsd_damping_coefficient(p.rolling_viscous_damping, inertia, k_r)
                         tr = (tr[0] + damping * omega_t[0], tr[1] + damping * omega_t[1],
                               tr[2] + damping * omega_t[2])
             dti_x -= tr[0]
@@ -302,9 +309,32 @@ def _contact_response(normal_model, tangential_model, cohesion_model, rolling_mo
             dtj_x += tr[0]
             dtj_y += tr[1]
             dtj_z += tr[2]
-        return (df_x, df_y, df_z), (dti_x, dti_y, dti_z), (dtj_x, dtj_y, dtj_z)
+        return (df_x, df_y, df_z), (dti_x, dti_y, dti_z), (dtj_x, dtj_y, dtj_z), shear, torque_history
 
     return impl
+
+
+@njit(inline="always")
+def read_history(history, row, shear_column, rolling_column):
+    """(ξ, T_h) of one contact; zeros for the columns a law does not keep (column −1)."""
+    shear = (0.0, 0.0, 0.0)
+    torque_history = (0.0, 0.0, 0.0)
+    if shear_column >= 0:
+        shear = (history[row, shear_column], history[row, shear_column + 1], history[row, shear_column + 2])
+    if rolling_column >= 0:
+        torque_history = (history[row, rolling_column], history[row, rolling_column + 1],
+                          history[row, rolling_column + 2])
+    return shear, torque_history
+
+
+@njit(inline="always")
+def write_history(history, row, shear_column, rolling_column, shear, torque_history):
+    if shear_column >= 0:
+        for a in range(3):
+            history[row, shear_column + a] = shear[a]
+    if rolling_column >= 0:
+        for a in range(3):
+            history[row, rolling_column + a] = torque_history[a]
 
 
 @njit(**JIT)
@@ -357,13 +387,16 @@ def compute_pair_forces(normal_model, tangential_model, cohesion_model, rolling_
             w = pair_rotation_term(contact_radius_i, omega_i, contact_radius_j, omega_j, rinv)
             vtr = contact_point_velocity(v_rel, normal, v_n, d, w)
             omega_rel = (omega_i[0] - omega_j[0], omega_i[1] - omega_j[1], omega_i[2] - omega_j[2])
-            df, dti, dtj = contact_response(
+            shear, torque_history = read_history(history, k, shear_column, rolling_column)
+            df, dti, dtj, shear, torque_history = contact_response(
                 normal_model, tangential_model, cohesion_model, rolling_model,
                 tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
                 tangential_reduce, torsion_torque, 0,
-                c, type_[i], type_[j], normal, overlap, r, r_eff, m_eff,
+                type_pair_parameters(c, type_[i], type_[j]), normal, overlap, r, r_eff, m_eff,
                 radius_i, radius_j, rmass[i], rmass[j], contact_radius_i, contact_radius_j,
-                v_n, vtr, omega_rel, history, k, shear_column, rolling_column, dt, update_history)
+                v_n, vtr, omega_rel, shear, torque_history, dt, update_history)
+            if update_history:
+                write_history(history, k, shear_column, rolling_column, shear, torque_history)
             for a in range(3):
                 f[i, a] += df[a]
                 torque[i, a] += dti[a]
@@ -434,13 +467,16 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
         omega_i = (omega[i, 0], omega[i, 1], omega[i, 2])
         w = wall_rotation_term(contact_radius, omega_i, rinv)
         vtr = contact_point_velocity(v_rel, normal, v_n, d, w)
-        df, dti, _ = contact_response(
+        shear, torque_history = read_history(history, i, shear_column, rolling_column)
+        df, dti, _, shear, torque_history = contact_response(
             normal_model, tangential_model, cohesion_model, rolling_model,
             tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
             tangential_reduce, torsion_torque, 1,
-            c, type_[i], wall_type, normal, overlap, r, radius_i, rmass[i],
+            type_pair_parameters(c, type_[i], wall_type), normal, overlap, r, radius_i, rmass[i],
             radius_i, radius_i, rmass[i], rmass[i], contact_radius, contact_radius,
-            v_n, vtr, w, history, i, shear_column, rolling_column, dt, update_history)
+            v_n, vtr, w, shear, torque_history, dt, update_history)
+        if update_history:
+            write_history(history, i, shear_column, rolling_column, shear, torque_history)
         for a in range(3):
             f[i, a] += df[a]
             torque[i, a] += dti[a]

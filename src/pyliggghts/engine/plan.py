@@ -123,6 +123,29 @@ class ContactCoefficients(NamedTuple):
     cohesion_energy_density: np.ndarray
 
 
+class TypePairParameters(NamedTuple):
+    """The material scalars of one contact's type pair (i type, j type), read from
+    `ContactCoefficients` once per contact and passed by value to the contact laws."""
+
+    y_eff: float
+    g_eff: float
+    beta: float
+    log_restitution: float
+    characteristic_velocity: float
+    kn: float
+    kt: float
+    gamman: float
+    gammat: float
+    fluid_viscosity: float
+    critical_stokes: float
+    log_max_restitution: float
+    friction: float
+    rolling_friction: float
+    rolling_viscous_damping: float
+    rolling_stiffness: float
+    cohesion_energy_density: float
+
+
 def _elementwise_log(table: np.ndarray) -> np.ndarray:
     # math.log (glibc), element by element: numpy's vectorised log may round differently.
     out = np.empty_like(table)
