@@ -410,7 +410,7 @@ def history_and_run_cases() -> list[Deck]:
              "drop the history before the next contact",
              atoms=BOUNCE_ON_STATIC, skin="0.0002", dt="5e-06", runs=["run 5000"], every=250,
              groups=["group integ id 1"], integrate="fix integr integ nve/sphere", fixes=[GRAVITY]),
-        Deck("history_sort_flip", "sticky-free oblique contact across a sort that swaps the pair's local order "
+        Deck("history_sort_flip", "oblique contact across a sort that swaps the pair's local order "
              "(history of i/j stored negated), hertz + history + epsd, skin 5e-4",
              atoms=SORT_FLIP, skin="0.0005", mats=HERTZ_MATS + ROLLING, runs=["run 3000"],
              pair="pair_style gran model hertz tangential history rolling_friction epsd"),
