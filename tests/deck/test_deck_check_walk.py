@@ -105,3 +105,16 @@ def test_new_pair_style_needs_pair_coeff_again():
     # LIGGGHTS 3.8 does the same (checked with the binary: "All pair coeffs are not set" at the 2nd run)
     text = deck(append="pair_style gran model hertz tangential history limitForce on\nrun 10\n")
     assert errors(text) == ["in.bad:24:1: error: All pair coeffs are not set: add 'pair_coeff * *' after pair_style"]
+
+
+def test_undefined_variable_inside_print_quotes_is_reported():
+    # LIGGGHTS 3.8 aborts without any message here (user_pain_points #5)
+    text = deck({17: 'print "dt = ${dtt}"'})
+    assert errors(text) == ["in.bad:17:13: error: undefined variable 'dtt'"]
+    assert errors(deck({17: 'print "units are ${u}"'}, ""), variables={"u": ["si"]}) == []
+
+
+def test_variable_defined_in_an_if_branch_is_not_called_undefined():
+    text = deck({17: 'if "1 > 0" then "variable dt equal 1e-6" else "variable dt equal 2e-6"'},
+                "timestep ${dt}\n")
+    assert errors(text) == []

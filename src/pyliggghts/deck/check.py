@@ -30,7 +30,7 @@ from pyliggghts.config.registry import PROPERTIES
 from pyliggghts.deck.commands import Command, Word
 from pyliggghts.deck.errors import DeckError, Diagnostic, SourceSpan, did_you_mean, suggest
 from pyliggghts.deck.parser import parse_line, substitute
-from pyliggghts.deck.source import read_deck
+from pyliggghts.deck.source import LogicalLine, read_deck
 
 # ---------------------------------------------------------------------------------------
 # vocabulary: LIGGGHTS 3.8 (liggghts -h, input.cpp commands, manual) vs pyliggghts
@@ -828,6 +828,31 @@ def _neigh_modify(ch: Checker, cmd: Command) -> None:
         raise DeckError.at(cmd.span, "Neighbor delay must be 0 or multiple of every setting")
 
 
+def _print(ch: Checker, cmd: Command) -> None:
+    """print substitutes its quoted text again when it runs (deck_conventions §2.2): an
+    undefined variable there makes LIGGGHTS 3.8 abort without a message, so report it now."""
+    for word in cmd.args:
+        if not word.quoted or "$" not in word.text:
+            continue
+        start = SourceSpan(word.span.file, word.span.line, word.span.column + 1, text=word.span.text)
+        try:
+            substitute(LogicalLine(word.text, start), ch.lookup)
+        except Dynamic:
+            pass
+
+
+def _if(ch: Checker, cmd: Command) -> None:
+    """Variables defined inside if/then/else commands may exist afterwards: mark them as
+    known only at run time, so later references are not called undefined."""
+    for word in cmd.args[1:]:
+        if not word.quoted:
+            continue
+        for piece in re.split(r";|\n", word.text):
+            parts = piece.split()
+            if len(parts) >= 2 and parts[0] == "variable" and parts[1] not in ch.variables:
+                ch.variables[parts[1]] = _Variable("dynamic", None)
+
+
 def _clear(ch: Checker, cmd: Command) -> None:
     ch.reset()
 
@@ -859,6 +884,8 @@ HANDLERS: dict[str, Callable[[Checker, Command], None]] = {
     "variable": lambda ch, cmd: ch.define_variable(cmd),
     "run": lambda ch, cmd: ch.validate_run(cmd),
     "clear": _clear,
+    "print": _print,
+    "if": _if,
     "neigh_modify": _neigh_modify,
 }
 
