@@ -85,7 +85,9 @@ def plot_series(steps, series: dict[str, np.ndarray], out: str, *, title: str = 
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
     styles = ["-", "--", "-.", ":"]
-    for k, (name, values) in enumerate(series.items()):
+    zero = [n for n, v in series.items() if np.all(v == 0.0)]
+    shown = {n: v for n, v in series.items() if n not in zero}
+    for k, (name, values) in enumerate(shown.items()):
         y = np.where(np.isfinite(values), values, np.nan)
         y = np.where(y > floor, y, floor)  # exact zeros (bit-identical or equal) sit on the floor
         ax.plot(steps, y, styles[(k // 10) % len(styles)], marker=".", markersize=3, linewidth=1, label=name)
@@ -95,18 +97,27 @@ def plot_series(steps, series: dict[str, np.ndarray], out: str, *, title: str = 
     ax.set_ylim(bottom=floor / 2)
     ax.set_xlabel("timestep")
     ax.set_ylabel(f"max normalised difference (0 drawn at {floor:g})")
-    ax.set_title(title or "difference per quantity")
+    ax.set_title(title or "difference per quantity", fontsize=9)
+    if zero:  # quantities that never differ would only stack on the floor line
+        ax.text(0.01, 0.01, "0 at every step: " + " ".join(zero), transform=ax.transAxes, fontsize=7,
+                va="bottom", ha="left", wrap=True)
     ax.grid(True, which="major", alpha=0.3)
-    if series:
-        ax.legend(fontsize=7, ncol=2 if len(series) > 8 else 1, loc="best")
+    if shown or rtol:
+        ax.legend(fontsize=7, ncol=2 if len(shown) > 8 else 1, loc="best")
     fig.tight_layout()
     fig.savefig(out)
     return out
+
+
+def _short_path(path: str) -> str:
+    """The last two components of a path (titles must fit the figure)."""
+    parts = str(path).replace("\\", "/").split("/")
+    return "/".join(parts[-2:])
 
 
 def plot_report(report: Report, out: str, *, floor: float = DEFAULT_FLOOR) -> str:
     """`compare --plot out.png` for a dump or log Report."""
     _matplotlib()  # fail before any work if matplotlib is missing
     steps, series = difference_series(report)
-    title = f"{report.kind}s: A = {report.a}  vs  B = {report.b}"
+    title = f"{report.kind}s: A = {_short_path(report.a)}  vs  B = {_short_path(report.b)}"
     return plot_series(steps, series, out, title=title, rtol=report.rtol or None, floor=floor)
