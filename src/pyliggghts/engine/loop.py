@@ -9,11 +9,17 @@ Setup (every run unless `pre no` continues the previous one):
     on_step(step) (dumps/thermo of the setup step).
 Step n:
     initial_integrate (nve/sphere fixes in order) → post_integrate (wall/reflect) →
-    neighbour decision; on a rebuild: save histories → wrap → shrink-wrap → lost atoms →
+    neighbour decision (forced on insertion event steps); on a rebuild: save histories →
+    insertion fixes (pre_exchange) → wrap → shrink-wrap → lost atoms →
     sort (if due) → ghosts → build; otherwise refresh ghost copies →
     zero f, τ → pair forces → post-force fixes in deck order (gravity, wall/gran, freeze,
     viscous) → final_integrate → on_step(n).
 So the dump at step n holds x(n), v(n) and the forces computed from x(n) and v(n − ½).
+
+Insertion fixes (objects with `maybe_insert(step, state, domain)`, e.g. insert.InsertPack) get
+`setup(domain, step)` at every setup and `maybe_insert` on every rebuild step; their INFO lines
+go to `system.engine["on_message"](line)` when the interpreter sets it, else are collected in
+`system.engine["messages"]`.
 
 Engine-private data that must survive between runs (the neighbour list with its histories for
 `run N pre no`, the tag-keyed history store, wall histories by tag, the initial box of `m`
@@ -197,11 +203,12 @@ def run(system: System, nsteps: int, *, pre: bool = True,
         if report[1] >= 0:
             raise RunError(step, f"a particle moved more than half the neighbour skin "
                                  f"({0.5 * nb.skin:g}) in one step", [st.tag[report[1]]])
-        # neighbour decision
+        # neighbour decision: an insertion event forces a rebuild before `ago` is counted
         t0 = time.perf_counter()
-        eng.ago += 1
-        rebuild = False
-        if eng.ago >= nb.delay and eng.ago % nb.every == 0:
+        rebuild = any(f.is_event(step) for f in plan.inserters)
+        if not rebuild:
+            eng.ago += 1
+        if not rebuild and eng.ago >= nb.delay and eng.ago % nb.every == 0:
             if not nb.check:
                 rebuild = True
             else:
@@ -213,7 +220,7 @@ def run(system: System, nsteps: int, *, pre: bool = True,
                     eng.dangerous += 1
         timings["neigh"] += time.perf_counter() - t0
         if rebuild:
-            _reneighbor(system, eng, stats, setup=False)
+            _reneighbor(system, eng, stats, setup=False, inserters=plan.inserters)
             eng.builds += 1
             plan.refresh_groups(system, eng)
         else:
@@ -245,7 +252,11 @@ class _FixPlan:
         self.reflect: list[tuple] = []
         self.post_force: list[tuple] = []  # (kind, fix, extra)
         self.freeze_bits: list[int] = []
+        self.inserters: list[Any] = []  # insertion fixes, in deck order
         for fix in system.fixes:
+            if hasattr(fix, "maybe_insert"):
+                self.inserters.append(fix)
+                continue
             bit = np.int32(1 << system.group_bit(fix.group)) if not isinstance(fix, InertFix) else None
             if isinstance(fix, NveSphereFix):
                 self.integrate.append(bit)
@@ -311,9 +322,14 @@ def _setup(system: System, eng: _Engine, plan: _FixPlan, stats: RunStats) -> Non
     if eng.box0 is None or eng.box_set is None or not (
             np.array_equal(eng.box_set[0], dom.lo) and np.array_equal(eng.box_set[1], dom.hi)):
         eng.box0 = (np.array(dom.lo, float), np.array(dom.hi, float))
-    # neighbour cutoff from the current radii (LIGGGHTS's init)
+    for fix in plan.inserters:
+        if hasattr(fix, "setup"):
+            _emit(system, fix.setup(dom, system.step) or [])
+    # neighbour cutoff from the current radii and the insertion templates (LIGGGHTS's init)
     nb = system.neighbor
-    eng.cutneighmax = neighbor_cutoff(st.radius, st.type, system.n_types, nb.skin)
+    templates = [(t.type, t.max_radius) for f in plan.inserters
+                 for t in getattr(getattr(f, "distribution", None), "templates", ())]
+    eng.cutneighmax = neighbor_cutoff(st.radius, st.type, system.n_types, nb.skin, templates)
     if st.n and not np.isfinite(st.x).all():
         bad = np.nonzero(~np.isfinite(st.x).all(axis=1))[0]
         raise RunError(system.step, "non-finite position", st.tag[bad[:10]])
@@ -333,7 +349,16 @@ def _apply_order(system: System, eng: _Engine, order: np.ndarray) -> None:
         wall.history[: len(order)] = wall.history[:n_old][order]
 
 
-def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool) -> None:
+def _emit(system: System, lines) -> None:
+    sink = system.engine.get("on_message")
+    for line in lines:
+        if sink is not None:
+            sink(line)
+        else:
+            system.engine.setdefault("messages", []).append(line)
+
+
+def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, inserters=()) -> None:
     st = system.state
     dom = system.domain
     t0 = time.perf_counter()
@@ -345,6 +370,20 @@ def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool) -
                                       a["tag"][:ntotal], st.n)
     t1 = time.perf_counter()
     stats.timings["neigh"] += t1 - t0
+    # pre_exchange: insertion (new atoms are appended; the ghost slots are rebuilt below)
+    n_before = st.n
+    for fix in inserters:
+        report = fix.maybe_insert(system.step, st, dom)
+        if report is not None:
+            _emit(system, report.lines)
+    if st.n > n_before:
+        for wall in eng.walls:
+            if wall.history.shape[0] < st.n:
+                grown = np.zeros((max(st.n, 2 * wall.history.shape[0]), wall.history.shape[1]))
+                grown[:n_before] = wall.history[:n_before]
+                wall.history = grown
+            wall.history[n_before: st.n] = 0.0
+    t1 = time.perf_counter()
     a = st.arrays
     periodic = np.array(dom.periodic, dtype=np.bool_)
     if periodic.any():

@@ -13,13 +13,19 @@ import numpy as np
 from numba import njit
 
 
-def neighbor_cutoff(radius: np.ndarray, type_: np.ndarray, n_types: int, skin: float) -> float:
+def neighbor_cutoff(radius: np.ndarray, type_: np.ndarray, n_types: int, skin: float,
+                    extra=()) -> float:
     """cutneighmax = max over type pairs (I, J) of √((Rmax_I + Rmax_J)²) + skin, Rmax_T the
-    largest radius among the current atoms of type T (0 for types without atoms)."""
-    n_types = max(n_types, int(type_.max()) + 1 if len(type_) else 1)
+    largest radius among the current atoms of type T (0 for types without atoms) and among the
+    `extra` (type, radius) pairs (templates of insertion fixes)."""
+    extra = list(extra)
+    n_types = max(n_types, int(type_.max()) + 1 if len(type_) else 1,
+                  max((t + 1 for t, _ in extra), default=1))
     rmax = np.zeros(n_types)
     if len(radius):
         np.maximum.at(rmax, type_, radius)
+    for t, r in extra:
+        rmax[t] = max(rmax[t], r)
     cut = 0.0
     for a in range(n_types):
         for b in range(n_types):
