@@ -370,6 +370,14 @@ CASES = [
         id='pair_coeff_partial',
     ),
     pytest.param(
+        {21: 'dump d all custom 10 dump.txt id type x y z vxx fx c_1 f_a[2] v_b omegaz radius'},
+        '',
+        [
+            "in.bad:21:45: error: Invalid attribute 'vxx' in dump custom command — did you mean 'vx'?",
+        ],
+        id='dump_column_typo',
+    ),
+    pytest.param(
         {1: 'units cgs'},
         '',
         [

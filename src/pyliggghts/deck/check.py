@@ -828,6 +828,30 @@ def _neigh_modify(ch: Checker, cmd: Command) -> None:
         raise DeckError.at(cmd.span, "Neighbor delay must be 0 or multiple of every setting")
 
 
+# dump custom / custom/vtk columns of LIGGGHTS 3.8 (deck_conventions §2.4; superquadric
+# fields for that atom style; density/p/rho for custom/vtk)
+DUMP_COLUMNS = frozenset("""
+id mol id_multisphere type element mass x y z xs ys zs xu yu zu xsu ysu zsu ix iy iz vx vy vz fx fy fz
+q mux muy muz mu radius diameter omegax omegay omegaz angmomx angmomy angmomz tqx tqy tqz density p rho
+shapex shapey shapez quat1 quat2 quat3 quat4 blockiness1 blockiness2 inertiax inertiay inertiaz
+""".split())
+_DUMP_REFERENCE = re.compile(r"[cfv]_[A-Za-z0-9_]+(\[\d+\])?\Z")
+
+
+def _dump(ch: Checker, cmd: Command) -> None:
+    if len(cmd.args) < 5:
+        raise DeckError.at(cmd.span, "dump needs an ID, a group, a style, N and a file name")
+    validate.parse_int(cmd.args[3], "the dump interval N")
+    if cmd.args[2].text not in ("custom", "custom/vtk"):
+        return
+    if len(cmd.args) == 5:
+        raise DeckError.at(cmd.args[4].span, f"dump {cmd.args[2].text} needs at least one column")
+    for word in cmd.args[5:]:
+        if word.text not in DUMP_COLUMNS and not _DUMP_REFERENCE.match(word.text):
+            ch.error(word.span, f"Invalid attribute '{word.text}' in dump {cmd.args[2].text} command"
+                                f"{did_you_mean(word.text, sorted(DUMP_COLUMNS))}")
+
+
 def _print(ch: Checker, cmd: Command) -> None:
     """print substitutes its quoted text again when it runs (deck_conventions §2.2): an
     undefined variable there makes LIGGGHTS 3.8 abort without a message, so report it now."""
@@ -885,6 +909,7 @@ HANDLERS: dict[str, Callable[[Checker, Command], None]] = {
     "run": lambda ch, cmd: ch.validate_run(cmd),
     "clear": _clear,
     "print": _print,
+    "dump": _dump,
     "if": _if,
     "neigh_modify": _neigh_modify,
 }
