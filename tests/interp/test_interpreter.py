@@ -227,3 +227,27 @@ def test_progress_line_is_cleared_before_other_output():
     out.both("row\n")
     assert out.screen.getvalue() == ("\rstep 250 of 0..1000  25% [#####               ] 1.0 s, about 3.0 s left"
                                      "\033[K\r\033[Krow\n")
+
+
+def test_python_api_command_run_and_read_only_views(tmp_path):
+    engine = FakeEngine()
+    sim = run_text(HEAD + "create_atoms 1 single 0.0 0.0 0.05\n", engine_run=engine)
+    sim.out = type(sim.out)(screen=io.StringIO())  # reopen output after the deck closed it
+    sim.command("create_atoms 2 single 0.01 0.0 0.05")
+    sim.command("set atom 2 diameter 0.004 density 1000")
+    sim.run(4)
+    assert sim.step == 4 and sim.natoms == 2
+    assert sim.id.tolist() == [1, 2] and sim.type.tolist() == [0, 1]
+    assert sim.x[0, 2] == pytest.approx(0.054)
+    assert sim.radius[1] == 0.002
+    with pytest.raises(ValueError):
+        sim.x[0, 0] = 1.0
+    assert "  1 settings made for diameter\n" in sim.out.screen.getvalue()
+
+
+def test_minus_var_overrides_index_and_jump_to_another_file(tmp_path):
+    (tmp_path / "other.in").write_text("print \"other ${n}\"\nlabel here\nprint after\n")
+    deck = "variable n index 1\nprint \"n=${n}\"\njump other.in here\nprint never\n"
+    sim, log, _ = run_in(tmp_path, deck, variables={"n": ["5"]})
+    assert "n=5\n" in log and "print after\nafter\n" in log
+    assert "other 5" not in log and "never" not in log  # lines before the label and after the jump are skipped

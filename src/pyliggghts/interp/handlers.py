@@ -725,6 +725,8 @@ def do_fix(sim, cmd):
     group = _group(sim, cmd.args[1])
     style = cmd.args[2].text
     maker = FIX_STYLES.get(style)
+    if maker is None and style in _insert_styles():
+        maker = _fix_insertion
     if maker is None:
         raise DeckError.at(cmd.args[2].span, f"unknown fix style '{style}'{did_you_mean(style, FIX_STYLES)}")
     fix = maker(sim, cmd, fid, group)
@@ -805,6 +807,25 @@ def _fix_property_global(sim, cmd, fid, group):
     return sysmod.InertFix(fid, group, "property/global", tuple(a.text for a in cmd.args[3:]))
 
 
+def _insert_styles():
+    from pyliggghts.insert import FIX_STYLES as INSERT_STYLES
+
+    return INSERT_STYLES
+
+
+def _fix_insertion(sim, cmd, fid, group):
+    """Templates, distributions and insert/pack|rate/region (pyliggghts.insert). Inserters go
+    into the fix list (the engine calls them); templates and distributions are looked up by id."""
+    from pyliggghts.insert import build_fix
+
+    s = sim.system
+    obj = build_fix(cmd, fixes=sim.insert_objects, regions=sim.regions, step=s.step, groups=s.groups, dt=s.dt)
+    sim.insert_objects[fid] = obj
+    if hasattr(obj, "maybe_insert"):
+        return obj
+    return sysmod.InertFix(fid, group, cmd.args[2].text, tuple(a.text for a in cmd.args[3:]))
+
+
 def _fix_inert(sim, cmd, fid, group):
     return sysmod.InertFix(fid, group, cmd.args[2].text, tuple(a.text for a in cmd.args[3:]))
 
@@ -836,6 +857,7 @@ def do_unfix(sim, cmd):
     if fid not in ids:
         raise DeckError.at(cmd.args[0].span, f"Could not find fix ID '{fid}' to delete{did_you_mean(fid, ids)}")
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
+    sim.insert_objects.pop(fid, None)
     name = getattr(sim, "property_fix_ids", {}).pop(fid, None)
     if name is not None:
         sim.properties.pop(name, None)
@@ -1287,6 +1309,14 @@ def _memory_mbytes(sim) -> float:
     return 4.0 + nbytes / 1048576.0
 
 
+def _message(sim, line: str) -> None:
+    text = line.rstrip("\n") + "\n"
+    if logout.is_screen_only(line):
+        sim.out.screen_only(text)
+    else:
+        sim.out.both(text)
+
+
 def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
     """Run `nsteps` with thermo/dump output, LIGGGHTS's run banner and summary."""
     s = sim.system
@@ -1300,6 +1330,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         except ImportError as exc:
             raise DeckError.at(sim.current_span, f"the time-integration engine is not available ({exc})") from None
     s.materials = build_materials(sim)
+    s.engine["on_message"] = lambda line: _message(sim, line)
     start = s.step
     sim.run_bounds_steps = (start, start + nsteps)
     if not hasattr(sim, "atimestep"):
@@ -1310,8 +1341,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
                                              "granular pair styles", "./src/pair_gran.cpp:237"))
     sim.has_run = True
     if pre:
-        sim.out.both(logout.setup_lines(_memory_mbytes(sim)))
-    sim.out.both(thermomod.header_line(sim.thermo.keywords) + "\n")
+        sim.out.both(logout.setup_start())
     state = {"setup_done": False, "natoms": s.state.n, "output_time": 0.0}
     sim.lost = type(sim.lost)()  # lost atoms of this run only
     sim.run_started = time.perf_counter()
@@ -1321,6 +1351,9 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
 
     def output_setup():
         state["setup_done"] = True
+        if pre:  # after the messages of the fix setups, as LIGGGHTS orders them
+            sim.out.both(logout.memory_line(_memory_mbytes(sim)))
+        sim.out.both(thermomod.header_line(sim.thermo.keywords) + "\n")
         state["output_time"] += write_dumps(sim, force=True)
         sim.in_run = False  # the first row's cpu is 0, as LIGGGHTS prints it
         sim.out.both(_row_text(sim) + "\n")

@@ -96,6 +96,7 @@ class Simulation:
         self.dumps: dict[str, DumpCustom] = {}
         self.thermo = Thermo()
         self.properties: dict[str, Command] = {}
+        self.insert_objects: dict[str, object] = {}  # particle templates, distributions, inserters by fix id
         self.pair_command: Command | None = None
         self.lattice = None
         self.soft_particles = False

@@ -153,7 +153,24 @@ def run_summary(seconds: float, nsteps: int, natoms: int, *, pair_time: float = 
 
 
 def setup_lines(memory_mbytes: float) -> str:
-    return "Setting up run at %s\n\nMemory usage per processor = %g Mbytes\n" % (ctime(), memory_mbytes)
+    return setup_start() + memory_line(memory_mbytes)
+
+
+def setup_start() -> str:
+    """First line of a run's setup; messages of fix setups follow, then the memory line."""
+    return "Setting up run at %s\n\n" % ctime()
+
+
+def memory_line(memory_mbytes: float) -> str:
+    return "Memory usage per processor = %g Mbytes\n" % memory_mbytes
+
+
+# run-time messages LIGGGHTS writes to the screen only, not to the log [obs]
+SCREEN_ONLY_PREFIXES = ("INFO: Resetting random generator", "insertion: proc ")
+
+
+def is_screen_only(line: str) -> bool:
+    return line.startswith(SCREEN_ONLY_PREFIXES)
 
 
 def lost_line(lost: int, first_step: int | None, last_step: int | None) -> str:
