@@ -113,3 +113,16 @@ def test_liggghts_also_rejects_the_fix_styles_we_call_unknown(tmp_path):
                                 capture_output=True, timeout=300)
         output = (result.stdout + result.stderr).decode("utf-8", "replace")  # 3.8 may print stray bytes
         assert f'Invalid fix style: "{style}"' in output
+
+
+INPUTS = Path(__file__).resolve().parents[2] / "inputs"
+
+
+@pytest.mark.skipif(not INPUTS.is_dir(), reason="no inputs/ folder")
+def test_every_project_input_deck_is_valid():
+    decks = sorted(INPUTS.rglob("in.*"))
+    assert decks
+    for path in decks:
+        report = analyse(path)
+        assert report.ok, "\n".join(d.render() for d in report.errors)
+        assert report.runs >= 1 and report.summary, path
