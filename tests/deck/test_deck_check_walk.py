@@ -118,3 +118,9 @@ def test_variable_defined_in_an_if_branch_is_not_called_undefined():
     text = deck({17: 'if "1 > 0" then "variable dt equal 1e-6" else "variable dt equal 2e-6"'},
                 "timestep ${dt}\n")
     assert errors(text) == []
+
+
+def test_forgotten_units_si_is_pointed_out():
+    assert errors(deck({1: "# units si"})) == [
+        "in.bad:11:1: warning: units were never set (so they are lj) but youngsModulus looks like SI: did you "
+        "forget 'units si'?"]

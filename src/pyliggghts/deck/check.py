@@ -467,6 +467,12 @@ class Checker:
                                  "'communicate single vel yes'")
         if self.newton_pair and self.pair_spec.tangential == TangentialModel.HISTORY:
             self.error(cmd.span, "Pair granular with shear history requires newton pair off: add 'newton off'")
+        youngs = self.properties.get("youngsModulus")
+        if self.units_span is None and youngs is not None and self.units == "lj":
+            values = [w.text for w in youngs.args[5:]]
+            if any(validate._FLOAT.match(v) and float(v) >= 1e4 for v in values):
+                self.add(Diagnostic(youngs.span, "units were never set (so they are lj) but youngsModulus "
+                                                 "looks like SI: did you forget 'units si'?", "warning"))
         if self.neigh_delay != 0:
             self.add(Diagnostic(self.neigh_span or cmd.span, "It is heavily recommended to use "
                                 "'neigh_modify delay 0' with granular pair styles", "warning"))
