@@ -378,6 +378,14 @@ CASES = [
         id='dump_column_typo',
     ),
     pytest.param(
+        {17: 'print """triple quotes"""'},
+        '',
+        [
+            'in.bad:17:9: error: Input line quote not followed by whitespace',
+        ],
+        id='triple_quotes',
+    ),
+    pytest.param(
         {1: 'units cgs'},
         '',
         [

@@ -24,7 +24,7 @@ from pyliggghts.deck.commands import (
     VariableCommand,
     Word,
 )
-from pyliggghts.deck.errors import SourceSpan
+from pyliggghts.deck.errors import DeckError, SourceSpan
 from pyliggghts.deck.source import LogicalLine
 
 # grammar rule → (command name, class); `command` takes its name from its first word
@@ -41,16 +41,28 @@ RULE_COMMANDS: dict[str, tuple[str, type[Command]]] = {
 }
 
 
+QUOTED = ("DQ_STRING", "SQ_STRING")
+
+
+def _tokens(tree: Tree) -> list[Token]:
+    out: list[Token] = []
+    for child in tree.children:
+        out.extend(_tokens(child) if isinstance(child, Tree) else [child])  # wall_gran_style wraps one
+    return out
+
+
 def _words(tree: Tree, span_of: Callable[[Token], SourceSpan]) -> list[Word]:
     out = []
-    for child in tree.children:
-        if isinstance(child, Tree):  # wall_gran_style wraps its one token
-            out.extend(_words(child, span_of))
-            continue
-        token: Token = child
-        quoted = token.type in ("DQ_STRING", "SQ_STRING")
+    previous = None
+    for token in _tokens(tree):
+        quoted = token.type in QUOTED
+        if previous is not None and previous.type in QUOTED and token.start_pos == previous.end_pos:
+            # LIGGGHTS 3.8 wants a blank after a closing quote ("""...""" is LAMMPS-only)
+            raise DeckError.at(span_of(token), "Input line quote not followed by whitespace",
+                               'triple quotes """...""" are LAMMPS-only; LIGGGHTS 3.8 quotes with "..." or \'...\'')
         text = str(token)[1:-1] if quoted else str(token)
         out.append(Word(text, span_of(token), quoted))
+        previous = token
     return out
 
 
