@@ -27,6 +27,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import textwrap
 import time
 from dataclasses import dataclass, field
 
@@ -281,13 +282,17 @@ def regress(deck: str, *, liggghts: str | None = None, keep: str | None = None, 
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="pyliggghts regress",
-        description="Run a deck in the real LIGGGHTS 3.8 and in pyliggghts (each in a scratch copy of the "
-                    "deck's folder) and compare every dump both wrote and the thermo table. A deck in the "
-                    "LIGGGHTS 2.x syntax is translated for LIGGGHTS first (see 'pyliggghts translate'); "
-                    "pyliggghts runs it as written.",
-        epilog="exit status: 0 all within tolerance, 1 differences (or pyliggghts failed where LIGGGHTS "
-               "ran), 2 nothing to compare (no liggghts binary - apt-get install liggghts -, bad deck, "
-               "LIGGGHTS stopped with an ERROR)")
+        description=textwrap.fill(
+            "Run a deck in the real LIGGGHTS 3.8 and in pyliggghts (each in a scratch copy of the deck's "
+            "folder) and compare every dump both wrote and the thermo table. A deck in the LIGGGHTS 2.x "
+            "syntax is translated for LIGGGHTS first (see 'pyliggghts translate'); pyliggghts runs it as "
+            "written.", 79),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="exit status:\n"
+               "  0  every dump and the thermo table within tolerance\n"
+               "  1  a difference, a dump only one program wrote, or pyliggghts failed where LIGGGHTS ran\n"
+               "  2  nothing to compare: bad deck, LIGGGHTS stopped with an ERROR, or no liggghts\n"
+               "     binary (install it with: apt-get install liggghts)")
     ap.add_argument("deck", help="the input deck")
     ap.add_argument("--liggghts", metavar="PATH", help="the LIGGGHTS program (default: liggghts on PATH)")
     ap.add_argument("--keep", metavar="DIR",
