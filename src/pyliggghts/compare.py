@@ -120,9 +120,12 @@ class Report:
             out.append("no frame/run is present in both inputs")
         for c in self.columns:
             if c.n_exceeded:
-                out.append(f"column {c.column}: {c.n_exceeded} values above tolerance, first at step "
-                           f"{c.first_exceeded_step}, max normalised difference {c.max_norm:.3g} "
-                           f"(step {c.worst_step}, {'id' if self.kind == 'dump' else 'row'} {c.worst_id})")
+                if self.kind == "dump":
+                    first, worst = f"at step {c.first_exceeded_step}", f"step {c.worst_step}, id {c.worst_id}"
+                else:
+                    first, worst = f"in run {c.first_exceeded_step}", f"run {c.worst_step}, Step {c.worst_id}"
+                out.append(f"column {c.column}: {c.n_exceeded} values above tolerance, first {first}, "
+                           f"max normalised difference {c.max_norm:.3g} ({worst})")
         if self.frames_only_in_a:
             out.append(f"steps only in A ({self.a}): {_short(self.frames_only_in_a)}")
         if self.frames_only_in_b:
@@ -145,8 +148,9 @@ class Report:
                      f"{len(self.frames_only_in_a)} only in A, {len(self.frames_only_in_b)} only in B; "
                      f"{'atoms' if self.kind == 'dump' else 'rows'}: {n_at} matched, "
                      f"{len(self.missing_atoms)} missing")
+        where = ("worst step", "worst id") if self.kind == "dump" else ("worst run", "at Step")
         head = f"{'column':<10} {'max abs diff':>13} {'max norm diff':>13} {'bit-identical':>17} {'above tol':>9} " \
-               f"{'worst step':>10} {'worst id':>8}"
+               f"{where[0]:>10} {where[1]:>8}"
         lines += [head, "-" * len(head)]
         for c in self.columns:
             ws = "-" if c.worst_step is None else str(c.worst_step)
@@ -155,7 +159,8 @@ class Report:
                          f"{f'{c.n_identical}/{c.n_values}':>17} {c.n_exceeded:>9} {ws:>10} {wi:>8}")
         if per_frame:
             lines.append("")
-            lines.append(f"{'step':>10} {'matched':>8} {'max norm diff':>13} {'bit-identical':>17}  above tol")
+            lines.append(f"{'step' if self.kind == 'dump' else 'run':>10} {'matched':>8} {'max norm diff':>13} "
+                         f"{'bit-identical':>17}  above tol")
             for f in self.frames:
                 worst = max(f.max_norm.values(), default=0.0)
                 lines.append(f"{f.timestep:>10} {f.n_matched:>8} {worst:>13.4g} "
