@@ -93,7 +93,7 @@ def time_scene(name: str, scene: dict, repeat: int, calls: int) -> dict:
             torque[:] = 0.0
             kernel.compute(*args, history, touch, 1e-6, True, f, torque)
         samples.append((time.perf_counter() - t) / calls)
-    return {"median_s": statistics.median(samples), "contacts": int(touch.sum()),
+    return {"median_s": statistics.median(samples), "min_s": min(samples), "contacts": int(touch.sum()),
             "history_size": kernel.history_size}
 
 
@@ -103,6 +103,7 @@ t = time.perf_counter()
 import numpy as np
 sys.path.insert(0, %(bench)r)
 import kernel_options as ko
+import pyliggghts.engine.kernels  # numba import and module set-up are not compile time
 scene = ko.lattice(3)
 t_import = time.perf_counter() - t
 t = time.perf_counter()
@@ -115,10 +116,11 @@ def compile_times(name: str, cache_dir: str) -> dict:
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
     code = COMPILE_PROBE % {"bench": os.path.dirname(os.path.abspath(__file__))}
     out = {}
-    for label in ("cold", "cached"):
+    for label in ("cold", "cached", "cached"):
         done = subprocess.run([sys.executable, "-c", code, name], env=env, capture_output=True, text=True,
                               check=True)
-        out[label] = json.loads(done.stdout.strip().splitlines()[-1])["first_call_s"]
+        seconds = json.loads(done.stdout.strip().splitlines()[-1])["first_call_s"]
+        out[label] = min(seconds, out.get(label, seconds))
     return out
 
 
@@ -139,8 +141,9 @@ def main() -> None:
             # each scene in its own fresh cache: the cold time includes the physics laws
             results[name].update(compile_times(name, tempfile.mkdtemp(prefix="numba-bench-", dir=shared_cache)))
     for name, r in results.items():
-        line = (f"{name:14s} {r['median_s'] * 1e3:8.3f} ms/call  {r['median_s'] / r['contacts'] * 1e9:6.1f} ns/contact"
-                f"  x{r['median_s'] / base:4.2f}  history {r['history_size']}")
+        line = (f"{name:14s} median {r['median_s'] * 1e3:7.3f} ms/call (min {r['min_s'] * 1e3:7.3f})"
+                f"  {r['median_s'] / r['contacts'] * 1e9:6.1f} ns/contact  x{r['median_s'] / base:4.2f}"
+                f"  history {r['history_size']}")
         if "cold" in r:
             line += f"  compile cold {r['cold']:5.1f} s, cached {r['cached']:5.2f} s"
         print(line)

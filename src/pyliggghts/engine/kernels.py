@@ -487,21 +487,30 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
 # ---------------------------------------------------------------------------------------
 
 
-def _type_key(value) -> tuple:
+try:  # numba's own C-level type fingerprint (what its dispatcher keys on); ~0.3 µs
+    from numba._dispatcher import compute_fingerprint as _fingerprint
+except ImportError:  # pragma: no cover - a numba without it
+    _fingerprint = None
+
+
+def _type_key(value):
+    if _fingerprint is not None:
+        return _fingerprint(value)
     if isinstance(value, np.ndarray):
         flags = value.flags
         return (value.dtype.str, value.ndim, flags.c_contiguous, flags.f_contiguous, flags.writeable,
                 flags.aligned)
-    return (type(value),)
+    return type(value)
 
 
-def _entry_point(dispatcher, literals: tuple[int, ...], args: tuple, cache: dict):
-    """The compiled function for these literal ids and argument types (from the on-disk
-    cache when available). Calling it directly costs ~0.3 µs instead of a re-dispatch."""
-    key = tuple(_type_key(a) for a in args)
+def _entry_point(dispatcher, literals: tuple[int, ...], fixed: tuple, args: tuple, cache: dict):
+    """The compiled function for these literal ids, the kernel's fixed arguments (same
+    types on every call) and the types of `args` (loaded from the on-disk cache when
+    available). Calling it directly skips numba's per-call literal re-dispatch."""
+    key = tuple([_type_key(a) for a in args])
     entry = cache.get(key)
     if entry is None:
-        signature = tuple(types.literal(v) for v in literals) + tuple(numba.typeof(a) for a in args)
+        signature = tuple(types.literal(v) for v in literals) + tuple(numba.typeof(a) for a in fixed + args)
         dispatcher.compile(signature)
         entry = dispatcher.overloads[signature].entry_point
         cache[key] = entry
@@ -516,15 +525,16 @@ class PairKernel:
         self.plan: KernelPlan = make_plan(spec)
         self.coefficients = contact_coefficients(spec, materials)
         self.history_size = self.plan.history_size
+        self._literals = self.plan.literals()
+        self._fixed = (self.coefficients, self.plan.shear_column, self.plan.rolling_column)
         self._entries: dict = {}
 
     def compute(self, x, v, omega, radius, rmass, type_, frozen, nlocal, first, neighbors,
                 history, touch, dt, update_history, f, torque) -> None:
-        plan = self.plan
-        args = (self.coefficients, plan.shear_column, plan.rolling_column, x, v, omega, radius, rmass,
-                type_, frozen, int(nlocal), first, neighbors, history, touch, float(dt), bool(update_history),
-                f, torque)
-        _entry_point(compute_pair_forces, plan.literals(), args, self._entries)(*plan.literals(), *args)
+        args = (x, v, omega, radius, rmass, type_, frozen, int(nlocal), first, neighbors, history, touch,
+                float(dt), bool(update_history), f, torque)
+        _entry_point(compute_pair_forces, self._literals, self._fixed, args, self._entries)(
+            *self._literals, *self._fixed, *args)
 
 
 class WallKernel:
@@ -558,14 +568,15 @@ class WallKernel:
                 raise ValueError("shear of a cylinder wall is supported only along its own axis")
             velocity[shear_axis] = speed
         self.wall_velocity = tuple(velocity)
+        self._literals = self.plan.literals() + (self.geometry_kind,)
+        self._fixed = (self.coefficients, self.plan.shear_column, self.plan.rolling_column, self.axis,
+                       self.position, self.cylinder_radius, self.center_b, self.center_c, self.wall_velocity,
+                       self.wall_type)
         self._entries: dict = {}
 
     def compute(self, x, v, omega, radius, rmass, type_, in_group, n, history, dt, update_history,
                 f, torque) -> None:
-        plan = self.plan
-        literals = plan.literals() + (self.geometry_kind,)
-        args = (self.coefficients, plan.shear_column, plan.rolling_column, self.axis, self.position,
-                self.cylinder_radius, self.center_b, self.center_c, self.wall_velocity, self.wall_type,
-                x, v, omega, radius, rmass, type_, in_group, int(n), history, float(dt), bool(update_history),
+        args = (x, v, omega, radius, rmass, type_, in_group, int(n), history, float(dt), bool(update_history),
                 f, torque)
-        _entry_point(compute_wall_forces, literals, args, self._entries)(*literals, *args)
+        _entry_point(compute_wall_forces, self._literals, self._fixed, args, self._entries)(
+            *self._literals, *self._fixed, *args)
