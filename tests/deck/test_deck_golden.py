@@ -608,7 +608,7 @@ LIGGGHTS_TEXT = ["missing_friction", "missing_characteristic_velocity", "missing
                  "long_peratomtype", "pair_matrix_asymmetric", "youngs_too_small", "youngs_too_large",
                  "poisson_out_of_range", "restitution_too_small", "restitution_too_large", "cgs_youngs",
                  "missing_pair_coeff", "pair_coeff_partial", "missing_comm_vel", "newton_on", "characteristic_velocity_small",
-                 "wall_missing_type", "create_box_twice", "unfix_unknown"]
+                 "wall_missing_type", "create_box_twice", "unfix_unknown", "triple_quotes"]
 
 
 @pytest.mark.liggghts
