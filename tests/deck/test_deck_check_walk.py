@@ -124,3 +124,8 @@ def test_forgotten_units_si_is_pointed_out():
     assert errors(deck({1: "# units si"})) == [
         "in.bad:11:1: warning: units were never set (so they are lj) but youngsModulus looks like SI: did you "
         "forget 'units si'?"]
+
+
+def test_box_from_a_run_time_value_still_counts_as_a_box():
+    text = deck({3: "variable n equal count(all)", 8: "create_box ${n} reg"})
+    assert errors(text) == []  # types unknown: the type-count checks are skipped, nothing else fails

@@ -399,7 +399,10 @@ class Checker:
             try:
                 line = substitute(line, self.lookup)
             except Dynamic:
-                continue  # its value only exists while running
+                # its value only exists while running; a box made this way still exists
+                if line.text.split()[0] in ("create_box", "read_data", "read_restart"):
+                    self.box, self.n_types = True, None
+                continue
             except DeckError as exc:
                 self.absorb(exc)
                 continue
