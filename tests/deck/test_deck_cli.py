@@ -121,3 +121,16 @@ def test_subcommand_translate_is_dispatched(tmp_path):
 def test_subcommand_errors_exit_2_without_traceback(tmp_path):
     code, _, err = run(["translate", str(tmp_path / "missing")])
     assert code == 2 and "Traceback" not in err
+
+
+def test_check_compiles_nothing(tmp_path):
+    # --check never imports numba or the kernels: it must stay instant and side-effect free
+    path = tmp_path / "in.ok"
+    path.write_text(deck())
+    src = Path(__file__).resolve().parents[2] / "src"
+    code = ("import sys; from pyliggghts.cli import main; rc = main(['--check', sys.argv[1]]); "
+            "assert 'numba' not in sys.modules and 'pyliggghts.engine.kernels' not in sys.modules; "
+            "raise SystemExit(rc)")
+    result = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True,
+                            env={"PYTHONPATH": str(src), "PATH": "/usr/bin:/bin"}, timeout=120)
+    assert result.returncode == 0, result.stderr
