@@ -251,3 +251,32 @@ def test_minus_var_overrides_index_and_jump_to_another_file(tmp_path):
     sim, log, _ = run_in(tmp_path, deck, variables={"n": ["5"]})
     assert "n=5\n" in log and "print after\nafter\n" in log
     assert "other 5" not in log and "never" not in log  # lines before the label and after the jump are skipped
+
+
+def test_dump_every_variable_asks_for_the_next_step_after_each_frame(tmp_path):
+    deck = HEAD + """create_atoms 1 single 0.0 0.0 0.05
+variable nd equal step+3
+dump d all custom 1 dump.txt id
+dump_modify d every v_nd
+run 10
+"""
+    run_in(tmp_path, deck, engine_run=FakeEngine())
+    frames = (tmp_path / "dump.txt").read_text().split("ITEM: TIMESTEP\n")[1:]
+    # no frame at setup (LAMMPS writes a variable-interval dump at setup only with `first yes`)
+    assert [int(f.split("\n", 1)[0]) for f in frames] == [3, 6, 9]
+
+
+INSERT_DATA = Path(__file__).parent.parent / "insert" / "data"
+
+
+@pytest.mark.parametrize("name", ["rate", "periodic"])
+def test_insertion_decks_reproduce_liggghts_frames(tmp_path, name):
+    """insert/rate/region and insert/pack run through the fix handler and the engine: every
+    insertion-step frame LIGGGHTS wrote is reproduced byte for byte."""
+    shutil.copy(INSERT_DATA / f"in.{name}", tmp_path)
+    run_file(f"in.{name}", cwd=str(tmp_path), screen=io.StringIO())
+    ref = (INSERT_DATA / f"dump.{name}").read_text().split("ITEM: TIMESTEP\n")[1:]
+    ours = set()
+    for path in tmp_path.glob("dump.*"):
+        ours.update(path.read_text().split("ITEM: TIMESTEP\n")[1:])
+    assert len(ref) >= 4 and all(frame in ours for frame in ref)

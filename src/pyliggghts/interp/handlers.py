@@ -1174,7 +1174,17 @@ def do_dump_modify(sim, cmd):
         elif key == "first":
             dump.first = _yes_no(value, "first")
         elif key == "every":
-            dump.every = _int(value, "every")
+            if value.text.startswith("v_"):
+                name = value.text[2:]
+                if not sim.variables.is_equal_style(name):
+                    raise DeckError.at(value.span, f"Variable name '{name}' for dump every does not exist "
+                                                   "or is not equal-style")
+                dump.every_var, dump.next_step = name, None
+            else:
+                dump.every = _int(value, "every")
+                dump.every_var = None
+                if dump.every <= 0:
+                    raise DeckError.at(value.span, "Illegal dump_modify command: every must be > 0")
         elif key == "pad":
             dump.pad = _int(value, "pad")
         elif key == "append":
@@ -1205,16 +1215,27 @@ def dump_extra(sim, name: str):
     return value
 
 
-def write_dumps(sim, force: bool = False) -> float:
-    """Write every dump due at the current step; returns the time spent."""
+def write_dumps(sim, setup: bool = False) -> float:
+    """Write every dump due at the current step; returns the time spent.
+
+    At a run's setup a dump is written if the step is a multiple of its interval (or it has
+    `first yes` and was never written); a `dump_modify every v_name` dump then asks its
+    variable for the next step, and again after every frame, as LAMMPS's Output does."""
     t0 = time.perf_counter()
     s = sim.system
     for dump in sim.dumps.values():
-        if dump.due(s.step) or (force and dump.first and dump.last_step is None):
+        due = dump.due(s.step) if (dump.every_var is None or not setup) else False
+        if due or (setup and dump.first and dump.last_step is None):
             try:
                 dump.write(s.step, s.state, s.domain, s.group_mask(dump.group), lambda c: dump_extra(sim, c))
             except ValueError as exc:
                 raise DeckError.at(sim.current_span, f"dump {dump.id}: {exc}") from None
+        if dump.every_var is not None and (setup or due):
+            nxt = int(sim.variables.evaluate(dump.every_var, sim))
+            if nxt <= s.step:
+                raise DeckError.at(sim.current_span, f"Dump every variable returned a bad timestep ({nxt} at "
+                                                     f"step {s.step}, dump {dump.id})")
+            dump.next_step = nxt
     return time.perf_counter() - t0
 
 
@@ -1354,7 +1375,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         if pre:  # after the messages of the fix setups, as LIGGGHTS orders them
             sim.out.both(logout.memory_line(_memory_mbytes(sim)))
         sim.out.both(thermomod.header_line(sim.thermo.keywords) + "\n")
-        state["output_time"] += write_dumps(sim, force=True)
+        state["output_time"] += write_dumps(sim, setup=True)
         sim.in_run = False  # the first row's cpu is 0, as LIGGGHTS prints it
         sim.out.both(_row_text(sim) + "\n")
         sim.out.flush()

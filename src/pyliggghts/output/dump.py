@@ -128,6 +128,8 @@ class DumpCustom:
     pad: int = 0
     append: bool = False
     last_step: int | None = None
+    every_var: str | None = None  # `dump_modify every v_name`: the variable gives the next step
+    next_step: int | None = None
     _file: object = field(default=None, repr=False)
 
     @property
@@ -145,6 +147,8 @@ class DumpCustom:
 
     def due(self, step: int) -> bool:
         """True when `step` is a dump step not yet written."""
+        if self.every_var is not None:
+            return self.next_step == step and self.last_step != step
         return step % self.every == 0 and self.last_step != step
 
     def file_for(self, step: int):
