@@ -386,6 +386,16 @@ CASES = [
         id='triple_quotes',
     ),
     pytest.param(
+        {17: 'thermo_style custom step atoms kee c_1 f_integ'},
+        '',
+        [
+            "in.bad:17:32: error: Invalid keyword 'kee' in thermo_style custom command — did you mean 'ke'?",
+            "in.bad:17:36: error: Could not find thermo custom compute ID '1'",
+            "in.bad:17:40: error: Could not find thermo custom fix ID 'integ'",
+        ],
+        id='thermo_style_references',
+    ),
+    pytest.param(
         {1: 'units cgs'},
         '',
         [

@@ -311,6 +311,7 @@ class Checker:
         self.pair_coeff_pairs: set[tuple[int, int]] = set()  # 1-based (i <= j) pairs covered
         self.walls: dict[str, tuple[Command, object | None]] = {}
         self.fixes: dict[str, str] = {}
+        self.computes: set[str] = set()
         self.comm_vel = False
         self.newton_pair = True
         self.soft = self.hard = False
@@ -426,6 +427,8 @@ class Checker:
                 self.misspelt.add(suggest(cmd.name, LIGGGHTS_COMMANDS) or cmd.name)
             if cmd.name == "fix" and len(cmd.args) >= 1:
                 self.fixes[cmd.args[0].text] = "?"
+            if cmd.name == "compute" and len(cmd.args) >= 1:
+                self.computes.add(cmd.args[0].text)  # it exists, even if unsupported
             return
         if not self.box and cmd.name in NEED_BOX:
             if cmd.name not in self.before_box:  # once per command name: the cause is the same
@@ -861,6 +864,46 @@ def _dump(ch: Checker, cmd: Command) -> None:
                                 f"{did_you_mean(word.text, sorted(DUMP_COLUMNS))}")
 
 
+THERMO_KEYWORDS = frozenset("""
+step elapsed elaplong dt time cpu tpcpu spcpu cpuremain part atoms temp press pe ke etotal enthalpy evdwl
+ecoul epair ebond eangle edihed eimp emol elong etail vol lx ly lz xlo xhi ylo yhi zlo zhi xy xz yz xlat
+ylat zlat pxx pyy pzz pxy pxz pyz fmax fnorm cella cellb cellc cellalpha cellbeta cellgamma
+""".split())
+
+
+def _thermo_style(ch: Checker, cmd: Command) -> None:
+    """thermo_style custom: LIGGGHTS resolves keywords, c_ and f_ references at this line."""
+    if not cmd.args or cmd.args[0].text != "custom":
+        return
+    for word in cmd.args[1:]:
+        text = word.text
+        m = re.fullmatch(r"([cfv])_([A-Za-z0-9_]+)(\[\d+\])?", text)
+        if m is None:
+            if text not in THERMO_KEYWORDS:
+                ch.error(word.span, f"Invalid keyword '{text}' in thermo_style custom command"
+                                    f"{did_you_mean(text, sorted(THERMO_KEYWORDS))}")
+        elif m.group(1) == "c" and m.group(2) not in ch.computes:
+            ch.error(word.span, f"Could not find thermo custom compute ID '{m.group(2)}'"
+                                f"{did_you_mean(m.group(2), ch.computes)}",
+                     "define the compute before thermo_style")
+        elif m.group(1) == "f" and m.group(2) not in ch.fixes:
+            ch.error(word.span, f"Could not find thermo custom fix ID '{m.group(2)}'"
+                                f"{did_you_mean(m.group(2), ch.fixes)}",
+                     "define the fix before thermo_style")
+
+
+def _compute(ch: Checker, cmd: Command) -> None:
+    ch.computes.add(cmd.args[0].text)
+
+
+def _uncompute(ch: Checker, cmd: Command) -> None:
+    word = _first(cmd, "a compute ID")
+    if word.text not in ch.computes:
+        raise DeckError.at(word.span, f"Could not find compute ID to delete ('{word.text}')"
+                                      f"{did_you_mean(word.text, ch.computes)}")
+    ch.computes.discard(word.text)
+
+
 def _print(ch: Checker, cmd: Command) -> None:
     """print substitutes its quoted text again when it runs (deck_conventions §2.2): an
     undefined variable there makes LIGGGHTS 3.8 abort without a message, so report it now."""
@@ -918,6 +961,9 @@ HANDLERS: dict[str, Callable[[Checker, Command], None]] = {
     "run": lambda ch, cmd: ch.validate_run(cmd),
     "clear": _clear,
     "print": _print,
+    "thermo_style": _thermo_style,
+    "compute": _compute,
+    "uncompute": _uncompute,
     "dump": _dump,
     "if": _if,
     "neigh_modify": _neigh_modify,
