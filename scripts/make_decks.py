@@ -414,6 +414,18 @@ def history_and_run_cases() -> list[Deck]:
              "(history of i/j stored negated), hertz + history + epsd, skin 5e-4",
              atoms=SORT_FLIP, skin="0.0005", mats=HERTZ_MATS + ROLLING, runs=["run 3000"],
              pair="pair_style gran model hertz tangential history rolling_friction epsd"),
+        # contact 1 is steps 357-942, contact 2 starts at 3066 (see history_bigskin_norebuild)
+        Deck("history_rebuild_at_recontact", "forced rebuild (every 3066 check no) exactly at the re-contact "
+             "step: the pair's contact flag is still set from contact 1, so its frozen history is saved and "
+             "restored (the pair overlaps at the rebuild)",
+             atoms=BOUNCE_ON_STATIC, skin="0.05", dt="5e-06", runs=["run 5000"], every=250,
+             neigh="neigh_modify delay 0 every 3066 check no",
+             groups=["group integ id 1"], integrate="fix integr integ nve/sphere", fixes=[GRAVITY]),
+        Deck("history_rebuild_while_apart", "forced rebuild (every 3000 check no) between the two contacts: "
+             "the history is dropped and contact 2 starts from zero",
+             atoms=BOUNCE_ON_STATIC, skin="0.05", dt="5e-06", runs=["run 5000"], every=250,
+             neigh="neigh_modify delay 0 every 3000 check no",
+             groups=["group integ id 1"], integrate="fix integr integ nve/sphere", fixes=[GRAVITY]),
         Deck("history_smallskin_rebuilds", "oblique collision with skin 1e-4 (rebuilds during contact)",
              atoms=OBLIQUE, skin="0.0001", runs=["run 4000"]),
         Deck("history_smallskin_delay9_every3", "skin 1e-4 with neigh_modify delay 9 every 3",
