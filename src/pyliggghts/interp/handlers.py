@@ -224,8 +224,43 @@ def do_timestep(sim, cmd):
     dt = _float(sim, _word(cmd, 0, "timestep value"), "timestep")
     if dt <= 0:
         raise DeckError.at(cmd.args[0].span, "timestep must be positive")
+    # elapsed time is kept per timestep segment (thermo `time` = atime + (step - atimestep)·dt)
+    sim.atime = getattr(sim, "atime", 0.0) + (sim.system.step - getattr(sim, "atimestep", 0)) * sim.system.dt
+    sim.atimestep = sim.system.step
     sim.system.dt = dt
     sim.dt_set = True
+
+
+@handler("reset_timestep")
+def do_reset_timestep(sim, cmd):
+    """Sets the step only: LIGGGHTS 3.8 keeps the elapsed-time origin, so `time` jumps [obs]."""
+    n = _int(_word(cmd, 0, "reset_timestep N"), "timestep")
+    if n < 0:
+        raise DeckError.at(cmd.args[0].span, "Timestep must be >= 0")
+    sim.system.step = n
+    for dump in sim.dumps.values():
+        dump.next_step = None
+
+
+@handler("compute_modify")
+def do_compute_modify(sim, cmd):
+    cid = _word(cmd, 0, "compute_modify ID keyword value").text
+    if cid not in sim.computes and cid not in ("thermo_temp", "thermo_press", "thermo_pe"):
+        raise DeckError.at(cmd.args[0].span, f"Could not find compute_modify ID '{cid}'{did_you_mean(cid, sim.computes)}")
+    rest = cmd.args[1:]
+    if not rest or len(rest) % 2:
+        raise DeckError.at(cmd.span, "Illegal compute_modify command: keyword/value pairs expected")
+    for k in range(0, len(rest), 2):
+        _choice(rest[k], ("extra", "dynamic", "update_on_run_end"), "compute_modify keyword")
+    if cid == "thermo_temp":
+        sim.out.both(logout.warning_line("Changing thermo_temp compute object. This object is deprecated and will "
+                                         "be removed in the future.", "./src/compute.cpp:161"))
+
+
+@handler("mass")
+def do_mass(sim, cmd):
+    raise DeckError.at(cmd.span, "Cannot set mass for this atom style (granular atoms carry their own mass: "
+                                 "use 'set ... density' or 'set ... mass')")
 
 
 @handler("neighbor")
@@ -1386,8 +1421,8 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         lost = state["natoms"] - s.state.n
         if lost > 0:
             sim.lost.add(lost, step)
-            if sim.thermo.lost == "warn":
-                sim.out.both(logout.warning_line(f"Lost atoms: original {state['natoms']} current {s.state.n}"))
+            # LIGGGHTS 3.8 prints no per-loss WARNING even with `lost warn` [obs]: its atom count is
+            # updated where atoms are deleted, so thermo's check never sees a difference
         state["natoms"] = s.state.n
         if not state["setup_done"]:
             output_setup()
