@@ -396,6 +396,22 @@ CASES = [
         id='thermo_style_references',
     ),
     pytest.param(
+        {21: 'fix g all gravity 9.81 vectr 0 0 -1'},
+        '',
+        [
+            "in.bad:21:24: error: Illegal fix gravity command: unknown style 'vectr' — did you mean 'vector'?",
+        ],
+        id='gravity_style_typo',
+    ),
+    pytest.param(
+        {21: 'fix g all gravity 9.81 vector 0 0'},
+        '',
+        [
+            "in.bad:21:24: error: Illegal fix gravity command: 'vector' needs 3 numbers, got 2",
+        ],
+        id='gravity_short_vector',
+    ),
+    pytest.param(
         {1: 'units cgs'},
         '',
         [
@@ -618,7 +634,8 @@ LIGGGHTS_TEXT = ["missing_friction", "missing_characteristic_velocity", "missing
                  "long_peratomtype", "pair_matrix_asymmetric", "youngs_too_small", "youngs_too_large",
                  "poisson_out_of_range", "restitution_too_small", "restitution_too_large", "cgs_youngs",
                  "missing_pair_coeff", "pair_coeff_partial", "missing_comm_vel", "newton_on", "characteristic_velocity_small",
-                 "wall_missing_type", "create_box_twice", "unfix_unknown", "triple_quotes"]
+                 "wall_missing_type", "create_box_twice", "unfix_unknown", "triple_quotes",
+                 "gravity_style_typo", "gravity_short_vector"]
 
 
 @pytest.mark.liggghts

@@ -721,6 +721,32 @@ def _keyword_values(words, names):
     return found
 
 
+GRAVITY_STYLES = {"vector": 3, "chute": 1, "spherical": 2, "gradient": 4}
+
+
+def _fix_gravity(ch: Checker, cmd: Command) -> None:
+    """fix ID group gravity MAGNITUDE vector X Y Z (the other 3.8 styles are not supported yet)."""
+    words = cmd.args[3:]
+    if not words:
+        raise DeckError.at(cmd.args[2].span, "Illegal fix gravity command: needs a magnitude and a style",
+                           "e.g. fix g all gravity 9.81 vector 0.0 0.0 -1.0")
+    validate.parse_float(words[0], "the gravity magnitude")
+    if len(words) < 2 or words[1].text not in GRAVITY_STYLES:
+        span = words[1].span if len(words) > 1 else words[0].span
+        got = f" '{words[1].text}'" if len(words) > 1 else ""
+        raise DeckError.at(span, f"Illegal fix gravity command: unknown style{got}"
+                                 f"{did_you_mean(words[1].text, GRAVITY_STYLES) if len(words) > 1 else ''}",
+                           "e.g. fix g all gravity 9.81 vector 0.0 0.0 -1.0")
+    style = words[1].text
+    if style != "vector":
+        raise DeckError.at(words[1].span, f"not supported yet: fix gravity {style}")
+    if len(words) != 5:
+        raise DeckError.at(words[1].span, f"Illegal fix gravity command: 'vector' needs 3 numbers, got {len(words) - 2}")
+    direction = [validate.parse_float(w, "a gravity direction component") for w in words[2:]]
+    if not any(direction):
+        raise DeckError.at(words[1].span, "Illegal fix gravity command: the direction vector is zero")
+
+
 def _fix_particletemplate(ch: Checker, cmd: Command) -> None:
     words = cmd.args[3:]
     at = _keyword_values(words, ("atom_type", "radius", "density"))
@@ -972,6 +998,7 @@ HANDLERS: dict[str, Callable[[Checker, Command], None]] = {
 _FIX_HANDLERS: dict[str, Callable[[Checker, Command], None]] = {
     "property/global": _fix_property_global,
     "particletemplate/sphere": _fix_particletemplate,
+    "gravity": _fix_gravity,
 }
 
 
