@@ -280,3 +280,20 @@ def test_insertion_decks_reproduce_liggghts_frames(tmp_path, name):
     for path in tmp_path.glob("dump.*"):
         ours.update(path.read_text().split("ITEM: TIMESTEP\n")[1:])
     assert len(ref) >= 4 and all(frame in ours for frame in ref)
+
+
+def test_time_column_follows_timestep_changes_and_reset_timestep(tmp_path):
+    """Rows LIGGGHTS 3.8 printed for the same sequence: time 0.0001, 0.0003, then 0.0019 at step 100."""
+    deck = HEAD + """timestep 1e-05
+thermo_style custom step time dt
+run 10
+timestep 2e-05
+run 10
+reset_timestep 100
+run 10
+"""
+    _, log, _ = run_in(tmp_path, deck, engine_run=FakeEngine())
+    rows = [line for line in log.splitlines() if re.fullmatch(r" +\d+ +[\d.e-]+ +[\d.e-]+ ", line)]
+    assert rows == ["       0              0          1e-05 ", "      10         0.0001          1e-05 ",
+                    "      10         0.0001          2e-05 ", "      20         0.0003          2e-05 ",
+                    "     100         0.0019          2e-05 ", "     110         0.0021          2e-05 "]
