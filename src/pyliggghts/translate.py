@@ -107,8 +107,9 @@ def physics_warnings(line: LogicalLine, tok: _Tok, spec, *, wall: bool, position
                                     "model: kn, kt, gamma_n, gamma_t and xmu act as in LAMMPS, but the "
                                     "Coulomb sliding branch follows 3.8 (LAMMPS rescales the shear history "
                                     "and counts damping in the limit); results are 3.8 physics"))
+    who = "LAMMPS" if positional else "2.x"
     if spec.tangential == TangentialModel.HISTORY and not wall:
-        out.append(_diag(line, tok, "2.x zeroes a pair's shear history as soon as the spheres separate; 3.8 "
+        out.append(_diag(line, tok, f"{who} zeroes a pair's shear history as soon as the spheres separate; 3.8 "
                                     "keeps it until the next neighbour-list rebuild (spec §2.4), so a pair "
                                     "that touches again within one list lifetime continues with its old shear"))
     if spec.cohesion != CohesionModel.OFF:
@@ -225,6 +226,7 @@ def _positional_pair(line, toks, spec, diags, ctx: "_Context", inserted: list[st
                            "cannot translate a second LAMMPS positional pair_style: fix property/global "
                            "tables are global, so two coefficient sets cannot both be inserted")
     ctx.positional_done = True
+    ctx.positional_pair = (toks[1].text, implied, spec)
     n = ctx.n_types
     names = [name for name, _ in required_properties(spec) if name in implied]
     inserted.append(f"{NOTE_TAG} LAMMPS 'pair_style {' '.join(t.raw for t in toks[1:])}' = these "
@@ -277,13 +279,8 @@ def _rewrite_wall(line: LogicalLine, toks: list[_Tok], diags: list, ctx: "_Conte
     from pyliggghts.config.validate import wall_from_fix
 
     style = toks[3]
-    if len(toks) > 4 and legacy.looks_positional(_word(line, toks[4])) or style.text == "wall/gran":
-        raise DeckError.at(line.span_at(toks[4].start, toks[4].end) if len(toks) > 4 else line.span,
-                           "cannot translate LAMMPS positional fix wall/gran coefficients exactly: in 3.8 a "
-                           "wall takes its kn/kt/gamma from the type-pair tables of its 'primitive type', "
-                           "and LAMMPS 'zplane lo hi' walls have no type",
-                           "write it in 3.8 form, e.g. fix w all wall/gran model hooke/stiffness tangential "
-                           "history primitive type 1 zplane 0.0")
+    if style.text == "wall/gran":
+        return _positional_wall(line, toks, diags, ctx)
     # numbers given as variables are kept as written; the validator sees a placeholder
     texts = [("1" if "$" in t.text and k > 4 else t.text) for k, t in enumerate(toks)]
     _no_variables(line, [t for k, t in enumerate(toks) if texts[k] == t.text])
@@ -302,6 +299,93 @@ def _rewrite_wall(line: LogicalLine, toks: list[_Tok], diags: list, ctx: "_Conte
     _check_same(old, new, line, "fix wall/gran")
     diags.extend(physics_warnings(line, style, old.contact, wall=True, positional=False))
     return style.start, toks[-1].end, " ".join(new_words), []
+
+
+_LAMMPS_WALLS = {"xplane": 2, "yplane": 2, "zplane": 2, "xcylinder": 1, "ycylinder": 1, "zcylinder": 1}
+
+
+def _positional_wall(line: LogicalLine, toks: list[_Tok], diags: list, ctx: "_Context"):
+    """LAMMPS `fix ID G wall/gran Kn Kt gamma_n gamma_t xmu dampflag wallstyle args [shear dim v]`.
+
+    3.8 walls take their coefficients from the type-pair tables, so the mapping is exact only
+    when a positional pair_style above inserted uniform tables with the same six numbers: the
+    wall then becomes `primitive type 1` (every type pair holds the same values). `zplane lo hi`
+    becomes one fix per non-NULL plane, `zcylinder R` a cylinder on the axis (`R 0 0`)."""
+    from pyliggghts.config.validate import Problems, wall_from_fix
+
+    fix_id = toks[1]
+    words = toks[4:]
+    where = line.span_at(words[0].start, words[0].end)
+    _no_variables(line, toks)
+    if ctx.positional_pair is None:
+        raise DeckError.at(where, "cannot translate LAMMPS positional fix wall/gran coefficients exactly: in 3.8 "
+                                  "a wall takes kn/kt/gamma from the type-pair tables of its 'primitive type', and "
+                                  "no LAMMPS positional pair_style above defines those tables",
+                           "write it in 3.8 form, e.g. fix w all wall/gran model hooke/stiffness tangential "
+                           "history primitive type 1 zplane 0.0")
+    pair_style, pair_values, pair_spec = ctx.positional_pair
+    if len(words) < 8:
+        raise DeckError.at(where, "LAMMPS fix wall/gran needs Kn Kt gamma_n gamma_t xmu dampflag, then a wall "
+                                  "style (xplane/yplane/zplane lo hi, or x/y/zcylinder radius)")
+    problems = Problems()
+    head = [_word(line, t) for t in words[:6]]
+    spec, values = legacy.positional_pair(Word(pair_style, where), head, problems)
+    problems.raise_if_any()
+    if values != pair_values or spec != pair_spec:
+        raise DeckError.at(where, "cannot translate LAMMPS positional fix wall/gran coefficients exactly: they "
+                                  f"differ from the pair_style's ({', '.join(f'{k} {v:g}' for k, v in values.items())}"
+                                  f" vs {', '.join(f'{k} {v:g}' for k, v in pair_values.items())}), but 3.8 walls "
+                                  "share the type-pair tables", "give the wall the pair_style's numbers, or write "
+                                  "3.8 syntax with a wall type of its own")
+    kind = words[6]
+    if kind.text not in _LAMMPS_WALLS:
+        raise DeckError.at(line.span_at(kind.start, kind.end),
+                           f"cannot translate LAMMPS wall style '{kind.text}'",
+                           "choices: xplane/yplane/zplane lo hi, xcylinder/ycylinder/zcylinder radius")
+    nargs = _LAMMPS_WALLS[kind.text]
+    args = words[7:7 + nargs]
+    rest = words[7 + nargs:]
+    if len(args) < nargs:
+        raise DeckError.at(line.span_at(kind.start, kind.end), f"'{kind.text}' needs {nargs} values")
+    extra: list[str] = []
+    k = 0
+    while k < len(rest):
+        if rest[k].text == "shear" and k + 2 < len(rest):
+            extra += [t.raw for t in rest[k:k + 3]]
+            k += 3
+        else:
+            raise DeckError.at(line.span_at(rest[k].start, rest[k].end),
+                               f"cannot translate LAMMPS fix wall/gran keyword '{rest[k].text}' "
+                               f"(only 'shear dim v' has a 3.8 equivalent)")
+    normal, tangential = legacy.POSITIONAL_MODELS[pair_style]
+    models = ["wall/gran", "model", normal, "tangential", tangential]
+    if not spec.tangential_damping:
+        extra += ["tangential_damping", "off"]
+    if nargs == 1:
+        geometries = [[kind.text, args[0].raw, "0", "0"]]
+    else:
+        geometries = [[kind.text, a.raw] for a in args if a.text != "NULL"]
+        if not geometries:
+            raise DeckError.at(line.span_at(args[0].start, args[-1].end), "both walls are NULL")
+    commands = []
+    for n, geometry in enumerate(geometries):
+        ident = fix_id.raw if n == 0 else ctx.fresh_id(fix_id.text + "_hi")
+        words38 = models + ["primitive", "type", "1", *geometry, *extra]
+        cmd = Command("fix", tuple(Word(w, line.span) for w in [ident, toks[2].text, *words38]), line.span)
+        wall = wall_from_fix(cmd, ctx.n_types or 10 ** 6)   # must parse, with the pair's contact law
+        _check_same(pair_spec, wall.contact, line, "fix wall/gran")
+        commands.append((ident, " ".join(words38)))
+    if len(commands) > 1:
+        diags.append(_diag(line, kind, f"LAMMPS '{kind.text} lo hi' became two fixes, {commands[0][0]} and "
+                                       f"{commands[1][0]}; an 'unfix {fix_id.text}' removes only the first, and "
+                                       "LAMMPS applied only the nearer of the two planes to each particle"))
+    diags.append(_diag(line, fix_id, "the LAMMPS wall uses the pair_style's coefficients: it became "
+                                     "'primitive type 1', whose type-pair table entries hold them", "note"))
+    diags.extend(physics_warnings(line, toks[3], pair_spec, wall=True, positional=True))
+    indent = re.match(r"[ \t]*", line.span.text).group(0)
+    new = commands[0][1] + "".join(f"{ctx.ending}{indent}fix {ident} {toks[2].raw} {text}"
+                                   for ident, text in commands[1:])
+    return toks[3].start, toks[-1].end, new, []
 
 
 def _no_variables(line: LogicalLine, toks: list[_Tok]) -> None:
@@ -325,6 +409,8 @@ class _Context:
         self.properties: dict[str, int] = {}   # property/global name -> line
         self.fix_ids: set[str] = set()
         self.positional_done = False
+        self.positional_pair = None   # (style, implied values, ContactSpec) once one is translated
+        self.ending = "\n"             # line ending for lines the translation adds
         self._lines = lines
         self._base = base_dir
         for line in lines:
@@ -401,6 +487,7 @@ def translate_deck(text: str, file: str = "<deck>", *, base_dir: str | None = No
         base_dir = os.path.dirname(os.path.abspath(file))
     lines = read_deck(file, text=text)
     ctx = _Context(lines, base_dir)
+    ctx.ending = "\r\n" if "\r\n" in text else "\n"
     diags: list[Diagnostic] = []
     errors: list[Diagnostic] = []
     edits = []   # (start (line, col), end (line, col), new text, inserted lines)
@@ -436,7 +523,7 @@ def translate_deck(text: str, file: str = "<deck>", *, base_dir: str | None = No
                 diags.append(_diag(line, toks[1], "2.x checked youngsModulus >= 5e5 in CGS units; 3.8 requires "
                                                   ">= 5e7 (or 'soft_particles yes')"))
         first_line = edits[0][0][0]
-        diags.append(Diagnostic(SourceSpan(file, first_line), "2.x assembles the normal force as "
+        diags.append(Diagnostic(SourceSpan(file, first_line), "2.x (like LAMMPS) assembles the normal force as "
                                 "(kn delta/r - gamma_n v.d/r^2) d, 3.8 as F_n n: the same formula with different "
                                 "rounding, so a 2.x run and a 3.8 run differ in the last bits", "note"))
     diags.sort(key=lambda d: (d.line or 0, d.column or 0))

@@ -243,3 +243,100 @@ def test_liggghts_runs_translated_2x_deck_like_its_3x_twin(deck, tmp_path):
         rep = compare_dumps(twin_dir / name, work / name.removesuffix(".gz"), rtol=float(twin["tolerance"]))
         assert rep.ok, rep.table()
         assert rep.frames and len(rep.frames) == twin["frames"][name]
+
+
+# ---------------------------------------------------------------------------------------------
+# LAMMPS positional fix wall/gran (the contactModels tutorial's in.oldModels form)
+
+POS_PAIR = "pair_style gran/hertz/history 20000.0 NULL 50.0 NULL 0.4 1\n"
+
+
+def test_positional_walls_become_3x_walls_of_type_1():
+    deck = HEAD + POS_PAIR + ("fix\t\tzw all wall/gran 20000.0 NULL 50.0 NULL 0.4 1 zplane 0.0 0.05   # box\n"
+                              "fix cw all wall/gran 20000.0 NULL 50.0 NULL 0.4 1 zcylinder 0.009 shear z 0.1\n"
+                              "fix lo all wall/gran 20000.0 NULL 50.0 NULL 0.4 1 xplane NULL 0.07\n")
+    out, diags = translate_deck(deck, "in.t")
+    walls = out.splitlines()[-4:]
+    model = "wall/gran model hertz/stiffness tangential history primitive type 1"
+    assert walls == [f"fix\t\tzw all {model} zplane 0.0",
+                     f"fix zw_hi all {model} zplane 0.05   # box",
+                     f"fix cw all {model} zcylinder 0.009 0 0 shear z 0.1",
+                     f"fix lo all {model} xplane 0.07"]
+    assert any(d.line == 5 and "became two fixes, zw and zw_hi" in d.message for d in diags)
+    for text in walls:
+        cmd = _one_command(HEAD + text + "\n")
+        assert wall_from_fix(cmd, 2).contact == contact_from_pair_style(_one_command(HEAD + POS_PAIR))
+
+
+@pytest.mark.parametrize("walls,reason", [
+    ("fix zw all wall/gran 20000.0 NULL 50.0 NULL 0.5 1 zplane 0.0 NULL\n", "differ from the pair_style's"),
+    ("fix zw all wall/gran 20000.0 NULL 50.0 NULL 0.4 1 zplane 0.0 NULL wiggle z 0.01 1\n", "'wiggle'"),
+    ("fix zw all wall/gran 20000.0 NULL 50.0 NULL 0.4 1 zplane NULL NULL\n", "both walls are NULL"),
+])
+def test_positional_walls_that_cannot_map_exactly(walls, reason):
+    with pytest.raises(DeckError) as exc:
+        translate_deck(HEAD + POS_PAIR + walls, "in.t")
+    assert exc.value.diagnostics[0].line == 5 and reason in str(exc.value)
+
+
+def test_positional_wall_without_positional_pair_is_refused():
+    with pytest.raises(DeckError) as exc:
+        translate_deck(HEAD + "pair_style gran/hertz/history\n"
+                              "fix zw all wall/gran 2e4 NULL 50 NULL 0.4 1 zplane 0.0 NULL\n", "in.t")
+    assert exc.value.diagnostics[0].line == 5 and "type-pair tables" in str(exc.value)
+
+
+POS_DECK = """atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+region reg block -0.1 0.1 -0.1 0.1 -0.1 0.1 units box
+create_box 2 reg
+neighbor 0.002 bin
+neigh_modify delay 0 every 1 check yes
+""" + POS_PAIR + """pair_coeff * *
+timestep 1e-06
+create_atoms 1 single 0.0005 0 0.0052 units box
+create_atoms 2 single 0.001 0.0 0.016 units box
+set atom 1 diameter 0.01 density 2500 vx 0.3 vy -0.1 vz -0.5 omegax 10
+set atom 2 diameter 0.008 density 2000 vx -0.2 vz -0.3
+fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix zw all wall/gran 20000.0 NULL 50.0 NULL 0.4 1 zplane 0.0 0.05
+fix cw all wall/gran 20000.0 NULL 50.0 NULL 0.4 1 zcylinder 0.0058
+fix integr all nve/sphere
+thermo 1000
+thermo_style custom step atoms ke
+dump d all custom 100 dump.pw id type x y z vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz
+dump_modify d sort id format "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
+run 3000
+"""
+
+
+@pytest.mark.liggghts
+def test_liggghts_accepts_translated_positional_deck_and_pyliggghts_matches_it(tmp_path):
+    import io
+
+    import numpy as np
+
+    from pyliggghts.interp.interpreter import run_file
+    from pyliggghts.io.dump import read_dump
+
+    binary = shutil.which("liggghts")
+    if binary is None:
+        pytest.skip("liggghts not installed (apt-get install liggghts)")
+    new, _ = translate_deck(POS_DECK, "in.pw")
+    for side in ("l", "p"):
+        (tmp_path / side).mkdir()
+        (tmp_path / side / "in.pw").write_text(new)
+    proc = subprocess.run([binary, "-in", "in.pw"], cwd=tmp_path / "l", capture_output=True, text=True,
+                          errors="replace", timeout=300)
+    assert proc.returncode == 0 and "ERROR" not in proc.stdout, proc.stdout[-1500:]
+    run_file("in.pw", cwd=str(tmp_path / "p"), log_file=str(tmp_path / "p/log.liggghts"), screen=io.StringIO())
+    rep = compare_dumps(tmp_path / "l/dump.pw", tmp_path / "p/dump.pw", rtol=1e-12)
+    assert rep.ok and len(rep.frames) == 31, rep.table()
+    frames = read_dump(tmp_path / "l/dump.pw")
+    # the spheres really touch the floor (fz) and the cylinder mantle (fx) during the run
+    assert max(abs(f.column("fx")[0]) for f in frames) > 1e-3
+    assert max(float(np.max(f.column("fz"))) for f in frames) > 1e-2
