@@ -297,3 +297,14 @@ run 10
     assert rows == ["       0              0          1e-05 ", "      10         0.0001          1e-05 ",
                     "      10         0.0001          2e-05 ", "      20         0.0003          2e-05 ",
                     "     100         0.0019          2e-05 ", "     110         0.0021          2e-05 "]
+
+
+def test_lattice_create_atoms_positions_match_liggghts_write_data(tmp_path):
+    """fcc box (periodic faces counted once), bcc with origin in a sphere, sc outside a
+    y-cylinder: the data file LIGGGHTS 3.8 wrote, byte for byte after the header."""
+    shutil.copy(DATA / "in.lattice", tmp_path)
+    _, log, _ = run_in(tmp_path, (DATA / "in.lattice").read_text())
+    assert [line for line in log.splitlines() if line.startswith("Created ")][1:] == [
+        "Created 32 atoms", "Created 9 atoms", "Created 44 atoms"]
+    ours = (tmp_path / "data.lattice").read_text().split("\n", 1)[1]
+    assert ours == (DATA / "data.lattice").read_text().split("\n", 1)[1]
