@@ -308,3 +308,20 @@ def test_lattice_create_atoms_positions_match_liggghts_write_data(tmp_path):
         "Created 32 atoms", "Created 9 atoms", "Created 44 atoms"]
     ours = (tmp_path / "data.lattice").read_text().split("\n", 1)[1]
     assert ours == (DATA / "data.lattice").read_text().split("\n", 1)[1]
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs Debian's liggghts")
+def test_flow_control_and_lattice_decks_against_live_liggghts(tmp_path):
+    import subprocess
+
+    for name in ("in.e", "inc.e", "in.lattice"):
+        shutil.copy(DATA / name, tmp_path / name)
+    for deck in ("in.e", "in.lattice"):
+        theirs_dir = tmp_path / ("lg_" + deck)
+        theirs_dir.mkdir()
+        for name in ("in.e", "inc.e", "in.lattice"):
+            shutil.copy(DATA / name, theirs_dir / name)
+        subprocess.run(["liggghts", "-in", deck], cwd=theirs_dir, capture_output=True, timeout=120, check=True)
+        run_file(deck, cwd=str(tmp_path), screen=io.StringIO())
+        assert masked((tmp_path / "log.liggghts").read_text()) == masked((theirs_dir / "log.liggghts").read_text())
