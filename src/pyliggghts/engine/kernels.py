@@ -128,7 +128,7 @@ def normal_coefficients(normal_model, tangential_damping, kt_to_kn_user, viscous
     raise NotImplementedError("only callable from numba-compiled code")
 
 
-@overload(normal_coefficients, prefer_literal=True)
+@overload(normal_coefficients, prefer_literal=True, jit_options={"error_model": "numpy"})
 def _normal_coefficients(normal_model, tangential_damping, kt_to_kn_user, viscous, absolute_damping,
                          p, r_eff, m_eff, overlap, v_n):
     NORMAL = _literal(normal_model)
@@ -193,7 +193,7 @@ def contact_response(normal_model, tangential_model, cohesion_model, rolling_mod
     raise NotImplementedError("only callable from numba-compiled code")
 
 
-@overload(contact_response, prefer_literal=True)
+@overload(contact_response, prefer_literal=True, jit_options={"error_model": "numpy"})
 def _contact_response(normal_model, tangential_model, cohesion_model, rolling_model,
                       tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
                       tangential_reduce, torsion_torque, wall,
