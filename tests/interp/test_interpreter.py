@@ -325,3 +325,16 @@ def test_flow_control_and_lattice_decks_against_live_liggghts(tmp_path):
         subprocess.run(["liggghts", "-in", deck], cwd=theirs_dir, capture_output=True, timeout=120, check=True)
         run_file(deck, cwd=str(tmp_path), screen=io.StringIO())
         assert masked((tmp_path / "log.liggghts").read_text()) == masked((theirs_dir / "log.liggghts").read_text())
+
+
+def test_per_atom_values_in_equal_formulas_and_thermo_are_deck_errors(tmp_path):
+    deck = HEAD + """create_atoms 1 single 0.0 0.0 0.05
+compute r all property/atom radius
+variable bad equal c_r*2
+print "${bad}"
+"""
+    with pytest.raises(DeckError, match="Per-atom value in equal-style variable formula 'c_r\\*2'"):
+        run_in(tmp_path, deck)
+    deck = HEAD + "create_atoms 1 single 0.0 0.0 0.05\ncompute r all property/atom radius\nthermo_style custom step c_r\nrun 1\n"
+    with pytest.raises(DeckError, match="Thermo compute 'r' is per-atom"):
+        run_in(tmp_path, deck, engine_run=FakeEngine())

@@ -381,7 +381,6 @@ def _region(sim, word: Word) -> reg.Region:
 def _make_box(sim, lo, hi):
     sim.system.domain = Domain(np.array(lo, dtype=np.float64), np.array(hi, dtype=np.float64),
                                getattr(sim, "boundary", (("p", "p"),) * 3))
-    sim.system.state.__dict__  # state exists already (empty)
 
 
 @handler("create_box")
@@ -1082,6 +1081,9 @@ def thermo_row(sim) -> tuple:
                 if comp is None:
                     raise DeckError.at(sim.current_span, f"Could not find thermo compute ID '{base[2:]}'")
                 value, extensive = compute_scalar_or_vector(sim, comp, False)
+                if comp.style == "property/atom":
+                    raise DeckError.at(sim.current_span, f"Thermo compute '{base[2:]}' is per-atom; thermo needs a "
+                                                         "global value (reduce it with compute reduce)")
                 value = value if index is None else value[index - 1]
             else:
                 value = reference_value(sim, base, index, False)

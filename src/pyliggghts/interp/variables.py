@@ -495,4 +495,10 @@ class VariableStore:
 
 def evaluate_formula(text: str, store: VariableStore, env: Environment | None, per_atom: bool = False):
     """Value of a LAMMPS formula (float; float64[n] if per_atom and it reads atom data)."""
-    return _Parser(text, store, env, per_atom).parse()
+    value = _Parser(text, store, env, per_atom).parse()
+    if not per_atom and isinstance(value, np.ndarray):
+        if value.ndim == 0:
+            return float(value)
+        raise VariableError(f"Per-atom value in equal-style variable formula '{text}' "
+                            "(use an atom-style variable, or compute reduce)")
+    return value
