@@ -7,6 +7,11 @@ Data flow:  deck ──translate.translate_deck (if it has 2.x lines)──▶ 3
             ──new files that are dumps, matched by name (a `*` dump is one series)──▶
             compare.compare_dumps / compare_logs ──▶ tables, exit status.
 
+`--against DIR` takes the real program's outputs from DIR (e.g. the committed
+reference_outputs/<case>/) instead of running it, so the regression suite and a user without
+the binary use the same comparison; `--pyliggghts-deck translated` runs pyliggghts on the 3.8
+translation too (for decks whose old syntax pyliggghts does not read, e.g. LAMMPS walls).
+
 Exit status: 0 every comparison within tolerance; 1 a difference (or pyliggghts rejected or
 stopped on a deck LIGGGHTS ran, or a dump only one program wrote); 2 nothing to compare
 (no binary, unreadable deck, LIGGGHTS itself stopped with an ERROR).
@@ -185,9 +190,11 @@ def run_pyliggghts(folder: str, deck_name: str) -> str | None:
 
 
 def _pairs(dir_a: str, new_a: set, dir_b: str, new_b: set, patterns: list[str]):
-    """(label, path a, path b) for every dump both wrote; names only one side wrote."""
-    dumps_a = {n for n in new_a if _is_dump(os.path.join(dir_a, n))}
-    dumps_b = {n for n in new_b if _is_dump(os.path.join(dir_b, n))}
+    """(label, path a, path b) for every dump both wrote (`x` and `x.gz` are the same dump);
+    the names only one side wrote."""
+    gz_a = {n.removesuffix(".gz"): n for n in new_a if _is_dump(os.path.join(dir_a, n))}
+    gz_b = {n.removesuffix(".gz"): n for n in new_b if _is_dump(os.path.join(dir_b, n))}
+    dumps_a, dumps_b = set(gz_a), set(gz_b)
     pairs, only_a, only_b = [], [], []
     for pat in patterns:
         if "*" not in os.path.basename(pat):
@@ -201,22 +208,29 @@ def _pairs(dir_a: str, new_a: set, dir_b: str, new_b: set, patterns: list[str]):
             dumps_a -= ma
             dumps_b -= mb
     for name in sorted(dumps_a & dumps_b):
-        pairs.append((name, os.path.join(dir_a, name), os.path.join(dir_b, name)))
+        pairs.append((name, os.path.join(dir_a, gz_a[name]), os.path.join(dir_b, gz_b[name])))
     only_a += sorted(dumps_a - dumps_b)
     only_b += sorted(dumps_b - dumps_a)
     return pairs, only_a, only_b
 
 
 def regress(deck: str, *, liggghts: str | None = None, keep: str | None = None, rtol: float | None = None,
-            atol: float = 0.0, log_rtol: float = LOG_RTOL, timeout: float = 600.0,
-            out=None) -> RegressResult:
+            atol: float = 0.0, log_rtol: float = LOG_RTOL, timeout: float = 600.0, against: str | None = None,
+            pyliggghts_deck: str = "original", out=None) -> RegressResult:
     """Run `deck` in both programs and compare (see the module docstring).
 
+    against: a folder with LIGGGHTS outputs already made (e.g. reference_outputs/<case>): its
+    dumps and log.liggghts stand for the real program's, which is then not run.
+    pyliggghts_deck: "original" (the deck as written) or "translated" (the 3.8 text LIGGGHTS gets).
     LiggghtsNotFound without the binary, DeckError for a deck that cannot be read or translated,
     RegressError when LIGGGHTS itself stops. `out` (a stream) receives progress lines."""
     from pyliggghts.translate import translate_deck
 
-    binary = find_liggghts(liggghts)
+    if pyliggghts_deck not in ("original", "translated"):
+        raise ValueError(f"pyliggghts_deck must be 'original' or 'translated', not {pyliggghts_deck!r}")
+    if against is not None and not os.path.isdir(against):
+        raise RegressError(f"--against {against}: no such folder")
+    binary = find_liggghts(liggghts) if against is None else None
     shown, deck = deck, os.path.abspath(deck)
     text = read_text(deck)
     new_text, diags = translate_deck(text, deck)
@@ -227,12 +241,19 @@ def regress(deck: str, *, liggghts: str | None = None, keep: str | None = None, 
                            warnings=[d.render(caret=False) for d in diags if d.severity != "note"])
     dir_l, dir_p = os.path.join(scratch, "liggghts"), os.path.join(scratch, "pyliggghts")
     name = os.path.basename(deck)
-    for folder in (dir_l, dir_p):
+    folders = (dir_p,) if against is not None else (dir_l, dir_p)
+    for folder in folders:
         _prepare(os.path.dirname(deck), folder)
     if result.translated:
-        with open(os.path.join(dir_l, name), "w", encoding="utf-8", newline="") as fh:
-            fh.write(new_text)
-    before_l, before_p = _snapshot(dir_l), _snapshot(dir_p)
+        for folder in folders if pyliggghts_deck == "translated" else folders[:-1]:
+            with open(os.path.join(folder, name), "w", encoding="utf-8", newline="") as fh:
+                fh.write(new_text)
+    if against is not None:
+        dir_l = os.path.abspath(against)
+        before_l = {}
+    else:
+        before_l = _snapshot(dir_l)
+    before_p = _snapshot(dir_p)
 
     def say(msg):
         if out is not None:
@@ -240,11 +261,16 @@ def regress(deck: str, *, liggghts: str | None = None, keep: str | None = None, 
 
     for w in result.warnings:
         say(w)
-    say(f"LIGGGHTS:   {binary} -in {name}   in {dir_l}" + ("   (translated to 3.8 syntax)" if result.translated else ""))
-    t0 = time.perf_counter()
-    run_liggghts(binary, dir_l, name, timeout)
-    result.seconds["liggghts"] = round(time.perf_counter() - t0, 3)
-    say(f"pyliggghts: run_file {name}   in {dir_p}")
+    if against is None:
+        say(f"LIGGGHTS:   {binary} -in {name}   in {dir_l}"
+            + ("   (translated to 3.8 syntax)" if result.translated else ""))
+        t0 = time.perf_counter()
+        run_liggghts(binary, dir_l, name, timeout)
+        result.seconds["liggghts"] = round(time.perf_counter() - t0, 3)
+    else:
+        say(f"LIGGGHTS:   outputs already in {dir_l} (not run)")
+    say(f"pyliggghts: run_file {name}   in {dir_p}"
+        + ("   (translated to 3.8 syntax)" if result.translated and pyliggghts_deck == "translated" else ""))
     t0 = time.perf_counter()
     failure = run_pyliggghts(dir_p, name)
     result.seconds["pyliggghts"] = round(time.perf_counter() - t0, 3)
@@ -272,7 +298,7 @@ def regress(deck: str, *, liggghts: str | None = None, keep: str | None = None, 
         result.problems.append("log.liggghts was not written by " + ("LIGGGHTS" if not os.path.exists(log_l)
                                                                      else "pyliggghts"))
     if not keep and result.ok:
-        shutil.rmtree(scratch, ignore_errors=True)
+        shutil.rmtree(scratch, ignore_errors=True)  # never `against`: it lies outside scratch
     return result
 
 
@@ -305,6 +331,11 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--log-rtol", type=float, default=LOG_RTOL,
                     help=f"smallest tolerance for the thermo table, printed with 8 digits (default {LOG_RTOL:g})")
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds LIGGGHTS may run (default 600)")
+    ap.add_argument("--against", metavar="DIR",
+                    help="compare with LIGGGHTS outputs already in DIR (e.g. reference_outputs/<case>) "
+                         "instead of running LIGGGHTS")
+    ap.add_argument("--pyliggghts-deck", choices=("original", "translated"), default="original",
+                    help="which deck pyliggghts runs: the one given (default) or its 3.8 translation")
     ap.add_argument("--per-frame", action="store_true", help="print one line per frame in the tables")
     ap.add_argument("--json", metavar="FILE", help="also write the whole result as JSON to FILE")
     return ap
@@ -315,7 +346,8 @@ def regress_main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         result = regress(args.deck, liggghts=args.liggghts, keep=args.keep, rtol=args.rtol, atol=args.atol,
-                         log_rtol=args.log_rtol, timeout=args.timeout, out=sys.stdout)
+                         log_rtol=args.log_rtol, timeout=args.timeout, against=args.against,
+                         pyliggghts_deck=args.pyliggghts_deck, out=sys.stdout)
     except LiggghtsNotFound as exc:
         print(f"pyliggghts regress: {exc}", file=sys.stderr)
         return 2

@@ -175,3 +175,37 @@ def test_regress_live(case, capsys):
     ref = manifest.get("reference", case)
     frames = json.loads((ROOT / "reference_outputs" / ref / "case.json").read_text())["frames"]
     assert len(dumps[0].frames) == sum(frames.values())
+
+
+# ---------------------------------------------------------------------------------------------
+# --against: the committed references stand for the real program (no binary needed)
+
+@pytest.mark.parametrize("case,ref", [("wall_cdt_2x", "wall_cdt"), ("many_periodic", "many_periodic")])
+def test_against_committed_references_without_the_binary(case, ref, monkeypatch, tmp_path):
+    monkeypatch.setenv("PATH", str(tmp_path))
+    deck = next((ROOT / "inputs" / case).glob("in.*"))
+    res = regress(str(deck), against=str(ROOT / "reference_outputs" / ref))
+    assert res.ok, res.summary()
+    assert "liggghts" not in res.seconds
+    label, rep = res.comparisons[0]
+    manifest = json.loads((ROOT / "reference_outputs" / ref / "case.json").read_text())
+    assert label == "dump " + manifest["dumps"][0].removesuffix(".gz")     # x.gz matched with x
+    assert len(rep.frames) == manifest["frames"][manifest["dumps"][0]] and rep.max_norm() == 0.0
+
+
+def test_against_a_changed_reference_fails(tiny, tmp_path, capsys):
+    ref = tmp_path / "ref"
+    ref.mkdir()
+    shutil.copy(tiny["base"] / "dump.perturbed", ref / "dump.tiny")
+    shutil.copy(tiny["out"] / "log.liggghts", ref / "log.liggghts")
+    assert regress_main([str(tiny["deck"]), "--against", str(ref)]) == 1
+    assert "column vx: 1 values above tolerance, first at step 400" in capsys.readouterr().out
+    assert regress_main([str(tiny["deck"]), "--against", str(tmp_path / "missing")]) == 2
+    assert "no such folder" in capsys.readouterr().err
+
+
+def test_pyliggghts_can_run_the_translated_deck(tiny, tmp_path):
+    fake = _fake(tiny, "same3.sh", tiny["out"] / "dump.tiny")
+    res = regress(str(tiny["deck2x"]), liggghts=fake, keep=str(tmp_path / "k"), pyliggghts_deck="translated")
+    assert res.ok and res.translated
+    assert "pair_style gran model hertz tangential history\n" in (tmp_path / "k/pyliggghts/in.tiny").read_text()
