@@ -1,3 +1,31 @@
-"""pyliggghts: run LIGGGHTS granular (DEM) decks with a numba contact engine."""
+"""pyliggghts: run LIGGGHTS granular (DEM) decks with a numba contact engine.
+
+Public entry points (imported lazily, so `import pyliggghts` and `pyliggghts.check` never
+load numba):
+- `check(path)` → list of Diagnostic, what `pyliggghts --check` prints;
+- `Simulation`, `run_file` — run decks and inspect the state from Python;
+- `read_dump(path)`, `read_log(path)` — dump files / `*` series / `.gz`, and thermo tables.
+"""
 
 __version__ = "0.1.0"
+
+_LAZY = {
+    "check": ("pyliggghts.deck.check", "check"),
+    "Diagnostic": ("pyliggghts.deck.errors", "Diagnostic"),
+    "DeckError": ("pyliggghts.deck.errors", "DeckError"),
+    "Simulation": ("pyliggghts.interp.interpreter", "Simulation"),
+    "run_file": ("pyliggghts.interp.interpreter", "run_file"),
+    "read_dump": ("pyliggghts.io.dump", "read_dump"),
+    "read_log": ("pyliggghts.io.dump", "read_log"),
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        module, attr = _LAZY[name]
+        return getattr(importlib.import_module(module), attr)
+    raise AttributeError(f"module 'pyliggghts' has no attribute {name!r}")
