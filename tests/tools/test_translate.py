@@ -340,3 +340,37 @@ def test_liggghts_accepts_translated_positional_deck_and_pyliggghts_matches_it(t
     # the spheres really touch the floor (fz) and the cylinder mantle (fx) during the run
     assert max(abs(f.column("fx")[0]) for f in frames) > 1e-3
     assert max(float(np.max(f.column("fz"))) for f in frames) > 1e-2
+
+
+def _contact_laws(text: str) -> list:
+    """Every pair_style ContactSpec and wall/gran fix of a deck, in order."""
+    out = []
+    for line in read_deck("<t>", text=text):
+        words = line.text.split()
+        if words[0] == "pair_style":
+            out.append(contact_from_pair_style(parse_line(line)))
+        elif words[0] == "fix" and len(words) > 3 and words[3].startswith("wall/gran"):
+            out.append(wall_from_fix(parse_line(line), 2))
+    return out
+
+
+@pytest.mark.parametrize("deck", TWO_X, ids=[d.parent.name for d in TWO_X])
+def test_translated_2x_deck_has_the_same_contact_laws_and_passes_check(deck, tmp_path):
+    from pyliggghts.deck.check import analyse
+
+    text = deck.read_text()
+    new, diags = translate_deck(text, str(deck))
+    assert new != text and not any("gran/h" in ln.text for ln in read_deck("<t>", text=new))  # comments kept
+    laws = _contact_laws(text)
+    assert laws and _contact_laws(new) == laws
+    # only the rewritten lines (and inserted property lines) differ
+    old_lines, new_lines = text.splitlines(), new.splitlines()
+    inserted = [ln for ln in new_lines if ln.startswith(("# pyliggghts translate:", "fix pyl_"))]
+    assert len(new_lines) == len(old_lines) + len(inserted)
+    changed = [a for a in old_lines if a not in new_lines]
+    assert all(a.startswith(("pair_style", "fix wall")) for a in changed)
+    (tmp_path / deck.name).write_text(new)
+    for data in deck.parent.glob("data.*"):
+        shutil.copy(data, tmp_path)
+    report = analyse(str(tmp_path / deck.name), text=new)
+    assert report.ok, "\n".join(d.render() for d in report.diagnostics)
