@@ -60,7 +60,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def compare_main(argv=None) -> int:
     """`pyliggghts compare A B [--rtol R] [--atol A] [--json [FILE]] [--plot out.png]`."""
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # --help (0) or a usage error (2, message already printed)
+        return int(exc.code or 0)
     try:
         kinds = {detect_kind(p) for p in (args.a, args.b)} if args.kind == "auto" else {args.kind}
     except OSError as exc:

@@ -121,3 +121,51 @@ def plot_report(report: Report, out: str, *, floor: float = DEFAULT_FLOOR) -> st
     steps, series = difference_series(report)
     title = f"{report.kind}s: A = {_short_path(report.a)}  vs  B = {_short_path(report.b)}"
     return plot_series(steps, series, out, title=title, rtol=report.rtol or None, floor=floor)
+
+
+# ---------------------------------------------------------------------------------------------
+# command line: `pyliggghts plot A B [-o out.png]` (compare without the table, plot only)
+
+def build_parser():
+    import argparse
+
+    ap = argparse.ArgumentParser(
+        prog="pyliggghts plot",
+        description="Plot the largest normalised difference per quantity against the timestep for two "
+                    "dumps (or two 'dump.*' series, or two logs), on a log scale. The same comparison as "
+                    "'pyliggghts compare A B --plot OUT' without the table.",
+        epilog="exit status: 0 plot written, 2 unreadable input or matplotlib missing "
+               f"({INSTALL_HINT})")
+    ap.add_argument("a", help="first dump / series (quote the '*') / log")
+    ap.add_argument("b", help="second dump / series / log")
+    ap.add_argument("-o", "--output", default="differences.png", metavar="OUT.png",
+                    help="image file to write (default differences.png)")
+    ap.add_argument("--rtol", type=float, default=None, help="tolerance line to draw (default as compare)")
+    ap.add_argument("--kind", choices=("auto", "dump", "log"), default="auto", help="what the files are")
+    return ap
+
+
+def plot_main(argv=None) -> int:
+    """`pyliggghts plot A B [-o out.png]`: 0 when the plot is written, 2 otherwise."""
+    import sys
+
+    from pyliggghts.compare_cli import compare_main
+
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    try:
+        _matplotlib()
+    except PlotUnavailable as exc:
+        print(f"pyliggghts plot: {exc}", file=sys.stderr)
+        return 2
+    import io
+    from contextlib import redirect_stdout
+
+    argv2 = [args.a, args.b, "--plot", args.output, "--kind", args.kind]
+    if args.rtol is not None:
+        argv2 += ["--rtol", str(args.rtol)]
+    with redirect_stdout(io.StringIO()):   # the table is compare's job
+        rc = compare_main(argv2)
+    return 0 if rc in (0, 1) else rc

@@ -343,7 +343,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def regress_main(argv=None) -> int:
     """`pyliggghts regress in.deck [--liggghts PATH] [--keep DIR] [--rtol R]`: the exit status."""
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # --help (0) or a usage error (2, message already printed)
+        return int(exc.code or 0)
     try:
         result = regress(args.deck, liggghts=args.liggghts, keep=args.keep, rtol=args.rtol, atol=args.atol,
                          log_rtol=args.log_rtol, timeout=args.timeout, against=args.against,

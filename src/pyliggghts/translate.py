@@ -204,10 +204,9 @@ def _rewrite_pair(line: LogicalLine, toks: list[_Tok], diags: list, ctx: "_Conte
 
 def _positional_pair(line, toks, spec, diags, ctx: "_Context", inserted: list[str]) -> list[str]:
     """3.8 words for a LAMMPS positional pair_style, and the property lines it needs."""
-    problems_cmd = _command(line, toks)
     from pyliggghts.config.validate import positional_properties
 
-    implied = positional_properties(problems_cmd)
+    implied = positional_properties(_command(line, toks))
     if ctx.n_types is None:
         raise DeckError.at(line.span_at(toks[1].start, toks[1].end),
                            "cannot translate the LAMMPS positional form: the number of atom types is not "
@@ -587,7 +586,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def translate_main(argv=None) -> int:
     """`pyliggghts translate in.deck [-o out]`: the exit status (0 ok, 2 bad input)."""
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # --help (0) or a usage error (2, message already printed)
+        return int(exc.code or 0)
     try:
         text = read_text(args.deck)
         new, diags = translate_deck(text, args.deck)

@@ -177,7 +177,19 @@ def test_plot_without_matplotlib_says_how_to_install_it(tmp_path, capsys, monkey
 
 
 def test_help_names_the_subcommand(capsys):
-    with pytest.raises(SystemExit) as exc:
-        compare_main(["--help"])
-    assert exc.value.code == 0
+    assert compare_main(["--help"]) == 0
     assert capsys.readouterr().out.startswith("usage: pyliggghts compare")
+
+
+def test_plot_subcommand_writes_the_image_whatever_the_differences(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    from pyliggghts.plot import plot_main
+
+    frames = [(s, atoms(s)) for s in STEPS]
+    frames[3][1][2][4] = 0.5                     # a large difference: still exit 0, the plot is the product
+    a, b = write(tmp_path / "a"), write(tmp_path / "b", frames)
+    out = tmp_path / "x.png"
+    assert plot_main([a, b, "-o", str(out)]) == 0
+    assert out.read_bytes()[:4] == b"\x89PNG"
+    assert plot_main([a, str(tmp_path / "missing"), "-o", str(out)]) == 2
+    assert plot_main(["--help"]) == 0

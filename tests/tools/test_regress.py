@@ -146,9 +146,7 @@ def test_liggghts_error_and_extra_dump(tiny, capsys):
 
 
 def test_help_names_the_subcommand(capsys):
-    with pytest.raises(SystemExit) as exc:
-        regress_main(["--help"])
-    assert exc.value.code == 0
+    assert regress_main(["--help"]) == 0
     out = capsys.readouterr().out
     assert out.startswith("usage: pyliggghts regress") and "apt-get install liggghts" in out
 
