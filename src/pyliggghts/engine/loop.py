@@ -530,7 +530,8 @@ def _compute_forces(system: System, eng: _Engine, plan: _FixPlan, *, update_hist
     dt = system.dt
     if eng.pair_kernel is not None:
         t0 = time.perf_counter()
-        # the flag means "overlapping in the latest force computation"
+        # the flag means "overlapping in the latest force computation" (as LAMMPS/LIGGGHTS clear
+        # it for non-touching pairs); only flagged pairs are saved at the next rebuild
         eng.touch[:] = 0
         eng.pair_kernel.compute(a["x"][:ntotal], a["v"][:ntotal], a["omega"][:ntotal],
                                 a["radius"][:ntotal], a["rmass"][:ntotal], a["type"][:ntotal],
