@@ -184,6 +184,12 @@ def run_pyliggghts(folder: str, deck_name: str) -> str | None:
         return f"pyliggghts rejected the deck:\n{exc}"
     except RunError as exc:
         return f"pyliggghts stopped: {exc}"
+    except Exception as exc:  # an internal error is a failed regression, reported, not a traceback
+        import traceback
+
+        screen.write(traceback.format_exc())
+        return (f"pyliggghts failed with an internal error ({type(exc).__name__}: {exc}); the traceback "
+                f"is in {os.path.join(folder, 'screen.pyliggghts')}")
     finally:
         with open(os.path.join(folder, "screen.pyliggghts"), "w", encoding="utf-8") as fh:
             fh.write(screen.getvalue())

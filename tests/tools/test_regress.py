@@ -207,3 +207,18 @@ def test_pyliggghts_can_run_the_translated_deck(tiny, tmp_path):
     res = regress(str(tiny["deck2x"]), liggghts=fake, keep=str(tmp_path / "k"), pyliggghts_deck="translated")
     assert res.ok and res.translated
     assert "pair_style gran model hertz tangential history\n" in (tmp_path / "k/pyliggghts/in.tiny").read_text()
+
+
+def test_an_internal_pyliggghts_error_is_a_reported_failure(tiny, monkeypatch, tmp_path, capsys):
+    import pyliggghts.interp.interpreter as interpreter
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("simulated bug")
+
+    monkeypatch.setattr(interpreter, "run_file", broken)
+    fake = _fake(tiny, "same4.sh", tiny["out"] / "dump.tiny")
+    assert regress_main([str(tiny["deck"]), "--liggghts", fake, "--keep", str(tmp_path / "k")]) == 1
+    out = capsys.readouterr().out
+    assert "internal error (ZeroDivisionError: simulated bug)" in out
+    assert "dumps written only by LIGGGHTS: dump.tiny" in out
+    assert "simulated bug" in (tmp_path / "k/pyliggghts/screen.pyliggghts").read_text()
