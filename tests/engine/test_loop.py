@@ -230,3 +230,46 @@ def test_frictionless_elastic_gas_in_a_periodic_box_conserves_energy():
     assert system.state.n == n
     # wrapped only at reneighbouring: every stored coordinate within skin/2 of the box
     assert (np.abs(system.state.x) <= 0.025 + 0.0005).all()
+
+
+class _GrowRadius:
+    """A stand-in for the interpreter's `fix adapt`: radius += dr at setup and every step."""
+
+    def __init__(self, dr, varies_radius=True):
+        self.dr = dr
+        self.varies_radius = varies_radius
+        self.calls = []
+
+    def pre_force(self, system, step, setup):
+        self.calls.append((step, setup))
+        system.state.radius[:] += self.dr
+
+
+def test_pre_force_fixes_and_the_radius_aware_rebuild_trigger():
+    x = [[0.0, 0.0, 0.0], [0.0125, 0.0, 0.0]]  # 4.5 mm gap, nothing moves
+    for aware in (True, False):
+        system = make_system(x, 0.004, skin=0.001, integrate=False, sort_every=0)
+        grow = _GrowRadius(1e-4, varies_radius=aware)
+        system.fixes.append(grow)
+        builds = []
+        stats = loop.run(system, 30, on_step=lambda s: builds.append(system.engine["loop"].ago))
+        assert grow.calls == [(0, True)] + [(k, False) for k in range(1, 31)]
+        if aware:
+            # the rule of spec §17.2 by hand: δ² = 0.25·skin·skin, δ = √δ²; radii at a build are
+            # those before that step's growth
+            deltasq = 0.25 * 0.001 * 0.001
+            delta = math.sqrt(deltasq)
+            r, rhold, ago, expected = 0.004 + 1e-4, 0.004, 0, [0]
+            for _ in range(30):
+                ago += 1
+                d = r - rhold
+                if d * d > deltasq or 0.0 > deltasq - 2.0 * d * delta + d * d:
+                    rhold, ago = r, 0
+                expected.append(ago)
+                r += 1e-4
+            assert builds == expected
+            assert stats.neighbor_builds == expected.count(0) - 1 >= 4
+            assert np.abs(system.state.f).max() > 0.0
+        else:
+            assert stats.neighbor_builds == 0
+            assert np.abs(system.state.f).max() == 0.0  # the stale list never sees the contact

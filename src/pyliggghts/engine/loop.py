@@ -16,6 +16,11 @@ Step n:
     viscous) → final_integrate → on_step(n).
 So the dump at step n holds x(n), v(n) and the forces computed from x(n) and v(n − ½).
 
+Fixes with a `pre_force(system, step, setup)` method (e.g. an interpreter's `fix adapt`) are
+called after the neighbour build of the setup (setup=True) and after the neighbour decision of
+every step, before the forces; one with `varies_radius = True` switches on the radius-aware
+rebuild trigger of spec §17.2.
+
 Insertion fixes (objects with `maybe_insert(step, state, domain)`, e.g. insert.InsertPack) get
 `setup(domain, step)` at every setup and `maybe_insert` on every rebuild step; their INFO lines
 go to `system.engine["on_message"](line)` when the interpreter sets it, else are collected in
@@ -39,10 +44,10 @@ from pyliggghts.engine import fixes as fx
 from pyliggghts.engine.history import empty_store, restore_pair_history, save_pair_history
 from pyliggghts.engine.integrate import inertia_factor, nve_sphere_final, nve_sphere_initial
 from pyliggghts.engine.neighbor import (build_half_list, make_stencil, max_displacement_exceeds,
-                                        neighbor_bin_grid, neighbor_cutoff)
+                                        neighbor_bin_grid, neighbor_cutoff, radius_aware_exceeds)
 from pyliggghts.engine.periodic import fill_ghosts, find_ghosts, update_ghosts, wrap_positions
 from pyliggghts.engine.sort import lost_atom_order, spatial_sort_order
-from pyliggghts.engine.system import (FreezeFix, GravityFix, InertFix, NveSphereFix, System,
+from pyliggghts.engine.system import (FreezeFix, GravityFix, NveSphereFix, System,
                                       ViscousFix, WallGranFix, WallReflectFix)
 
 # LAMMPS's shrink-wrap margin: a fraction of the initial box length on each side
@@ -128,6 +133,7 @@ class _Engine:
     ghost_shift: np.ndarray = field(default_factory=lambda: np.empty((0, 3), np.int64))
     frozen: np.ndarray = field(default_factory=lambda: np.empty(0, np.uint8))
     xhold: np.ndarray | None = None
+    rhold: np.ndarray | None = None  # radii at the last build (radius-aware trigger)
     box_hold: tuple | None = None
     ago: int = 0
     nextsort: int = 0
@@ -215,7 +221,12 @@ def run(system: System, nsteps: int, *, pre: bool = True,
                 deltasq = triggersq
                 if boxcheck:
                     deltasq = _box_trigger_sq(system, eng)
-                rebuild = bool(max_displacement_exceeds(a["x"], eng.xhold, n, deltasq))
+                if plan.varies_radius:
+                    delta = math.sqrt(deltasq) if not boxcheck else _box_trigger_delta(system, eng)
+                    rebuild = bool(radius_aware_exceeds(a["x"], eng.xhold, a["radius"], eng.rhold, n,
+                                                        delta, deltasq))
+                else:
+                    rebuild = bool(max_displacement_exceeds(a["x"], eng.xhold, n, deltasq))
                 if rebuild and eng.ago == max(nb.every, nb.delay):
                     eng.dangerous += 1
         timings["neigh"] += time.perf_counter() - t0
@@ -227,6 +238,7 @@ def run(system: System, nsteps: int, *, pre: bool = True,
             t0 = time.perf_counter()
             _refresh_ghosts(system, eng, full=False)
             timings["comm"] += time.perf_counter() - t0
+        _pre_force(system, eng, plan, step, setup=False)
         _compute_forces(system, eng, plan, update_history=True, timings=timings)
         n = st.n
         a = st.arrays
@@ -244,6 +256,9 @@ def run(system: System, nsteps: int, *, pre: bool = True,
 
 # ---- fixes ------------------------------------------------------------------------------
 
+_ENGINE_FIXES = (NveSphereFix, WallReflectFix, GravityFix, WallGranFix, FreezeFix, ViscousFix)
+
+
 class _FixPlan:
     """The deck's fixes sorted into integrate / post-integrate / post-force calls."""
 
@@ -253,11 +268,17 @@ class _FixPlan:
         self.post_force: list[tuple] = []  # (kind, fix, extra)
         self.freeze_bits: list[int] = []
         self.inserters: list[Any] = []  # insertion fixes, in deck order
+        self.pre_force: list[Any] = []  # fixes acting before the forces (fix adapt), deck order
+        self.varies_radius = False
         for fix in system.fixes:
+            if hasattr(fix, "pre_force"):
+                self.pre_force.append(fix)
+                self.varies_radius |= bool(getattr(fix, "varies_radius", False))
             if hasattr(fix, "maybe_insert"):
                 self.inserters.append(fix)
-                continue
-            bit = np.int32(1 << system.group_bit(fix.group)) if not isinstance(fix, InertFix) else None
+            if not isinstance(fix, _ENGINE_FIXES):
+                continue  # InertFix and fixes of other modules (output, ...) do nothing here
+            bit = np.int32(1 << system.group_bit(fix.group))
             if isinstance(fix, NveSphereFix):
                 self.integrate.append(bit)
             elif isinstance(fix, WallReflectFix):
@@ -272,7 +293,6 @@ class _FixPlan:
                 self.post_force.append(("freeze", fix, bit))
             elif isinstance(fix, ViscousFix):
                 self.post_force.append(("viscous", fix, (bit, float(fix.gamma))))
-            # InertFix and fixes of other modules (insertion, output) do nothing here
 
     def refresh_groups(self, system: System, eng: _Engine) -> None:
         mask = system.state.mask
@@ -337,6 +357,7 @@ def _setup(system: System, eng: _Engine, plan: _FixPlan, stats: RunStats) -> Non
     _reneighbor(system, eng, stats, setup=True)
     eng.builds = eng.dangerous = 0
     plan.refresh_groups(system, eng)
+    _pre_force(system, eng, plan, system.step, setup=True)
     _compute_forces(system, eng, plan, update_history=False, timings=stats.timings)
     _check_forces(system, eng, system.step)
 
@@ -456,6 +477,7 @@ def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, i
                          eng.store[0], eng.store[1], history, touch)
     eng.first, eng.neighbors, eng.history, eng.touch = first, neighbors, history, touch
     eng.xhold = np.array(a["x"][:n])
+    eng.rhold = np.array(a["radius"][:n])
     eng.box_hold = (lo.copy(), hi.copy())
     eng.ago = 0
     stats.timings["neigh"] += time.perf_counter() - t2
@@ -490,13 +512,26 @@ def _shrink_wrap(system: System, eng: _Engine) -> None:
 
 def _box_trigger_sq(system: System, eng: _Engine) -> float:
     """Trigger² when the box can change: δ = 0.5·(skin − (|Δlo| + |Δhi|)) since the last build."""
+    delta = _box_trigger_delta(system, eng)
+    return delta * delta
+
+
+def _box_trigger_delta(system: System, eng: _Engine) -> float:
     lo_hold, hi_hold = eng.box_hold
     dlo = np.asarray(system.domain.lo, float) - lo_hold
     dhi = np.asarray(system.domain.hi, float) - hi_hold
     d1 = math.sqrt(dlo[0] * dlo[0] + dlo[1] * dlo[1] + dlo[2] * dlo[2])
     d2 = math.sqrt(dhi[0] * dhi[0] + dhi[1] * dhi[1] + dhi[2] * dhi[2])
-    delta = 0.5 * (system.neighbor.skin - (d1 + d2))
-    return delta * delta
+    return 0.5 * (system.neighbor.skin - (d1 + d2))
+
+
+def _pre_force(system: System, eng: _Engine, plan: _FixPlan, step: int, *, setup: bool) -> None:
+    """Fixes acting between the neighbour decision and the forces; ghosts take their changes."""
+    if not plan.pre_force:
+        return
+    for fix in plan.pre_force:
+        fix.pre_force(system, step, setup)
+    _refresh_ghosts(system, eng, full=True)
 
 
 def _refresh_ghosts(system: System, eng: _Engine, *, full: bool) -> None:

@@ -212,6 +212,22 @@ def max_displacement_exceeds(x, xhold, n, trigger_sq):
 
 
 @njit(cache=True, error_model="numpy")
+def radius_aware_exceeds(x, xhold, radius, rhold, n, delta, deltasq):
+    """Rebuild check when a fix varies radii (spec §17.2): with Δr = R − R_at_last_build,
+    rebuild if Δr² > δ² or (Δx·Δx + Δy·Δy) + Δz·Δz > (δ² − (2·Δr)·δ) + Δr² (|Δx| > δ − Δr)."""
+    for i in range(n):
+        dr = radius[i] - rhold[i]
+        if dr * dr > deltasq:
+            return True
+        dx = x[i, 0] - xhold[i, 0]
+        dy = x[i, 1] - xhold[i, 1]
+        dz = x[i, 2] - xhold[i, 2]
+        if dx * dx + dy * dy + dz * dz > deltasq - 2.0 * dr * delta + dr * dr:
+            return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
 def brute_force_pairs(x, radius, nlocal, ntotal, skin):
     """All (i, j > i) with r² ≤ ((R_i + R_j) + skin)², i owned: a test oracle, O(N²)."""
     out = np.empty((max(16, nlocal * 8), 2), np.int64)
