@@ -15,7 +15,8 @@ a number is an infinite difference. Atoms or frames present in only one input ar
 make the comparison fail.
 
 Logs: thermo runs are matched by position, rows by the `Step` value (by row index if there is
-no Step column), columns by name.
+no Step column), columns by name; the counters printed after each run (steps, atoms, neighbour
+list builds, dangerous builds) must be equal where both logs print them.
 """
 
 from __future__ import annotations
@@ -78,6 +79,9 @@ class Report:
     frames_only_in_b: list = field(default_factory=list)
     columns_only_in_a: list = field(default_factory=list)
     columns_only_in_b: list = field(default_factory=list)
+    # logs: (run, counter, value in a, value in b) for run counters that differ (steps, atoms,
+    # neighbor_builds, dangerous_builds), compared where both logs print them
+    summary_mismatches: list = field(default_factory=list)
     scale_rule: str = SCALE_RULE
 
     @property
@@ -108,7 +112,8 @@ class Report:
     @property
     def ok(self) -> bool:
         return (bool(self.frames) and self.first_bad_frame is None and not self.frames_only_in_a
-                and not self.frames_only_in_b and not self.columns_only_in_a and not self.columns_only_in_b)
+                and not self.frames_only_in_b and not self.columns_only_in_a and not self.columns_only_in_b
+                and not self.summary_mismatches)
 
     def max_norm(self) -> float:
         return max((c.max_norm for c in self.columns), default=0.0)
@@ -135,6 +140,8 @@ class Report:
             what = "atoms" if self.kind == "dump" else "rows"
             out.append(f"{len(miss)} {what} missing, first: step {miss[0][0]} id {miss[0][1]} not in "
                        f"{miss[0][2].upper()}")
+        for run, key, va, vb in self.summary_mismatches:
+            out.append(f"run {run}: {key.replace('_', ' ')} {va} in A, {vb} in B")
         if self.columns_only_in_a or self.columns_only_in_b:
             out.append(f"columns differ: only in A {self.columns_only_in_a}, only in B {self.columns_only_in_b}")
         return out
@@ -369,5 +376,7 @@ def compare_logs(a, b, rtol: float = 1e-12, atol: float = 0.0, columns=None) -> 
         cols = {c: (x.columns.index(c), y.columns.index(c)) for c in wanted if c in x.columns and c in y.columns}
         rep.frames.append(_compare_tables(f"run {k + 1}", k + 1, keys(x), x.rows, keys(y), y.rows, cols,
                                           rtol, atol, acc))
+        sa, sb = getattr(x, "summary", {}) or {}, getattr(y, "summary", {}) or {}
+        rep.summary_mismatches += [(k + 1, key, sa[key], sb[key]) for key in sa if key in sb and sa[key] != sb[key]]
     rep.columns = [acc[c].stats() for c in wanted]
     return rep

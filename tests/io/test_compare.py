@@ -138,3 +138,14 @@ def test_compare_logs_thermo_tables():
 def test_compare_logs_of_the_real_program():
     log = REFS / "many_periodic" / "log.liggghts"
     assert compare_logs(log, log).ok
+
+
+def test_compare_logs_checks_the_run_counters(tmp_path):
+    """Neighbour-build counts after each run are compared exactly (a rebuild-trigger check)."""
+    ref = (REFS / "two_runs_pre_no" / "log.liggghts").read_text()
+    ours = tmp_path / "log.liggghts"
+    ours.write_text(ref.replace("Neighbor list builds = 1", "Neighbor list builds = 3"))
+    r = compare_logs(REFS / "two_runs_pre_no" / "log.liggghts", ours)
+    assert r.max_norm() == 0.0 and not r.ok
+    assert r.summary_mismatches == [(2, "neighbor_builds", 1, 3)]
+    assert "run 2: neighbor builds 1 in A, 3 in B" in r.table()

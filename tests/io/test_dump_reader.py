@@ -113,6 +113,8 @@ def test_read_log_of_the_real_program_two_runs():
     assert runs[1].column("Step").tolist() == [1300, 2000, 3000, 4000]
     assert runs[1].column("KinEng")[0] == 0.00015787479
     assert runs[0].column("KinEng")[-1] == runs[1].column("KinEng")[0]
+    assert runs[0].summary == {"steps": 1300, "atoms": 2, "neighbor_builds": 0, "dangerous_builds": 0}
+    assert runs[1].summary["neighbor_builds"] == 1
 
 
 def test_read_log_counts_lost_atoms_and_skips_warnings(tmp_path):

@@ -16,7 +16,7 @@ import glob
 import gzip
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -173,11 +173,14 @@ def _read_one(path: str) -> list[DumpFrame]:
 @dataclass(frozen=True)
 class ThermoRun:
     """The thermo table of one `run`: columns as printed (`Step`, `Atoms`, `KinEng`, ...),
-    rows: float64[n_rows, n_columns], line: 1-based line of the header in the log."""
+    rows: float64[n_rows, n_columns], line: 1-based line of the header in the log;
+    summary: the counters printed after the run, where present: `steps` and `atoms` (from
+    `Loop time of ... for N steps with A atoms`), `neighbor_builds`, `dangerous_builds`."""
 
     columns: tuple
     rows: np.ndarray
     line: int = 0
+    summary: dict = field(default_factory=dict)
 
     def column(self, name: str) -> np.ndarray:
         return self.rows[:, self.columns.index(name)]
@@ -189,6 +192,28 @@ def _is_number(word: str) -> bool:
         return True
     except ValueError:
         return False
+
+
+_LOOP = re.compile(r"^Loop time of \S+ on \d+ procs(?: \(.*?\))? for (\d+) steps with (\d+) atoms")
+_COUNTERS = {"Neighbor list builds": "neighbor_builds", "Dangerous builds": "dangerous_builds"}
+
+
+def _run_summary(lines: list[str], j: int) -> dict:
+    """Counters of the run whose table ended at line j (stops at the next run's output)."""
+    out = {}
+    for line in lines[j: j + 80]:
+        m = _LOOP.match(line)
+        if m:
+            if "steps" in out:
+                break
+            out.update(steps=int(m.group(1)), atoms=int(m.group(2)))
+            continue
+        key, _, value = line.partition(" = ")
+        if key in _COUNTERS and value.strip().lstrip("-").isdigit():
+            out[_COUNTERS[key]] = int(value)
+            if key == "Dangerous builds":
+                break
+    return out
 
 
 def read_log(path) -> list[ThermoRun]:
@@ -213,7 +238,8 @@ def read_log(path) -> list[ThermoRun]:
                                                            and not lines[j].startswith(" ")):
                     break
                 j += 1
-            runs.append(ThermoRun(tuple(head), np.array(rows, dtype=np.float64).reshape(-1, len(head)), k + 1))
+            runs.append(ThermoRun(tuple(head), np.array(rows, dtype=np.float64).reshape(-1, len(head)), k + 1,
+                                  _run_summary(lines, j)))
             k = j
         else:
             k += 1
