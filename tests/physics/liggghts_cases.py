@@ -301,7 +301,7 @@ CASES["cylinder_inside"] = Case(
     walls=[("model hertz tangential history rolling_friction epsd2", "zcylinder 0.02 0.0 0.0", "", 2)],
     gravity=(9.81, (0.0, 0.3, -1.0)), steps=4000)
 CASES["cylinder_outside_y"] = Case(
-    "cylinder_outside_y", [wall_atom(x=(0.01, 0.0, 0.003), v=(-0.5, 0.05, -0.1))],
+    "cylinder_outside_y", [wall_atom(x=(0.0075, 0.0, 0.003), v=(-0.5, 0.05, -0.1))],
     pair="model hertz tangential history",
     walls=[("model hooke tangential history cohesion sjkr", "ycylinder 0.002 0.001 0.0", "", 2)], steps=4000)
 CASES["wall_initial_overlap_epsd"] = Case(
@@ -318,6 +318,12 @@ CASES["cylinder_shear_axis"] = Case(
     pair="model hertz tangential history",
     walls=[("model hertz tangential history rolling_friction cdt", "zcylinder 0.02 0.0 0.0", "shear z 0.3", 2)],
     steps=3000)
+CASES["cylinder_on_axis_then_plane"] = Case(  # §10 degenerate on-axis "contact", then a floor
+    "cylinder_on_axis_then_plane", [wall_atom(x=(0.0, 0.0, 0.0052), v=(0.0, 0.0, -0.2), omega=(0.0, 0.0, 5.0))],
+    pair="model hertz tangential history",
+    walls=[("model hertz tangential history rolling_friction epsd2", "zcylinder 0.02 0.0 0.0", "", 2),
+           ("model hertz tangential history", "zplane 0.0", "", 2)],
+    gravity=(9.81, (0.0, 0.0, -1.0)), steps=3000)
 CASES["wall_hooke_viscous"] = Case(
     "wall_hooke_viscous", [wall_atom()], pair="model hertz tangential history",
     walls=[("model hooke tangential history", "zplane 0.0", "viscous on ktToKnUser on", 2)],
