@@ -271,6 +271,9 @@ def two_body_cases() -> list[Deck]:
              mats=[f"fix m{k} all property/global {n} peratomtypepair 2 {v} {v} {v} {v}" for k, (n, v) in
                    enumerate([("kn", "20000.0"), ("kt", "10000.0"), ("gamman", "500.0"), ("gammat", "250.0"),
                               ("coefficientFriction", "0.5")], start=1)]),
+        Deck("hooke_stiffness_no_history", "hooke/stiffness + tangential no_history",
+             pair="pair_style gran model hooke/stiffness tangential no_history", mats=STIFF_MATS,
+             atoms=OBLIQUE, runs=["run 4000"]),
         Deck("hooke_stiffness_absdamp", "hooke/stiffness + history, absolute_damping on (gamman_abs, gammat_abs)",
              pair="pair_style gran model hooke/stiffness tangential history absolute_damping on",
              mats=STIFF_ABS_MATS, atoms=OBLIQUE, runs=["run 4000"]),
@@ -480,6 +483,9 @@ def legacy_cases(by_name: dict[str, Deck]) -> list[Deck]:
         twin("hertz_oblique_history", "pair_style gran/hertz/history rolling_friction off cohesion off "
              "tangential_damping on absolute_damping off"),
         twin("hertz_sjkr", "pair_style gran/hertz/history cohesion sjkr"),
+        twin("hooke_stiffness_no_history", "pair_style gran/hooke/stiffness"),
+        twin("hooke_history", "pair_style gran/hooke/history viscous off tangential_damping on",
+             name="hooke_history_viscous_off_2x"),
         twin("hertz_sjkr2", "pair_style gran/hertz/history cohesion sjkr2"),
         twin("hertz_epsd", "pair_style gran/hertz/history rolling_friction epsd"),
         twin("wall_sjkr", "pair_style gran/hertz/history cohesion sjkr",
