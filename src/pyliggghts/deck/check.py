@@ -97,6 +97,7 @@ LIGGGHTS_STYLES: dict[str, frozenset[str]] = {
 REGION_STYLES = frozenset("block cone cylinder intersect mesh/tet plane prism sphere union wedge".split())
 UNITS = ("lj", "real", "metal", "si", "cgs", "electron", "micro", "nano")
 GRANULAR_UNITS = ("si", "cgs", "lj")
+DEFAULT_SKIN = {"lj": 0.3, "si": 0.001, "cgs": 0.1}  # neighbor's default skin per units
 DEFAULT_DT = {"lj": 0.005, "real": 1.0, "metal": 0.001, "si": 1e-8, "cgs": 1e-8, "electron": 0.001,
               "micro": 2.0, "nano": 0.00045}
 
@@ -317,6 +318,9 @@ class Checker:
         self.soft = self.hard = False
         self.dt: float | None = None
         self.neigh_delay, self.neigh_every = 10, 1  # LIGGGHTS defaults
+        self.skin: float | None = None  # `neighbor SKIN bin`; None = the units' default
+        self.max_speed: float | None = None  # largest |v| given by `set ... vx vy vz`
+        self.single_types: list[int | None] = []  # atom type of each `create_atoms T single`, by id
         self.neigh_span: SourceSpan | None = None
         self.templates: dict[str, Template] = {}
         self.sizes: list[Template] = []
@@ -497,6 +501,11 @@ class Checker:
         except DeckError as exc:
             self.table = None
             self.absorb(exc)
+            return
+        found = self.advice()
+        if found is not None:  # dt above 20 % of the Rayleigh time, Hertz time, skin: warnings at `run`
+            for message in found[0].warnings():
+                self.add(Diagnostic(cmd.span, message, "warning"))
 
     # ---- summary ----------------------------------------------------------------------
     def summarise(self) -> list[str]:
@@ -515,28 +524,49 @@ class Checker:
             deck_names = {p.field: p.name for p in PROPERTIES.values()}
             for name, array in self.table.values.items():
                 lines.append(f"  {deck_names.get(name, name):34s} {_show(array)}")
+        found = self.advice()
+        if found is not None and found[0].hertz_time is not None:
+            a = found[0]
+            line = (f"Hertz time {a.hertz_time:.4g}{a.unit} at impact speed {a.impact_speed:.3g} "
+                    f"(dt = {100.0 * a.hertz_fraction:.3g} %)")
+            if a.skin_ratio is not None:
+                line += f"; half skin / distance moved between rebuild checks = {a.skin_ratio:.3g}"
+            lines.append(line)
         rayleigh = self.rayleigh()
         if rayleigh:
             lines.append(rayleigh)
         return lines
 
-    def rayleigh(self) -> str | None:
-        """dt as a fraction of the Rayleigh time of the smallest particle (when known)."""
+    def advice(self):
+        """advisor.Advice for the sizes, templates and speeds known so far (None if no table)."""
+        from pyliggghts.advisor import advise
+
         table = self.table
         sizes = list(self.sizes) + list(self.templates.values())
-        if table is None or not sizes or table.get("youngs_modulus") is None or table.get("poisson_ratio") is None:
+        if table is None or not sizes:
             return None
-        smallest = min(sizes, key=lambda t: t.radius)
-        if smallest.density is None or smallest.radius <= 0:
+        sizes = [s for s in sizes if s.density is not None and s.radius > 0]
+        if not sizes:
             return None
-        t = (smallest.atom_type or 1) - 1
-        if not 0 <= t < table.n_types:
-            return None
-        youngs, nu = float(table.youngs_modulus[t]), float(table.poisson_ratio[t])
-        shear = youngs / (2.0 * (1.0 + nu))
-        t_r = math.pi * smallest.radius * math.sqrt(smallest.density / shear) / (0.1631 * nu + 0.8766)
         dt = self.dt if self.dt is not None else DEFAULT_DT.get(self.units, 0.005)
-        unit = {"si": " s", "cgs": " s"}.get(self.units, "")
+        skin = self.skin if self.skin is not None else DEFAULT_SKIN.get(self.units)
+        speed = [self.max_speed] if self.max_speed is not None else None
+        return advise(dt, [s.radius for s in sizes], [s.density for s in sizes],
+                      [(s.atom_type or 1) - 1 for s in sizes], table.get("youngs_modulus"),
+                      table.get("poisson_ratio"), speed=speed, skin=skin if speed is not None else None,
+                      every=self.neigh_every, delay=self.neigh_delay, units=self.units), sizes
+
+    def rayleigh(self) -> str | None:
+        """dt as a fraction of the Rayleigh time of the smallest particle (when known)."""
+        found = self.advice()
+        if found is None:
+            return None
+        advice, sizes = found
+        if advice.rayleigh_time is None:
+            return None
+        smallest = sizes[advice.rayleigh_atom]
+        t, t_r, dt = (smallest.atom_type or 1) - 1, advice.rayleigh_time, advice.dt
+        unit = advice.unit
         return (f"time step {dt:g}{unit} = {100.0 * dt / t_r:.3g} % of the Rayleigh time {t_r:.4g}{unit} of the "
                 f"smallest particle (r = {smallest.radius:g}, density {smallest.density:g}, type {t + 1})")
 
@@ -802,7 +832,9 @@ def _timestep(ch: Checker, cmd: Command) -> None:
 
 
 def _create_atoms(ch: Checker, cmd: Command) -> None:
-    _check_type(ch, _first(cmd, "an atom type"), "create_atoms atom type")
+    atom_type = _check_type(ch, _first(cmd, "an atom type"), "create_atoms atom type")
+    if len(cmd.args) > 1 and cmd.args[1].text == "single":  # ids 1, 2, ... in creation order
+        ch.single_types.append(atom_type)
 
 
 def _set(ch: Checker, cmd: Command) -> None:
@@ -812,7 +844,9 @@ def _set(ch: Checker, cmd: Command) -> None:
     atom_type = None
     if words[0].text == "type" and words[1].text.isdigit():
         atom_type = int(words[1].text)
-    at = _keyword_values(words[2:], ("diameter", "density", "type"))
+    elif words[0].text == "atom" and words[1].text.isdigit() and 0 < int(words[1].text) <= len(ch.single_types):
+        atom_type = ch.single_types[int(words[1].text) - 1]
+    at = _keyword_values(words[2:], ("diameter", "density", "type", "vx", "vy", "vz"))
     values = {}
     for key, k in at.items():
         if 2 + k + 1 >= len(words):
@@ -823,6 +857,9 @@ def _set(ch: Checker, cmd: Command) -> None:
                 atom_type = int(word.text)
         else:
             values[key] = validate.parse_float(word, f"the {key}")
+    speed = math.sqrt(sum(values.get(k, 0.0) ** 2 for k in ("vx", "vy", "vz")))
+    if any(k in values for k in ("vx", "vy", "vz")) and math.isfinite(speed):
+        ch.max_speed = max(ch.max_speed or 0.0, speed)
     if "diameter" in values:
         ch.sizes.append(Template(0.5 * values["diameter"], values.get("density"), atom_type))
 
@@ -850,6 +887,13 @@ def _region(ch: Checker, cmd: Command) -> None:
     if style.text not in REGION_STYLES:
         raise DeckError.at(style.span, f"unknown region style '{style.text}'"
                                        f"{did_you_mean(style.text, REGION_STYLES)}")
+
+
+def _neighbor(ch: Checker, cmd: Command) -> None:
+    skin = validate.parse_float(_first(cmd, "a skin distance and a style"), "the neighbor skin")
+    if skin < 0:
+        raise DeckError.at(cmd.args[0].span, f"the neighbor skin must be >= 0, got {cmd.args[0].text}")
+    ch.skin = skin
 
 
 def _neigh_modify(ch: Checker, cmd: Command) -> None:
@@ -993,6 +1037,7 @@ HANDLERS: dict[str, Callable[[Checker, Command], None]] = {
     "dump": _dump,
     "if": _if,
     "neigh_modify": _neigh_modify,
+    "neighbor": _neighbor,
 }
 
 _FIX_HANDLERS: dict[str, Callable[[Checker, Command], None]] = {
