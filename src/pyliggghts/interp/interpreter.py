@@ -15,8 +15,7 @@ from __future__ import annotations
 import io
 import os
 import sys
-import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, TextIO
 
 import numpy as np

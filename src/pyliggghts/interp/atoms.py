@@ -1,0 +1,502 @@
+"""Box and atoms: `region`, `create_box`, `lattice`, `create_atoms`, `read_data`, `write_data`,
+`set`, `group`, `velocity`, and the group functions of formulas (count(), mass(), xcm(), ...).
+
+LIGGGHTS 3.8 defaults: regions, `create_atoms single` and `velocity` use `units box`; new atoms
+have radius 0.5 and density 1; `set diameter|density` recompute the mass as
+(((4π/3)·r)·r)·r·ρ.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pyliggghts.deck.commands import Word
+from pyliggghts.deck.errors import DeckError, did_you_mean
+from pyliggghts.engine.state import Domain
+from pyliggghts.interp import regions as reg
+from pyliggghts.interp.lattice import BASIS, Lattice, inside_box
+from pyliggghts.interp.variables import VariableError
+from pyliggghts.io import data as datafile
+from pyliggghts.output import dump as dumpmod
+from pyliggghts.output import log as logout
+from pyliggghts.output import thermo as thermomod
+
+from pyliggghts.interp.words import (_box, _choice, _float, _group, _int, _need, _type_range, _word,
+                                     _yes_no, handler)
+
+
+# ---- regions, box, atoms --------------------------------------------------------------
+
+
+def _bound(sim, word: Word, k: int, side: int) -> float:
+    if word.text in ("INF", "EDGE"):
+        dom = sim.system.domain
+        if word.text == "EDGE" and dom is None:
+            raise DeckError.at(word.span, "cannot use EDGE in a region before the box exists")
+        if dom is not None:
+            return float(dom.lo[k] if side == 0 else dom.hi[k])
+        return -reg.BIG if side == 0 else reg.BIG
+    return _float(sim, word, "region bound")
+
+
+@handler("region")
+def do_region(sim, cmd):
+    rid = _word(cmd, 0, "region ID style args").text
+    style = _choice(_word(cmd, 1, "region ID style args"), ("block", "cylinder", "sphere"), "region style")
+    a = cmd.args
+    if style == "block":
+        _need(cmd, 8, "region ID block xlo xhi ylo yhi zlo zhi")
+        lo = tuple(_bound(sim, a[2 + 2 * k], k, 0) for k in range(3))
+        hi = tuple(_bound(sim, a[3 + 2 * k], k, 1) for k in range(3))
+        shape, rest = reg.Block(lo, hi), a[8:]
+        scaled = ("lo", "hi")
+    elif style == "cylinder":
+        _need(cmd, 8, "region ID cylinder x|y|z c1 c2 radius lo hi")
+        axis = "xyz".index(_choice(a[2], ("x", "y", "z"), "cylinder axis"))
+        c1, c2 = _float(sim, a[3], "c1"), _float(sim, a[4], "c2")
+        radius = _float(sim, a[5], "radius")
+        lo, hi = _bound(sim, a[6], axis, 0), _bound(sim, a[7], axis, 1)
+        if radius <= 0:
+            raise DeckError.at(a[5].span, "Illegal region cylinder command: radius must be > 0")
+        shape, rest = reg.Cylinder(axis, c1, c2, radius, lo, hi), a[8:]
+    else:
+        _need(cmd, 6, "region ID sphere x y z radius")
+        centre = tuple(_float(sim, a[2 + k], "centre") for k in range(3))
+        shape, rest = reg.Sphere(centre, _float(sim, a[5], "radius")), a[6:]
+    side_in, units = True, "box"
+    k = 0
+    while k < len(rest):
+        key = _choice(rest[k], ("side", "units", "move", "rotate", "open"), "region keyword")
+        if k + 1 >= len(rest):
+            raise DeckError.at(rest[k].span, f"region keyword '{key}' needs a value")
+        if key == "side":
+            side_in = _choice(rest[k + 1], ("in", "out"), "side") == "in"
+        elif key == "units":
+            units = _choice(rest[k + 1], ("box", "lattice"), "units")
+        else:
+            raise DeckError.at(rest[k].span, f"region keyword '{key}' is not supported")
+        k += 2
+    if units == "lattice":
+        if sim.lattice is None:
+            raise DeckError.at(cmd.span, "region with units lattice needs a lattice command first")
+        shape = _scale_shape(shape, sim.lattice.scale)
+    sim.regions[rid] = reg.Region(rid, shape, side_in)
+
+
+def _scale_shape(shape, s):
+    if isinstance(shape, reg.Block):
+        return reg.Block(tuple(v * s for v in shape.lo), tuple(v * s for v in shape.hi))
+    if isinstance(shape, reg.Cylinder):
+        return reg.Cylinder(shape.axis, shape.c1 * s, shape.c2 * s, shape.radius * s, shape.lo * s, shape.hi * s)
+    return reg.Sphere(tuple(v * s for v in shape.centre), shape.radius * s)
+
+
+def _region(sim, word: Word) -> reg.Region:
+    if word.text not in sim.regions:
+        raise DeckError.at(word.span, f"could not find region ID '{word.text}'{did_you_mean(word.text, sim.regions)}")
+    return sim.regions[word.text]
+
+
+def _make_box(sim, lo, hi):
+    sim.system.domain = Domain(np.array(lo, dtype=np.float64), np.array(hi, dtype=np.float64),
+                               getattr(sim, "boundary", (("p", "p"),) * 3))
+
+
+@handler("create_box")
+def do_create_box(sim, cmd):
+    n = _int(_word(cmd, 0, "create_box N region-ID"), "number of atom types")
+    region = _region(sim, _word(cmd, 1, "create_box N region-ID"))
+    if sim.system.domain is not None:
+        raise DeckError.at(cmd.span, "Cannot create_box after simulation box is defined")
+    if not region.is_block:
+        raise DeckError.at(cmd.args[1].span, "create_box region must be of type block")
+    if n < 1:
+        raise DeckError.at(cmd.args[0].span, "create_box needs at least one atom type")
+    lo, hi = region.extent()
+    _make_box(sim, lo, hi)
+    sim.system.n_types = n
+    sim.out.both("Created orthogonal box = (%g %g %g) to (%g %g %g)\n" % (*lo, *hi))
+    sim.out.both("  1 by 1 by 1 MPI processor grid\n")
+
+
+@handler("lattice")
+def do_lattice(sim, cmd):
+    style = _choice(_word(cmd, 0, "lattice style scale"), list(BASIS) + ["none"], "lattice style")
+    scale = _float(sim, _word(cmd, 1, "lattice style scale"), "lattice scale")
+    origin = (0.0, 0.0, 0.0)
+    rest = cmd.args[2:]
+    k = 0
+    while k < len(rest):
+        if rest[k].text == "origin":
+            _need(cmd, 2 + k + 4, "origin x y z")
+            origin = tuple(_float(sim, rest[k + 1 + d], "origin") for d in range(3))
+            k += 4
+        else:
+            raise DeckError.at(rest[k].span, f"lattice keyword '{rest[k].text}' is not supported (only origin)")
+    if style == "none":
+        sim.lattice = None
+        return
+    if sim.system.units == "lj":
+        scale = math.pow(len(BASIS[style]) / scale, 1.0 / 3.0)
+    sim.lattice = Lattice(style, scale, origin)
+    sim.out.both("Lattice spacing in x,y,z = %g %g %g\n" % sim.lattice.spacing)
+
+
+def _new_atoms(sim, itype: int, xs: np.ndarray) -> int:
+    state = sim.system.state
+    start = state.max_tag()
+    n = len(xs)
+    if n == 0:
+        return 0
+    radius, density = 0.5, 1.0
+    state.append(n, tag=np.arange(start + 1, start + n + 1), type=itype - 1, mask=1, x=xs,
+                 radius=radius, density=density, rmass=datafile.sphere_mass(radius, density))
+    return n
+
+
+@handler("create_atoms")
+def do_create_atoms(sim, cmd):
+    dom = _box(sim, cmd)
+    itype = _int(_word(cmd, 0, "create_atoms type style"), "atom type")
+    if not 1 <= itype <= sim.system.n_types:
+        raise DeckError.at(cmd.args[0].span, f"Invalid atom type {itype} in create_atoms command "
+                                             f"(the box has {sim.system.n_types} types)")
+    style = _choice(_word(cmd, 1, "create_atoms type style"), ("single", "box", "region"), "create_atoms style")
+    periodic = dom.periodic
+    if style == "single":
+        _need(cmd, 5, "create_atoms type single x y z")
+        x = np.array([_float(sim, cmd.args[2 + d], "coordinate") for d in range(3)])
+        rest = cmd.args[5:]
+        if len(rest) >= 2 and rest[0].text == "units":
+            if _choice(rest[1], ("box", "lattice"), "units") == "lattice":
+                if sim.lattice is None:
+                    raise DeckError.at(rest[1].span, "create_atoms units lattice needs a lattice command")
+                x = x * sim.lattice.scale
+        for d in range(3):  # periodic remap as LAMMPS does before the sub-domain test
+            if periodic[d]:
+                length = dom.hi[d] - dom.lo[d]
+                if x[d] < dom.lo[d]:
+                    x[d] += length
+                if x[d] >= dom.hi[d]:
+                    x[d] -= length
+        xs = x.reshape(1, 3)
+        keep = np.all((xs >= dom.lo) & (xs < dom.hi), axis=1)
+        n = _new_atoms(sim, itype, xs[keep])
+    else:
+        if sim.lattice is None:
+            raise DeckError.at(cmd.span, "Cannot create atoms with undefined lattice (add a lattice command)")
+        region = _region(sim, _word(cmd, 2, "create_atoms type region ID")) if style == "region" else None
+        points = sim.lattice.points(dom.lo, dom.hi)
+        keep = inside_box(points, dom.lo, dom.hi, periodic)
+        if region is not None:
+            keep &= region.contains(points)
+        n = _new_atoms(sim, itype, points[keep])
+    sim.out.both("Created %d atoms\n" % n)
+
+
+@handler("read_data")
+def do_read_data(sim, cmd):
+    word = _word(cmd, 0, "read_data file")
+    if sim.system.domain is not None:
+        raise DeckError.at(cmd.span, "Cannot read_data after simulation box is defined")
+    path = sim._path(word.text)
+    try:
+        with open(path) as fh:
+            text = fh.read()
+    except OSError as exc:
+        raise DeckError.at(word.span, f"cannot open data file '{word.text}': {exc.strerror}") from None
+    try:
+        data = datafile.parse_data(text)
+    except datafile.DataFileError as exc:
+        where = f"{word.text}:{exc.line}: " if exc.line else ""
+        raise DeckError.at(word.span, f"{where}{exc}") from None
+    sim.out.screen_only("Reading data file ...\n")
+    _make_box(sim, data.lo, data.hi)
+    sim.system.n_types = data.ntypes
+    sim.out.both("  orthogonal box = (%g %g %g) to (%g %g %g)\n" % (*data.lo, *data.hi))
+    sim.out.both("  1 by 1 by 1 MPI processor grid\n")
+    n = datafile.append_atoms(sim.system.state, sim.system.domain, data)
+    sim.out.both("  %d atoms\n" % n)
+    if data.velocities:
+        sim.out.both("  %d velocities\n" % len(data.velocities))
+
+
+@handler("write_data")
+def do_write_data(sim, cmd):
+    word = _word(cmd, 0, "write_data file")
+    dom = _box(sim, cmd)
+    sim.out.screen_only("System init for write_data ...\n")
+    name = word.text.replace("*", str(sim.system.step))
+    text = datafile.data_text(sim.system.state, dom, sim.system.n_types, sim.system.step, logout.VERSION)
+    with open(sim._path(name), "w") as fh:
+        fh.write(text)
+
+
+# ---- set, group, velocity --------------------------------------------------------------
+
+_SET_KEYS = ("type", "diameter", "density", "mass", "x", "y", "z", "vx", "vy", "vz",
+             "omegax", "omegay", "omegaz", "image")
+
+
+def _id_range(word: Word) -> tuple[int, int]:
+    text = word.text
+    try:
+        if "*" in text:
+            a, b = text.split("*", 1)
+            return (int(a) if a else 1), (int(b) if b else 2**62)
+        v = int(text)
+        return v, v
+    except ValueError:
+        raise DeckError.at(word.span, f"invalid atom ID '{text}'") from None
+
+
+def _selection(sim, style_word: Word, id_word: Word) -> np.ndarray:
+    state = sim.system.state
+    style = style_word.text
+    if style == "atom":
+        lo, hi = _id_range(id_word)
+        return (state.tag >= lo) & (state.tag <= hi)
+    if style == "type":
+        lo, hi = _type_range(id_word, sim.system.n_types)
+        return (state.type + 1 >= lo) & (state.type + 1 <= hi)
+    if style == "group":
+        return sim.system.group_mask(_group(sim, id_word))
+    if style == "region":
+        return _region(sim, id_word).contains(state.x)
+    raise DeckError.at(style_word.span, f"unknown set style '{style}' (choices: atom, type, group, region)")
+
+
+def _per_atom(sim, word: Word, n: int) -> np.ndarray:
+    """A set/velocity value: a number, or v_name (equal or atom style)."""
+    if word.text.startswith("v_"):
+        name = word.text[2:]
+        var = sim.variables.variables.get(name)
+        if var is None:
+            raise DeckError.at(word.span, f"Variable name '{name}' for set command does not exist")
+        try:
+            value = sim.variables.evaluate(name, sim, per_atom=(var.style == "atom"))
+        except VariableError as exc:
+            raise DeckError.at(word.span, str(exc)) from None
+        return np.broadcast_to(np.asarray(value, dtype=np.float64), (n,)).copy()
+    return np.full(n, _float(sim, word, "set value"))
+
+
+@handler("set")
+def do_set(sim, cmd):
+    _box(sim, cmd)
+    _need(cmd, 4, "set style ID keyword value ...")
+    sel = _selection(sim, cmd.args[0], cmd.args[1])
+    state = sim.system.state
+    sim.out.screen_only("Setting atom values ...\n")
+    k = 2
+    while k < len(cmd.args):
+        key = _choice(cmd.args[k], _SET_KEYS, "set keyword")
+        if key == "image":
+            _need(cmd, k + 4, "image nx ny nz")
+            for d in range(3):
+                if cmd.args[k + 1 + d].text != "NULL":
+                    state.image[sel, d] = _int(cmd.args[k + 1 + d], "image flag")
+            k += 4
+        else:
+            value = _per_atom(sim, _word(cmd, k + 1, f"{key} value"), state.n)[sel]
+            _set_values(sim, key, sel, value, cmd.args[k + 1])
+            k += 2
+        sim.out.both("  %d settings made for %s\n" % (int(sel.sum()), key))
+
+
+def _set_values(sim, key, sel, value, word):
+    state = sim.system.state
+    idx = np.nonzero(sel)[0]
+    if key == "type":
+        t = value.astype(int)
+        if np.any((t < 1) | (t > sim.system.n_types)):
+            raise DeckError.at(word.span, f"Invalid value in set command: type must be 1..{sim.system.n_types}")
+        state.type[idx] = t - 1
+    elif key == "diameter":
+        if np.any(value < 0):
+            raise DeckError.at(word.span, "Invalid diameter in set command (must be >= 0)")
+        for i, d in zip(idx, value):
+            state.radius[i] = 0.5 * d
+            if state.density[i] > 0.0:
+                state.rmass[i] = datafile.sphere_mass(state.radius[i], state.density[i])
+    elif key == "density":
+        if np.any(value <= 0):
+            raise DeckError.at(word.span, "Invalid density in set command (must be > 0)")
+        for i, rho in zip(idx, value):
+            state.density[i] = rho
+            state.rmass[i] = datafile.sphere_mass(state.radius[i], rho)
+    elif key == "mass":
+        if np.any(value <= 0):
+            raise DeckError.at(word.span, "Invalid mass in set command (must be > 0)")
+        state.rmass[idx] = value
+    else:
+        array, d = dumpmod._VEC[key]
+        getattr(state, array)[idx, d] = value
+
+
+@handler("group")
+def do_group(sim, cmd):
+    name = _word(cmd, 0, "group ID style args").text
+    style = _word(cmd, 1, "group ID style args")
+    groups = sim.system.groups
+    state = sim.system.state
+    if style.text == "delete":
+        if name not in groups:
+            raise DeckError.at(cmd.args[0].span, f"Could not find group delete group ID '{name}'")
+        if name == "all":
+            raise DeckError.at(cmd.args[0].span, "Cannot delete group all")
+        bit = groups.pop(name)
+        state.mask[:] &= ~np.int32(1 << bit)
+        return
+    if name not in groups:
+        used = set(groups.values())
+        free = [b for b in range(32) if b not in used]
+        if not free:
+            raise DeckError.at(cmd.args[0].span, "Too many groups (at most 32)")
+        groups[name] = free[0]
+    bit = np.int32(1 << groups[name])
+    kind = _choice(style, ("region", "type", "id", "subtract", "union", "intersect", "clear", "empty"), "group style")
+    rest = cmd.args[2:]
+    if kind == "clear":
+        state.mask[:] &= ~bit
+        return
+    if kind == "empty":
+        selected = np.zeros(state.n, bool)
+    elif kind == "region":
+        _need(cmd, 3, "group ID region region-ID")
+        selected = _region(sim, rest[0]).contains(state.x)
+    elif kind in ("type", "id"):
+        values = state.type + 1 if kind == "type" else state.tag
+        selected = _select_values(sim, cmd, rest, values, kind)
+    else:
+        _need(cmd, 3, f"group ID {kind} group-ID ...")
+        masks = [sim.system.group_mask(_group(sim, w)) for w in rest]
+        if kind == "subtract":
+            selected = masks[0].copy()
+            for m in masks[1:]:
+                selected &= ~m
+        elif kind == "union":
+            selected = np.logical_or.reduce(masks)
+        else:
+            selected = np.logical_and.reduce(masks)
+    state.mask[selected] |= bit
+    count = int(((state.mask & bit) != 0).sum())
+    sim.out.both("%d atoms in group %s\n" % (count, name))
+
+
+def _select_values(sim, cmd, rest, values, kind) -> np.ndarray:
+    if not rest:
+        raise DeckError.at(cmd.span, f"group {kind} needs values")
+    ops = ("<", "<=", ">", ">=", "==", "!=", "<>")
+    if rest[0].text in ops:
+        op = rest[0].text
+        a = _int(_word(cmd, 3, f"group ID {kind} {op} value"), kind)
+        if op == "<>":
+            b = _int(_word(cmd, 4, f"group ID {kind} <> lo hi"), kind)
+            return (values >= a) & (values <= b)
+        return {"<": values < a, "<=": values <= a, ">": values > a, ">=": values >= a,
+                "==": values == a, "!=": values != a}[op]
+    selected = np.zeros(len(values), bool)
+    for w in rest:
+        parts = w.text.split(":")
+        try:
+            nums = [int(p) for p in parts]
+        except ValueError:
+            raise DeckError.at(w.span, f"invalid {kind} value '{w.text}' (use N, N:M or N:M:step)") from None
+        if len(nums) == 1:
+            selected |= values == nums[0]
+        else:
+            step = nums[2] if len(nums) == 3 else 1
+            selected |= (values >= nums[0]) & (values <= nums[1]) & ((values - nums[0]) % step == 0)
+    return selected
+
+
+@handler("velocity")
+def do_velocity(sim, cmd):
+    _box(sim, cmd)
+    group = _group(sim, _word(cmd, 0, "velocity group style args"))
+    style = _word(cmd, 1, "velocity group style args")
+    if style.text == "create":
+        raise DeckError.at(style.span, "velocity create does not exist in LIGGGHTS 3.8 (styles: set, ramp, zero)")
+    kind = _choice(style, ("set", "ramp", "zero"), "velocity style")
+    state = sim.system.state
+    mask = sim.system.group_mask(group)
+    nargs = {"set": 3, "ramp": 6, "zero": 1}[kind]
+    _need(cmd, 2 + nargs, f"velocity group {kind} args")
+    opts = {"sum": False, "units": "box"}
+    rest = cmd.args[2 + nargs:]
+    for k in range(0, len(rest), 2):
+        key = _choice(rest[k], ("sum", "units", "mom", "rot", "dist", "loop"), "velocity keyword")
+        value = rest[k + 1] if k + 1 < len(rest) else None
+        if value is None:
+            raise DeckError.at(rest[k].span, f"velocity keyword '{key}' needs a value")
+        if key == "sum":
+            opts["sum"] = _yes_no(value, "sum")
+        elif key == "units":
+            opts["units"] = _choice(value, ("box", "lattice"), "units")
+    scale = np.ones(3)
+    if opts["units"] == "lattice":
+        if sim.lattice is None:
+            raise DeckError.at(cmd.span, "velocity units lattice needs a lattice command")
+        scale = np.array(sim.lattice.spacing)
+    args = cmd.args[2:2 + nargs]
+    if kind == "set":
+        for d in range(3):
+            if args[d].text == "NULL":
+                continue
+            value = _per_atom(sim, args[d], state.n) * scale[d]
+            state.v[mask, d] = state.v[mask, d] + value[mask] if opts["sum"] else value[mask]
+    elif kind == "ramp":
+        vdim = "xyz".index(_choice(args[0], ("vx", "vy", "vz"), "ramp component")[1])
+        vlo, vhi = _float(sim, args[1], "vlo") * scale[vdim], _float(sim, args[2], "vhi") * scale[vdim]
+        cdim = "xyz".index(_choice(args[3], ("x", "y", "z"), "ramp coordinate"))
+        clo, chi = _float(sim, args[4], "clo") * scale[cdim], _float(sim, args[5], "chi") * scale[cdim]
+        frac = np.clip((state.x[:, cdim] - clo) / (chi - clo), 0.0, 1.0)
+        value = vlo + frac * (vhi - vlo)
+        state.v[mask, vdim] = state.v[mask, vdim] + value[mask] if opts["sum"] else value[mask]
+    else:
+        _choice(args[0], ("linear", "angular"), "zero style")
+        if args[0].text == "linear" and mask.any():
+            m = state.rmass[mask]
+            vcm = (state.v[mask] * m[:, None]).sum(axis=0) / m.sum()
+            state.v[mask] -= vcm
+        elif args[0].text == "angular":
+            state.omega[mask] = 0.0
+
+
+# ---- group functions for formulas -------------------------------------------------------------
+
+
+def group_function(sim, name: str, args: list[str]):
+    s = sim.system
+    if not args or args[0] not in s.groups:
+        raise VariableError(f"Group ID '{args[0] if args else ''}' in variable formula does not exist")
+    mask = s.group_mask(args[0])
+    state = s.state
+    if name == "count":
+        return float(mask.sum())
+    if name == "mass":
+        return float(state.rmass[mask].sum())
+    if name in ("xcm", "vcm", "fcm"):
+        if len(args) < 2 or args[1] not in ("x", "y", "z"):
+            raise VariableError(f"{name}() needs a group and a dimension x, y or z")
+        d = "xyz".index(args[1])
+        m = state.rmass[mask]
+        if name == "fcm":
+            return float(state.f[mask, d].sum())
+        src = state.x if name == "xcm" else state.v
+        total = m.sum()
+        return float((src[mask, d] * m).sum() / total) if total > 0 else 0.0
+    if name == "bound":
+        if len(args) < 2:
+            raise VariableError("bound() needs a group and xmin|xmax|ymin|ymax|zmin|zmax")
+        d = "xyz".index(args[1][0])
+        vals = state.x[mask, d]
+        return float(vals.min() if args[1].endswith("min") else vals.max())
+    if name == "ke":
+        v, m = state.v[mask], state.rmass[mask]
+        total = float((m * ((v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1]) + v[:, 2] * v[:, 2])).sum())
+        return 0.5 * thermomod.MVV2E.get(s.units, 1.0) * total
+    raise VariableError(f"group function '{name}()' is not supported")

@@ -1,0 +1,335 @@
+"""`fix`, `unfix`, `compute`, `uncompute`, `pair_style`, `pair_coeff` and the material table
+built at each run from the `fix property/global` commands.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pyliggghts.deck.errors import DeckError, did_you_mean
+from pyliggghts.engine import system as sysmod
+from pyliggghts.interp.variables import VariableError
+from pyliggghts.output import dump as dumpmod
+from pyliggghts.output import thermo as thermomod
+
+from pyliggghts.interp.words import _box, _choice, _float, _group, _need, _word, handler
+
+
+# ---- fixes and computes -----------------------------------------------------------------
+
+
+def _fix_id_unique(sim, fid: str) -> None:
+    sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]  # redefining replaces
+
+
+@handler("fix")
+def do_fix(sim, cmd):
+    _need(cmd, 3, "fix ID group style args")
+    fid = cmd.args[0].text
+    group = _group(sim, cmd.args[1])
+    style = cmd.args[2].text
+    maker = FIX_STYLES.get(style)
+    if maker is None and style in _insert_styles():
+        maker = _fix_insertion
+    if maker is None:
+        raise DeckError.at(cmd.args[2].span, f"unknown fix style '{style}'{did_you_mean(style, FIX_STYLES)}")
+    fix = maker(sim, cmd, fid, group)
+    old = [k for k, f in enumerate(sim.system.fixes) if f.id == fid]
+    if old:
+        sim.system.fixes[old[0]] = fix
+    else:
+        sim.system.fixes.append(fix)
+
+
+def _fix_nve_sphere(sim, cmd, fid, group):
+    return sysmod.NveSphereFix(fid, group)
+
+
+def _fix_gravity(sim, cmd, fid, group):
+    _need(cmd, 8, "fix ID group gravity magnitude vector x y z")
+    magnitude = _float(sim, cmd.args[3], "gravity magnitude")
+    _choice(cmd.args[4], ("vector",), "gravity style")
+    direction = tuple(_float(sim, cmd.args[5 + d], "gravity direction") for d in range(3))
+    if direction == (0.0, 0.0, 0.0):
+        raise DeckError.at(cmd.args[5].span, "gravity direction must not be the zero vector")
+    return sysmod.GravityFix(fid, group, magnitude, direction)
+
+
+def _fix_freeze(sim, cmd, fid, group):
+    return sysmod.FreezeFix(fid, group)
+
+
+def _fix_viscous(sim, cmd, fid, group):
+    _need(cmd, 4, "fix ID group viscous gamma")
+    return sysmod.ViscousFix(fid, group, _float(sim, cmd.args[3], "viscous gamma"))
+
+
+def _fix_wall_reflect(sim, cmd, fid, group):
+    dom = _box(sim, cmd)
+    faces = []
+    rest = cmd.args[3:]
+    k = 0
+    while k < len(rest):
+        face = rest[k].text
+        if face == "units":
+            k += 2
+            continue
+        if face not in ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi"):
+            raise DeckError.at(rest[k].span, f"unknown wall/reflect face '{face}' (xlo, xhi, ylo, yhi, zlo, zhi)")
+        if k + 1 >= len(rest):
+            raise DeckError.at(rest[k].span, f"wall/reflect {face} needs a position or EDGE")
+        axis = "xyz".index(face[0])
+        side = face[1:]
+        pos = rest[k + 1]
+        value = float(dom.lo[axis] if side == "lo" else dom.hi[axis]) if pos.text == "EDGE" else _float(sim, pos, "wall position")
+        if dom.periodic[axis]:
+            raise DeckError.at(rest[k].span, "Cannot use fix wall/reflect in periodic dimension")
+        faces.append((axis, side, value))
+        k += 2
+    if not faces:
+        raise DeckError.at(cmd.span, "fix wall/reflect needs at least one face")
+    return sysmod.WallReflectFix(fid, group, tuple(faces))
+
+
+def _fix_wall_gran(sim, cmd, fid, group):
+    from pyliggghts.config import validate
+
+    _box(sim, cmd)
+    fix = validate.wall_from_fix(cmd, sim.system.n_types)
+    sim.wall_spans = getattr(sim, "wall_spans", {})
+    sim.wall_spans[fid] = cmd.span
+    if len(cmd.args) > 3 and cmd.args[3].text == "model":
+        _whitelist_warning(sim, fix.contact)
+    return fix
+
+
+def _fix_property_global(sim, cmd, fid, group):
+    _need(cmd, 5, "fix ID group property/global name style values")
+    sim.properties[cmd.args[3].text] = cmd
+    sim.property_fix_ids = getattr(sim, "property_fix_ids", {})
+    sim.property_fix_ids[fid] = cmd.args[3].text
+    return sysmod.InertFix(fid, group, "property/global", tuple(a.text for a in cmd.args[3:]))
+
+
+def _insert_styles():
+    from pyliggghts.insert import FIX_STYLES as INSERT_STYLES
+
+    return INSERT_STYLES
+
+
+def _fix_insertion(sim, cmd, fid, group):
+    """Templates, distributions and insert/pack|rate/region (pyliggghts.insert). Inserters go
+    into the fix list (the engine calls them); templates and distributions are looked up by id."""
+    from pyliggghts.insert import build_fix
+
+    s = sim.system
+    obj = build_fix(cmd, fixes=sim.insert_objects, regions=sim.regions, step=s.step, groups=s.groups, dt=s.dt)
+    sim.insert_objects[fid] = obj
+    if hasattr(obj, "maybe_insert"):
+        return obj
+    return sysmod.InertFix(fid, group, cmd.args[2].text, tuple(a.text for a in cmd.args[3:]))
+
+
+def _fix_inert(sim, cmd, fid, group):
+    return sysmod.InertFix(fid, group, cmd.args[2].text, tuple(a.text for a in cmd.args[3:]))
+
+
+FIX_STYLES = {
+    "nve/sphere": _fix_nve_sphere,
+    "gravity": _fix_gravity,
+    "freeze": _fix_freeze,
+    "viscous": _fix_viscous,
+    "wall/reflect": _fix_wall_reflect,
+    "wall/gran": _fix_wall_gran,
+    "property/global": _fix_property_global,
+    "check/timestep/gran": _fix_inert,
+}
+# LIGGGHTS 2.x wall styles (wall/gran/hertz/history, ...): config.validate translates them
+def _legacy_wall_styles():
+    from pyliggghts.config.legacy import LEGACY_WALL_STYLES
+
+    return LEGACY_WALL_STYLES
+
+
+FIX_STYLES.update({style: _fix_wall_gran for style in _legacy_wall_styles()})
+
+
+@handler("unfix")
+def do_unfix(sim, cmd):
+    fid = _word(cmd, 0, "unfix ID").text
+    ids = [f.id for f in sim.system.fixes]
+    if fid not in ids:
+        raise DeckError.at(cmd.args[0].span, f"Could not find fix ID '{fid}' to delete{did_you_mean(fid, ids)}")
+    sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
+    sim.insert_objects.pop(fid, None)
+    name = getattr(sim, "property_fix_ids", {}).pop(fid, None)
+    if name is not None:
+        sim.properties.pop(name, None)
+
+
+REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
+COMPUTE_STYLES = ("erotate/sphere", "ke", "property/atom", "reduce")
+PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "vy", "vz", "fx", "fy", "fz",
+                 "omegax", "omegay", "omegaz", "tqx", "tqy", "tqz", "radius", "diameter", "density",
+                 "ix", "iy", "iz", "angmomx", "angmomy", "angmomz")
+
+
+@handler("compute")
+def do_compute(sim, cmd):
+    from pyliggghts.interp.interpreter import Compute
+
+    _need(cmd, 3, "compute ID group style args")
+    cid = cmd.args[0].text
+    group = _group(sim, cmd.args[1])
+    style = _choice(cmd.args[2], COMPUTE_STYLES, "compute style")
+    args = tuple(a.text for a in cmd.args[3:])
+    if cid in sim.computes:
+        raise DeckError.at(cmd.args[0].span, f"Reuse of compute ID '{cid}'")
+    if style == "property/atom":
+        if not args:
+            raise DeckError.at(cmd.span, "compute property/atom needs at least one attribute")
+        for w in cmd.args[3:]:
+            _choice(w, PROPERTY_ATOM, "property/atom attribute")
+    if style == "reduce":
+        if len(args) < 2:
+            raise DeckError.at(cmd.span, "compute reduce needs a mode and at least one input")
+        _choice(cmd.args[3], ("sum", "min", "max", "ave", "sumsq", "avesq"), "reduce mode")
+        for w in cmd.args[4:]:
+            if not w.text.startswith(("c_", "f_", "v_")):
+                _choice(w, REDUCE_INPUTS, "compute reduce input")
+    sim.computes[cid] = Compute(cid, group, style, args, cmd.span)
+
+
+@handler("uncompute")
+def do_uncompute(sim, cmd):
+    cid = _word(cmd, 0, "uncompute ID").text
+    if cid not in sim.computes:
+        raise DeckError.at(cmd.args[0].span, f"Could not find compute ID '{cid}' to delete")
+    del sim.computes[cid]
+
+
+def compute_scalar_or_vector(sim, comp, per_atom: bool):
+    """(value, extensive): a float, a 1-d vector, or per-atom array[n] / array[n, k]."""
+    state = sim.system.state
+    mask = sim.system.group_mask(comp.group)
+    if comp.style == "erotate/sphere":
+        total = 0.0
+        w, r, m = state.omega, state.radius, state.rmass
+        for i in np.nonzero(mask)[0]:
+            total += (w[i, 0] * w[i, 0] + w[i, 1] * w[i, 1] + w[i, 2] * w[i, 2]) * r[i] * r[i] * m[i]
+        return total * (0.5 * thermomod.MVV2E.get(sim.system.units, 1.0) * 0.4), True
+    if comp.style == "ke":
+        total = 0.0
+        v, m = state.v, state.rmass
+        for i in np.nonzero(mask)[0]:
+            total += m[i] * (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2])
+        return (0.5 * thermomod.MVV2E.get(sim.system.units, 1.0)) * total, True
+    if comp.style == "property/atom":
+        cols = []
+        for name in comp.args:
+            col = np.asarray(dumpmod.atom_column(state, sim.system.domain, name), dtype=np.float64)
+            cols.append(np.where(mask, col, 0.0))
+        return (cols[0] if len(cols) == 1 else np.stack(cols, axis=1)), False
+    # reduce
+    mode = comp.args[0]
+    values = []
+    for ref in comp.args[1:]:
+        values.append(_reduce_input(sim, ref)[mask])
+    out = []
+    for vals in values:
+        if mode in ("sum", "ave", "sumsq", "avesq"):
+            acc = 0.0
+            for x in vals.tolist():
+                acc += x * x if mode in ("sumsq", "avesq") else x
+            if mode in ("ave", "avesq"):
+                acc = acc / len(vals) if len(vals) else 0.0
+            out.append(acc)
+        elif mode == "min":
+            out.append(float(vals.min()) if len(vals) else 1e20)
+        else:
+            out.append(float(vals.max()) if len(vals) else -1e20)
+    extensive = mode in ("sum", "sumsq")
+    return (out[0] if len(out) == 1 else np.array(out)), extensive
+
+
+def _reduce_input(sim, ref: str) -> np.ndarray:
+    state = sim.system.state
+    base, index = ref, None
+    if "[" in ref and ref.endswith("]"):
+        base, index = ref[:-1].split("[", 1)
+        index = int(index)
+    if base.startswith(("c_", "v_", "f_")):
+        return np.asarray(reference_value(sim, base, index, True), dtype=np.float64)
+    col = dumpmod.atom_column(state, sim.system.domain, ref)
+    if col is None:
+        raise DeckError.at(sim.current_span, f"compute reduce: unknown input '{ref}'")
+    return np.asarray(col, dtype=np.float64)
+
+
+def reference_value(sim, ref: str, index: int | None, per_atom: bool):
+    """Value of c_ID[/index], f_ID or v_name for formulas, thermo and dumps."""
+    kind, name = ref[:2], ref[2:]
+    if kind == "v_":
+        return sim.variables.evaluate(name, sim, per_atom=per_atom)
+    if kind == "f_":
+        raise VariableError(f"fix reference '{ref}' is not supported (no fix provides a value)")
+    comp = sim.computes.get(name)
+    if comp is None:
+        raise VariableError(f"Could not find compute ID '{name}'")
+    value, _ = compute_scalar_or_vector(sim, comp, per_atom)
+    value = np.asarray(value) if not isinstance(value, float) else value
+    if index is not None:
+        if isinstance(value, float):
+            raise VariableError(f"compute '{name}' has no vector to index")
+        if value.ndim == 2:
+            return value[:, index - 1]
+        return float(value[index - 1]) if value.ndim == 1 and comp.style == "reduce" else value
+    return value
+
+
+# ---- materials and pair style --------------------------------------------------------------
+
+
+@handler("pair_style")
+def do_pair_style(sim, cmd):
+    from pyliggghts.config import validate
+
+    sim.system.pair = validate.contact_from_pair_style(cmd)
+    sim.pair_command = cmd
+    if len(cmd.args) > 1 and cmd.args[1].text == "model":  # 2.x style names never warn
+        _whitelist_warning(sim, sim.system.pair)
+
+
+def _whitelist_warning(sim, spec) -> None:
+    from pyliggghts.interp import whitelist
+
+    if not whitelist.is_compiled(spec):
+        sim.out.both(whitelist.WARNING_TEXT)
+
+
+@handler("pair_coeff")
+def do_pair_coeff(sim, cmd):
+    _need(cmd, 2, "pair_coeff * *")
+    if sim.system.pair is None:
+        raise DeckError.at(cmd.span, "pair_coeff command before pair_style is defined")
+    if len(cmd.args) > 2:
+        raise DeckError.at(cmd.args[2].span, "pair_coeff for granular pair styles takes no coefficients "
+                                             "(materials come from fix property/global)")
+
+
+def build_materials(sim):
+    from pyliggghts.config import validate
+
+    specs, origins = [], []
+    if sim.system.pair is not None:
+        specs.append(sim.system.pair)
+        origins.append(sim.pair_command.span if sim.pair_command is not None else None)
+    for f in sim.system.fixes:
+        if isinstance(f, sysmod.WallGranFix):
+            specs.append(f.contact)
+            origins.append(getattr(sim, "wall_spans", {}).get(f.id))
+    if not specs:
+        return None
+    implied = validate.positional_properties(sim.pair_command) if sim.pair_command is not None else {}
+    return validate.material_table(sim.properties, specs, sim.system.n_types, sim.system.units,
+                                   sim.soft_particles, sim.hard_particles, origins=origins, implied=implied)

@@ -1,0 +1,278 @@
+"""`thermo`, `thermo_style`, `thermo_modify`, `dump`, `dump_modify`, `undump`: the settings, and
+the values of thermo keywords and dump columns at the current step.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from pyliggghts.deck.commands import Word
+from pyliggghts.deck.errors import DeckError, did_you_mean
+from pyliggghts.interp.variables import VariableError
+from pyliggghts.output import dump as dumpmod
+from pyliggghts.output import log as logout
+from pyliggghts.output import thermo as thermomod
+
+from pyliggghts.interp.words import _choice, _group, _int, _need, _word, _yes_no, handler
+from pyliggghts.interp.fixes import compute_scalar_or_vector, reference_value
+
+
+# ---- thermo -------------------------------------------------------------------------------
+
+
+def thermo_value(sim, name: str):
+    """A thermo keyword's value now (None if `name` is not a thermo keyword)."""
+    s = sim.system
+    dom = s.domain
+    state = s.state
+    if name == "step":
+        return float(s.step)
+    if name == "atoms":
+        return float(state.n)
+    if name == "dt":
+        return s.dt
+    if name == "time":
+        return getattr(sim, "atime", 0.0) + (s.step - getattr(sim, "atimestep", 0)) * s.dt
+    if name in ("cpu", "elapsed", "elaplong"):
+        if name == "cpu":
+            return time.perf_counter() - sim.run_started if getattr(sim, "in_run", False) else 0.0
+        return float(s.step - sim.run_bounds_steps[0]) if name == "elapsed" else float(s.step)
+    if name == "ke":
+        return thermomod.translational_ke(state.v, state.rmass, s.units)
+    if name == "temp":
+        return thermomod.temperature(state.v, state.rmass, s.units)
+    if name in ("pe", "press", "evdwl", "ecoul", "epair", "ebond", "eangle", "edihed", "eimp", "emol",
+                "elong", "etail", "enthalpy"):
+        return 0.0
+    if name == "etotal":
+        return thermomod.translational_ke(state.v, state.rmass, s.units)
+    if dom is None:
+        return None
+    if name == "vol":
+        L = dom.hi - dom.lo
+        return float(L[0] * L[1] * L[2])
+    if name in ("lx", "ly", "lz"):
+        k = "xyz".index(name[1])
+        return float(dom.hi[k] - dom.lo[k])
+    if name in ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi"):
+        k = "xyz".index(name[0])
+        return float(dom.lo[k] if name[1:] == "lo" else dom.hi[k])
+    return None
+
+
+def _row_text(sim) -> str:
+    t = sim.thermo
+    return thermomod.row_line(t.keywords, thermo_row(sim), t.float_format, t.int_format, t.column_formats)
+
+
+def thermo_row(sim) -> tuple:
+    values = []
+    norm = sim.thermo.normalise(sim.system.units)
+    natoms = sim.system.state.n
+    for key in sim.thermo.keywords:
+        extensive = key in thermomod.EXTENSIVE
+        if key.startswith(("c_", "v_", "f_")):
+            base, index = key, None
+            if key.endswith("]"):
+                base, idx = key[:-1].split("[", 1)
+                index = int(idx)
+            if base.startswith("c_"):
+                comp = sim.computes.get(base[2:])
+                if comp is None:
+                    raise DeckError.at(sim.current_span, f"Could not find thermo compute ID '{base[2:]}'")
+                value, extensive = compute_scalar_or_vector(sim, comp, False)
+                if comp.style == "property/atom":
+                    raise DeckError.at(sim.current_span, f"Thermo compute '{base[2:]}' is per-atom; thermo needs a "
+                                                         "global value (reduce it with compute reduce)")
+                value = value if index is None else value[index - 1]
+            else:
+                value = reference_value(sim, base, index, False)
+                extensive = False
+        else:
+            value = thermo_value(sim, key)
+        if norm and extensive and natoms > 0:
+            value = value / natoms
+        values.append(value)
+    return tuple(values)
+
+
+def _thermo_key_ok(sim, w: Word) -> str:
+    key = w.text
+    if key.startswith(("c_", "v_", "f_")) or key in thermomod.HEADERS:
+        return key
+    raise DeckError.at(w.span, f"Invalid keyword '{key}' in thermo_style custom command"
+                               f"{did_you_mean(key, thermomod.HEADERS)}")
+
+
+@handler("thermo")
+def do_thermo(sim, cmd):
+    n = _int(_word(cmd, 0, "thermo N"), "thermo interval")
+    if n < 0:
+        raise DeckError.at(cmd.args[0].span, "thermo interval must be >= 0")
+    sim.thermo.every = n
+
+
+@handler("thermo_style")
+def do_thermo_style(sim, cmd):
+    style = _choice(_word(cmd, 0, "thermo_style style"), ("one", "multi", "custom"), "thermo style")
+    if style == "custom":
+        _need(cmd, 2, "thermo_style custom keyword ...")
+        keys = tuple(_thermo_key_ok(sim, w) for w in cmd.args[1:])
+    else:
+        keys = thermomod.DEFAULT_KEYWORDS
+    if sim.thermo.modified:
+        sim.out.both(logout.warning_line("New thermo_style command, previous thermo_modify settings will be lost",
+                                         str(cmd.span)))
+    sim.thermo = thermomod.Thermo(keywords=keys, every=sim.thermo.every, lost=sim.thermo.lost)
+
+
+@handler("thermo_modify")
+def do_thermo_modify(sim, cmd):
+    args = cmd.args
+    k = 0
+    while k < len(args):
+        key = _choice(args[k], ("lost", "norm", "flush", "format", "every", "line", "lost/bond", "temp", "press"),
+                      "thermo_modify keyword")
+        value = _word(cmd, k + 1, f"{key} value")
+        if key == "lost":
+            sim.thermo.lost = _choice(value, ("ignore", "warn", "error"), "lost setting")
+            sim.system.lost = sim.thermo.lost
+        elif key == "norm":
+            sim.thermo.norm = _yes_no(value, "norm")
+        elif key == "format":
+            fmt = _word(cmd, k + 2, "format int|float|N string")
+            if value.text == "float":
+                sim.thermo.float_format = fmt.text
+            elif value.text == "int":
+                sim.thermo.int_format = fmt.text
+            else:
+                sim.thermo.column_formats[_int(value, "thermo column")] = fmt.text
+            k += 3
+            continue
+        k += 2
+    sim.thermo.modified = True
+
+
+# ---- dumps --------------------------------------------------------------------------------
+
+
+@handler("dump")
+def do_dump(sim, cmd):
+    _need(cmd, 5, "dump ID group custom N file columns ...")
+    did = cmd.args[0].text
+    group = _group(sim, cmd.args[1])
+    style = cmd.args[2].text
+    if style != "custom":
+        raise DeckError.at(cmd.args[2].span, f"dump style '{style}' is not supported (only custom)")
+    every = _int(cmd.args[3], "dump interval")
+    if every <= 0:
+        raise DeckError.at(cmd.args[3].span, "Illegal dump command: interval must be > 0")
+    if did in sim.dumps:
+        raise DeckError.at(cmd.args[0].span, f"Reuse of dump ID '{did}'")
+    if len(cmd.args) < 6:
+        raise DeckError.at(cmd.span, "dump custom needs at least one column")
+    for w in cmd.args[5:]:
+        if not dumpmod.is_valid_column(w.text):
+            raise DeckError.at(w.span, f"Invalid attribute '{w.text}' in dump custom command"
+                                       f"{did_you_mean(w.text, dumpmod.BUILTIN_COLUMNS)}")
+    dump = dumpmod.DumpCustom(did, group, every, sim._path(cmd.args[4].text), tuple(w.text for w in cmd.args[5:]))
+    sim.dumps[did] = dump
+
+
+@handler("dump_modify")
+def do_dump_modify(sim, cmd):
+    did = _word(cmd, 0, "dump_modify ID keyword value").text
+    dump = sim.dumps.get(did)
+    if dump is None:
+        raise DeckError.at(cmd.args[0].span, f"Could not find dump_modify ID '{did}'{did_you_mean(did, sim.dumps)}")
+    args = cmd.args[1:]
+    k = 0
+    while k < len(args):
+        key = _choice(args[k], ("sort", "format", "first", "every", "pad", "append", "flush"), "dump_modify keyword")
+        if k + 1 >= len(args):
+            raise DeckError.at(args[k].span, f"dump_modify {key} needs a value")
+        value = args[k + 1]
+        if key == "sort":
+            if value.text == "off":
+                dump.sort_id = False
+            elif value.text == "id":
+                dump.sort_id = True
+            else:
+                raise DeckError.at(value.span, "only 'sort id' and 'sort off' are supported")
+        elif key == "format":
+            if value.text in ("float", "int", "line") and k + 2 < len(args):
+                raise DeckError.at(value.span, "Illegal dump_modify command: LIGGGHTS 3.8 takes one format "
+                                               "string for the whole line, e.g. format \"%d %.17g ...\"")
+            dump.user_format = None if value.text == "none" else value.text
+            try:
+                dump.formats()
+            except ValueError as exc:
+                raise DeckError.at(value.span, str(exc)) from None
+        elif key == "first":
+            dump.first = _yes_no(value, "first")
+        elif key == "every":
+            if value.text.startswith("v_"):
+                name = value.text[2:]
+                if not sim.variables.is_equal_style(name):
+                    raise DeckError.at(value.span, f"Variable name '{name}' for dump every does not exist "
+                                                   "or is not equal-style")
+                dump.every_var, dump.next_step = name, None
+            else:
+                dump.every = _int(value, "every")
+                dump.every_var = None
+                if dump.every <= 0:
+                    raise DeckError.at(value.span, "Illegal dump_modify command: every must be > 0")
+        elif key == "pad":
+            dump.pad = _int(value, "pad")
+        elif key == "append":
+            dump.append = _yes_no(value, "append")
+        k += 2
+
+
+@handler("undump")
+def do_undump(sim, cmd):
+    did = _word(cmd, 0, "undump ID").text
+    if did not in sim.dumps:
+        raise DeckError.at(cmd.args[0].span, f"Could not find undump ID '{did}'")
+    sim.dumps.pop(did).close()
+
+
+def dump_extra(sim, name: str):
+    base, index = name, None
+    if name.endswith("]"):
+        base, idx = name[:-1].split("[", 1)
+        index = int(idx)
+    try:
+        value = reference_value(sim, base, index, True)
+    except VariableError as exc:
+        raise DeckError.at(sim.current_span, f"dump column '{name}': {exc}") from None
+    value = np.asarray(value, dtype=np.float64)
+    if value.ndim == 0:
+        return np.full(sim.system.state.n, float(value))
+    return value
+
+
+def write_dumps(sim, setup: bool = False) -> float:
+    """Write every dump due at the current step; returns the time spent.
+
+    At a run's setup a dump is written if the step is a multiple of its interval (or it has
+    `first yes` and was never written); a `dump_modify every v_name` dump then asks its
+    variable for the next step, and again after every frame, as LAMMPS's Output does."""
+    t0 = time.perf_counter()
+    s = sim.system
+    for dump in sim.dumps.values():
+        due = dump.due(s.step) if (dump.every_var is None or not setup) else False
+        if due or (setup and dump.first and dump.last_step is None):
+            try:
+                dump.write(s.step, s.state, s.domain, s.group_mask(dump.group), lambda c: dump_extra(sim, c))
+            except ValueError as exc:
+                raise DeckError.at(sim.current_span, f"dump {dump.id}: {exc}") from None
+        if dump.every_var is not None and (setup or due):
+            nxt = int(sim.variables.evaluate(dump.every_var, sim))
+            if nxt <= s.step:
+                raise DeckError.at(sim.current_span, f"Dump every variable returned a bad timestep ({nxt} at "
+                                                     f"step {s.step}, dump {dump.id})")
+            dump.next_step = nxt
+    return time.perf_counter() - t0
