@@ -667,6 +667,33 @@ def many_body_cases() -> dict[str, str]:
         ["fix w0 all wall/gran model hooke tangential history rolling_friction epsd primitive type 3 "
          "zcylinder 0.018 0.0 0.0"],
         "5e-06", 5000, 250)
+    # E: many options at once (limitForce, tangential_reduce, torsionTorque, epsd3), mixed wall models
+    d = INPUTS / "many_mixed_options"
+    d.mkdir(parents=True, exist_ok=True)
+    write_data(d / "data.many_mixed_options", rng, 150, 3, (-0.015, 0.015, -0.015, 0.015, 0.0, 0.04),
+               (-0.015, -0.015, 0.0), (0.015, 0.015, 0.04), (0.004, 0.005, 0.003), (2500.0, 2000.0, 3000.0), 0.4)
+    mixed_mats = three_type_mats([
+        "fix m5 all property/global cohesionEnergyDensity peratomtypepair 3 20000.0 15000.0 10000.0 15000.0 "
+        "10000.0 5000.0 10000.0 5000.0 0.0",
+        "fix m6 all property/global coefficientRollingFriction peratomtypepair 3 0.05 0.04 0.03 0.04 0.03 0.02 "
+        "0.03 0.02 0.01",
+        "fix m7 all property/global coefficientRollingViscousDamping peratomtypepair 3 0.3 0.2 0.1 0.2 0.1 0.1 "
+        "0.1 0.1 0.1",
+        "fix m8 all property/global rollingStiffness scalar 3.0",
+        "fix m9 all property/global characteristicVelocity scalar 1.0",
+    ])
+    lo3, hi3 = (-0.015, -0.015, 0.0), (0.015, 0.015, 0.04)
+    decks["many_mixed_options"] = many_body_deck(
+        "many_mixed_options", "150 spheres, 3 types, hertz + history + sjkr + epsd3 with limitForce, "
+        "tangential_reduce and torsionTorque on; walls hooke, hertz/epsd3, hertz no_history, hooke/cdt, "
+        "hertz/sjkr2 floor, hertz lid",
+        "data.many_mixed_options", 3, "f f f", mixed_mats,
+        "pair_style gran model hertz tangential history cohesion sjkr rolling_friction epsd3 "
+        "limitForce on tangential_reduce on torsionTorque on",
+        box_walls(["hooke tangential history", "hertz tangential history rolling_friction epsd3",
+                   "hertz tangential no_history", "hooke tangential history rolling_friction cdt",
+                   "hertz tangential history cohesion sjkr2", "hertz tangential history"], lo3, hi3),
+        "5e-06", 5000, 500)
     return decks
 
 
