@@ -365,6 +365,8 @@ def wall_cases() -> list[Deck]:
              fixes=[GRAVITY, wall("hertz tangential history")], **W),
         Deck("wall_model_differs_from_pair", "pair hertz, wall hooke + cdt", mats=hooke + ROLLING,
              fixes=[GRAVITY, wall("hooke tangential history rolling_friction cdt")], **W),
+        Deck("wall_dump_series", "as wall_hertz, dumped as a `*` series (one file per dumped step)",
+             fixes=[GRAVITY, wall("hertz tangential history")], every=500, dump_name="wall_series.*", **W),
         Deck("wall_shear", "moving zplane wall (shear x 0.5) drags a resting sphere",
              atoms=(Atom(1, (0.0, 0.0, 0.00499), 0.01, 2500.0),), dt="2e-06",
              fixes=[GRAVITY, wall("hertz tangential history", keywords="shear x 0.5")]),

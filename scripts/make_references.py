@@ -105,7 +105,8 @@ def make_case(binary: str, deck: pathlib.Path) -> dict:
             for stale in out.iterdir():
                 stale.unlink()
             for name in deck_dumps(deck):
-                for src in sorted(pathlib.Path(tmp).glob(name)):
+                numbered = lambda p: [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", p.name)]
+                for src in sorted(pathlib.Path(tmp).glob(name), key=numbered):  # a `*` series in step order
                     data = src.read_bytes()
                     if len(data) > GZIP_ABOVE:
                         target = out / (src.name + ".gz")
