@@ -89,12 +89,10 @@ def blowup_scan(x, f, torque, radius, nlocal, first, neighbors):
             dx = x[i, 0] - x[j, 0]
             dy = x[i, 1] - x[j, 1]
             dz = x[i, 2] - x[j, 2]
-            rsq = dx * dx + dy * dy + dz * dz
-            radsum = radius[i] + radius[j]
-            if rsq < radsum * radsum:
-                overlap = radsum - math.sqrt(rsq)
-                if overlap > min(radius[i], radius[j]):
-                    out[1] = i
-                    out[2] = j
-                    return out
+            # (R_i + R_j) − r > min(R_i, R_j)  ⟺  r < max(R_i, R_j): no square root needed
+            rbig = max(radius[i], radius[j])
+            if dx * dx + dy * dy + dz * dz < rbig * rbig:
+                out[1] = i
+                out[2] = j
+                return out
     return out
