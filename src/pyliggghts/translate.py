@@ -14,7 +14,10 @@ What is rewritten (spec contact_models.md §6):
 - `pair_style gran/hooke[/history] | gran/hertz/history Kn Kt gamma_n gamma_t xmu dampflag`
   (LAMMPS positional form) → `pair_style gran model hooke/stiffness|hertz/stiffness ...` plus
   `fix property/global` lines for the coefficients it implies, inserted just before it
-  (Kt NULL = 2/7 Kn and gamma_t NULL = gamma_n/2, written with repr() so they round-trip).
+  (Kt NULL = 2/7 Kn and gamma_t NULL = gamma_n/2, written with repr() so they round-trip);
+- LAMMPS `fix ID G wall/gran Kn Kt gamma_n gamma_t xmu dampflag zplane lo hi | zcylinder R` with
+  the same six numbers as that pair_style → `wall/gran model ... primitive type 1 zplane lo`
+  (+ a second fix for hi) / `zcylinder R 0 0`: type 1's table entries hold those numbers.
 
 Every rewrite is checked: the new words must give the same ContactSpec (and, for walls, the
 same geometry, wall type and shear) as pyliggghts's reading of the old ones. Where 2.x (or

@@ -135,13 +135,14 @@ def test_2x_deck_is_translated_for_liggghts_only(tiny, tmp_path, capsys):
 
 def test_liggghts_error_and_extra_dump(tiny, capsys):
     err = _script(tiny["base"] / "err.sh", 'echo "ERROR: Invalid pair style (./src/force.cpp:247)"\nexit 1\n')
-    assert regress_main([str(tiny["deck"]), "--liggghts", err]) == 2
+    assert regress_main([str(tiny["deck"]), "--liggghts", err, "--keep", str(tiny["base"] / "k_err")]) == 2
     assert "LIGGGHTS stopped: ERROR: Invalid pair style" in capsys.readouterr().err
     extra = _script(tiny["base"] / "extra.sh",
                     f'cp "{tiny["out"]}/dump.tiny" dump.tiny\ncp "{tiny["out"]}/dump.tiny" dump.extra\n'
                     f'cp "{tiny["out"]}/log.liggghts" log.liggghts\n')
-    res = regress(str(tiny["deck"]), liggghts=extra)
+    res = regress(str(tiny["deck"]), liggghts=extra)   # no --keep: a failure keeps the temporary folder
     assert not res.ok and res.problems == ["dumps written only by LIGGGHTS: dump.extra"]
+    assert os.path.isdir(res.scratch)   # kept for a look after a failure
     shutil.rmtree(res.scratch)
 
 
@@ -160,12 +161,12 @@ LIVE = ["hertz_headon", "wall_cdt_2x", "hooke_stiffness_positional_2x", "many_pe
 
 @pytest.mark.liggghts
 @pytest.mark.parametrize("case", LIVE)
-def test_regress_live(case, capsys):
+def test_regress_live(case, tmp_path):
     if shutil.which("liggghts") is None:
         pytest.skip("liggghts not installed (apt-get install liggghts)")
     deck = next((ROOT / "inputs" / case).glob("in.*"))
     manifest = json.loads((ROOT / "reference_outputs" / case / "case.json").read_text())
-    res = regress(str(deck))
+    res = regress(str(deck), keep=str(tmp_path / "scratch"))
     assert res.ok, res.summary() + "\n" + "\n".join(r.table() for _, r in res.comparisons)
     assert res.translated == (manifest["syntax"] == "2.x")
     dumps = [rep for label, rep in res.comparisons if label.startswith("dump ")]
@@ -182,7 +183,7 @@ def test_regress_live(case, capsys):
 def test_against_committed_references_without_the_binary(case, ref, monkeypatch, tmp_path):
     monkeypatch.setenv("PATH", str(tmp_path))
     deck = next((ROOT / "inputs" / case).glob("in.*"))
-    res = regress(str(deck), against=str(ROOT / "reference_outputs" / ref))
+    res = regress(str(deck), against=str(ROOT / "reference_outputs" / ref), keep=str(tmp_path / "s"))
     assert res.ok, res.summary()
     assert "liggghts" not in res.seconds
     label, rep = res.comparisons[0]
@@ -196,7 +197,7 @@ def test_against_a_changed_reference_fails(tiny, tmp_path, capsys):
     ref.mkdir()
     shutil.copy(tiny["base"] / "dump.perturbed", ref / "dump.tiny")
     shutil.copy(tiny["out"] / "log.liggghts", ref / "log.liggghts")
-    assert regress_main([str(tiny["deck"]), "--against", str(ref)]) == 1
+    assert regress_main([str(tiny["deck"]), "--against", str(ref), "--keep", str(tmp_path / "k")]) == 1
     assert "column vx: 1 values above tolerance, first at step 400" in capsys.readouterr().out
     assert regress_main([str(tiny["deck"]), "--against", str(tmp_path / "missing")]) == 2
     assert "no such folder" in capsys.readouterr().err
@@ -222,3 +223,20 @@ def test_an_internal_pyliggghts_error_is_a_reported_failure(tiny, monkeypatch, t
     assert "internal error (ZeroDivisionError: simulated bug)" in out
     assert "dumps written only by LIGGGHTS: dump.tiny" in out
     assert "simulated bug" in (tmp_path / "k/pyliggghts/screen.pyliggghts").read_text()
+
+
+# every committed case, live (the issue's "pyliggghts regress on each of them"): about as long as
+# the whole regression suite again, so it runs only on request:
+#     PYLIGGGHTS_REGRESS_ALL=1 PYTHONPATH=src python -m pytest tests/tools/test_regress.py -m liggghts
+ALL_DECKS = sorted(ROOT.glob("inputs/*/in.*"))
+
+
+@pytest.mark.liggghts
+@pytest.mark.parametrize("deck", ALL_DECKS, ids=[d.parent.name for d in ALL_DECKS])
+def test_regress_every_case_live(deck, tmp_path):
+    if not os.environ.get("PYLIGGGHTS_REGRESS_ALL"):
+        pytest.skip("set PYLIGGGHTS_REGRESS_ALL=1 to regress every inputs/ case against the real program")
+    if shutil.which("liggghts") is None:
+        pytest.skip("liggghts not installed (apt-get install liggghts)")
+    res = regress(str(deck), keep=str(tmp_path / "scratch"))
+    assert res.ok, res.summary() + "\n" + "\n".join(r.table() for _, r in res.comparisons if not r.ok)
