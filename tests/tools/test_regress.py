@@ -240,3 +240,23 @@ def test_regress_every_case_live(deck, tmp_path):
         pytest.skip("liggghts not installed (apt-get install liggghts)")
     res = regress(str(deck), keep=str(tmp_path / "scratch"))
     assert res.ok, res.summary() + "\n" + "\n".join(r.table() for _, r in res.comparisons if not r.ok)
+
+
+def test_star_dump_series_in_a_subfolder_is_one_comparison(tmp_path):
+    deck_dir = tmp_path / "deck"
+    (deck_dir / "post").mkdir(parents=True)
+    deck = DECK.format(pair="gran model hertz tangential history").replace(
+        "dump d all custom 100 dump.tiny", "dump d all custom 100 post/dump*.tiny")
+    (deck_dir / "in.tiny").write_text(deck)
+    made = tmp_path / "made"
+    shutil.copytree(deck_dir, made)
+    run_file("in.tiny", cwd=str(made), log_file=str(made / "log.liggghts"), screen=io.StringIO())
+    series = sorted(p.name for p in (made / "post").iterdir())
+    assert series == ["dump0.tiny", "dump100.tiny", "dump200.tiny", "dump300.tiny", "dump400.tiny"]
+    (made / "post" / "dump300.tiny").unlink()          # the stand-in misses one file of the series
+    fake = _script(tmp_path / "fake.sh", f'mkdir -p post\ncp "{made}"/post/* post/\ncp "{made}/log.liggghts" .\n')
+    res = regress(str(deck_dir / "in.tiny"), liggghts=fake, keep=str(tmp_path / "k"))
+    label, rep = res.comparisons[0]
+    assert label == "dump post/dump*.tiny"
+    assert len(rep.frames) == 4 and rep.frames_only_in_b == [300] and rep.max_norm() == 0.0
+    assert res.problems == ["dumps written only by pyliggghts: post/dump300.tiny"] and not res.ok
