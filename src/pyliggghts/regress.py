@@ -79,6 +79,8 @@ class RegressResult:
         for label, rep in self.comparisons:
             lines.append(f"{label:<40} {'OK  ' if rep.ok else 'FAIL'} max norm diff {rep.max_norm():.3g}")
         lines += [f"problem: {p}" for p in self.problems]
+        if self.seconds:
+            lines.append("time: " + ", ".join(f"{k} {v:.2f} s" for k, v in self.seconds.items()))
         lines.append(f"regress {self.deck}: {'OK' if self.ok else 'FAIL'}")
         return "\n".join(lines)
 
@@ -154,12 +156,14 @@ def _prepare(src_dir: str, dst: str) -> None:
                     symlinks=True)
 
 
-def run_liggghts(binary: str, folder: str, deck_name: str, timeout: float) -> str:
+def run_liggghts(binary: str, folder: str, deck_name: str, timeout: float, variables=None) -> str:
     """Run the real program; its screen output goes to screen.liggghts. RegressError if it stops
-    with an ERROR (the line is quoted) or a non-zero status."""
+    with an ERROR (the line is quoted) or a non-zero status. variables: {name: [values]} → -var."""
+    argv = [binary, "-in", deck_name, "-log", LOG_NAME]
+    for name, values in (variables or {}).items():
+        argv += ["-var", name, *values]
     try:
-        proc = subprocess.run([binary, "-in", deck_name, "-log", LOG_NAME], cwd=folder, capture_output=True,
-                              text=True, errors="replace", timeout=timeout)
+        proc = subprocess.run(argv, cwd=folder, capture_output=True, text=True, errors="replace", timeout=timeout)
     except subprocess.TimeoutExpired:
         raise RegressError(f"LIGGGHTS did not finish within {timeout:g} s") from None
     with open(os.path.join(folder, "screen.liggghts"), "w", encoding="utf-8") as fh:
@@ -171,14 +175,15 @@ def run_liggghts(binary: str, folder: str, deck_name: str, timeout: float) -> st
     return proc.stdout
 
 
-def run_pyliggghts(folder: str, deck_name: str) -> str | None:
+def run_pyliggghts(folder: str, deck_name: str, variables=None) -> str | None:
     """Run pyliggghts in-process; None on success, else why it stopped."""
     from pyliggghts.engine.loop import RunError
     from pyliggghts.interp.interpreter import run_file
 
     screen = io.StringIO()
     try:
-        run_file(deck_name, cwd=folder, log_file=os.path.join(folder, LOG_NAME), screen=screen)
+        run_file(deck_name, variables=variables or None, cwd=folder, log_file=os.path.join(folder, LOG_NAME),
+                 screen=screen)
         return None
     except DeckError as exc:
         return f"pyliggghts rejected the deck:\n{exc}"
@@ -222,12 +227,13 @@ def _pairs(dir_a: str, new_a: set, dir_b: str, new_b: set, patterns: list[str]):
 
 def regress(deck: str, *, liggghts: str | None = None, keep: str | None = None, rtol: float | None = None,
             atol: float = 0.0, log_rtol: float = LOG_RTOL, timeout: float = 600.0, against: str | None = None,
-            pyliggghts_deck: str = "original", out=None) -> RegressResult:
+            pyliggghts_deck: str = "original", variables: dict | None = None, out=None) -> RegressResult:
     """Run `deck` in both programs and compare (see the module docstring).
 
     against: a folder with LIGGGHTS outputs already made (e.g. reference_outputs/<case>): its
     dumps and log.liggghts stand for the real program's, which is then not run.
     pyliggghts_deck: "original" (the deck as written) or "translated" (the 3.8 text LIGGGHTS gets).
+    variables: {name: [values]}, given to both programs as `-var name values...`.
     LiggghtsNotFound without the binary, DeckError for a deck that cannot be read or translated,
     RegressError when LIGGGHTS itself stops. `out` (a stream) receives progress lines."""
     from pyliggghts.translate import translate_deck
@@ -271,14 +277,14 @@ def regress(deck: str, *, liggghts: str | None = None, keep: str | None = None, 
         say(f"LIGGGHTS:   {binary} -in {name}   in {dir_l}"
             + ("   (translated to 3.8 syntax)" if result.translated else ""))
         t0 = time.perf_counter()
-        run_liggghts(binary, dir_l, name, timeout)
+        run_liggghts(binary, dir_l, name, timeout, variables)
         result.seconds["liggghts"] = round(time.perf_counter() - t0, 3)
     else:
         say(f"LIGGGHTS:   outputs already in {dir_l} (not run)")
     say(f"pyliggghts: run_file {name}   in {dir_p}"
         + ("   (translated to 3.8 syntax)" if result.translated and pyliggghts_deck == "translated" else ""))
     t0 = time.perf_counter()
-    failure = run_pyliggghts(dir_p, name)
+    failure = run_pyliggghts(dir_p, name, variables)
     result.seconds["pyliggghts"] = round(time.perf_counter() - t0, 3)
     if failure:
         result.problems.append(failure)
@@ -342,6 +348,9 @@ def build_parser() -> argparse.ArgumentParser:
                          "instead of running LIGGGHTS")
     ap.add_argument("--pyliggghts-deck", choices=("original", "translated"), default="original",
                     help="which deck pyliggghts runs: the one given (default) or its 3.8 translation")
+    ap.add_argument("--var", "-var", nargs="+", action="append", metavar=("NAME", "VALUE"), default=[],
+                    help="define a deck variable for both programs, like liggghts -var NAME VALUE... "
+                         "(repeatable)")
     ap.add_argument("--per-frame", action="store_true", help="print one line per frame in the tables")
     ap.add_argument("--json", metavar="FILE", help="also write the whole result as JSON to FILE")
     return ap
@@ -353,10 +362,15 @@ def regress_main(argv=None) -> int:
         args = build_parser().parse_args(argv)
     except SystemExit as exc:  # --help (0) or a usage error (2, message already printed)
         return int(exc.code or 0)
+    bad = [v[0] for v in args.var if len(v) < 2]
+    if bad:
+        print(f"pyliggghts regress: --var {bad[0]} needs at least one value", file=sys.stderr)
+        return 2
     try:
         result = regress(args.deck, liggghts=args.liggghts, keep=args.keep, rtol=args.rtol, atol=args.atol,
                          log_rtol=args.log_rtol, timeout=args.timeout, against=args.against,
-                         pyliggghts_deck=args.pyliggghts_deck, out=sys.stdout)
+                         pyliggghts_deck=args.pyliggghts_deck, out=sys.stdout,
+                         variables={v[0]: v[1:] for v in args.var})
     except LiggghtsNotFound as exc:
         print(f"pyliggghts regress: {exc}", file=sys.stderr)
         return 2

@@ -260,3 +260,18 @@ def test_star_dump_series_in_a_subfolder_is_one_comparison(tmp_path):
     assert label == "dump post/dump*.tiny"
     assert len(rep.frames) == 4 and rep.frames_only_in_b == [300] and rep.max_norm() == 0.0
     assert res.problems == ["dumps written only by pyliggghts: post/dump300.tiny"] and not res.ok
+
+
+def test_variables_reach_both_programs(tiny, tmp_path, capsys):
+    deck_dir = tmp_path / "deck"
+    deck_dir.mkdir()
+    (deck_dir / "in.tiny").write_text(tiny["deck"].read_text().replace("run 400", "run ${n}"))
+    # the stand-in records its arguments, then writes the 400-step outputs
+    fake = _script(tmp_path / "fake.sh", f'echo "$@" > args.txt\ncp "{tiny["out"]}/dump.tiny" .\n'
+                                         f'cp "{tiny["out"]}/log.liggghts" .\n')
+    keep = tmp_path / "k"
+    assert regress_main([str(deck_dir / "in.tiny"), "--liggghts", fake, "--keep", str(keep), "-var", "n", "400"]) == 0
+    assert (keep / "liggghts/args.txt").read_text().split() == ["-in", "in.tiny", "-log", "log.liggghts",
+                                                                "-var", "n", "400"]
+    assert "time: liggghts" in capsys.readouterr().out
+    assert regress_main([str(deck_dir / "in.tiny"), "--liggghts", fake, "--var", "n"]) == 2
