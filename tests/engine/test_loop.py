@@ -273,3 +273,51 @@ def test_pre_force_fixes_and_the_radius_aware_rebuild_trigger():
         else:
             assert stats.neighbor_builds == 0
             assert np.abs(system.state.f).max() == 0.0  # the stale list never sees the contact
+
+
+class _DropOne:
+    """A stand-in insertion fix: one sphere appended at each event step (every 7 steps)."""
+
+    def __init__(self):
+        self.setups = []
+
+    def setup(self, domain, step):
+        self.setups.append(step)
+        return [f"INFO: setup at {step}"]
+
+    def is_event(self, step):
+        return step % 7 == 0
+
+    def maybe_insert(self, step, state, domain):
+        if not self.is_event(step):
+            return None
+        tag = state.max_tag() + 1
+        state.append(1, tag=tag, type=0, mask=1, x=[-0.03 + 0.02 * (tag - 2), 0.0, -0.0965], radius=0.004,
+                     rmass=sphere_mass(0.004, 2500.0), density=2500.0)
+
+        class Report:
+            lines = [f"INFO: inserted 1 at {step}"]
+        return Report()
+
+
+def test_insertion_events_force_a_rebuild_and_new_atoms_start_without_wall_history():
+    system = make_system([[0.03, 0.0, -0.0965]], 0.004, [[0.0, 0.0, 0.0]], skin=0.01, sort_every=0)
+    system.fixes.append(WallGranFix("floor", "all", HERTZ_HISTORY, ("zplane", -0.1), 0))
+    drop = _DropOne()
+    system.fixes.append(drop)
+    messages = []
+    system.engine["on_message"] = messages.append
+    agos, fz = [], {}
+
+    def on_step(step):
+        agos.append(system.engine["loop"].ago)
+        fz[step] = dict(zip(system.state.tag.tolist(), system.state.f[:, 2].tolist()))
+
+    stats = loop.run(system, 20, on_step=on_step)
+    assert drop.setups == [0]
+    assert messages == ["INFO: setup at 0", "INFO: inserted 1 at 7", "INFO: inserted 1 at 14"]
+    assert system.state.n == 3 and stats.neighbor_builds == 2
+    # big skin: only the events rebuild, and `ago` restarts there
+    assert agos == [0, 1, 2, 3, 4, 5, 6, 0, 1, 2, 3, 4, 5, 6, 0, 1, 2, 3, 4, 5, 6]
+    # each sphere starts at rest 0.5 mm deep in the floor: the same wall force at its first step
+    assert fz[0][1] == fz[7][2] == fz[14][3] > 0.0
