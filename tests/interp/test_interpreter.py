@@ -338,3 +338,11 @@ print "${bad}"
     deck = HEAD + "create_atoms 1 single 0.0 0.0 0.05\ncompute r all property/atom radius\nthermo_style custom step c_r\nrun 1\n"
     with pytest.raises(DeckError, match="Thermo compute 'r' is per-atom"):
         run_in(tmp_path, deck, engine_run=FakeEngine())
+
+
+def test_group_functions_and_zero_linear_print_what_liggghts_printed(tmp_path):
+    _, log, _ = run_in(tmp_path, (DATA / "in.groupfunctions").read_text())
+    lines = log.splitlines()
+    printed = [lines[k + 1] for k, line in enumerate(lines) if line.startswith("print ")]
+    assert printed == ["0.16362461737446701293 0.049500000000000397848 0.022092679945596299662 "
+                       "0.006565127926018140235 1000", "-1.2520535115193700271e-15"]

@@ -105,3 +105,14 @@ def test_atom_style_variables_evaluate_per_atom():
     with pytest.raises(VariableError, match="Atom-style variable 'a' used in an equal-style formula"):
         store.evaluate("a", AtomEnv())
     assert ev("count(all)*2", store, AtomEnv()) == 6.0
+
+
+def test_v_reference_in_a_formula_goes_through_15_digit_text():
+    """LIGGGHTS 3.8 printed mass(all) = 0.16362461737446681864 but v_m = 0.16362461737446701293."""
+    store = VariableStore()
+    store.define("m", "equal", ["0.16362461737446681864"])
+    store.define("n", "equal", ["v_m"])
+    assert format_immediate(store.evaluate("m", None)) == "0.16362461737446681864"
+    assert format_immediate(store.evaluate("n", None)) == "0.16362461737446701293"
+    store.define("s", "string", ["2.5abc"])
+    assert ev("v_s*2", store) == 5.0  # atof reads the numeric prefix

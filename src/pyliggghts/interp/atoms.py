@@ -458,12 +458,27 @@ def do_velocity(sim, cmd):
         state.v[mask, vdim] = state.v[mask, vdim] + value[mask] if opts["sum"] else value[mask]
     else:
         _choice(args[0], ("linear", "angular"), "zero style")
-        if args[0].text == "linear" and mask.any():
-            m = state.rmass[mask]
-            vcm = (state.v[mask] * m[:, None]).sum(axis=0) / m.sum()
-            state.v[mask] -= vcm
-        elif args[0].text == "angular":
-            state.omega[mask] = 0.0
+        if args[0].text == "angular":
+            raise DeckError.at(args[0].span, "velocity zero angular is not supported (only zero linear)")
+        if mask.any():
+            state.v[mask] -= _centre_of_mass(state.v, state.rmass, mask)
+
+
+def _ordered_sum(values) -> float:
+    """Σ in index order, one addition at a time (as LAMMPS loops; numpy's sum is pairwise)."""
+    total = 0.0
+    for value in values:
+        total += value
+    return total
+
+
+def _centre_of_mass(vectors: np.ndarray, rmass: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """LAMMPS group->xcm/vcm: p_k = Σ a_k·m over the group in index order, then p / Σ m."""
+    idx = np.nonzero(mask)[0].tolist()
+    a, m = vectors.tolist(), rmass.tolist()
+    total = _ordered_sum(m[i] for i in idx)
+    p = [_ordered_sum(a[i][k] * m[i] for i in idx) for k in range(3)]
+    return np.array(p) / total if total > 0 else np.zeros(3)
 
 
 # ---- group functions for formulas -------------------------------------------------------------
@@ -478,17 +493,19 @@ def group_function(sim, name: str, args: list[str]):
     if name == "count":
         return float(mask.sum())
     if name == "mass":
-        return float(state.rmass[mask].sum())
+        return _ordered_sum(state.rmass[mask].tolist())
     if name in ("xcm", "vcm", "fcm"):
         if len(args) < 2 or args[1] not in ("x", "y", "z"):
             raise VariableError(f"{name}() needs a group and a dimension x, y or z")
         d = "xyz".index(args[1])
-        m = state.rmass[mask]
         if name == "fcm":
-            return float(state.f[mask, d].sum())
-        src = state.x if name == "xcm" else state.v
-        total = m.sum()
-        return float((src[mask, d] * m).sum() / total) if total > 0 else 0.0
+            return _ordered_sum(state.f[mask, d].tolist())
+        if name == "xcm":  # unwrapped coordinates, x + image·L
+            length = s.domain.hi - s.domain.lo
+            src = state.x + state.image * length
+        else:
+            src = state.v
+        return float(_centre_of_mass(src, state.rmass, mask)[d])
     if name == "bound":
         if len(args) < 2:
             raise VariableError("bound() needs a group and xmin|xmax|ymin|ymax|zmin|zmax")
@@ -496,7 +513,7 @@ def group_function(sim, name: str, args: list[str]):
         vals = state.x[mask, d]
         return float(vals.min() if args[1].endswith("min") else vals.max())
     if name == "ke":
-        v, m = state.v[mask], state.rmass[mask]
-        total = float((m * ((v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1]) + v[:, 2] * v[:, 2])).sum())
-        return 0.5 * thermomod.MVV2E.get(s.units, 1.0) * total
+        v, m = state.v[mask].tolist(), state.rmass[mask].tolist()
+        total = _ordered_sum((a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) * mi for a, mi in zip(v, m))
+        return total * (0.5 * thermomod.MVV2E.get(s.units, 1.0))
     raise VariableError(f"group function '{name}()' is not supported")

@@ -267,7 +267,7 @@ class _Parser:
             raise self.error(f"unexpected '{val}'")
         nxt = self.peek()[0]
         if val.startswith("v_"):
-            return self.store.evaluate(val[2:], self.env, per_atom=self.per_atom)
+            return self.store.reference(val[2:], self.env, per_atom=self.per_atom)
         if val.startswith(("c_", "f_")):
             index = None
             if nxt == "[":
@@ -488,9 +488,31 @@ class VariableStore:
         except ValueError:
             return evaluate_formula(text, self, env, per_atom=per_atom)
 
+    def reference(self, name: str, env: Environment | None, per_atom: bool = False):
+        """`v_name` inside a formula. As in LIGGGHTS 3.8, every style but atom goes through its
+        text: an equal-style value is printed with %.15g and read back with atof [obs], so
+        `v_m` in a formula can differ from the value `m` itself in the last digits."""
+        var = self.variables.get(name)
+        if var is None:
+            raise VariableError(f"Invalid variable name 'v_{name}' in variable formula")
+        if var.style == "atom":
+            if not per_atom:
+                raise VariableError(f"Atom-style variable '{name}' used in an equal-style formula")
+            return evaluate_formula(var.values[0], self, env, per_atom=True)
+        return c_atof(self.text(name, env))
+
     def is_equal_style(self, name: str) -> bool:
         var = self.variables.get(name)
         return var is not None and var.style == "equal"
+
+
+_ATOF = re.compile(r"\s*[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|\s*[+-]?(inf|nan)", re.I)
+
+
+def c_atof(text: str) -> float:
+    """C atof: the longest numeric prefix, 0.0 when there is none."""
+    m = _ATOF.match(text)
+    return float(m.group(0)) if m else 0.0
 
 
 def evaluate_formula(text: str, store: VariableStore, env: Environment | None, per_atom: bool = False):

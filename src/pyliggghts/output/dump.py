@@ -136,6 +136,9 @@ class DumpCustom:
     def multifile(self) -> bool:
         return "*" in self.path
 
+    def __post_init__(self) -> None:
+        self.path = self.path.replace("%", "0")  # one file per processor: there is one, proc 0
+
     def formats(self) -> tuple[str, ...]:
         if self.user_format is None:
             return tuple("%d" if c in INT_COLUMNS else "%g" for c in self.columns)
