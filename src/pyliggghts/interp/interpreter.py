@@ -105,6 +105,8 @@ class Simulation:
         self.run_bounds_steps = (0, 0)
         self.run_started = 0.0
         self.last_stats = None
+        self.has_run = False  # LIGGGHTS's first_update: the first run always does its setup
+        self.atime, self.atimestep = 0.0, 0  # elapsed time at the last timestep change
 
     # ---- construction ------------------------------------------------------------------
     @classmethod

@@ -84,12 +84,14 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
     sim.run_bounds_steps = (start, start + nsteps)
     if not hasattr(sim, "atimestep"):
         sim.atime, sim.atimestep = 0.0, 0
-    if pre or not getattr(sim, "has_run", False):
+    # `pre no` on the first run still does LIGGGHTS's init and setup (with their messages)
+    setup_output = pre or not getattr(sim, "has_run", False)
+    if setup_output:
         if s.pair is not None and s.neighbor.delay != 0:
             sim.out.both(logout.warning_line("It is heavily recommended to use 'neigh_modify delay 0' with "
                                              "granular pair styles", "./src/pair_gran.cpp:237"))
     sim.has_run = True
-    if pre:
+    if setup_output:
         sim.out.both(logout.setup_start())
     state = {"setup_done": False, "natoms": s.state.n, "output_time": 0.0}
     sim.lost = type(sim.lost)()  # lost atoms of this run only
@@ -100,7 +102,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
 
     def output_setup():
         state["setup_done"] = True
-        if pre:  # after the messages of the fix setups, as LIGGGHTS orders them
+        if setup_output:  # after the messages of the fix setups, as LIGGGHTS orders them
             sim.out.both(logout.memory_line(_memory_mbytes(sim)))
         sim.out.both(thermomod.header_line(sim.thermo.keywords) + "\n")
         state["output_time"] += write_dumps(sim, setup=True)
