@@ -263,6 +263,15 @@ def _wall_groups(line: LogicalLine, toks: list[_Tok]):
             n = 4 + _PRIMITIVE_ARGS.get(toks[k + 3].text if k + 3 < len(toks) else "", 1)
             primitive += toks[k:k + n]   # primitive type T <geometry> <numbers>
             k += n
+        elif t == "mesh":                 # mesh n_meshes N meshes id1 ... idN
+            count = toks[k + 2].text if k + 2 < len(toks) else ""
+            if (k + 3 >= len(toks) or toks[k + 1].text != "n_meshes" or not count.isdigit()
+                    or toks[k + 3].text != "meshes" or k + 4 + int(count) > len(toks)):
+                raise DeckError.at(line.span_at(toks[k].start, toks[k].end),
+                                   "a mesh wall is written 'mesh n_meshes N meshes ID1 ... IDN'")
+            n = 4 + int(count)
+            primitive += toks[k:k + n]
+            k += n
         elif t == "shear":
             general += toks[k:k + 3]
             k += 3
@@ -287,14 +296,23 @@ def _rewrite_wall(line: LogicalLine, toks: list[_Tok], diags: list, ctx: "_Conte
     texts = [("1" if "$" in t.text and k > 4 else t.text) for k, t in enumerate(toks)]
     _no_variables(line, [t for k, t in enumerate(toks) if texts[k] == t.text])
     n_types = ctx.n_types or 10 ** 6
-    old = wall_from_fix(_command(line, toks, texts), n_types)
     primitive, general, keywords = _wall_groups(line, toks[4:])
+    mesh = bool(primitive) and primitive[0].text == "mesh"
+    if mesh:  # pyliggghts has no mesh walls: the contact law is checked on a stand-in plane
+        diags.append(_diag(line, primitive[0], "mesh walls (fix mesh/surface) are not run by pyliggghts yet; "
+                                               "this line is translated for LIGGGHTS only", "note"))
+        stand_in = {t: w for t, w in zip(primitive, ["primitive", "type", "1", "zplane"] + ["0"] * len(primitive))}
+        texts = [stand_in.get(t, texts[k]) for k, t in enumerate(toks)]
+        keep = [k for k, t in enumerate(toks) if t not in primitive or primitive.index(t) < 5]
+        old = wall_from_fix(_command(line, [toks[k] for k in keep], [texts[k] for k in keep]), n_types)
+    else:
+        old = wall_from_fix(_command(line, toks, texts), n_types)
     normal, tangential = legacy.LEGACY_MODELS[style.text[len("wall/gran/"):]]
     chosen, explicit_off, onoff = _legacy_keywords(keywords, normal, line, diags)
     chosen.update(normal=normal, tangential=tangential)
     new_words = ["wall/gran", *_selectors(chosen, explicit_off), *[t.raw for t in primitive + general], *onoff]
     check_words = ["wall/gran", *_selectors(chosen, explicit_off),
-                   *[texts[toks.index(t)] for t in primitive + general], *onoff]
+                   *[texts[toks.index(t)] for t in (primitive[:5] if mesh else primitive) + general], *onoff]
     head = [_word(line, t) for t in toks[:3]]
     new_cmd = Command("fix", tuple(head[1:] + [Word(w, line.span) for w in check_words]), head[0].span)
     new = wall_from_fix(new_cmd, n_types)

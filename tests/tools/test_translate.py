@@ -374,3 +374,58 @@ def test_translated_2x_deck_has_the_same_contact_laws_and_passes_check(deck, tmp
         shutil.copy(data, tmp_path)
     report = analyse(str(tmp_path / deck.name), text=new)
     assert report.ok, "\n".join(d.render() for d in report.diagnostics)
+
+
+def test_mesh_wall_form_is_translated_for_liggghts():
+    deck = HEAD + ("fix cad all mesh/surface file plane.stl type 2\n"
+                   "fix w all wall/gran/hertz/history mesh n_meshes 1 meshes cad rolling_friction cdt "
+                   "store_force yes\n")
+    out, diags = translate_deck(deck, "in.t")
+    assert out.splitlines()[-1] == ("fix w all wall/gran model hertz tangential history rolling_friction cdt "
+                                    "mesh n_meshes 1 meshes cad store_force yes")
+    assert any(d.line == 5 and "not run by pyliggghts" in d.message for d in diags)
+    with pytest.raises(DeckError) as exc:
+        translate_deck(HEAD + "fix w all wall/gran/hertz/history mesh n_meshes 2 meshes cad\n", "in.t")
+    assert exc.value.diagnostics[0].line == 4 and "mesh n_meshes N meshes" in str(exc.value)
+
+
+STL = """solid plane
+facet normal 0 0 1
+outer loop
+vertex -0.05 -0.05 0
+vertex 0.05 -0.05 0
+vertex 0.05 0.05 0
+endloop
+endfacet
+facet normal 0 0 1
+outer loop
+vertex -0.05 -0.05 0
+vertex 0.05 0.05 0
+vertex -0.05 0.05 0
+endloop
+endfacet
+endsolid plane
+"""
+
+
+@pytest.mark.liggghts
+def test_liggghts_accepts_a_translated_mesh_wall(tmp_path):
+    from pyliggghts.io.dump import read_dump
+
+    binary = shutil.which("liggghts")
+    if binary is None:
+        pytest.skip("liggghts not installed (apt-get install liggghts)")
+    deck = (ROOT / "inputs/wall_hertz_2x/in.wall_hertz_2x").read_text()
+    old = "fix wall0 all wall/gran/hertz/history primitive type 2 zplane 0.0"
+    assert old in deck
+    deck = deck.replace(old, "fix plane all mesh/surface file plane.stl type 2\n"
+                             "fix wall0 all wall/gran/hertz/history mesh n_meshes 1 meshes plane")
+    new, _ = translate_deck(deck, "in.mesh")
+    assert "fix wall0 all wall/gran model hertz tangential history mesh n_meshes 1 meshes plane\n" in new
+    (tmp_path / "in.mesh").write_text(new)
+    (tmp_path / "plane.stl").write_text(STL)
+    proc = subprocess.run([binary, "-in", "in.mesh"], cwd=tmp_path, capture_output=True, text=True,
+                          errors="replace", timeout=300)
+    assert proc.returncode == 0 and "ERROR" not in proc.stdout, proc.stdout[-1500:]
+    dump = next(p for p in tmp_path.glob("dump.*"))
+    assert max(float(f.column("fz").max()) for f in read_dump(dump)) > 0.01   # it lands on the mesh
