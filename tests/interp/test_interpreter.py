@@ -346,3 +346,28 @@ def test_group_functions_and_zero_linear_print_what_liggghts_printed(tmp_path):
     printed = [lines[k + 1] for k, line in enumerate(lines) if line.startswith("print ")]
     assert printed == ["0.16362461737446701293 0.049500000000000397848 0.022092679945596299662 "
                        "0.006565127926018140235 1000", "-1.2520535115193700271e-15"]
+
+
+def test_norm_yes_divides_extensive_columns_only(tmp_path):
+    deck = HEAD + """create_atoms 1 single 0.0 0.0 0.05
+create_atoms 1 single 0.01 0.0 0.05
+set atom 1 diameter 0.01 density 2500 vz -0.5
+set atom 2 diameter 0.01 density 2500
+compute tot all reduce sum vz
+compute mx all reduce max vz
+variable two equal 2.0
+thermo_style custom step ke c_tot c_mx v_two
+thermo_modify norm yes
+run 0
+"""
+    _, log, _ = run_in(tmp_path, deck, engine_run=FakeEngine())
+    m = 4.0 * np.pi / 3.0 * 0.005 * 0.005 * 0.005 * 2500.0
+    row = [line for line in log.splitlines() if line.startswith("       0 ")][0]
+    # ke and the sum are divided by the 2 atoms; max and the variable are not
+    assert row == "%8d %14.8g %14.8g %14.8g %14.8g " % (0, 0.5 * m * 0.25 / 2, -0.25, 0.0, 2.0)
+
+
+def test_atom_style_variable_in_thermo_is_rejected(tmp_path):
+    deck = HEAD + "variable m atom mass\nthermo_style custom step v_m\n"
+    with pytest.raises(DeckError, match="Thermo custom variable is not equal-style variable"):
+        run_in(tmp_path, deck)

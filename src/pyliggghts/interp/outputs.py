@@ -100,7 +100,12 @@ def thermo_row(sim) -> tuple:
 
 def _thermo_key_ok(sim, w: Word) -> str:
     key = w.text
-    if key.startswith(("c_", "v_", "f_")) or key in thermomod.HEADERS:
+    if key.startswith("v_"):
+        var = sim.variables.variables.get(key[2:].split("[")[0])
+        if var is not None and var.style == "atom":
+            raise DeckError.at(w.span, f"Thermo custom variable is not equal-style variable ('{key[2:]}' is atom-style)")
+        return key
+    if key.startswith(("c_", "f_")) or key in thermomod.HEADERS:
         return key
     raise DeckError.at(w.span, f"Invalid keyword '{key}' in thermo_style custom command"
                                f"{did_you_mean(key, thermomod.HEADERS)}")
