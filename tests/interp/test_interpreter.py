@@ -371,3 +371,19 @@ def test_atom_style_variable_in_thermo_is_rejected(tmp_path):
     deck = HEAD + "variable m atom mass\nthermo_style custom step v_m\n"
     with pytest.raises(DeckError, match="Thermo custom variable is not equal-style variable"):
         run_in(tmp_path, deck)
+
+
+def test_keyboard_interrupt_closes_dumps_and_logs_the_step(tmp_path):
+    class Interrupted(FakeEngine):
+        def __call__(self, system, nsteps, *, pre=True, on_step=None):
+            on_step(system.step)
+            system.step += 2
+            on_step(system.step)
+            raise KeyboardInterrupt
+
+    deck = HEAD + "create_atoms 1 single 0.0 0.0 0.05\ndump d all custom 1 dump.txt id\nrun 10\n"
+    (tmp_path / "in.deck").write_text(deck)
+    with pytest.raises(KeyboardInterrupt):
+        run_file("in.deck", cwd=str(tmp_path), screen=io.StringIO(), engine_run=Interrupted())
+    assert (tmp_path / "dump.txt").read_text().count("ITEM: TIMESTEP") == 2
+    assert (tmp_path / "log.liggghts").read_text().endswith("ERROR: interrupted by the user at step 2\n")
