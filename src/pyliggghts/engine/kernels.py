@@ -6,9 +6,14 @@ and option flags. The per-contact laws are chosen by two `@overload` selectors
 implementation as constants; numba prunes the branches of absent sub-models before typing,
 so a hertz-only scene neither types nor compiles any rolling, cohesion or viscous code.
 (A plain `if model == 2` on a literal argument is NOT pruned by numba 0.68: its branch
-pruner resolves literal arguments only against None.) Each specialisation
-is cached on disk (`cache=True`); the Python wrappers compile (or load) it once and then
-call its entry point directly, which skips numba's per-call literal re-dispatch.
+pruner resolves literal arguments only against None.) Each specialisation is cached on
+disk (`cache=True`); the Python wrappers compile (or load) it once and then call its entry
+point directly: calling the dispatcher with plain ints would retry a non-literal compile
+on every call (~12 ms).
+
+Inside the loops, per-contact functions get only scalars and tuples (type-pair parameters,
+history values): arrays passed to a non-inlined function cost atomic reference-count
+updates on every contact.
 
 Per contact the sub-models run in LIGGGHTS's order surface → normal → cohesion →
 tangential → rolling, into per-contact accumulators:
