@@ -429,3 +429,55 @@ def test_liggghts_accepts_a_translated_mesh_wall(tmp_path):
     assert proc.returncode == 0 and "ERROR" not in proc.stdout, proc.stdout[-1500:]
     dump = next(p for p in tmp_path.glob("dump.*"))
     assert max(float(f.column("fz").max()) for f in read_dump(dump)) > 0.01   # it lands on the mesh
+
+
+ALL_PROPERTIES = """fix p1 all property/global youngsModulus peratomtype 5.e6 1.e7
+fix p2 all property/global poissonsRatio peratomtype 0.45 0.3
+fix p3 all property/global coefficientRestitution peratomtypepair 2 0.5 0.7 0.7 0.9
+fix p4 all property/global coefficientFriction peratomtypepair 2 0.5 0.3 0.3 0.4
+fix p5 all property/global characteristicVelocity scalar 1.0
+fix p6 all property/global kn peratomtypepair 2 20000.0 30000.0 30000.0 40000.0
+fix p7 all property/global kt peratomtypepair 2 10000.0 15000.0 15000.0 20000.0
+fix p8 all property/global gamman peratomtypepair 2 500.0 400.0 400.0 300.0
+fix p9 all property/global gammat peratomtypepair 2 250.0 200.0 200.0 150.0
+fix p10 all property/global gamman_abs peratomtypepair 2 0.3 0.25 0.25 0.2
+fix p11 all property/global gammat_abs peratomtypepair 2 0.15 0.1 0.1 0.05
+fix p12 all property/global FluidViscosity peratomtypepair 2 0.001 0.001 0.001 0.001
+fix p13 all property/global CriticalStokes peratomtypepair 2 10.0 8.0 8.0 12.0
+fix p14 all property/global MaximumRestitution peratomtypepair 2 0.9 0.85 0.85 0.8
+fix p15 all property/global coefficientRollingFriction peratomtypepair 2 0.05 0.04 0.04 0.03
+fix p16 all property/global coefficientRollingViscousDamping peratomtypepair 2 0.3 0.2 0.2 0.1
+fix p17 all property/global rollingStiffness scalar 3.0
+fix p18 all property/global cohesionEnergyDensity peratomtypepair 2 300000.0 200000.0 200000.0 100000.0
+"""
+
+
+@pytest.mark.liggghts
+def test_liggghts_accepts_every_translated_form(tmp_path):
+    """Every translated pair_style line of PAIR_FORMS (one after the other, a 2-step run after
+    each) and every wall line of WALL_FORMS (all at once), run by Debian's LIGGGHTS 3.8 with all
+    properties defined: no ERROR."""
+    binary = shutil.which("liggghts")
+    if binary is None:
+        pytest.skip("liggghts not installed (apt-get install liggghts)")
+    head = ("atom_style granular\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\n"
+            "units si\nregion reg block -0.1 0.1 -0.1 0.1 -0.1 0.1 units box\ncreate_box 2 reg\n"
+            "neighbor 0.002 bin\nneigh_modify delay 0 every 1 check yes\n" + ALL_PROPERTIES +
+            "timestep 1e-06\ncreate_atoms 1 single 0 0 0.0049 units box\n"
+            "create_atoms 2 single 0 0 -0.0046 units box\n"
+            "set atom 1 diameter 0.01 density 2500 vz -0.5\nset atom 2 diameter 0.008 density 2000\n"
+            "fix integr all nve/sphere\n")
+    pairs = "".join(f"pair_style {old}\npair_coeff * *\nrun 2\n" for old, _ in PAIR_FORMS)
+    walls = "pair_style gran/hertz/history\npair_coeff * *\n" + "".join(
+        f"fix w{k} all {old}\n" for k, (old, _) in enumerate(WALL_FORMS)) + "run 2\n"
+    for name, body in (("pairs", pairs), ("walls", walls)):
+        new, _ = translate_deck(head + body, "in." + name)
+        assert new.count("gran model") == (len(PAIR_FORMS) if name == "pairs" else 1 + len(WALL_FORMS))
+        work = tmp_path / name
+        work.mkdir()
+        (work / "in.t").write_text(new)
+        proc = subprocess.run([binary, "-in", "in.t"], cwd=work, capture_output=True, text=True,
+                              errors="replace", timeout=120)
+        assert proc.returncode == 0 and "ERROR" not in proc.stdout, proc.stdout[-1500:]
+        runs = len(PAIR_FORMS) if name == "pairs" else 1
+        assert proc.stdout.count("Loop time of") == runs
