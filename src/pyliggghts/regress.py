@@ -36,7 +36,7 @@ import textwrap
 import time
 from dataclasses import dataclass, field
 
-from pyliggghts.compare import Report, compare_dumps, compare_logs
+from pyliggghts.compare import compare_dumps, compare_logs
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.deck.source import read_deck, read_text
 from pyliggghts.io.dump import DumpFormatError
