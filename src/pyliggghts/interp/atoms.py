@@ -203,15 +203,33 @@ def do_read_data(sim, cmd):
         raise DeckError.at(cmd.span, "Cannot read_data after simulation box is defined")
     path = sim._path(word.text)
     try:
-        with open(path) as fh:
-            text = fh.read()
+        with open(path, "rb") as fh:
+            raw = fh.read()
     except OSError as exc:
         raise DeckError.at(word.span, f"cannot open data file '{word.text}': {exc.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise DeckError.at(word.span, f"data file '{word.text}' is not a text file (undecodable byte at "
+                                      f"offset {exc.start}): binary or corrupt?") from None
+    if "\x00" in text:
+        raise DeckError.at(word.span, f"data file '{word.text}' contains NUL bytes: binary or corrupt?")
+    if not text.strip():
+        raise DeckError.at(word.span, f"data file '{word.text}' is empty")
     try:
         data = datafile.parse_data(text)
     except datafile.DataFileError as exc:
         where = f"{word.text}:{exc.line}: " if exc.line else ""
         raise DeckError.at(word.span, f"{where}{exc}") from None
+    except (ValueError, IndexError, OverflowError) as exc:  # a number the parser could not read
+        raise DeckError.at(word.span, f"{word.text}: malformed data file ({exc})") from None
+    if data.natoms > 0 and len(data.tag) == 0:
+        raise DeckError.at(word.span, f"data file '{word.text}' declares {data.natoms} atoms but has no "
+                                      f"Atoms section: truncated?")
+    if data.ntypes < 1:
+        raise DeckError.at(word.span, f"data file '{word.text}' declares no atom types ('N atom types' line)")
+    if not (np.isfinite(data.lo).all() and np.isfinite(data.hi).all() and (data.hi > data.lo).all()):
+        raise DeckError.at(word.span, f"data file '{word.text}': the box bounds must be finite with lo < hi")
     sim.out.screen_only("Reading data file ...\n")
     _make_box(sim, data.lo, data.hi)
     sim.system.n_types = data.ntypes

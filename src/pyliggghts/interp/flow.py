@@ -112,6 +112,10 @@ def do_include(sim, cmd):
     path = sim._path(word.text)
     if not os.path.exists(path):
         raise DeckError.at(word.span, f"Cannot open input script '{word.text}'")
+    if len(sim.frames) > sim.max_include_depth:
+        chain = " -> ".join(os.path.basename(f.path) for f in sim.frames[-4:])
+        raise DeckError.at(word.span, f"include nesting deeper than {sim.max_include_depth} files "
+                                      f"(... {chain} -> {word.text}): an include cycle?")
     sim.push_file(path)
 
 

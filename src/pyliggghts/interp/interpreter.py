@@ -72,6 +72,10 @@ class LostRecord:
 class Simulation:
     """A deck being run. Later the public Python API (`from_deck`, `command`, `run`)."""
 
+    max_jumps = 100_000  # a `jump` loop taken more often than this is an endless loop (DeckError)
+    max_include_depth = 20  # nested `include` files (as --check); deeper is a cycle or a mistake
+    jumps = 0
+
     def __init__(self, *, variables: dict | None = None, log_file: str | None = "log.liggghts",
                  screen: TextIO | None = None, echo: str = "log", cwd: str | None = None,
                  engine_run: Callable | None = None):
@@ -227,6 +231,11 @@ class Simulation:
         if self.skip_jump:
             self.skip_jump = False
             return
+        self.jumps += 1
+        if self.jumps > self.max_jumps:
+            raise DeckError.at(span, f"jump taken more than {self.max_jumps} times: the loop never ends",
+                               "end it with 'next' on a finite variable (next skips the jump once the "
+                               "variable is exhausted) or an 'if' around the jump")
         current = self.frames[-1] if self.frames else None
         if target == "SELF":
             if current is None or current.path in ("<stdin>", "<text>", "<command>"):
@@ -290,14 +299,14 @@ class Simulation:
 
 
 def _report_failure(sim: Simulation, exc: BaseException) -> None:
-    if isinstance(exc, DeckError):
+    if hasattr(exc, "step") and hasattr(exc, "atom_ids"):  # engine.loop.RunError: names step and atoms
+        sim.out.both(logout.error_line(f"run stopped: {getattr(exc, 'text', exc)}", None))
+    elif isinstance(exc, DeckError):
         diag = exc.diagnostics[0] if exc.diagnostics else None
         where = str(diag.span) if diag and diag.span else None
         sim.out.both(logout.error_line(diag.message if diag else str(exc), where))
     elif isinstance(exc, KeyboardInterrupt):
         sim.out.both(logout.error_line(f"interrupted by the user at step {sim.system.step}", None))
-    elif hasattr(exc, "step") and hasattr(exc, "atom_ids"):  # engine.loop.RunError: names step and atoms
-        sim.out.both(logout.error_line(f"run stopped: {exc}", None))
     else:
         sim.out.both(logout.error_line(f"{type(exc).__name__}: {exc}", f"step {sim.system.step}"))
     sim.close()

@@ -4,9 +4,13 @@ dumps, summary block and the closing line on lost particles.
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
 
-from pyliggghts.deck.errors import DeckError
+from pyliggghts.advisor import advise_system
+from pyliggghts.deck.errors import DeckError, Diagnostic
+from pyliggghts.engine.loop import RunError
 from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
 
@@ -47,6 +51,73 @@ def do_run_command(sim, cmd):
     do_run(sim, n, pre=opts["pre"], post=opts["post"])
 
 
+class RunStopped(RunError, DeckError):
+    """A blow-up during `run`: still a RunError (step, atom ids), and a DeckError at the `run`
+    line so the CLI prints `file:line: error: ...` and exits 2 instead of a traceback. `text`
+    adds the time step as a fraction of the Rayleigh time (the usual cause)."""
+
+    def __init__(self, exc: RunError, span, note: str):
+        self.step, self.message, self.atom_ids = exc.step, exc.message + note, exc.atom_ids
+        ids = f" (atoms {', '.join(map(str, self.atom_ids))})" if self.atom_ids else ""
+        # atoms first: "step 3: overlap ... (atoms 1, 2); time step ... of the Rayleigh time"
+        self.text = f"step {self.step}: {exc.message}{ids}{note}"
+        self.args = (self.text,)
+        self.diagnostics = [Diagnostic(span, f"run stopped: {self.text}", "error")]
+
+    __str__ = DeckError.__str__
+
+
+def _advice(s):
+    """advisor.Advice for the run, or None: the advisor must never stop a run by itself."""
+    try:
+        return advise_system(s)
+    except (ValueError, TypeError, AttributeError, IndexError, FloatingPointError):
+        return None
+
+
+def _blow_up_note(advice) -> str:
+    if advice is None or advice.rayleigh_fraction is None:
+        return ""
+    fraction = advice.rayleigh_fraction
+    verdict = (" — reduce the time step" if fraction > 0.2 else
+               " — the time step is not the cause; look for initial overlaps or extreme velocities")
+    return (f"; time step {advice.dt:g}{advice.unit} = {100.0 * fraction:.3g} % of the Rayleigh time "
+            f"{advice.rayleigh_time:.4g}{advice.unit}{verdict}")
+
+
+class _DeferInterrupt:
+    """Ctrl-C during a run takes effect after the current step's output (whole dump frames),
+    as a KeyboardInterrupt from `check()`; a second Ctrl-C interrupts at once."""
+
+    def __init__(self):
+        self.pending = False
+        self.previous = None
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.getsignal(signal.SIGINT)
+            if self.previous is signal.default_int_handler:
+                signal.signal(signal.SIGINT, self._handler)
+            else:
+                self.previous = None  # someone else handles SIGINT: leave it alone
+        return self
+
+    def _handler(self, signum, frame):
+        if self.pending:
+            raise KeyboardInterrupt
+        self.pending = True
+
+    def check(self) -> None:
+        if self.pending:
+            self.pending = False
+            raise KeyboardInterrupt
+
+    def __exit__(self, *exc):
+        if self.previous is not None:
+            signal.signal(signal.SIGINT, self.previous)
+        return False
+
+
 def _engine_run():
     from pyliggghts.engine import loop
 
@@ -80,6 +151,12 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
             raise DeckError.at(sim.current_span, f"the time-integration engine is not available ({exc})") from None
     s.materials = build_materials(sim)
     s.engine["on_message"] = lambda line: _message(sim, line)
+    advice = _advice(s)
+    if advice is not None and advice.rayleigh_time is not None:
+        # screen only: the log stays line-for-line LIGGGHTS's
+        sim.out.screen_only("Time step advisor: " + advice.line() + "\n")
+        for warning in advice.warnings():
+            sim.out.screen_only(logout.warning_line(warning))
     start = s.step
     sim.run_bounds_steps = (start, start + nsteps)
     if not hasattr(sim, "atimestep"):
@@ -130,9 +207,16 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         if step == start + nsteps or (sim.thermo.every > 0 and step % sim.thermo.every == 0):
             sim.out.both(_row_text(sim) + "\n")
             sim.out.flush()
+        interrupt.check()
 
+    interrupt = _DeferInterrupt()
     try:
-        stats = engine(s, nsteps, pre=pre, on_step=on_step)
+        with interrupt:
+            stats = engine(s, nsteps, pre=pre, on_step=on_step)
+    except RunError as exc:
+        if isinstance(exc, RunStopped):
+            raise
+        raise RunStopped(exc, sim.current_span, _blow_up_note(advice)) from None
     finally:
         sim.in_run = False
     if not state["setup_done"]:
