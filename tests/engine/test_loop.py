@@ -25,6 +25,7 @@ def test_history_survives_separation_until_the_next_rebuild():
     d = system.state.x[1] - system.state.x[0]
     assert np.sqrt(d @ d) > 0.008  # separated
     assert np.abs(eng.history).max() > 1e-7  # frozen, not reset on separation
+    assert eng.touch.tolist() == [1]  # still flagged: it is saved at the next rebuild
     # a new run's setup rebuilds the list: the separated pair loses its history
     loop.run(system, 0)
     assert np.abs(system.engine["loop"].history).max() == 0.0

@@ -565,9 +565,9 @@ def _compute_forces(system: System, eng: _Engine, plan: _FixPlan, *, update_hist
     dt = system.dt
     if eng.pair_kernel is not None:
         t0 = time.perf_counter()
-        # the flag means "overlapping in the latest force computation" (as LAMMPS/LIGGGHTS clear
-        # it for non-touching pairs); only flagged pairs are saved at the next rebuild
-        eng.touch[:] = 0
+        # the kernel only sets touch flags: a pair that touched once since the last rebuild stays
+        # flagged (and its history is saved) even after it separated, as in LIGGGHTS (resetting
+        # the flag on separation breaks the 250-sphere demo deck at step 9755)
         eng.pair_kernel.compute(a["x"][:ntotal], a["v"][:ntotal], a["omega"][:ntotal],
                                 a["radius"][:ntotal], a["rmass"][:ntotal], a["type"][:ntotal],
                                 eng.frozen, n, eng.first, eng.neighbors, eng.history, eng.touch,
