@@ -578,14 +578,14 @@ def box_walls(models_by_wall, lo, hi):
             enumerate(zip(models_by_wall, geoms))]
 
 
-def many_body_cases() -> dict[str, str]:
+def many_body_cases(inputs: pathlib.Path) -> dict[str, str]:
     decks = {}
     rng = np.random.default_rng(20261213)
     lo, hi = (-0.02, -0.02, 0.0), (0.02, 0.02, 0.04)
     box = (-0.02, 0.02, -0.02, 0.02, 0.0, 0.04)
 
     # A: 3 types, hertz + history + sjkr2 + epsd2, six walls with different models
-    d = INPUTS / "many_hertz_sjkr2_epsd2"
+    d = inputs / "many_hertz_sjkr2_epsd2"
     d.mkdir(parents=True, exist_ok=True)
     write_data(d / "data.many_hertz_sjkr2_epsd2", rng, 300, 3, box, lo, hi, (0.004, 0.005, 0.003),
                (2500.0, 2000.0, 3000.0), 0.3)
@@ -608,7 +608,7 @@ def many_body_cases() -> dict[str, str]:
         "5e-06", 5000, 500)
 
     # B: 2 types + wall type 3, hooke/stiffness + absolute damping + cdt
-    d = INPUTS / "many_hooke_stiff_cdt"
+    d = inputs / "many_hooke_stiff_cdt"
     d.mkdir(parents=True, exist_ok=True)
     write_data(d / "data.many_hooke_stiff_cdt", rng, 400, 3, box, lo, hi, (0.004, 0.0035), (2500.0, 2600.0),
                0.4)
@@ -632,7 +632,7 @@ def many_body_cases() -> dict[str, str]:
         [w + " absolute_damping on" for w in box_walls([stiff_model] * 6, lo, hi)], "5e-06", 5000, 500)
 
     # C: periodic in x and y
-    d = INPUTS / "many_periodic"
+    d = inputs / "many_periodic"
     d.mkdir(parents=True, exist_ok=True)
     write_data(d / "data.many_periodic", rng, 300, 3, box, (-0.02, -0.02, 0.0), (0.02, 0.02, 0.04),
                (0.004, 0.005), (2500.0, 2000.0), 0.3)
@@ -652,7 +652,7 @@ def many_body_cases() -> dict[str, str]:
         "5e-06", 5000, 500)
 
     # D: cylinder wall, open bottom: atoms fall out of the box and are lost
-    d = INPUTS / "many_cylinder_lost"
+    d = inputs / "many_cylinder_lost"
     d.mkdir(parents=True, exist_ok=True)
     write_data(d / "data.many_cylinder_lost", rng, 200, 3, (-0.02, 0.02, -0.02, 0.02, -0.01, 0.04),
                (-0.011, -0.011, 0.0), (0.011, 0.011, 0.04), (0.004, 0.003), (2500.0, 2000.0), 0.2, vz=-1.5)
@@ -670,7 +670,7 @@ def many_body_cases() -> dict[str, str]:
          "zcylinder 0.018 0.0 0.0"],
         "5e-06", 5000, 250)
     # E: many options at once (limitForce, tangential_reduce, torsionTorque, epsd3), mixed wall models
-    d = INPUTS / "many_mixed_options"
+    d = inputs / "many_mixed_options"
     d.mkdir(parents=True, exist_ok=True)
     write_data(d / "data.many_mixed_options", rng, 150, 3, (-0.015, 0.015, -0.015, 0.015, 0.0, 0.04),
                (-0.015, -0.015, 0.0), (0.015, 0.015, 0.04), (0.004, 0.005, 0.003), (2500.0, 2000.0, 3000.0), 0.4)
@@ -699,9 +699,9 @@ def many_body_cases() -> dict[str, str]:
     return decks
 
 
-def demo_deck() -> str:
+def demo_deck(inputs: pathlib.Path) -> str:
     rng = np.random.default_rng(7)
-    d = INPUTS / "demo"
+    d = inputs / "demo"
     d.mkdir(parents=True, exist_ok=True)
     write_data(d / "data.settle", rng, 250, 1, (-0.02, 0.02, -0.02, 0.02, 0.0, 0.08),
                (-0.02, -0.02, 0.01), (0.02, 0.02, 0.08), (0.004,), (2500.0,), 0.05)
@@ -895,20 +895,24 @@ run		${{relaxts}}
 """
 
 
-def main() -> None:
+def main(argv=None) -> None:
+    import argparse
+    ap = argparse.ArgumentParser(description="write the regression decks")
+    ap.add_argument("--out", type=pathlib.Path, default=INPUTS, help="folder to write (default inputs/)")
+    inputs = ap.parse_args(argv).out
     small = two_body_cases() + wall_cases() + cylinder_cases() + history_and_run_cases()
     by_name = {d.name: d for d in small}
     assert len(by_name) == len(small), "duplicate case name"
     decks = {d.name: d.text() for d in small + legacy_cases(by_name)}
-    decks.update(many_body_cases())
+    decks.update(many_body_cases(inputs))
     decks["tutorial_cohesion"] = tutorial_cohesion_deck()
     decks["tutorial_packing"] = tutorial_packing_deck()
     for name, text in decks.items():
-        folder = INPUTS / name
+        folder = inputs / name
         folder.mkdir(parents=True, exist_ok=True)
         (folder / f"in.{name}").write_text(text)
-    (INPUTS / "demo" / "in.settle").write_text(demo_deck())
-    print(f"wrote {len(decks) + 1} decks under {INPUTS}")
+    (inputs / "demo" / "in.settle").write_text(demo_deck(inputs))
+    print(f"wrote {len(decks) + 1} decks under {inputs}")
 
 
 if __name__ == "__main__":

@@ -18,6 +18,7 @@ import json
 import pathlib
 import shutil
 import subprocess
+import sys
 
 import pytest
 
@@ -142,3 +143,22 @@ def test_reference_outputs_stay_small():
     assert total < 20e6
     big = [f for f in REFS.rglob("dump.*") if f.suffix != ".gz" and f.stat().st_size > 250_000]
     assert not big, f"gzip these: {big}"
+
+
+def test_committed_decks_are_what_make_decks_writes(tmp_path):
+    """inputs/ must not drift from scripts/make_decks.py. Data files are only checked to exist:
+    numpy does not promise the same random stream across versions."""
+    subprocess.run([sys.executable, str(ROOT / "scripts" / "make_decks.py"), "--out", str(tmp_path)],
+                   check=True, capture_output=True)
+    written = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
+    committed = sorted(p.relative_to(ROOT / "inputs") for p in (ROOT / "inputs").rglob("*")
+                       if p.is_file() and p.name != "README.md")
+    assert written == committed
+    stale = [str(p) for p in written if p.name.startswith("in.")
+             and (tmp_path / p).read_bytes() != (ROOT / "inputs" / p).read_bytes()]
+    assert not stale, f"regenerate with scripts/make_decks.py: {stale}"
+
+
+def test_every_deck_has_a_reference_and_the_other_way_round():
+    decks = {p.parent.name for p in (ROOT / "inputs").glob("*/in.*")}
+    assert decks == {c["case"] for c in CASES}
