@@ -149,3 +149,15 @@ def test_compare_logs_checks_the_run_counters(tmp_path):
     assert r.max_norm() == 0.0 and not r.ok
     assert r.summary_mismatches == [(2, "neighbor_builds", 1, 3)]
     assert "run 2: neighbor builds 1 in A, 3 in B" in r.table()
+
+
+def test_empty_frames_and_atoms_lost_in_both_inputs_compare_equal(tmp_path):
+    text = ("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n0\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n"
+            "ITEM: ATOMS id type x vx \n"
+            "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n"
+            "ITEM: ATOMS id type x vx \n7 1 0.5 -1.0 \n")
+    (tmp_path / "a").write_text(text)
+    frames = read_dump(tmp_path / "a")
+    assert frames[0].natoms == 0 and frames[0].data.shape == (0, 4)
+    r = compare_dumps(tmp_path / "a", tmp_path / "a")
+    assert r.ok and [f.n_matched for f in r.frames] == [0, 1]
