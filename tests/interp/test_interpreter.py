@@ -387,3 +387,28 @@ def test_keyboard_interrupt_closes_dumps_and_logs_the_step(tmp_path):
         run_file("in.deck", cwd=str(tmp_path), screen=io.StringIO(), engine_run=Interrupted())
     assert (tmp_path / "dump.txt").read_text().count("ITEM: TIMESTEP") == 2
     assert (tmp_path / "log.liggghts").read_text().endswith("ERROR: interrupted by the user at step 2\n")
+
+
+def test_fix_adapt_keeps_density_through_the_mass_round_trip(tmp_path):
+    deck = HEAD + """create_atoms 1 single 0.0 0.0 0.05
+create_atoms 1 single 0.02 0.0 0.05
+set atom 1 diameter 0.01 density 2500
+set atom 2 diameter 0.008 density 2000
+group one id 1
+compute rad all property/atom radius
+variable g equal 1.00026291903569
+variable d atom ${g}*2.*c_rad
+fix grow one adapt 40 atom diameter v_d
+"""
+    sim, log, _ = run_in(tmp_path, deck)
+    fix = next(f for f in sim.system.fixes if f.id == "grow")
+    assert fix.varies_radius and "variable d atom 1.00026291903569*2.*c_rad" in log  # echo after substitution
+    r0, m0 = sim.radius.copy(), sim.mass.copy()
+    fix.pre_force(sim.system, 39, False)  # not an adapt step
+    assert sim.radius.tolist() == r0.tolist()
+    fix.pre_force(sim.system, 40, False)
+    g = 1.00026291903569
+    r = 0.5 * ((g * 2.0) * 0.005)
+    rho = m0[0] / (4.0 * np.pi / 3.0 * 0.005 * 0.005 * 0.005)
+    assert sim.radius.tolist() == [r, 0.004]  # atom 2 is outside the fix group
+    assert sim.mass.tolist() == [4.0 * np.pi / 3.0 * r * r * r * rho, m0[1]]

@@ -9,10 +9,11 @@ import numpy as np
 from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.engine import system as sysmod
 from pyliggghts.interp.variables import VariableError
+from pyliggghts.io import data as datafile
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import thermo as thermomod
 
-from pyliggghts.interp.words import _box, _choice, _float, _group, _need, _word, handler
+from pyliggghts.interp.words import _box, _choice, _float, _group, _int, _need, _word, _yes_no, handler
 
 
 # ---- fixes and computes -----------------------------------------------------------------
@@ -134,7 +135,77 @@ def _fix_inert(sim, cmd, fid, group):
     return sysmod.InertFix(fid, group, cmd.args[2].text, tuple(a.text for a in cmd.args[3:]))
 
 
+class FixAdapt:
+    """`fix ID group adapt N atom diameter v_name [scale yes|no] [reset yes|no]` (spec §17.2).
+
+    Called by the engine loop (`pre_force`) at the setup of every run and on steps n with
+    n % N == 0 (N = 0: setup only), after the neighbour decision and before the forces. For
+    each group atom in index order: ρ = m/((4π/3)·r·r·r) with the old radius, r = 0.5·d,
+    m = (4π/3)·r·r·r·ρ (left to right, 4π/3 first); `scale yes` uses d = value·(2r).
+    The per-atom density array is left alone; `reset` does not apply to atom attributes.
+    """
+
+    varies_radius = True
+
+    def __init__(self, sim, fid: str, group: str, every: int, variable: str, scale: bool):
+        self.sim, self.id, self.group = sim, fid, group
+        self.every, self.variable, self.scale = every, variable, scale
+
+    def pre_force(self, system, step: int, setup: bool) -> None:
+        if not setup and (self.every == 0 or step % self.every):
+            return
+        var = self.sim.variables.variables.get(self.variable)
+        if var is None:
+            raise DeckError.at(None, f"Variable name '{self.variable}' for fix adapt does not exist")
+        try:
+            value = self.sim.variables.evaluate(self.variable, self.sim, per_atom=var.style == "atom")
+        except VariableError as exc:
+            raise DeckError.at(None, f"fix {self.id} adapt: {exc}") from None
+        state = system.state
+        d = np.broadcast_to(np.asarray(value, dtype=np.float64), (state.n,)).tolist()
+        radius, rmass = state.radius, state.rmass
+        for i in np.nonzero(system.group_mask(self.group))[0].tolist():
+            diameter = d[i] * (2.0 * radius[i]) if self.scale else d[i]
+            density = datafile.sphere_density(radius[i], rmass[i])
+            radius[i] = 0.5 * diameter
+            rmass[i] = datafile.sphere_mass(radius[i], density)
+
+
+def _fix_adapt(sim, cmd, fid, group):
+    _need(cmd, 6, "fix ID group adapt N atom diameter v_name")
+    every = _int(cmd.args[3], "adapt interval")
+    if every < 0:
+        raise DeckError.at(cmd.args[3].span, "Illegal fix adapt command: N must be >= 0")
+    rest = cmd.args[4:]
+    variable, scale, k = None, False, 0
+    while k < len(rest):
+        key = rest[k].text
+        if key == "atom":
+            _need(cmd, 4 + k + 3, "atom diameter v_name")
+            _choice(rest[k + 1], ("diameter",), "fix adapt atom attribute")
+            ref = rest[k + 2]
+            if not ref.text.startswith("v_"):
+                raise DeckError.at(ref.span, "fix adapt atom diameter needs a variable, v_name")
+            if ref.text[2:] not in sim.variables:
+                raise DeckError.at(ref.span, f"Variable name '{ref.text[2:]}' for fix adapt does not exist")
+            variable = ref.text[2:]
+            k += 3
+        elif key == "pair":
+            raise DeckError.at(rest[k].span, "fix adapt pair is not supported (only atom diameter)")
+        elif key in ("scale", "reset"):
+            _need(cmd, 4 + k + 2, f"{key} yes|no")
+            flag = _yes_no(rest[k + 1], key)
+            scale = flag if key == "scale" else scale
+            k += 2
+        else:
+            raise DeckError.at(rest[k].span, f"unknown fix adapt keyword '{key}' (atom, scale, reset)")
+    if variable is None:
+        raise DeckError.at(cmd.span, "fix adapt needs 'atom diameter v_name'")
+    return FixAdapt(sim, fid, group, every, variable, scale)
+
+
 FIX_STYLES = {
+    "adapt": _fix_adapt,
     "nve/sphere": _fix_nve_sphere,
     "gravity": _fix_gravity,
     "freeze": _fix_freeze,

@@ -184,6 +184,7 @@ class Simulation:
         """Run one command given as text (variables substituted, output to log/screen)."""
         for line in read_deck("<command>", text=text):
             self.out.echo(line.text)
+            self._echo_substitutions(line.text)
             self.execute_line(line)
 
     def run(self, nsteps: int, **kwargs) -> None:
@@ -211,8 +212,37 @@ class Simulation:
                 if n != numbers[-1] and text.endswith("&"):
                     text = text[:-1]
                 parts.append(text)
-            self.out.echo("".join(parts))
+            joined_text = "".join(parts)
+            self.out.echo(joined_text)
             frame.echoed = max(frame.echoed, numbers[-1])
+            self._echo_substitutions(joined_text)
+
+    def _echo_substitutions(self, text: str) -> None:
+        """LIGGGHTS echoes the line again after each `$` substitution: the text substituted so
+        far, the value, then the rest as written (comment already cut), one line per reference."""
+        if "$" not in text or self.out.echo_mode == "none":
+            return
+        from pyliggghts.deck.parser import _reference_end
+
+        text = _strip_comment(text)
+        done, k, quote = "", 0, None
+        while k < len(text):
+            ch = text[k]
+            if quote:
+                quote = None if ch == quote else quote
+            elif ch in "\"'":
+                quote = ch
+            elif ch == "$":
+                try:
+                    end, key = _reference_end(text, k, lambda a, b=None: None)
+                    value = self.lookup(key)
+                except (DeckError, KeyError):
+                    return  # the real substitution reports the problem
+                done += text[:k] + value
+                text, k = text[end:], 0
+                self.out.echo(done + text)
+                continue
+            k += 1
 
     def run_frames(self) -> None:
         while self.frames:
@@ -296,6 +326,19 @@ class Simulation:
         """Write an ERROR line, then close every dump and the log."""
         self.out.both(logout.error_line(message, None))
         self.close()
+
+
+def _strip_comment(text: str) -> str:
+    """The text before the first '#' outside quotes."""
+    quote = None
+    for k, ch in enumerate(text):
+        if quote:
+            quote = None if ch == quote else quote
+        elif ch in "\"'":
+            quote = ch
+        elif ch == "#":
+            return text[:k]
+    return text
 
 
 def _report_failure(sim: Simulation, exc: BaseException) -> None:

@@ -129,7 +129,7 @@ def do_thermo_style(sim, cmd):
         keys = thermomod.DEFAULT_KEYWORDS
     if sim.thermo.modified:
         sim.out.both(logout.warning_line("New thermo_style command, previous thermo_modify settings will be lost",
-                                         str(cmd.span)))
+                                         "./src/output.cpp:725"))
     sim.thermo = thermomod.Thermo(keywords=keys, every=sim.thermo.every, lost=sim.thermo.lost)
 
 
