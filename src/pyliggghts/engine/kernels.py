@@ -492,15 +492,7 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
 # ---------------------------------------------------------------------------------------
 
 
-try:  # numba's own C-level type fingerprint (what its dispatcher keys on); ~0.3 µs
-    from numba._dispatcher import compute_fingerprint as _fingerprint
-except ImportError:  # pragma: no cover - a numba without it
-    _fingerprint = None
-
-
 def _type_key(value):
-    if _fingerprint is not None:
-        return _fingerprint(value)
     if isinstance(value, np.ndarray):
         flags = value.flags
         return (value.dtype.str, value.ndim, flags.c_contiguous, flags.f_contiguous, flags.writeable,
@@ -508,11 +500,23 @@ def _type_key(value):
     return type(value)
 
 
+try:  # numba's own C-level type fingerprint (what its dispatcher keys on), ~0.3 µs each
+    from numba._dispatcher import compute_fingerprint as _fingerprint
+
+    def _type_keys(args: tuple) -> tuple:
+        return tuple(map(_fingerprint, args))
+
+except ImportError:  # pragma: no cover - a numba without it
+
+    def _type_keys(args: tuple) -> tuple:
+        return tuple(map(_type_key, args))
+
+
 def _entry_point(dispatcher, literals: tuple[int, ...], fixed: tuple, args: tuple, cache: dict):
     """The compiled function for these literal ids, the kernel's fixed arguments (same
     types on every call) and the types of `args` (loaded from the on-disk cache when
     available). Calling it directly skips numba's per-call literal re-dispatch."""
-    key = tuple([_type_key(a) for a in args])
+    key = _type_keys(args)
     entry = cache.get(key)
     if entry is None:
         signature = tuple(types.literal(v) for v in literals) + tuple(numba.typeof(a) for a in fixed + args)
