@@ -315,7 +315,7 @@ def _setup(system: System, eng: _Engine, plan: _FixPlan, stats: RunStats) -> Non
         eng.pair_kernel, eng.pair_token = None, None
     hsize = eng.pair_kernel.history_size if eng.pair_kernel is not None else 0
     # 1. save the histories of the previous run (tag-keyed, so changes between runs are harmless)
-    if eng.store is None or eng.store[1].shape[1] != hsize:
+    if eng.store is None or eng.store[2].shape[1] != hsize:
         eng.store = empty_store(hsize)
     # wall kernels and their per-atom histories, matched to the atoms by tag
     old_walls = {w.fix.id: w for w in eng.walls}
@@ -470,11 +470,11 @@ def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, i
         far = np.argmax(np.abs(st.x - 0.5 * (lo + hi)).max(axis=1)) if n else 0
         raise RunError(system.step, "too many neighbour bins: a particle is far outside the box",
                        [st.tag[far]] if n else [])
-    hsize = eng.store[1].shape[1]
+    hsize = eng.store[2].shape[1]
     history = np.zeros((len(neighbors), hsize))
     touch = np.zeros(len(neighbors), np.uint8)
     restore_pair_history(first, neighbors, x_all, a["radius"][:ntotal], a["tag"][:ntotal], n,
-                         eng.store[0], eng.store[1], history, touch)
+                         *eng.store, history, touch)
     eng.first, eng.neighbors, eng.history, eng.touch = first, neighbors, history, touch
     eng.xhold = np.array(a["x"][:n])
     eng.rhold = np.array(a["radius"][:n])
