@@ -47,6 +47,8 @@ which = __import__("sys").argv[1:]
 out = {"import_s": time.perf_counter() - t0}
 x = np.array([[0.0, 0.0, 0.0], [0.0019, 0.0001, 0.0]])
 for name in which:
+    if name.startswith("wall"):
+        continue
     k = kernels.PairKernel(SPECS[name], mat)
     f = np.zeros((2, 3)); tq = np.zeros((2, 3))
     t = time.perf_counter()
@@ -57,6 +59,14 @@ for name in which:
     out[name] = {"first_call_s": time.perf_counter() - t, "history_size": k.history_size,
                  "fx": float(f[0, 0]),
                  "compiled_laws": sorted(n for n, d in OPTIONAL.items() if d.signatures)}
+if "wall_hertz_only" in which:
+    w = kernels.WallKernel(SPECS["hertz_only"], mat, ("zplane", 0.0), 0)
+    f = np.zeros((1, 3))
+    w.compute(np.array([[0.0, 0.0, 0.0009]]), np.zeros((1, 3)), np.zeros((1, 3)), np.array([1e-3]),
+              np.array([1e-5]), np.zeros(1, np.int32), np.ones(1, np.uint8), 1, np.zeros((1, w.history_size)),
+              1e-6, True, f, np.zeros((1, 3)))
+    out["wall_hertz_only"] = {"fz": float(f[0, 2]), "history_size": w.history_size,
+                              "compiled_laws": sorted(n for n, d in OPTIONAL.items() if d.signatures)}
 out["cache_hits"] = sum(kernels.compute_pair_forces.stats.cache_hits.values())
 out["cache_misses"] = sum(kernels.compute_pair_forces.stats.cache_misses.values())
 print(json.dumps(out))
@@ -77,9 +87,11 @@ def cache_dir(tmp_path_factory):
 
 
 def test_hertz_only_kernel_compiles_no_optional_laws(cache_dir):
-    cold = run_probe(cache_dir, "hertz_only")
+    cold = run_probe(cache_dir, "hertz_only", "wall_hertz_only")
     assert cold["hertz_only"]["compiled_laws"] == []
     assert cold["hertz_only"]["history_size"] == 0
+    assert cold["wall_hertz_only"]["compiled_laws"] == [] and cold["wall_hertz_only"]["history_size"] == 0
+    assert cold["wall_hertz_only"]["fz"] > 0.0
     assert cold["cache_misses"] >= 1 and cold["cache_hits"] == 0
     # the same probe does see the optional laws when the scene asks for them
     cold_all = run_probe(cache_dir, "all_options")
