@@ -99,6 +99,24 @@ def test_restitution_matches_coefficient_for_head_on_collision(spec, restitution
     assert abs(achieved / restitution - 1.0) < 0.005
 
 
+@pytest.mark.parametrize("spec", [HERTZ_HISTORY, HOOKE_HISTORY], ids=["hertz", "hooke"])
+def test_restitution_error_is_first_order_in_dt(spec, y_eff):
+    """At e = 0.1 and dt = t_c/100 the achieved e is ≈ 2 % low; at t_c/1000 ≈ 0.2 %: the
+    error is the O(dt) separation-step effect, not the damping law."""
+    speed, restitution = 0.5, 0.1
+    if spec is HERTZ_HISTORY:
+        t_c = hertz_contact_time(0.5 * MASS, 0.5 * RADIUS, y_eff, speed)
+    else:
+        t_c = hooke_contact_time(restitution, 0.5 * MASS, 0.5 * RADIUS, y_eff)
+    kernel = PairKernel(spec, materials(restitution=restitution))
+    errors = []
+    for steps in (100, 1000):
+        _, _, rel_v = head_on(kernel, speed, t_c / steps, int(1.7 * steps))
+        errors.append(abs(rel_v[-1] / speed / restitution - 1.0))
+    assert 0.005 < errors[0] < 0.03
+    assert 6.0 < errors[0] / errors[1] < 14.0
+
+
 def wall_sim(spec, mat, x, v, omega, dt, gravity=True):
     bodies = Bodies.spheres([x], [v], [omega], 2 * RADIUS, DENSITY, 0)
     wall = WallKernel(spec, mat, ("zplane", 0.0), 0)
