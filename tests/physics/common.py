@@ -14,6 +14,7 @@ from pyliggghts.config.materials import MaterialTable
 HERTZ_HISTORY = ContactSpec(NormalModel.HERTZ, TangentialModel.HISTORY)
 HOOKE_HISTORY = ContactSpec(NormalModel.HOOKE, TangentialModel.HISTORY)
 HERTZ_CDT = ContactSpec(NormalModel.HERTZ, TangentialModel.HISTORY, rolling=RollingModel.CDT)
+HERTZ_EPSD2 = ContactSpec(NormalModel.HERTZ, TangentialModel.HISTORY, rolling=RollingModel.EPSD2)
 HERTZ_SJKR = ContactSpec(NormalModel.HERTZ, cohesion=CohesionModel.SJKR)
 HERTZ_SJKR2 = ContactSpec(NormalModel.HERTZ, cohesion=CohesionModel.SJKR2)
 

@@ -12,7 +12,7 @@ import pytest
 from pyliggghts.engine.kernels import PairKernel, WallKernel
 from pyliggghts.physics.normal import hooke_stiffness
 
-from .common import HERTZ_CDT, HERTZ_HISTORY, HERTZ_SJKR, HERTZ_SJKR2, HOOKE_HISTORY, Y_EFF, materials
+from .common import HERTZ_CDT, HERTZ_EPSD2, HERTZ_HISTORY, HERTZ_SJKR, HERTZ_SJKR2, HOOKE_HISTORY, Y_EFF, materials
 from .driver import Bodies, Gravity, Simulation, sphere_mass
 
 RADIUS = 0.005
@@ -175,13 +175,16 @@ def test_sliding_sphere_reaches_rolling_at_five_sevenths_of_initial_speed():
     assert abs(b.omega[0, 1] * RADIUS / b.v[0, 0] - 1.0) < 0.005
 
 
-def test_cdt_rolling_resistance_decelerates_at_the_rate_of_its_torque():
+@pytest.mark.parametrize("spec", [HERTZ_CDT, HERTZ_EPSD2], ids=["cdt", "epsd2_plastic"])
+def test_rolling_resistance_decelerates_at_the_rate_of_its_torque(spec):
+    """cdt applies T = μ_r (k_n δ) R against the spin; epsd2 reaches its plastic limit
+    T_max = μ_r |F_n| R within a few steps and then applies the same torque."""
     mu_r, v0 = 0.2, 0.05
     mat = materials(restitution=0.1, friction=0.5, rolling_friction=mu_r)
     y_wall = Y_EFF
     dt = wall_contact_time(y_wall, v0) / 100
     z0 = RADIUS - resting_overlap(y_wall)
-    sim = wall_sim(HERTZ_CDT, mat, (0.0, 0.0, z0), (v0, 0.0, 0.0), (0.0, v0 / RADIUS, 0.0), dt)
+    sim = wall_sim(spec, mat, (0.0, 0.0, z0), (v0, 0.0, 0.0), (0.0, v0 / RADIUS, 0.0), dt)
     times, speeds = [], []
 
     def record(s):
