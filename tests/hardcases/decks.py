@@ -48,11 +48,13 @@ def prepare(text: str, **kw):
 
 
 def advance(sim, nsteps: int, every: int = 0, probe=None):
-    """engine.loop.run for `nsteps`; `probe(system)` is called every `every` steps (0: never)."""
+    """engine.loop.run for `nsteps`; `probe(system)` is called every `every` steps (0: never),
+    not at the setup (its state is the end of the previous call)."""
     system = sim.system
+    start = system.step
 
     def on_step(step):
-        if every and step % every == 0:
+        if every and step != start and step % every == 0:
             probe(system)
 
     return loop.run(system, nsteps, pre=True, on_step=on_step if probe else None)
