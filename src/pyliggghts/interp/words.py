@@ -11,8 +11,9 @@ from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.interp.variables import VariableError
 
 
-HANDLERS: dict[str, Callable] = {}
+HANDLERS: dict[str, Callable] = {}  # command name → handler(sim, cmd)
 
+# per unit system: default timestep and neighbour skin (LAMMPS update.cpp, neighbor.cpp)
 DEFAULT_DT = {"si": 1e-8, "cgs": 1e-8, "lj": 0.005, "real": 1.0, "metal": 0.001, "micro": 2.0, "nano": 0.00045}
 DEFAULT_SKIN = {"si": 0.001, "cgs": 0.1, "lj": 0.3, "real": 2.0, "metal": 2.0, "micro": 0.1, "nano": 0.1}
 
@@ -23,7 +24,6 @@ def handler(*names: str):
             HANDLERS[name] = fn
         return fn
     return register
-
 
 
 # ---- word helpers ---------------------------------------------------------------------
