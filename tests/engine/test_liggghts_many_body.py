@@ -7,7 +7,6 @@ interpreter involved), so only the engine is under test here.
 
 from __future__ import annotations
 
-import math
 import shutil
 import subprocess
 
