@@ -13,7 +13,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from helpers import sphere_mass
+from engine_helpers import sphere_mass
 from pyliggghts.config.contact import (CohesionModel, ContactSpec, NormalModel, RollingModel,
                                        TangentialModel)
 from pyliggghts.config.materials import MaterialTable

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from helpers import HERTZ_ELASTIC, HERTZ_HISTORY, by_tag, make_system, materials, random_gas, sphere_mass
+from engine_helpers import HERTZ_ELASTIC, HERTZ_HISTORY, by_tag, make_system, materials, random_gas, sphere_mass
 from pyliggghts.engine import loop
 from pyliggghts.engine.system import FreezeFix, GravityFix, ViscousFix, WallGranFix, WallReflectFix
 

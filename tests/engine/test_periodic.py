@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from helpers import HERTZ_HISTORY, by_tag, make_system
+from engine_helpers import HERTZ_HISTORY, by_tag, make_system
 from pyliggghts.engine import loop
 from pyliggghts.engine.periodic import wrap_positions
 
