@@ -194,9 +194,24 @@ class Simulation:
 
     # ---- files, echo and flow control --------------------------------------------------
     def push_file(self, path: str, text: str | None = None) -> None:
+        # a `jump` loop re-reads its file every pass: parse each (unchanged) file once
+        key = None
         if text is None:
-            text = read_text(path)
-        self.frames.append(Frame(path, read_deck(path, text=text), text.splitlines()))
+            try:
+                st = os.stat(path)
+                key = (path, st.st_mtime_ns, st.st_size)
+            except OSError:
+                pass
+        cache = self.__dict__.setdefault("_parsed", {})
+        if key is not None and key in cache:
+            lines, raw = cache[key]
+        else:
+            if text is None:
+                text = read_text(path)
+            lines, raw = read_deck(path, text=text), text.splitlines()
+            if key is not None:
+                cache[key] = (lines, raw)
+        self.frames.append(Frame(path, lines, raw))
 
     def _echo_through(self, frame: Frame, last_line: int, joined: LogicalLine | None) -> None:
         """Echo the physical lines up to `last_line`; the command's own lines as one joined line."""

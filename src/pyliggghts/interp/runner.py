@@ -4,9 +4,12 @@ dumps, summary block and the closing line on lost particles.
 
 from __future__ import annotations
 
+import math
 import signal
 import threading
 import time
+
+import numpy as np
 
 from pyliggghts.advisor import advise_system
 from pyliggghts.deck.errors import DeckError, Diagnostic
@@ -118,6 +121,19 @@ class _DeferInterrupt:
         return False
 
 
+def _check_finite(sim) -> None:
+    """Values that would reach the engine as inf/nan and make no sense there: the skin and
+    the particle sizes (an infinite radius means an infinite neighbour cutoff)."""
+    s = sim.system
+    if not math.isfinite(s.neighbor.skin):
+        raise DeckError.at(sim.current_span, f"the neighbor skin is {s.neighbor.skin:g}: it must be finite")
+    st = s.state
+    bad = ~np.isfinite(st.radius[: st.n]) | np.isnan(st.rmass[: st.n])
+    if bad.any():
+        ids = ", ".join(str(t) for t in st.tag[: st.n][bad][:10])
+        raise DeckError.at(sim.current_span, f"atoms {ids}: radius or mass is not a finite number")
+
+
 def _engine_run():
     from pyliggghts.engine import loop
 
@@ -151,6 +167,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
             raise DeckError.at(sim.current_span, f"the time-integration engine is not available ({exc})") from None
     s.materials = build_materials(sim)
     s.engine["on_message"] = lambda line: _message(sim, line)
+    _check_finite(sim)
     advice = _advice(s)
     if advice is not None and advice.rayleigh_time is not None:
         # screen only: the log stays line-for-line LIGGGHTS's
@@ -217,6 +234,12 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         if isinstance(exc, RunStopped):
             raise
         raise RunStopped(exc, sim.current_span, _blow_up_note(advice)) from None
+    except (ValueError, ArithmeticError, MemoryError, IndexError) as exc:
+        # the last line of defence: a value the checks above did not foresee; the user gets the
+        # step and the cause at the run line, not a traceback (dumps and log are closed after it)
+        raise DeckError.at(sim.current_span, f"run stopped at step {s.step}: the engine failed "
+                                             f"({type(exc).__name__}: {exc}); this is a pyliggghts bug "
+                                             f"or an extreme input value") from None
     finally:
         sim.in_run = False
     if not state["setup_done"]:
