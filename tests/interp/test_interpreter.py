@@ -237,7 +237,7 @@ def test_python_api_command_run_and_read_only_views(tmp_path):
     sim.command("set atom 2 diameter 0.004 density 1000")
     sim.run(4)
     assert sim.step == 4 and sim.natoms == 2
-    assert sim.id.tolist() == [1, 2] and sim.type.tolist() == [0, 1]
+    assert sim.id.tolist() == [1, 2] and sim.type.tolist() == [1, 2]  # 1-based, as in the deck
     assert sim.x[0, 2] == pytest.approx(0.054)
     assert sim.radius[1] == 0.002
     with pytest.raises(ValueError):

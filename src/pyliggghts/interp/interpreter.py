@@ -20,6 +20,7 @@ from typing import Callable, TextIO
 
 import numpy as np
 
+from pyliggghts.api import SimulationAPI
 from pyliggghts.deck.commands import Command
 from pyliggghts.deck.errors import DeckError, SourceSpan, did_you_mean
 from pyliggghts.deck.parser import parse_line, substitute
@@ -69,8 +70,9 @@ class LostRecord:
         self.last_step = step
 
 
-class Simulation:
-    """A deck being run. Later the public Python API (`from_deck`, `command`, `run`)."""
+class Simulation(SimulationAPI):
+    """A deck being run; its public Python API (`from_deck`, `command(s)`, `run`, views,
+    setters, `thermo`, `contacts`) is `api.SimulationAPI`."""
 
     max_jumps = 100_000  # a `jump` loop taken more often than this is an endless loop (DeckError)
     max_include_depth = 20  # nested `include` files (as --check); deeper is a cycle or a mistake
@@ -97,7 +99,7 @@ class Simulation:
         self.regions: dict = {}
         self.computes: dict[str, Compute] = {}
         self.dumps: dict[str, DumpCustom] = {}
-        self.thermo = Thermo()
+        self.thermo_style = Thermo()  # settings; `thermo` is the API's table of rows
         self.properties: dict[str, Command] = {}
         self.insert_objects: dict[str, object] = {}  # particle templates, distributions, inserters by fix id
         self.pair_command: Command | None = None
@@ -112,38 +114,8 @@ class Simulation:
         self.has_run = False  # LIGGGHTS's first_update: the first run always does its setup
         self.atime, self.atimestep = 0.0, 0  # elapsed time at the last timestep change
 
-    # ---- construction ------------------------------------------------------------------
-    @classmethod
-    def from_deck(cls, path: str, **kwargs) -> "Simulation":
-        return run_file(path, **kwargs)
-
     def _path(self, name: str) -> str:
         return name if os.path.isabs(name) else os.path.join(self.cwd, name)
-
-    # ---- read-only views ---------------------------------------------------------------
-    def _view(self, name: str) -> np.ndarray:
-        a = getattr(self.system.state, name)
-        a = a.view()
-        a.flags.writeable = False
-        return a
-
-    x = property(lambda self: self._view("x"))
-    v = property(lambda self: self._view("v"))
-    omega = property(lambda self: self._view("omega"))
-    f = property(lambda self: self._view("f"))
-    torque = property(lambda self: self._view("torque"))
-    radius = property(lambda self: self._view("radius"))
-    mass = property(lambda self: self._view("rmass"))
-    type = property(lambda self: self._view("type"))
-    id = property(lambda self: self._view("tag"))
-
-    @property
-    def step(self) -> int:
-        return self.system.step
-
-    @property
-    def natoms(self) -> int:
-        return self.system.state.n
 
     # ---- executing text ----------------------------------------------------------------
     def lookup(self, name: str) -> str:
@@ -179,18 +151,6 @@ class Simulation:
             handler(self, cmd)
         except VariableError as exc:
             raise DeckError.at(cmd.span, str(exc)) from None
-
-    def command(self, text: str) -> None:
-        """Run one command given as text (variables substituted, output to log/screen)."""
-        for line in read_deck("<command>", text=text):
-            self.out.echo(line.text)
-            self._echo_substitutions(line.text)
-            self.execute_line(line)
-
-    def run(self, nsteps: int, **kwargs) -> None:
-        from pyliggghts.interp.handlers import do_run
-
-        do_run(self, nsteps, **kwargs)
 
     # ---- files, echo and flow control --------------------------------------------------
     def push_file(self, path: str, text: str | None = None) -> None:
@@ -259,7 +219,9 @@ class Simulation:
                 continue
             k += 1
 
-    def run_frames(self) -> None:
+    def run_frames(self, stop_before: str | None = None) -> bool:
+        """Execute the file stack; with `stop_before`, stop (True) before the first line whose
+        command word is that (e.g. "run"), ready to continue from it."""
         while self.frames:
             frame = self.frames[-1]
             if frame.pc >= len(frame.lines):
@@ -267,9 +229,12 @@ class Simulation:
                 self.frames.pop()
                 continue
             line = frame.lines[frame.pc]
+            if stop_before is not None and line.text.split()[:1] == [stop_before]:
+                return True
             frame.pc += 1
             self._echo_through(frame, line.span.line, line)
             self.execute_line(line)
+        return False
 
     def jump(self, target: str, label: str | None, span: SourceSpan) -> None:
         """`jump file|SELF [label]`: read `target` from its start, or from after `label`."""

@@ -63,15 +63,19 @@ def thermo_value(sim, name: str):
 
 
 def _row_text(sim) -> str:
-    t = sim.thermo
-    return thermomod.row_line(t.keywords, thermo_row(sim), t.float_format, t.int_format, t.column_formats)
+    t = sim.thermo_style
+    values = thermo_row(sim)
+    record = getattr(sim, "record_thermo", None)
+    if record is not None:  # full-precision copy of the row for the Python API (`sim.thermo`)
+        record(t.keywords, values)
+    return thermomod.row_line(t.keywords, values, t.float_format, t.int_format, t.column_formats)
 
 
 def thermo_row(sim) -> tuple:
     values = []
-    norm = sim.thermo.normalise(sim.system.units)
+    norm = sim.thermo_style.normalise(sim.system.units)
     natoms = sim.system.state.n
-    for key in sim.thermo.keywords:
+    for key in sim.thermo_style.keywords:
         extensive = key in thermomod.EXTENSIVE
         if key.startswith(("c_", "v_", "f_")):
             base, index = key, None
@@ -116,7 +120,7 @@ def do_thermo(sim, cmd):
     n = _int(_word(cmd, 0, "thermo N"), "thermo interval")
     if n < 0:
         raise DeckError.at(cmd.args[0].span, "thermo interval must be >= 0")
-    sim.thermo.every = n
+    sim.thermo_style.every = n
 
 
 @handler("thermo_style")
@@ -127,10 +131,10 @@ def do_thermo_style(sim, cmd):
         keys = tuple(_thermo_key_ok(sim, w) for w in cmd.args[1:])
     else:
         keys = thermomod.DEFAULT_KEYWORDS
-    if sim.thermo.modified:
+    if sim.thermo_style.modified:
         sim.out.both(logout.warning_line("New thermo_style command, previous thermo_modify settings will be lost",
                                          "./src/output.cpp:725"))
-    sim.thermo = thermomod.Thermo(keywords=keys, every=sim.thermo.every, lost=sim.thermo.lost)
+    sim.thermo_style = thermomod.Thermo(keywords=keys, every=sim.thermo_style.every, lost=sim.thermo_style.lost)
 
 
 @handler("thermo_modify")
@@ -142,22 +146,22 @@ def do_thermo_modify(sim, cmd):
                       "thermo_modify keyword")
         value = _word(cmd, k + 1, f"{key} value")
         if key == "lost":
-            sim.thermo.lost = _choice(value, ("ignore", "warn", "error"), "lost setting")
-            sim.system.lost = sim.thermo.lost
+            sim.thermo_style.lost = _choice(value, ("ignore", "warn", "error"), "lost setting")
+            sim.system.lost = sim.thermo_style.lost
         elif key == "norm":
-            sim.thermo.norm = _yes_no(value, "norm")
+            sim.thermo_style.norm = _yes_no(value, "norm")
         elif key == "format":
             fmt = _word(cmd, k + 2, "format int|float|N string")
             if value.text == "float":
-                sim.thermo.float_format = fmt.text
+                sim.thermo_style.float_format = fmt.text
             elif value.text == "int":
-                sim.thermo.int_format = fmt.text
+                sim.thermo_style.int_format = fmt.text
             else:
-                sim.thermo.column_formats[_int(value, "thermo column")] = fmt.text
+                sim.thermo_style.column_formats[_int(value, "thermo column")] = fmt.text
             k += 3
             continue
         k += 2
-    sim.thermo.modified = True
+    sim.thermo_style.modified = True
 
 
 # ---- dumps --------------------------------------------------------------------------------

@@ -185,6 +185,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
             sim.out.both(logout.warning_line("It is heavily recommended to use 'neigh_modify delay 0' with "
                                              "granular pair styles", "./src/pair_gran.cpp:237"))
     sim.has_run = True
+    sim.run_count = getattr(sim, "run_count", 0) + 1  # thermo rows of the API are tagged by run
     if setup_output:
         sim.out.both(logout.setup_start())
     state = {"setup_done": False, "natoms": s.state.n, "output_time": 0.0}
@@ -198,7 +199,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         state["setup_done"] = True
         if setup_output:  # after the messages of the fix setups, as LIGGGHTS orders them
             sim.out.both(logout.memory_line(_memory_mbytes(sim)))
-        sim.out.both(thermomod.header_line(sim.thermo.keywords) + "\n")
+        sim.out.both(thermomod.header_line(sim.thermo_style.keywords) + "\n")
         state["output_time"] += write_dumps(sim, setup=True)
         sim.in_run = False  # the first row's cpu is 0, as LIGGGHTS prints it
         sim.out.both(_row_text(sim) + "\n")
@@ -217,11 +218,15 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
             output_setup()
             if step == start:
                 return
+        for fix in s.fixes:  # end_of_step fixes (check/timestep/gran), before this step's output
+            end_of_step = getattr(fix, "end_of_step", None)
+            if end_of_step is not None:
+                end_of_step(sim, step)
         state["output_time"] += write_dumps(sim)
         if show_progress and time.perf_counter() - state["shown"] > 0.5:
             state["shown"] = time.perf_counter()
             sim.out.progress(logout.progress_text(step, start, start + nsteps, state["shown"] - sim.run_started))
-        if step == start + nsteps or (sim.thermo.every > 0 and step % sim.thermo.every == 0):
+        if step == start + nsteps or (sim.thermo_style.every > 0 and step % sim.thermo_style.every == 0):
             sim.out.both(_row_text(sim) + "\n")
             sim.out.flush()
         interrupt.check()

@@ -1,0 +1,341 @@
+"""The Python side of `Simulation`: build from a deck, drive it, read and change its state.
+
+    sim = Simulation.from_deck("in.settle", variables={"e": "0.5"}, until_run=True)
+    sim.command("fix grav all gravity 9.81 vector 0 0 -1")     # any deck command
+    sim.run(1000)                                               # == sim.command("run 1000")
+    sim.x, sim.v, ...                                           # read-only views (storage order)
+    sim.set_velocities(ids, v)                                  # takes effect in the next run
+    sim.thermo                                                  # every thermo row, full precision
+    sim.contacts()                                              # pairs in contact and their forces
+
+There is one way into the engine: every run, from a deck or from Python, goes through the
+interpreter's `run` command (`interp/runner.do_run`), so the API and the CLI write the same
+log and dumps bit for bit.
+
+Atom order: the views are in local storage order, which the spatial sort and lost atoms change
+at every neighbour rebuild (as in LIGGGHTS). `sim.id[k]` is the atom of row k;
+`sim.order_by_id()` gives the permutation that sorts rows by id (`sim.x[sim.order_by_id()]`).
+`sim.type` is 1-based, as in the deck.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pyliggghts.output.thermo import INT_KEYWORDS, header_cell
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = a.view()
+    a.flags.writeable = False
+    return a
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """Particle pairs in contact (overlap > 0) at `step`; arrays of length `len(self)`.
+
+    id_i, id_j: atom ids (id_i is the atom that owns the pair in the half list);
+    overlap: radius_i + radius_j − distance; normal: unit vector from j to i;
+    force: the contact force on i (−force acts on j); normal_force: its signed magnitude along
+    `normal` (> 0 pushes the spheres apart); force_normal / force_tangential: the split of
+    `force` along and across `normal`; torque: the contact torque on i.
+    """
+
+    step: int
+    id_i: np.ndarray
+    id_j: np.ndarray
+    overlap: np.ndarray
+    normal: np.ndarray
+    force: np.ndarray
+    normal_force: np.ndarray
+    force_normal: np.ndarray
+    force_tangential: np.ndarray
+    torque: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.id_i)
+
+
+class SimulationAPI:
+    """Public methods of `interp.interpreter.Simulation` (mixed in; see the module docstring)."""
+
+    # ---- construction ------------------------------------------------------------------
+    @classmethod
+    def from_deck(cls, path, *, variables: dict | None = None, until_run: bool = False,
+                  log_file: str | None = "log.liggghts", screen=None, echo: str = "log",
+                  cwd: str | None = None):
+        """Read and execute the deck at `path` (relative names in it resolve against `cwd`,
+        default the current directory, as `liggghts -in path`). With `until_run=True` it stops
+        before the deck's first `run`; `sim.resume()` executes the rest of the deck.
+
+        The simulation stays open (log and dumps keep being written by later commands):
+        call `sim.close()` or use `with Simulation.from_deck(...) as sim:`. Bad input raises
+        DeckError (after closing the outputs). `screen=None` keeps the terminal quiet;
+        pass `sys.stdout` to see what `pyliggghts` prints."""
+        import os
+
+        path = os.fspath(path)
+        sim = cls(variables=variables, log_file=log_file, screen=screen, echo=echo, cwd=cwd)
+        full = path if os.path.isabs(path) or cwd is None else os.path.join(cwd, path)
+        sim.push_file(full)
+        sim._drive(stop_before="run" if until_run else None)
+        return sim
+
+    def resume(self) -> None:
+        """Execute the rest of a deck opened with `until_run=True` (its runs included)."""
+        self._drive(stop_before=None)
+
+    def _drive(self, stop_before: str | None) -> None:
+        from pyliggghts.interp.interpreter import QuitDeck, _report_failure
+
+        try:
+            self.run_frames(stop_before=stop_before)
+        except QuitDeck:
+            self.frames.clear()
+        except BaseException as exc:
+            _report_failure(self, exc)
+            raise
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        self.close()
+        return False
+
+    # ---- commands ----------------------------------------------------------------------
+    def commands(self, text: str) -> None:
+        """Execute deck text (several lines; `include`, `jump SELF`, `label` work as in a deck).
+        Errors raise DeckError located at `<command>:line`. A deck paused by `until_run`
+        stays paused: its remaining lines are not run."""
+        from pyliggghts.interp.interpreter import QuitDeck
+
+        paused, self.frames = self.frames, []
+        try:
+            self.push_file("<command>", text)
+            self.run_frames()
+        except QuitDeck:
+            pass
+        finally:
+            self.frames = paused
+
+    def command(self, text: str) -> None:
+        """Execute one deck command given as text, e.g. `"fix g all gravity 9.81 vector 0 0 -1"`
+        (variables substituted, echoed to the log). It runs in the context of the deck being
+        read, which is what `if ... then "jump SELF loop"` needs; for several lines or flow
+        control of their own use `commands`."""
+        from pyliggghts.deck.source import read_deck
+
+        for line in read_deck("<command>", text=text):
+            self.out.echo(line.text)
+            self._echo_substitutions(line.text)
+            self.execute_line(line)
+
+    def run(self, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
+        """`run nsteps [pre no] [post no]`: the deck command (same log lines, thermo, dumps)."""
+        nsteps = int(nsteps)
+        words = [f"run {nsteps}"]
+        if not pre:
+            words.append("pre no")
+        if not post:
+            words.append("post no")
+        self.commands(" ".join(words))
+
+    # ---- read-only views ---------------------------------------------------------------
+    def _view(self, name: str) -> np.ndarray:
+        return _readonly(getattr(self.system.state, name))
+
+    x = property(lambda self: self._view("x"), doc="positions float64[n, 3] (storage order)")
+    v = property(lambda self: self._view("v"), doc="velocities float64[n, 3]")
+    omega = property(lambda self: self._view("omega"), doc="angular velocities float64[n, 3]")
+    f = property(lambda self: self._view("f"), doc="forces of the last step float64[n, 3]")
+    torque = property(lambda self: self._view("torque"), doc="torques of the last step float64[n, 3]")
+    radius = property(lambda self: self._view("radius"), doc="radii float64[n]")
+    mass = property(lambda self: self._view("rmass"), doc="masses float64[n]")
+    id = property(lambda self: self._view("tag"), doc="atom ids int64[n]")
+
+    @property
+    def type(self) -> np.ndarray:
+        """Atom types int32[n], 1-based as in the deck (a read-only copy)."""
+        return _readonly(self.system.state.type + np.int32(1))
+
+    @property
+    def step(self) -> int:
+        return self.system.step
+
+    @property
+    def natoms(self) -> int:
+        return self.system.state.n
+
+    @property
+    def box(self) -> np.ndarray:
+        """float64[3, 2]: (lo, hi) per axis of the current box."""
+        dom = self.system.domain
+        if dom is None:
+            raise RuntimeError("the simulation box does not exist yet (no create_box / read_data)")
+        return np.column_stack([np.asarray(dom.lo, float), np.asarray(dom.hi, float)])
+
+    def order_by_id(self) -> np.ndarray:
+        """Row permutation that sorts the views by atom id: `sim.x[sim.order_by_id()]`."""
+        return np.argsort(self.system.state.tag, kind="stable")
+
+    # ---- changing the state between runs -------------------------------------------------
+    def _rows(self, ids) -> np.ndarray:
+        st = self.system.state
+        if ids is None:
+            return np.arange(st.n)
+        ids = np.atleast_1d(np.asarray(ids, dtype=np.int64))
+        sorter = np.argsort(st.tag, kind="stable")
+        pos = np.minimum(np.searchsorted(st.tag, ids, sorter=sorter), max(st.n - 1, 0))
+        rows = sorter[pos] if st.n else pos
+        missing = ids[(st.tag[rows] != ids) if st.n else np.ones(len(ids), bool)]
+        if len(missing):
+            raise ValueError(f"no atom with id {', '.join(map(str, missing[:10]))}")
+        return rows
+
+    def _set_vectors(self, name: str, ids, values) -> None:
+        rows = self._rows(ids)
+        values = np.asarray(values, dtype=np.float64)
+        try:
+            values = np.broadcast_to(values, (len(rows), 3))
+        except ValueError:
+            raise ValueError(f"{name}: expected shape (3,) or ({len(rows)}, 3), got {values.shape}") from None
+        if not np.isfinite(values).all():
+            raise ValueError(f"{name}: values must be finite")
+        getattr(self.system.state, name)[rows] = values
+
+    def _invalidate_list(self) -> None:
+        """Positions or types changed: the next run must rebuild (even with `pre no`)."""
+        eng = self.system.engine.get("loop")
+        if eng is not None:
+            eng.valid = False
+
+    def set_positions(self, ids, x) -> None:
+        """Move atoms `ids` (None = all, storage order) to `x` (float64[3] or [len(ids), 3]).
+        The next run rebuilds the neighbour list; a `run pre no` is run with a full setup."""
+        self._set_vectors("x", ids, x)
+        self._invalidate_list()
+
+    def set_velocities(self, ids, v) -> None:
+        """Set the velocity of atoms `ids` (None = all) like the deck's `set atom ID vx vy vz`."""
+        self._set_vectors("v", ids, v)
+
+    def set_angular_velocities(self, ids, omega) -> None:
+        """Set the angular velocity of atoms `ids` (None = all), like `set atom ID omegax ...`."""
+        self._set_vectors("omega", ids, omega)
+
+    def set_types(self, ids, types) -> None:
+        """Set the (1-based) type of atoms `ids` (None = all), like `set atom ID type T`."""
+        rows = self._rows(ids)
+        t = np.broadcast_to(np.asarray(types), (len(rows),))
+        if not np.issubdtype(t.dtype, np.integer):
+            raise ValueError(f"types must be integers, got {t.dtype}")
+        n_types = self.system.n_types
+        if np.any((t < 1) | (t > n_types)):
+            raise ValueError(f"types must be 1..{n_types}")
+        self.system.state.type[rows] = (t - 1).astype(np.int32)
+        self._invalidate_list()
+
+    # ---- thermo --------------------------------------------------------------------------
+    def record_thermo(self, keywords, values) -> None:
+        """Called by the thermo output with each row (full precision, before formatting)."""
+        rows = self.__dict__.setdefault("thermo_rows", [])
+        rows.append((getattr(self, "run_count", 0) - 1, tuple(keywords), tuple(values)))
+
+    @property
+    def thermo(self) -> np.ndarray:
+        """Every thermo row printed so far as a numpy structured array: field `run` (0-based
+        index of the run), then one field per column named as in the log header (`Step`,
+        `Atoms`, `KinEng`, `c_name` → `name`, ...). Values are full precision, not the 8 digits
+        printed. A column missing from some run (thermo_style changed) is NaN there (-1 for
+        Step/Atoms). The last row of a run and the first of the next share their step, as in
+        the log."""
+        rows = self.__dict__.get("thermo_rows", [])
+        names, kinds = [], {}
+        for _, keywords, _ in rows:
+            for key in keywords:
+                name = header_cell(key).strip()
+                if name not in kinds:
+                    names.append(name)
+                    kinds[name] = np.int64 if key in INT_KEYWORDS else np.float64
+        dtype = np.dtype([("run", np.int64)] + [(n, kinds[n]) for n in names])
+        out = np.zeros(len(rows), dtype)
+        for name in names:
+            out[name] = -1 if kinds[name] is np.int64 else np.nan
+        for k, (run, keywords, values) in enumerate(rows):
+            out["run"][k] = run
+            for key, value in zip(keywords, values):
+                out[header_cell(key).strip()][k] = value
+        return out
+
+    def thermo_frame(self):
+        """`sim.thermo` as a pandas DataFrame (ImportError with a hint when pandas is missing)."""
+        try:
+            import pandas
+        except ImportError:
+            raise ImportError("thermo_frame() needs pandas (pip install pandas); sim.thermo gives the "
+                              "same table as a numpy structured array") from None
+        return pandas.DataFrame(self.thermo)
+
+    # ---- contacts ------------------------------------------------------------------------
+    def contacts(self) -> Contacts:
+        """Particle–particle pairs in contact now, with the force of each contact.
+
+        The forces are re-evaluated by the engine's own pair kernel on the current state:
+        positions x(n), velocities v(n) and ω(n) at the end of step n (what a dump of step n
+        shows) and the tangential (shear) history as stored after step n, which is used but not
+        advanced. The run itself computed step n's forces from v(n − ½), so these forces are
+        not `sim.f`; with zero relative velocity they are the same law exactly. Walls are not
+        included. Needs a finished run with a pair style (`run 0` is enough) and unchanged
+        atoms since (RuntimeError otherwise)."""
+        from pyliggghts.engine.periodic import update_ghosts
+
+        s = self.system
+        eng = s.engine.get("loop")
+        st = s.state
+        if s.pair is None or eng is None or eng.first is None or eng.pair_kernel is None:
+            raise RuntimeError("contacts() needs a pair style and a finished run (run 0 is enough)")
+        if not eng.valid or eng.tags_end is None or not np.array_equal(eng.tags_end, st.tag):
+            raise RuntimeError("the atoms changed since the last run (positions, types or atoms were set): "
+                               "run 0 first to rebuild the neighbour list")
+        n = st.n
+        ntotal = n + eng.nghost
+        a = st.arrays
+        x, v, omega = (a[k][:ntotal].copy() for k in ("x", "v", "omega"))
+        if eng.nghost:  # ghosts take the owners' end-of-step values
+            update_ghosts(x, v, omega, n, eng.ghost_owner, eng.ghost_shift,
+                          np.ascontiguousarray(eng.box_hold[0]), np.ascontiguousarray(eng.box_hold[1]))
+        radius, rmass, type_ = a["radius"][:ntotal], a["rmass"][:ntotal], a["type"][:ntotal]
+        first, neighbors = eng.first, eng.neighbors
+        owner = np.repeat(np.arange(n), np.diff(first[: n + 1]))
+        delta = x[owner] - x[neighbors]
+        rsq = (delta[:, 0] * delta[:, 0] + delta[:, 1] * delta[:, 1]) + delta[:, 2] * delta[:, 2]
+        radsum = radius[owner] + radius[neighbors]
+        sel = np.nonzero(rsq < radsum * radsum)[0]
+        ii, jj = owner[sel], neighbors[sel]
+        m = len(sel)
+        # one isolated two-atom system per contact: atom 2k is i, 2k + 1 is j, one list entry
+        pair = np.empty(2 * m, np.int64)
+        pair[0::2], pair[1::2] = ii, jj
+        px, pv, pw = (np.ascontiguousarray(arr[pair]) for arr in (x, v, omega))
+        pfirst = (np.arange(2 * m + 1, dtype=np.int64) + 1) // 2
+        pneigh = np.arange(1, 2 * m, 2, dtype=np.int64)
+        history = np.ascontiguousarray(eng.history[sel]).reshape(m, eng.history.shape[1])
+        touch = np.zeros(m, np.uint8)
+        f = np.zeros((2 * m, 3))
+        torque = np.zeros((2 * m, 3))
+        eng.pair_kernel.compute(px, pv, pw, np.ascontiguousarray(radius[pair]), np.ascontiguousarray(rmass[pair]),
+                                np.ascontiguousarray(type_[pair]), np.ascontiguousarray(eng.frozen[pair]),
+                                2 * m, pfirst, pneigh, history, touch, s.dt, False, f, torque)
+        r = np.sqrt(rsq[sel])
+        normal = delta[sel] / r[:, None] if m else np.zeros((0, 3))
+        force = f[0::2]
+        fn = np.einsum("ij,ij->i", force, normal)
+        f_normal = fn[:, None] * normal
+        tags = a["tag"][:ntotal]
+        return Contacts(step=s.step, id_i=tags[ii].copy(), id_j=tags[jj].copy(), overlap=radsum[sel] - r,
+                        normal=normal, force=force, normal_force=fn, force_normal=f_normal,
+                        force_tangential=force - f_normal, torque=torque[0::2])
