@@ -131,6 +131,12 @@ def _fix_insertion(sim, cmd, fid, group):
     return sysmod.InertFix(fid, group, cmd.args[2].text, tuple(a.text for a in cmd.args[3:]))
 
 
+def _fix_check_timestep(sim, cmd, fid, group):
+    from pyliggghts.interp.check_timestep import make_fix
+
+    return make_fix(sim, cmd, fid, group)
+
+
 def _fix_inert(sim, cmd, fid, group):
     return sysmod.InertFix(fid, group, cmd.args[2].text, tuple(a.text for a in cmd.args[3:]))
 
@@ -213,7 +219,7 @@ FIX_STYLES = {
     "wall/reflect": _fix_wall_reflect,
     "wall/gran": _fix_wall_gran,
     "property/global": _fix_property_global,
-    "check/timestep/gran": _fix_inert,
+    "check/timestep/gran": _fix_check_timestep,
 }
 # LIGGGHTS 2.x wall styles (wall/gran/hertz/history, ...): config.validate translates them
 def _legacy_wall_styles():
@@ -343,7 +349,12 @@ def reference_value(sim, ref: str, index: int | None, per_atom: bool):
     if kind == "v_":
         return sim.variables.evaluate(name, sim, per_atom=per_atom)
     if kind == "f_":
-        raise VariableError(f"fix reference '{ref}' is not supported (no fix provides a value)")
+        fix = next((f for f in sim.system.fixes if f.id == name and hasattr(f, "vector")), None)
+        if fix is None:
+            raise VariableError(f"fix reference '{ref}' is not supported (no fix provides a value)")
+        if index is None or not 1 <= index <= len(fix.vector):
+            raise VariableError(f"fix '{name}' computes a {len(fix.vector)}-vector: use f_{name}[1..{len(fix.vector)}]")
+        return float(fix.vector[index - 1])
     comp = sim.computes.get(name)
     if comp is None:
         raise VariableError(f"Could not find compute ID '{name}'")
