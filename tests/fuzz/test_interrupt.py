@@ -1,0 +1,39 @@
+"""Ctrl-C during a run: the current step's output is finished, every file is closed, the log
+says why it stopped and the exit status is 130 (a real subprocess and a real SIGINT)."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from .hostile import ROOT, assert_dump_complete, deck_text
+
+
+def test_sigint_finishes_the_frame_and_closes_the_files(tmp_path):
+    text = deck_text("hertz_e1", 10**7).replace("dump d all custom 100", "dump d all custom 10")
+    text = text.replace("thermo 1000", "thermo 100")
+    (tmp_path / "in.deck").write_text(text)
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    proc = subprocess.Popen([sys.executable, "-m", "pyliggghts", "-in", "in.deck", "-screen", "none"],
+                            cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    dump = tmp_path / "dump.hertz_e1"
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline and (not dump.exists() or dump.stat().st_size < 20000):
+            assert proc.poll() is None, proc.communicate()[1][-2000:]
+            time.sleep(0.1)
+        assert dump.exists() and dump.stat().st_size >= 20000, "the run never got going"
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err
+    frames = assert_dump_complete(dump)
+    last = (tmp_path / "log.liggghts").read_text().splitlines()[-1]
+    assert last.startswith("ERROR: interrupted by the user at step ")
+    step = int(last.split("at step ")[1])
+    # the frame of the last dump step before the interrupt is in the file, whole
+    assert frames == step // 10 + 1
