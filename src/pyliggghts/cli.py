@@ -4,7 +4,7 @@
                [-echo/-e none|screen|log|both] [-nocite/-nc] [--check | -sr | -skiprun]
                [--version] [-h]
 
-    pyliggghts compare A B ... | regress in.deck ... | translate in.deck [-o out]
+    pyliggghts compare A B ... | plot LOG [A B] | regress in.deck ... | translate in.deck [-o out]
 
 The LIGGGHTS single-dash flags are parsed by hand (argparse cannot express `-var NAME V...`
 ending at the next dash word). Bad input prints `file:line:col: error: ...` with a caret and
@@ -43,6 +43,8 @@ options:
 
 subcommands (each has its own -h):
   compare A B           compare two dumps, dump series or logs
+  plot LOG [-o F.png]   plot a log's thermo columns (energies, atoms, ...) against time;
+                        plot A B: the difference plot of two dumps or logs
   regress in.deck       run a deck in pyliggghts and in LIGGGHTS and compare the outputs
   translate in.deck     rewrite LIGGGHTS 2.x / LAMMPS granular syntax as LIGGGHTS 3.8
 """
@@ -57,6 +59,7 @@ PARTITION = ("-partition", "-p", "-plog", "-pl", "-pscreen", "-ps", "-reorder")
 # subcommand → "module:function" taking argv (the words after the subcommand) → exit status
 SUBCOMMANDS = {
     "compare": "pyliggghts.compare_cli:compare_main",
+    "plot": "pyliggghts.thermo_plot:plot_main",
     "regress": "pyliggghts.regress:regress_main",
     "translate": "pyliggghts.translate:translate_main",
 }

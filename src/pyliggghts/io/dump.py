@@ -186,6 +186,19 @@ class ThermoRun:
         return self.rows[:, self.columns.index(name)]
 
 
+class ThermoLog(list):
+    """The `ThermoRun`s of one log (a list), plus `plot()`: the thermo plot of thermo_plot.py."""
+
+    path: str = ""
+
+    def plot(self, out: str = "thermo.png", *, columns=None) -> str:
+        """Kinetic/rotational energy, atom count and the other columns (or `columns`) against
+        time, written to `out` (PNG). Needs matplotlib (`pip install pyliggghts[plot]`)."""
+        from pyliggghts.thermo_plot import plot_thermo
+
+        return plot_thermo(self, out, path=self.path or None, columns=columns, title=self.path)
+
+
 def _is_number(word: str) -> bool:
     try:
         float(word)
@@ -216,7 +229,7 @@ def _run_summary(lines: list[str], j: int) -> dict:
     return out
 
 
-def read_log(path) -> list[ThermoRun]:
+def read_log(path) -> ThermoLog:
     """The thermo tables of a log: a header line (first word a name) followed by numeric rows with
     as many fields, up to `Loop time of ...`. WARNING/INFO lines inside a table are skipped."""
     path = os.fspath(path)
@@ -243,4 +256,6 @@ def read_log(path) -> list[ThermoRun]:
             k = j
         else:
             k += 1
-    return runs
+    log = ThermoLog(runs)
+    log.path = path
+    return log
