@@ -77,7 +77,7 @@ class Advice:
         if hf is not None and hf > HERTZ_WARN_FRACTION:
             out.append(f"time step {self.dt:g}{self.unit} is {100.0 * hf:.3g} % of the Hertz time "
                        f"{self.hertz_time:.4g}{self.unit} at impact speed {self.impact_speed:.3g}: "
-                       f"a collision takes fewer than {1.0 / hf:.3g} steps")
+                       f"a collision lasts only {1.0 / hf:.3g} steps (resolve it with 10 or more)")
         if self.skin_ratio is not None and self.skin_ratio < 1.0:
             out.append(f"particles at speed {self.max_speed:.3g} can move more than half the neighbour skin "
                        f"between two rebuild checks (ratio {self.skin_ratio:.3g} < 1): contacts may be missed; "
