@@ -37,3 +37,25 @@ def test_sigint_finishes_the_frame_and_closes_the_files(tmp_path):
     step = int(last.split("at step ")[1])
     # the frame of the last dump step before the interrupt is in the file, whole
     assert frames == step // 10 + 1
+
+
+def _cli(args, cwd):
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    return subprocess.run([sys.executable, "-m", "pyliggghts", *args], cwd=cwd, env=env, capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_subprocess_bad_input_and_blow_up_exit_2_with_file_line(tmp_path):
+    bad = deck_text("hertz_e1", 20).replace("timestep 1e-06", "timestep 1e")
+    blow = deck_text("hertz_e1", 20).replace("timestep 1e-06", "timestep 1e-3")
+    (tmp_path / "in.bad").write_text(bad)
+    (tmp_path / "in.blow").write_text(blow)
+    for args in (["--check", "in.bad"], ["-in", "in.bad", "-screen", "none"]):
+        proc = _cli(args, tmp_path)
+        assert proc.returncode == 2 and proc.stderr.startswith("in.bad:24:10: error: ") and "Traceback" not in proc.stderr
+    proc = _cli(["-in", "in.blow", "-screen", "none"], tmp_path)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.startswith("in.blow:39:1: error: run stopped: step 3: ")
+    assert "323 % of the Rayleigh time 0.0003096 s — reduce the time step" in proc.stderr
+    proc = _cli(["--check", "in.blow"], tmp_path)
+    assert proc.returncode == 0 and "in.blow:39:1: warning: time step 0.001 s is 323 % of the Rayleigh time" in proc.stderr
