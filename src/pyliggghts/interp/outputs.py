@@ -173,8 +173,8 @@ def do_dump(sim, cmd):
     did = cmd.args[0].text
     group = _group(sim, cmd.args[1])
     style = cmd.args[2].text
-    if style != "custom":
-        raise DeckError.at(cmd.args[2].span, f"dump style '{style}' is not supported (only custom)")
+    if style not in ("custom", "custom/vtk"):
+        raise DeckError.at(cmd.args[2].span, f"dump style '{style}' is not supported (only custom and custom/vtk)")
     every = _int(cmd.args[3], "dump interval")
     if every <= 0:
         raise DeckError.at(cmd.args[3].span, "Illegal dump command: interval must be > 0")
@@ -186,7 +186,19 @@ def do_dump(sim, cmd):
         if not dumpmod.is_valid_column(w.text):
             raise DeckError.at(w.span, f"Invalid attribute '{w.text}' in dump custom command"
                                        f"{did_you_mean(w.text, dumpmod.BUILTIN_COLUMNS)}")
-    dump = dumpmod.DumpCustom(did, group, every, sim._path(cmd.args[4].text), tuple(w.text for w in cmd.args[5:]))
+    columns = tuple(w.text for w in cmd.args[5:])
+    if style == "custom/vtk":
+        from pyliggghts.output import vtk as vtkmod
+
+        name = cmd.args[4]
+        if "*" not in name.text:
+            raise DeckError.at(name.span, "dump custom/vtk needs a '*' in the file name (one file per snapshot)")
+        if not name.text.endswith(vtkmod.SUFFIXES):
+            raise DeckError.at(name.span, f"dump custom/vtk file '{name.text}': only legacy .vtk and XML .vtu "
+                                          "are supported")
+        dump = vtkmod.DumpCustomVTK(did, group, every, sim._path(name.text), columns)
+    else:
+        dump = dumpmod.DumpCustom(did, group, every, sim._path(cmd.args[4].text), columns)
     sim.dumps[did] = dump
 
 
@@ -199,7 +211,8 @@ def do_dump_modify(sim, cmd):
     args = cmd.args[1:]
     k = 0
     while k < len(args):
-        key = _choice(args[k], ("sort", "format", "first", "every", "pad", "append", "flush"), "dump_modify keyword")
+        key = _choice(args[k], ("sort", "format", "first", "every", "pad", "append", "flush", "vtk_legacy"),
+                      "dump_modify keyword")
         if k + 1 >= len(args):
             raise DeckError.at(args[k].span, f"dump_modify {key} needs a value")
         value = args[k + 1]
@@ -237,6 +250,10 @@ def do_dump_modify(sim, cmd):
             dump.pad = _int(value, "pad")
         elif key == "append":
             dump.append = _yes_no(value, "append")
+        elif key == "vtk_legacy":  # pyliggghts: legacy .vtk version, 5.1 (VTK 9, as Debian's build) or 4.2
+            if not hasattr(dump, "legacy_version"):
+                raise DeckError.at(args[k].span, "dump_modify vtk_legacy applies to dump custom/vtk only")
+            dump.legacy_version = _choice(value, ("5.1", "4.2"), "legacy VTK version")
         k += 2
 
 
