@@ -41,7 +41,9 @@ class Contacts:
     overlap: radius_i + radius_j − distance; normal: unit vector from j to i;
     force: the contact force on i (−force acts on j); normal_force: its signed magnitude along
     `normal` (> 0 pushes the spheres apart); force_normal / force_tangential: the split of
-    `force` along and across `normal`; torque: the contact torque on i.
+    `force` along and across `normal`; torque: the contact torque on i; periodic: True where
+    j is the periodic image of atom id_j across the box (its position is shifted by a box
+    length). Each physical contact is listed once.
     """
 
     step: int
@@ -54,6 +56,7 @@ class Contacts:
     force_normal: np.ndarray
     force_tangential: np.ndarray
     torque: np.ndarray
+    periodic: np.ndarray
 
     def __len__(self) -> int:
         return len(self.id_i)
@@ -314,7 +317,12 @@ class SimulationAPI:
         delta = x[owner] - x[neighbors]
         rsq = (delta[:, 0] * delta[:, 0] + delta[:, 1] * delta[:, 1]) + delta[:, 2] * delta[:, 2]
         radsum = radius[owner] + radius[neighbors]
-        sel = np.nonzero(rsq < radsum * radsum)[0]
+        tags = a["tag"][:ntotal]
+        touching = rsq < radsum * radsum
+        # newton off: a pair across a periodic boundary is in both atoms' lists (each with the
+        # other's image); keep the copy owned by the smaller id
+        touching &= (neighbors < n) | (tags[owner] <= tags[neighbors])
+        sel = np.nonzero(touching)[0]
         ii, jj = owner[sel], neighbors[sel]
         m = len(sel)
         # one isolated two-atom system per contact: atom 2k is i, 2k + 1 is j, one list entry
@@ -335,7 +343,6 @@ class SimulationAPI:
         force = f[0::2]
         fn = np.einsum("ij,ij->i", force, normal)
         f_normal = fn[:, None] * normal
-        tags = a["tag"][:ntotal]
         return Contacts(step=s.step, id_i=tags[ii].copy(), id_j=tags[jj].copy(), overlap=radsum[sel] - r,
                         normal=normal, force=force, normal_force=fn, force_normal=f_normal,
-                        force_tangential=force - f_normal, torque=torque[0::2])
+                        force_tangential=force - f_normal, torque=torque[0::2], periodic=jj >= n)
