@@ -90,3 +90,12 @@ def test_check_warns_at_the_run_line_when_dt_exceeds_20_percent_of_rayleigh():
 def test_check_is_quiet_for_a_safe_time_step():
     report = analyse("in.dt", text=DECK.format(dt="1e-6"))
     assert report.ok and not report.diagnostics
+
+
+def test_check_uses_a_free_fall_over_the_box_as_impact_speed():
+    text = DECK.format(dt="1e-6").replace(" vx 0.5", "").replace(" vx -0.5", "")
+    text = text.replace("fix integr all nve/sphere", "fix grav all gravity 9.81 vector 0.0 0.0 -1.0\nfix integr all nve/sphere")
+    report = analyse("in.fall", text=text)
+    assert report.ok and not report.diagnostics
+    # box height 0.2 m along gravity: v = sqrt(2 * 9.81 * 0.2) = 1.98 m/s
+    assert report.summary[-2].startswith("Hertz time ") and "at impact speed 1.98 " in report.summary[-2]

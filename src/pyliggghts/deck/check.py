@@ -321,6 +321,9 @@ class Checker:
         self.skin: float | None = None  # `neighbor SKIN bin`; None = the units' default
         self.max_speed: float | None = None  # largest |v| given by `set ... vx vy vz`
         self.single_types: list[int | None] = []  # atom type of each `create_atoms T single`, by id
+        self.gravity: tuple[float, list[float]] | None = None  # fix gravity magnitude, direction
+        self.block_extents: dict[str, tuple[float, float, float]] = {}  # block regions (lattice units ignored)
+        self.box_extent: tuple[float, float, float] | None = None
         self.neigh_span: SourceSpan | None = None
         self.templates: dict[str, Template] = {}
         self.sizes: list[Template] = []
@@ -551,10 +554,17 @@ class Checker:
         dt = self.dt if self.dt is not None else DEFAULT_DT.get(self.units, 0.005)
         skin = self.skin if self.skin is not None else DEFAULT_SKIN.get(self.units)
         speed = [self.max_speed] if self.max_speed is not None else None
+        gravity = height = 0.0
+        if self.gravity is not None and self.box_extent is not None:
+            d = np.asarray(self.gravity[1], dtype=float)
+            gravity = self.gravity[0]
+            height = float(abs(np.asarray(self.box_extent) @ (d / np.sqrt(d @ d))))
+        known = speed is not None or gravity * height > 0
         return advise(dt, [s.radius for s in sizes], [s.density for s in sizes],
                       [(s.atom_type or 1) - 1 for s in sizes], table.get("youngs_modulus"),
-                      table.get("poisson_ratio"), speed=speed, skin=skin if speed is not None else None,
-                      every=self.neigh_every, delay=self.neigh_delay, units=self.units), sizes
+                      table.get("poisson_ratio"), speed=speed, gravity=gravity, drop_height=height,
+                      skin=skin if known else None, every=self.neigh_every, delay=self.neigh_delay,
+                      units=self.units), sizes
 
     def rayleigh(self) -> str | None:
         """dt as a fraction of the Rayleigh time of the smallest particle (when known)."""
@@ -617,6 +627,7 @@ def _create_box(ch: Checker, cmd: Command) -> None:
     if n < 1:
         raise DeckError.at(cmd.args[0].span, f"create_box needs at least 1 atom type, got {n}")
     ch.n_types, ch.box = n, True
+    ch.box_extent = ch.block_extents.get(cmd.args[1].text)
 
 
 def _read_data(ch: Checker, cmd: Command) -> None:
@@ -775,6 +786,9 @@ def _fix_gravity(ch: Checker, cmd: Command) -> None:
     direction = [validate.parse_float(w, "a gravity direction component") for w in words[2:]]
     if not any(direction):
         raise DeckError.at(words[1].span, "Illegal fix gravity command: the direction vector is zero")
+    magnitude = validate.parse_float(words[0], "the gravity magnitude")
+    if all(math.isfinite(v) for v in (magnitude, *direction)):
+        ch.gravity = (abs(magnitude), direction)  # for the advisor's free-fall impact speed
 
 
 def _fix_particletemplate(ch: Checker, cmd: Command) -> None:
@@ -887,6 +901,9 @@ def _region(ch: Checker, cmd: Command) -> None:
     if style.text not in REGION_STYLES:
         raise DeckError.at(style.span, f"unknown region style '{style.text}'"
                                        f"{did_you_mean(style.text, REGION_STYLES)}")
+    if style.text == "block" and len(cmd.args) >= 8 and all(validate._FLOAT.match(w.text) for w in cmd.args[2:8]):
+        b = [float(w.text) for w in cmd.args[2:8]]
+        ch.block_extents[cmd.args[0].text] = (b[1] - b[0], b[3] - b[2], b[5] - b[4])
 
 
 def _neighbor(ch: Checker, cmd: Command) -> None:
