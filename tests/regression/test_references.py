@@ -152,8 +152,8 @@ def test_committed_decks_are_what_make_decks_writes(tmp_path):
                    check=True, capture_output=True)
     written = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
     committed = sorted(p.relative_to(ROOT / "inputs") for p in (ROOT / "inputs").rglob("*")
-                       if p.is_file() and p.name != "README.md")
-    assert written == committed
+                       if p.is_file() and p.name != "README.md" and p.parts[len((ROOT / "inputs").parts)] != "tutorials")
+    assert written == committed  # inputs/tutorials/: the shipped tutorial decks, copied, not generated
     stale = [str(p) for p in written if p.name.startswith("in.")
              and (tmp_path / p).read_bytes() != (ROOT / "inputs" / p).read_bytes()]
     assert not stale, f"regenerate with scripts/make_decks.py: {stale}"
