@@ -1,0 +1,119 @@
+"""`write_restart file` and `read_restart file`: pyliggghts's own, self-contained restart
+(io/restart.py holds the file format).
+
+What is stored: the whole System (units, box, boundaries, particles, groups, pair style,
+materials, the fixes in deck order with their state, dt, step, neighbour and sort settings),
+the engine's carried data (neighbour list, pair histories aligned with it and the tag-keyed
+store, wall histories, hold positions and radii, rebuild counters, the last forces and
+torques in the particle arrays), and the interpreter's regions, computes, insertion templates,
+distributions and inserters (with their generators), `fix property/global` commands, pair
+command, lattice and variables (a variable the new deck already defined keeps its new value).
+Not stored, as in LIGGGHTS: dumps, thermo settings, the log.
+
+Exactness: after `read_restart`, `run N pre no` continues the stored engine state without a
+new setup, so N + restart + N steps equal 2N steps bit for bit (dumps identical). A plain
+`run N` re-does the setup (forces recomputed from the full-step velocities, as the real program
+does after its read_restart), which is not bit-identical to the uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+
+from pyliggghts.deck.errors import DeckError
+from pyliggghts.io import restart as fmt
+
+from pyliggghts.interp.words import _need, _word, handler
+
+# interpreter attributes stored besides `system` (all plain data or pyliggghts objects)
+SIM_FIELDS = ("boundary", "comm_cutoff", "regions", "computes", "properties", "insert_objects",
+              "pair_command", "lattice", "soft_particles", "hard_particles", "dt_set", "atime",
+              "atimestep", "has_run")
+
+
+def _engine_for_saving(engine: dict) -> dict:
+    """The engine dict without callbacks and compiled kernels (rebuilt by `_rebuild_kernels`)."""
+    out = {}
+    for key, value in engine.items():
+        if callable(value):
+            continue
+        if key == "loop" and value is not None:
+            value = dataclasses.replace(value, pair_kernel=None, pair_token=None,
+                                        walls=[dataclasses.replace(w, kernel=None) for w in value.walls])
+        out[key] = value
+    return out
+
+
+def _rebuild_kernels(system) -> None:
+    from pyliggghts.engine import loop
+
+    eng = system.engine.get("loop")
+    if eng is None:
+        return
+    if system.pair is not None and system.materials is not None:
+        eng.pair_kernel = loop.make_pair_kernel(system.pair, system.materials)
+        eng.pair_token = (system.pair, id(system.materials))
+    for wall in eng.walls:
+        wall.kernel = loop.make_wall_kernel(wall.fix, wall.materials or system.materials)
+
+
+def write_restart(sim, path: str) -> None:
+    system = dataclasses.replace(sim.system, engine=_engine_for_saving(sim.system.engine))
+    root = {"system": system, "sim": {name: getattr(sim, name) for name in SIM_FIELDS if hasattr(sim, name)},
+            "variables": sim.variables.variables}
+    fmt.save(path, root, sim=sim)
+
+
+def read_restart(sim, path: str) -> None:
+    root = fmt.load(path, sim=sim)
+    system = root["system"]
+    _rebuild_kernels(system)
+    sim.system = system
+    for name, value in root["sim"].items():
+        setattr(sim, name, value)
+    for name, var in root["variables"].items():
+        sim.variables.variables.setdefault(name, var)
+
+
+@handler("write_restart")
+def do_write_restart(sim, cmd):
+    name = _word(cmd, 0, "write_restart file")
+    if sim.system.domain is None:
+        raise DeckError.at(cmd.span, "Write_restart command before simulation box is defined")
+    if len(cmd.args) > 1:
+        raise DeckError.at(cmd.args[1].span, "write_restart takes one file name (no keywords in pyliggghts)")
+    path = sim._path(name.text.replace("*", str(sim.system.step)))
+    try:
+        write_restart(sim, path)
+    except fmt.RestartError as exc:
+        raise DeckError.at(cmd.span, f"write_restart: {exc}") from None
+    except OSError as exc:
+        raise DeckError.at(name.span, f"Cannot open restart file {path}: {exc.strerror}") from None
+
+
+@handler("read_restart")
+def do_read_restart(sim, cmd):
+    _need(cmd, 1, "read_restart file")
+    name = cmd.args[0]
+    if sim.system.domain is not None:
+        raise DeckError.at(cmd.span, "Cannot read_restart after simulation box is defined")
+    path = sim._path(name.text)
+    if "*" in name.text:  # the file with the largest step
+        folder, pattern = os.path.split(path)
+        head, tail = pattern.split("*", 1)
+        steps = []
+        for entry in os.listdir(folder or "."):
+            middle = entry[len(head): len(entry) - len(tail)] if tail else entry[len(head):]
+            if entry.startswith(head) and entry.endswith(tail) and middle.isdigit():
+                steps.append(int(middle))
+        if not steps:
+            raise DeckError.at(name.span, f"Found no restart file matching {name.text}")
+        path = os.path.join(folder, f"{head}{max(steps)}{tail}")
+    try:
+        read_restart(sim, path)
+    except fmt.RestartError as exc:
+        raise DeckError.at(name.span, str(exc)) from None
+    s = sim.system
+    sim.out.both(f"Reading restart file {os.path.basename(path)}: step {s.step}, {s.state.n} atoms, "
+                 f"{len(s.fixes)} fixes\n")
