@@ -62,6 +62,23 @@ def test_continued_run_equals_uninterrupted(runs):
     assert np.abs(eng.history).max() > 0.0
 
 
+def test_insertion_after_the_restart_is_the_same(tmp_path):
+    """The cohesion tutorial inserts every 3000 steps: a restart at 2001 must carry the
+    inserter's schedule and generator so the insertion at 3001 places the same particles."""
+    text = (ROOT / "inputs/tutorials/cohesion/in.cohesion").read_text()
+    text = re.sub(r"dump\s+dmp all custom/vtk .*\n", f"dump d all custom 500 dump.DECK {COLUMNS}\n" + FORMAT, text)
+    head = text.split("#insert particles\n")[0]
+    _run(tmp_path, "full", head + "run 3600\n")
+    _run(tmp_path, "first", head + "run 2000\nwrite_restart r.npz\n")
+    second = _run(tmp_path, "second", "read_restart r.npz\n" + f"dump d all custom 500 dump.DECK {COLUMNS}\n"
+                  + FORMAT + "run 1600 pre no\n")
+    full, cont = _frames(tmp_path / "dump.full"), _frames(tmp_path / "dump.second")
+    assert sorted(cont) == [2500, 3000, 3500]
+    for step in cont:
+        assert cont[step] == full[step], f"frame {step} differs after the restart"
+    assert second.system.state.n == 500  # 250 at step 1, 250 more at 3001 (after the restart)
+
+
 def test_restart_stores_what_the_deck_set_up(runs):
     tmp, first, second = runs
     a, b = first.system, second.system
