@@ -87,3 +87,13 @@ def test_reference_logs_are_current(tmp_path):
         ref = _run_block((DATA / f"log.check_timestep.vmax{vmax[0]}").read_text())
         now = _run_block((tmp_path / "log.ref").read_text())
         assert [l for l in now if not l.startswith("Loop")] == ref
+
+
+def test_thermo_interval_must_be_a_multiple_of_nevery(tmp_path):
+    # the real program: "ERROR: Thermo and fix not computed at compatible times" before the run
+    text = DECK.read_text().replace("thermo 10", "thermo 5")
+    with pytest.raises(DeckError) as info:
+        _run(tmp_path, "0.0", text)
+    assert "Thermo and fix not computed at compatible times" in str(info.value)
+    assert "in.check_timestep:30" in str(info.value)
+    _run(tmp_path, "0.0", DECK.read_text().replace("thermo 10", "thermo 20"))  # a multiple is fine

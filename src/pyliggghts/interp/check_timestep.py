@@ -55,6 +55,11 @@ class FixCheckTimestepGran:
         self.warn, self.error, self.vmax = warn, error, vmax
         self.vector = np.zeros(3)
 
+    @property
+    def global_freq(self) -> int:
+        """Steps between two evaluations of the vector (thermo must print at multiples of it)."""
+        return self.every
+
     def evaluate(self, system) -> tuple[float, float, float, float]:
         """(dt/t_R, dt/t_H, v_rel dt/skin, v_rel) for the system as it is now."""
         st = system.state

@@ -121,6 +121,19 @@ class _DeferInterrupt:
         return False
 
 
+def _check_fix_frequencies(sim) -> None:
+    """A fix computing its values every N steps (`global_freq`, e.g. check/timestep/gran) can
+    only be in thermo when the thermo interval is a multiple of N (LIGGGHTS's Thermo::init)."""
+    every = sim.thermo_style.every
+    bases = {key.split("[")[0][2:] for key in sim.thermo_style.keywords if key.startswith("f_")}
+    for fix in sim.system.fixes:
+        freq = getattr(fix, "global_freq", None)
+        if freq and fix.id in bases and every % freq:
+            raise DeckError.at(sim.current_span, "Thermo and fix not computed at compatible times "
+                                                 f"(thermo every {every} steps, fix {fix.id} every {freq}) "
+                                                 "(./src/thermo.cpp:288)")
+
+
 def _check_finite(sim) -> None:
     """Values that would reach the engine as inf/nan and make no sense there: the skin and
     the particle sizes (an infinite radius means an infinite neighbour cutoff)."""
@@ -168,6 +181,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
     s.materials = build_materials(sim)
     s.engine["on_message"] = lambda line: _message(sim, line)
     _check_finite(sim)
+    _check_fix_frequencies(sim)
     advice = _advice(s)
     if advice is not None and advice.rayleigh_time is not None:
         # screen only: the log stays line-for-line LIGGGHTS's
