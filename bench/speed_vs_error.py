@@ -1,0 +1,234 @@
+"""Speed against accuracy: error versus wall time as the time step goes from 1 % to 30 % of
+the Rayleigh time, for pyliggghts and (same decks) Debian LIGGGHTS.
+
+    PYTHONPATH=src python bench/speed_vs_error.py [--quick] [--src DIR]
+
+Writes bench/speed_vs_error.md (table) and bench/speed_vs_error.png (plot).
+
+Cases (SI; spheres d = 2 mm, rho = 2500, E = 5e6, nu = 0.45, e = 0.5, mu = 0.5; the Rayleigh
+time T_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766), G = E / (2 (1 + nu)), is 1.26e-4 s):
+- collision: two spheres, head-on at +-0.5 m/s, hertz + history; observable: the rebound
+  velocity of sphere 1 after 1 ms (about 4 contact times).
+- slide_roll: one sphere launched along a hertz floor at 1 m/s without spin, under gravity;
+  observable: its velocity after 100 ms (it rolls without slip from about 58 ms on, at 5/7 of
+  the start speed).
+- settling: 1000 spheres on a 10x10x10 lattice of spacing 1.2 d falling into a box of five
+  hertz walls for 30 ms; observables: kinetic energy and the centre-of-mass height.
+Error: |q - q_ref| / scale against the run at the finest step (0.5 % of T_R, pyliggghts), where
+scale is the start speed (collision, slide_roll) or the reference value (settling: the larger
+of the KE and height errors). Wall time is the program's `Loop time` (setup excluded).
+pyliggghts has no faster, less exact mode (no fastmath, reordered or single-precision build):
+its only mode reproduces LIGGGHTS 3.8 bit for bit, so the two programs' error columns agree.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+D = 0.002
+RHO = 2500.0
+E = 5e6
+NU = 0.45
+G = E / (2.0 * (1.0 + NU))
+T_RAYLEIGH = math.pi * (0.5 * D) * math.sqrt(RHO / G) / (0.1631 * NU + 0.8766)
+FRACTIONS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.3)
+REFERENCE = 0.005
+
+HEAD = """atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+read_data data.case
+neighbor {skin} bin
+neigh_modify delay 0 every 1 check yes
+fix m1 all property/global youngsModulus peratomtype 5.e6
+fix m2 all property/global poissonsRatio peratomtype 0.45
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep {dt!r}
+"""
+
+TAIL = """fix integr all nve/sphere
+thermo {steps}
+thermo_style custom step atoms ke
+thermo_modify lost ignore norm no
+dump d all custom {steps} dump.case id x y z vx vy vz
+dump_modify d sort id format "%d %.17g %.17g %.17g %.17g %.17g %.17g"
+run {steps}
+"""
+
+WALL = "fix {name} all wall/gran model hertz tangential history primitive type 1 {plane} {pos!r}\n"
+
+
+def data_file(path: Path, x, v, box) -> None:
+    n = len(x)
+    lines = ["speed_vs_error case", "", f"{n} atoms", "1 atom types", "",
+             f"{box[0]!r} {box[1]!r} xlo xhi", f"{box[2]!r} {box[3]!r} ylo yhi", f"{box[4]!r} {box[5]!r} zlo zhi",
+             "", "Atoms", ""]
+    lines += [f"{a + 1} 1 {D!r} {RHO!r} {float(x[a][0])!r} {float(x[a][1])!r} {float(x[a][2])!r}" for a in range(n)]
+    lines += ["", "Velocities", ""]
+    lines += [f"{a + 1} {float(v[a][0])!r} {float(v[a][1])!r} {float(v[a][2])!r} 0.0 0.0 0.0" for a in range(n)]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def case_collision(work: Path, dt: float, steps_for) -> tuple[str, float]:
+    x = [(-0.0011, 0.0, 0.01), (0.0011, 0.0, 0.01)]
+    v = [(0.5, 0.0, 0.0), (-0.5, 0.0, 0.0)]
+    data_file(work / "data.case", x, v, (-0.01, 0.01, -0.01, 0.01, 0.0, 0.02))
+    steps = steps_for(1e-3)
+    return HEAD.format(skin=0.0005, dt=dt) + TAIL.format(steps=steps), 0.5
+
+
+def case_slide_roll(work: Path, dt: float, steps_for) -> tuple[str, float]:
+    data_file(work / "data.case", [(0.0, 0.0, 0.5 * D)], [(1.0, 0.0, 0.0)], (-0.01, 0.1, -0.01, 0.01, -0.001, 0.01))
+    deck = HEAD.format(skin=0.0005, dt=dt) + "fix gravi all gravity 9.81 vector 0.0 0.0 -1.0\n"
+    deck += WALL.format(name="floor", plane="zplane", pos=0.0)
+    return deck + TAIL.format(steps=steps_for(0.1)), 1.0
+
+
+def case_settling(work: Path, dt: float, steps_for) -> tuple[str, float]:
+    s = 1.2 * D
+    idx = np.arange(10)
+    i, j, k = np.meshgrid(idx, idx, idx, indexing="ij")
+    x = np.stack([(i.ravel() - 4.5) * s, (j.ravel() - 4.5) * s, (k.ravel() + 0.5) * s + 0.1 * D], 1)
+    rng = np.random.default_rng(3)
+    x += rng.uniform(-0.05 * D, 0.05 * D, x.shape)
+    half = 5 * s
+    data_file(work / "data.case", x, np.zeros_like(x), (-half - D, half + D, -half - D, half + D, -D, 12 * s + 2 * D))
+    deck = HEAD.format(skin=0.0004, dt=dt) + "fix gravi all gravity 9.81 vector 0.0 0.0 -1.0\n"
+    deck += WALL.format(name="floor", plane="zplane", pos=0.0)
+    for name, plane, pos in (("xlo", "xplane", -half), ("xhi", "xplane", half), ("ylo", "yplane", -half),
+                             ("yhi", "yplane", half)):
+        deck += WALL.format(name=name, plane=plane, pos=pos)
+    return deck + TAIL.format(steps=steps_for(0.03)), 0.0
+
+
+CASES = {"collision": case_collision, "slide_roll": case_slide_roll, "settling": case_settling}
+LOOP = re.compile(r"^Loop time of (\S+) on \d+ procs.*? for (\d+) steps", re.M)
+
+
+def last_frame(path: Path) -> np.ndarray:
+    text = path.read_text().split("ITEM: TIMESTEP")[-1]
+    body = text.split("ITEM: ATOMS", 1)[1].splitlines()[1:]
+    return np.array([[float(w) for w in line.split()] for line in body if line.strip()])
+
+
+def run_case(program: str, name: str, fraction: float, src: Path) -> dict:
+    dt = fraction * T_RAYLEIGH
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        deck, scale = CASES[name](work, dt, lambda t: max(1, round(t / dt)))
+        (work / "in.case").write_text(deck)
+        env = dict(os.environ, OMP_NUM_THREADS="1")
+        if program == "liggghts":
+            cmd = ["liggghts", "-in", "in.case", "-log", "log.case", "-screen", "none"]
+        else:
+            env["PYTHONPATH"] = str(src)
+            cmd = [sys.executable, "-m", "pyliggghts", "-in", "in.case", "-log", "log.case", "-screen", "none"]
+        proc = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"{program} {name} dt={dt}: {proc.stdout[-1500:]}{proc.stderr[-1500:]}")
+        loop = LOOP.findall((work / "log.case").read_text())[-1]
+        frame = last_frame(work / "dump.case")
+    v = frame[:, 4:7]
+    out = {"dt": dt, "fraction": fraction, "wall": float(loop[0]), "steps": int(loop[1]), "scale": scale}
+    if name == "collision":
+        out["q"] = (v[0, 0],)
+    elif name == "slide_roll":
+        out["q"] = (v[0, 0],)
+    else:
+        ke = 0.5 * (RHO * math.pi / 6.0 * D ** 3) * float((v * v).sum())
+        out["q"] = (ke, float(frame[:, 3].mean()))
+    return out
+
+
+def error(res: dict, ref: dict) -> float:
+    if res["scale"] > 0.0:
+        return abs(res["q"][0] - ref["q"][0]) / res["scale"]
+    return max(abs(a - b) / abs(b) for a, b in zip(res["q"], ref["q"]))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer time steps (development)")
+    ap.add_argument("--src", default=str(ROOT / "src"))
+    ap.add_argument("--out", default=str(HERE / "speed_vs_error"))
+    args = ap.parse_args(argv)
+    src = Path(args.src).resolve()
+    fractions = (0.05, 0.3) if args.quick else FRACTIONS
+    programs = ["pyliggghts"] + (["liggghts"] if shutil.which("liggghts") else [])
+    rows = []
+    for name in CASES:
+        ref = run_case("pyliggghts", name, REFERENCE, src)
+        print(f"{name}: reference dt {ref['dt']:.3g} s, q = {ref['q']}, {ref['wall']:.2f} s", flush=True)
+        for fraction in fractions:
+            res = {p: run_case(p, name, fraction, src) for p in programs}
+            row = {"case": name, "fraction": fraction, "dt": res["pyliggghts"]["dt"], "steps": res["pyliggghts"]["steps"]}
+            for p in programs:
+                row[p] = (error(res[p], ref), res[p]["wall"], res[p]["q"])
+            if "liggghts" in res:
+                row["diff"] = max(abs(a - b) for a, b in zip(res["pyliggghts"]["q"], res["liggghts"]["q"]))
+            rows.append(row)
+            print("  " + "  ".join(f"{p}: err {row[p][0]:.3e} in {row[p][1]:.3f} s" for p in programs)
+                  + f"  (dt = {fraction:.0%} T_R)", flush=True)
+    write_outputs(rows, programs, Path(args.out), " ".join(["python", "bench/speed_vs_error.py"] + (argv or sys.argv[1:])))
+    return 0
+
+
+def write_outputs(rows, programs, out: Path, cmdline: str) -> None:
+    lines = ["# Speed against error\n", f"Command: `PYTHONPATH=src {cmdline}`; {os.cpu_count()} cores. "
+             f"Rayleigh time T_R = {T_RAYLEIGH:.4g} s; reference run at {REFERENCE:.1%} T_R (pyliggghts). "
+             "Wall time = `Loop time` (s). pyliggghts offers no faster, less exact mode.\n",
+             "| case | dt / T_R | steps | pyliggghts error | pyliggghts s | LIGGGHTS error | LIGGGHTS s | "
+             "max abs difference pyliggghts - LIGGGHTS |", "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lig = r.get("liggghts")
+        lines.append(f"| {r['case']} | {r['fraction']:.0%} | {r['steps']} | {r['pyliggghts'][0]:.3e} | "
+                     f"{r['pyliggghts'][1]:.3f} | " + (f"{lig[0]:.3e} | {lig[1]:.3f} | {r['diff']:.3g} |" if lig else "– | – | – |"))
+    out.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for name, colour in zip(CASES, ("C0", "C1", "C2")):
+        sel = [r for r in rows if r["case"] == name]
+        for p, marker, ls in (("pyliggghts", "o", "-"), ("liggghts", "s", "--")):
+            if p not in programs:
+                continue
+            walls = [max(r[p][1], 1e-4) for r in sel]
+            errs = [max(r[p][0], 1e-16) for r in sel]
+            ax.loglog(walls, errs, marker=marker, ls=ls, color=colour, label=f"{name} ({p})")
+            if p == "pyliggghts":
+                for r, w, e in zip(sel, walls, errs):
+                    ax.annotate(f"{r['fraction']:.0%}", (w, e), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    ax.set_xlabel("wall time (Loop time, s)")
+    ax.set_ylabel("relative error vs 0.5 % T_R reference")
+    ax.set_title("Error vs wall time, dt = 1 % ... 30 % of the Rayleigh time")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out.with_suffix(".png"), dpi=110)
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
