@@ -146,7 +146,14 @@ class DumpCustom:
         if len(words) < len(self.columns):
             raise ValueError(f"Dump_modify format string is too short: {len(words)} formats for "
                              f"{len(self.columns)} columns")
-        return tuple(words[: len(self.columns)])
+        words = tuple(words[: len(self.columns)])
+        for fmt, column in zip(words, self.columns):  # a bad word fails here, before any frame is cut
+            try:
+                format_value(fmt + " ", 1, column in INT_COLUMNS)
+            except (TypeError, ValueError, OverflowError):
+                raise ValueError(f"Dump_modify format '{fmt}' for column '{column}' is not a printf "
+                                 f"format of one value (e.g. %g, %.17g, %d)") from None
+        return words
 
     def due(self, step: int) -> bool:
         """True when `step` is a dump step not yet written."""
