@@ -416,13 +416,15 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
                         tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
                         tangential_reduce, torsion_torque, geometry_kind, c, shear_column, rolling_column,
                         axis, position, cylinder_radius, center_b, center_c, wall_velocity, wall_type,
-                        x, v, omega, radius, rmass, type_, in_group, n, history, dt, update_history,
+                        x, v, omega, radius, rmass, type_, in_group, n, atoms, history, dt, update_history,
                         f, torque):
     """Granular forces of one primitive wall (plane or cylinder) on the atoms of a group.
 
     The wall is a body of infinite mass and radius (R* = R_i, m* = m_i); contact iff the
     gap D ≤ 0; overlap is recomputed from r = R − δ_w, the contact radius uses δ_w (§0.2).
-    history: float64[n, history_size], zeroed for every atom not touching the wall.
+    history: float64[n, history_size], zeroed for every visited atom not touching the wall.
+    atoms: int64[:], the atoms to visit (all of 0..n-1, or the engine's candidate list: an
+    atom's wall force depends on that atom alone, so the visiting order changes no bit).
     """
     literally(normal_model)
     literally(tangential_model)
@@ -438,7 +440,8 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
     literally(geometry_kind)
     axis_b = (axis + 1) % 3
     axis_c = (axis + 2) % 3
-    for i in range(n):
+    for q in range(atoms.shape[0]):
+        i = atoms[q]
         radius_i = radius[i]
         if geometry_kind == PLANE:
             gap, d_axis = plane_wall_gap(x[i, axis], position, radius_i)
@@ -584,8 +587,12 @@ class WallKernel:
         self._entries: dict = {}
 
     def compute(self, x, v, omega, radius, rmass, type_, in_group, n, history, dt, update_history,
-                f, torque) -> None:
-        args = (x, v, omega, radius, rmass, type_, in_group, int(n), history, float(dt), bool(update_history),
-                f, torque)
+                f, torque, atoms=None) -> None:
+        """`atoms` (int64[:], optional): visit only these atoms (the engine's candidates near
+        the wall); every other atom must already have a zero history row."""
+        if atoms is None:
+            atoms = np.arange(int(n), dtype=np.int64)
+        args = (x, v, omega, radius, rmass, type_, in_group, int(n), atoms, history, float(dt),
+                bool(update_history), f, torque)
         _entry_point(compute_wall_forces, self._literals, self._fixed, args, self._entries)(
             *self._literals, *self._fixed, *args)

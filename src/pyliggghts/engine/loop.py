@@ -80,7 +80,8 @@ class RunStats:
     dangerous_builds: int = 0
     timings: dict[str, float] = field(
         default_factory=lambda: {"pair": 0.0, "neigh": 0.0, "comm": 0.0, "output": 0.0, "other": 0.0})
-    loop_time: float = 0.0
+    loop_time: float = 0.0  # the steps only, as LIGGGHTS's `Loop time` (setup excluded)
+    setup_time: float = 0.0
     lost: list[tuple[int, tuple[int, ...]]] = field(default_factory=list)  # (step, tags) per loss
     n_neighbors: int = 0  # pairs in the half list at the end
     n_ghosts: int = 0
@@ -115,6 +116,7 @@ class _Wall:
     history: np.ndarray  # float64[capacity, history_size], aligned with the atoms
     in_group: np.ndarray  # uint8[n]
     materials: Any = None  # the table the kernel was built from
+    atoms: np.ndarray | None = None  # int64: the atoms the kernel visits (see _wall_candidates)
 
 
 @dataclass
@@ -184,6 +186,12 @@ def run(system: System, nsteps: int, *, pre: bool = True,
     else:
         _setup(system, eng, plan, stats)
     _output(on_step, system.step, timings)
+    # like LIGGGHTS's `Loop time` and its breakdown, the clock covers the steps only: setup
+    # (kernel loading, the first build, the setup step's output) is in stats.setup_time
+    t_loop = time.perf_counter()
+    stats.setup_time = t_loop - t_start
+    for key in timings:
+        timings[key] = 0.0
 
     nb = system.neighbor
     boxcheck = system.domain.shrink_wrapped
@@ -249,7 +257,7 @@ def run(system: System, nsteps: int, *, pre: bool = True,
         _output(on_step, step, timings)
 
     _finish(system, eng, stats)
-    stats.loop_time = time.perf_counter() - t_start
+    stats.loop_time = time.perf_counter() - t_loop
     timings["other"] = max(0.0, stats.loop_time - sum(v for k, v in timings.items() if k != "other"))
     return stats
 
@@ -298,6 +306,35 @@ class _FixPlan:
         mask = system.state.mask
         for wall in eng.walls:
             wall.in_group = fx.group_flags(mask, [system.group_bit(wall.fix.group)])
+            wall.atoms = _wall_candidates(system, self, wall)
+
+
+# a candidate list must hold every atom that can reach the wall before the next rebuild; the
+# skin bounds that travel (≤ skin/2 from the last build, so ≤ skin from any later position)
+_CANDIDATE_MARGIN = 1.1
+
+
+def _wall_candidates(system: System, plan: _FixPlan, wall: _Wall) -> np.ndarray:
+    """int64 indices of the atoms a plane wall's kernel must visit until the next rebuild.
+
+    With `neigh_modify delay 0 every 1 check yes` and fixed radii no atom moves more than half
+    the skin between builds, so only the group's atoms within 1.1 skin of the plane can touch it;
+    the others get their (zero) history written here once instead of on every step, which is
+    what the full loop would write. Otherwise (or for cylinders) every atom is visited."""
+    st = system.state
+    n = st.n
+    nb = system.neighbor
+    geometry = wall.fix.geometry
+    exact_bound = (nb.check and nb.every == 1 and nb.delay == 0 and not plan.pre_force
+                   and geometry[0].endswith("plane"))
+    if not exact_bound or n == 0:
+        return np.arange(n, dtype=np.int64)
+    axis = "xyz".index(geometry[0][0])
+    position = float(geometry[1])
+    gap = np.abs(st.x[:, axis] - position) - st.radius
+    near = (gap <= _CANDIDATE_MARGIN * nb.skin) & (wall.in_group[:n] != 0)
+    wall.history[:n][~near] = 0.0
+    return np.flatnonzero(near).astype(np.int64)
 
 
 # ---- setup and reneighbouring -------------------------------------------------------------
@@ -582,7 +619,7 @@ def _compute_forces(system: System, eng: _Engine, plan: _FixPlan, *, update_hist
             wall = next(walls)
             wall.kernel.compute(a["x"][:n], a["v"][:n], a["omega"][:n], a["radius"][:n], a["rmass"][:n],
                                 a["type"][:n], wall.in_group, n, wall.history[:n], dt, update_history,
-                                a["f"][:n], a["torque"][:n])
+                                a["f"][:n], a["torque"][:n], atoms=wall.atoms)
         elif kind == "freeze":
             fx.freeze(a["f"], a["torque"], a["mask"], extra, n)
         elif kind == "viscous":
