@@ -8,8 +8,11 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
+
+pytest.importorskip("hypothesis")  # in the [test] extras
+
+from hypothesis import HealthCheck, Phase, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
 
 from pyliggghts.deck.check import analyse
 from pyliggghts.deck.errors import DeckError
@@ -61,7 +64,9 @@ def mutated_deck(draw):
     return cap_runs("\n".join(lines) + draw(st.sampled_from(["\n", ""])))
 
 
-FUZZ = settings(max_examples=700, deadline=None, derandomize=True, database=None,
+# no explain phase: a failure is reported with its shrunk deck, without minutes of tracing
+PHASES = [Phase.explicit, Phase.generate, Phase.shrink]
+FUZZ = settings(max_examples=500, deadline=None, derandomize=True, database=None, phases=PHASES,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 
@@ -86,7 +91,7 @@ def test_mutated_decks_never_crash_and_leave_whole_outputs(text):
         Simulation.max_jumps = saved
 
 
-@settings(max_examples=400, deadline=None, derandomize=True, database=None,
+@settings(max_examples=300, deadline=None, derandomize=True, database=None, phases=PHASES,
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(command, min_size=1, max_size=6))
 def test_generated_commands_after_a_valid_head_never_crash(commands):

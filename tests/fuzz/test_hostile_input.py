@@ -159,3 +159,13 @@ def test_blow_up_keeps_every_dump_frame_whole(tmp_path, monkeypatch):
     assert "step 3: " in err and "323 % of the Rayleigh time" in err and "(atoms 1)" in err
     assert assert_dump_complete(tmp_path / "dump.hertz_e1") == 3  # steps 0, 1, 2
     assert (tmp_path / "log.liggghts").read_text().splitlines()[-1].startswith("ERROR: run stopped: step ")
+
+
+@pytest.mark.parametrize("word", ["xx", "%dx%d", "%"])
+def test_dump_format_that_is_not_one_printf_value(tmp_path, monkeypatch, word):
+    # found by the fuzz test: a TypeError traceback from the dump writer before
+    (tmp_path / "in.deck").write_text(BASE.replace('format "%d %d %.17g', f'format "%d {word} %.17g'))
+    monkeypatch.chdir(tmp_path)
+    rc, out, err = main(["-in", "in.deck", "-screen", "none"])
+    assert rc == 2 and f"Dump_modify format '{word}' for column 'type' is not a printf format" in err
+    assert_clean_exit(rc, err)
