@@ -169,3 +169,12 @@ def test_dump_format_that_is_not_one_printf_value(tmp_path, monkeypatch, word):
     rc, out, err = main(["-in", "in.deck", "-screen", "none"])
     assert rc == 2 and f"Dump_modify format '{word}' for column 'type' is not a printf format" in err
     assert_clean_exit(rc, err)
+
+
+def test_ten_megabyte_command_word_gives_a_short_message(tmp_path, monkeypatch):
+    (tmp_path / "in.deck").write_text("units si\n" + "y" * 10_000_000 + "\n")
+    monkeypatch.chdir(tmp_path)
+    rc, out, err = main(["-in", "in.deck", "-screen", "none"])
+    assert rc == 2 and err.startswith("in.deck:2:1: error: unknown command 'yyyy") and "(10000000 characters)" in err
+    assert len(err) < 1000
+    assert (tmp_path / "log.liggghts").read_text().splitlines()[-1].startswith("ERROR: unknown command 'yyyy")

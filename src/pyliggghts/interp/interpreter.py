@@ -12,6 +12,7 @@ comments and blank lines included, with `&` continuations joined.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import os
 import sys
@@ -145,6 +146,10 @@ class Simulation(SimulationAPI):
 
         handler = HANDLERS.get(cmd.name)
         if handler is None:
+            if len(cmd.name) > 80:  # garbage (a 10 MB line): no fuzzy match, no 10 MB message
+                span = (dataclasses.replace(cmd.span, text=cmd.span.text[:120] + " ...", end_column=cmd.span.column + 40)
+                        if cmd.span else None)
+                raise DeckError.at(span, f"unknown command '{cmd.name[:40]}...' ({len(cmd.name)} characters)")
             raise DeckError.at(cmd.span, f"unknown command '{cmd.name}'{did_you_mean(cmd.name, HANDLERS)}")
         self.current_span = cmd.span
         try:
