@@ -8,8 +8,9 @@ copy) in a scratch folder, once with `liggghts -in` and once with pyliggghts. Th
 `dump custom/vtk` frame both programs wrote is compared: number of particles, highest particle
 top (max z + r), centre of mass (mass-weighted), the bed's packing fraction (particle volume over
 cross-section × bed height), and whether the frame files are bit-identical. `--pyliggghts-only
-DIR` compares against frames already written by the real program into DIR/<name>/ instead of
-running it (the committed references under reference_outputs/tutorials_<name>/).
+DIR` compares against frames the real program already wrote instead of running it: DIR is
+reference_outputs/ (its tutorials_<name>/post, the committed short runs: use with --short) or
+an earlier --keep folder.
 Exit status 1 if a bed measure differs by more than 1 %.
 """
 
@@ -165,7 +166,10 @@ def main(argv=None) -> int:
         ours = prepare(name, args.short, work / "pyliggghts")
         t_ours = run_pyliggghts(ours)
         if args.pyliggghts_only:
-            ref_post, t_ref = pathlib.Path(args.pyliggghts_only) / name, None
+            ref_root = pathlib.Path(args.pyliggghts_only)
+            # reference_outputs/ layout (tutorials_<name>/post) or a --keep folder (<name>/liggghts/post)
+            candidates = [ref_root / f"tutorials_{name}" / "post", ref_root / name / "liggghts" / "post", ref_root / name]
+            ref_post, t_ref = next((c for c in candidates if c.is_dir()), candidates[0]), None
         else:
             if shutil.which("liggghts") is None:
                 raise SystemExit("liggghts is not installed (or use --pyliggghts-only)")
