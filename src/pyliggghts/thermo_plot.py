@@ -27,9 +27,9 @@ _EROTATE = re.compile(r"^\s*compute\s+(\S+)\s+\S+\s+erotate/sphere\b")
 _SKIP = frozenset({"Step", "Time", "CPU", "T/CPU", "S/CPU", "Elapsed", "Elaplong", "Dt"})
 
 
-def log_facts(path) -> tuple[list[float | None], set[str]]:
-    """Per thermo table of the log: the time step in effect (None if unknown); and the names
-    of erotate/sphere columns."""
+def log_facts(path) -> tuple[dict[int, float | None], set[str]]:
+    """({1-based log line: the time step in effect there, None before any}, the names of the
+    erotate/sphere columns), from the echoed input lines."""
     from pyliggghts.io.dump import _open_text
 
     with _open_text(str(path)) as fh:
@@ -37,9 +37,7 @@ def log_facts(path) -> tuple[list[float | None], set[str]]:
     return _facts(lines)
 
 
-def _facts(lines: list[str]):
-    from pyliggghts.io.dump import _is_number
-
+def _facts(lines: list[str]) -> tuple[dict[int, float | None], set[str]]:
     dt, per_line, rotational = None, {}, set()
     for k, line in enumerate(lines):
         m = _TIMESTEP.match(line)
