@@ -97,7 +97,7 @@ def plot_thermo(runs, out: str, *, path=None, columns=None, title: str = "") -> 
     Figure, FigureCanvasAgg = _matplotlib()
     x, xlabel, series, rotational = thermo_series(runs, path)
     if not len(x):
-        raise ValueError(f"{path or 'log'}: no thermo rows to plot")
+        raise ValueError("no thermo rows to plot (not a log.liggghts?)")
     energy = [n for n in series if n == "KinEng" or n in rotational]
     unknown = [c for c in (columns or []) if c not in series]
     if unknown:
