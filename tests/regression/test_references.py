@@ -151,9 +151,14 @@ def test_committed_decks_are_what_make_decks_writes(tmp_path):
     subprocess.run([sys.executable, str(ROOT / "scripts" / "make_decks.py"), "--out", str(tmp_path)],
                    check=True, capture_output=True)
     written = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
+    # Only deck and data files count: running a deck in place (the README demo) leaves dumps
+    # and logs beside it, which must not break this check.
     committed = sorted(p.relative_to(ROOT / "inputs") for p in (ROOT / "inputs").rglob("*")
-                       if p.is_file() and p.name != "README.md" and p.parts[len((ROOT / "inputs").parts)] != "tutorials")
-    assert written == committed  # inputs/tutorials/: the shipped tutorial decks, copied, not generated
+                       if p.is_file() and p.name.startswith(("in.", "data."))
+                       and p.parts[len((ROOT / "inputs").parts)] != "tutorials")
+    assert all(p.name.startswith(("in.", "data.")) for p in written)
+    assert written == committed
+    # inputs/tutorials/: the shipped tutorial decks, copied, not generated
     stale = [str(p) for p in written if p.name.startswith("in.")
              and (tmp_path / p).read_bytes() != (ROOT / "inputs" / p).read_bytes()]
     assert not stale, f"regenerate with scripts/make_decks.py: {stale}"
