@@ -139,3 +139,38 @@ class _Holder:
 
     def __init__(self):
         self.f = open
+
+
+# regression decks covering periodic ghosts, rolling-friction and cohesion histories, cylinder
+# walls with lost atoms, wall histories, fix freeze, delayed neighbour checks
+SPLIT_CASES = ["many_periodic", "many_hertz_sjkr2_epsd2", "many_cylinder_lost", "wall_cdt", "freeze",
+               "history_smallskin_delay9_every3"]
+
+
+@pytest.mark.parametrize("case", SPLIT_CASES)
+def test_split_regression_deck_at_half_its_run(case, tmp_path):
+    """The deck's last `run N` as N/2 + write_restart, then a new deck: read_restart, the same
+    dump, `run N/2 pre no`: every frame after the restart equals the uninterrupted run's."""
+    import shutil
+
+    src = next((ROOT / "inputs" / case).glob("in.*"))
+    shutil.copytree(src.parent, tmp_path, dirs_exist_ok=True)
+    text = src.read_text()
+    last = list(re.finditer(r"^run\s+(\d+)\s*$", text, re.M))[-1]
+    n = int(last.group(1))
+    dump = re.search(r"^dump\s+\S+\s+\S+\s+custom\s+(\d+)\s+(\S+)", text, re.M)
+    every, name = int(dump.group(1)), dump.group(2)
+    half = (n // 2 // every) * every
+    dump_lines = "\n".join(re.findall(r"^dump(?:_modify)?\s.*$", text, re.M))
+
+    def deck(label: str, body: str):
+        (tmp_path / f"in.{label}").write_text(body)
+        run_file(f"in.{label}", cwd=str(tmp_path), log_file=str(tmp_path / f"log.{label}"), screen=io.StringIO())
+
+    deck("full", text)
+    deck("first", (text[: last.start()] + f"run {half}\nwrite_restart r.npz\n").replace(name, name + ".first"))
+    deck("second", "read_restart r.npz\n" + dump_lines.replace(name, name + ".second") + f"\nrun {n - half} pre no\n")
+    full, cont = _frames(tmp_path / name), _frames(tmp_path / (name + ".second"))
+    assert len(cont) >= 3 and min(cont) == half and max(cont) == max(full)
+    for step in cont:
+        assert cont[step] == full[step], f"{case}: frame {step} differs after the restart at {half}"
