@@ -174,3 +174,27 @@ def test_split_regression_deck_at_half_its_run(case, tmp_path):
     assert len(cont) >= 3 and min(cont) == half and max(cont) == max(full)
     for step in cont:
         assert cont[step] == full[step], f"{case}: frame {step} differs after the restart at {half}"
+
+
+def test_periodic_restart_files_continue_exactly(tmp_path):
+    """`restart 200 rs` writes rs.<step> during the run, `restart 200 a b` toggles: a restart
+    written mid-run continues (`run N pre no`) as the uninterrupted run."""
+    head = _head()
+    _run(tmp_path, "full", head + "restart 200 rs\nrestart 200 ta tb\nrun 800\n")
+    assert sorted(p.name for p in tmp_path.glob("rs.*")) == ["rs.200", "rs.400", "rs.600", "rs.800"]
+    assert (tmp_path / "ta").exists() and (tmp_path / "tb").exists()
+    second = _run(tmp_path, "second", "read_restart rs.400\n" + f"dump d all custom 100 dump.DECK {COLUMNS}\n"
+                  + FORMAT + "run 401 pre no\n")
+    assert second.system.step == 801
+    full, cont = _frames(tmp_path / "dump.full"), _frames(tmp_path / "dump.second")
+    assert sorted(cont) == [400, 500, 600, 700, 800]
+    for step in cont:
+        assert cont[step] == full[step], f"frame {step} differs after the restart"
+    third = _run(tmp_path, "third", "read_restart tb\nrun 0\n")  # tb holds the 4th write, step 800
+    assert third.system.step == 800
+
+
+def test_restart_command_errors(tmp_path):
+    with pytest.raises(DeckError) as info:
+        _run(tmp_path, "bad", "restart 100\n")
+    assert "Illegal restart command" in str(info.value) and "in.bad:1" in str(info.value)

@@ -8,7 +8,8 @@ store, wall histories, hold positions and radii, rebuild counters, the last forc
 torques in the particle arrays), and the interpreter's regions, computes, insertion templates,
 distributions and inserters (with their generators), `fix property/global` commands, pair
 command, lattice and variables (a variable the new deck already defined keeps its new value).
-Not stored, as in LIGGGHTS: dumps, thermo settings, the log.
+Not stored, as in LIGGGHTS: dumps, thermo settings, the log, the `restart` command itself.
+`restart N file [file2]` writes the same files every N steps during runs (LIGGGHTS's naming).
 
 Exactness: after `read_restart`, `run N pre no` continues the stored engine state without a
 new setup, so N + restart + N steps equal 2N steps bit for bit (dumps identical). A plain
@@ -24,7 +25,7 @@ import os
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.io import restart as fmt
 
-from pyliggghts.interp.words import _need, _word, handler
+from pyliggghts.interp.words import _int, _need, _word, handler
 
 # interpreter attributes stored besides `system` (all plain data or pyliggghts objects)
 SIM_FIELDS = ("boundary", "comm_cutoff", "regions", "computes", "properties", "insert_objects",
@@ -32,15 +33,31 @@ SIM_FIELDS = ("boundary", "comm_cutoff", "regions", "computes", "properties", "i
               "atimestep", "has_run")
 
 
-def _engine_for_saving(engine: dict) -> dict:
-    """The engine dict without callbacks and compiled kernels (rebuilt by `_rebuild_kernels`)."""
+def _engine_for_saving(system, in_run: bool) -> dict:
+    """The engine dict without callbacks and compiled kernels (rebuilt by `_rebuild_kernels`).
+    Written during a run (`restart N`), the copy gets what the loop's end of run would keep
+    (tag-keyed history store, wall histories by tag, atom tags, valid), so that `run N pre no`
+    continues it exactly; the live engine is not touched."""
+    from pyliggghts.engine.history import save_pair_history
+
     out = {}
-    for key, value in engine.items():
+    for key, value in system.engine.items():
         if callable(value):
             continue
         if key == "loop" and value is not None:
-            value = dataclasses.replace(value, pair_kernel=None, pair_token=None,
-                                        walls=[dataclasses.replace(w, kernel=None) for w in value.walls])
+            eng = value
+            extra = {}
+            if in_run:
+                st = system.state
+                tags = st.tag.copy()
+                extra = {"tags_end": tags, "valid": True,
+                         "wall_store": {w.fix.id: (tags, w.history[: st.n].copy()) for w in eng.walls}}
+                if eng.first is not None and eng.pair_kernel is not None:
+                    ntotal = st.n + eng.nghost
+                    extra["store"] = save_pair_history(eng.first, eng.neighbors, eng.history, eng.touch,
+                                                       st.arrays["tag"][:ntotal], st.n)
+            value = dataclasses.replace(eng, pair_kernel=None, pair_token=None,
+                                        walls=[dataclasses.replace(w, kernel=None) for w in eng.walls], **extra)
         out[key] = value
     return out
 
@@ -59,7 +76,7 @@ def _rebuild_kernels(system) -> None:
 
 
 def write_restart(sim, path: str) -> None:
-    system = dataclasses.replace(sim.system, engine=_engine_for_saving(sim.system.engine))
+    system = dataclasses.replace(sim.system, engine=_engine_for_saving(sim.system, bool(getattr(sim, "in_run", False))))
     root = {"system": system, "sim": {name: getattr(sim, name) for name in SIM_FIELDS if hasattr(sim, name)},
             "variables": sim.variables.variables}
     fmt.save(path, root, sim=sim)
@@ -117,3 +134,41 @@ def do_read_restart(sim, cmd):
     s = sim.system
     sim.out.both(f"Reading restart file {os.path.basename(path)}: step {s.step}, {s.state.n} atoms, "
                  f"{len(s.fixes)} fixes\n")
+
+
+@dataclasses.dataclass
+class PeriodicRestart:
+    """`restart N file` (one file per write: `*` → step, else `.step` appended) and
+    `restart N file1 file2` (toggling between two names); both modes may be active."""
+
+    single: tuple[int, str] | None = None
+    toggle: tuple[int, str, str] | None = None
+    toggled: int = 0
+
+    def write_due(self, sim, step: int) -> None:
+        """Called at the end of every run step (not the setup step), after the dumps."""
+        if self.single is not None and step % self.single[0] == 0:
+            name = self.single[1]
+            write_restart(sim, name.replace("*", str(step)) if "*" in name else f"{name}.{step}")
+        if self.toggle is not None and step % self.toggle[0] == 0:
+            write_restart(sim, self.toggle[1 + self.toggled % 2])
+            self.toggled += 1
+
+
+@handler("restart")
+def do_restart(sim, cmd):
+    _need(cmd, 1, "restart N file [file2]")
+    every = _int(cmd.args[0], "restart interval")
+    periodic = getattr(sim, "periodic_restart", None) or PeriodicRestart()
+    if every == 0:
+        sim.periodic_restart = None
+        return
+    if every < 0 or len(cmd.args) not in (2, 3):
+        raise DeckError.at(cmd.span, "Illegal restart command: restart N file [file2] with N > 0 "
+                                     "(or restart 0)")
+    names = [sim._path(w.text) for w in cmd.args[1:]]
+    if len(names) == 1:
+        periodic.single = (every, names[0])
+    else:
+        periodic.toggle, periodic.toggled = (every, names[0], names[1]), 0
+    sim.periodic_restart = periodic

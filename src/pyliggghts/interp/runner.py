@@ -20,6 +20,7 @@ from pyliggghts.output import thermo as thermomod
 from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.fixes import build_materials
 from pyliggghts.interp.outputs import _row_text, write_dumps
+from pyliggghts.io.restart import RestartError
 
 
 # ---- run ------------------------------------------------------------------------------------
@@ -237,6 +238,11 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
             if end_of_step is not None:
                 end_of_step(sim, step)
         state["output_time"] += write_dumps(sim)
+        if getattr(sim, "periodic_restart", None) is not None:  # `restart N file`: after the dumps
+            try:
+                sim.periodic_restart.write_due(sim, step)
+            except (OSError, RestartError) as exc:
+                raise DeckError.at(sim.current_span, f"restart file at step {step}: {exc}") from None
         if show_progress and time.perf_counter() - state["shown"] > 0.5:
             state["shown"] = time.perf_counter()
             sim.out.progress(logout.progress_text(step, start, start + nsteps, state["shown"] - sim.run_started))
