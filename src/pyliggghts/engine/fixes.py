@@ -72,6 +72,16 @@ def group_flags(mask: np.ndarray, bits) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
+def nonfinite_scan(f, torque, nlocal):
+    """First owned atom with a non-finite force or torque component; −1 if none."""
+    for i in range(nlocal):
+        for k in range(3):
+            if not (np.isfinite(f[i, k]) and np.isfinite(torque[i, k])):
+                return i
+    return -1
+
+
+@njit(cache=True, error_model="numpy")
 def blowup_scan(x, f, torque, radius, nlocal, first, neighbors):
     """After the forces of a step: first atom with a non-finite f or τ (out[0]) and the first pair
     (out[1], out[2]) whose overlap (R_i + R_j) − r exceeds the smaller radius; −1 if none."""

@@ -347,13 +347,16 @@ def compute_pair_forces(normal_model, tangential_model, cohesion_model, rolling_
                         tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
                         tangential_reduce, torsion_torque, c, shear_column, rolling_column,
                         x, v, omega, radius, rmass, type_, frozen, nlocal, first, neighbors,
-                        history, touch, dt, update_history, f, torque):
+                        history, touch, dt, update_history, f, torque, overlap_pair):
     """Granular pair forces over a half CSR neighbour list (newton off, §0.1, §11.3).
 
     x, v, omega, f, torque: float64[ntotal, 3]; radius, rmass: float64[ntotal];
     type_: int32[ntotal]; frozen: uint8[ntotal]; first: int[nlocal + 1]; neighbors: int[m];
     history: float64[m, history_size]; touch: uint8[m] (set to 1 on overlap).
     Forces on ghost partners (j ≥ nlocal) are discarded.
+    overlap_pair: int64[2], (−1, −1) on entry; receives the first pair in list order whose
+    overlap (R_i + R_j) − r exceeds the smaller radius, i.e. r < max(R_i, R_j) (the engine's
+    blow-up test, done here because this loop already has r² of every pair).
     """
     literally(normal_model)
     literally(tangential_model)
@@ -377,6 +380,11 @@ def compute_pair_forces(normal_model, tangential_model, cohesion_model, rolling_
             if not rsq < radsum * radsum:  # strict: touching spheres do not interact
                 continue
             touch[k] = 1
+            if overlap_pair[0] < 0:
+                radius_big = max(radius_i, radius_j)
+                if rsq < radius_big * radius_big:
+                    overlap_pair[0] = i
+                    overlap_pair[1] = j
             r = math.sqrt(rsq)
             rinv = 1.0 / r
             normal = (d[0] * rinv, d[1] * rinv, d[2] * rinv)
@@ -540,11 +548,14 @@ class PairKernel:
         self._literals = self.plan.literals()
         self._fixed = (self.coefficients, self.plan.shear_column, self.plan.rolling_column)
         self._entries: dict = {}
+        # after compute: the first pair (i, j) overlapping by more than the smaller radius, or −1
+        self.overlap_pair = np.full(2, -1, np.int64)
 
     def compute(self, x, v, omega, radius, rmass, type_, frozen, nlocal, first, neighbors,
                 history, touch, dt, update_history, f, torque) -> None:
+        self.overlap_pair[:] = -1
         args = (x, v, omega, radius, rmass, type_, frozen, int(nlocal), first, neighbors, history, touch,
-                float(dt), bool(update_history), f, torque)
+                float(dt), bool(update_history), f, torque, self.overlap_pair)
         _entry_point(compute_pair_forces, self._literals, self._fixed, args, self._entries)(
             *self._literals, *self._fixed, *args)
 

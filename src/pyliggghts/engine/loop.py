@@ -631,8 +631,12 @@ def _check_forces(system: System, eng: _Engine, step: int) -> None:
     st = system.state
     a = st.arrays
     ntotal = st.n + eng.nghost
-    out = fx.blowup_scan(a["x"][:ntotal], a["f"], a["torque"], a["radius"][:ntotal], st.n,
-                         eng.first, eng.neighbors)
+    if eng.pair_kernel is not None:
+        # the pair kernel found the first deep overlap while computing r² (same test, same order)
+        out = (fx.nonfinite_scan(a["f"], a["torque"], st.n), *eng.pair_kernel.overlap_pair)
+    else:
+        out = fx.blowup_scan(a["x"][:ntotal], a["f"], a["torque"], a["radius"][:ntotal], st.n,
+                             eng.first, eng.neighbors)
     if out[0] >= 0:
         raise RunError(step, "non-finite force or torque", [st.tag[out[0]]])
     if out[1] >= 0:
