@@ -130,7 +130,7 @@ def normal_coefficients(normal_model, tangential_damping, kt_to_kn_user, viscous
     Resolved at compile time by the overload below: the literal ids become constants of
     the returned implementation, so numba prunes the branches of absent models before
     typing them (they are neither typed nor compiled)."""
-    raise NotImplementedError("only callable from numba-compiled code")
+    raise TypeError("only callable from numba-compiled code (resolved by the @overload below)")
 
 
 @overload(normal_coefficients, prefer_literal=True, jit_options={"error_model": "numpy"})
@@ -195,7 +195,7 @@ def contact_response(normal_model, tangential_model, cohesion_model, rolling_mod
     atomic reference-count updates per contact); it is advanced only when
     `update_history`, and returned unchanged by models that keep none.
     """
-    raise NotImplementedError("only callable from numba-compiled code")
+    raise TypeError("only callable from numba-compiled code (resolved by the @overload below)")
 
 
 @overload(contact_response, prefer_literal=True, jit_options={"error_model": "numpy"})

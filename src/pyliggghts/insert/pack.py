@@ -191,10 +191,14 @@ class RegionView:
         return _near_surface_of_shape(self.region, x, cut) & self.inside(x)
 
 
+
+class UnsupportedRegion(Exception):
+    """A region shape or side whose all_in surface test pyliggghts does not have."""
+
 def _near_surface_of_shape(region, x: np.ndarray, cut) -> np.ndarray:
     shape = getattr(region, "shape", None)
     if not getattr(region, "side_in", True) or shape is None:
-        raise NotImplementedError(f"region {getattr(region, 'id', '?')}: no near_surface test")
+        raise UnsupportedRegion(f"region {getattr(region, 'id', '?')}: no near_surface test")
     kind = type(shape).__name__
     if kind == "Block":
         lo, hi = np.asarray(shape.lo, float), np.asarray(shape.hi, float)
@@ -214,7 +218,7 @@ def _near_surface_of_shape(region, x: np.ndarray, cut) -> np.ndarray:
         d = x - np.asarray(shape.centre, float)
         rho = np.sqrt((d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) + d[:, 2] * d[:, 2])
         return shape.radius - rho < cut
-    raise NotImplementedError(f"region {region.id}: no near_surface test for {kind}")
+    raise UnsupportedRegion(f"region {region.id}: no near_surface test for {kind}")
 
 
 def mc_region_volume(region: RegionView, rng: ParkMiller, ntry: int, box_lo, box_hi,
@@ -349,7 +353,7 @@ class InsertFixBase:
         if self.options.all_in:
             try:
                 self.region.near_surface(np.zeros((1, 3)), 0.0)
-            except NotImplementedError as exc:
+            except UnsupportedRegion as exc:
                 raise DeckError.at(self.span, f"fix {self.id} {self.style}: 'all_in yes' is not "
                                    f"supported for this region ({exc})") from None
         self.region_rng.reset(self.options.seed + REGION_SEED_OFFSET)
