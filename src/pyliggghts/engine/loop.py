@@ -611,15 +611,17 @@ def _compute_forces(system: System, eng: _Engine, plan: _FixPlan, *, update_hist
                                 dt, update_history, f, torque)
         timings["pair"] += time.perf_counter() - t0
     walls = iter(eng.walls)
+    if eng.walls:  # the owned-atom views, sliced once for all walls (each slice costs ~0.3 µs)
+        owned = tuple(a[k][:n] for k in ("x", "v", "omega", "radius", "rmass", "type"))
+        f_owned, torque_owned = a["f"][:n], a["torque"][:n]
     for kind, fix, extra in plan.post_force:
         if kind == "gravity":
             bit, gx, gy, gz = extra
             fx.add_gravity(a["f"], a["rmass"], a["mask"], bit, n, gx, gy, gz)
         elif kind == "wall":
             wall = next(walls)
-            wall.kernel.compute(a["x"][:n], a["v"][:n], a["omega"][:n], a["radius"][:n], a["rmass"][:n],
-                                a["type"][:n], wall.in_group, n, wall.history[:n], dt, update_history,
-                                a["f"][:n], a["torque"][:n], atoms=wall.atoms)
+            wall.kernel.compute(*owned, wall.in_group, n, wall.history[:n], dt, update_history,
+                                f_owned, torque_owned, atoms=wall.atoms)
         elif kind == "freeze":
             fx.freeze(a["f"], a["torque"], a["mask"], extra, n)
         elif kind == "viscous":
