@@ -95,8 +95,9 @@ def parse_data(text: str) -> DataFile:
         except (ValueError, IndexError):
             raise DataFileError(f"invalid header line '{lines[i].strip()}'", i + 1) from None
         i += 1
-    rows: list[list[str]] = []
-    row_lines: list[int] = []
+    # Atoms lines are parsed straight into arrays: keeping them as word lists cost ~2 kB per
+    # atom of peak memory on large data files.
+    atoms_seen = False
     while i < len(lines):
         name = _strip(lines[i])
         if not name:
@@ -108,51 +109,57 @@ def parse_data(text: str) -> DataFile:
         if count is None:
             raise DataFileError(f"section '{name}' is not supported for atom_style granular", i + 1)
         i += 2  # the line after a section name is skipped
-        section = []
-        while len(section) < count:
+        if name == "Atoms":
+            _allocate_atoms(data, count)
+            atoms_seen = True
+        done = 0
+        while done < count:
             if i >= len(lines):
                 raise DataFileError(f"unexpected end of data file in section '{name}'", i)
             body = _strip(lines[i])
-            if body:
-                section.append((i + 1, body.split()))
             i += 1
-        if name == "Atoms":
-            rows = [w for _, w in section]
-            row_lines = [n for n, _ in section]
-        elif name == "Velocities":
-            for n, w in section:
-                if len(w) != 7:
-                    raise DataFileError("a Velocities line needs 'id vx vy vz wx wy wz'", n)
-                data.velocities[int(w[0])] = tuple(float(v) for v in w[1:])
-    _fill_atoms(data, rows, row_lines)
+            if not body:
+                continue
+            words = body.split()
+            if name == "Atoms":
+                _fill_atom(data, done, words, i)
+            elif name == "Velocities":
+                if len(words) != 7:
+                    raise DataFileError("a Velocities line needs 'id vx vy vz wx wy wz'", i)
+                data.velocities[int(words[0])] = tuple(float(v) for v in words[1:])
+            done += 1
+    if not atoms_seen:
+        _allocate_atoms(data, 0)
     return data
 
 
-def _fill_atoms(data: DataFile, rows: list[list[str]], row_lines: list[int]) -> None:
-    n = len(rows)
+def _allocate_atoms(data: DataFile, n: int) -> None:
     data.tag = np.zeros(n, np.int64)
     data.type = np.zeros(n, np.int32)
     data.diameter = np.zeros(n)
     data.density = np.zeros(n)
     data.x = np.zeros((n, 3))
     data.image = np.zeros((n, 3), np.int32)
-    for k, (words, line) in enumerate(zip(rows, row_lines)):
-        if len(words) not in (7, 10):
-            raise DataFileError("an Atoms line needs 'id type diameter density x y z [ix iy iz]' "
-                                f"(granular), got {len(words)} values", line)
-        try:
-            data.tag[k] = int(words[0])
-            data.type[k] = int(words[1])
-            data.diameter[k] = float(words[2])
-            data.density[k] = float(words[3])
-            data.x[k] = [float(w) for w in words[4:7]]
-            if len(words) == 10:
-                data.image[k] = [int(w) for w in words[7:10]]
-        except ValueError:
-            raise DataFileError("non-numeric value in an Atoms line", line) from None
-        if not 1 <= data.type[k] <= data.ntypes:
-            raise DataFileError(f"Invalid atom type {data.type[k]} in Atoms section of data file "
-                                f"(there are {data.ntypes} atom types)", line)
+
+
+def _fill_atom(data: DataFile, k: int, words: list[str], line: int) -> None:
+    """Atom k from one Atoms line: id type diameter density x y z [ix iy iz]."""
+    if len(words) not in (7, 10):
+        raise DataFileError("an Atoms line needs 'id type diameter density x y z [ix iy iz]' "
+                            f"(granular), got {len(words)} values", line)
+    try:
+        data.tag[k] = int(words[0])
+        data.type[k] = int(words[1])
+        data.diameter[k] = float(words[2])
+        data.density[k] = float(words[3])
+        data.x[k] = [float(w) for w in words[4:7]]
+        if len(words) == 10:
+            data.image[k] = [int(w) for w in words[7:10]]
+    except ValueError:
+        raise DataFileError("non-numeric value in an Atoms line", line) from None
+    if not 1 <= data.type[k] <= data.ntypes:
+        raise DataFileError(f"Invalid atom type {data.type[k]} in Atoms section of data file "
+                            f"(there are {data.ntypes} atom types)", line)
 
 
 def append_atoms(state: ParticleState, domain: Domain, data: DataFile) -> int:
