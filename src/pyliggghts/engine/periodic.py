@@ -86,16 +86,10 @@ def _find_ghosts(x, radius, n, lo, hi, periodic, half_slab, capacity):
 def fill_ghosts(x, v, omega, radius, rmass, type_, tag, frozen, n, owner, shift, lo, hi):
     """Write ghost n + g as a copy of its owner, position shifted by one double addition per
     shifted axis (x_owner + s·L), as LIGGGHTS's border communication does."""
+    update_ghosts(x, v, omega, n, owner, shift, lo, hi)
     for g in range(len(owner)):
         o = owner[g]
         d = n + g
-        for k in range(3):
-            if shift[g, k] != 0:
-                x[d, k] = x[o, k] + shift[g, k] * (hi[k] - lo[k])
-            else:
-                x[d, k] = x[o, k]
-            v[d, k] = v[o, k]
-            omega[d, k] = omega[o, k]
         radius[d] = radius[o]
         rmass[d] = rmass[o]
         type_[d] = type_[o]

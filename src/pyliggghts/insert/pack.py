@@ -326,11 +326,11 @@ class InsertFixBase:
 
     @property
     def ntry_mc(self) -> int:
-        return 100000
+        return self.target.ntry_mc
 
     @property
     def check_border(self) -> bool:
-        return True
+        return self.target.check_dist_from_subdomain_border
 
     def box_can_change(self, domain: Domain) -> bool:
         return bool(domain.shrink_wrapped) or bool(getattr(domain, "box_change", False))
@@ -545,14 +545,6 @@ class InsertPack(InsertFixBase):
         fix = cls(words[0].text, words[1].text, options, target, distribution, region, step, groups)
         fix.span = words[0].span
         return fix
-
-    @property
-    def ntry_mc(self) -> int:
-        return self.target.ntry_mc
-
-    @property
-    def check_border(self) -> bool:
-        return self.target.check_dist_from_subdomain_border
 
     def maybe_insert(self, step: int, state: ParticleState, domain: Domain) -> InsertReport | None:
         """Called in pre_exchange of every step; inserts if `step` is an event step.

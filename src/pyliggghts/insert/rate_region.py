@@ -74,14 +74,6 @@ class InsertRateRegion(InsertFixBase):
         fix.span = words[0].span
         return fix
 
-    @property
-    def ntry_mc(self) -> int:
-        return self.target.ntry_mc
-
-    @property
-    def check_border(self) -> bool:
-        return self.target.check_dist_from_subdomain_border
-
     # ---- counts ------------------------------------------------------------------------
     @property
     def total_particles(self) -> float:
