@@ -311,6 +311,17 @@ def _compare_tables(label, step, keys_a, rows_a, keys_b, rows_b, columns, rtol, 
                       tuple(int(k) for k in keys_a if k not in pos_b))
 
 
+def _shared_columns(rep: Report, cols_a, cols_b, key: str, columns) -> list[str]:
+    """Columns compared (in A's order, without the matching key); unless the caller chose
+    `columns`, record those only one side has on the report."""
+    wanted = [c for c in cols_a if c in cols_b and c != key]
+    if columns is not None:
+        return [c for c in wanted if c in columns]
+    rep.columns_only_in_a = [c for c in cols_a if c not in cols_b]
+    rep.columns_only_in_b = [c for c in cols_b if c not in cols_a]
+    return wanted
+
+
 def compare_dumps(a, b, rtol: float = 1e-12, atol: float = 0.0, columns=None) -> Report:
     """Compare two dumps (paths, `*` series, .gz, or lists of DumpFrame); see the module docstring.
 
@@ -323,12 +334,7 @@ def compare_dumps(a, b, rtol: float = 1e-12, atol: float = 0.0, columns=None) ->
     rep.frames_only_in_b = [k[0] for k in kb if k not in ka]
     cols_a = fa[0].columns if fa else ()
     cols_b = fb[0].columns if fb else ()
-    wanted = [c for c in cols_a if c in cols_b and c != "id"]
-    if columns is not None:
-        wanted = [c for c in wanted if c in columns]
-    else:
-        rep.columns_only_in_a = [c for c in cols_a if c not in cols_b]
-        rep.columns_only_in_b = [c for c in cols_b if c not in cols_a]
+    wanted = _shared_columns(rep, cols_a, cols_b, "id", columns)
     acc = {c: _ColumnAccumulator(c) for c in wanted}
     for key in sorted(k for k in ka if k in kb):
         fra, frb = ka[key], kb[key]
@@ -361,12 +367,7 @@ def compare_logs(a, b, rtol: float = 1e-12, atol: float = 0.0, columns=None) -> 
     rep.frames_only_in_b = list(range(len(ra), len(rb)))
     cols_a = ra[0].columns if ra else ()
     cols_b = rb[0].columns if rb else ()
-    wanted = [c for c in cols_a if c in cols_b and c != "Step"]
-    if columns is not None:
-        wanted = [c for c in wanted if c in columns]
-    else:
-        rep.columns_only_in_a = [c for c in cols_a if c not in cols_b]
-        rep.columns_only_in_b = [c for c in cols_b if c not in cols_a]
+    wanted = _shared_columns(rep, cols_a, cols_b, "Step", columns)
     acc = {c: _ColumnAccumulator(c) for c in wanted}
     for k, (x, y) in enumerate(zip(ra, rb)):
         def keys(run):
