@@ -1,7 +1,8 @@
 """`pyliggghts`: run a LIGGGHTS deck, or check it without running (`--check`, `-sr`).
 
     pyliggghts [deck] [-in/-i F] [-var/-v NAME V...] [-log/-l F|none] [-screen/-sc F|none]
-               [-echo/-e none|screen|log|both] [-nocite/-nc] [--check | -sr | -skiprun]
+               [-echo/-e none|screen|log|both] [-threads N] [-nocite/-nc]
+               [--check | -sr | -skiprun]
                [--version] [-h]
 
     pyliggghts compare A B ... | plot LOG [A B] | regress in.deck ... | translate in.deck [-o out]
@@ -34,6 +35,8 @@ options:
                         screen output (default: the terminal)
   -echo, -e none|screen|log|both
                         echo input lines (default log)
+  -threads N            engine threads (default $PYLIGGGHTS_THREADS, else 1); every
+                        thread count gives the same results, bit for bit
   -nocite, -nc          accepted and ignored
   -nonbuf               accepted and ignored
   --check, -sr, -skiprun
@@ -91,6 +94,7 @@ class Options:
     screen: str | None = "-"
     echo: str = "log"
     check: bool = False
+    threads: int | None = None
     version: bool = False
     help: bool = False
 
@@ -142,6 +146,15 @@ def parse_args(argv: list[str]) -> Options:
                 raise UsageError(f"-echo takes none, screen, log or both, not '{value}'")
             opts.echo = value
             k += 2
+        elif arg in ("-threads", "--threads"):
+            value = _value(argv, k, arg)
+            try:
+                opts.threads = int(value)
+            except ValueError:
+                opts.threads = 0
+            if opts.threads < 1:
+                raise UsageError(f"{arg} takes a positive integer, not '{value}'")
+            k += 2
         elif arg in ("-nocite", "-nc", "-nonbuf"):
             k += 1
         elif arg in LAMMPS_ONLY:
@@ -184,7 +197,8 @@ def _run_deck(path: str, opts: Options) -> int:
     elif opts.screen != "-":
         handle = screen = open(opts.screen, "w")
     try:
-        run_file(path, variables=opts.variables, log_file=opts.log, screen=screen, echo=opts.echo)
+        run_file(path, variables=opts.variables, log_file=opts.log, screen=screen, echo=opts.echo,
+                 threads=opts.threads)
     finally:
         if handle is not None:
             handle.close()

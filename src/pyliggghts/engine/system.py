@@ -131,6 +131,7 @@ class System:
     newton: bool = False
     comm_vel: bool = False
     lost: str = "ignore"  # thermo_modify lost ignore|warn|error
+    threads: int = 1  # engine threads (-threads N); results are bit-identical for any count
     engine: dict[str, Any] = field(default_factory=dict)  # engine-private, carried across runs
 
     def group_bit(self, name: str) -> int:

@@ -81,8 +81,9 @@ class Simulation(SimulationAPI):
 
     def __init__(self, *, variables: dict | None = None, log_file: str | None = "log.liggghts",
                  screen: TextIO | None = None, echo: str = "log", cwd: str | None = None,
-                 engine_run: Callable | None = None):
+                 engine_run: Callable | None = None, threads: int | None = None):
         self.cwd = cwd or os.getcwd()
+        self.threads = default_threads() if threads is None else int(threads)
         self.variables = VariableStore.from_command_line(variables)
         log_path = None if log_file in (None, "none") else self._path(log_file)
         self.out = logout.Output.open(log_path, screen, echo)
@@ -94,7 +95,7 @@ class Simulation(SimulationAPI):
 
     # ---- state that `clear` resets ----------------------------------------------------
     def reset(self) -> None:
-        self.system = System()
+        self.system = System(threads=self.threads)
         self.boundary = (("p", "p"),) * 3  # LAMMPS default until `boundary`
         self.comm_cutoff = 0.0
         self.regions: dict = {}
@@ -353,12 +354,22 @@ def _run(sim: Simulation, path: str, text: str | None) -> Simulation:
     return sim
 
 
+def default_threads() -> int:
+    """Engine threads when none are asked for: $PYLIGGGHTS_THREADS, else 1 (like one MPI rank)."""
+    value = os.environ.get("PYLIGGGHTS_THREADS", "").strip()
+    try:
+        return max(1, int(value)) if value else 1
+    except ValueError:
+        return 1
+
+
 def run_file(path, *, variables=None, log_file="log.liggghts", screen=sys.stdout, echo="log",
-             cwd=None, engine_run=None) -> Simulation:
-    """Run a deck like `liggghts -in path`; DeckError on bad input (outputs closed first)."""
+             cwd=None, engine_run=None, threads: int | None = None) -> Simulation:
+    """Run a deck like `liggghts -in path`; DeckError on bad input (outputs closed first).
+    `threads`: engine threads (default: $PYLIGGGHTS_THREADS, else 1)."""
     path = os.fspath(path)
     sim = Simulation(variables=variables, log_file=log_file, screen=screen, echo=echo, cwd=cwd,
-                     engine_run=engine_run)
+                     engine_run=engine_run, threads=threads)
     return _run(sim, path if os.path.isabs(path) or cwd is None else os.path.join(cwd, path), None)
 
 
