@@ -42,9 +42,12 @@ def test_candidate_visit_is_bit_identical_to_the_full_visit():
     gap = np.abs(x[:, 2]) - RADIUS
     near = np.flatnonzero(gap <= 1.1 * 0.0004).astype(np.int64)
     assert 0 < len(near) < n  # the test must exercise both kinds of atoms
-    part = visit(wall, x, v, omega, near, np.zeros((n, wall.history_size)))
+    part = visit(wall, x, v, omega, near, np.zeros((len(near), wall.history_size)))  # row q: atom near[q]
     touching = gap <= 0.0
     assert touching.sum() > 20
     assert np.abs(full[0][touching]).min() > 0.0  # real contact forces, not zeros
-    for a, b in zip(full, part):
+    for a, b in zip(full[:2], part[:2]):
         assert np.array_equal(a.view(np.int64), b.view(np.int64))  # bit for bit, signs of zeros too
+    assert np.array_equal(full[2][near].view(np.int64), part[2].view(np.int64))
+    far = np.setdiff1d(np.arange(n), near)
+    assert not full[2][far].any()  # the rows the compact history leaves out are all zero

@@ -27,7 +27,7 @@ import math
 
 import numba
 import numpy as np
-from numba import literally, njit, types
+from numba import literally, njit, prange, types
 from numba.extending import overload
 
 from pyliggghts.config.contact import ContactSpec
@@ -342,6 +342,36 @@ def write_history(history, row, shear_column, rolling_column, shear, torque_hist
             history[row, rolling_column + a] = torque_history[a]
 
 
+@njit(inline="always")
+def pair_response(normal_model, tangential_model, cohesion_model, rolling_model,
+                  tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+                  tangential_reduce, torsion_torque, p, d, rsq, radius_i, radius_j, mass_i, mass_j,
+                  frozen_i, frozen_j, v_rel, omega_i, omega_j, shear, torque_history, dt, update_history):
+    """One touching pair: (ΔF, Δτ_i, Δτ_j, ξ', T_h') from d = x_i − x_j, r² = |d|² and the two
+    spheres' scalars (§0.1). Scalars and tuples only — an array argument would cost atomic
+    reference counts per contact; the serial and the threaded pair loops both call this, so
+    they do the same arithmetic."""
+    r = math.sqrt(rsq)
+    rinv = 1.0 / r
+    normal = (d[0] * rinv, d[1] * rinv, d[2] * rinv)
+    overlap = (radius_i + radius_j) - r
+    m_eff = pair_effective_mass(mass_i, mass_j, frozen_i, frozen_j)
+    r_eff = pair_effective_radius(radius_i, radius_j)
+    v_n = normal_velocity(v_rel, normal)
+    contact_radius_i = radius_i - 0.5 * overlap
+    contact_radius_j = radius_j - 0.5 * overlap
+    w = pair_rotation_term(contact_radius_i, omega_i, contact_radius_j, omega_j, rinv)
+    vtr = contact_point_velocity(v_rel, normal, v_n, d, w)
+    omega_rel = (omega_i[0] - omega_j[0], omega_i[1] - omega_j[1], omega_i[2] - omega_j[2])
+    return contact_response(
+        normal_model, tangential_model, cohesion_model, rolling_model,
+        tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+        tangential_reduce, torsion_torque, 0,
+        p, normal, overlap, r, r_eff, m_eff,
+        radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
+        v_n, vtr, omega_rel, shear, torque_history, dt, update_history)
+
+
 @njit(**JIT)
 def compute_pair_forces(normal_model, tangential_model, cohesion_model, rolling_model,
                         tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
@@ -385,29 +415,15 @@ def compute_pair_forces(normal_model, tangential_model, cohesion_model, rolling_
                 if rsq < radius_big * radius_big:
                     overlap_pair[0] = i
                     overlap_pair[1] = j
-            r = math.sqrt(rsq)
-            rinv = 1.0 / r
-            normal = (d[0] * rinv, d[1] * rinv, d[2] * rinv)
-            overlap = radsum - r
-            m_eff = pair_effective_mass(rmass[i], rmass[j], frozen[i] != 0, frozen[j] != 0)
-            r_eff = pair_effective_radius(radius_i, radius_j)
-            v_rel = (v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2])
-            v_n = normal_velocity(v_rel, normal)
-            contact_radius_i = radius_i - 0.5 * overlap
-            contact_radius_j = radius_j - 0.5 * overlap
-            omega_i = (omega[i, 0], omega[i, 1], omega[i, 2])
-            omega_j = (omega[j, 0], omega[j, 1], omega[j, 2])
-            w = pair_rotation_term(contact_radius_i, omega_i, contact_radius_j, omega_j, rinv)
-            vtr = contact_point_velocity(v_rel, normal, v_n, d, w)
-            omega_rel = (omega_i[0] - omega_j[0], omega_i[1] - omega_j[1], omega_i[2] - omega_j[2])
             shear, torque_history = read_history(history, k, shear_column, rolling_column)
-            df, dti, dtj, shear, torque_history = contact_response(
+            df, dti, dtj, shear, torque_history = pair_response(
                 normal_model, tangential_model, cohesion_model, rolling_model,
                 tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-                tangential_reduce, torsion_torque, 0,
-                type_pair_parameters(c, type_[i], type_[j]), normal, overlap, r, r_eff, m_eff,
-                radius_i, radius_j, rmass[i], rmass[j], contact_radius_i, contact_radius_j,
-                v_n, vtr, omega_rel, shear, torque_history, dt, update_history)
+                tangential_reduce, torsion_torque, type_pair_parameters(c, type_[i], type_[j]),
+                d, rsq, radius_i, radius_j, rmass[i], rmass[j], frozen[i] != 0, frozen[j] != 0,
+                (v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2]),
+                (omega[i, 0], omega[i, 1], omega[i, 2]), (omega[j, 0], omega[j, 1], omega[j, 2]),
+                shear, torque_history, dt, update_history)
             if update_history:
                 write_history(history, k, shear_column, rolling_column, shear, torque_history)
             for a in range(3):
@@ -417,6 +433,200 @@ def compute_pair_forces(normal_model, tangential_model, cohesion_model, rolling_
                 for a in range(3):
                     f[j, a] -= df[a]
                     torque[j, a] += dtj[a]
+
+
+@njit(parallel=True, **JIT)
+def compute_pair_forces_threaded(normal_model, tangential_model, cohesion_model, rolling_model,
+                                 tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+                                 tangential_reduce, torsion_torque, c, shear_column, rolling_column,
+                                 x, v, omega, radius, rmass, type_, frozen, nlocal, first, neighbors,
+                                 history, touch, dt, update_history, f, torque, overlap_pair,
+                                 chunk_rows, chunk_cross, cross_k, cross_row, chunk_in, chunk_in_split, in_q,
+                                 cross_buffer, cross_flag, chunk_deep):
+    """compute_pair_forces on threads, bit-identical to it (same arguments, plus a chunk plan
+    from `plan_pair_chunks`).
+
+    The rows are cut into contiguous chunks, one per thread. In the serial loop every atom
+    receives its contributions in list-slot order k, so an atom of chunk C gets first those of
+    pairs in earlier chunks' rows, then those of its own chunk, then those of later chunks.
+    Phase 1 (threaded over the cross pairs, i and j in different chunks) computes those pairs
+    into `cross_buffer` (ΔF, Δτ_i, Δτ_j). Phase 2 (one thread per chunk) adds an atom's
+    incoming cross contributions from earlier chunks, runs its rows in order — a cross pair's
+    i side is added from the buffer at its own slot — and then the ones from later chunks. So
+    every f and τ receives the same additions in the same order as in the serial loop.
+    """
+    literally(normal_model)
+    literally(tangential_model)
+    literally(cohesion_model)
+    literally(rolling_model)
+    literally(tangential_damping)
+    literally(limit_force)
+    literally(kt_to_kn_user)
+    literally(viscous)
+    literally(absolute_damping)
+    literally(tangential_reduce)
+    literally(torsion_torque)
+    ncross = cross_k.shape[0]
+    nchunk = chunk_rows.shape[0] - 1
+    for q in prange(ncross):  # phase 1: pairs whose two atoms are in different chunks
+        k = cross_k[q]
+        i = cross_row[q]
+        j = neighbors[k]
+        cross_flag[q] = 0
+        d = (x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], x[i, 2] - x[j, 2])
+        rsq = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]
+        radius_i = radius[i]
+        radius_j = radius[j]
+        radsum = radius_i + radius_j
+        if not rsq < radsum * radsum:
+            continue
+        touch[k] = 1
+        radius_big = max(radius_i, radius_j)
+        cross_flag[q] = 2 if rsq < radius_big * radius_big else 1
+        shear, torque_history = read_history(history, k, shear_column, rolling_column)
+        df, dti, dtj, shear, torque_history = pair_response(
+            normal_model, tangential_model, cohesion_model, rolling_model,
+            tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+            tangential_reduce, torsion_torque, type_pair_parameters(c, type_[i], type_[j]),
+            d, rsq, radius_i, radius_j, rmass[i], rmass[j], frozen[i] != 0, frozen[j] != 0,
+            (v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2]),
+            (omega[i, 0], omega[i, 1], omega[i, 2]), (omega[j, 0], omega[j, 1], omega[j, 2]),
+            shear, torque_history, dt, update_history)
+        if update_history:
+            write_history(history, k, shear_column, rolling_column, shear, torque_history)
+        for a in range(3):
+            cross_buffer[q, a] = df[a]
+            cross_buffer[q, 3 + a] = dti[a]
+            cross_buffer[q, 6 + a] = dtj[a]
+    for ch in prange(nchunk):  # phase 2: each chunk's rows, in list order
+        chunk_deep[ch] = -1
+        for t in range(chunk_in[ch], chunk_in_split[ch]):  # from earlier chunks' rows
+            q = in_q[t]
+            if cross_flag[q]:
+                j = neighbors[cross_k[q]]
+                for a in range(3):
+                    f[j, a] -= cross_buffer[q, a]
+                    torque[j, a] += cross_buffer[q, 6 + a]
+        q = chunk_cross[ch]
+        q_end = chunk_cross[ch + 1]
+        next_cross = cross_k[q] if q < q_end else -1
+        for i in range(chunk_rows[ch], chunk_rows[ch + 1]):
+            for k in range(first[i], first[i + 1]):
+                if k == next_cross:  # computed in phase 1: add its i side here, in order
+                    if cross_flag[q]:
+                        for a in range(3):
+                            f[i, a] += cross_buffer[q, a]
+                            torque[i, a] += cross_buffer[q, 3 + a]
+                    q += 1
+                    next_cross = cross_k[q] if q < q_end else -1
+                    continue
+                j = neighbors[k]
+                d = (x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], x[i, 2] - x[j, 2])
+                rsq = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]
+                radius_i = radius[i]
+                radius_j = radius[j]
+                radsum = radius_i + radius_j
+                if not rsq < radsum * radsum:
+                    continue
+                touch[k] = 1
+                if chunk_deep[ch] < 0:
+                    radius_big = max(radius_i, radius_j)
+                    if rsq < radius_big * radius_big:
+                        chunk_deep[ch] = k
+                shear, torque_history = read_history(history, k, shear_column, rolling_column)
+                df, dti, dtj, shear, torque_history = pair_response(
+                    normal_model, tangential_model, cohesion_model, rolling_model,
+                    tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+                    tangential_reduce, torsion_torque, type_pair_parameters(c, type_[i], type_[j]),
+                    d, rsq, radius_i, radius_j, rmass[i], rmass[j], frozen[i] != 0, frozen[j] != 0,
+                    (v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2]),
+                    (omega[i, 0], omega[i, 1], omega[i, 2]), (omega[j, 0], omega[j, 1], omega[j, 2]),
+                    shear, torque_history, dt, update_history)
+                if update_history:
+                    write_history(history, k, shear_column, rolling_column, shear, torque_history)
+                for a in range(3):
+                    f[i, a] += df[a]
+                    torque[i, a] += dti[a]
+                if j < nlocal:  # not a cross pair, so j is in this chunk
+                    for a in range(3):
+                        f[j, a] -= df[a]
+                        torque[j, a] += dtj[a]
+        for t in range(chunk_in_split[ch], chunk_in[ch + 1]):  # from later chunks' rows
+            q = in_q[t]
+            if cross_flag[q]:
+                j = neighbors[cross_k[q]]
+                for a in range(3):
+                    f[j, a] -= cross_buffer[q, a]
+                    torque[j, a] += cross_buffer[q, 6 + a]
+    # the first deep pair in list order, as the serial loop reports it
+    k_first = -1
+    for ch in range(nchunk):
+        if chunk_deep[ch] >= 0 and (k_first < 0 or chunk_deep[ch] < k_first):
+            k_first = chunk_deep[ch]
+    for q in range(ncross):
+        if cross_flag[q] == 2 and (k_first < 0 or cross_k[q] < k_first):
+            k_first = cross_k[q]
+    if k_first >= 0:
+        overlap_pair[0] = np.searchsorted(first, k_first, side="right") - 1
+        overlap_pair[1] = neighbors[k_first]
+
+
+@njit(**JIT)
+def plan_pair_chunks(first, neighbors, nlocal, nchunk):
+    """Chunk plan of compute_pair_forces_threaded for a half list (rebuilt with the list).
+
+    Rows are cut into `nchunk` contiguous chunks of about equal pair counts. Cross pairs
+    (both atoms owned, in different chunks) are listed in slot order: cross_k (slot),
+    cross_row (i); chunk_cross[c]:chunk_cross[c+1] are those in chunk c's rows. in_q lists the
+    cross pairs by the chunk of j (chunk_in[c]:chunk_in[c+1], slot order within), of which
+    chunk_in[c]:chunk_in_split[c] come from rows before chunk c."""
+    m = first[nlocal]
+    chunk_rows = np.empty(nchunk + 1, np.int64)
+    chunk_rows[0] = 0
+    c = 1
+    for i in range(nlocal + 1):
+        while c < nchunk and first[i] >= (c * m) // nchunk:
+            chunk_rows[c] = i
+            c += 1
+    while c < nchunk:
+        chunk_rows[c] = nlocal
+        c += 1
+    chunk_rows[nchunk] = nlocal
+    owner = np.empty(nlocal, np.int32)
+    for ch in range(nchunk):
+        for i in range(chunk_rows[ch], chunk_rows[ch + 1]):
+            owner[i] = ch
+    chunk_cross = np.zeros(nchunk + 1, np.int64)
+    chunk_in = np.zeros(nchunk + 1, np.int64)
+    for i in range(nlocal):
+        for k in range(first[i], first[i + 1]):
+            j = neighbors[k]
+            if j < nlocal and owner[j] != owner[i]:
+                chunk_cross[owner[i] + 1] += 1
+                chunk_in[owner[j] + 1] += 1
+    for ch in range(nchunk):
+        chunk_cross[ch + 1] += chunk_cross[ch]
+        chunk_in[ch + 1] += chunk_in[ch]
+    ncross = chunk_cross[nchunk]
+    cross_k = np.empty(ncross, np.int64)
+    cross_row = np.empty(ncross, np.int64)
+    in_q = np.empty(ncross, np.int64)
+    chunk_in_split = chunk_in[:nchunk].copy()
+    fill = chunk_in[:nchunk].copy()
+    q = 0
+    for i in range(nlocal):
+        for k in range(first[i], first[i + 1]):
+            j = neighbors[k]
+            if j < nlocal and owner[j] != owner[i]:
+                cross_k[q] = k
+                cross_row[q] = i
+                cj = owner[j]
+                in_q[fill[cj]] = q
+                fill[cj] += 1
+                if owner[i] < cj:
+                    chunk_in_split[cj] += 1
+                q += 1
+    return chunk_rows, chunk_cross, cross_k, cross_row, chunk_in, chunk_in_split, in_q
 
 
 @njit(**JIT)
@@ -430,9 +640,10 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
 
     The wall is a body of infinite mass and radius (R* = R_i, m* = m_i); contact iff the
     gap D ≤ 0; overlap is recomputed from r = R − δ_w, the contact radius uses δ_w (§0.2).
-    history: float64[n, history_size], zeroed for every visited atom not touching the wall.
     atoms: int64[:], the atoms to visit (all of 0..n-1, or the engine's candidate list: an
     atom's wall force depends on that atom alone, so the visiting order changes no bit).
+    history: float64[len(atoms), history_size], row q for atom atoms[q]; zeroed for every
+    visited atom not touching the wall.
     """
     literally(normal_model)
     literally(tangential_model)
@@ -470,7 +681,7 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
                 d = (d_b, d_c, -0.0)
         if in_group[i] == 0 or gap > 0.0:
             for col in range(history.shape[1]):
-                history[i, col] = 0.0
+                history[q, col] = 0.0
             continue
         delta_w = -gap
         r = radius_i - delta_w
@@ -483,7 +694,7 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
         omega_i = (omega[i, 0], omega[i, 1], omega[i, 2])
         w = wall_rotation_term(contact_radius, omega_i, rinv)
         vtr = contact_point_velocity(v_rel, normal, v_n, d, w)
-        shear, torque_history = read_history(history, i, shear_column, rolling_column)
+        shear, torque_history = read_history(history, q, shear_column, rolling_column)
         df, dti, _, shear, torque_history = contact_response(
             normal_model, tangential_model, cohesion_model, rolling_model,
             tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
@@ -492,7 +703,7 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
             radius_i, radius_i, rmass[i], rmass[i], contact_radius, contact_radius,
             v_n, vtr, w, shear, torque_history, dt, update_history)
         if update_history:
-            write_history(history, i, shear_column, rolling_column, shear, torque_history)
+            write_history(history, q, shear_column, rolling_column, shear, torque_history)
         for a in range(3):
             f[i, a] += df[a]
             torque[i, a] += dti[a]
@@ -548,6 +759,7 @@ class PairKernel:
         self._literals = self.plan.literals()
         self._fixed = (self.coefficients, self.plan.shear_column, self.plan.rolling_column)
         self._entries: dict = {}
+        self._threaded_entries: dict = {}
         # after compute: the first pair (i, j) overlapping by more than the smaller radius, or −1
         self.overlap_pair = np.full(2, -1, np.int64)
 
@@ -557,6 +769,22 @@ class PairKernel:
         args = (x, v, omega, radius, rmass, type_, frozen, int(nlocal), first, neighbors, history, touch,
                 float(dt), bool(update_history), f, torque, self.overlap_pair)
         _entry_point(compute_pair_forces, self._literals, self._fixed, args, self._entries)(
+            *self._literals, *self._fixed, *args)
+
+    def plan_threads(self, first, neighbors, nlocal, nchunk: int) -> tuple:
+        """The chunk plan (and its work arrays) of `compute_threaded` for this list."""
+        plan = plan_pair_chunks(first, neighbors, int(nlocal), int(nchunk))
+        ncross = len(plan[2])
+        return plan + (np.empty((ncross, 9)), np.empty(ncross, np.uint8), np.empty(int(nchunk), np.int64))
+
+    def compute_threaded(self, x, v, omega, radius, rmass, type_, frozen, nlocal, first, neighbors,
+                         history, touch, dt, update_history, f, torque, plan) -> None:
+        """`compute` on numba threads (one chunk each), bit-identical to it; `plan` from
+        plan_threads for the current list."""
+        self.overlap_pair[:] = -1
+        args = (x, v, omega, radius, rmass, type_, frozen, int(nlocal), first, neighbors, history, touch,
+                float(dt), bool(update_history), f, torque, self.overlap_pair, *plan)
+        _entry_point(compute_pair_forces_threaded, self._literals, self._fixed, args, self._threaded_entries)(
             *self._literals, *self._fixed, *args)
 
 
@@ -600,7 +828,8 @@ class WallKernel:
     def compute(self, x, v, omega, radius, rmass, type_, in_group, n, history, dt, update_history,
                 f, torque, atoms=None) -> None:
         """`atoms` (int64[:], optional): visit only these atoms (the engine's candidates near
-        the wall); every other atom must already have a zero history row."""
+        the wall); `history` then has one row per listed atom (row q for atoms[q]). Without
+        `atoms` every atom 0..n-1 is visited and history row i belongs to atom i."""
         if atoms is None:
             atoms = np.arange(int(n), dtype=np.int64)
         args = (x, v, omega, radius, rmass, type_, in_group, int(n), atoms, history, float(dt),

@@ -38,9 +38,11 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+import numba
 import numpy as np
 
 from pyliggghts.engine import fixes as fx
+from pyliggghts.engine import threaded
 from pyliggghts.engine.history import empty_store, restore_pair_history, save_pair_history
 from pyliggghts.engine.integrate import inertia_factor, nve_sphere_final, nve_sphere_initial
 from pyliggghts.engine.neighbor import (build_half_list, make_stencil, max_displacement_exceeds,
@@ -113,10 +115,16 @@ def make_wall_kernel(fix: WallGranFix, materials):
 class _Wall:
     fix: WallGranFix
     kernel: Any
-    history: np.ndarray  # float64[capacity, history_size], aligned with the atoms
+    history: np.ndarray  # float64[len(atoms), history_size]: row q is atom atoms[q]'s contact
     in_group: np.ndarray  # uint8[n]
     materials: Any = None  # the table the kernel was built from
-    atoms: np.ndarray | None = None  # int64: the atoms the kernel visits (see _wall_candidates)
+    atoms: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))  # visited atoms
+    pending: tuple | None = None  # (tags, rows) of the previous run, restored at the first refresh
+
+    def by_tag(self, tag: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(tags, history rows) of the visited atoms: what the next run or a restart needs
+        (every other atom's history is zero)."""
+        return tag[self.atoms].copy(), self.history.copy()
 
 
 @dataclass
@@ -141,11 +149,16 @@ class _Engine:
     nextsort: int = 0
     box0: tuple | None = None  # initial box of shrink-wrapped (m) boundaries
     box_set: tuple | None = None  # the box this engine last wrote into the domain
-    store: tuple | None = None  # tag-keyed pair-history store saved at the end of a run
+    store: tuple | None = None  # tag-keyed pair-history store (saved at a rebuild, or made from list_tags)
+    list_tags: np.ndarray | None = None  # after a run: the tags of the kept list's atoms and ghosts
+    list_nlocal: int = 0  # after a run: the owned atoms of the kept list
     wall_store: dict = field(default_factory=dict)  # fix id -> (tags, history)
     tags_end: np.ndarray | None = None
     valid: bool = False  # True after a run finished cleanly (a `pre no` run may continue it)
     builds: int = 0  # neighbour builds since the last setup
+    threads: int = 1  # numba threads of this run (system.threads, capped by numba's pool)
+    chunk_plan: tuple | None = None  # the threaded pair kernel's plan for the current list
+    ops: Any = None  # _SERIAL or _THREADED: the per-atom loops of this run
     dangerous: int = 0
 
     @property
@@ -176,11 +189,14 @@ def run(system: System, nsteps: int, *, pre: bool = True,
         eng = _Engine()
         system.engine["loop"] = eng
     eng.valid = False
+    eng.threads = _use_threads(system.threads)
     plan = _FixPlan(system)
     # `pre no` continues only what is still valid: same atoms, same wall fixes
     continuing = continuing and [w.fix for w in eng.walls] == [
         fix for kind, fix, _ in plan.post_force if kind == "wall"]
     if continuing:
+        if eng.ops is None:  # read back from a restart file
+            eng.ops = _SERIAL
         _refresh_ghosts(system, eng, full=True)
         plan.refresh_groups(system, eng)
     else:
@@ -200,6 +216,7 @@ def run(system: System, nsteps: int, *, pre: bool = True,
     inertia = inertia_factor(system.dimension)
     drift_limit = (0.5 * nb.skin) * (0.5 * nb.skin)
     report = np.empty(2, np.int64)
+    ops = eng.ops
     for _ in range(int(nsteps)):
         system.step += 1
         step = system.step
@@ -208,7 +225,7 @@ def run(system: System, nsteps: int, *, pre: bool = True,
         # initial integrate and post-integrate
         report[:] = -1
         for fix_bit in plan.integrate:
-            nve_sphere_initial(a["x"], a["v"], a["omega"], a["f"], a["torque"], a["radius"],
+            ops.nve_initial(a["x"], a["v"], a["omega"], a["f"], a["torque"], a["radius"],
                                a["rmass"], a["mask"], fix_bit, n, dt, inertia, drift_limit, report)
         for fix_bit, axis, side_hi, coord in plan.reflect:
             fx.wall_reflect(a["x"], a["v"], a["mask"], fix_bit, n, axis, side_hi, coord)
@@ -234,7 +251,7 @@ def run(system: System, nsteps: int, *, pre: bool = True,
                     rebuild = bool(radius_aware_exceeds(a["x"], eng.xhold, a["radius"], eng.rhold, n,
                                                         delta, deltasq))
                 else:
-                    rebuild = bool(max_displacement_exceeds(a["x"], eng.xhold, n, deltasq))
+                    rebuild = bool(ops.displacement_exceeds(a["x"], eng.xhold, n, deltasq))
                 if rebuild and eng.ago == max(nb.every, nb.delay):
                     eng.dangerous += 1
         timings["neigh"] += time.perf_counter() - t0
@@ -242,6 +259,7 @@ def run(system: System, nsteps: int, *, pre: bool = True,
             _reneighbor(system, eng, stats, setup=False, inserters=plan.inserters)
             eng.builds += 1
             plan.refresh_groups(system, eng)
+            ops = eng.ops
         else:
             t0 = time.perf_counter()
             _refresh_ghosts(system, eng, full=False)
@@ -251,7 +269,7 @@ def run(system: System, nsteps: int, *, pre: bool = True,
         n = st.n
         a = st.arrays
         for fix_bit in plan.integrate:
-            nve_sphere_final(a["v"], a["omega"], a["f"], a["torque"], a["radius"], a["rmass"],
+            ops.nve_final(a["v"], a["omega"], a["f"], a["torque"], a["radius"], a["rmass"],
                              a["mask"], fix_bit, n, dt, inertia)
         _check_forces(system, eng, step)
         _output(on_step, step, timings)
@@ -260,6 +278,36 @@ def run(system: System, nsteps: int, *, pre: bool = True,
     stats.loop_time = time.perf_counter() - t_loop
     timings["other"] = max(0.0, stats.loop_time - sum(v for k, v in timings.items() if k != "other"))
     return stats
+
+
+@dataclass(frozen=True)
+class _PerAtomOps:
+    """The per-atom loops of a step; the threaded set is bit-identical to the serial one."""
+
+    zero_forces: Callable | None
+    nve_initial: Callable
+    nve_final: Callable
+    add_gravity: Callable
+    displacement_exceeds: Callable
+    nonfinite_scan: Callable
+
+
+_SERIAL = _PerAtomOps(None, nve_sphere_initial, nve_sphere_final, fx.add_gravity, max_displacement_exceeds,
+                      fx.nonfinite_scan)
+_THREADED = _PerAtomOps(threaded.zero_forces, threaded.nve_sphere_initial, threaded.nve_sphere_final,
+                        threaded.add_gravity, threaded.max_displacement_exceeds, threaded.nonfinite_scan)
+
+
+# fewer owned atoms than this run serially even with -threads N (same results either way)
+THREADED_MIN_ATOMS = 8000
+
+
+def _use_threads(requested: int) -> int:
+    """Set numba's thread count for this run: `requested`, capped by numba's pool size."""
+    threads = max(1, min(int(requested), numba.config.NUMBA_NUM_THREADS))
+    if threads > 1:
+        numba.set_num_threads(threads)
+    return threads
 
 
 # ---- fixes ------------------------------------------------------------------------------
@@ -306,7 +354,7 @@ class _FixPlan:
         mask = system.state.mask
         for wall in eng.walls:
             wall.in_group = fx.group_flags(mask, [system.group_bit(wall.fix.group)])
-            wall.atoms = _wall_candidates(system, self, wall)
+            _carry_wall_history(system, wall, _wall_candidates(system, self, wall))
 
 
 # a candidate list must hold every atom that can reach the wall before the next rebuild; the
@@ -333,8 +381,32 @@ def _wall_candidates(system: System, plan: _FixPlan, wall: _Wall) -> np.ndarray:
     position = float(geometry[1])
     gap = np.abs(st.x[:, axis] - position) - st.radius
     near = (gap <= _CANDIDATE_MARGIN * nb.skin) & (wall.in_group[:n] != 0)
-    wall.history[:n][~near] = 0.0
     return np.flatnonzero(near).astype(np.int64)
+
+
+def _carry_wall_history(system: System, wall: _Wall, atoms: np.ndarray) -> None:
+    """Make `atoms` the wall's visited atoms, each keeping its history row (a newly listed
+    atom starts from zero, or from the previous run's row of its tag). An atom dropped from
+    the list cannot be touching the wall (it is beyond the candidate margin), so its row was
+    zero: keeping rows only for visited atoms saves a per-atom array per wall."""
+    n = system.state.n
+    history = np.zeros((len(atoms), wall.history.shape[1]))
+    if len(wall.atoms):
+        slot = np.full(n, -1, np.int64)
+        slot[wall.atoms] = np.arange(len(wall.atoms))
+        source = slot[atoms]
+        kept = source >= 0
+        history[kept] = wall.history[source[kept]]
+    if wall.pending is not None:
+        tags, rows = wall.pending
+        wall.pending = None
+        mine = system.state.tag[atoms]
+        sorter = np.argsort(tags, kind="stable")
+        pos = np.minimum(np.searchsorted(tags, mine, sorter=sorter), len(tags) - 1)
+        idx = sorter[pos]
+        hit = tags[idx] == mine
+        history[hit] = rows[idx[hit]]
+    wall.atoms, wall.history = atoms, history
 
 
 # ---- setup and reneighbouring -------------------------------------------------------------
@@ -352,6 +424,10 @@ def _setup(system: System, eng: _Engine, plan: _FixPlan, stats: RunStats) -> Non
         eng.pair_kernel, eng.pair_token = None, None
     hsize = eng.pair_kernel.history_size if eng.pair_kernel is not None else 0
     # 1. save the histories of the previous run (tag-keyed, so changes between runs are harmless)
+    if eng.list_tags is not None and eng.first is not None:
+        eng.store = save_pair_history(eng.first, eng.neighbors, eng.history, eng.touch, eng.list_tags,
+                                      eng.list_nlocal)
+    eng.list_tags = None
     if eng.store is None or eng.store[2].shape[1] != hsize:
         eng.store = empty_store(hsize)
     # wall kernels and their per-atom histories, matched to the atoms by tag
@@ -363,17 +439,11 @@ def _setup(system: System, eng: _Engine, plan: _FixPlan, stats: RunStats) -> Non
         old = old_walls.get(fix.id)
         reuse = old is not None and old.fix == fix and old.materials is system.materials
         kernel = old.kernel if reuse else make_wall_kernel(fix, system.materials)
-        wall = _Wall(fix, kernel, np.zeros((max(st.n, 16), kernel.history_size)),
-                     np.zeros(st.n, np.uint8), system.materials)
+        wall = _Wall(fix, kernel, np.zeros((0, kernel.history_size)), np.zeros(st.n, np.uint8),
+                     system.materials)
         saved = eng.wall_store.get(fix.id)
-        if saved is not None and saved[1].shape[1] == kernel.history_size and len(saved[0]) and st.n:
-            tags, hist = saved
-            sorter = np.argsort(tags, kind="stable")
-            pos = np.searchsorted(tags, st.tag, sorter=sorter)
-            pos = np.minimum(pos, len(tags) - 1)
-            idx = sorter[pos]
-            hit = tags[idx] == st.tag
-            wall.history[: st.n][hit] = hist[idx[hit]]
+        if saved is not None and saved[1].shape[1] == kernel.history_size and len(saved[0]):
+            wall.pending = saved  # matched by tag to the visited atoms at the first refresh
         eng.walls.append(wall)
     # the box of shrink-wrapped boundaries grows from the box the deck made
     if eng.box0 is None or eng.box_set is None or not (
@@ -403,8 +473,16 @@ def _apply_order(system: System, eng: _Engine, order: np.ndarray) -> None:
     """Reorder (or select) the atoms and every per-atom engine array with them."""
     n_old = system.state.n
     system.state.take(order)
-    for wall in eng.walls:
-        wall.history[: len(order)] = wall.history[:n_old][order]
+    new_index = None
+    for wall in eng.walls:  # the visited atoms follow their atoms; deleted ones drop out
+        if not len(wall.atoms):
+            continue
+        if new_index is None:
+            new_index = np.full(n_old, -1, np.int64)
+            new_index[order] = np.arange(len(order))
+        moved = new_index[wall.atoms]
+        kept = moved >= 0
+        wall.atoms, wall.history = moved[kept], wall.history[kept]
 
 
 def _emit(system: System, lines) -> None:
@@ -426,21 +504,15 @@ def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, i
         ntotal = st.n + eng.nghost
         eng.store = save_pair_history(eng.first, eng.neighbors, eng.history, eng.touch,
                                       a["tag"][:ntotal], st.n)
+    # the store holds what the new list needs: free the old list before the new one exists
+    eng.first = eng.neighbors = eng.history = eng.touch = eng.chunk_plan = None
     t1 = time.perf_counter()
     stats.timings["neigh"] += t1 - t0
     # pre_exchange: insertion (new atoms are appended; the ghost slots are rebuilt below)
-    n_before = st.n
     for fix in inserters:
         report = fix.maybe_insert(system.step, st, dom)
         if report is not None:
             _emit(system, report.lines)
-    if st.n > n_before:
-        for wall in eng.walls:
-            if wall.history.shape[0] < st.n:
-                grown = np.zeros((max(st.n, 2 * wall.history.shape[0]), wall.history.shape[1]))
-                grown[:n_before] = wall.history[:n_before]
-                wall.history = grown
-            wall.history[n_before: st.n] = 0.0
     t1 = time.perf_counter()
     a = st.arrays
     periodic = np.array(dom.periodic, dtype=np.bool_)
@@ -488,11 +560,6 @@ def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, i
     a = st.arrays
     fill_ghosts(a["x"], a["v"], a["omega"], a["radius"], a["rmass"], a["type"], a["tag"], eng.frozen,
                 n, owner, shift, lo, hi)
-    for wall in eng.walls:
-        if wall.history.shape[0] < n:
-            grown = np.zeros((max(n, 2 * wall.history.shape[0]), wall.history.shape[1]))
-            grown[: wall.history.shape[0]] = wall.history
-            wall.history = grown
     t2 = time.perf_counter()
     stats.timings["comm"] += t2 - t1
     # the list, with histories restored for overlapping pairs
@@ -513,6 +580,13 @@ def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, i
     restore_pair_history(first, neighbors, x_all, a["radius"][:ntotal], a["tag"][:ntotal], n,
                          *eng.store, history, touch)
     eng.first, eng.neighbors, eng.history, eng.touch = first, neighbors, history, touch
+    # threads only pay off with enough atoms: every parallel loop costs a start-up, and on a
+    # busy machine a descheduled thread stalls each one (milliseconds a step on small decks)
+    threaded_now = eng.threads > 1 and n >= THREADED_MIN_ATOMS
+    eng.ops = _THREADED if threaded_now else _SERIAL
+    eng.chunk_plan = None
+    if threaded_now and eng.pair_kernel is not None:
+        eng.chunk_plan = eng.pair_kernel.plan_threads(first, neighbors, n, eng.threads)
     eng.xhold = np.array(a["x"][:n])
     eng.rhold = np.array(a["radius"][:n])
     eng.box_hold = (lo.copy(), hi.copy())
@@ -597,18 +671,25 @@ def _compute_forces(system: System, eng: _Engine, plan: _FixPlan, *, update_hist
     a = st.arrays
     f = a["f"][:ntotal]
     torque = a["torque"][:ntotal]
-    f[:n] = 0.0
-    torque[:n] = 0.0
+    ops = eng.ops if eng.ops is not None else _SERIAL
+    if ops.zero_forces is not None:
+        ops.zero_forces(f, torque, n)
+    else:
+        f[:n] = 0.0
+        torque[:n] = 0.0
     dt = system.dt
     if eng.pair_kernel is not None:
         t0 = time.perf_counter()
         # the kernel only sets touch flags: a pair that touched once since the last rebuild stays
         # flagged (and its history is saved) even after it separated, as in LIGGGHTS (resetting
         # the flag on separation breaks the 250-sphere demo deck at step 9755)
-        eng.pair_kernel.compute(a["x"][:ntotal], a["v"][:ntotal], a["omega"][:ntotal],
-                                a["radius"][:ntotal], a["rmass"][:ntotal], a["type"][:ntotal],
-                                eng.frozen, n, eng.first, eng.neighbors, eng.history, eng.touch,
-                                dt, update_history, f, torque)
+        args = (a["x"][:ntotal], a["v"][:ntotal], a["omega"][:ntotal], a["radius"][:ntotal],
+                a["rmass"][:ntotal], a["type"][:ntotal], eng.frozen, n, eng.first, eng.neighbors,
+                eng.history, eng.touch, dt, update_history, f, torque)
+        if eng.chunk_plan is not None:  # same additions in the same order: bit-identical
+            eng.pair_kernel.compute_threaded(*args, eng.chunk_plan)
+        else:
+            eng.pair_kernel.compute(*args)
         timings["pair"] += time.perf_counter() - t0
     walls = iter(eng.walls)
     if eng.walls:  # the owned-atom views, sliced once for all walls (each slice costs ~0.3 µs)
@@ -617,10 +698,10 @@ def _compute_forces(system: System, eng: _Engine, plan: _FixPlan, *, update_hist
     for kind, fix, extra in plan.post_force:
         if kind == "gravity":
             bit, gx, gy, gz = extra
-            fx.add_gravity(a["f"], a["rmass"], a["mask"], bit, n, gx, gy, gz)
+            ops.add_gravity(a["f"], a["rmass"], a["mask"], bit, n, gx, gy, gz)
         elif kind == "wall":
             wall = next(walls)
-            wall.kernel.compute(*owned, wall.in_group, n, wall.history[:n], dt, update_history,
+            wall.kernel.compute(*owned, wall.in_group, n, wall.history, dt, update_history,
                                 f_owned, torque_owned, atoms=wall.atoms)
         elif kind == "freeze":
             fx.freeze(a["f"], a["torque"], a["mask"], extra, n)
@@ -635,7 +716,8 @@ def _check_forces(system: System, eng: _Engine, step: int) -> None:
     ntotal = st.n + eng.nghost
     if eng.pair_kernel is not None:
         # the pair kernel found the first deep overlap while computing r² (same test, same order)
-        out = (fx.nonfinite_scan(a["f"], a["torque"], st.n), *eng.pair_kernel.overlap_pair)
+        ops = eng.ops if eng.ops is not None else _SERIAL
+        out = (ops.nonfinite_scan(a["f"], a["torque"], st.n), *eng.pair_kernel.overlap_pair)
     else:
         out = fx.blowup_scan(a["x"][:ntotal], a["f"], a["torque"], a["radius"][:ntotal], st.n,
                              eng.first, eng.neighbors)
@@ -655,15 +737,16 @@ def _output(on_step, step: int, timings: dict) -> None:
 
 
 def _finish(system: System, eng: _Engine, stats: RunStats) -> None:
-    """Keep what the next run needs: the tag-keyed history store and wall histories by tag."""
+    """Keep what the next run needs: the list with the tags of its atoms (the next setup turns
+    it into the tag-keyed history store, so no second copy of the history exists at the end
+    of a run) and the wall histories by tag."""
     st = system.state
     if eng.first is not None and eng.pair_kernel is not None:
-        a = st.arrays
-        ntotal = st.n + eng.nghost
-        eng.store = save_pair_history(eng.first, eng.neighbors, eng.history, eng.touch,
-                                      a["tag"][:ntotal], st.n)
+        eng.list_tags = st.arrays["tag"][: st.n + eng.nghost].copy()
+        eng.list_nlocal = st.n
+        eng.store = None
     tags = st.tag.copy()
-    eng.wall_store = {w.fix.id: (tags, w.history[: st.n].copy()) for w in eng.walls}
+    eng.wall_store = {w.fix.id: w.by_tag(st.tag) for w in eng.walls}
     eng.tags_end = tags
     eng.valid = True
     stats.natoms = st.n

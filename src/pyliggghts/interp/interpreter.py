@@ -374,8 +374,8 @@ def run_file(path, *, variables=None, log_file="log.liggghts", screen=sys.stdout
 
 
 def run_text(text: str, *, variables=None, log_file=None, screen=None, echo="log", cwd=None,
-             name="<text>", engine_run=None) -> Simulation:
+             name="<text>", engine_run=None, threads: int | None = None) -> Simulation:
     """Run deck text (for tests and stdin); `jump SELF` re-reads the same text."""
     sim = Simulation(variables=variables, log_file=log_file, screen=screen if screen is not None else io.StringIO(),
-                     echo=echo, cwd=cwd, engine_run=engine_run)
+                     echo=echo, cwd=cwd, engine_run=engine_run, threads=threads)
     return _run(sim, name, text)

@@ -50,13 +50,13 @@ def _engine_for_saving(system, in_run: bool) -> dict:
             if in_run:
                 st = system.state
                 tags = st.tag.copy()
-                extra = {"tags_end": tags, "valid": True,
-                         "wall_store": {w.fix.id: (tags, w.history[: st.n].copy()) for w in eng.walls}}
+                extra = {"tags_end": tags, "valid": True, "list_tags": None,
+                         "wall_store": {w.fix.id: w.by_tag(tags) for w in eng.walls}}
                 if eng.first is not None and eng.pair_kernel is not None:
                     ntotal = st.n + eng.nghost
                     extra["store"] = save_pair_history(eng.first, eng.neighbors, eng.history, eng.touch,
                                                        st.arrays["tag"][:ntotal], st.n)
-            value = dataclasses.replace(eng, pair_kernel=None, pair_token=None,
+            value = dataclasses.replace(eng, pair_kernel=None, pair_token=None, ops=None, chunk_plan=None,
                                         walls=[dataclasses.replace(w, kernel=None) for w in eng.walls], **extra)
         out[key] = value
     return out
