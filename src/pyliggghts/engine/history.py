@@ -90,5 +90,103 @@ def restore_pair_history(first, neighbors, x, radius, tag, nlocal, row_start, pa
                     history[k, c] = 0.0
 
 
+@njit(cache=True, error_model="numpy")
+def save_pair_history_by_atom(first, neighbors, history, touch, tag, nlocal):
+    """The store of `save_pair_history` with its rows keyed by local index instead of tag, for a
+    rebuild inside a run: (row_start: int64[nlocal + 1], partner_tag: int64[s],
+    values: float64[s, history_size], row_tag: int64[nlocal]). Row i holds, in the same order,
+    exactly the entries the tag-keyed store has for tag[i] (owned tags are unique), but both
+    passes now write near the atom being scanned instead of at scattered tag positions."""
+    size = history.shape[1]
+    row_start = np.zeros(nlocal + 1, np.int64)
+    for i in range(nlocal):
+        for k in range(first[i], first[i + 1]):
+            if touch[k]:
+                row_start[i + 1] += 1
+                j = neighbors[k]
+                if j < nlocal:
+                    row_start[j + 1] += 1
+    for i in range(nlocal):
+        row_start[i + 1] += row_start[i]
+    count = row_start[nlocal]
+    fill = row_start[:-1].copy()
+    partner = np.empty(count, np.int64)
+    values = np.empty((count, size))
+    for i in range(nlocal):
+        ti = tag[i]
+        for k in range(first[i], first[i + 1]):
+            if touch[k]:
+                j = neighbors[k]
+                m = fill[i]
+                fill[i] = m + 1
+                partner[m] = tag[j]
+                for c in range(size):
+                    values[m, c] = history[k, c]
+                if j < nlocal:
+                    m = fill[j]
+                    fill[j] = m + 1
+                    partner[m] = ti
+                    for c in range(size):
+                        values[m, c] = -history[k, c]
+    row_tag = tag[:nlocal].copy()
+    return row_start, partner, values, row_tag
+
+
+@njit(cache=True, error_model="numpy")
+def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, row_start, partner, values,
+                                 row_tag, history, touch):
+    """`restore_pair_history` from a `save_pair_history_by_atom` store: the row of atom i is the
+    saved row whose tag is tag[i] (found through one tag → row table), then the same first-match
+    lookup of tag[j] and the same overlap rule. Returns the number of saved rows whose tag was
+    already taken by an earlier row (0 unless the tags are not unique, when the tag-keyed store
+    would have merged those rows and the result is not that of `restore_pair_history`)."""
+    size = history.shape[1]
+    n_rows = len(row_tag)
+    max_tag = 0
+    for r in range(n_rows):
+        max_tag = max(max_tag, row_tag[r])
+    row_of_tag = np.full(max_tag + 1, -1, np.int64)
+    duplicates = 0
+    for r in range(n_rows):
+        t = row_tag[r]
+        if t >= 0:
+            if row_of_tag[t] >= 0:
+                duplicates += 1
+            row_of_tag[t] = r
+    for i in range(nlocal):
+        ti = tag[i]
+        lo = 0
+        hi = 0
+        if 0 <= ti <= max_tag:
+            r = row_of_tag[ti]
+            if r >= 0:
+                lo = row_start[r]
+                hi = row_start[r + 1]
+        for k in range(first[i], first[i + 1]):
+            j = neighbors[k]
+            found = -1
+            if hi > lo:
+                dx = x[i, 0] - x[j, 0]
+                dy = x[i, 1] - x[j, 1]
+                dz = x[i, 2] - x[j, 2]
+                rsq = dx * dx + dy * dy + dz * dz
+                radsum = radius[i] + radius[j]
+                if rsq < radsum * radsum:
+                    tj = tag[j]
+                    for p in range(lo, hi):
+                        if partner[p] == tj:
+                            found = p
+                            break
+            if found >= 0:
+                touch[k] = 1
+                for c in range(size):
+                    history[k, c] = values[found, c]
+            else:
+                touch[k] = 0
+                for c in range(size):
+                    history[k, c] = 0.0
+    return duplicates
+
+
 def empty_store(size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.zeros(2, np.int64), np.empty(0, np.int64), np.empty((0, size))

@@ -129,9 +129,33 @@ def build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, sk
 
 
 @njit(cache=True, error_model="numpy")
+def stencil_rows(stencil, mx, my):
+    """Runs of consecutive stencil offsets that are consecutive linear bins (same dj, dk and
+    di + 1): inside a run the bins, and so their atoms, are one contiguous slice of the
+    bin-sorted atoms. Returns int64[n_rows, 2]: linear offset of the first and the last bin."""
+    rows = np.empty((stencil.shape[0], 2), np.int64)
+    n = 0
+    for s in range(stencil.shape[0]):
+        off = (stencil[s, 2] * my + stencil[s, 1]) * mx + stencil[s, 0]
+        if (n > 0 and stencil[s, 0] == stencil[s - 1, 0] + 1 and stencil[s, 1] == stencil[s - 1, 1]
+                and stencil[s, 2] == stencil[s - 1, 2]):
+            rows[n - 1, 1] = off
+        else:
+            rows[n, 0] = off
+            rows[n, 1] = off
+            n += 1
+    return rows[:n]
+
+
+@njit(cache=True, error_model="numpy")
 def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, skin, max_bins, capacity):
     """The build into a fixed `capacity`; returns m = −1 if it does not fit (the caller retries:
-    a growable array inside the hot loop would cost numba reference counting per pair)."""
+    a growable array inside the hot loop would cost numba reference counting per pair).
+
+    The atoms are counting-sorted by bin (stable, so increasing index inside a bin, as the
+    head-pushed linked list of LIGGGHTS gives) with copies of x and R in that order, and each
+    stencil run of consecutive bins is scanned as one slice: the same candidates in the same
+    order as bin by bin, read from contiguous memory."""
     first = np.zeros(nlocal + 1, np.int64)
     neighbors = np.empty(capacity, np.int64)
     if ntotal == 0:
@@ -161,18 +185,27 @@ def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, s
     nb = mx * my * mz
     if nb > max_bins:
         return first, neighbors, 0, -1
-    offsets = np.empty(stencil.shape[0], np.int64)
-    for s in range(stencil.shape[0]):
-        offsets[s] = (stencil[s, 2] * my + stencil[s, 1]) * mx + stencil[s, 0]
-    head = np.full(nb, -1, np.int64)
-    nxt = np.empty(ntotal, np.int64)
+    rows = stencil_rows(stencil, mx, my)
     home = np.empty(ntotal, np.int64)
-    # pushing at the head from the last index down links each bin in increasing index order
-    for i in range(ntotal - 1, -1, -1):
+    bin_start = np.zeros(nb + 1, np.int64)
+    for i in range(ntotal):
         lin = ((bins[i, 2] - bmin[2]) * my + (bins[i, 1] - bmin[1])) * mx + (bins[i, 0] - bmin[0])
         home[i] = lin
-        nxt[i] = head[lin]
-        head[lin] = i
+        bin_start[lin + 1] += 1
+    for b in range(nb):
+        bin_start[b + 1] += bin_start[b]
+    fill = bin_start[:-1].copy()
+    atom = np.empty(ntotal, np.int64)
+    xs = np.empty((ntotal, 3))
+    rs = np.empty(ntotal)
+    for i in range(ntotal):
+        p = fill[home[i]]
+        fill[home[i]] = p + 1
+        atom[p] = i
+        xs[p, 0] = x[i, 0]
+        xs[p, 1] = x[i, 1]
+        xs[p, 2] = x[i, 2]
+        rs[p] = radius[i]
     m = 0
     for i in range(nlocal):
         xi = x[i, 0]
@@ -180,21 +213,20 @@ def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, s
         zi = x[i, 2]
         ri = radius[i]
         base = home[i]
-        for s in range(offsets.shape[0]):
-            j = head[base + offsets[s]]
-            while j >= 0:
+        for r in range(rows.shape[0]):
+            for p in range(bin_start[base + rows[r, 0]], bin_start[base + rows[r, 1] + 1]):
+                j = atom[p]
                 if j > i:
-                    dx = xi - x[j, 0]
-                    dy = yi - x[j, 1]
-                    dz = zi - x[j, 2]
+                    dx = xi - xs[p, 0]
+                    dy = yi - xs[p, 1]
+                    dz = zi - xs[p, 2]
                     rsq = dx * dx + dy * dy + dz * dz
-                    cut = (ri + radius[j]) + skin
+                    cut = (ri + rs[p]) + skin
                     if rsq <= cut * cut:
                         if m == capacity:
                             return first, neighbors, -1, nb
                         neighbors[m] = j
                         m += 1
-                j = nxt[j]
         first[i + 1] = m
     return first, neighbors, m, nb
 

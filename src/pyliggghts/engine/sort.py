@@ -34,6 +34,17 @@ def sort_bin_grid(lo, hi, binsize, dimension):
 
 
 @njit(cache=True, error_model="numpy")
+def _sort_bin(xk, lo, bininv, nbin):
+    """trunc((x − lo)·bininv) clamped to [0, nbin − 1]."""
+    ib = int((xk - lo) * bininv)
+    if ib < 0:
+        ib = 0
+    if ib > nbin - 1:
+        ib = nbin - 1
+    return ib
+
+
+@njit(cache=True, error_model="numpy")
 def spatial_sort_order(x, n, lo, hi, binsize, dimension):
     """Stable sort of atoms 0..n-1 by linear sort bin (z slowest): bins in increasing index,
     previous relative order kept inside a bin. Bin of atom i on axis k:
@@ -45,30 +56,35 @@ def spatial_sort_order(x, n, lo, hi, binsize, dimension):
     nbin, bininv = sort_bin_grid(lo, hi, binsize, dimension)
     if nbin[0] * nbin[1] * nbin[2] == 1:
         return np.empty(0, np.int64)
+    nx, ny, nz = nbin[0], nbin[1], nbin[2]
     linear = np.empty(n, np.int64)
-    for i in range(n):
-        b = np.empty(3, np.int64)
-        for k in range(3):
-            ib = int((x[i, k] - lo[k]) * bininv[k])
-            if ib < 0:
-                ib = 0
-            if ib > nbin[k] - 1:
-                ib = nbin[k] - 1
-            b[k] = ib
-        linear[i] = (b[2] * nbin[1] + b[1]) * nbin[0] + b[0]
-    # counting sort: stable by construction, O(n + bins) without a per-bin linked list
-    nbins = nbin[0] * nbin[1] * nbin[2]
-    if nbins > 4 * n + 4096:
+    lmin = 0
+    lmax = 0
+    for i in range(n):  # scalars only: a per-atom temporary array costs a heap allocation
+        ix = _sort_bin(x[i, 0], lo[0], bininv[0], nx)
+        iy = _sort_bin(x[i, 1], lo[1], bininv[1], ny)
+        iz = _sort_bin(x[i, 2], lo[2], bininv[2], nz)
+        b = (iz * ny + iy) * nx + ix
+        linear[i] = b
+        if i == 0 or b < lmin:
+            lmin = b
+        if i == 0 or b > lmax:
+            lmax = b
+    # counting sort over the occupied bin range: stable by construction, O(n + bins); a merge
+    # sort (also stable, so the same order) only when that range dwarfs the atom count
+    nbins = lmax - lmin + 1
+    if nbins > 16 * n + 65536:
         return np.argsort(linear, kind="mergesort")
     count = np.zeros(nbins + 1, np.int64)
     for i in range(n):
-        count[linear[i] + 1] += 1
+        count[linear[i] - lmin + 1] += 1
     for b in range(nbins):
         count[b + 1] += count[b]
     order = np.empty(n, np.int64)
     for i in range(n):
-        order[count[linear[i]]] = i
-        count[linear[i]] += 1
+        b = linear[i] - lmin
+        order[count[b]] = i
+        count[b] += 1
     return order
 
 
