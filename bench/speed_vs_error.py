@@ -1,5 +1,5 @@
 """Speed against accuracy: error versus wall time as the time step goes from 1 % to 30 % of
-the Rayleigh time, for pyliggghts and (same decks) Debian LIGGGHTS.
+the Rayleigh time, for pyliggghts (`-threads 1` and `-threads 2`) and (same decks) Debian LIGGGHTS.
 
     PYTHONPATH=src python bench/speed_vs_error.py [--quick] [--src DIR]
 
@@ -14,11 +14,15 @@ time T_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766), G = E / (2 (1 + nu)), is 1.2
   the start speed).
 - settling: 1000 spheres on a 10x10x10 lattice of spacing 1.2 d falling into a box of five
   hertz walls for 30 ms; observables: kinetic energy and the centre-of-mass height.
-Error: |q - q_ref| / scale against the run at the finest step (0.5 % of T_R, pyliggghts), where
-scale is the start speed (collision, slide_roll) or the reference value (settling: the larger
-of the KE and height errors). Wall time is the program's `Loop time` (setup excluded).
-pyliggghts has no faster, less exact mode (no fastmath, reordered or single-precision build):
-its only mode reproduces LIGGGHTS 3.8 bit for bit, so the two programs' error columns agree.
+Error: |q - q_ref| / scale against the run at the finest step (0.5 % of T_R, pyliggghts
+`-threads 1`), where scale is the start speed (collision, slide_roll) or the reference value
+(settling: the larger of the KE and height errors). Wall time is the program's `Loop time`
+(setup excluded).
+Modes: pyliggghts `-threads 1` (reproduces LIGGGHTS 3.8 bit for bit) and `-threads 2` (the
+threaded engine, meant to give the same bits). The script does not assume it: every 2-thread
+run's final dump (positions and velocities at %.17g) is compared with the 1-thread run's, and
+the table says whether they are identical (and, if not, the largest difference). pyliggghts has
+no fastmath, reordered or single-precision build.
 """
 
 from __future__ import annotations
@@ -130,25 +134,43 @@ def last_frame(path: Path) -> np.ndarray:
     return np.array([[float(w) for w in line.split()] for line in body if line.strip()])
 
 
-def run_case(program: str, name: str, fraction: float, src: Path) -> dict:
+# the modes compared: (label, program, threads)
+MODES = (("pyliggghts", "pyliggghts", 1), ("pyliggghts -threads 2", "pyliggghts", 2), ("liggghts", "liggghts", 1))
+
+
+def pyliggghts_env(src: Path, threads: int) -> dict:
+    env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH=str(src))
+    env.pop("PYLIGGGHTS_THREADS", None)  # the thread count comes from -threads alone
+    try:
+        cap = int(env.get("NUMBA_NUM_THREADS") or os.cpu_count() or 1)
+    except ValueError:
+        cap = 0
+    if cap < threads:  # numba refuses more threads than NUMBA_NUM_THREADS
+        env["NUMBA_NUM_THREADS"] = str(threads)
+    return env
+
+
+def run_case(program: str, name: str, fraction: float, src: Path, threads: int = 1) -> dict:
     dt = fraction * T_RAYLEIGH
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         deck, scale = CASES[name](work, dt, lambda t: max(1, round(t / dt)))
         (work / "in.case").write_text(deck)
-        env = dict(os.environ, OMP_NUM_THREADS="1")
         if program == "liggghts":
+            env = dict(os.environ, OMP_NUM_THREADS="1")
             cmd = ["liggghts", "-in", "in.case", "-log", "log.case", "-screen", "none"]
         else:
-            env["PYTHONPATH"] = str(src)
-            cmd = [sys.executable, "-m", "pyliggghts", "-in", "in.case", "-log", "log.case", "-screen", "none"]
+            env = pyliggghts_env(src, threads)
+            cmd = [sys.executable, "-m", "pyliggghts", "-in", "in.case", "-log", "log.case", "-screen", "none",
+                   "-threads", str(threads)]
         proc = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True)
         if proc.returncode != 0:
             raise RuntimeError(f"{program} {name} dt={dt}: {proc.stdout[-1500:]}{proc.stderr[-1500:]}")
         loop = LOOP.findall((work / "log.case").read_text())[-1]
         frame = last_frame(work / "dump.case")
     v = frame[:, 4:7]
-    out = {"dt": dt, "fraction": fraction, "wall": float(loop[0]), "steps": int(loop[1]), "scale": scale}
+    out = {"dt": dt, "fraction": fraction, "wall": float(loop[0]), "steps": int(loop[1]), "scale": scale,
+           "frame": frame}
     if name == "collision":
         out["q"] = (v[0, 0],)
     elif name == "slide_roll":
@@ -165,6 +187,13 @@ def error(res: dict, ref: dict) -> float:
     return max(abs(a - b) / abs(b) for a, b in zip(res["q"], ref["q"]))
 
 
+def same_frames(a: np.ndarray, b: np.ndarray) -> float:
+    """0.0 when two final dumps are identical bit for bit, else the largest absolute difference."""
+    if a.shape != b.shape:
+        return math.inf
+    return float(np.abs(a - b).max()) if a.size else 0.0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer time steps (development)")
@@ -173,35 +202,50 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     src = Path(args.src).resolve()
     fractions = (0.05, 0.3) if args.quick else FRACTIONS
-    programs = ["pyliggghts"] + (["liggghts"] if shutil.which("liggghts") else [])
+    modes = [m for m in MODES if m[1] != "liggghts" or shutil.which("liggghts")]
+    programs = [label for label, _, _ in modes]
     rows = []
     for name in CASES:
         ref = run_case("pyliggghts", name, REFERENCE, src)
         print(f"{name}: reference dt {ref['dt']:.3g} s, q = {ref['q']}, {ref['wall']:.2f} s", flush=True)
         for fraction in fractions:
-            res = {p: run_case(p, name, fraction, src) for p in programs}
-            row = {"case": name, "fraction": fraction, "dt": res["pyliggghts"]["dt"], "steps": res["pyliggghts"]["steps"]}
+            res = {label: run_case(prog, name, fraction, src, threads) for label, prog, threads in modes}
+            one = res["pyliggghts"]
+            row = {"case": name, "fraction": fraction, "dt": one["dt"], "steps": one["steps"]}
             for p in programs:
                 row[p] = (error(res[p], ref), res[p]["wall"], res[p]["q"])
+            two = res["pyliggghts -threads 2"]
+            row["threads_diff"] = same_frames(one["frame"], two["frame"])
             if "liggghts" in res:
-                row["diff"] = max(abs(a - b) for a, b in zip(res["pyliggghts"]["q"], res["liggghts"]["q"]))
+                row["diff"] = max(abs(a - b) for a, b in zip(one["q"], res["liggghts"]["q"]))
             rows.append(row)
             print("  " + "  ".join(f"{p}: err {row[p][0]:.3e} in {row[p][1]:.3f} s" for p in programs)
-                  + f"  (dt = {fraction:.0%} T_R)", flush=True)
+                  + f"  (dt = {fraction:.0%} T_R; 2 threads "
+                  + ("identical" if row["threads_diff"] == 0.0 else f"DIFFER by {row['threads_diff']:.3g}")
+                  + ")", flush=True)
     write_outputs(rows, programs, Path(args.out), " ".join(["python", "bench/speed_vs_error.py"] + (argv or sys.argv[1:])))
     return 0
 
 
 def write_outputs(rows, programs, out: Path, cmdline: str) -> None:
+    same = sum(r["threads_diff"] == 0.0 for r in rows)
     lines = ["# Speed against error\n", f"Command: `PYTHONPATH=src {cmdline}`; {os.cpu_count()} cores. "
-             f"Rayleigh time T_R = {T_RAYLEIGH:.4g} s; reference run at {REFERENCE:.1%} T_R (pyliggghts). "
-             "Wall time = `Loop time` (s). pyliggghts offers no faster, less exact mode.\n",
-             "| case | dt / T_R | steps | pyliggghts error | pyliggghts s | LIGGGHTS error | LIGGGHTS s | "
-             "max abs difference pyliggghts - LIGGGHTS |", "|---|---|---|---|---|---|---|---|"]
+             f"Rayleigh time T_R = {T_RAYLEIGH:.4g} s; reference run at {REFERENCE:.1%} T_R (pyliggghts, "
+             "1 thread). Wall time = `Loop time` (s). Modes: pyliggghts `-threads 1` and `-threads 2`; "
+             "'2 = 1 thread' compares the two final dumps (positions, velocities, %.17g) bit for bit "
+             "(`yes`, or the largest absolute difference). pyliggghts offers no fastmath, reordered or "
+             "single-precision mode.\n",
+             f"pyliggghts -threads 2 identical to -threads 1 in {same} of {len(rows)} runs.\n",
+             "| case | dt / T_R | steps | pyliggghts error | pyliggghts s | pyliggghts 2 threads error | "
+             "pyliggghts 2 threads s | 2 = 1 thread | LIGGGHTS error | LIGGGHTS s | "
+             "max abs difference pyliggghts - LIGGGHTS |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lig = r.get("liggghts")
+        two = r["pyliggghts -threads 2"]
+        same_cell = "yes" if r["threads_diff"] == 0.0 else f"NO ({r['threads_diff']:.3g})"
         lines.append(f"| {r['case']} | {r['fraction']:.0%} | {r['steps']} | {r['pyliggghts'][0]:.3e} | "
-                     f"{r['pyliggghts'][1]:.3f} | " + (f"{lig[0]:.3e} | {lig[1]:.3f} | {r['diff']:.3g} |" if lig else "– | – | – |"))
+                     f"{r['pyliggghts'][1]:.3f} | {two[0]:.3e} | {two[1]:.3f} | {same_cell} | "
+                     + (f"{lig[0]:.3e} | {lig[1]:.3f} | {r['diff']:.3g} |" if lig else "– | – | – |"))
     out.with_suffix(".md").write_text("\n".join(lines) + "\n")
     import matplotlib
 
@@ -211,7 +255,7 @@ def write_outputs(rows, programs, out: Path, cmdline: str) -> None:
     fig, ax = plt.subplots(figsize=(7, 5))
     for name, colour in zip(CASES, ("C0", "C1", "C2")):
         sel = [r for r in rows if r["case"] == name]
-        for p, marker, ls in (("pyliggghts", "o", "-"), ("liggghts", "s", "--")):
+        for p, marker, ls in (("pyliggghts", "o", "-"), ("pyliggghts -threads 2", "^", ":"), ("liggghts", "s", "--")):
             if p not in programs:
                 continue
             walls = [max(r[p][1], 1e-4) for r in sel]
