@@ -5,6 +5,8 @@ and with pairs whose (i, j) order flipped."""
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -292,27 +294,29 @@ def test_empty_store_and_empty_lists():
 # ---- whole runs: the by-atom store wired into the rebuild as loop.py would wire it ------------
 
 def _run_wired(system, nsteps, monkeypatch, by_atom):
-    """Run `system`; with by_atom, the rebuild inside the run saves and restores through the
-    by-atom store (the setup and the end of the run keep the tag-keyed one)."""
+    """Run `system`; with by_atom, the rebuilds inside `_reneighbor` save through the by-atom
+    store and every restore goes through `restore_from_store` (the end of the run keeps the
+    tag-keyed store), which is the wiring proposed for loop.py."""
+    calls = {"by_atom": 0}
     if by_atom:
-        calls = {"by_atom": 0}
+        tag_keyed = hm.save_pair_history
 
         def save(first, neighbors, history, touch, tag, nlocal):
+            if sys._getframe(1).f_code.co_name != "_reneighbor":
+                return tag_keyed(first, neighbors, history, touch, tag, nlocal)
             calls["by_atom"] += 1
             return hm.save_pair_history_by_atom(first, neighbors, history, touch, tag, nlocal)
 
         def restore(first, neighbors, x, radius, tag, nlocal, *rest):
-            if len(rest) == 6:
-                assert hm.restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, *rest) == 0
-            else:
-                hm.restore_pair_history(first, neighbors, x, radius, tag, nlocal, *rest)
+            # loop.py passes *eng.store: whichever layout the last save produced
+            hm.restore_from_store(first, neighbors, x, radius, tag, nlocal, rest[:-2], *rest[-2:])
 
         monkeypatch.setattr(loop, "save_pair_history", save)
         monkeypatch.setattr(loop, "restore_pair_history", restore)
-    stats = loop.run(system, nsteps)
+    stats = [loop.run(system, n) for n in nsteps]
     monkeypatch.undo()
     if by_atom:
-        assert calls["by_atom"] >= stats.neighbor_builds > 0
+        assert calls["by_atom"] >= sum(s.neighbor_builds for s in stats) > 0
     return stats
 
 
@@ -323,15 +327,17 @@ def _gas(boundary):
 
 
 @pytest.mark.parametrize("boundary", [("p", "p", "p"), ("f", "f", "f")])
-def test_run_with_the_by_atom_store_equals_the_run_with_the_tag_store(monkeypatch, boundary):
+def test_runs_with_the_by_atom_store_equal_the_runs_with_the_tag_store(monkeypatch, boundary):
     a = _gas(boundary)
     b = _gas(boundary)
-    sa = _run_wired(a, 1500, monkeypatch, by_atom=False)
-    sb = _run_wired(b, 1500, monkeypatch, by_atom=True)
-    assert sa.neighbor_builds == sb.neighbor_builds and sa.neighbor_builds > 20
+    sa = _run_wired(a, (900, 600), monkeypatch, by_atom=False)
+    sb = _run_wired(b, (900, 600), monkeypatch, by_atom=True)
+    assert [s.neighbor_builds for s in sa] == [s.neighbor_builds for s in sb]
+    assert min(s.neighbor_builds for s in sa) > 10
     assert a.state.n == b.state.n
     for name in ("tag", "x", "v", "omega", "f", "torque"):
         assert same(getattr(a.state, name), getattr(b.state, name)), name
     ea, eb = a.engine["loop"], b.engine["loop"]
     assert same(ea.history, eb.history) and same(ea.touch, eb.touch)
     assert ea.touch.sum() > 0 and np.abs(ea.history).sum() > 0
+    assert len(eb.store) == 3 and all(same(p, q) for p, q in zip(ea.store, eb.store))

@@ -7,6 +7,11 @@ partner lists do ("newton flag 1"). The new list looks each overlapping pair up 
 of tag_i for tag_j: so a pair whose (i, j) order flipped after a sort finds the exact
 negation, and every other pair starts from zeros with an unset flag. A ghost's tag is its
 owner's, so each side of a periodic pair keeps its own history.
+
+Two layouts of the same store: keyed by tag (`save_pair_history`, kept between runs and in
+restart files) and keyed by local index (`save_pair_history_by_atom`, for the rebuilds inside a
+run: rows sit next to the atoms being scanned, so saving and restoring read and write memory
+in atom order instead of at scattered tag positions). Both restore identical histories.
 """
 
 from __future__ import annotations
@@ -186,6 +191,16 @@ def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, row_s
                 for c in range(size):
                     history[k, c] = 0.0
     return duplicates
+
+
+def restore_from_store(first, neighbors, x, radius, tag, nlocal, store, history, touch) -> None:
+    """`restore_pair_history` from either layout: a tag-keyed store (3 arrays, from
+    `save_pair_history` or `empty_store`) or a by-atom store (4 arrays, from
+    `save_pair_history_by_atom`). Both restore the same values."""
+    if len(store) == 4:
+        restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, *store, history, touch)
+    else:
+        restore_pair_history(first, neighbors, x, radius, tag, nlocal, *store, history, touch)
 
 
 def empty_store(size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
