@@ -16,7 +16,7 @@ final kinetic energies compare bit for bit):
 - poly13_1e4: a dense settled polydisperse bed, 1e4 spheres with diameters uniform in
   [d, 3 d] (radius ratio 1:3), dropped from a 20x20x25 lattice of spacing 3.03 d and run by
   LIGGGHTS (1 rank) in chunks of 1000 steps until the kinetic energy is below 1e-5 of its
-  peak (about 33 000 steps, 1.5 min, once), then `write_data` into bench/data/.
+  peak (36 000 steps, 66 s on this machine, once), then `write_data` into bench/data/.
 - bed_1e6 (pyliggghts only; `--big` or `--only bed_1000000_hertz`): the settled 1e5 bed
   tiled 2x5 in x/y (fresh tags, walls around the whole), 30 steps, peak memory recorded.
 - startup: a 1e3 bed, `run 1`, whole-process wall time, cold (empty NUMBA_CACHE_DIR) and warm,
@@ -192,7 +192,7 @@ def poly_bed(n: int = 10000, log=print, chunks: int = 80) -> Path:
     deck = DATA / f"in.settle_poly13_{n}"
     write_deck(deck, raw, "hertz", 0, poly_walls(), thermo=1000,
                tail=POLY_TAIL.format(chunks=chunks, ratio=POLY_SETTLED, out=out.name))
-    log(f"settling poly13_{n} with LIGGGHTS (once; about 1.5 min) ...", flush=True)
+    log(f"settling poly13_{n} with LIGGGHTS (once; about 1-1.5 min) ...", flush=True)
     t0 = time.perf_counter()
     logfile = DATA / f"log.settle_poly13_{n}"
     subprocess.run(["liggghts", "-in", deck.name, "-log", logfile.name, "-screen", "none"], cwd=DATA, check=True)
@@ -345,13 +345,13 @@ def bench_case(name: str, deck: Path, reps: int, configs=CONFIGS, memory: bool =
             "rss": {c: statistics.median(v) for c, v in rss.items() if v}, "atoms": res["atoms"]}
 
 
-def warm_cache(work: Path, pair: str, threads=(1, 2)) -> None:
-    """Compile (or load) the kernels a case needs on the 1e3 bed, so that no timed run pays a compile."""
-    data = settled_bed(1000)
-    if not (work / data.name).exists():
+def warm_cache(work: Path, pair: str, data: Path, walls: dict, threads=(1, 2)) -> None:
+    """Compile (or load) the kernels a case needs, `run 2` on its own bed (the engine may pick its
+    threaded kernels by size), so that no timed run pays a compile."""
+    if data.parent != work:
         shutil.copy(data, work / data.name)
     deck = work / f"in.warm_{pair}"
-    write_deck(deck, work / data.name, pair, 2, walls_of(1000))
+    write_deck(deck, work / data.name, pair, 2, walls)
     for t in threads:
         run_once("pyliggghts", t, deck)
 
@@ -442,7 +442,10 @@ def main(argv=None) -> int:
                 data = work / data.name
             deck = work / f"in.{name.replace(' ', '_')}"
             write_deck(deck, data, pair, nst, walls)
-            warm_cache(work, pair)
+            if name == BIG:  # same kernels as the 1e5 bed, which loads 10x faster
+                warm_cache(work, pair, settled_bed(100000), walls_of(100000))
+            else:
+                warm_cache(work, pair, data, walls)
             print(f"{name}:", flush=True)
             results[name] = bench_case(name, deck, reps, configs, memory=mem_runs)
         start = startup(work) if not only else None
@@ -469,7 +472,11 @@ def _same(kes: dict, a, b) -> str:
     """'yes' when every repetition of a and b printed the same 17-digit final ke."""
     if a not in kes or b not in kes:
         return "–"
-    return "yes" if len(set(kes[a]) | set(kes[b])) == 1 else "NO"
+    try:
+        values = {float(v) for v in kes[a] + kes[b]}
+    except ValueError:  # no thermo line
+        return "?"
+    return "yes" if len(values) == 1 else "NO"
 
 
 def report(results, start, mem, reps, total, cmdline) -> str:

@@ -206,6 +206,8 @@ def main(argv=None) -> int:
     programs = [label for label, _, _ in modes]
     rows = []
     for name in CASES:
+        for threads in (1, 2):  # kernels compiled (or loaded) before any timed run
+            run_case("pyliggghts", name, fractions[-1], src, threads)
         ref = run_case("pyliggghts", name, REFERENCE, src)
         print(f"{name}: reference dt {ref['dt']:.3g} s, q = {ref['q']}, {ref['wall']:.2f} s", flush=True)
         for fraction in fractions:
