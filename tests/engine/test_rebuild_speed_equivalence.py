@@ -84,6 +84,11 @@ def test_bed_list_equals_the_reference_pair_for_pair_for_any_bin_size(scale):
     old, new = both_lists(x, r, len(x), lo, hi, cut, skin, binsize=scale * cut)
     assert_same_list(old, new)
     assert len(new[1]) > 3 * len(x)  # dense: ~3 neighbours per atom
+    # spatially sorted, then moved: most stencil rows below an atom hold only lower indices
+    order = sm.spatial_sort_order(x, len(x), lo, hi, 0.5 * cut, 3)
+    xs = np.ascontiguousarray(x[order] + np.random.default_rng(2).uniform(-3e-4, 3e-4, x.shape))
+    old, new = both_lists(xs, r[order].copy(), len(x), lo, hi, cut, skin, binsize=scale * cut)
+    assert_same_list(old, new)
 
 
 def test_list_of_atoms_outside_the_box_and_in_2d_equals_the_reference():

@@ -148,64 +148,111 @@ def stencil_rows(stencil, mx, my):
 
 
 @njit(cache=True, error_model="numpy")
-def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, skin, max_bins, capacity):
-    """The build into a fixed `capacity`; returns m = −1 if it does not fit (the caller retries:
-    a growable array inside the hot loop would cost numba reference counting per pair).
+def _bin_atoms(x, radius, ntotal, lo, hi, nbin, bininv, reach, max_bins):
+    """Atoms counting-sorted by neighbour bin over the occupied bins padded by `reach` (so no
+    stencil offset needs a bounds test): stable, so increasing index inside a bin, the order of
+    LIGGGHTS's head-pushed bin lists. int32 counters: nb ≤ max_bins and ntotal < 2³¹.
 
-    The atoms are counting-sorted by bin (stable, so increasing index inside a bin, as the
-    head-pushed linked list of LIGGGHTS gives) with copies of x and R in that order, and each
-    stencil run of consecutive bins is scanned as one slice: the same candidates in the same
-    order as bin by bin, read from contiguous memory."""
-    first = np.zeros(nlocal + 1, np.int64)
-    neighbors = np.empty(capacity, np.int64)
-    if ntotal == 0:
-        return first, neighbors, 0, 0
-    # grid over the occupied bins, padded by the stencil reach so no offset needs a bounds test
-    reach = np.zeros(3, np.int64)
-    for s in range(stencil.shape[0]):
-        for k in range(3):
-            reach[k] = max(reach[k], abs(stencil[s, k]))
-    bins = np.empty((ntotal, 3), np.int64)
+    Returns (dims: int64[3] padded grid size, home: int32[ntotal] linear bin of each atom,
+    bin_start: int32[nb + 1], atom: int32[ntotal] indices in bin order, xs: float64[ntotal, 3]
+    and rs: float64[ntotal] positions and radii in that order); dims[0] = −1 when the grid
+    would exceed max_bins.
+    """
     bmin = np.zeros(3, np.int64)
     bmax = np.zeros(3, np.int64)
     for i in range(ntotal):
         for k in range(3):
             b = coord_to_bin(x[i, k], lo[k], hi[k], nbin[k], bininv[k])
-            bins[i, k] = b
             if i == 0 or b < bmin[k]:
                 bmin[k] = b
             if i == 0 or b > bmax[k]:
                 bmax[k] = b
+    dims = np.empty(3, np.int64)
     for k in range(3):
         bmin[k] -= reach[k]
-        bmax[k] += reach[k]
-    mx = bmax[0] - bmin[0] + 1
-    my = bmax[1] - bmin[1] + 1
-    mz = bmax[2] - bmin[2] + 1
-    nb = mx * my * mz
+        dims[k] = bmax[k] + reach[k] - bmin[k] + 1
+    nb = dims[0] * dims[1] * dims[2]
     if nb > max_bins:
-        return first, neighbors, 0, -1
-    rows = stencil_rows(stencil, mx, my)
-    home = np.empty(ntotal, np.int64)
-    bin_start = np.zeros(nb + 1, np.int64)
+        dims[0] = -1
+        return (dims, np.empty(0, np.int32), np.empty(0, np.int32), np.empty(0, np.int32),
+                np.empty((0, 3)), np.empty(0))
+    mx = dims[0]
+    my = dims[1]
+    home = np.empty(ntotal, np.int32)
+    bin_start = np.zeros(nb + 1, np.int32)
     for i in range(ntotal):
-        lin = ((bins[i, 2] - bmin[2]) * my + (bins[i, 1] - bmin[1])) * mx + (bins[i, 0] - bmin[0])
+        bx = coord_to_bin(x[i, 0], lo[0], hi[0], nbin[0], bininv[0]) - bmin[0]
+        by = coord_to_bin(x[i, 1], lo[1], hi[1], nbin[1], bininv[1]) - bmin[1]
+        bz = coord_to_bin(x[i, 2], lo[2], hi[2], nbin[2], bininv[2]) - bmin[2]
+        lin = (bz * my + by) * mx + bx
         home[i] = lin
         bin_start[lin + 1] += 1
     for b in range(nb):
         bin_start[b + 1] += bin_start[b]
-    fill = bin_start[:-1].copy()
-    atom = np.empty(ntotal, np.int64)
+    atom = np.empty(ntotal, np.int32)
     xs = np.empty((ntotal, 3))
     rs = np.empty(ntotal)
+    # scatter with bin_start[b] as the cursor of bin b (it ends at the start of b + 1) ...
     for i in range(ntotal):
-        p = fill[home[i]]
-        fill[home[i]] = p + 1
+        b = home[i]
+        p = bin_start[b]
+        bin_start[b] = p + 1
         atom[p] = i
         xs[p, 0] = x[i, 0]
         xs[p, 1] = x[i, 1]
         xs[p, 2] = x[i, 2]
         rs[p] = radius[i]
+    # ... then shift the starts back by one bin
+    for b in range(nb, 0, -1):
+        bin_start[b] = bin_start[b - 1]
+    bin_start[0] = 0
+    return dims, home, bin_start, atom, xs, rs
+
+
+@njit(cache=True, error_model="numpy")
+def _row_top(bin_start, atom, width):
+    """top[b] = the largest atom index in bins b .. b + width (−1 if none): a stencil row that
+    starts at b and spans at most `width` further bins holds no partner j > i if top[b] ≤ i."""
+    nb = len(bin_start) - 1
+    top = np.full(nb, -1, np.int32)
+    for b in range(nb):
+        if bin_start[b + 1] > bin_start[b]:  # the last atom of a bin has its largest index
+            top[b] = atom[bin_start[b + 1] - 1]
+    for b in range(nb):
+        t = top[b]
+        for d in range(1, width + 1):
+            if b + d < nb and top[b + d] > t:
+                t = top[b + d]
+        top[b] = t
+    return top
+
+
+@njit(cache=True, error_model="numpy")
+def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, skin, max_bins, capacity):
+    """The build into a fixed `capacity`; returns m = −1 if it does not fit (the caller retries:
+    a growable array inside the hot loop would cost numba reference counting per pair).
+
+    Each stencil run of consecutive bins (`stencil_rows`) is scanned as one slice of the
+    bin-sorted atoms: the same candidates in the same order as bin by bin, from contiguous
+    memory; a run whose atoms all have indices ≤ i is skipped without being read."""
+    first = np.zeros(nlocal + 1, np.int64)
+    neighbors = np.empty(capacity, np.int64)
+    if ntotal == 0:
+        return first, neighbors, 0, 0
+    reach = np.zeros(3, np.int64)
+    for s in range(stencil.shape[0]):
+        for k in range(3):
+            reach[k] = max(reach[k], abs(stencil[s, k]))
+    dims, home, bin_start, atom, xs, rs = _bin_atoms(x, radius, ntotal, lo, hi, nbin, bininv, reach,
+                                                     max_bins)
+    if dims[0] < 0:
+        return first, neighbors, 0, -1
+    nb = dims[0] * dims[1] * dims[2]
+    rows = stencil_rows(stencil, dims[0], dims[1])
+    width = 0
+    for r in range(rows.shape[0]):
+        width = max(width, rows[r, 1] - rows[r, 0])
+    top = _row_top(bin_start, atom, width)
     m = 0
     for i in range(nlocal):
         xi = x[i, 0]
@@ -214,7 +261,10 @@ def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, s
         ri = radius[i]
         base = home[i]
         for r in range(rows.shape[0]):
-            for p in range(bin_start[base + rows[r, 0]], bin_start[base + rows[r, 1] + 1]):
+            b0 = base + rows[r, 0]
+            if top[b0] <= i:
+                continue
+            for p in range(bin_start[b0], bin_start[base + rows[r, 1] + 1]):
                 j = atom[p]
                 if j > i:
                     dx = xi - xs[p, 0]
