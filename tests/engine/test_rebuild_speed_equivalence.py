@@ -204,11 +204,12 @@ def _perturb(x, rng, amount):
     return np.ascontiguousarray(x + rng.uniform(-amount, amount, x.shape))
 
 
-def test_by_atom_store_restores_the_reference_history_after_a_sort_with_flipped_pairs():
+@pytest.mark.parametrize("spacing", [3, 1000])  # 1000: tags sparse enough for the sorted lookup
+def test_by_atom_store_restores_the_reference_history_after_a_sort_with_flipped_pairs(spacing):
     x, r, lo, hi = bed(12, seed=6)
     n = len(x)
     skin = 4.0e-4
-    tag = np.arange(1, n + 1, dtype=np.int64) * 3 + 1  # sparse tags, not the index order
+    tag = np.arange(1, n + 1, dtype=np.int64) * spacing + 1  # gaps between tags
     cut = nbm.neighbor_cutoff(r, np.zeros(n, np.int32), 1, skin)
     first, neighbors, history, touch = _touched_list(x, r, tag, n, lo, hi, cut, skin, seed=6)
     store_old = ref.ref_save_pair_history(first, neighbors, history, touch, tag, n)
@@ -346,3 +347,22 @@ def test_runs_with_the_by_atom_store_equal_the_runs_with_the_tag_store(monkeypat
     assert same(ea.history, eb.history) and same(ea.touch, eb.touch)
     assert ea.touch.sum() > 0 and np.abs(ea.history).sum() > 0
     assert len(eb.store) == 3 and all(same(p, q) for p, q in zip(ea.store, eb.store))
+
+
+@pytest.mark.parametrize("scale", [1, 10**6])  # table lookup, sorted lookup
+def test_repeated_tags_are_counted_by_the_by_atom_restore(scale):
+    x = np.zeros((3, 3))
+    x[:, 0] = [0.0, 0.0015, 0.003]
+    r = np.full(3, 0.001)
+    first = np.array([0, 1, 2, 2], np.int64)
+    neighbors = np.array([1, 2], np.int64)
+    tag = np.array([4, 4, 9], np.int64) * scale  # two atoms share a tag
+    history = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
+    store = hm.save_pair_history_by_atom(first, neighbors, history, np.ones(2, np.uint8), tag, 3)
+    h = np.zeros((2, 3))
+    t = np.zeros(2, np.uint8)
+    assert hm.restore_pair_history_by_atom(first, neighbors, x, r, tag, 3, *store, h, t) == 1
+    unique = np.array([4, 5, 9], np.int64) * scale
+    store = hm.save_pair_history_by_atom(first, neighbors, history, np.ones(2, np.uint8), unique, 3)
+    assert hm.restore_pair_history_by_atom(first, neighbors, x, r, unique, 3, *store, h, t) == 0
+    assert same(h, history) and same(t, np.ones(2, np.uint8))

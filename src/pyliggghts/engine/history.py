@@ -138,35 +138,58 @@ def save_pair_history_by_atom(first, neighbors, history, touch, tag, nlocal):
 
 
 @njit(cache=True, error_model="numpy")
+def _rows_of_tags(row_tag, tag, nlocal):
+    """For each owned atom the saved row with its tag (−1 if none; the last such row if tags
+    repeat), through a max_tag table, or a binary search when the tags are sparse enough
+    to make that table large. Returns (row: int64[nlocal], repeated tags among the rows)."""
+    n_rows = len(row_tag)
+    row_of_atom = np.full(nlocal, -1, np.int64)
+    duplicates = 0
+    max_tag = 0
+    for r in range(n_rows):
+        max_tag = max(max_tag, row_tag[r])
+    if max_tag <= 4 * n_rows + 65536:
+        row_of_tag = np.full(max_tag + 1, -1, np.int64)
+        for r in range(n_rows):
+            t = row_tag[r]
+            if t >= 0:
+                if row_of_tag[t] >= 0:
+                    duplicates += 1
+                row_of_tag[t] = r
+        for i in range(nlocal):
+            if 0 <= tag[i] <= max_tag:
+                row_of_atom[i] = row_of_tag[tag[i]]
+        return row_of_atom, duplicates
+    order = np.argsort(row_tag, kind="mergesort")  # stable: equal tags keep their row order
+    sorted_tags = row_tag[order]
+    for q in range(1, n_rows):
+        if sorted_tags[q] == sorted_tags[q - 1] and sorted_tags[q] >= 0:
+            duplicates += 1
+    for i in range(nlocal):
+        if tag[i] >= 0:
+            q = np.searchsorted(sorted_tags, tag[i], side="right") - 1
+            if q >= 0 and sorted_tags[q] == tag[i]:
+                row_of_atom[i] = order[q]
+    return row_of_atom, duplicates
+
+
+@njit(cache=True, error_model="numpy")
 def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, row_start, partner, values,
                                  row_tag, history, touch):
     """`restore_pair_history` from a `save_pair_history_by_atom` store: the row of atom i is the
-    saved row whose tag is tag[i] (found through one tag → row table), then the same first-match
+    saved row whose tag is tag[i] (`_rows_of_tags`), then the same first-match
     lookup of tag[j] and the same overlap rule. Returns the number of saved rows whose tag was
     already taken by an earlier row (0 unless the tags are not unique, when the tag-keyed store
     would have merged those rows and the result is not that of `restore_pair_history`)."""
     size = history.shape[1]
-    n_rows = len(row_tag)
-    max_tag = 0
-    for r in range(n_rows):
-        max_tag = max(max_tag, row_tag[r])
-    row_of_tag = np.full(max_tag + 1, -1, np.int64)
-    duplicates = 0
-    for r in range(n_rows):
-        t = row_tag[r]
-        if t >= 0:
-            if row_of_tag[t] >= 0:
-                duplicates += 1
-            row_of_tag[t] = r
+    row_of_atom, duplicates = _rows_of_tags(row_tag, tag, nlocal)
     for i in range(nlocal):
-        ti = tag[i]
         lo = 0
         hi = 0
-        if 0 <= ti <= max_tag:
-            r = row_of_tag[ti]
-            if r >= 0:
-                lo = row_start[r]
-                hi = row_start[r + 1]
+        r = row_of_atom[i]
+        if r >= 0:
+            lo = row_start[r]
+            hi = row_start[r + 1]
         for k in range(first[i], first[i + 1]):
             j = neighbors[k]
             found = -1
