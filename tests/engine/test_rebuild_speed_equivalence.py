@@ -76,7 +76,7 @@ def assert_same_list(old, new):
 
 # ---- neighbour list ----------------------------------------------------------------------
 
-@pytest.mark.parametrize("scale", [0.5, 0.37, 1.0, 1.6])
+@pytest.mark.parametrize("scale", [0.5, 0.37, 1.0, 1.6, 0.1])  # 0.1: rows too wide for the skip table
 def test_bed_list_equals_the_reference_pair_for_pair_for_any_bin_size(scale):
     x, r, lo, hi = bed(14, seed=1)
     skin = 4.0e-4

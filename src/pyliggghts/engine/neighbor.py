@@ -252,7 +252,9 @@ def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, s
     width = 0
     for r in range(rows.shape[0]):
         width = max(width, rows[r, 1] - rows[r, 0])
-    top = _row_top(bin_start, atom, width)
+    # the skip table costs nb·width; wide rows (a bin size far below the cutoff) go without it
+    use_top = width <= 8
+    top = _row_top(bin_start, atom, width) if use_top else np.empty(0, np.int32)
     m = 0
     for i in range(nlocal):
         xi = x[i, 0]
@@ -262,7 +264,7 @@ def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, s
         base = home[i]
         for r in range(rows.shape[0]):
             b0 = base + rows[r, 0]
-            if top[b0] <= i:
+            if use_top and top[b0] <= i:
                 continue
             for p in range(bin_start[b0], bin_start[base + rows[r, 1] + 1]):
                 j = atom[p]
