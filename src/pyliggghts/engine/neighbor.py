@@ -155,8 +155,8 @@ def _bin_atoms(x, radius, ntotal, lo, hi, nbin, bininv, reach, max_bins):
 
     Returns (dims: int64[3] padded grid size, home: int32[ntotal] linear bin of each atom,
     bin_start: int32[nb + 1], atom: int32[ntotal] indices in bin order, xs: float64[ntotal, 3]
-    and rs: float64[ntotal] positions and radii in that order); dims[0] = −1 when the grid
-    would exceed max_bins.
+    and rs: float64[ntotal] positions and radii in that order, top: int32[nb] the largest
+    index in each bin or −1); dims[0] = −1 when the grid would exceed max_bins.
     """
     bmin = np.zeros(3, np.int64)
     bmax = np.zeros(3, np.int64)
@@ -175,56 +175,51 @@ def _bin_atoms(x, radius, ntotal, lo, hi, nbin, bininv, reach, max_bins):
     if nb > max_bins:
         dims[0] = -1
         return (dims, np.empty(0, np.int32), np.empty(0, np.int32), np.empty(0, np.int32),
-                np.empty((0, 3)), np.empty(0))
+                np.empty((0, 3)), np.empty(0), np.empty(0, np.int32))
     mx = dims[0]
     my = dims[1]
     home = np.empty(ntotal, np.int32)
     bin_start = np.zeros(nb + 1, np.int32)
+    top = np.full(nb, -1, np.int32)
     for i in range(ntotal):
         bx = coord_to_bin(x[i, 0], lo[0], hi[0], nbin[0], bininv[0]) - bmin[0]
         by = coord_to_bin(x[i, 1], lo[1], hi[1], nbin[1], bininv[1]) - bmin[1]
         bz = coord_to_bin(x[i, 2], lo[2], hi[2], nbin[2], bininv[2]) - bmin[2]
         lin = (bz * my + by) * mx + bx
         home[i] = lin
-        bin_start[lin + 1] += 1
-    for b in range(nb):
+        bin_start[lin] += 1
+        top[lin] = i  # ascending i: the last write is the largest
+    for b in range(nb):  # inclusive prefix: bin_start[b] = end of bin b, bin_start[nb] = ntotal
         bin_start[b + 1] += bin_start[b]
     atom = np.empty(ntotal, np.int32)
     xs = np.empty((ntotal, 3))
     rs = np.empty(ntotal)
-    # scatter with bin_start[b] as the cursor of bin b (it ends at the start of b + 1) ...
-    for i in range(ntotal):
+    # filling each bin from its end with descending indices keeps them ascending inside the
+    # bin and leaves bin_start[b] at the bin's start
+    for i in range(ntotal - 1, -1, -1):
         b = home[i]
-        p = bin_start[b]
-        bin_start[b] = p + 1
+        p = bin_start[b] - 1
+        bin_start[b] = p
         atom[p] = i
         xs[p, 0] = x[i, 0]
         xs[p, 1] = x[i, 1]
         xs[p, 2] = x[i, 2]
         rs[p] = radius[i]
-    # ... then shift the starts back by one bin
-    for b in range(nb, 0, -1):
-        bin_start[b] = bin_start[b - 1]
-    bin_start[0] = 0
-    return dims, home, bin_start, atom, xs, rs
+    return dims, home, bin_start, atom, xs, rs, top
 
 
 @njit(cache=True, error_model="numpy")
-def _row_top(bin_start, atom, width):
-    """top[b] = the largest atom index in bins b .. b + width (−1 if none): a stencil row that
-    starts at b and spans at most `width` further bins holds no partner j > i if top[b] ≤ i."""
-    nb = len(bin_start) - 1
-    top = np.full(nb, -1, np.int32)
-    for b in range(nb):
-        if bin_start[b + 1] > bin_start[b]:  # the last atom of a bin has its largest index
-            top[b] = atom[bin_start[b + 1] - 1]
+def _row_top(top, width):
+    """In place: top[b] becomes the largest atom index in bins b .. b + width (−1 if none), so a
+    stencil row that starts at b and spans at most `width` further bins holds no partner j > i
+    if top[b] ≤ i. Ascending b reads only entries not yet overwritten."""
+    nb = len(top)
     for b in range(nb):
         t = top[b]
         for d in range(1, width + 1):
             if b + d < nb and top[b + d] > t:
                 t = top[b + d]
         top[b] = t
-    return top
 
 
 @njit(cache=True, error_model="numpy")
@@ -243,8 +238,8 @@ def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, s
     for s in range(stencil.shape[0]):
         for k in range(3):
             reach[k] = max(reach[k], abs(stencil[s, k]))
-    dims, home, bin_start, atom, xs, rs = _bin_atoms(x, radius, ntotal, lo, hi, nbin, bininv, reach,
-                                                     max_bins)
+    dims, home, bin_start, atom, xs, rs, top = _bin_atoms(x, radius, ntotal, lo, hi, nbin, bininv,
+                                                          reach, max_bins)
     if dims[0] < 0:
         return first, neighbors, 0, -1
     nb = dims[0] * dims[1] * dims[2]
@@ -254,7 +249,8 @@ def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, s
         width = max(width, rows[r, 1] - rows[r, 0])
     # the skip table costs nb·width; wide rows (a bin size far below the cutoff) go without it
     use_top = width <= 8
-    top = _row_top(bin_start, atom, width) if use_top else np.empty(0, np.int32)
+    if use_top:
+        _row_top(top, width)
     m = 0
     for i in range(nlocal):
         xi = x[i, 0]
