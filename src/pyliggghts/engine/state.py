@@ -53,19 +53,23 @@ class ParticleState:
     def names(self) -> tuple[str, ...]:
         return tuple(_PER_ATOM)
 
-    def reserve(self, capacity: int) -> None:
+    def reserve(self, capacity: int, *, exact: bool = False) -> None:
+        """Room for `capacity` atoms. Growth doubles (amortised appends) unless `exact`, which
+        allocates just `capacity` (a bulk load that knows its size)."""
         current = len(self.arrays["tag"])
         if capacity <= current:
             return
-        capacity = max(capacity, 2 * current, 16)
+        if not exact:
+            capacity = max(capacity, 2 * current, 16)
         for k, a in self.arrays.items():
             grown = np.zeros((capacity, *a.shape[1:]), dtype=a.dtype)
             grown[: self.n] = a[: self.n]
             self.arrays[k] = grown
 
-    def append(self, count: int, **values) -> slice:
-        """Append `count` atoms; `values` give per-atom data (broadcast). Returns their slice."""
-        self.reserve(self.n + count)
+    def append(self, count: int, *, exact: bool = False, **values) -> slice:
+        """Append `count` atoms; `values` give per-atom data (broadcast). Returns their slice.
+        `exact` sizes any growth to fit, see `reserve`."""
+        self.reserve(self.n + count, exact=exact)
         sl = slice(self.n, self.n + count)
         for k, a in self.arrays.items():
             a[sl] = values.get(k, 0)

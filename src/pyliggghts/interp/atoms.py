@@ -196,6 +196,13 @@ def do_create_atoms(sim, cmd):
     sim.out.both("Created %d atoms\n" % n)
 
 
+_NOT_TEXT = {
+    "undecodable": "data file '{name}' is not a text file (undecodable byte at offset {offset}): binary or corrupt?",
+    "nul": "data file '{name}' contains NUL bytes: binary or corrupt?",
+    "empty": "data file '{name}' is empty",
+}
+
+
 @handler("read_data")
 def do_read_data(sim, cmd):
     word = _word(cmd, 0, "read_data file")
@@ -203,21 +210,11 @@ def do_read_data(sim, cmd):
         raise DeckError.at(cmd.span, "Cannot read_data after simulation box is defined")
     path = sim._path(word.text)
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
+        data = datafile.read_data_file(path)
     except OSError as exc:
         raise DeckError.at(word.span, f"cannot open data file '{word.text}': {exc.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise DeckError.at(word.span, f"data file '{word.text}' is not a text file (undecodable byte at "
-                                      f"offset {exc.start}): binary or corrupt?") from None
-    if "\x00" in text:
-        raise DeckError.at(word.span, f"data file '{word.text}' contains NUL bytes: binary or corrupt?")
-    if not text.strip():
-        raise DeckError.at(word.span, f"data file '{word.text}' is empty")
-    try:
-        data = datafile.parse_data(text)
+    except datafile.NotTextError as exc:
+        raise DeckError.at(word.span, _NOT_TEXT[exc.reason].format(name=word.text, offset=exc.offset)) from None
     except datafile.DataFileError as exc:
         where = f"{word.text}:{exc.line}: " if exc.line else ""
         raise DeckError.at(word.span, f"{where}{exc}") from None
@@ -235,10 +232,13 @@ def do_read_data(sim, cmd):
     sim.system.n_types = data.ntypes
     sim.out.both("  orthogonal box = (%g %g %g) to (%g %g %g)\n" % (*data.lo, *data.hi))
     sim.out.both("  1 by 1 by 1 MPI processor grid\n")
-    n = datafile.append_atoms(sim.system.state, sim.system.domain, data)
+    try:
+        n = datafile.append_atoms(sim.system.state, sim.system.domain, data)
+    except datafile.DataFileError as exc:
+        raise DeckError.at(word.span, f"{word.text}: {exc}") from None
     sim.out.both("  %d atoms\n" % n)
-    if data.velocities:
-        sim.out.both("  %d velocities\n" % len(data.velocities))
+    if len(data.vel_tag):
+        sim.out.both("  %d velocities\n" % data.n_velocities)
 
 
 @handler("write_data")

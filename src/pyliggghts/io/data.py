@@ -9,6 +9,7 @@ float with %.16e and the atoms in local (storage) order.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -48,7 +49,11 @@ def sphere_density(radius: float, mass: float) -> float:
 
 @dataclass
 class DataFile:
-    """What a data file holds: header counts, box, and per-atom rows in file order."""
+    """What a data file holds: header counts, box, and per-atom rows in file order.
+
+    Velocities are kept as rows too (`vel_tag[k]`, `vel[k] = (vx vy vz wx wy wz)`), in file
+    order; where a tag repeats, its last row counts.
+    """
 
     natoms: int = 0
     ntypes: int = 0
@@ -60,26 +65,113 @@ class DataFile:
     density: np.ndarray = field(default_factory=lambda: np.zeros(0))
     x: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     image: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int32))
-    velocities: dict[int, tuple[float, ...]] = field(default_factory=dict)  # tag → (v, ω)
+    vel_tag: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    vel: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
+
+    @property
+    def n_velocities(self) -> int:
+        """How many atoms the Velocities sections name (repeated tags count once)."""
+        return int(np.unique(self.vel_tag).size)
+
+    @property
+    def velocities(self) -> dict[int, tuple[float, ...]]:
+        """tag → (vx, vy, vz, wx, wy, wz), the last row of each tag."""
+        return {int(t): tuple(row) for t, row in zip(self.vel_tag.tolist(), self.vel.tolist())}
+
+
+class NotTextError(DataFileError):
+    """The file is not a text data file: `reason` is 'undecodable' (with the byte `offset`),
+    'nul' or 'empty'."""
+
+    def __init__(self, reason: str, offset: int | None = None):
+        super().__init__(reason)
+        self.reason = reason
+        self.offset = offset
 
 
 def _strip(line: str) -> str:
     return line.split("#", 1)[0].strip()
 
 
+# Rows of the numeric sections as numpy parses them in bulk; the integer columns are parsed as
+# integers, so '1.0' or an out-of-range value fails there as int() does in the line parser.
+_ATOM_ROWS = {
+    7: np.dtype([("tag", "<i8"), ("type", "<i4"), ("diameter", "<f8"), ("density", "<f8"),
+                 ("x", "<f8", (3,))]),
+    10: np.dtype([("tag", "<i8"), ("type", "<i4"), ("diameter", "<f8"), ("density", "<f8"),
+                  ("x", "<f8", (3,)), ("image", "<i4", (3,))]),
+}
+_VELOCITY_ROWS = np.dtype([("tag", "<i8"), ("vel", "<f8", (6,))])
+_CHUNK = 4096  # lines per bulk parse: big enough to amortise the call, small enough to stay lean
+# Bytes that Python's str.splitlines() or str.strip() treat specially but a text-mode file
+# iterator does not: a file holding any of them (or any non-ASCII byte) is read the slow way.
+_UNPLAIN = (b"\x00", b"\x0b", b"\x0c", b"\x1c", b"\x1d", b"\x1e", b"\x1f")
+
+
 def parse_data(text: str) -> DataFile:
     """Parse the text of a data file (granular/sphere atom lines)."""
-    lines = text.splitlines()
+    return _parse(iter(text.splitlines()))
+
+
+def read_data_file(path) -> DataFile:
+    """Read a data file from disk without holding its text in memory.
+
+    Plain ASCII files (the normal case) are streamed line by line, with the Atoms and
+    Velocities rows parsed by numpy in chunks; anything else is decoded whole and parsed like
+    `parse_data`, so both give the same numbers, line numbers and errors. Raises `OSError`,
+    `NotTextError` (binary, NUL bytes, empty) or `DataFileError`.
+    """
+    with open(path, "rb") as fh:
+        plain = _is_plain(fh)
+        if not plain:
+            fh.seek(0)
+            return parse_data(_decode(fh.read()))
+    # universal newlines split lines exactly where str.splitlines() does for such a file
+    with open(path, encoding="ascii", newline=None) as fh:
+        return _parse(fh)
+
+
+def _is_plain(fh) -> bool:
+    """True for a non-blank, all-ASCII file free of the bytes in `_UNPLAIN`."""
+    blank = True
+    while chunk := fh.read(1 << 20):
+        if not chunk.isascii() or any(b in chunk for b in _UNPLAIN):  # memchr scans
+            return False
+        blank = blank and chunk.isspace()
+    return not blank
+
+
+def _decode(raw: bytes) -> str:
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise NotTextError("undecodable", exc.start) from None
+    if "\x00" in text:
+        raise NotTextError("nul")
+    if not text.strip():
+        raise NotTextError("empty")
+    return text
+
+
+def _blank(line: str) -> bool:
+    return not line or line.isspace() or ("#" in line and not _strip(line))
+
+
+def _parse(lines) -> DataFile:
+    """The data file whose lines (with or without their line ends) `lines` yields."""
+    lines = iter(lines)
     data = DataFile()
-    i = 1  # the first line is always skipped
-    while i < len(lines):
-        body = _strip(lines[i])
+    lineno = 1 if next(lines, None) is not None else 0  # the first line is always skipped
+    line = None
+    for line in lines:
+        lineno += 1
+        body = _strip(line)
         if not body:
-            i += 1
+            line = None
             continue
         key = next((k for k in sorted(_HEADER_KEYS, key=len, reverse=True) if body.endswith(k)), None)
         if key is None:
-            break
+            break  # the first section name
         words = body[: -len(key)].split()
         try:
             if key == "atoms":
@@ -91,48 +183,120 @@ def parse_data(text: str) -> DataFile:
                 data.lo[k], data.hi[k] = float(words[0]), float(words[1])
             elif key == "xy xz yz":
                 if any(float(w) != 0.0 for w in words[:3]):
-                    raise DataFileError("triclinic boxes are not supported", i + 1)
+                    raise DataFileError("triclinic boxes are not supported", lineno)
         except (ValueError, IndexError):
-            raise DataFileError(f"invalid header line '{lines[i].strip()}'", i + 1) from None
-        i += 1
-    # Atoms lines are parsed straight into arrays: keeping them as word lists cost ~2 kB per
-    # atom of peak memory on large data files.
+            raise DataFileError(f"invalid header line '{line.strip()}'", lineno) from None
+        line = None
     atoms_seen = False
-    while i < len(lines):
-        name = _strip(lines[i])
-        if not name:
-            i += 1
-            continue
-        if name not in _SECTIONS:
-            raise DataFileError(f"unknown section '{name}' in data file", i + 1)
-        count = data.natoms if name in ("Atoms", "Velocities") else data.ntypes if name == "Masses" else None
-        if count is None:
-            raise DataFileError(f"section '{name}' is not supported for atom_style granular", i + 1)
-        i += 2  # the line after a section name is skipped
-        if name == "Atoms":
-            _allocate_atoms(data, count)
-            atoms_seen = True
-        done = 0
-        while done < count:
-            if i >= len(lines):
-                raise DataFileError(f"unexpected end of data file in section '{name}'", i)
-            body = _strip(lines[i])
-            i += 1
-            if not body:
-                continue
-            words = body.split()
+    velocity_parts = []
+    while line is not None:
+        name = _strip(line)
+        if name:
+            if name not in _SECTIONS:
+                raise DataFileError(f"unknown section '{name}' in data file", lineno)
+            count = data.natoms if name in ("Atoms", "Velocities") else data.ntypes if name == "Masses" else None
+            if count is None:
+                raise DataFileError(f"section '{name}' is not supported for atom_style granular", lineno)
+            end_line = lineno + 1  # running out of rows is reported here at the earliest
+            if next(lines, None) is not None:  # the line after a section name is skipped
+                lineno += 1
             if name == "Atoms":
-                _fill_atom(data, done, words, i)
+                _allocate_atoms(data, count)
+                atoms_seen = True
             elif name == "Velocities":
-                if len(words) != 7:
-                    raise DataFileError("a Velocities line needs 'id vx vy vz wx wy wz'", i)
-                data.velocities[int(words[0])] = tuple(float(v) for v in words[1:])
-            done += 1
+                velocity_parts.append((np.zeros(count, np.int64), np.zeros((count, 6))))
+            done = 0
+            for chunk, rows in _chunks(lines, count):
+                if name == "Atoms":
+                    _atom_rows(data, done, chunk, rows, lineno + 1)
+                elif name == "Velocities":
+                    _velocity_rows(*velocity_parts[-1], done, chunk, rows, lineno + 1)
+                lineno += len(chunk)
+                done += rows
+            if done < count:
+                raise DataFileError(f"unexpected end of data file in section '{name}'",
+                                    max(lineno, end_line))
+        line = next(lines, None)
+        if line is not None:
+            lineno += 1
     if not atoms_seen:
         _allocate_atoms(data, 0)
+    if velocity_parts:
+        data.vel_tag = np.concatenate([t for t, _ in velocity_parts])
+        data.vel = np.concatenate([v for _, v in velocity_parts])
     return data
 
 
+def _chunks(lines, count: int):
+    """Consume the next `count` non-blank lines of `lines` (and the blank ones among them) in
+    chunks of at most `_CHUNK` lines: yields (the chunk's lines, how many are non-blank).
+    Never reads past the last row, so the caller's iterator goes on after the section."""
+    while count > 0:
+        chunk = list(itertools.islice(lines, min(count, _CHUNK)))
+        if not chunk:
+            return
+        # blank lines are rare: count them with C-level loops, line by line only with a '#'
+        blank = sum(map(str.isspace, chunk)) + chunk.count("")
+        if "#" in "".join(chunk):
+            blank = sum(map(_blank, chunk))
+        rows = len(chunk) - blank
+        yield chunk, rows
+        count -= rows
+
+
+def _bulk(chunk: list[str], rows: int, dtype: np.dtype) -> np.ndarray | None:
+    """The chunk's rows parsed by numpy, or None where the line parser must decide."""
+    try:
+        parsed = np.loadtxt(chunk, dtype=dtype, comments="#", ndmin=1)
+    except (ValueError, OverflowError, TypeError):
+        return None
+    return parsed if len(parsed) == rows else None
+
+
+def _atom_rows(data: DataFile, k: int, chunk: list[str], rows: int, first: int) -> None:
+    """Atoms k, k+1, ... from a chunk of Atoms lines, the first of which is line `first`."""
+    if rows == 0:
+        return
+    head = next(line for line in chunk if not _blank(line))
+    dtype = _ATOM_ROWS.get(len(_strip(head).split()))
+    parsed = _bulk(chunk, rows, dtype) if dtype is not None else None
+    if parsed is not None and ((parsed["type"] >= 1) & (parsed["type"] <= data.ntypes)).all():
+        sl = slice(k, k + rows)
+        data.tag[sl] = parsed["tag"]
+        data.type[sl] = parsed["type"]
+        data.diameter[sl] = parsed["diameter"]
+        data.density[sl] = parsed["density"]
+        data.x[sl] = parsed["x"]
+        if "image" in dtype.names:
+            data.image[sl] = parsed["image"]
+        return
+    for line_no, line in enumerate(chunk, first):  # finds and reports the first bad line
+        if not _blank(line):
+            _fill_atom(data, k, _strip(line).split(), line_no)
+            k += 1
+
+
+def _velocity_rows(tags: np.ndarray, vel: np.ndarray, k: int, chunk: list[str], rows: int,
+                   first: int) -> None:
+    if rows == 0:
+        return
+    parsed = _bulk(chunk, rows, _VELOCITY_ROWS)
+    if parsed is not None:
+        tags[k: k + rows] = parsed["tag"]
+        vel[k: k + rows] = parsed["vel"]
+        return
+    for line_no, line in enumerate(chunk, first):
+        if _blank(line):
+            continue
+        words = _strip(line).split()
+        if len(words) != 7:
+            raise DataFileError("a Velocities line needs 'id vx vy vz wx wy wz'", line_no)
+        tag = int(words[0])
+        if not -2**63 <= tag < 2**63:
+            raise DataFileError(f"atom ID {tag} in a Velocities line is out of range", line_no)
+        tags[k] = tag
+        vel[k] = [float(v) for v in words[1:]]
+        k += 1
 def _allocate_atoms(data: DataFile, n: int) -> None:
     data.tag = np.zeros(n, np.int64)
     data.type = np.zeros(n, np.int32)
@@ -167,37 +331,113 @@ def append_atoms(state: ParticleState, domain: Domain, data: DataFile) -> int:
 
     Periodic coordinates are remapped into the box (image flags adjusted); atoms outside a
     non-periodic box are dropped, as LAMMPS does when it assigns atoms to processors.
+    All atoms go in at once, written straight into the state's arrays, with the arithmetic of
+    LAMMPS's per-atom remap: one box length added (or subtracted) at a time, then
+    x = max(x, lo).
     """
-    added = 0
-    for k in range(len(data.tag)):
-        x = data.x[k].copy()
-        image = data.image[k].copy()
-        keep = True
-        for d in range(3):
-            lo, hi = domain.lo[d], domain.hi[d]
-            if domain.boundary[d][0] == "p":
-                length = hi - lo
-                while x[d] < lo:
-                    x[d] += length
-                    image[d] -= 1
-                while x[d] >= hi:
-                    x[d] -= length
-                    image[d] += 1
-                x[d] = max(x[d], lo)
-            elif not (lo <= x[d] < hi):
-                keep = False
-        if not keep:
+    _check_wrappable(domain, data)
+    n = len(data.tag)
+    sl = state.append(n, mask=1, exact=True)
+    arrays = {k: a[sl] for k, a in state.arrays.items()}  # views of the new atoms
+    x, image = arrays["x"], arrays["image"]
+    x[:] = data.x
+    image[:] = data.image
+    keep = np.ones(n, bool)
+    for d in range(3):
+        lo, hi = domain.lo[d], domain.hi[d]
+        xd, imd = x[:, d], image[:, d]
+        if domain.boundary[d][0] == "p":
+            _remap(xd, imd, lo, hi)
+        else:
+            keep &= (lo <= xd) & (xd < hi)
+    arrays["tag"][:] = data.tag
+    np.subtract(data.type, 1, out=arrays["type"])
+    radius, rmass, density = arrays["radius"], arrays["rmass"], arrays["density"]
+    np.multiply(0.5, data.diameter, out=radius)
+    density[:] = data.density
+    np.multiply(FOUR_THIRDS_PI, radius, out=rmass)  # (((4π/3)·r)·r)·r·ρ, in that order
+    rmass *= radius
+    rmass *= radius
+    rmass *= density
+    np.copyto(rmass, density, where=radius == 0.0)
+    _fill_velocities(data, arrays["tag"], arrays["v"], arrays["omega"])
+    if not keep.all():
+        state.take(np.concatenate([np.arange(sl.start), sl.start + np.flatnonzero(keep)]))
+    return int(keep.sum())
+
+
+_MAX_WRAPS = 1e6  # box lengths; LAMMPS would loop (forever for inf), we refuse
+
+
+def _check_wrappable(domain: Domain, data: DataFile) -> None:
+    """Refuse periodic coordinates that cannot be wrapped one box length at a time."""
+    for d in range(3):
+        if domain.boundary[d][0] != "p" or len(data.x) == 0:
             continue
-        radius = 0.5 * data.diameter[k]
-        v, w = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-        if int(data.tag[k]) in data.velocities:
-            vel = data.velocities[int(data.tag[k])]
-            v, w = vel[:3], vel[3:]
-        state.append(1, tag=data.tag[k], type=data.type[k] - 1, mask=1, x=x, v=v, omega=w,
-                     radius=radius, rmass=sphere_mass(radius, data.density[k]),
-                     density=data.density[k], image=image)
-        added += 1
-    return added
+        lo, hi = domain.lo[d], domain.hi[d]
+        with np.errstate(invalid="ignore", over="ignore"):
+            lengths = np.abs(data.x[:, d] - 0.5 * (lo + hi)) / (hi - lo)
+        bad = np.flatnonzero(np.isinf(lengths) | (lengths > _MAX_WRAPS))
+        if bad.size:
+            k = bad[0]
+            raise DataFileError(f"atom {int(data.tag[k])} has {'xyz'[d]} = {float(data.x[k, d])!r}, too far outside the "
+                                f"periodic box to wrap (more than {_MAX_WRAPS:g} box lengths)")
+
+
+def _remap(xd: np.ndarray, imd: np.ndarray, lo: float, hi: float) -> None:
+    """Wrap one periodic coordinate into [lo, hi) in place, counting images: a few passes
+    over the atoms still outside, then one by one for far-away stragglers."""
+    length = hi - lo
+    below = np.flatnonzero(xd < lo)
+    for _ in range(8):
+        if not below.size:
+            break
+        xd[below] += length
+        imd[below] -= 1
+        below = below[xd[below] < lo]
+    for i in below.tolist():
+        x, image = float(xd[i]), int(imd[i])
+        while x < lo:
+            x += length
+            image -= 1
+        xd[i], imd[i] = x, image
+    above = np.flatnonzero(xd >= hi)
+    for _ in range(8):
+        if not above.size:
+            break
+        xd[above] -= length
+        imd[above] += 1
+        above = above[xd[above] >= hi]
+    for i in above.tolist():
+        x, image = float(xd[i]), int(imd[i])
+        while x >= hi:
+            x -= length
+            image += 1
+        xd[i], imd[i] = x, image
+    np.copyto(xd, lo, where=lo > xd)
+
+
+def _fill_velocities(data: DataFile, tag: np.ndarray, v: np.ndarray, omega: np.ndarray) -> None:
+    """(v, ω) of the atoms with these tags: the last Velocities row of each tag (atoms
+    without one keep their zeros)."""
+    if len(data.vel_tag) == 0:
+        return
+    if len(data.vel_tag) == len(tag) and np.array_equal(data.vel_tag, tag) and _unique(tag):
+        v[:] = data.vel[:, :3]  # the usual file: one row per atom, in atom order
+        omega[:] = data.vel[:, 3:]
+        return
+    known, first_reversed = np.unique(data.vel_tag[::-1], return_index=True)
+    rows = len(data.vel_tag) - 1 - first_reversed  # each known tag's last row
+    at = np.minimum(np.searchsorted(known, tag), len(known) - 1)
+    found = np.flatnonzero(known[at] == tag)
+    src = rows[at[found]]
+    v[found] = data.vel[src, :3]
+    omega[found] = data.vel[src, 3:]
+
+
+def _unique(tag: np.ndarray) -> bool:
+    ordered = np.sort(tag)
+    return bool((ordered[1:] != ordered[:-1]).all())
 
 
 def data_text(state: ParticleState, domain: Domain, n_types: int, step: int, version: str) -> str:
