@@ -24,14 +24,14 @@ def test_default_style_is_step_atoms_ke_cpu():
     assert thermo.header_line(thermo.DEFAULT_KEYWORDS) == "    Step    Atoms         KinEng            CPU "
 
 
-def test_kinetic_energy_goes_through_the_temperature_dof():
+def test_kinetic_energy_is_half_the_mass_weighted_speed_sum():
     # the two-atom deck of the log above: atom 1 (m = 0.001309, vz = -0.5), atom 2 at rest
     m1 = 4.0 * np.pi / 3.0 * 0.005 * 0.005 * 0.005 * 2500.0
     v = np.array([[0.0, 0.0, -0.5], [0.0, 0.0, 0.0]])
     ke = thermo.translational_ke(v, np.array([m1, 1.0]), "si")
     assert "%14.8g" % ke == " 0.00016362462"
-    assert abs(ke - 0.5 * m1 * 0.25) < 1e-18
-    # one moving atom: LIGGGHTS removes no degrees of freedom, KinEng is 0.5·m·v² (cyl_x reference log)
+    assert ke == (m1 * 0.25 + 0.0) * 0.5
+    # one moving atom: no degrees of freedom enter (compute ke), KinEng is 0.5·m·v² (cyl_x reference log)
     m = 0.001308996938995747
     one = thermo.translational_ke(np.array([[0.1, 0.2, 1.0]]), np.array([m]), "si")
     assert "%14.8g" % one == " 0.00068722339"

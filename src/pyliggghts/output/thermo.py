@@ -5,9 +5,16 @@ Header cells are `%8s ` for integer keywords and `%14s ` for the rest; row cells
 `f_ID[i]` columns are headed without their prefix. The default style of LIGGGHTS 3.8 is
 `step atoms ke cpu` [obs].
 
-Kinetic energy goes through the temperature compute as in LAMMPS: t = Σ(v·v)·m, t·= mvv2e/(dof·k_B),
-ke = t·(0.5·dof·k_B) with dof = 3N (LIGGGHTS removes no extra degrees of freedom: a single moving
-atom has a non-zero KinEng [obs]).
+Kinetic energy: LIGGGHTS 3.8's `ke` keyword reads a `compute ke` on group all, not the LAMMPS
+temperature route [src thermo.cpp, compute_ke.cpp; obs]:
+
+    KinEng = (Σ_i m_i·((v_x² + v_y²) + v_z²)) · (0.5·mvv2e)        (÷ N with `norm yes`)
+
+summed over the owned atoms in local storage order (the order the spatial sort, insertion and
+lost atoms leave them in). No degrees of freedom, no k_B, no dimension enter: going through
+T·(½·dof·k_B) rounds differently in about one value in three [obs, random 5..300-atom decks].
+LIGGGHTS 3.8 has no `temp`, `press`, `pe`, `etotal` or energy-tally keywords: `thermo_style
+custom step temp` is "Invalid keyword in thermo_style custom command" [obs].
 """
 
 from __future__ import annotations
@@ -15,30 +22,36 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 DEFAULT_KEYWORDS = ("step", "atoms", "ke", "cpu")
 
 INT_KEYWORDS = frozenset({"step", "elapsed", "elaplong", "atoms"})
 
+# every keyword LIGGGHTS 3.8's `thermo_style custom` accepts [obs: each one tried with the binary];
+# HEADERS below holds the ones pyliggghts computes
+LIGGGHTS_KEYWORDS = frozenset("""
+step elapsed elaplong dt time cpu tpcpu spcpu cpuremain part cu atoms ke erotate vol density lx ly lz
+xlo xhi ylo yhi zlo zhi xy xz yz xlat ylat zlat fmax fnorm cella cellb cellc cellalpha cellbeta cellgamma
+""".split())
+
 HEADERS = {
     "step": "Step", "elapsed": "Elapsed", "elaplong": "Elaplong", "dt": "Dt", "time": "Time",
-    "cpu": "CPU", "tpcpu": "T/CPU", "spcpu": "S/CPU", "atoms": "Atoms", "temp": "Temp",
-    "press": "Press", "pe": "PotEng", "ke": "KinEng", "etotal": "TotEng", "enthalpy": "Enthalpy",
-    "evdwl": "E_vdwl", "ecoul": "E_coul", "epair": "E_pair", "ebond": "E_bond", "eangle": "E_angle",
-    "edihed": "E_dihed", "eimp": "E_impro", "emol": "E_mol", "elong": "E_long", "etail": "E_tail",
+    "cpu": "CPU", "tpcpu": "T/CPU", "spcpu": "S/CPU", "atoms": "Atoms", "ke": "KinEng",
     "vol": "Volume", "lx": "Lx", "ly": "Ly", "lz": "Lz", "xlo": "Xlo", "xhi": "Xhi", "ylo": "Ylo",
     "yhi": "Yhi", "zlo": "Zlo", "zhi": "Zhi",
 }
 
-# keywords that are divided by the atom count with `thermo_modify norm yes`
-EXTENSIVE = frozenset({"ke", "pe", "etotal", "enthalpy", "evdwl", "ecoul", "epair", "ebond",
-                       "eangle", "edihed", "eimp", "emol", "elong", "etail"})
+# keywords that are divided by the atom count with `thermo_modify norm yes` (c_ID columns follow
+# their compute's extensive flag instead)
+EXTENSIVE = frozenset({"ke"})
 
-# Boltzmann constant and mv²→energy factor per unit system (LAMMPS update.cpp)
+# Boltzmann constant and mv²→energy factor per unit system (LAMMPS update.cpp); LIGGGHTS's pair
+# gran accepts only si, cgs, lj, micro, nano and electron [obs]
 BOLTZ = {"si": 1.3806504e-23, "cgs": 1.3806504e-16, "lj": 1.0, "metal": 8.617343e-5,
-         "real": 0.0019872067, "micro": 1.3806504e-8, "nano": 0.013806504}
+         "real": 0.0019872067, "micro": 1.3806504e-8, "nano": 0.013806504, "electron": 3.16681534e-6}
 MVV2E = {"si": 1.0, "cgs": 1.0, "lj": 1.0, "metal": 1.0364269e-4, "real": 48.88821291 * 48.88821291,
-         "micro": 1.0, "nano": 1.0}
+         "micro": 1.0, "nano": 1.0, "electron": 1.06657236}
 
 
 def header_cell(keyword: str) -> str:
@@ -66,28 +79,56 @@ def row_line(keywords, values, float_format: str = "%14.8g", int_format: str = "
     return "".join(cells)
 
 
+@njit(cache=True, error_model="numpy")
+def mass_speed_squared_sum(v, rmass):
+    """Σ_i m_i·((v_x² + v_y²) + v_z²), i = 0..n-1 in storage order.
+
+    One left-to-right accumulator and LIGGGHTS's grouping, so the rounding is compute ke's.
+    """
+    total = 0.0
+    for i in range(rmass.shape[0]):
+        total += rmass[i] * (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2])
+    return total
+
+
+@njit(cache=True, error_model="numpy")
+def mass_speed_squared_sum_masked(v, rmass, mask, groupbit):
+    """Σ m_i·((v_x² + v_y²) + v_z²) over the atoms with `mask[i] & groupbit` (storage order)."""
+    total = 0.0
+    for i in range(rmass.shape[0]):
+        if mask[i] & groupbit:
+            total += rmass[i] * (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2])
+    return total
+
+
+def _f64(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
 def translational_ke(v: np.ndarray, rmass: np.ndarray, units: str, dimension: int = 3) -> float:
-    """Thermo `ke` via the temp compute (see module docstring); v: float64[n, 3], rmass: float64[n]."""
-    n = len(rmass)
-    t = 0.0
-    for i in range(n):
-        t += (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]) * rmass[i]
-    dof = dimension * n  # LIGGGHTS: no extra dof removed (one atom has a non-zero KinEng)
-    boltz = BOLTZ.get(units, 1.0)
-    mvv2e = MVV2E.get(units, 1.0)
-    tfactor = mvv2e / (dof * boltz) if dof > 0 else 0.0
-    t *= tfactor
-    return t * (0.5 * dof * boltz)
+    """Thermo `ke` (see module docstring): KinEng = Σ m·v² · (0.5·mvv2e), no `norm` division.
+
+    v: float64[n, 3], rmass: float64[n] in local storage order. `dimension` is accepted for the
+    callers' sake and does not enter (compute ke sums all three components in 2-d too).
+    """
+    pfactor = 0.5 * MVV2E.get(units, 1.0)
+    return float(mass_speed_squared_sum(_f64(v), _f64(rmass)) * pfactor)
+
+
+def group_ke(v: np.ndarray, rmass: np.ndarray, mask: np.ndarray, groupbit: int, units: str) -> float:
+    """`compute ke` on a group: the thermo formula restricted to `mask & groupbit` atoms."""
+    pfactor = 0.5 * MVV2E.get(units, 1.0)
+    mask = np.ascontiguousarray(mask, dtype=np.int32)
+    return float(mass_speed_squared_sum_masked(_f64(v), _f64(rmass), mask, np.int32(groupbit)) * pfactor)
 
 
 def temperature(v: np.ndarray, rmass: np.ndarray, units: str, dimension: int = 3) -> float:
+    """LAMMPS-style T = Σ m·v² · mvv2e/(dof·k_B) with dof = dimension·N (kept for callers; LIGGGHTS
+    3.8 itself has no `temp` keyword, so nothing here is checked against it)."""
     n = len(rmass)
-    t = 0.0
-    for i in range(n):
-        t += (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]) * rmass[i]
     dof = dimension * n
     tfactor = MVV2E.get(units, 1.0) / (dof * BOLTZ.get(units, 1.0)) if dof > 0 else 0.0
-    return t * tfactor
+    return float(mass_speed_squared_sum(_f64(v), _f64(rmass)) * tfactor)
 
 
 @dataclass
