@@ -99,6 +99,31 @@ def test_errors_are_the_line_parsers_errors(case, tmp_path, monkeypatch):
     assert outcome(lambda: read_data_file(path)) == fast
 
 
+ODD_TOKENS = ["nan(1)", "infinity", "-Infinity", "+inf", "1e+", "1E5", "1.e5", ".e5", "0001", "1__0", "_1",
+              "1.5e0_1", "0b1", "0o7", "0x1p3", "1j", "1,5", "1d5", "--1", "1-2", "+-1", "١", "1e400",
+              "-1e-400", "4.9406564584124654e-324", "2.2250738585072011e-308", "9007199254740993"]
+
+
+@pytest.mark.parametrize("column", [0, 1, 4, 9])
+def test_odd_tokens_read_as_int_and_float_read_them(column, tmp_path, monkeypatch):
+    """Each token in an int (id, type, image) or a float column: numpy's verdict must be
+    int()'s or float()'s, value or error alike."""
+    for token in ODD_TOKENS:
+        words = ROWS[1].split()
+        words[column] = token
+        text = GOOD.replace(ROWS[1], " ".join(words))
+        path = tmp_path / "data.tok"
+        path.write_text(text, encoding="utf-8")
+        with monkeypatch.context() as m:
+            fast = outcome(lambda: read_data_file(path))
+            line_by_line(m)
+            slow = outcome(lambda: read_data_file(path))
+        if isinstance(fast, tuple):
+            assert fast == slow, token
+        else:
+            assert_same(fast, slow)
+
+
 @pytest.mark.parametrize("chunk", [1, 2, 3])
 def test_chunk_boundaries_keep_line_numbers(chunk, tmp_path, monkeypatch):
     """Blank and comment-only lines between rows, chunks of a few lines: a bad row deep in the

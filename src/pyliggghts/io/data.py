@@ -297,6 +297,8 @@ def _velocity_rows(tags: np.ndarray, vel: np.ndarray, k: int, chunk: list[str], 
         tags[k] = tag
         vel[k] = [float(v) for v in words[1:]]
         k += 1
+
+
 def _allocate_atoms(data: DataFile, n: int) -> None:
     data.tag = np.zeros(n, np.int64)
     data.type = np.zeros(n, np.int32)
