@@ -10,8 +10,9 @@ owner's, so each side of a periodic pair keeps its own history.
 
 Two layouts of the same store: keyed by tag (`save_pair_history`, kept between runs and in
 restart files) and keyed by local index (`save_pair_history_by_atom`, for the rebuilds inside a
-run: rows sit next to the atoms being scanned, so saving and restoring read and write memory
-in atom order instead of at scattered tag positions). Both restore identical histories.
+run: the old list itself plus an index of its reverse entries, so nothing is copied and the
+restore reads memory in atom order instead of at scattered tag positions). Both restore
+identical histories; `restore_from_store` takes either.
 """
 
 from __future__ import annotations
@@ -95,46 +96,45 @@ def restore_pair_history(first, neighbors, x, radius, tag, nlocal, row_start, pa
                     history[k, c] = 0.0
 
 
-@njit(cache=True, error_model="numpy")
 def save_pair_history_by_atom(first, neighbors, history, touch, tag, nlocal):
-    """The store of `save_pair_history` with its rows keyed by local index instead of tag, for a
-    rebuild inside a run: (row_start: int64[nlocal + 1], partner_tag: int64[s],
-    values: float64[s, history_size], row_tag: int64[nlocal]). Row i holds, in the same order,
-    exactly the entries the tag-keyed store has for tag[i] (owned tags are unique), but both
-    passes now write near the atom being scanned instead of at scattered tag positions."""
-    size = history.shape[1]
-    row_start = np.zeros(nlocal + 1, np.int64)
+    """The store of `save_pair_history` keyed by local index, for a rebuild inside a run, made
+    without copying a history value. Row i of the tag-keyed store is, in order, the reverse
+    entries (negated) of the touched pairs (i′, i) from lists of i′ < i, which are scanned
+    before i's own list, then the touched entries of i's own list; so the old list itself holds
+    the second part, and only the reverse part is indexed here.
+
+    Returns (first, neighbors, history, touch: the old list, kept as it is; tag: int64[ntotal]
+    a copy of the tags at saving; rev_start: int64[nlocal + 1], rev_pair: int64[r] the old
+    pair index of each reverse entry of row i in rev_pair[rev_start[i]:rev_start[i + 1]], and
+    rev_partner: int64[r] its partner's tag). Item 2 is the history array, as in the tag-keyed
+    store, so store[2].shape[1] is the history width in both layouts."""
+    rev_start, rev_pair, rev_partner = _reverse_entries(first, neighbors, touch, tag, nlocal)
+    return first, neighbors, history, touch, tag.copy(), rev_start, rev_pair, rev_partner
+
+
+@njit(cache=True, error_model="numpy")
+def _reverse_entries(first, neighbors, touch, tag, nlocal):
+    """CSR over owned atoms j of the touched pairs (i, j < nlocal) in scan order: (start, pair
+    index k, tag of i)."""
+    rev_start = np.zeros(nlocal + 1, np.int64)
     for i in range(nlocal):
         for k in range(first[i], first[i + 1]):
-            if touch[k]:
-                row_start[i + 1] += 1
-                j = neighbors[k]
-                if j < nlocal:
-                    row_start[j + 1] += 1
+            if touch[k] and neighbors[k] < nlocal:
+                rev_start[neighbors[k] + 1] += 1
     for i in range(nlocal):
-        row_start[i + 1] += row_start[i]
-    count = row_start[nlocal]
-    fill = row_start[:-1].copy()
-    partner = np.empty(count, np.int64)
-    values = np.empty((count, size))
+        rev_start[i + 1] += rev_start[i]
+    fill = rev_start[:-1].copy()
+    rev_pair = np.empty(rev_start[nlocal], np.int64)
+    rev_partner = np.empty(rev_start[nlocal], np.int64)
     for i in range(nlocal):
-        ti = tag[i]
         for k in range(first[i], first[i + 1]):
-            if touch[k]:
-                j = neighbors[k]
-                m = fill[i]
-                fill[i] = m + 1
-                partner[m] = tag[j]
-                for c in range(size):
-                    values[m, c] = history[k, c]
-                if j < nlocal:
-                    m = fill[j]
-                    fill[j] = m + 1
-                    partner[m] = ti
-                    for c in range(size):
-                        values[m, c] = -history[k, c]
-    row_tag = tag[:nlocal].copy()
-    return row_start, partner, values, row_tag
+            j = neighbors[k]
+            if touch[k] and j < nlocal:
+                q = fill[j]
+                fill[j] = q + 1
+                rev_pair[q] = k
+                rev_partner[q] = tag[i]
+    return rev_start, rev_pair, rev_partner
 
 
 @njit(cache=True, error_model="numpy")
@@ -174,26 +174,25 @@ def _rows_of_tags(row_tag, tag, nlocal):
 
 
 @njit(cache=True, error_model="numpy")
-def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, row_start, partner, values,
-                                 row_tag, history, touch):
-    """`restore_pair_history` from a `save_pair_history_by_atom` store: the row of atom i is the
-    saved row whose tag is tag[i] (`_rows_of_tags`), then the same first-match
-    lookup of tag[j] and the same overlap rule. Returns the number of saved rows whose tag was
-    already taken by an earlier row (0 unless the tags are not unique, when the tag-keyed store
-    would have merged those rows and the result is not that of `restore_pair_history`)."""
+def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, old_first, old_neighbors,
+                                 old_history, old_touch, old_tag, rev_start, rev_pair, rev_partner,
+                                 history, touch):
+    """`restore_pair_history` from a `save_pair_history_by_atom` store: the row of atom i is that
+    of the old atom with tag[i] (`_rows_of_tags`); tag[j] is looked up first among the row's
+    reverse entries (whose value is the negated old history), then among the touched entries
+    of the old atom's own list: the order of the tag-keyed row, so the same first match. Same
+    overlap rule. Returns the number of old atoms whose tag an earlier one already had (0
+    unless tags repeat, when the tag-keyed store would have merged their rows)."""
     size = history.shape[1]
-    row_of_atom, duplicates = _rows_of_tags(row_tag, tag, nlocal)
+    old_nlocal = len(old_first) - 1
+    row_of_atom, duplicates = _rows_of_tags(old_tag[:old_nlocal], tag, nlocal)
     for i in range(nlocal):
-        lo = 0
-        hi = 0
         r = row_of_atom[i]
-        if r >= 0:
-            lo = row_start[r]
-            hi = row_start[r + 1]
         for k in range(first[i], first[i + 1]):
             j = neighbors[k]
             found = -1
-            if hi > lo:
+            negate = False
+            if r >= 0:
                 dx = x[i, 0] - x[j, 0]
                 dy = x[i, 1] - x[j, 1]
                 dz = x[i, 2] - x[j, 2]
@@ -201,14 +200,24 @@ def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, row_s
                 radsum = radius[i] + radius[j]
                 if rsq < radsum * radsum:
                     tj = tag[j]
-                    for p in range(lo, hi):
-                        if partner[p] == tj:
-                            found = p
+                    for q in range(rev_start[r], rev_start[r + 1]):
+                        if rev_partner[q] == tj:
+                            found = rev_pair[q]
+                            negate = True
                             break
+                    if found < 0:
+                        for kk in range(old_first[r], old_first[r + 1]):
+                            if old_touch[kk] and old_tag[old_neighbors[kk]] == tj:
+                                found = kk
+                                break
             if found >= 0:
                 touch[k] = 1
-                for c in range(size):
-                    history[k, c] = values[found, c]
+                if negate:
+                    for c in range(size):
+                        history[k, c] = -old_history[found, c]
+                else:
+                    for c in range(size):
+                        history[k, c] = old_history[found, c]
             else:
                 touch[k] = 0
                 for c in range(size):
@@ -218,9 +227,9 @@ def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, row_s
 
 def restore_from_store(first, neighbors, x, radius, tag, nlocal, store, history, touch) -> None:
     """`restore_pair_history` from either layout: a tag-keyed store (3 arrays, from
-    `save_pair_history` or `empty_store`) or a by-atom store (4 arrays, from
+    `save_pair_history` or `empty_store`) or a by-atom store (8 arrays, from
     `save_pair_history_by_atom`). Both restore the same values."""
-    if len(store) == 4:
+    if len(store) != 3:
         restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, *store, history, touch)
     else:
         restore_pair_history(first, neighbors, x, radius, tag, nlocal, *store, history, touch)
