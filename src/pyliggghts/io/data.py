@@ -103,8 +103,9 @@ _ATOM_ROWS = {
 }
 _VELOCITY_ROWS = np.dtype([("tag", "<i8"), ("vel", "<f8", (6,))])
 _CHUNK = 4096  # lines per bulk parse: big enough to amortise the call, small enough to stay lean
-# Bytes that Python's str.splitlines() or str.strip() treat specially but a text-mode file
-# iterator does not: a file holding any of them (or any non-ASCII byte) is read the slow way.
+# Bytes that Python's str.splitlines() or str.strip() treat specially but a binary line
+# iterator does not: a file holding any of them, a lone '\r' (an old Mac line end) or any
+# non-ASCII byte is decoded whole and read the slow way.
 _UNPLAIN = (b"\x00", b"\x0b", b"\x0c", b"\x1c", b"\x1d", b"\x1e", b"\x1f")
 
 
@@ -116,26 +117,27 @@ def parse_data(text: str) -> DataFile:
 def read_data_file(path) -> DataFile:
     """Read a data file from disk without holding its text in memory.
 
-    Plain ASCII files (the normal case) are streamed line by line, with the Atoms and
+    Plain ASCII files (the normal case) are streamed as binary lines, with the Atoms and
     Velocities rows parsed by numpy in chunks; anything else is decoded whole and parsed like
     `parse_data`, so both give the same numbers, line numbers and errors. Raises `OSError`,
     `NotTextError` (binary, NUL bytes, empty) or `DataFileError`.
     """
     with open(path, "rb") as fh:
-        plain = _is_plain(fh)
-        if not plain:
+        if _is_plain(fh):
             fh.seek(0)
-            return parse_data(_decode(fh.read()))
-    # universal newlines split lines exactly where str.splitlines() does for such a file
-    with open(path, encoding="ascii", newline=None) as fh:
-        return _parse(fh)
+            return _parse(fh)  # '\n' and '\r\n' end lines here as in str.splitlines()
+        fh.seek(0)
+        return parse_data(_decode(fh.read()))
 
 
 def _is_plain(fh) -> bool:
-    """True for a non-blank, all-ASCII file free of the bytes in `_UNPLAIN`."""
+    """True for a non-blank, all-ASCII file free of the bytes in `_UNPLAIN` and of lone '\r'."""
     blank = True
     while chunk := fh.read(1 << 20):
-        if not chunk.isascii() or any(b in chunk for b in _UNPLAIN):  # memchr scans
+        if chunk.endswith(b"\r"):
+            chunk += fh.read(1)  # its '\n', if any
+        if (not chunk.isascii() or any(b in chunk for b in _UNPLAIN)  # memchr scans
+                or b"\r" in chunk and chunk.count(b"\r") != chunk.count(b"\r\n")):
             return False
         blank = blank and chunk.isspace()
     return not blank
@@ -153,18 +155,25 @@ def _decode(raw: bytes) -> str:
     return text
 
 
-def _blank(line: str) -> bool:
+def _text(line: str | bytes) -> str:
+    return line.decode("ascii") if isinstance(line, bytes) else line  # bytes only from plain files
+
+
+def _blank(line: str | bytes) -> bool:
+    line = _text(line)
     return not line or line.isspace() or ("#" in line and not _strip(line))
 
 
 def _parse(lines) -> DataFile:
-    """The data file whose lines (with or without their line ends) `lines` yields."""
+    """The data file whose lines (str or ASCII bytes, with or without their line ends)
+    `lines` yields."""
     lines = iter(lines)
     data = DataFile()
     lineno = 1 if next(lines, None) is not None else 0  # the first line is always skipped
     line = None
     for line in lines:
         lineno += 1
+        line = _text(line)
         body = _strip(line)
         if not body:
             line = None
@@ -190,7 +199,7 @@ def _parse(lines) -> DataFile:
     atoms_seen = False
     velocity_parts = []
     while line is not None:
-        name = _strip(line)
+        name = _strip(_text(line))
         if name:
             if name not in _SECTIONS:
                 raise DataFileError(f"unknown section '{name}' in data file", lineno)
@@ -236,8 +245,9 @@ def _chunks(lines, count: int):
         if not chunk:
             return
         # blank lines are rare: count them with C-level loops, line by line only with a '#'
-        blank = sum(map(str.isspace, chunk)) + chunk.count("")
-        if "#" in "".join(chunk):
+        empty = chunk[0][:0]  # '' or b''
+        blank = sum(map(type(empty).isspace, chunk)) + chunk.count(empty)
+        if ("#" if isinstance(empty, str) else b"#") in empty.join(chunk):
             blank = sum(map(_blank, chunk))
         rows = len(chunk) - blank
         yield chunk, rows
@@ -247,7 +257,7 @@ def _chunks(lines, count: int):
 def _bulk(chunk: list[str], rows: int, dtype: np.dtype) -> np.ndarray | None:
     """The chunk's rows parsed by numpy, or None where the line parser must decide."""
     try:
-        parsed = np.loadtxt(chunk, dtype=dtype, comments="#", ndmin=1)
+        parsed = np.loadtxt(chunk, dtype=dtype, comments="#", ndmin=1, encoding="latin1")
     except (ValueError, OverflowError, TypeError):
         return None
     return parsed if len(parsed) == rows else None
@@ -258,7 +268,7 @@ def _atom_rows(data: DataFile, k: int, chunk: list[str], rows: int, first: int) 
     if rows == 0:
         return
     head = next(line for line in chunk if not _blank(line))
-    dtype = _ATOM_ROWS.get(len(_strip(head).split()))
+    dtype = _ATOM_ROWS.get(len(_strip(_text(head)).split()))
     parsed = _bulk(chunk, rows, dtype) if dtype is not None else None
     if parsed is not None and ((parsed["type"] >= 1) & (parsed["type"] <= data.ntypes)).all():
         sl = slice(k, k + rows)
@@ -272,7 +282,7 @@ def _atom_rows(data: DataFile, k: int, chunk: list[str], rows: int, first: int) 
         return
     for line_no, line in enumerate(chunk, first):  # finds and reports the first bad line
         if not _blank(line):
-            _fill_atom(data, k, _strip(line).split(), line_no)
+            _fill_atom(data, k, _strip(_text(line)).split(), line_no)
             k += 1
 
 
@@ -288,7 +298,7 @@ def _velocity_rows(tags: np.ndarray, vel: np.ndarray, k: int, chunk: list[str], 
     for line_no, line in enumerate(chunk, first):
         if _blank(line):
             continue
-        words = _strip(line).split()
+        words = _strip(_text(line)).split()
         if len(words) != 7:
             raise DataFileError("a Velocities line needs 'id vx vy vz wx wy wz'", line_no)
         tag = int(words[0])
