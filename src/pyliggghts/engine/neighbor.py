@@ -129,50 +129,128 @@ def build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, sk
 
 
 @njit(cache=True, error_model="numpy")
-def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, skin, max_bins, capacity):
-    """The build into a fixed `capacity`; returns m = −1 if it does not fit (the caller retries:
-    a growable array inside the hot loop would cost numba reference counting per pair)."""
-    first = np.zeros(nlocal + 1, np.int64)
-    neighbors = np.empty(capacity, np.int64)
-    if ntotal == 0:
-        return first, neighbors, 0, 0
-    # grid over the occupied bins, padded by the stencil reach so no offset needs a bounds test
-    reach = np.zeros(3, np.int64)
+def stencil_rows(stencil, mx, my):
+    """Runs of consecutive stencil offsets that are consecutive linear bins (same dj, dk and
+    di + 1): inside a run the bins, and so their atoms, are one contiguous slice of the
+    bin-sorted atoms. Returns int64[n_rows, 2]: linear offset of the first and the last bin."""
+    rows = np.empty((stencil.shape[0], 2), np.int64)
+    n = 0
     for s in range(stencil.shape[0]):
-        for k in range(3):
-            reach[k] = max(reach[k], abs(stencil[s, k]))
-    bins = np.empty((ntotal, 3), np.int64)
+        off = (stencil[s, 2] * my + stencil[s, 1]) * mx + stencil[s, 0]
+        if (n > 0 and stencil[s, 0] == stencil[s - 1, 0] + 1 and stencil[s, 1] == stencil[s - 1, 1]
+                and stencil[s, 2] == stencil[s - 1, 2]):
+            rows[n - 1, 1] = off
+        else:
+            rows[n, 0] = off
+            rows[n, 1] = off
+            n += 1
+    return rows[:n]
+
+
+@njit(cache=True, error_model="numpy")
+def _bin_atoms(x, radius, ntotal, lo, hi, nbin, bininv, reach, max_bins):
+    """Atoms counting-sorted by neighbour bin over the occupied bins padded by `reach` (so no
+    stencil offset needs a bounds test): stable, so increasing index inside a bin, the order of
+    LIGGGHTS's head-pushed bin lists. int32 counters: nb ≤ max_bins and ntotal < 2³¹.
+
+    Returns (dims: int64[3] padded grid size, home: int32[ntotal] linear bin of each atom,
+    bin_start: int32[nb + 1], atom: int32[ntotal] indices in bin order, xs: float64[ntotal, 3]
+    and rs: float64[ntotal] positions and radii in that order, top: int32[nb] the largest
+    index in each bin or −1); dims[0] = −1 when the grid would exceed max_bins.
+    """
     bmin = np.zeros(3, np.int64)
     bmax = np.zeros(3, np.int64)
     for i in range(ntotal):
         for k in range(3):
             b = coord_to_bin(x[i, k], lo[k], hi[k], nbin[k], bininv[k])
-            bins[i, k] = b
             if i == 0 or b < bmin[k]:
                 bmin[k] = b
             if i == 0 or b > bmax[k]:
                 bmax[k] = b
+    dims = np.empty(3, np.int64)
     for k in range(3):
         bmin[k] -= reach[k]
-        bmax[k] += reach[k]
-    mx = bmax[0] - bmin[0] + 1
-    my = bmax[1] - bmin[1] + 1
-    mz = bmax[2] - bmin[2] + 1
-    nb = mx * my * mz
+        dims[k] = bmax[k] + reach[k] - bmin[k] + 1
+    nb = dims[0] * dims[1] * dims[2]
     if nb > max_bins:
-        return first, neighbors, 0, -1
-    offsets = np.empty(stencil.shape[0], np.int64)
-    for s in range(stencil.shape[0]):
-        offsets[s] = (stencil[s, 2] * my + stencil[s, 1]) * mx + stencil[s, 0]
-    head = np.full(nb, -1, np.int64)
-    nxt = np.empty(ntotal, np.int64)
-    home = np.empty(ntotal, np.int64)
-    # pushing at the head from the last index down links each bin in increasing index order
-    for i in range(ntotal - 1, -1, -1):
-        lin = ((bins[i, 2] - bmin[2]) * my + (bins[i, 1] - bmin[1])) * mx + (bins[i, 0] - bmin[0])
+        dims[0] = -1
+        return (dims, np.empty(0, np.int32), np.empty(0, np.int32), np.empty(0, np.int32),
+                np.empty((0, 3)), np.empty(0), np.empty(0, np.int32))
+    mx = dims[0]
+    my = dims[1]
+    home = np.empty(ntotal, np.int32)
+    bin_start = np.zeros(nb + 1, np.int32)
+    top = np.full(nb, -1, np.int32)
+    for i in range(ntotal):
+        bx = coord_to_bin(x[i, 0], lo[0], hi[0], nbin[0], bininv[0]) - bmin[0]
+        by = coord_to_bin(x[i, 1], lo[1], hi[1], nbin[1], bininv[1]) - bmin[1]
+        bz = coord_to_bin(x[i, 2], lo[2], hi[2], nbin[2], bininv[2]) - bmin[2]
+        lin = (bz * my + by) * mx + bx
         home[i] = lin
-        nxt[i] = head[lin]
-        head[lin] = i
+        bin_start[lin] += 1
+        top[lin] = i  # ascending i: the last write is the largest
+    for b in range(nb):  # inclusive prefix: bin_start[b] = end of bin b, bin_start[nb] = ntotal
+        bin_start[b + 1] += bin_start[b]
+    atom = np.empty(ntotal, np.int32)
+    xs = np.empty((ntotal, 3))
+    rs = np.empty(ntotal)
+    # filling each bin from its end with descending indices keeps them ascending inside the
+    # bin and leaves bin_start[b] at the bin's start
+    for i in range(ntotal - 1, -1, -1):
+        b = home[i]
+        p = bin_start[b] - 1
+        bin_start[b] = p
+        atom[p] = i
+        xs[p, 0] = x[i, 0]
+        xs[p, 1] = x[i, 1]
+        xs[p, 2] = x[i, 2]
+        rs[p] = radius[i]
+    return dims, home, bin_start, atom, xs, rs, top
+
+
+@njit(cache=True, error_model="numpy")
+def _row_top(top, width):
+    """In place: top[b] becomes the largest atom index in bins b .. b + width (−1 if none), so a
+    stencil row that starts at b and spans at most `width` further bins holds no partner j > i
+    if top[b] ≤ i. Ascending b reads only entries not yet overwritten."""
+    nb = len(top)
+    for b in range(nb):
+        t = top[b]
+        for d in range(1, width + 1):
+            if b + d < nb and top[b + d] > t:
+                t = top[b + d]
+        top[b] = t
+
+
+@njit(cache=True, error_model="numpy")
+def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, skin, max_bins, capacity):
+    """The build into a fixed `capacity`; returns m = −1 if it does not fit (the caller retries:
+    a growable array inside the hot loop would cost numba reference counting per pair).
+
+    Each stencil run of consecutive bins (`stencil_rows`) is scanned as one slice of the
+    bin-sorted atoms: the same candidates in the same order as bin by bin, from contiguous
+    memory; a run whose atoms all have indices ≤ i is skipped without being read."""
+    first = np.zeros(nlocal + 1, np.int64)
+    neighbors = np.empty(capacity, np.int64)
+    if ntotal == 0:
+        return first, neighbors, 0, 0
+    reach = np.zeros(3, np.int64)
+    for s in range(stencil.shape[0]):
+        for k in range(3):
+            reach[k] = max(reach[k], abs(stencil[s, k]))
+    dims, home, bin_start, atom, xs, rs, top = _bin_atoms(x, radius, ntotal, lo, hi, nbin, bininv,
+                                                          reach, max_bins)
+    if dims[0] < 0:
+        return first, neighbors, 0, -1
+    nb = dims[0] * dims[1] * dims[2]
+    rows = stencil_rows(stencil, dims[0], dims[1])
+    width = 0
+    for r in range(rows.shape[0]):
+        width = max(width, rows[r, 1] - rows[r, 0])
+    # the skip table costs nb·width; wide rows (a bin size far below the cutoff) go without it
+    use_top = width <= 8
+    if use_top:
+        _row_top(top, width)
     m = 0
     for i in range(nlocal):
         xi = x[i, 0]
@@ -180,21 +258,23 @@ def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, s
         zi = x[i, 2]
         ri = radius[i]
         base = home[i]
-        for s in range(offsets.shape[0]):
-            j = head[base + offsets[s]]
-            while j >= 0:
+        for r in range(rows.shape[0]):
+            b0 = base + rows[r, 0]
+            if use_top and top[b0] <= i:
+                continue
+            for p in range(bin_start[b0], bin_start[base + rows[r, 1] + 1]):
+                j = atom[p]
                 if j > i:
-                    dx = xi - x[j, 0]
-                    dy = yi - x[j, 1]
-                    dz = zi - x[j, 2]
+                    dx = xi - xs[p, 0]
+                    dy = yi - xs[p, 1]
+                    dz = zi - xs[p, 2]
                     rsq = dx * dx + dy * dy + dz * dz
-                    cut = (ri + radius[j]) + skin
+                    cut = (ri + rs[p]) + skin
                     if rsq <= cut * cut:
                         if m == capacity:
                             return first, neighbors, -1, nb
                         neighbors[m] = j
                         m += 1
-                j = nxt[j]
         first[i + 1] = m
     return first, neighbors, m, nb
 
