@@ -300,29 +300,35 @@ def test_empty_store_and_empty_lists():
 # ---- whole runs: the by-atom store wired into the rebuild as loop.py would wire it ------------
 
 def _run_wired(system, nsteps, monkeypatch, by_atom):
-    """Run `system`; with by_atom, the rebuilds inside `_reneighbor` save through the by-atom
-    store and every restore goes through `restore_from_store` (the end of the run keeps the
-    tag-keyed store), which is the wiring proposed for loop.py."""
+    """Run `system` with the in-run rebuilds saving through the by-atom store (by_atom) or
+    through the tag-keyed one; the end of a run always keeps the tag-keyed store, and every
+    restore goes through `restore_from_store`. Patches both names loop.py may use (before and
+    after the by-atom store is wired into it), so the test holds either way."""
     calls = {"by_atom": 0}
-    if by_atom:
-        tag_keyed = hm.save_pair_history
 
-        def save(first, neighbors, history, touch, tag, nlocal):
-            if sys._getframe(1).f_code.co_name != "_reneighbor":
-                return tag_keyed(first, neighbors, history, touch, tag, nlocal)
-            calls["by_atom"] += 1
-            return hm.save_pair_history_by_atom(first, neighbors, history, touch, tag, nlocal)
+    def by_atom_save(first, neighbors, history, touch, tag, nlocal):
+        calls["by_atom"] += 1
+        return hm.save_pair_history_by_atom(first, neighbors, history, touch, tag, nlocal)
 
-        def restore(first, neighbors, x, radius, tag, nlocal, *rest):
-            # loop.py passes *eng.store: whichever layout the last save produced
-            hm.restore_from_store(first, neighbors, x, radius, tag, nlocal, rest[:-2], *rest[-2:])
+    def save(first, neighbors, history, touch, tag, nlocal):  # loop.py before the wiring
+        if by_atom and sys._getframe(1).f_code.co_name == "_reneighbor":
+            return by_atom_save(first, neighbors, history, touch, tag, nlocal)
+        return hm.save_pair_history(first, neighbors, history, touch, tag, nlocal)
 
-        monkeypatch.setattr(loop, "save_pair_history", save)
-        monkeypatch.setattr(loop, "restore_pair_history", restore)
+    def restore(first, neighbors, x, radius, tag, nlocal, *rest):  # *eng.store, history, touch
+        hm.restore_from_store(first, neighbors, x, radius, tag, nlocal, rest[:-2], *rest[-2:])
+
+    monkeypatch.setattr(loop, "save_pair_history", save, raising=False)
+    monkeypatch.setattr(loop, "save_pair_history_by_atom", by_atom_save if by_atom else hm.save_pair_history,
+                        raising=False)
+    monkeypatch.setattr(loop, "restore_pair_history", restore, raising=False)
+    monkeypatch.setattr(loop, "restore_from_store", hm.restore_from_store, raising=False)
     stats = [loop.run(system, n) for n in nsteps]
     monkeypatch.undo()
     if by_atom:
         assert calls["by_atom"] >= sum(s.neighbor_builds for s in stats) > 0
+    else:
+        assert calls["by_atom"] == 0
     return stats
 
 
