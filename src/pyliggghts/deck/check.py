@@ -951,11 +951,30 @@ def _dump(ch: Checker, cmd: Command) -> None:
                                 f"{did_you_mean(word.text, sorted(DUMP_COLUMNS))}")
 
 
-THERMO_KEYWORDS = frozenset("""
-step elapsed elaplong dt time cpu tpcpu spcpu cpuremain part atoms temp press pe ke etotal enthalpy evdwl
-ecoul epair ebond eangle edihed eimp emol elong etail vol lx ly lz xlo xhi ylo yhi zlo zhi xy xz yz xlat
-ylat zlat pxx pyy pzz pxy pxz pyz fmax fnorm cella cellb cellc cellalpha cellbeta cellgamma
+# LAMMPS keywords LIGGGHTS 3.8 dropped (no temperature, pressure or potential-energy tally) [obs]
+_LAMMPS_ONLY_THERMO = frozenset("""
+temp press pe etotal enthalpy evdwl ecoul epair ebond eangle edihed eimp emol elong etail
+pxx pyy pzz pxy pxz pyz ecouple econserve
 """.split())
+
+
+def thermo_keyword_problem(text: str) -> tuple[str, str | None] | None:
+    """(message, hint) for a `thermo_style custom` keyword the run would refuse, else None.
+
+    3.8 accepts output.thermo.LIGGGHTS_KEYWORDS; pyliggghts computes the ones in its HEADERS
+    (the run and --check share this verdict).
+    """
+    from pyliggghts.output import thermo
+
+    if text in thermo.HEADERS:
+        return None
+    if text in thermo.LIGGGHTS_KEYWORDS:
+        return (f"thermo keyword '{text}' is valid in LIGGGHTS 3.8 but pyliggghts does not compute it",
+                "pyliggghts computes: " + " ".join(thermo.HEADERS))
+    message = f"Invalid keyword '{text}' in thermo_style custom command"
+    if text in _LAMMPS_ONLY_THERMO:  # a near name ('temp' ~ 'step') would mislead here
+        return message, "LIGGGHTS 3.8 has no temperature, pressure or potential-energy keywords; ke is the kinetic energy"
+    return message + did_you_mean(text, thermo.HEADERS), None
 
 
 def _thermo_style(ch: Checker, cmd: Command) -> None:
@@ -966,9 +985,9 @@ def _thermo_style(ch: Checker, cmd: Command) -> None:
         text = word.text
         m = re.fullmatch(r"([cfv])_([A-Za-z0-9_]+)(\[\d+\])?", text)
         if m is None:
-            if text not in THERMO_KEYWORDS:
-                ch.error(word.span, f"Invalid keyword '{text}' in thermo_style custom command"
-                                    f"{did_you_mean(text, sorted(THERMO_KEYWORDS))}")
+            problem = thermo_keyword_problem(text)
+            if problem is not None:
+                ch.error(word.span, *problem)
         elif m.group(1) == "c" and m.group(2) not in ch.computes:
             ch.error(word.span, f"Could not find thermo custom compute ID '{m.group(2)}'"
                                 f"{did_you_mean(m.group(2), ch.computes)}",

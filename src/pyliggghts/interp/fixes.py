@@ -162,11 +162,11 @@ class FixAdapt:
             return
         var = self.sim.variables.variables.get(self.variable)
         if var is None:
-            raise DeckError.at(None, f"Variable name '{self.variable}' for fix adapt does not exist")
+            raise DeckError.at(self.sim.current_span, f"Variable name '{self.variable}' for fix adapt does not exist")
         try:
             value = self.sim.variables.evaluate(self.variable, self.sim, per_atom=var.style == "atom")
-        except VariableError as exc:
-            raise DeckError.at(None, f"fix {self.id} adapt: {exc}") from None
+        except VariableError as exc:  # reported at the run line that evaluated it
+            raise DeckError.at(self.sim.current_span, f"fix {self.id} adapt: {exc}") from None
         state = system.state
         d = np.broadcast_to(np.asarray(value, dtype=np.float64), (state.n,)).tolist()
         radius, rmass = state.radius, state.rmass
@@ -295,12 +295,9 @@ def compute_scalar_or_vector(sim, comp, per_atom: bool):
         for i in np.nonzero(mask)[0]:
             total += (w[i, 0] * w[i, 0] + w[i, 1] * w[i, 1] + w[i, 2] * w[i, 2]) * r[i] * r[i] * m[i]
         return total * (0.5 * thermomod.MVV2E.get(sim.system.units, 1.0) * 0.4), True
-    if comp.style == "ke":
-        total = 0.0
-        v, m = state.v, state.rmass
-        for i in np.nonzero(mask)[0]:
-            total += m[i] * (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2])
-        return (0.5 * thermomod.MVV2E.get(sim.system.units, 1.0)) * total, True
+    if comp.style == "ke":  # the thermo ke sum over the group's atoms, local order (numba)
+        groupbit = 1 << sim.system.groups[comp.group]
+        return thermomod.group_ke(state.v, state.rmass, state.mask, groupbit, sim.system.units), True
     if comp.style == "property/atom":
         cols = []
         for name in comp.args:

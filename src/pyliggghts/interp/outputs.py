@@ -5,9 +5,11 @@ the values of thermo keywords and dump columns at the current step.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
+from pyliggghts.deck.check import thermo_keyword_problem
 from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.interp.variables import VariableError
@@ -22,8 +24,34 @@ from pyliggghts.interp.fixes import compute_scalar_or_vector, reference_value
 # ---- thermo -------------------------------------------------------------------------------
 
 
-def thermo_value(sim, name: str):
-    """A thermo keyword's value now (None if `name` is not a thermo keyword)."""
+# keywords 3.8 refuses in a formula outside a run: "This variable thermo keyword cannot be used
+# between runs" [obs: each one tried after `run 0`]
+RUN_ONLY = frozenset({"cpu", "tpcpu", "spcpu", "cpuremain", "cu", "elapsed", "elaplong"})
+
+
+# names 3.8's formulas read as atom vectors; in an equal-style formula they are an error [obs]
+# (`radius`, `diameter`, `xu`, `ix`, `angmomx`, ... are "Invalid thermo keyword" there instead)
+ATOM_VECTORS = frozenset("id mass type x y z vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz density r".split())
+
+
+@dataclass
+class ThermoKe:
+    """What a formula's `ke` reads between runs: LIGGGHTS's thermo keeps its ke compute and its
+    normalisation from the last thermo row, so a formula gets that row's value, stale or not.
+
+    owner: the thermo settings whose run initialised the compute (a new thermo_style drops it);
+    step: the step of the last evaluation; value: the compute's scalar, as the row divided it;
+    natoms: the row's divisor (0 = no division: norm off, or no atoms).
+    """
+
+    owner: object
+    step: int
+    value: float
+    natoms: int
+
+
+def keyword_value(sim, name: str):
+    """A thermo column's raw value now (ke undivided; None if `name` is not a column keyword)."""
     s = sim.system
     dom = s.domain
     state = s.state
@@ -39,14 +67,9 @@ def thermo_value(sim, name: str):
         if name == "cpu":
             return time.perf_counter() - sim.run_started if getattr(sim, "in_run", False) else 0.0
         return float(s.step - sim.run_bounds_steps[0]) if name == "elapsed" else float(s.step)
+    if name in ("tpcpu", "spcpu"):
+        return _per_cpu_second(sim, name)
     if name == "ke":
-        return thermomod.translational_ke(state.v, state.rmass, s.units)
-    if name == "temp":
-        return thermomod.temperature(state.v, state.rmass, s.units)
-    if name in ("pe", "press", "evdwl", "ecoul", "epair", "ebond", "eangle", "edihed", "eimp", "emol",
-                "elong", "etail", "enthalpy"):
-        return 0.0
-    if name == "etotal":
         return thermomod.translational_ke(state.v, state.rmass, s.units)
     if dom is None:
         return None
@@ -62,6 +85,75 @@ def thermo_value(sim, name: str):
     return None
 
 
+def _per_cpu_second(sim, name: str) -> float:
+    """tpcpu (simulated time) or spcpu (steps) per CPU second since the last evaluation; 0 on the
+    setup row and when either difference is not positive (LAMMPS's thermo)."""
+    if name == "tpcpu":
+        now = getattr(sim, "atime", 0.0) + (sim.system.step - getattr(sim, "atimestep", 0)) * sim.system.dt
+    else:
+        now = float(sim.system.step)
+    first = not getattr(sim, "in_run", False)
+    cpu = 0.0 if first else time.perf_counter() - sim.run_started
+    last = getattr(sim, "thermo_per_cpu", {})
+    value = 0.0
+    if not first and name in last:
+        d_now, d_cpu = now - last[name][0], cpu - last[name][1]
+        value = d_now / d_cpu if d_now > 0.0 and d_cpu > 0.0 else 0.0
+    sim.thermo_per_cpu = {**last, name: (now, cpu)}
+    return value
+
+
+def _during_run(sim) -> bool:
+    # the setup row clears in_run for its cpu cell; a thermo row is always part of a run
+    return bool(getattr(sim, "in_run", False) or getattr(sim, "in_thermo_row", False))
+
+
+def thermo_value(sim, name: str):
+    """A thermo keyword in a variable formula, as LIGGGHTS 3.8 evaluates it (None if `name` is
+    not a thermo keyword of 3.8; VariableError where 3.8 stops with an error).
+
+    `ke` is thermo's: divided by the atom count when the last thermo row was normalised, and
+    between runs the value of that row (it needs a run of a thermo_style that has `ke`).
+    """
+    if sim.system.domain is None:
+        raise VariableError("Variable evaluation before simulation box is defined")
+    if name in ATOM_VECTORS:
+        raise VariableError(f"Atom vector in equal-style variable formula ('{name}')")
+    if name not in thermomod.LIGGGHTS_KEYWORDS:
+        return None  # temp, pe, press, etotal, ...: "Invalid thermo keyword in variable formula"
+    if name in RUN_ONLY and not _during_run(sim):
+        raise VariableError(f"This variable thermo keyword cannot be used between runs ('{name}')")
+    if name == "ke":
+        return _formula_ke(sim)
+    value = keyword_value(sim, name) if name in thermomod.HEADERS else None
+    if value is None:
+        raise VariableError(f"Thermo keyword '{name}' in variable formula is valid in LIGGGHTS 3.8 but "
+                            "pyliggghts does not compute it")
+    return value
+
+
+def _formula_ke(sim) -> float:
+    style = sim.thermo_style
+    cache = getattr(sim, "thermo_ke", None)
+    if "ke" not in style.keywords or (not _during_run(sim) and (cache is None or cache.owner is not style)):
+        raise VariableError("Thermo keyword in variable requires thermo to use/init ke (a run whose "
+                            "thermo_style has the ke keyword)")
+    step = sim.system.step
+    if not _during_run(sim):
+        if cache.step != step:
+            raise VariableError("Compute used in variable thermo keyword between runs is not current "
+                                f"(thermo ke is of step {cache.step}, this is step {step})")
+        return cache.value
+    raw = keyword_value(sim, "ke")
+    if cache is not None and cache.owner is style:
+        natoms = cache.natoms  # the normalisation of the last row
+    else:
+        natoms = sim.system.state.n if style.normalise(sim.system.units) else 0
+    value = raw / natoms if natoms > 0 else raw
+    sim.thermo_ke = ThermoKe(style, step, value, natoms)
+    return value
+
+
 def _row_text(sim) -> str:
     t = sim.thermo_style
     values = thermo_row(sim)
@@ -72,10 +164,23 @@ def _row_text(sim) -> str:
 
 
 def thermo_row(sim) -> tuple:
-    values = []
-    norm = sim.thermo_style.normalise(sim.system.units)
+    sim.in_thermo_row = True
+    try:
+        return _thermo_row(sim)
+    finally:
+        sim.in_thermo_row = False
+
+
+def _thermo_row(sim) -> tuple:
+    style = sim.thermo_style
     natoms = sim.system.state.n
-    for key in sim.thermo_style.keywords:
+    norm = style.normalise(sim.system.units) and natoms > 0  # no atoms: LIGGGHTS turns norm off
+    ke = None
+    if "ke" in style.keywords:  # thermo invokes its ke compute before any column (v_ ones too)
+        ke = keyword_value(sim, "ke")
+        sim.thermo_ke = ThermoKe(style, sim.system.step, ke / natoms if norm else ke, natoms if norm else 0)
+    values = []
+    for key in style.keywords:
         extensive = key in thermomod.EXTENSIVE
         if key.startswith(("c_", "v_", "f_")):
             base, index = key, None
@@ -95,8 +200,8 @@ def thermo_row(sim) -> tuple:
                 value = reference_value(sim, base, index, False)
                 extensive = False
         else:
-            value = thermo_value(sim, key)
-        if norm and extensive and natoms > 0:
+            value = ke if key == "ke" else keyword_value(sim, key)
+        if norm and extensive:
             value = value / natoms
         values.append(value)
     return tuple(values)
@@ -109,10 +214,12 @@ def _thermo_key_ok(sim, w: Word) -> str:
         if var is not None and var.style == "atom":
             raise DeckError.at(w.span, f"Thermo custom variable is not equal-style variable ('{key[2:]}' is atom-style)")
         return key
-    if key.startswith(("c_", "f_")) or key in thermomod.HEADERS:
+    if key.startswith(("c_", "f_")):
         return key
-    raise DeckError.at(w.span, f"Invalid keyword '{key}' in thermo_style custom command"
-                               f"{did_you_mean(key, thermomod.HEADERS)}")
+    problem = thermo_keyword_problem(key)
+    if problem is None:
+        return key
+    raise DeckError.at(w.span, *problem)
 
 
 @handler("thermo")
