@@ -183,3 +183,19 @@ def test_live_liggghts_stops_with_the_same_errors(tmp_path):
         assert last.endswith(f" (./src/{where})"), (tail, last)
         if last.startswith("ERROR: "):
             assert last == f"ERROR: {expected} (./src/{where})", tail
+
+
+def test_formulas_on_steps_without_a_thermo_row_and_a_compute_between_runs(tmp_path):
+    """in.ke_steps: v_a = ke (thermo's, divided: lj) and v_c = c_kall (never divided) dumped at
+    every step while thermo prints every 5; after the run c_kh is the compute's stored value."""
+    work = tmp_path / "work"
+    shutil.copytree(DATA, work)
+    run_file(str(work / "in.ke_steps"), log_file=str(work / "log.p"), screen=io.StringIO(), cwd=str(work))
+    log = (work / "log.p").read_text()
+    golden = (DATA / "golden.ke_steps").read_text().splitlines()
+    assert [l for l in log.splitlines() if re.match(r"^( +\d+ +\d+ |[AB] )", l)] == golden
+    assert golden[-1] == "B 0.22864746307356076382 0.0024355315131828836686"  # after velocity all set 0 0 0
+    frames = (work / "dump.ke_steps").read_text().split("ITEM: TIMESTEP\n")[1:]
+    ours = [f"{f.split()[0]} {' '.join(f.rstrip().splitlines()[-1].split()[1:])}" for f in frames]
+    assert ours == (DATA / "golden.ke_steps.dump").read_text().splitlines()
+    assert len(ours) == 8

@@ -285,8 +285,37 @@ def do_uncompute(sim, cmd):
     del sim.computes[cid]
 
 
+def during_run(sim) -> bool:
+    """True inside a run (LIGGGHTS's whichflag), thermo rows included: the setup row clears
+    in_run for its cpu cell, but a thermo row is always part of a run."""
+    return bool(getattr(sim, "in_run", False) or getattr(sim, "in_thermo_row", False))
+
+
 def compute_scalar_or_vector(sim, comp, per_atom: bool):
-    """(value, extensive): a float, a 1-d vector, or per-atom array[n] / array[n, k]."""
+    """(value, extensive): a float, a 1-d vector, or per-atom array[n] / array[n, k].
+
+    A global value computed in a run is kept with its step: between runs LIGGGHTS reads the
+    compute's stored result, so after `velocity set` a formula still sees the last run's value
+    [obs]. Not current (another step, never invoked), 3.8 stops with "Compute used in variable
+    between runs is not current" unless `compute_modify ID update_on_run_end yes`; that flag is
+    not kept by the compute_modify handler, so such a value is computed now instead.
+    """
+    step = sim.system.step
+    if not during_run(sim):
+        kept = getattr(sim, "compute_invoked", {}).get(comp.id)
+        if kept is not None and kept[0] is comp and kept[1] == step:
+            return kept[2], kept[3]
+        return _compute_now(sim, comp, per_atom)
+    value, extensive = _compute_now(sim, comp, per_atom)
+    if comp.style != "property/atom":  # per-atom arrays are not kept (atoms may come and go)
+        invoked = getattr(sim, "compute_invoked", None)
+        if invoked is None:
+            invoked = sim.compute_invoked = {}
+        invoked[comp.id] = (comp, step, value, extensive)
+    return value, extensive
+
+
+def _compute_now(sim, comp, per_atom: bool):
     state = sim.system.state
     mask = sim.system.group_mask(comp.group)
     if comp.style == "erotate/sphere":

@@ -18,7 +18,7 @@ from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.interp.words import _choice, _group, _int, _need, _word, _yes_no, handler
-from pyliggghts.interp.fixes import compute_scalar_or_vector, reference_value
+from pyliggghts.interp.fixes import compute_scalar_or_vector, during_run, reference_value
 
 
 # ---- thermo -------------------------------------------------------------------------------
@@ -103,11 +103,6 @@ def _per_cpu_second(sim, name: str) -> float:
     return value
 
 
-def _during_run(sim) -> bool:
-    # the setup row clears in_run for its cpu cell; a thermo row is always part of a run
-    return bool(getattr(sim, "in_run", False) or getattr(sim, "in_thermo_row", False))
-
-
 def thermo_value(sim, name: str):
     """A thermo keyword in a variable formula, as LIGGGHTS 3.8 evaluates it (None if `name` is
     not a thermo keyword of 3.8; VariableError where 3.8 stops with an error).
@@ -121,7 +116,7 @@ def thermo_value(sim, name: str):
         raise VariableError(f"Atom vector in equal-style variable formula ('{name}')")
     if name not in thermomod.LIGGGHTS_KEYWORDS:
         return None  # temp, pe, press, etotal, ...: "Invalid thermo keyword in variable formula"
-    if name in RUN_ONLY and not _during_run(sim):
+    if name in RUN_ONLY and not during_run(sim):
         raise VariableError(f"This variable thermo keyword cannot be used between runs ('{name}')")
     if name == "ke":
         return _formula_ke(sim)
@@ -135,11 +130,11 @@ def thermo_value(sim, name: str):
 def _formula_ke(sim) -> float:
     style = sim.thermo_style
     cache = getattr(sim, "thermo_ke", None)
-    if "ke" not in style.keywords or (not _during_run(sim) and (cache is None or cache.owner is not style)):
+    if "ke" not in style.keywords or (not during_run(sim) and (cache is None or cache.owner is not style)):
         raise VariableError("Thermo keyword in variable requires thermo to use/init ke (a run whose "
                             "thermo_style has the ke keyword)")
     step = sim.system.step
-    if not _during_run(sim):
+    if not during_run(sim):
         if cache.step != step:
             raise VariableError("Compute used in variable thermo keyword between runs is not current "
                                 f"(thermo ke is of step {cache.step}, this is step {step})")
