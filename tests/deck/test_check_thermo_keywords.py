@@ -56,3 +56,18 @@ def test_run_refuses_at_the_same_place_with_the_same_words(tmp_path, key):
     assert len(checked) == 1
     assert (ran.message, ran.hint, ran.span.line, ran.span.column) == (
         checked[0].message, checked[0].hint, checked[0].span.line, checked[0].span.column)
+
+
+def test_formula_with_a_keyword_liggghts_dropped_warns_at_the_name():
+    text = deck({21: 'variable t equal "2*temp + count(temp) + sqrt(pe) + v_press + c_etotal + ke"'})
+    report = analyse("in.bad", text=text)
+    assert [(d.severity, d.span.column, d.span.end_column, d.message) for d in report.diagnostics] == [
+        ("warning", 21, 25, "variable 't' uses 'temp', which LIGGGHTS 3.8 does not have: evaluating it stops "
+                            "with 'Invalid thermo keyword in variable formula'"),
+        ("warning", 47, 49, "variable 't' uses 'pe', which LIGGGHTS 3.8 does not have: evaluating it stops "
+                            "with 'Invalid thermo keyword in variable formula'")]
+    assert report.ok  # a warning: the deck may never evaluate it
+    assert errors(deck({21: "variable t atom x+etotal"})) == [
+        "in.bad:21:19: warning: variable 't' uses 'etotal', which LIGGGHTS 3.8 does not have: evaluating it "
+        "stops with 'Invalid thermo keyword in variable formula'"]
+    assert errors(deck({21: "variable t equal ke*atoms+step"})) == []

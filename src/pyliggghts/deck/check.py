@@ -387,6 +387,8 @@ class Checker:
             self.variables[name] = _Variable("string", " ".join(rest))
         elif style == "equal":
             self.variables[name] = _Variable("equal", " ".join(rest))
+        if style in ("equal", "atom"):
+            self._lammps_thermo_in_formula(name, cmd.args[2:])
         elif style == "getenv":
             self.variables[name] = _Variable("string", os.environ.get(rest[0], "") if rest else "")
         elif style in ("file", "atomfile", "atom", "python", "format"):
@@ -395,6 +397,35 @@ class Checker:
             styles = ("delete", "index", "loop", "world", "universe", "uloop", "string", "getenv", "file",
                       "atomfile", "equal", "atom")
             self.error(cmd.args[1].span, f"unknown variable style '{style}'{did_you_mean(style, styles)}")
+
+    def _lammps_thermo_in_formula(self, name: str, words) -> None:
+        """A formula naming temp, pe, press, ... stops the run where it is evaluated ("Invalid
+        thermo keyword in variable formula" [obs]); only a warning here, it may never be."""
+        for word in words:
+            depth_args = []  # per open paren: True when a group/compute function opened it (IDs inside)
+            pending = False
+            for m in _TOKEN.finditer(word.text):
+                token, op = m.group(2), m.group(3)
+                if op == "(":
+                    depth_args.append(pending)
+                pending = False
+                if op == ")" and depth_args:
+                    depth_args.pop()
+                if token is None:
+                    continue
+                if word.text[m.end():].lstrip().startswith("("):
+                    pending = token not in _FUNCTIONS
+                    continue
+                if token in _LAMMPS_ONLY_THERMO and not any(depth_args):
+                    span = word.span
+                    if span is not None and "\n" not in word.text:  # point at the name itself
+                        column = span.column + int(word.quoted) + m.start(2)
+                        span = SourceSpan(span.file, span.line, column, span.line, column + len(token), span.text)
+                    self.add(Diagnostic(span, f"variable '{name}' uses '{token}', which LIGGGHTS 3.8 does not "
+                                                   "have: evaluating it stops with 'Invalid thermo keyword in "
+                                                   "variable formula'", "warning",
+                                        "LIGGGHTS 3.8 has no temperature, pressure or potential-energy keywords; "
+                                        "ke is the kinetic energy"))
 
     # ---- walking ----------------------------------------------------------------------
     def walk_file(self, path: str, text: str | None = None) -> None:
