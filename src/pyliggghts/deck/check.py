@@ -387,8 +387,6 @@ class Checker:
             self.variables[name] = _Variable("string", " ".join(rest))
         elif style == "equal":
             self.variables[name] = _Variable("equal", " ".join(rest))
-        if style in ("equal", "atom"):
-            self._lammps_thermo_in_formula(name, cmd.args[2:])
         elif style == "getenv":
             self.variables[name] = _Variable("string", os.environ.get(rest[0], "") if rest else "")
         elif style in ("file", "atomfile", "atom", "python", "format"):
@@ -397,6 +395,8 @@ class Checker:
             styles = ("delete", "index", "loop", "world", "universe", "uloop", "string", "getenv", "file",
                       "atomfile", "equal", "atom")
             self.error(cmd.args[1].span, f"unknown variable style '{style}'{did_you_mean(style, styles)}")
+        if style in ("equal", "atom"):
+            self._lammps_thermo_in_formula(name, cmd.args[2:])
 
     def _lammps_thermo_in_formula(self, name: str, words) -> None:
         """A formula naming temp, pe, press, ... stops the run where it is evaluated ("Invalid
