@@ -69,7 +69,7 @@ class SimulationAPI:
     @classmethod
     def from_deck(cls, path, *, variables: dict | None = None, until_run: bool = False,
                   log_file: str | None = "log.liggghts", screen=None, echo: str = "log",
-                  cwd: str | None = None):
+                  cwd: str | None = None, threads: int | None = None):
         """Read and execute the deck at `path` (relative names in it resolve against `cwd`,
         default the current directory, as `liggghts -in path`). With `until_run=True` it stops
         before the deck's first `run`; `sim.resume()` executes the rest of the deck.
@@ -77,11 +77,12 @@ class SimulationAPI:
         The simulation stays open (log and dumps keep being written by later commands):
         call `sim.close()` or use `with Simulation.from_deck(...) as sim:`. Bad input raises
         DeckError (after closing the outputs). `screen=None` keeps the terminal quiet;
-        pass `sys.stdout` to see what `pyliggghts` prints."""
+        pass `sys.stdout` to see what `pyliggghts` prints. `threads`: engine threads (default
+        $PYLIGGGHTS_THREADS, else 1; results are bit-identical for any count)."""
         import os
 
         path = os.fspath(path)
-        sim = cls(variables=variables, log_file=log_file, screen=screen, echo=echo, cwd=cwd)
+        sim = cls(variables=variables, log_file=log_file, screen=screen, echo=echo, cwd=cwd, threads=threads)
         full = path if os.path.isabs(path) or cwd is None else os.path.join(cwd, path)
         sim.push_file(full)
         sim._drive(stop_before="run" if until_run else None)

@@ -36,7 +36,8 @@ options:
   -echo, -e none|screen|log|both
                         echo input lines (default log)
   -threads N            engine threads (default $PYLIGGGHTS_THREADS, else 1); every
-                        thread count gives the same results, bit for bit
+                        thread count gives the same results, bit for bit; decks under
+                        8000 atoms run serially
   -nocite, -nc          accepted and ignored
   -nonbuf               accepted and ignored
   --check, -sr, -skiprun

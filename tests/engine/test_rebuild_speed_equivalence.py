@@ -300,35 +300,19 @@ def test_empty_store_and_empty_lists():
 # ---- whole runs: the by-atom store wired into the rebuild as loop.py would wire it ------------
 
 def _run_wired(system, nsteps, monkeypatch, by_atom):
-    """Run `system` with the in-run rebuilds saving through the by-atom store (by_atom) or
-    through the tag-keyed one; the end of a run always keeps the tag-keyed store, and every
-    restore goes through `restore_from_store`. Patches both names loop.py may use (before and
-    after the by-atom store is wired into it), so the test holds either way."""
-    calls = {"by_atom": 0}
+    """Run `system` with loop.py's wiring (the by-atom store at every rebuild and setup), or,
+    without by_atom, with the tag-keyed store put back in its place."""
+    calls = {"saves": 0}
+    chosen = hm.save_pair_history_by_atom if by_atom else hm.save_pair_history
 
-    def by_atom_save(first, neighbors, history, touch, tag, nlocal):
-        calls["by_atom"] += 1
-        return hm.save_pair_history_by_atom(first, neighbors, history, touch, tag, nlocal)
+    def save(first, neighbors, history, touch, tag, nlocal):
+        calls["saves"] += 1
+        return chosen(first, neighbors, history, touch, tag, nlocal)
 
-    def save(first, neighbors, history, touch, tag, nlocal):  # loop.py before the wiring
-        if by_atom and sys._getframe(1).f_code.co_name == "_reneighbor":
-            return by_atom_save(first, neighbors, history, touch, tag, nlocal)
-        return hm.save_pair_history(first, neighbors, history, touch, tag, nlocal)
-
-    def restore(first, neighbors, x, radius, tag, nlocal, *rest):  # *eng.store, history, touch
-        hm.restore_from_store(first, neighbors, x, radius, tag, nlocal, rest[:-2], *rest[-2:])
-
-    monkeypatch.setattr(loop, "save_pair_history", save, raising=False)
-    monkeypatch.setattr(loop, "save_pair_history_by_atom", by_atom_save if by_atom else hm.save_pair_history,
-                        raising=False)
-    monkeypatch.setattr(loop, "restore_pair_history", restore, raising=False)
-    monkeypatch.setattr(loop, "restore_from_store", hm.restore_from_store, raising=False)
+    monkeypatch.setattr(loop, "save_pair_history_by_atom", save)
     stats = [loop.run(system, n) for n in nsteps]
     monkeypatch.undo()
-    if by_atom:
-        assert calls["by_atom"] >= sum(s.neighbor_builds for s in stats) > 0
-    else:
-        assert calls["by_atom"] == 0
+    assert calls["saves"] >= sum(s.neighbor_builds for s in stats) > 0
     return stats
 
 
@@ -352,7 +336,7 @@ def test_runs_with_the_by_atom_store_equal_the_runs_with_the_tag_store(monkeypat
     ea, eb = a.engine["loop"], b.engine["loop"]
     assert same(ea.history, eb.history) and same(ea.touch, eb.touch)
     assert ea.touch.sum() > 0 and np.abs(ea.history).sum() > 0
-    assert len(eb.store) == 3 and all(same(p, q) for p, q in zip(ea.store, eb.store))
+    assert same(ea.list_tags, eb.list_tags) and same(ea.neighbors, eb.neighbors)
 
 
 @pytest.mark.parametrize("scale", [1, 10**6])  # table lookup, sorted lookup

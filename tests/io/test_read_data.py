@@ -176,7 +176,25 @@ def test_not_text(raw, reason, tmp_path):
     assert info.value.reason == reason and (reason != "undecodable" or info.value.offset == 2)
 
 
-def test_bulk_append_fills_exact_capacity_with_the_per_atom_values(tmp_path):
+@pytest.fixture(scope="module")
+def big_data_file(tmp_path_factory):
+    """A 10 000-sphere data file with Velocities, like bench/data/bed_10000.data (which is
+    git-ignored, so a clean clone does not have it)."""
+    rng = np.random.default_rng(3)
+    n = 10000
+    x = rng.uniform(-0.02, 0.02, (n, 3))
+    v = rng.normal(0.0, 0.01, (n, 6))
+    lines = ["bench-like bed", "", f"{n} atoms", "1 atom types", "", "-0.03 0.03 xlo xhi",
+             "-0.03 0.03 ylo yhi", "-0.03 0.03 zlo zhi", "", "Atoms", ""]
+    lines += [f"{i + 1} 1 0.002 2500 {x[i, 0]:.17g} {x[i, 1]:.17g} {x[i, 2]:.17g}" for i in range(n)]
+    lines += ["", "Velocities", ""]
+    lines += [" ".join([str(i + 1)] + [f"{c:.17g}" for c in v[i]]) for i in range(n)]
+    path = tmp_path_factory.mktemp("big") / "bed_10000.data"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_bulk_append_fills_exact_capacity_with_the_per_atom_values(tmp_path, big_data_file):
     data = parse_data(GOOD)
     state = ParticleState()
     assert append_atoms(state, Domain(data.lo.copy(), data.hi.copy()), data) == 3
@@ -187,7 +205,7 @@ def test_bulk_append_fills_exact_capacity_with_the_per_atom_values(tmp_path):
     assert state.rmass[2] == 7.0  # a point particle's mass is its "density"
     assert state.v[0].tolist() == [-1e-3, 0.0, 0.0] and state.omega[2].tolist() == [4.0, 5.0, 6.0]
     assert state.type.tolist() == [0, 1, 0] and state.mask.tolist() == [1, 1, 1]
-    big = read_data_file(ROOT / "bench/data/bed_10000.data")
+    big = read_data_file(big_data_file)
     state = ParticleState()
     append_atoms(state, Domain(big.lo.copy(), big.hi.copy()), big)
     assert len(state.arrays["x"]) == state.n == 10000
@@ -244,8 +262,8 @@ def test_unwrappable_coordinate_is_an_error_not_a_hang():
         append_atoms(ParticleState(), Domain(data.lo, data.hi, (("p", "p"),) * 3), data)
 
 
-def test_peak_memory_stays_near_the_final_arrays():
-    path = ROOT / "bench/data/bed_10000.data"
+def test_peak_memory_stays_near_the_final_arrays(big_data_file):
+    path = big_data_file
     read_data_file(path)  # warm imports
     tracemalloc.start()
     try:

@@ -43,7 +43,7 @@ import numpy as np
 
 from pyliggghts.engine import fixes as fx
 from pyliggghts.engine import threaded
-from pyliggghts.engine.history import empty_store, restore_pair_history, save_pair_history
+from pyliggghts.engine.history import empty_store, restore_from_store, save_pair_history_by_atom
 from pyliggghts.engine.integrate import inertia_factor, nve_sphere_final, nve_sphere_initial
 from pyliggghts.engine.neighbor import (build_half_list, make_stencil, max_displacement_exceeds,
                                         neighbor_bin_grid, neighbor_cutoff, radius_aware_exceeds)
@@ -425,8 +425,8 @@ def _setup(system: System, eng: _Engine, plan: _FixPlan, stats: RunStats) -> Non
     hsize = eng.pair_kernel.history_size if eng.pair_kernel is not None else 0
     # 1. save the histories of the previous run (tag-keyed, so changes between runs are harmless)
     if eng.list_tags is not None and eng.first is not None:
-        eng.store = save_pair_history(eng.first, eng.neighbors, eng.history, eng.touch, eng.list_tags,
-                                      eng.list_nlocal)
+        eng.store = save_pair_history_by_atom(eng.first, eng.neighbors, eng.history, eng.touch,
+                                              eng.list_tags, eng.list_nlocal)
     eng.list_tags = None
     if eng.store is None or eng.store[2].shape[1] != hsize:
         eng.store = empty_store(hsize)
@@ -502,9 +502,10 @@ def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, i
     if eng.first is not None:
         a = st.arrays
         ntotal = st.n + eng.nghost
-        eng.store = save_pair_history(eng.first, eng.neighbors, eng.history, eng.touch,
-                                      a["tag"][:ntotal], st.n)
-    # the store holds what the new list needs: free the old list before the new one exists
+        # the by-atom store indexes the old list in place (no copy of the histories); nothing
+        # may write into the old list until the new one is restored from it
+        eng.store = save_pair_history_by_atom(eng.first, eng.neighbors, eng.history, eng.touch,
+                                              a["tag"][:ntotal], st.n)
     eng.first = eng.neighbors = eng.history = eng.touch = eng.chunk_plan = None
     t1 = time.perf_counter()
     stats.timings["neigh"] += t1 - t0
@@ -574,11 +575,14 @@ def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, i
         far = np.argmax(np.abs(st.x - 0.5 * (lo + hi)).max(axis=1)) if n else 0
         raise RunError(system.step, "too many neighbour bins: a particle is far outside the box",
                        [st.tag[far]] if n else [])
+    if eng.store is None:  # the previous build failed part-way
+        eng.store = empty_store(eng.pair_kernel.history_size if eng.pair_kernel is not None else 0)
     hsize = eng.store[2].shape[1]
     history = np.zeros((len(neighbors), hsize))
     touch = np.zeros(len(neighbors), np.uint8)
-    restore_pair_history(first, neighbors, x_all, a["radius"][:ntotal], a["tag"][:ntotal], n,
-                         *eng.store, history, touch)
+    restore_from_store(first, neighbors, x_all, a["radius"][:ntotal], a["tag"][:ntotal], n,
+                       eng.store, history, touch)
+    eng.store = None  # releases the old list
     eng.first, eng.neighbors, eng.history, eng.touch = first, neighbors, history, touch
     # threads only pay off with enough atoms: every parallel loop costs a start-up, and on a
     # busy machine a descheduled thread stalls each one (milliseconds a step on small decks)
