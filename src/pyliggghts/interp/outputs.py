@@ -34,7 +34,7 @@ RUN_ONLY = frozenset({"cpu", "tpcpu", "spcpu", "cpuremain", "cu", "elapsed", "el
 ATOM_VECTORS = frozenset("id mass type x y z vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz density r".split())
 
 
-@dataclass
+@dataclass(frozen=True)
 class ThermoKe:
     """What a formula's `ke` reads between runs: LIGGGHTS's thermo keeps its ke compute and its
     normalisation from the last thermo row, so a formula gets that row's value, stale or not.
