@@ -199,3 +199,15 @@ def test_formulas_on_steps_without_a_thermo_row_and_a_compute_between_runs(tmp_p
     ours = [f"{f.split()[0]} {' '.join(f.rstrip().splitlines()[-1].split()[1:])}" for f in frames]
     assert ours == (DATA / "golden.ke_steps.dump").read_text().splitlines()
     assert len(ours) == 8
+
+
+@pytest.mark.parametrize("units, normval", [("si", "yes"), ("si", "no"), ("lj", "yes"), ("lj", "no")])
+def test_compute_erotate_sphere_is_liggghts_sum(tmp_path, units, normval):
+    """in.erot: random spins; c_er/c_erh columns divided with norm yes, the formulas never."""
+    work = tmp_path / "work"
+    shutil.copytree(DATA, work)
+    run_file(str(work / "in.erot"), variables={"units": [units], "normval": [normval]}, log_file=str(work / "log.p"),
+             screen=io.StringIO(), cwd=str(work))
+    lines = [l for l in (work / "log.p").read_text().splitlines() if re.match(r"^( +\d+ +\d+ |E )", l)]
+    assert lines == (DATA / f"golden.erot.{units}.{normval}").read_text().splitlines()
+    assert lines[-1] == "E 0.00041030570645950978402 0.00029386638676926098157"

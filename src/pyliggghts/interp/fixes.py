@@ -5,6 +5,7 @@ built at each run from the `fix property/global` commands.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.engine import system as sysmod
@@ -285,6 +286,21 @@ def do_uncompute(sim, cmd):
     del sim.computes[cid]
 
 
+@njit(cache=True, error_model="numpy")
+def spin_sum_masked(omega, radius, rmass, mask, groupbit):
+    """Σ ((ω_x² + ω_y²) + ω_z²)·r·r·m over the atoms with `mask & groupbit`, storage order.
+
+    compute erotate/sphere = this sum · (0.5·mvv2e·0.4) (solid-sphere inertia 2/5·m·r²); one
+    left-to-right accumulator and that grouping, which gave LIGGGHTS 3.8's bits [obs].
+    """
+    total = 0.0
+    for i in range(rmass.shape[0]):
+        if mask[i] & groupbit:
+            w = omega[i, 0] * omega[i, 0] + omega[i, 1] * omega[i, 1] + omega[i, 2] * omega[i, 2]
+            total += w * radius[i] * radius[i] * rmass[i]
+    return total
+
+
 def during_run(sim) -> bool:
     """True inside a run (LIGGGHTS's whichflag), thermo rows included: the setup row clears
     in_run for its cpu cell, but a thermo row is always part of a run."""
@@ -319,10 +335,11 @@ def _compute_now(sim, comp, per_atom: bool):
     state = sim.system.state
     mask = sim.system.group_mask(comp.group)
     if comp.style == "erotate/sphere":
-        total = 0.0
-        w, r, m = state.omega, state.radius, state.rmass
-        for i in np.nonzero(mask)[0]:
-            total += (w[i, 0] * w[i, 0] + w[i, 1] * w[i, 1] + w[i, 2] * w[i, 2]) * r[i] * r[i] * m[i]
+        groupbit = np.int32(1 << sim.system.groups[comp.group])
+        total = spin_sum_masked(np.ascontiguousarray(state.omega, dtype=np.float64),
+                                np.ascontiguousarray(state.radius, dtype=np.float64),
+                                np.ascontiguousarray(state.rmass, dtype=np.float64),
+                                np.ascontiguousarray(state.mask, dtype=np.int32), groupbit)
         return total * (0.5 * thermomod.MVV2E.get(sim.system.units, 1.0) * 0.4), True
     if comp.style == "ke":  # the thermo ke sum over the group's atoms, local order (numba)
         groupbit = 1 << sim.system.groups[comp.group]
