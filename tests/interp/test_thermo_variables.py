@@ -211,3 +211,33 @@ def test_compute_erotate_sphere_is_liggghts_sum(tmp_path, units, normval):
     lines = [l for l in (work / "log.p").read_text().splitlines() if re.match(r"^( +\d+ +\d+ |E )", l)]
     assert lines == (DATA / f"golden.erot.{units}.{normval}").read_text().splitlines()
     assert lines[-1] == "E 0.00041030570645950978402 0.00029386638676926098157"
+
+
+def test_reduce_sum_kernel_is_the_left_to_right_loop():
+    from pyliggghts.interp.fixes import ordered_sum
+
+    x = np.random.default_rng(3).normal(size=20_000) * np.logspace(-8, 8, 20_000)
+    plain = 0.0
+    for v in x.tolist():
+        plain += v
+    assert ordered_sum(x) == plain
+    assert ordered_sum(x) != float(np.sum(x))  # pairwise summation rounds differently
+    assert ordered_sum(np.zeros(0)) == 0.0
+
+
+def test_compute_reduce_has_the_modes_of_3_8(tmp_path):
+    # sumsq/avesq: "ERROR: Illegal compute reduce command (./src/compute_reduce.cpp:100)" [obs]
+    for mode in ("sumsq", "avesq"):
+        with pytest.raises(DeckError) as info:
+            run_deck(tmp_path, HEAD + f"compute r all reduce {mode} vx\n")
+        diag = info.value.diagnostics[0]
+        assert diag.message.startswith("Illegal compute reduce command: LIGGGHTS 3.8 has no")
+        assert (diag.span.line, diag.span.column) == (HEAD.count("\n") + 1, 22)
+
+
+def test_compute_reduce_columns_equal_liggghts(tmp_path):
+    work = tmp_path / "work"
+    shutil.copytree(DATA, work)
+    run_file(str(work / "in.reduce"), log_file=str(work / "log.p"), screen=io.StringIO(), cwd=str(work))
+    lines = [l for l in (work / "log.p").read_text().splitlines() if re.match(r"^ +\d+ ", l)]
+    assert lines == (DATA / "golden.reduce").read_text().splitlines()

@@ -271,7 +271,10 @@ def do_compute(sim, cmd):
     if style == "reduce":
         if len(args) < 2:
             raise DeckError.at(cmd.span, "compute reduce needs a mode and at least one input")
-        _choice(cmd.args[3], ("sum", "min", "max", "ave", "sumsq", "avesq"), "reduce mode")
+        if cmd.args[3].text in ("sumsq", "avesq"):  # later LAMMPS modes: "Illegal compute reduce command" [obs]
+            raise DeckError.at(cmd.args[3].span, f"Illegal compute reduce command: LIGGGHTS 3.8 has no "
+                                                 f"'{cmd.args[3].text}' mode (sum, min, max or ave)")
+        _choice(cmd.args[3], ("sum", "min", "max", "ave"), "reduce mode")
         for w in cmd.args[4:]:
             if not w.text.startswith(("c_", "f_", "v_")):
                 _choice(w, REDUCE_INPUTS, "compute reduce input")
@@ -298,6 +301,15 @@ def spin_sum_masked(omega, radius, rmass, mask, groupbit):
         if mask[i] & groupbit:
             w = omega[i, 0] * omega[i, 0] + omega[i, 1] * omega[i, 1] + omega[i, 2] * omega[i, 2]
             total += w * radius[i] * radius[i] * rmass[i]
+    return total
+
+
+@njit(cache=True, error_model="numpy")
+def ordered_sum(values):
+    """Σ x_i left to right: compute reduce sum (and ave's numerator) over the group's atoms."""
+    total = 0.0
+    for i in range(values.shape[0]):
+        total += values[i]
     return total
 
 
@@ -357,18 +369,16 @@ def _compute_now(sim, comp, per_atom: bool):
         values.append(_reduce_input(sim, ref)[mask])
     out = []
     for vals in values:
-        if mode in ("sum", "ave", "sumsq", "avesq"):
-            acc = 0.0
-            for x in vals.tolist():
-                acc += x * x if mode in ("sumsq", "avesq") else x
-            if mode in ("ave", "avesq"):
+        if mode in ("sum", "ave"):
+            acc = ordered_sum(np.ascontiguousarray(vals, dtype=np.float64))
+            if mode == "ave":
                 acc = acc / len(vals) if len(vals) else 0.0
             out.append(acc)
         elif mode == "min":
             out.append(float(vals.min()) if len(vals) else 1e20)
         else:
             out.append(float(vals.max()) if len(vals) else -1e20)
-    extensive = mode in ("sum", "sumsq")
+    extensive = mode == "sum"
     return (out[0] if len(out) == 1 else np.array(out)), extensive
 
 
