@@ -5,6 +5,7 @@ built at each run from the `fix property/global` commands.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.engine import system as sysmod
@@ -270,7 +271,10 @@ def do_compute(sim, cmd):
     if style == "reduce":
         if len(args) < 2:
             raise DeckError.at(cmd.span, "compute reduce needs a mode and at least one input")
-        _choice(cmd.args[3], ("sum", "min", "max", "ave", "sumsq", "avesq"), "reduce mode")
+        if cmd.args[3].text in ("sumsq", "avesq"):  # later LAMMPS modes: "Illegal compute reduce command" [obs]
+            raise DeckError.at(cmd.args[3].span, f"Illegal compute reduce command: LIGGGHTS 3.8 has no "
+                                                 f"'{cmd.args[3].text}' mode (sum, min, max or ave)")
+        _choice(cmd.args[3], ("sum", "min", "max", "ave"), "reduce mode")
         for w in cmd.args[4:]:
             if not w.text.startswith(("c_", "f_", "v_")):
                 _choice(w, REDUCE_INPUTS, "compute reduce input")
@@ -283,6 +287,30 @@ def do_uncompute(sim, cmd):
     if cid not in sim.computes:
         raise DeckError.at(cmd.args[0].span, f"Could not find compute ID '{cid}' to delete")
     del sim.computes[cid]
+
+
+@njit(cache=True, error_model="numpy")
+def spin_sum_masked(omega, radius, rmass, mask, groupbit):
+    """Σ ((ω_x² + ω_y²) + ω_z²)·r·r·m over the atoms with `mask & groupbit`, storage order.
+
+    compute erotate/sphere = this sum · (0.5·mvv2e·0.4) (solid-sphere inertia 2/5·m·r²); one
+    left-to-right accumulator and that grouping, which gave LIGGGHTS 3.8's bits [obs].
+    """
+    total = 0.0
+    for i in range(rmass.shape[0]):
+        if mask[i] & groupbit:
+            w = omega[i, 0] * omega[i, 0] + omega[i, 1] * omega[i, 1] + omega[i, 2] * omega[i, 2]
+            total += w * radius[i] * radius[i] * rmass[i]
+    return total
+
+
+@njit(cache=True, error_model="numpy")
+def ordered_sum(values):
+    """Σ x_i left to right: compute reduce sum (and ave's numerator) over the group's atoms."""
+    total = 0.0
+    for i in range(values.shape[0]):
+        total += values[i]
+    return total
 
 
 def during_run(sim) -> bool:
@@ -319,10 +347,11 @@ def _compute_now(sim, comp, per_atom: bool):
     state = sim.system.state
     mask = sim.system.group_mask(comp.group)
     if comp.style == "erotate/sphere":
-        total = 0.0
-        w, r, m = state.omega, state.radius, state.rmass
-        for i in np.nonzero(mask)[0]:
-            total += (w[i, 0] * w[i, 0] + w[i, 1] * w[i, 1] + w[i, 2] * w[i, 2]) * r[i] * r[i] * m[i]
+        groupbit = np.int32(1 << sim.system.groups[comp.group])
+        total = spin_sum_masked(np.ascontiguousarray(state.omega, dtype=np.float64),
+                                np.ascontiguousarray(state.radius, dtype=np.float64),
+                                np.ascontiguousarray(state.rmass, dtype=np.float64),
+                                np.ascontiguousarray(state.mask, dtype=np.int32), groupbit)
         return total * (0.5 * thermomod.MVV2E.get(sim.system.units, 1.0) * 0.4), True
     if comp.style == "ke":  # the thermo ke sum over the group's atoms, local order (numba)
         groupbit = 1 << sim.system.groups[comp.group]
@@ -340,18 +369,16 @@ def _compute_now(sim, comp, per_atom: bool):
         values.append(_reduce_input(sim, ref)[mask])
     out = []
     for vals in values:
-        if mode in ("sum", "ave", "sumsq", "avesq"):
-            acc = 0.0
-            for x in vals.tolist():
-                acc += x * x if mode in ("sumsq", "avesq") else x
-            if mode in ("ave", "avesq"):
+        if mode in ("sum", "ave"):
+            acc = ordered_sum(np.ascontiguousarray(vals, dtype=np.float64))
+            if mode == "ave":
                 acc = acc / len(vals) if len(vals) else 0.0
             out.append(acc)
         elif mode == "min":
             out.append(float(vals.min()) if len(vals) else 1e20)
         else:
             out.append(float(vals.max()) if len(vals) else -1e20)
-    extensive = mode in ("sum", "sumsq")
+    extensive = mode == "sum"
     return (out[0] if len(out) == 1 else np.array(out)), extensive
 
 
