@@ -32,6 +32,7 @@ from numba.extending import overload
 
 from pyliggghts.config.contact import ContactSpec
 from pyliggghts.config.materials import MaterialTable
+from pyliggghts.engine import threaded as _threaded  # noqa: F401  (chooses the threading layer)
 from pyliggghts.engine.plan import (
     AXES,
     CDT,

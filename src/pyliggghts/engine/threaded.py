@@ -11,8 +11,17 @@ different flags would load each other's machine code.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from numba import njit, prange
+
+# numba's OpenMP layer first: measured here a parallel loop starts in ~2 µs with GNU OpenMP,
+# ~13 µs with TBB and ~20 µs with the workqueue layer, and a process that had used TBB could
+# hang in TBB's finalisation at exit. numba falls back along the list when a layer is not
+# installed; NUMBA_THREADING_LAYER still wins. (Set before any parallel loop runs: this
+# module is imported by engine/loop.py and engine/kernels.py.)
+if numba.config.THREADING_LAYER == "default":
+    numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
 
 JIT = dict(cache=True, error_model="numpy", parallel=True)
 
