@@ -149,7 +149,7 @@ class _Engine:
     nextsort: int = 0
     box0: tuple | None = None  # initial box of shrink-wrapped (m) boundaries
     box_set: tuple | None = None  # the box this engine last wrote into the domain
-    store: tuple | None = None  # tag-keyed pair-history store (saved at a rebuild, or made from list_tags)
+    store: tuple | None = None  # pair-history store of the previous list (history.py; until restored)
     list_tags: np.ndarray | None = None  # after a run: the tags of the kept list's atoms and ghosts
     list_nlocal: int = 0  # after a run: the owned atoms of the kept list
     wall_store: dict = field(default_factory=dict)  # fix id -> (tags, history)
@@ -423,7 +423,7 @@ def _setup(system: System, eng: _Engine, plan: _FixPlan, stats: RunStats) -> Non
     else:
         eng.pair_kernel, eng.pair_token = None, None
     hsize = eng.pair_kernel.history_size if eng.pair_kernel is not None else 0
-    # 1. save the histories of the previous run (tag-keyed, so changes between runs are harmless)
+    # 1. save the histories of the previous run (keyed by tags, so changes between runs are harmless)
     if eng.list_tags is not None and eng.first is not None:
         eng.store = save_pair_history_by_atom(eng.first, eng.neighbors, eng.history, eng.touch,
                                               eng.list_tags, eng.list_nlocal)
