@@ -150,10 +150,11 @@ def test_reference_deck_with_two_threads_matches_liggghts(name, tmp_path, monkey
     deck = ROOT / case["deck"]
     work = tmp_path / name
     shutil.copytree(deck.parent, work)
-    sim = run_file(deck.name, cwd=str(work), log_file=str(work / "log.liggghts"), screen=io.StringIO(),
-                   threads=2)
+    screen = io.StringIO()
+    sim = run_file(deck.name, cwd=str(work), log_file=str(work / "log.liggghts"), screen=screen, threads=2)
     eng = sim.system.engine["loop"]
     assert eng.threads == 2 and eng.chunk_plan is not None and eng.ops is loop._THREADED
+    assert "pyliggghts: 2 threads for" in screen.getvalue()
     for dump in case["dumps"]:
         rep = compare_dumps(REFS / name / dump, work / dump.removesuffix(".gz"), rtol=0.0, atol=0.0)
         assert rep.ok, f"{name} with 2 threads differs from LIGGGHTS 3.8:\n" + rep.table()
@@ -164,6 +165,8 @@ def test_small_decks_fall_back_to_the_serial_loops(tmp_path):
     deck = ROOT / case["deck"]
     work = tmp_path / "small"
     shutil.copytree(deck.parent, work)
-    sim = run_file(deck.name, cwd=str(work), log_file=None, screen=io.StringIO(), threads=2)
+    screen = io.StringIO()
+    sim = run_file(deck.name, cwd=str(work), log_file=None, screen=screen, threads=2)
     eng = sim.system.engine["loop"]
     assert eng.threads == 2 and eng.chunk_plan is None and eng.ops is loop._SERIAL
+    assert "atoms < 8000: serial loops despite -threads 2 (same results)" in screen.getvalue()

@@ -587,7 +587,12 @@ def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, i
     # threads only pay off with enough atoms: every parallel loop costs a start-up, and on a
     # busy machine a descheduled thread stalls each one (milliseconds a step on small decks)
     threaded_now = eng.threads > 1 and n >= THREADED_MIN_ATOMS
-    eng.ops = _THREADED if threaded_now else _SERIAL
+    ops = _THREADED if threaded_now else _SERIAL
+    if eng.threads > 1 and (setup or ops is not eng.ops):  # say whether -threads N is in effect
+        _emit(system, [f"pyliggghts: {eng.threads} threads for {n} atoms" if threaded_now else
+                       f"pyliggghts: {n} atoms < {THREADED_MIN_ATOMS}: serial loops despite -threads "
+                       f"{eng.threads} (same results)"])
+    eng.ops = ops
     eng.chunk_plan = None
     if threaded_now and eng.pair_kernel is not None:
         eng.chunk_plan = eng.pair_kernel.plan_threads(first, neighbors, n, eng.threads)
