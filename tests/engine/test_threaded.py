@@ -138,9 +138,10 @@ def test_chunk_plan_partitions_the_list(dense_system):
     assert np.all(owner[row_of[local]] == owner[nb[local]])
 
 
-# ghost pairs from both sides + sjkr + cdt; a pair whose (i, j) order flips at a sort; `pre no`
-# (threaded loops on small decks are slow on a loaded 2-core machine, so only these three)
-CASES = ["many_periodic", "history_sort_flip", "two_runs_pre_no"]
+# ghost pairs from both sides + sjkr + cdt + plane walls; a pair whose (i, j) order flips at a
+# sort; `pre no`; cylinder walls inside and outside
+# (threaded loops on small decks are slow on a loaded 2-core machine, so only these four)
+CASES = ["many_periodic", "history_sort_flip", "two_runs_pre_no", "cyl_three"]
 
 
 @pytest.mark.parametrize("name", CASES)

@@ -630,6 +630,61 @@ def plan_pair_chunks(first, neighbors, nlocal, nchunk):
     return chunk_rows, chunk_cross, cross_k, cross_row, chunk_in, chunk_in_split, in_q
 
 
+@njit(inline="always")
+def wall_gap(geometry_kind, axis, position, cylinder_radius, center_b, center_c, x_i, radius_i):
+    """(D, d) of one atom: the surface gap to a plane or cylinder wall (contact iff D ≤ 0) and
+    the wall→particle vector d in xyz (§0.2, §10). x_i: the atom's position as a tuple."""
+    if geometry_kind == PLANE:
+        gap, d_axis = plane_wall_gap(x_i[axis], position, radius_i)
+        if axis == 0:
+            d = (d_axis, -0.0, -0.0)
+        elif axis == 1:
+            d = (-0.0, d_axis, -0.0)
+        else:
+            d = (-0.0, -0.0, d_axis)
+    else:
+        axis_b = (axis + 1) % 3
+        axis_c = (axis + 2) % 3
+        gap, d_b, d_c = cylinder_wall_gap(x_i[axis_b] - center_b, x_i[axis_c] - center_c,
+                                          cylinder_radius, radius_i)
+        if axis == 0:
+            d = (-0.0, d_b, d_c)
+        elif axis == 1:
+            d = (d_c, -0.0, d_b)
+        else:
+            d = (d_b, d_c, -0.0)
+    return gap, d
+
+
+@njit(inline="always")
+def wall_response(normal_model, tangential_model, cohesion_model, rolling_model,
+                  tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+                  tangential_reduce, torsion_torque, p, d, gap, radius_i, mass_i, v_i, omega_i,
+                  wall_velocity, shear, torque_history, dt, update_history):
+    """One atom touching a wall (gap D ≤ 0): (ΔF, Δτ_i, ξ', T_h'). The wall is a body of
+    infinite mass and radius (R* = R_i, m* = m_i); the overlap is recomputed from r = R − δ_w
+    and the contact radius uses δ_w (§0.2). Scalars and tuples only, shared by the serial
+    and the threaded wall loops."""
+    delta_w = -gap
+    r = radius_i - delta_w
+    rinv = 1.0 / r
+    normal = (d[0] * rinv, d[1] * rinv, d[2] * rinv)
+    overlap = radius_i - r
+    contact_radius = radius_i - 0.5 * delta_w
+    v_rel = (v_i[0] - wall_velocity[0], v_i[1] - wall_velocity[1], v_i[2] - wall_velocity[2])
+    v_n = normal_velocity(v_rel, normal)
+    w = wall_rotation_term(contact_radius, omega_i, rinv)
+    vtr = contact_point_velocity(v_rel, normal, v_n, d, w)
+    df, dti, _, shear, torque_history = contact_response(
+        normal_model, tangential_model, cohesion_model, rolling_model,
+        tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+        tangential_reduce, torsion_torque, 1,
+        p, normal, overlap, r, radius_i, mass_i,
+        radius_i, radius_i, mass_i, mass_i, contact_radius, contact_radius,
+        v_n, vtr, w, shear, torque_history, dt, update_history)
+    return df, dti, shear, torque_history
+
+
 @njit(**JIT)
 def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_model,
                         tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
@@ -639,8 +694,6 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
                         f, torque):
     """Granular forces of one primitive wall (plane or cylinder) on the atoms of a group.
 
-    The wall is a body of infinite mass and radius (R* = R_i, m* = m_i); contact iff the
-    gap D ≤ 0; overlap is recomputed from r = R − δ_w, the contact radius uses δ_w (§0.2).
     atoms: int64[:], the atoms to visit (all of 0..n-1, or the engine's candidate list: an
     atom's wall force depends on that atom alone, so the visiting order changes no bit).
     history: float64[len(atoms), history_size], row q for atom atoms[q]; zeroed for every
@@ -658,51 +711,66 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
     literally(tangential_reduce)
     literally(torsion_torque)
     literally(geometry_kind)
-    axis_b = (axis + 1) % 3
-    axis_c = (axis + 2) % 3
     for q in range(atoms.shape[0]):
         i = atoms[q]
         radius_i = radius[i]
-        if geometry_kind == PLANE:
-            gap, d_axis = plane_wall_gap(x[i, axis], position, radius_i)
-            if axis == 0:
-                d = (d_axis, -0.0, -0.0)
-            elif axis == 1:
-                d = (-0.0, d_axis, -0.0)
-            else:
-                d = (-0.0, -0.0, d_axis)
-        else:
-            gap, d_b, d_c = cylinder_wall_gap(x[i, axis_b] - center_b, x[i, axis_c] - center_c,
-                                              cylinder_radius, radius_i)
-            if axis == 0:
-                d = (-0.0, d_b, d_c)
-            elif axis == 1:
-                d = (d_c, -0.0, d_b)
-            else:
-                d = (d_b, d_c, -0.0)
+        gap, d = wall_gap(geometry_kind, axis, position, cylinder_radius, center_b, center_c,
+                          (x[i, 0], x[i, 1], x[i, 2]), radius_i)
         if in_group[i] == 0 or gap > 0.0:
             for col in range(history.shape[1]):
                 history[q, col] = 0.0
             continue
-        delta_w = -gap
-        r = radius_i - delta_w
-        rinv = 1.0 / r
-        normal = (d[0] * rinv, d[1] * rinv, d[2] * rinv)
-        overlap = radius_i - r
-        contact_radius = radius_i - 0.5 * delta_w
-        v_rel = (v[i, 0] - wall_velocity[0], v[i, 1] - wall_velocity[1], v[i, 2] - wall_velocity[2])
-        v_n = normal_velocity(v_rel, normal)
-        omega_i = (omega[i, 0], omega[i, 1], omega[i, 2])
-        w = wall_rotation_term(contact_radius, omega_i, rinv)
-        vtr = contact_point_velocity(v_rel, normal, v_n, d, w)
         shear, torque_history = read_history(history, q, shear_column, rolling_column)
-        df, dti, _, shear, torque_history = contact_response(
+        df, dti, shear, torque_history = wall_response(
             normal_model, tangential_model, cohesion_model, rolling_model,
             tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-            tangential_reduce, torsion_torque, 1,
-            type_pair_parameters(c, type_[i], wall_type), normal, overlap, r, radius_i, rmass[i],
-            radius_i, radius_i, rmass[i], rmass[i], contact_radius, contact_radius,
-            v_n, vtr, w, shear, torque_history, dt, update_history)
+            tangential_reduce, torsion_torque, type_pair_parameters(c, type_[i], wall_type), d, gap,
+            radius_i, rmass[i], (v[i, 0], v[i, 1], v[i, 2]), (omega[i, 0], omega[i, 1], omega[i, 2]),
+            wall_velocity, shear, torque_history, dt, update_history)
+        if update_history:
+            write_history(history, q, shear_column, rolling_column, shear, torque_history)
+        for a in range(3):
+            f[i, a] += df[a]
+            torque[i, a] += dti[a]
+
+
+@njit(parallel=True, **JIT)
+def compute_wall_forces_threaded(normal_model, tangential_model, cohesion_model, rolling_model,
+                                 tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+                                 tangential_reduce, torsion_torque, geometry_kind, c, shear_column,
+                                 rolling_column, axis, position, cylinder_radius, center_b, center_c,
+                                 wall_velocity, wall_type, x, v, omega, radius, rmass, type_, in_group, n,
+                                 atoms, history, dt, update_history, f, torque):
+    """compute_wall_forces with the visited atoms split over threads (each atom's wall force
+    and history depend on that atom alone, and every listed atom appears once: bit-identical)."""
+    literally(normal_model)
+    literally(tangential_model)
+    literally(cohesion_model)
+    literally(rolling_model)
+    literally(tangential_damping)
+    literally(limit_force)
+    literally(kt_to_kn_user)
+    literally(viscous)
+    literally(absolute_damping)
+    literally(tangential_reduce)
+    literally(torsion_torque)
+    literally(geometry_kind)
+    for q in prange(atoms.shape[0]):
+        i = atoms[q]
+        radius_i = radius[i]
+        gap, d = wall_gap(geometry_kind, axis, position, cylinder_radius, center_b, center_c,
+                          (x[i, 0], x[i, 1], x[i, 2]), radius_i)
+        if in_group[i] == 0 or gap > 0.0:
+            for col in range(history.shape[1]):
+                history[q, col] = 0.0
+            continue
+        shear, torque_history = read_history(history, q, shear_column, rolling_column)
+        df, dti, shear, torque_history = wall_response(
+            normal_model, tangential_model, cohesion_model, rolling_model,
+            tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
+            tangential_reduce, torsion_torque, type_pair_parameters(c, type_[i], wall_type), d, gap,
+            radius_i, rmass[i], (v[i, 0], v[i, 1], v[i, 2]), (omega[i, 0], omega[i, 1], omega[i, 2]),
+            wall_velocity, shear, torque_history, dt, update_history)
         if update_history:
             write_history(history, q, shear_column, rolling_column, shear, torque_history)
         for a in range(3):
@@ -825,9 +893,10 @@ class WallKernel:
                        self.position, self.cylinder_radius, self.center_b, self.center_c, self.wall_velocity,
                        self.wall_type)
         self._entries: dict = {}
+        self._threaded_entries: dict = {}
 
     def compute(self, x, v, omega, radius, rmass, type_, in_group, n, history, dt, update_history,
-                f, torque, atoms=None) -> None:
+                f, torque, atoms=None, threaded: bool = False) -> None:
         """`atoms` (int64[:], optional): visit only these atoms (the engine's candidates near
         the wall); `history` then has one row per listed atom (row q for atoms[q]). Without
         `atoms` every atom 0..n-1 is visited and history row i belongs to atom i."""
@@ -835,5 +904,8 @@ class WallKernel:
             atoms = np.arange(int(n), dtype=np.int64)
         args = (x, v, omega, radius, rmass, type_, in_group, int(n), atoms, history, float(dt),
                 bool(update_history), f, torque)
-        _entry_point(compute_wall_forces, self._literals, self._fixed, args, self._entries)(
-            *self._literals, *self._fixed, *args)
+        if threaded:  # the same arithmetic per atom, the atoms split over numba's threads
+            kernel, entries = compute_wall_forces_threaded, self._threaded_entries
+        else:
+            kernel, entries = compute_wall_forces, self._entries
+        _entry_point(kernel, self._literals, self._fixed, args, entries)(*self._literals, *self._fixed, *args)

@@ -284,6 +284,7 @@ def run(system: System, nsteps: int, *, pre: bool = True,
 class _PerAtomOps:
     """The per-atom loops of a step; the threaded set is bit-identical to the serial one."""
 
+    threaded: bool
     zero_forces: Callable | None
     nve_initial: Callable
     nve_final: Callable
@@ -292,9 +293,9 @@ class _PerAtomOps:
     nonfinite_scan: Callable
 
 
-_SERIAL = _PerAtomOps(None, nve_sphere_initial, nve_sphere_final, fx.add_gravity, max_displacement_exceeds,
-                      fx.nonfinite_scan)
-_THREADED = _PerAtomOps(threaded.zero_forces, threaded.nve_sphere_initial, threaded.nve_sphere_final,
+_SERIAL = _PerAtomOps(False, None, nve_sphere_initial, nve_sphere_final, fx.add_gravity,
+                      max_displacement_exceeds, fx.nonfinite_scan)
+_THREADED = _PerAtomOps(True, threaded.zero_forces, threaded.nve_sphere_initial, threaded.nve_sphere_final,
                         threaded.add_gravity, threaded.max_displacement_exceeds, threaded.nonfinite_scan)
 
 
@@ -711,7 +712,7 @@ def _compute_forces(system: System, eng: _Engine, plan: _FixPlan, *, update_hist
         elif kind == "wall":
             wall = next(walls)
             wall.kernel.compute(*owned, wall.in_group, n, wall.history, dt, update_history,
-                                f_owned, torque_owned, atoms=wall.atoms)
+                                f_owned, torque_owned, atoms=wall.atoms, threaded=ops.threaded)
         elif kind == "freeze":
             fx.freeze(a["f"], a["torque"], a["mask"], extra, n)
         elif kind == "viscous":
