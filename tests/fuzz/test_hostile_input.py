@@ -75,6 +75,7 @@ DATA_FILES = {
     "truncated_atoms": GOOD_DATA[: GOOD_DATA.index("2 1 0.01") + 9].encode(),
     "no_atoms_section": GOOD_DATA[: GOOD_DATA.index("Atoms")].encode(),
     "bad_number": GOOD_DATA.replace("2500 0.02", "2500 1e").encode(),
+    "duplicate_id": GOOD_DATA.replace("2 1 0.01 2500 0.02", "1 1 0.01 2500 0.02").encode(),
 }
 
 
@@ -87,6 +88,8 @@ def test_broken_data_files_are_deck_errors_at_the_read_data_line(tmp_path, monke
     monkeypatch.chdir(tmp_path)
     rc, out, err = main(["-in", "in.deck", "-screen", "none"])
     assert rc == 2 and err.startswith("in.deck:7:"), err[:300]
+    if kind == "duplicate_id":
+        assert "atom ID 1 appears 2 times in Atoms (atom IDs must be unique)" in err
     assert_clean_exit(rc, err)
     assert (tmp_path / "log.liggghts").read_text().splitlines()[-1].startswith("ERROR: ")
     rc, out, err = main(["--check", "in.deck"])

@@ -227,6 +227,11 @@ def do_read_data(sim, cmd):
         raise DeckError.at(word.span, f"data file '{word.text}' declares no atom types ('N atom types' line)")
     if not (np.isfinite(data.lo).all() and np.isfinite(data.hi).all() and (data.hi > data.lo).all()):
         raise DeckError.at(word.span, f"data file '{word.text}': the box bounds must be finite with lo < hi")
+    ids, counts = np.unique(np.asarray(data.tag), return_counts=True)
+    if len(ids) and counts.max() > 1:
+        # LIGGGHTS 3.8 does not check this; the contact history is keyed by atom ID
+        raise DeckError.at(word.span, f"data file '{word.text}': atom ID {int(ids[counts > 1][0])} appears "
+                                      f"{int(counts.max())} times in Atoms (atom IDs must be unique)")
     sim.out.screen_only("Reading data file ...\n")
     _make_box(sim, data.lo, data.hi)
     sim.system.n_types = data.ntypes
@@ -530,8 +535,6 @@ def group_function(sim, name: str, args: list[str]):
         d = "xyz".index(args[1][0])
         vals = state.x[mask, d]
         return float(vals.min() if args[1].endswith("min") else vals.max())
-    if name == "ke":
-        v, m = state.v[mask].tolist(), state.rmass[mask].tolist()
-        total = _ordered_sum((a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) * mi for a, mi in zip(v, m))
-        return total * (0.5 * thermomod.MVV2E.get(s.units, 1.0))
+    if name == "ke":  # compute ke's sum over the group, in storage order (numba)
+        return thermomod.group_ke(state.v, state.rmass, state.mask, 1 << s.groups[args[0]], s.units)
     raise VariableError(f"group function '{name}()' is not supported")
