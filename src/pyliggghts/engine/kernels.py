@@ -13,7 +13,11 @@ on every call (~12 ms).
 
 Inside the loops, per-contact functions get only scalars and tuples (type-pair parameters,
 history values): arrays passed to a non-inlined function cost atomic reference-count
-updates on every contact.
+updates on every contact (a shared per-contact helper that took the arrays made the pair
+loop 6-8x slower). So the serial and the threaded loops spell out the same few array reads
+and writes around the shared scalar functions (`pair_response`, `wall_gap`, `wall_response`);
+one source cannot serve both either: numba's disk cache keys a function by its byte code,
+not by its `parallel` flag.
 
 Per contact the sub-models run in LIGGGHTS's order surface → normal → cohesion →
 tangential → rolling, into per-contact accumulators:
@@ -436,6 +440,19 @@ def compute_pair_forces(normal_model, tangential_model, cohesion_model, rolling_
                     torque[j, a] += dtj[a]
 
 
+@njit(inline="always")
+def add_incoming(f, torque, neighbors, cross_k, cross_flag, cross_buffer, in_q, start, stop):
+    """The j side of the buffered cross pairs in_q[start:stop], in slot order: f_j −= ΔF,
+    τ_j += Δτ_j (called twice per chunk, not per contact: array arguments cost nothing here)."""
+    for t in range(start, stop):
+        q = in_q[t]
+        if cross_flag[q]:
+            j = neighbors[cross_k[q]]
+            for a in range(3):
+                f[j, a] -= cross_buffer[q, a]
+                torque[j, a] += cross_buffer[q, 6 + a]
+
+
 @njit(parallel=True, **JIT)
 def compute_pair_forces_threaded(normal_model, tangential_model, cohesion_model, rolling_model,
                                  tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
@@ -501,13 +518,8 @@ def compute_pair_forces_threaded(normal_model, tangential_model, cohesion_model,
             cross_buffer[q, 6 + a] = dtj[a]
     for ch in prange(nchunk):  # phase 2: each chunk's rows, in list order
         chunk_deep[ch] = -1
-        for t in range(chunk_in[ch], chunk_in_split[ch]):  # from earlier chunks' rows
-            q = in_q[t]
-            if cross_flag[q]:
-                j = neighbors[cross_k[q]]
-                for a in range(3):
-                    f[j, a] -= cross_buffer[q, a]
-                    torque[j, a] += cross_buffer[q, 6 + a]
+        add_incoming(f, torque, neighbors, cross_k, cross_flag, cross_buffer, in_q,
+                     chunk_in[ch], chunk_in_split[ch])  # from earlier chunks' rows
         q = chunk_cross[ch]
         q_end = chunk_cross[ch + 1]
         next_cross = cross_k[q] if q < q_end else -1
@@ -552,13 +564,8 @@ def compute_pair_forces_threaded(normal_model, tangential_model, cohesion_model,
                     for a in range(3):
                         f[j, a] -= df[a]
                         torque[j, a] += dtj[a]
-        for t in range(chunk_in_split[ch], chunk_in[ch + 1]):  # from later chunks' rows
-            q = in_q[t]
-            if cross_flag[q]:
-                j = neighbors[cross_k[q]]
-                for a in range(3):
-                    f[j, a] -= cross_buffer[q, a]
-                    torque[j, a] += cross_buffer[q, 6 + a]
+        add_incoming(f, torque, neighbors, cross_k, cross_flag, cross_buffer, in_q,
+                     chunk_in_split[ch], chunk_in[ch + 1])  # from later chunks' rows
     # the first deep pair in list order, as the serial loop reports it
     k_first = -1
     for ch in range(nchunk):
