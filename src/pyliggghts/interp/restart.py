@@ -36,10 +36,8 @@ SIM_FIELDS = ("boundary", "comm_cutoff", "regions", "computes", "properties", "i
 def _engine_for_saving(system, in_run: bool) -> dict:
     """The engine dict without callbacks and compiled kernels (rebuilt by `_rebuild_kernels`).
     Written during a run (`restart N`), the copy gets what the loop's end of run would keep
-    (tag-keyed history store, wall histories by tag, atom tags, valid), so that `run N pre no`
+    (the pair list with its atoms' tags, wall histories by tag, atom tags, valid), so that `run N pre no`
     continues it exactly; the live engine is not touched."""
-    from pyliggghts.engine.history import save_pair_history
-
     out = {}
     for key, value in system.engine.items():
         if callable(value):
@@ -50,12 +48,12 @@ def _engine_for_saving(system, in_run: bool) -> dict:
             if in_run:
                 st = system.state
                 tags = st.tag.copy()
-                extra = {"tags_end": tags, "valid": True, "list_tags": None,
+                extra = {"tags_end": tags, "valid": True,
                          "wall_store": {w.fix.id: w.by_tag(tags) for w in eng.walls}}
                 if eng.first is not None and eng.pair_kernel is not None:
-                    ntotal = st.n + eng.nghost
-                    extra["store"] = save_pair_history(eng.first, eng.neighbors, eng.history, eng.touch,
-                                                       st.arrays["tag"][:ntotal], st.n)
+                    # as the loop's end of run: the list and its tags; the next setup makes the store
+                    extra.update(list_tags=st.arrays["tag"][: st.n + eng.nghost].copy(), list_nlocal=st.n,
+                                 store=None)
             value = dataclasses.replace(eng, pair_kernel=None, pair_token=None, ops=None, chunk_plan=None,
                                         walls=[dataclasses.replace(w, kernel=None) for w in eng.walls], **extra)
         out[key] = value
