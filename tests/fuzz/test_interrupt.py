@@ -2,6 +2,7 @@
 says why it stopped and the exit status is 130 (a real subprocess and a real SIGINT)."""
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -12,7 +13,10 @@ from .hostile import ROOT, assert_dump_complete, deck_text
 
 
 def test_sigint_finishes_the_frame_and_closes_the_files(tmp_path):
-    text = deck_text("hertz_e1", 10**7).replace("dump d all custom 100", "dump d all custom 10")
+    # a run far longer than the test waits (the deck's own run ends in about a second, and
+    # a SIGINT sent after it would find the process already done)
+    text = re.sub(r"(?m)^run\s+\d+", "run 10000000", deck_text("hertz_e1", 10**7))
+    text = text.replace("dump d all custom 100", "dump d all custom 10")
     text = text.replace("thermo 1000", "thermo 100")
     (tmp_path / "in.deck").write_text(text)
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
