@@ -1,3 +1,3 @@
-from pyliggghts.cli import main
+from pyliggghts.tools.cli import main
 
 raise SystemExit(main())

@@ -93,7 +93,7 @@ def test_api_and_cli_write_bit_identical_dumps(case, tmp_path):
 
 def test_cli_runs_through_run_file_only():
     """No second code path: cli.py reaches the engine only through interpreter.run_file."""
-    text = (ROOT / "src" / "pyliggghts" / "cli.py").read_text()
+    text = (ROOT / "src" / "pyliggghts" / "tools" / "cli.py").read_text()
     assert "engine" not in re.sub(r'""".*?"""', "", text, flags=re.S).replace("engine_run", "")
     assert "run_file(path" in text
 
@@ -353,7 +353,7 @@ def test_read_log_reads_a_debian_liggghts_log():
 # ---- plots -----------------------------------------------------------------------------------------
 
 def test_thermo_series_uses_the_logged_timestep_and_finds_rotational_energy():
-    from pyliggghts.thermo_plot import thermo_series
+    from pyliggghts.viz.thermo import thermo_series
 
     runs = read_log(REFS / "tutorial_cohesion" / "log.liggghts")
     x, label, series, rotational = thermo_series(runs, REFS / "tutorial_cohesion" / "log.liggghts")
@@ -365,15 +365,17 @@ def test_thermo_series_uses_the_logged_timestep_and_finds_rotational_energy():
 
 def test_plot_command_and_read_log_plot(tmp_path):
     pytest.importorskip("matplotlib")
+    from pyliggghts.viz import plot_thermo
+
     log = REFS / "tutorial_cohesion" / "log.liggghts"
     out = tmp_path / "thermo.png"
     proc = subprocess.run([sys.executable, "-m", "pyliggghts", "plot", str(log), "-o", str(out)],
                           env=ENV, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    png = read_log(log).plot(str(tmp_path / "api.png"), columns=["Volume"])
+    png = plot_thermo(read_log(log), str(tmp_path / "api.png"), columns=["Volume"])
     assert Path(png).stat().st_size > 5000
-    # two files: the difference plot of plot.py
+    # two files: the difference plot of viz/difference.py
     proc = subprocess.run([sys.executable, "-m", "pyliggghts", "plot", str(log), str(log), "-o",
                            str(tmp_path / "diff.png")], env=ENV, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
@@ -394,7 +396,7 @@ def test_plot_without_matplotlib_says_how_to_install(monkeypatch, tmp_path):
         return real_import(name, *args, **kwargs)
 
     monkeypatch.setattr(builtins, "__import__", no_matplotlib)
-    from pyliggghts.plot import PlotUnavailable
+    from pyliggghts.viz import PlotUnavailable, plot_thermo
 
     with pytest.raises(PlotUnavailable, match=r"pip install pyliggghts\[plot\]"):
-        read_log(REFS / "tutorial_cohesion" / "log.liggghts").plot(str(tmp_path / "x.png"))
+        plot_thermo(read_log(REFS / "tutorial_cohesion" / "log.liggghts"), str(tmp_path / "x.png"))

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from pyliggghts.cli import main, parse_args, UsageError
+from pyliggghts.tools.cli import main, parse_args, UsageError
 from deck_helpers import deck
 
 
@@ -128,7 +128,7 @@ def test_check_compiles_nothing(tmp_path):
     path = tmp_path / "in.ok"
     path.write_text(deck())
     src = Path(__file__).resolve().parents[2] / "src"
-    code = ("import sys; from pyliggghts.cli import main; rc = main(['--check', sys.argv[1]]); "
+    code = ("import sys; from pyliggghts.tools.cli import main; rc = main(['--check', sys.argv[1]]); "
             "assert 'numba' not in sys.modules and 'pyliggghts.engine.kernels' not in sys.modules; "
             "raise SystemExit(rc)")
     result = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True,

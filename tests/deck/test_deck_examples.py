@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from pyliggghts.cli import main
+from pyliggghts.tools.cli import main
 from pyliggghts.deck.check import analyse
 
 DATA = Path(__file__).parent / "data"

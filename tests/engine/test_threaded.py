@@ -19,7 +19,7 @@ import shutil
 import numpy as np
 import pytest
 
-from pyliggghts.compare import compare_dumps
+from pyliggghts.tools.compare import compare_dumps
 from pyliggghts.engine import loop
 from pyliggghts.interp.interpreter import run_file, run_text
 

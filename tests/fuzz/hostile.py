@@ -8,7 +8,7 @@ import io
 import re
 from pathlib import Path
 
-from pyliggghts import cli
+from pyliggghts.tools import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 INPUTS = ROOT / "inputs"

@@ -9,7 +9,7 @@ import pathlib
 import numpy as np
 import pytest
 
-from pyliggghts.compare import compare_dumps, compare_logs, value_differences
+from pyliggghts.tools.compare import compare_dumps, compare_logs, value_differences
 from pyliggghts.io.dump import DumpFrame, ThermoRun, read_dump
 
 REFS = pathlib.Path(__file__).resolve().parents[2] / "reference_outputs"

@@ -11,7 +11,7 @@ import shutil
 
 import pytest
 
-from pyliggghts.compare import compare_logs
+from pyliggghts.tools.compare import compare_logs
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 REFS = ROOT / "reference_outputs"

@@ -22,7 +22,7 @@ import sys
 
 import pytest
 
-from pyliggghts.compare import compare_dumps, compare_logs
+from pyliggghts.tools.compare import compare_dumps, compare_logs
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 REFS = ROOT / "reference_outputs"

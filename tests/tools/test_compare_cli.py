@@ -9,9 +9,9 @@ import sys
 import numpy as np
 import pytest
 
-from pyliggghts.compare import compare_dumps
-from pyliggghts.compare_cli import compare_main, detect_kind
-from pyliggghts.plot import difference_series, log_difference_series
+from pyliggghts.tools.compare import compare_dumps
+from pyliggghts.tools.compare_cli import compare_main, detect_kind
+from pyliggghts.viz.difference import difference_series, log_difference_series
 
 COLUMNS = ("id", "type", "x", "vx", "fx")
 
@@ -183,7 +183,7 @@ def test_help_names_the_subcommand(capsys):
 
 def test_plot_subcommand_writes_the_image_whatever_the_differences(tmp_path, capsys):
     pytest.importorskip("matplotlib")
-    from pyliggghts.plot import plot_main
+    from pyliggghts.tools.plot_cli import difference_main as plot_main
 
     frames = [(s, atoms(s)) for s in STEPS]
     frames[3][1][2][4] = 0.5                     # a large difference: still exit 0, the plot is the product

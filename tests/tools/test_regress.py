@@ -14,7 +14,7 @@ import stat
 import pytest
 
 from pyliggghts.interp.interpreter import run_file
-from pyliggghts.regress import regress, regress_main
+from pyliggghts.tools.regress import regress, regress_main
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 

@@ -12,12 +12,12 @@ import subprocess
 
 import pytest
 
-from pyliggghts.compare import compare_dumps
+from pyliggghts.tools.compare import compare_dumps
 from pyliggghts.config.validate import contact_from_pair_style, wall_from_fix
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.deck.parser import parse_line
 from pyliggghts.deck.source import read_deck
-from pyliggghts.translate import needs_translation, translate_deck, translate_main
+from pyliggghts.tools.translate import needs_translation, translate_deck, translate_main
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 

@@ -187,16 +187,9 @@ class ThermoRun:
 
 
 class ThermoLog(list):
-    """The `ThermoRun`s of one log (a list), plus `plot()`: the thermo plot of thermo_plot.py."""
+    """The `ThermoRun`s of one log (a list) and the log's path (viz.thermo.plot_thermo draws it)."""
 
     path: str = ""
-
-    def plot(self, out: str = "thermo.png", *, columns=None) -> str:
-        """Kinetic/rotational energy, atom count and the other columns (or `columns`) against
-        time, written to `out` (PNG). Needs matplotlib (`pip install pyliggghts[plot]`)."""
-        from pyliggghts.thermo_plot import plot_thermo
-
-        return plot_thermo(self, out, path=self.path or None, columns=columns, title=self.path)
 
 
 def _is_number(word: str) -> bool:

@@ -1,4 +1,4 @@
-"""Thermo plots of a log: `pyliggghts plot log.liggghts -o thermo.png` and `read_log(path).plot()`.
+"""Thermo plots of a log: `pyliggghts plot log.liggghts -o thermo.png` and `plot_thermo(read_log(path), "thermo.png")`.
 
 Data flow:  log text ──io.dump.read_log──▶ ThermoRun tables ──thermo_series──▶ time[k], {column: values[k]}
             ──plot_thermo──▶ PNG (one panel for the energies, one for the atom count, one per
@@ -8,18 +8,18 @@ Time axis: the `Time` column when the table has one; else the step times the `ti
 effect (read from the echoed input lines, which both programs write to the log), accumulated
 over runs as LIGGGHTS does when the time step changes; else the step itself.
 Rotational energy: a column computed by `compute ID group erotate/sphere` (headed `ID`).
-With two files, `pyliggghts plot A B` is the *difference* plot of `plot.plot_main`.
+With two files, `pyliggghts plot A B` is the *difference* plot of `viz/difference.py`.
 matplotlib is an optional extra (`pip install pyliggghts[plot]`).
 """
 
 from __future__ import annotations
 
 import re
-import sys
 
 import numpy as np
 
-from pyliggghts.plot import INSTALL_HINT, PlotUnavailable, _matplotlib
+from pyliggghts.io.dump import ThermoLog, _open_text
+from pyliggghts.viz.difference import INSTALL_HINT, PlotUnavailable, _matplotlib
 
 _TIMESTEP = re.compile(r"^\s*timestep\s+(\S+)")
 _EROTATE = re.compile(r"^\s*compute\s+(\S+)\s+\S+\s+erotate/sphere\b")
@@ -30,8 +30,6 @@ _SKIP = frozenset({"Step", "Time", "CPU", "T/CPU", "S/CPU", "Elapsed", "Elaplong
 def log_facts(path) -> tuple[dict[int, float | None], set[str]]:
     """({1-based log line: the time step in effect there, None before any}, the names of the
     erotate/sphere columns), from the echoed input lines."""
-    from pyliggghts.io.dump import _open_text
-
     with _open_text(str(path)) as fh:
         lines = fh.read().splitlines()
     return _facts(lines)
@@ -91,10 +89,14 @@ def thermo_series(runs, path=None) -> tuple[np.ndarray, str, dict[str, np.ndarra
 
 
 def plot_thermo(runs, out: str, *, path=None, columns=None, title: str = "") -> str:
-    """Write the thermo PNG of `runs` (a read_log result) to `out` and return `out`.
+    """Write the thermo PNG of `runs` (a read_log result) to `out` and return `out`; `path`
+    (default: the log `runs` was read from) supplies the time step and erotate columns.
     Panels: kinetic + rotational energy (log axis), atom count, then each column of `columns`
     (default: every other numeric column). PlotUnavailable without matplotlib."""
     Figure, FigureCanvasAgg = _matplotlib()
+    if path is None:
+        path = (runs.path or None) if isinstance(runs, ThermoLog) else None
+    title = title or (str(path) if path else "")
     x, xlabel, series, rotational = thermo_series(runs, path)
     if not len(x):
         raise ValueError("no thermo rows to plot (not a log.liggghts?)")
@@ -130,53 +132,4 @@ def plot_thermo(runs, out: str, *, path=None, columns=None, title: str = "") -> 
     return out
 
 
-def build_parser():
-    import argparse
-
-    ap = argparse.ArgumentParser(
-        prog="pyliggghts plot",
-        description="Plot the thermo output of a log (kinetic and rotational energy, atom count and the other "
-                    "thermo columns against time). With two files A B: the difference plot of "
-                    "'pyliggghts compare A B --plot' (see pyliggghts plot A B -h).")
-    ap.add_argument("files", nargs="+", metavar="FILE", help="a log.liggghts (or two dumps/logs to compare)")
-    ap.add_argument("-o", "--output", default=None, metavar="OUT.png",
-                    help="image to write (default thermo.png, differences.png for two files)")
-    ap.add_argument("--columns", nargs="+", default=None, metavar="NAME",
-                    help="thermo columns to plot besides the energies and the atom count (default: all)")
-    ap.add_argument("--rtol", default=None, help="difference plot only: tolerance line")
-    ap.add_argument("--kind", default=None, help="difference plot only: auto, dump or log")
-    return ap
-
-
-def plot_main(argv=None) -> int:
-    """`pyliggghts plot LOG [-o out.png]`, or `pyliggghts plot A B ...` (difference plot)."""
-    from pyliggghts.io.dump import DumpFormatError, read_log
-
-    argv = list(sys.argv[1:] if argv is None else argv)
-    try:
-        args = build_parser().parse_args(argv)
-    except SystemExit as exc:
-        return int(exc.code or 0)
-    if len(args.files) == 2 and args.columns is None:
-        from pyliggghts.plot import plot_main as difference_main
-
-        return difference_main(argv)
-    if len(args.files) != 1:
-        print("pyliggghts plot: give one log (thermo plot) or two files (difference plot)", file=sys.stderr)
-        return 2
-    path = args.files[0]
-    try:
-        runs = read_log(path)
-        out = plot_thermo(runs, args.output or "thermo.png", path=path, columns=args.columns,
-                          title=str(path))
-    except PlotUnavailable as exc:
-        print(f"pyliggghts plot: {exc}", file=sys.stderr)
-        return 2
-    except (OSError, DumpFormatError, ValueError, KeyError) as exc:
-        print(f"pyliggghts plot: {path}: {exc}", file=sys.stderr)
-        return 2
-    print(f"pyliggghts plot: wrote {out}")
-    return 0
-
-
-__all__ = ["INSTALL_HINT", "PlotUnavailable", "plot_main", "plot_thermo", "thermo_series"]
+__all__ = ["log_facts", "plot_thermo", "thermo_series"]

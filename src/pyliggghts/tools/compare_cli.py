@@ -1,6 +1,6 @@
 """`pyliggghts compare A B`: two dumps, two `*` dump series or two logs' thermo tables
 (detected from the files), the table of compare.py on screen or as JSON, exit 0/1 by tolerance,
-and `--plot out.png` (plot.py)."""
+and `--plot out.png` (viz/difference.py)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,9 @@ import gzip
 import os
 import sys
 
-from pyliggghts.compare import compare_dumps, compare_logs
+from pyliggghts.tools.compare import compare_dumps, compare_logs
 from pyliggghts.io.dump import DumpFormatError
+from pyliggghts.viz.difference import PlotUnavailable, plot_report
 
 DUMP_RTOL = 1e-12
 LOG_RTOL = 2e-7   # thermo values are printed with 8 significant digits
@@ -92,8 +93,6 @@ def compare_main(argv=None) -> int:
             with open(args.json, "w", encoding="utf-8") as fh:
                 fh.write(report.to_json() + "\n")
     if args.plot:
-        from pyliggghts.plot import PlotUnavailable, plot_report
-
         try:
             plot_report(report, args.plot)
             print(f"plot: {args.plot}", file=sys.stderr)

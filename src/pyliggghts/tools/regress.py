@@ -36,7 +36,7 @@ import textwrap
 import time
 from dataclasses import dataclass, field
 
-from pyliggghts.compare import compare_dumps, compare_logs
+from pyliggghts.tools.compare import compare_dumps, compare_logs
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.deck.source import read_deck, read_text
 from pyliggghts.io.dump import DumpFormatError
@@ -236,7 +236,7 @@ def regress(deck: str, *, liggghts: str | None = None, keep: str | None = None, 
     variables: {name: [values]}, given to both programs as `-var name values...`.
     LiggghtsNotFound without the binary, DeckError for a deck that cannot be read or translated,
     RegressError when LIGGGHTS itself stops. `out` (a stream) receives progress lines."""
-    from pyliggghts.translate import translate_deck
+    from pyliggghts.tools.translate import translate_deck
 
     if pyliggghts_deck not in ("original", "translated"):
         raise ValueError(f"pyliggghts_deck must be 'original' or 'translated', not {pyliggghts_deck!r}")

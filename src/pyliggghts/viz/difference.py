@@ -1,11 +1,11 @@
 """`compare --plot`: the largest normalised difference per quantity against the timestep, on a
 log scale, as a PNG. matplotlib is an optional extra (`pip install pyliggghts[plot]`).
 
-Data flow:  Report (compare.py) ──difference_series──▶ steps[k], {column: max norm at step k}
+Data flow:  Report (tools/compare.py) ──difference_series──▶ steps[k], {column: max norm at step k}
             ──plot_series──▶ PNG file.
 Dumps give one point per matched frame (FrameStats.max_norm). A log's Report has one entry per
 run, so for logs the rows are re-read and compared row by row (`log_difference_series`), with
-the same normalisation as compare.py (scale = largest |value| of the column in that run).
+the same normalisation as tools/compare.py (scale = largest |value| of the column in that run).
 Exact zeros cannot sit on a log axis: they are drawn at `floor` and the axis label says so.
 """
 
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pyliggghts.compare import Report, value_differences
+from pyliggghts.tools.compare import Report, value_differences
 from pyliggghts.io.dump import read_log
 
 INSTALL_HINT = "pip install pyliggghts[plot]"
@@ -121,51 +121,3 @@ def plot_report(report: Report, out: str, *, floor: float = DEFAULT_FLOOR) -> st
     steps, series = difference_series(report)
     title = f"{report.kind}s: A = {_short_path(report.a)}  vs  B = {_short_path(report.b)}"
     return plot_series(steps, series, out, title=title, rtol=report.rtol or None, floor=floor)
-
-
-# ---------------------------------------------------------------------------------------------
-# command line: `pyliggghts plot A B [-o out.png]` (compare without the table, plot only)
-
-def build_parser():
-    import argparse
-
-    ap = argparse.ArgumentParser(
-        prog="pyliggghts plot",
-        description="Plot the largest normalised difference per quantity against the timestep for two "
-                    "dumps (or two 'dump.*' series, or two logs), on a log scale. The same comparison as "
-                    "'pyliggghts compare A B --plot OUT' without the table.",
-        epilog="exit status: 0 plot written, 2 unreadable input or matplotlib missing "
-               f"({INSTALL_HINT})")
-    ap.add_argument("a", help="first dump / series (quote the '*') / log")
-    ap.add_argument("b", help="second dump / series / log")
-    ap.add_argument("-o", "--output", default="differences.png", metavar="OUT.png",
-                    help="image file to write (default differences.png)")
-    ap.add_argument("--rtol", type=float, default=None, help="tolerance line to draw (default as compare)")
-    ap.add_argument("--kind", choices=("auto", "dump", "log"), default="auto", help="what the files are")
-    return ap
-
-
-def plot_main(argv=None) -> int:
-    """`pyliggghts plot A B [-o out.png]`: 0 when the plot is written, 2 otherwise."""
-    import sys
-
-    from pyliggghts.compare_cli import compare_main
-
-    try:
-        args = build_parser().parse_args(argv)
-    except SystemExit as exc:
-        return int(exc.code or 0)
-    try:
-        _matplotlib()
-    except PlotUnavailable as exc:
-        print(f"pyliggghts plot: {exc}", file=sys.stderr)
-        return 2
-    import io
-    from contextlib import redirect_stdout
-
-    argv2 = [args.a, args.b, "--plot", args.output, "--kind", args.kind]
-    if args.rtol is not None:
-        argv2 += ["--rtol", str(args.rtol)]
-    with redirect_stdout(io.StringIO()):   # the table is compare's job
-        rc = compare_main(argv2)
-    return 0 if rc in (0, 1) else rc

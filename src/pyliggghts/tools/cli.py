@@ -62,10 +62,10 @@ PARTITION = ("-partition", "-p", "-plog", "-pl", "-pscreen", "-ps", "-reorder")
 
 # subcommand → "module:function" taking argv (the words after the subcommand) → exit status
 SUBCOMMANDS = {
-    "compare": "pyliggghts.compare_cli:compare_main",
-    "plot": "pyliggghts.thermo_plot:plot_main",
-    "regress": "pyliggghts.regress:regress_main",
-    "translate": "pyliggghts.translate:translate_main",
+    "compare": "pyliggghts.tools.compare_cli:compare_main",
+    "plot": "pyliggghts.tools.plot_cli:plot_main",
+    "regress": "pyliggghts.tools.regress:regress_main",
+    "translate": "pyliggghts.tools.translate:translate_main",
 }
 
 

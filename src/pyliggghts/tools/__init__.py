@@ -1,0 +1,1 @@
+"""What a user runs around the engine: the command line, compare, plot, regress, translate."""
