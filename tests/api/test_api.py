@@ -1,4 +1,4 @@
-"""The Python API (issue 9): Simulation, check, read_dump / read_log, contacts, the CLI on top."""
+"""The Python API: Simulation, check, read_dump / read_log, contacts, the CLI on top."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Rebuild timing (issue 7), not a test: each rebuild piece and the whole rebuild, interleaved in
+"""Rebuild timing, not a test: each rebuild piece and the whole rebuild, interleaved in
 one process (same load for all) for the kernels before the speed pass (old, rebuild_reference.py),
 the current kernels as loop.py calls them (new), and the current kernels with the by-atom
 history store in the in-run rebuild (wired). Prints ms, min and median over the repetitions.

@@ -1,4 +1,4 @@
-"""The faster rebuild kernels (issue 7) give exactly what the kernels before the speed pass gave
+"""The faster rebuild kernels give exactly what the kernels before the speed pass gave
 (kept in rebuild_reference.py): the same pairs in the same order, the same sort permutation,
 the same restored histories bit for bit, on random, dense bed-like and periodic configurations,
 and with pairs whose (i, j) order flipped."""

@@ -225,7 +225,7 @@ def test_an_internal_pyliggghts_error_is_a_reported_failure(tiny, monkeypatch, t
     assert "simulated bug" in (tmp_path / "k/pyliggghts/screen.pyliggghts").read_text()
 
 
-# every committed case, live (the "pyliggghts regress on each of them"): about as long as
+# every committed case, live: about as long as
 # the whole regression suite again, so it runs only on request:
 #     PYLIGGGHTS_REGRESS_ALL=1 PYTHONPATH=src python -m pytest tests/tools/test_regress.py -m liggghts
 ALL_DECKS = sorted(ROOT.glob("inputs/*/in.*"))
