@@ -94,7 +94,7 @@ def _reference_end(text: str, k: int, span_of) -> tuple[int, str]:
 
 
 def substitute(line: LogicalLine, lookup: Callable[[str], str]) -> LogicalLine:
-    """Replace $x, ${name} and $(expr) outside quotes (deck_conventions §2.2).
+    """Replace $x, ${name} and $(expr) outside quotes (LIGGGHTS's parsing rules).
 
     One left-to-right pass; the inserted text is not scanned again. `lookup(name)` returns
     the replacement or raises KeyError (→ DeckError "undefined variable 'name'");

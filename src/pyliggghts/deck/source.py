@@ -1,6 +1,6 @@
 """Deck text → logical lines: `&` continuations joined, `#` comments cut, spans kept.
 
-LIGGGHTS reads a script line by line (deck_conventions §2.2):
+LIGGGHTS reads a script line by line (manual: Section_input_script.html, 3.2 Parsing rules):
 - a physical line whose last printable character is `&` is joined with the next one, so a
   `#` comment after the `&` ends the continuation;
 - the joined text loses everything from its first unquoted `#`, so a leading `#` comments out

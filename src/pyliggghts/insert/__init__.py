@@ -1,6 +1,6 @@
 """Particle insertion as in LIGGGHTS 3.8: templates, discrete distributions, `fix insert/pack`
 and `fix insert/rate/region`, driven by the same Park–Miller generators and draw order as the
-real program, so a deck inserts the same particles (spec §13, §15, §16).
+real program, so a deck inserts the same particles.
 
 The interpreter builds the objects from their commands, through `build_fix(cmd, fixes=...,
 regions=..., step=..., groups=..., dt=...)` (styles in FIX_STYLES) or directly:

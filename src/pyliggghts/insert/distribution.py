@@ -3,7 +3,7 @@
 A discrete mixture of particle templates. The weights are mass fractions (default and
 `/massbased`) or number fractions (`/numberbased`); internally only number fractions are
 used. The distribution's own generator splits an event's particle count between the
-templates (spec §15).
+templates.
 """
 
 from __future__ import annotations

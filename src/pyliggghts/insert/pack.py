@@ -1,7 +1,7 @@
 """`fix ID group insert/pack seed S distributiontemplate D [general keywords] [pack keywords]`
 
-Fills a region up to a target (particle count, volume fraction or mass) at insertion events
-(spec §13, §15, §16). Data flow of one event at step s (pre_exchange, after the drift):
+Fills a region up to a target (particle count, volume fraction or mass) at insertion events.
+Data flow of one event at step s (pre_exchange, after the drift):
 
     atoms in region ──▶ N (+1 insert draw in volume/mass modes) ──▶ MC volume redo if the box
     can change (region draws) ──▶ split between templates (distribution draws) ──▶ radii and
@@ -166,7 +166,7 @@ def lookup_region(reader: ArgReader, regions: Mapping[str, object], region_id: s
 
 class RegionView:
     """The region protocol of docs/architecture.md, with a fallback for region objects that
-    offer only `extent()`/`contains()` and a Block/Cylinder `shape` (spec §16.2)."""
+    offer only `extent()`/`contains()` and a Block/Cylinder `shape`."""
 
     def __init__(self, region) -> None:
         self.region = region
@@ -223,7 +223,7 @@ def _near_surface_of_shape(region, x: np.ndarray, cut) -> np.ndarray:
 
 def mc_region_volume(region: RegionView, rng: ParkMiller, ntry: int, box_lo, box_hi,
                      cut: float, all_in: bool) -> tuple[float, float]:
-    """Monte-Carlo region volume (spec §16.3), consuming 3·ntry region draws.
+    """Monte-Carlo region volume, consuming 3·ntry region draws.
 
     p = lo + u·(hi − lo) per axis over the region's bounding box; points outside the box
     (inclusive bounds) are skipped; V_reg = (n_in/ntry)·V_bb with V_bb = (Δx·Δy)·Δz.

@@ -1,4 +1,4 @@
-"""The Park–Miller "minimal standard" generator every insertion fix draws from (spec §13.1).
+"""The Park–Miller "minimal standard" generator every insertion fix draws from.
 
 s ← 16807·s mod (2³¹ − 1) with Schrage's factorisation (no 64-bit product needed), and
 u = s·(1/(2³¹ − 1)) with the reciprocal computed once. The first value comes from the

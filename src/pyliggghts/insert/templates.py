@@ -1,7 +1,7 @@
 """`fix ID group particletemplate/sphere SEED atom_type T density STYLE ... radius STYLE ...`
 
 A template says what one inserted sphere is: its atom type, radius and density. Each
-template owns a Park–Miller generator (its SEED); `constant` values draw nothing (spec §15),
+template owns a Park–Miller generator (its SEED); `constant` values draw nothing,
 so decks with constant templates never touch it.
 
 LIGGGHTS 3.8 itself accepts only `constant` ("invalid radius random style" otherwise). The

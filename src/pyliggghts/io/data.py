@@ -1,5 +1,5 @@
 """`read_data` / `write_data` for atom_style granular (= sphere), LIGGGHTS 3.8 layout
-(spec deck_conventions §2.6).
+(manual: read_data.html, write_data.html).
 
 Atoms line: `id type diameter density x y z [ix iy iz]`; Velocities line: `id vx vy vz wx wy wz`.
 Mass from the file is m = (((4π/3)·r)·r)·r·ρ with r = 0.5·diameter (4π/3 as 4.0·π/3.0),

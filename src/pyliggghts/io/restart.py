@@ -3,7 +3,7 @@
     save(path, root: dict, *, sim=None) -> None      root: name → value (the Simulation's parts)
     load(path, *, sim=None) -> dict
 
-Unlike LIGGGHTS's binary restart (deck_conventions §2.7) the file is self-contained: the caller
+Unlike LIGGGHTS's binary restart (a dump of C++ structures) the file is self-contained: the caller
 stores the whole System (settings, particles incl. ghost slots, materials, pair style, fixes in
 deck order, groups, the engine's neighbour list, pair and wall contact histories, hold
 positions, rebuild counters) and the interpreter's regions, computes, insertion objects with

@@ -1,5 +1,5 @@
 """`dump ID group custom N file columns...` text writer, byte-compatible with LIGGGHTS 3.8
-(spec deck_conventions §2.4).
+(LIGGGHTS manual: dump.html, dump_modify.html).
 
 Frame layout: ITEM: TIMESTEP / NUMBER OF ATOMS / BOX BOUNDS <ff ff ff> with `%g %g`, then
 `ITEM: ATOMS ` + each column name and a space, then one line per atom where every value

@@ -1,4 +1,4 @@
-"""Screen and log file, shaped like LIGGGHTS 3.8 (spec deck_conventions §2.3).
+"""Screen and log file, shaped like LIGGGHTS 3.8's (manual: thermo_style.html, log.html).
 
 `Output` holds the two streams and the echo setting; messages go to both (`both`), to the
 screen only (`screen_only`: LIGGGHTS prints e.g. "Setting atom values ..." there but not in

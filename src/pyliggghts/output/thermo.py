@@ -1,7 +1,7 @@
 """The thermo table (`thermo_style custom ...`, `thermo N`, `thermo_modify`), LIGGGHTS 3.8 layout.
 
 Header cells are `%8s ` for integer keywords and `%14s ` for the rest; row cells `%8d ` and
-`%14.8g ` (spec deck_conventions §2.3), so every line ends in a space. `c_ID`, `v_name` and
+`%14.8g ` (as LIGGGHTS 3.8 prints them), so every line ends in a space. `c_ID`, `v_name` and
 `f_ID[i]` columns are headed without their prefix. The default style of LIGGGHTS 3.8 is
 `step atoms ke cpu` [obs].
 

@@ -1,5 +1,5 @@
 """`dump ID group custom/vtk N file_*.vtk|.vtu columns...`: VTK files of the particles
-(spec deck_conventions §2.5), one file per frame plus its bounding box file.
+(LIGGGHTS manual: dump.html, custom/vtk), one file per frame plus its bounding box file.
 
 Layout of the legacy `.vtk` as Debian's LIGGGHTS 3.8 (built on VTK 9.1) writes it [obs]:
 POLYDATA whose POINTS are x, y, z as float32 (printed `%g`), one vertex per particle (version

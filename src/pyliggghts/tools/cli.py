@@ -53,7 +53,7 @@ subcommands (each has its own -h):
   translate in.deck     rewrite LIGGGHTS 2.x / LAMMPS granular syntax as LIGGGHTS 3.8
 """
 
-# LAMMPS-only options LIGGGHTS 3.8 does not have (deck_conventions §2.1)
+# LAMMPS-only options LIGGGHTS 3.8 does not have (its Section_start.html lists the options it takes)
 LAMMPS_ONLY = ("-restart2data", "-r2data", "-restart2dump", "-kokkos", "-k", "-package", "-pk", "-suffix",
                "-sf", "-mpicolor", "-cite", "-mdi", "-restart", "-r")
 # LIGGGHTS multi-partition (MPI world) options: real, but not implemented here

@@ -5,12 +5,12 @@ Data flow:  deck text ──deck/source.read_deck──▶ logical lines with ch
             ──_words──▶ words with offsets ──_rewrite_pair / _rewrite_wall──▶ (replacement, notes)
             ──_splice──▶ new text (only the rewritten ranges change).
 
-What is rewritten (spec contact_models.md §6):
+What is rewritten:
 - `pair_style gran/<2.x style> [keyword value ...]` →
   `pair_style gran model M tangential T [cohesion C] [rolling_friction R] [on/off keywords]`
   (selectors in the fixed 3.8 order, `viscous stokes` → `viscous on`);
 - `fix ID G wall/gran/<2.x style> ...` → `fix ID G wall/gran model ... primitive ... [shear ...]
-  [store_force ...] [on/off keywords]` (the 3.8 order for walls, §6.2);
+  [store_force ...] [on/off keywords]` (the 3.8 order for walls);
 - `pair_style gran/hooke[/history] | gran/hertz/history Kn Kt gamma_n gamma_t xmu dampflag`
   (LAMMPS positional form) → `pair_style gran model hooke/stiffness|hertz/stiffness ...` plus
   `fix property/global` lines for the coefficients it implies, inserted just before it
@@ -21,7 +21,7 @@ What is rewritten (spec contact_models.md §6):
 
 Every rewrite is checked: the new words must give the same ContactSpec (and, for walls, the
 same geometry, wall type and shear) as pyliggghts's reading of the old ones. Where 2.x (or
-LAMMPS) physics differs from 3.8 (§6.3), a warning cites the line, so the user knows that a
+LAMMPS) physics differs from 3.8, a warning cites the line, so the user knows that a
 comparison with the real program is a comparison with 3.8 physics. Input that cannot be
 translated exactly raises DeckError with file:line and the reason.
 """
@@ -99,7 +99,7 @@ def _diag(line: LogicalLine, tok: _Tok | None, message: str, severity: str = "wa
 
 
 # ---------------------------------------------------------------------------------------------
-# §6.3: where the 2.x formulas differ from 3.8
+# where the 2.x formulas differ from 3.8
 
 def physics_warnings(line: LogicalLine, tok: _Tok, spec, *, wall: bool, positional: bool) -> list[Diagnostic]:
     """The 2.x → 3.8 (or LAMMPS → 3.8) physics differences that apply to one translated line."""
@@ -113,7 +113,7 @@ def physics_warnings(line: LogicalLine, tok: _Tok, spec, *, wall: bool, position
     who = "LAMMPS" if positional else "2.x"
     if spec.tangential == TangentialModel.HISTORY and not wall:
         out.append(_diag(line, tok, f"{who} zeroes a pair's shear history as soon as the spheres separate; 3.8 "
-                                    "keeps it until the next neighbour-list rebuild (spec §2.4), so a pair "
+                                    "keeps it until the next neighbour-list rebuild, so a pair "
                                     "that touches again within one list lifetime continues with its old shear"))
     if spec.cohesion != CohesionModel.OFF:
         out.append(_diag(line, tok, "2.x always counts the cohesion force in the Coulomb friction limit (and "
