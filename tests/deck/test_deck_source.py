@@ -33,6 +33,18 @@ def test_continuation_joins_lines_and_keeps_word_positions():
     assert hertz.span.text == "    hertz tangential history"
 
 
+def test_every_word_of_a_long_continued_command_shows_its_own_physical_line():
+    n = 2000
+    (line,) = lines("# header\nprint " + " &\n".join(f"w{k}" for k in range(n)) + "\n")
+    cmd = parse_line(line)
+    assert len(cmd.args) == n
+    for k in (0, 1, n // 2, n - 1):
+        span = cmd.args[k].span
+        expected = ("print " if k == 0 else "") + f"w{k}" + (" &" if k < n - 1 else "")
+        assert (span.line, span.text) == (k + 2, expected)
+    assert line.source_text(1) == line.span.text          # a line outside the command: its first line
+
+
 def test_comment_after_ampersand_ends_the_continuation():
     out = lines("print a & # not a continuation\nprint b\n")
     assert [l.text.strip() for l in out] == ["print a &", "print b"]

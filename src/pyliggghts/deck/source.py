@@ -36,9 +36,12 @@ class LogicalLine:
     sources: tuple[tuple[int, str], ...] = ()
 
     def source_text(self, line: int) -> str:
-        for number, text in self.sources:
-            if number == line:
-                return text
+        # `sources` holds consecutive physical lines, so the line number indexes it directly
+        # (a scan per word made a long continued command quadratic)
+        if self.sources:
+            k = line - self.sources[0][0]
+            if 0 <= k < len(self.sources) and self.sources[k][0] == line:
+                return self.sources[k][1]
         return self.span.text
 
     def position(self, offset: int) -> tuple[int, int]:
