@@ -13,8 +13,8 @@ _LAZY = {
     "check": ("pyliggghts.deck.check", "check"),
     "Diagnostic": ("pyliggghts.deck.errors", "Diagnostic"),
     "DeckError": ("pyliggghts.deck.errors", "DeckError"),
-    "Simulation": ("pyliggghts.interp.interpreter", "Simulation"),
-    "run_file": ("pyliggghts.interp.interpreter", "run_file"),
+    "Simulation": ("pyliggghts.api", "Simulation"),
+    "run_file": ("pyliggghts.api", "run_file"),
     "read_dump": ("pyliggghts.io.dump", "read_dump"),
     "read_log": ("pyliggghts.io.dump", "read_log"),
 }

@@ -8,9 +8,10 @@
     sim.thermo                                                  # every thermo row, full precision
     sim.contacts()                                              # pairs in contact and their forces
 
-There is one way into the engine: every run, from a deck or from Python, goes through the
-interpreter's `run` command (`interp/runner.do_run`), so the API and the CLI write the same
-log and dumps bit for bit.
+A `Simulation` holds the deck's `interp.interpreter.Interpreter` (`sim.interpreter`); the
+interpreter never sees this module. There is one way into the engine: every run, from a deck
+or from Python, goes through the interpreter's `run` command (`interp/runner.do_run`), so the
+API and the CLI write the same log and dumps bit for bit.
 
 Atom order: the views are in local storage order, which the spatial sort and lost atoms change
 at every neighbour rebuild (as in LIGGGHTS). `sim.id[k]` is the atom of row k;
@@ -20,10 +21,15 @@ at every neighbour rebuild (as in LIGGGHTS). `sim.id[k]` is the atom of row k;
 
 from __future__ import annotations
 
+import os
+import sys
 from dataclasses import dataclass
 
 import numpy as np
 
+from pyliggghts.engine.system import System
+from pyliggghts.interp import interpreter as interp
+from pyliggghts.interp.interpreter import Interpreter
 from pyliggghts.output.thermo import INT_KEYWORDS, header_cell
 
 
@@ -62,14 +68,20 @@ class Contacts:
         return len(self.id_i)
 
 
-class SimulationAPI:
-    """Public methods of `interp.interpreter.Simulation` (mixed in; see the module docstring)."""
+class Simulation:
+    """A deck being run, from Python: holds the `interp.interpreter.Interpreter` executing it
+    (`sim.interpreter`, with the System as `sim.system`). `Simulation(**options)` opens a new
+    interpreter (the options of `from_deck` but the path); `Simulation.from_deck`, `run_file`
+    and `run_text` open one and read a deck into it."""
+
+    def __init__(self, interpreter: Interpreter | None = None, **options):
+        self.interpreter = interpreter if interpreter is not None else Interpreter(**options)
 
     # ---- construction ------------------------------------------------------------------
     @classmethod
     def from_deck(cls, path, *, variables: dict | None = None, until_run: bool = False,
                   log_file: str | None = "log.liggghts", screen=None, echo: str = "log",
-                  cwd: str | None = None, threads: int | None = None):
+                  cwd: str | None = None, threads: int | None = None) -> Simulation:
         """Read and execute the deck at `path` (relative names in it resolve against `cwd`,
         default the current directory, as `liggghts -in path`). With `until_run=True` it stops
         before the deck's first `run`; `sim.resume()` executes the rest of the deck.
@@ -79,29 +91,20 @@ class SimulationAPI:
         DeckError (after closing the outputs). `screen=None` keeps the terminal quiet;
         pass `sys.stdout` to see what `pyliggghts` prints. `threads`: engine threads (default
         $PYLIGGGHTS_THREADS, else 1; results are bit-identical for any count)."""
-        import os
-
         path = os.fspath(path)
         sim = cls(variables=variables, log_file=log_file, screen=screen, echo=echo, cwd=cwd, threads=threads)
         full = path if os.path.isabs(path) or cwd is None else os.path.join(cwd, path)
-        sim.push_file(full)
-        sim._drive(stop_before="run" if until_run else None)
+        sim.interpreter.push_file(full)
+        sim.interpreter.drive(stop_before="run" if until_run else None)
         return sim
 
     def resume(self) -> None:
         """Execute the rest of a deck opened with `until_run=True` (its runs included)."""
-        self._drive(stop_before=None)
+        self.interpreter.drive(stop_before=None)
 
-    def _drive(self, stop_before: str | None) -> None:
-        from pyliggghts.interp.interpreter import QuitDeck, _report_failure
-
-        try:
-            self.run_frames(stop_before=stop_before)
-        except QuitDeck:
-            self.frames.clear()
-        except BaseException as exc:
-            _report_failure(self, exc)
-            raise
+    def close(self) -> None:
+        """Close the dumps and the log (later commands may reopen neither)."""
+        self.interpreter.close()
 
     def __enter__(self):
         return self
@@ -110,33 +113,24 @@ class SimulationAPI:
         self.close()
         return False
 
+    @property
+    def system(self) -> System:
+        """The engine's System (units, box, particles, fixes, ...): the interpreter's, live."""
+        return self.interpreter.system
+
     # ---- commands ----------------------------------------------------------------------
     def commands(self, text: str) -> None:
         """Execute deck text (several lines; `include`, `jump SELF`, `label` work as in a deck).
         Errors raise DeckError located at `<command>:line`. A deck paused by `until_run`
         stays paused: its remaining lines are not run."""
-        from pyliggghts.interp.interpreter import QuitDeck
-
-        paused, self.frames = self.frames, []
-        try:
-            self.push_file("<command>", text)
-            self.run_frames()
-        except QuitDeck:
-            pass
-        finally:
-            self.frames = paused
+        self.interpreter.commands(text)
 
     def command(self, text: str) -> None:
         """Execute one deck command given as text, e.g. `"fix g all gravity 9.81 vector 0 0 -1"`
         (variables substituted, echoed to the log). It runs in the context of the deck being
         read, which is what `if ... then "jump SELF loop"` needs; for several lines or flow
         control of their own use `commands`."""
-        from pyliggghts.deck.source import read_deck
-
-        for line in read_deck("<command>", text=text):
-            self.out.echo(line.text)
-            self._echo_substitutions(line.text)
-            self.execute_line(line)
+        self.interpreter.command(text)
 
     def run(self, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         """`run nsteps [pre no] [post no]`: the deck command (same log lines, thermo, dumps)."""
@@ -244,11 +238,6 @@ class SimulationAPI:
         self._invalidate_list()
 
     # ---- thermo --------------------------------------------------------------------------
-    def record_thermo(self, keywords, values) -> None:
-        """Called by the thermo output with each row (full precision, before formatting)."""
-        rows = self.__dict__.setdefault("thermo_rows", [])
-        rows.append((getattr(self, "run_count", 0) - 1, tuple(keywords), tuple(values)))
-
     @property
     def thermo(self) -> np.ndarray:
         """Every thermo row printed so far as a numpy structured array: field `run` (0-based
@@ -257,7 +246,7 @@ class SimulationAPI:
         printed. A column missing from some run (thermo_style changed) is NaN there (-1 for
         Step/Atoms). The last row of a run and the first of the next share their step, as in
         the log."""
-        rows = self.__dict__.get("thermo_rows", [])
+        rows = self.interpreter.thermo_rows
         names, kinds = [], {}
         for _, keywords, _ in rows:
             for key in keywords:
@@ -347,3 +336,18 @@ class SimulationAPI:
         return Contacts(step=s.step, id_i=tags[ii].copy(), id_j=tags[jj].copy(), overlap=radsum[sel] - r,
                         normal=normal, force=force, normal_force=fn, force_normal=f_normal,
                         force_tangential=force - f_normal, torque=torque[0::2], periodic=jj >= n)
+
+
+def run_file(path, *, variables=None, log_file="log.liggghts", screen=sys.stdout, echo="log", cwd=None,
+             engine_run=None, threads: int | None = None) -> Simulation:
+    """Run a deck like `liggghts -in path` and return the finished Simulation (outputs closed);
+    DeckError on bad input. `threads`: engine threads (default: $PYLIGGGHTS_THREADS, else 1)."""
+    return Simulation(interp.run_file(path, variables=variables, log_file=log_file, screen=screen, echo=echo,
+                                      cwd=cwd, engine_run=engine_run, threads=threads))
+
+
+def run_text(text: str, *, variables=None, log_file=None, screen=None, echo="log", cwd=None, name="<text>",
+             engine_run=None, threads: int | None = None) -> Simulation:
+    """Run deck text (`jump SELF` re-reads the same text) and return the finished Simulation."""
+    return Simulation(interp.run_text(text, variables=variables, log_file=log_file, screen=screen, echo=echo,
+                                      cwd=cwd, name=name, engine_run=engine_run, threads=threads))

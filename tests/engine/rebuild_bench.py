@@ -18,7 +18,7 @@ from pyliggghts.engine import history as hm  # noqa: E402
 from pyliggghts.engine import loop  # noqa: E402
 from pyliggghts.engine import neighbor as nbm  # noqa: E402
 from pyliggghts.engine import sort as sm  # noqa: E402
-from pyliggghts.interp.interpreter import Simulation  # noqa: E402
+from pyliggghts import Simulation  # noqa: E402
 
 deck, nsteps, reps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 sim = Simulation.from_deck(os.path.abspath(deck), until_run=True, cwd=os.path.dirname(os.path.abspath(deck)),

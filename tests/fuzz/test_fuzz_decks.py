@@ -17,7 +17,7 @@ from hypothesis import strategies as st  # noqa: E402
 from pyliggghts.deck.check import analyse
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.engine.loop import RunError
-from pyliggghts.interp.interpreter import Simulation, run_file
+from pyliggghts.interp.interpreter import Interpreter, run_file
 
 from .hostile import DECKS, assert_clean_exit, assert_outputs_whole, cap_runs, deck_text, main
 
@@ -73,7 +73,7 @@ FUZZ = settings(max_examples=500, deadline=None, derandomize=True, database=None
 @FUZZ
 @given(mutated_deck())
 def test_mutated_decks_never_crash_and_leave_whole_outputs(text):
-    saved, Simulation.max_jumps = Simulation.max_jumps, 20
+    saved, Interpreter.max_jumps = Interpreter.max_jumps, 20
     try:
         with tempfile.TemporaryDirectory() as folder:
             path = Path(folder) / "in.fuzz"
@@ -88,7 +88,7 @@ def test_mutated_decks_never_crash_and_leave_whole_outputs(text):
                 assert (Path(folder) / "log.liggghts").read_text().splitlines()[-1].startswith("ERROR: ")
             assert_outputs_whole(Path(folder))
     finally:
-        Simulation.max_jumps = saved
+        Interpreter.max_jumps = saved
 
 
 @settings(max_examples=300, deadline=None, derandomize=True, database=None, phases=PHASES,
@@ -97,7 +97,7 @@ def test_mutated_decks_never_crash_and_leave_whole_outputs(text):
 def test_generated_commands_after_a_valid_head_never_crash(commands):
     head = TEXTS["hertz_e1"].split("run ")[0]
     text = cap_runs(head + "\n".join(commands) + "\nrun 5\n")
-    saved, Simulation.max_jumps = Simulation.max_jumps, 20
+    saved, Interpreter.max_jumps = Interpreter.max_jumps, 20
     try:
         with tempfile.TemporaryDirectory() as folder:
             path = Path(folder) / "in.gen"
@@ -109,7 +109,7 @@ def test_generated_commands_after_a_valid_head_never_crash(commands):
                 pass
             assert_outputs_whole(Path(folder))
     finally:
-        Simulation.max_jumps = saved
+        Interpreter.max_jumps = saved
 
 
 @pytest.mark.parametrize("name", DECKS[:3])

@@ -4,7 +4,7 @@ the outputs written before the error are whole."""
 
 import pytest
 
-from pyliggghts.interp.interpreter import Simulation
+from pyliggghts.interp.interpreter import Interpreter
 
 from .hostile import assert_clean_exit, assert_dump_complete, assert_outputs_whole, deck_text, main
 
@@ -129,7 +129,7 @@ def test_deep_include_and_include_cycle(tmp_path, monkeypatch):
 
 
 def test_endless_jump_loop_is_stopped_with_a_message(tmp_path, monkeypatch):
-    monkeypatch.setattr(Simulation, "max_jumps", 200)
+    monkeypatch.setattr(Interpreter, "max_jumps", 200)
     (tmp_path / "in.loop").write_text("label top\nprint again\njump SELF top\n")
     # a loop that ends: 5 passes of `next`
     (tmp_path / "in.ok").write_text("variable i loop 5\nlabel top\nprint pass$i\nnext i\njump SELF top\n")

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pyliggghts.api import run_file, run_text
 from pyliggghts.deck.errors import DeckError
-from pyliggghts.interp.interpreter import run_file, run_text
 
 DATA = Path(__file__).parent / "data"
 
@@ -232,7 +232,7 @@ def test_progress_line_is_cleared_before_other_output():
 def test_python_api_command_run_and_read_only_views(tmp_path):
     engine = FakeEngine()
     sim = run_text(HEAD + "create_atoms 1 single 0.0 0.0 0.05\n", engine_run=engine)
-    sim.out = type(sim.out)(screen=io.StringIO())  # reopen output after the deck closed it
+    sim.interpreter.out = type(sim.interpreter.out)(screen=io.StringIO())  # reopen output after the deck closed it
     sim.command("create_atoms 2 single 0.01 0.0 0.05")
     sim.command("set atom 2 diameter 0.004 density 1000")
     sim.run(4)
@@ -242,7 +242,7 @@ def test_python_api_command_run_and_read_only_views(tmp_path):
     assert sim.radius[1] == 0.002
     with pytest.raises(ValueError):
         sim.x[0, 0] = 1.0
-    assert "  1 settings made for diameter\n" in sim.out.screen.getvalue()
+    assert "  1 settings made for diameter\n" in sim.interpreter.out.screen.getvalue()
 
 
 def test_minus_var_overrides_index_and_jump_to_another_file(tmp_path):

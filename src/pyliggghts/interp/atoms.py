@@ -101,7 +101,7 @@ def _region(sim, word: Word) -> reg.Region:
 
 def _make_box(sim, lo, hi):
     sim.system.domain = Domain(np.array(lo, dtype=np.float64), np.array(hi, dtype=np.float64),
-                               getattr(sim, "boundary", (("p", "p"),) * 3))
+                               sim.boundary)
 
 
 @handler("create_box")

@@ -9,6 +9,7 @@ from numba import njit
 
 from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.engine import system as sysmod
+from pyliggghts.interp.state import Compute
 from pyliggghts.interp.variables import VariableError
 from pyliggghts.io import data as datafile
 from pyliggghts.output import dump as dumpmod
@@ -98,7 +99,6 @@ def _fix_wall_gran(sim, cmd, fid, group):
 
     _box(sim, cmd)
     fix = validate.wall_from_fix(cmd, sim.system.n_types)
-    sim.wall_spans = getattr(sim, "wall_spans", {})
     sim.wall_spans[fid] = cmd.span
     if len(cmd.args) > 3 and cmd.args[3].text == "model":
         _whitelist_warning(sim, fix.contact)
@@ -108,7 +108,6 @@ def _fix_wall_gran(sim, cmd, fid, group):
 def _fix_property_global(sim, cmd, fid, group):
     _need(cmd, 5, "fix ID group property/global name style values")
     sim.properties[cmd.args[3].text] = cmd
-    sim.property_fix_ids = getattr(sim, "property_fix_ids", {})
     sim.property_fix_ids[fid] = cmd.args[3].text
     return sysmod.InertFix(fid, group, "property/global", tuple(a.text for a in cmd.args[3:]))
 
@@ -240,7 +239,7 @@ def do_unfix(sim, cmd):
         raise DeckError.at(cmd.args[0].span, f"Could not find fix ID '{fid}' to delete{did_you_mean(fid, ids)}")
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
     sim.insert_objects.pop(fid, None)
-    name = getattr(sim, "property_fix_ids", {}).pop(fid, None)
+    name = sim.property_fix_ids.pop(fid, None)
     if name is not None:
         sim.properties.pop(name, None)
 
@@ -254,8 +253,6 @@ PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "v
 
 @handler("compute")
 def do_compute(sim, cmd):
-    from pyliggghts.interp.interpreter import Compute
-
     _need(cmd, 3, "compute ID group style args")
     cid = cmd.args[0].text
     group = _group(sim, cmd.args[1])
@@ -316,7 +313,7 @@ def ordered_sum(values):
 def during_run(sim) -> bool:
     """True inside a run (LIGGGHTS's whichflag), thermo rows included: the setup row clears
     in_run for its cpu cell, but a thermo row is always part of a run."""
-    return bool(getattr(sim, "in_run", False) or getattr(sim, "in_thermo_row", False))
+    return sim.in_run or sim.in_thermo_row
 
 
 def compute_scalar_or_vector(sim, comp, per_atom: bool):
@@ -330,16 +327,13 @@ def compute_scalar_or_vector(sim, comp, per_atom: bool):
     """
     step = sim.system.step
     if not during_run(sim):
-        kept = getattr(sim, "compute_invoked", {}).get(comp.id)
+        kept = sim.compute_invoked.get(comp.id)
         if kept is not None and kept[0] is comp and kept[1] == step:
             return kept[2], kept[3]
         return _compute_now(sim, comp, per_atom)
     value, extensive = _compute_now(sim, comp, per_atom)
     if comp.style != "property/atom":  # per-atom arrays are not kept (atoms may come and go)
-        invoked = getattr(sim, "compute_invoked", None)
-        if invoked is None:
-            invoked = sim.compute_invoked = {}
-        invoked[comp.id] = (comp, step, value, extensive)
+        sim.compute_invoked[comp.id] = (comp, step, value, extensive)
     return value, extensive
 
 
@@ -462,7 +456,7 @@ def build_materials(sim):
     for f in sim.system.fixes:
         if isinstance(f, sysmod.WallGranFix):
             specs.append(f.contact)
-            origins.append(getattr(sim, "wall_spans", {}).get(f.id))
+            origins.append(sim.wall_spans.get(f.id))
     if not specs:
         return None
     implied = validate.positional_properties(sim.pair_command) if sim.pair_command is not None else {}

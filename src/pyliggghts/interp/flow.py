@@ -8,6 +8,7 @@ import os
 
 from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError
+from pyliggghts.interp.state import QuitDeck
 from pyliggghts.interp.variables import VariableError, evaluate_formula
 
 from pyliggghts.interp.words import _choice, _need, _word, handler
@@ -128,8 +129,6 @@ def do_clear(sim, cmd):
 
 @handler("quit")
 def do_quit(sim, cmd):
-    from pyliggghts.interp.interpreter import QuitDeck
-
     raise QuitDeck()
 
 

@@ -131,7 +131,7 @@ def do_timestep(sim, cmd):
     if dt <= 0:
         raise DeckError.at(cmd.args[0].span, "timestep must be positive")
     # elapsed time is kept per timestep segment (thermo `time` = atime + (step - atimestep)·dt)
-    sim.atime = getattr(sim, "atime", 0.0) + (sim.system.step - getattr(sim, "atimestep", 0)) * sim.system.dt
+    sim.atime = sim.atime + (sim.system.step - sim.atimestep) * sim.system.dt
     sim.atimestep = sim.system.step
     sim.system.dt = dt
     sim.dt_set = True

@@ -1,9 +1,10 @@
 """Execute a LIGGGHTS deck command by command onto a `System` (architecture.md, run contract).
 
-`Simulation` is the running deck: the System plus everything the interpreter keeps around
-it (variables, regions, computes, dumps, thermo, the log). Lines are read with
-`deck.source.read_deck`, substituted with `deck.parser.substitute` when they are reached,
-parsed with `deck.parser.parse_line` and dispatched through `handlers.HANDLERS`.
+`Interpreter` is the running deck: the System plus everything the interpreter keeps around
+it (variables, regions, computes, dumps, thermo, the log), declared in `interp.state`.
+Lines are read with `deck.source.read_deck`, substituted with `deck.parser.substitute` when
+they are reached, parsed with `deck.parser.parse_line` and dispatched through
+`handlers.HANDLERS`.
 Flow control (`include`, `jump`, `label`, `next`, `if`) works on a stack of files.
 
 Output follows LIGGGHTS 3.8: every input line is echoed to the log (default `echo log`),
@@ -16,108 +17,53 @@ import dataclasses
 import io
 import os
 import sys
-from dataclasses import dataclass
 from typing import Callable, TextIO
 
 import numpy as np
 
-from pyliggghts.api import SimulationAPI
 from pyliggghts.deck.commands import Command
 from pyliggghts.deck.errors import DeckError, SourceSpan, did_you_mean
-from pyliggghts.deck.parser import parse_line, substitute
+from pyliggghts.deck.parser import _reference_end, parse_line, substitute
 from pyliggghts.deck.source import LogicalLine, read_deck, read_text
 from pyliggghts.engine.system import System
+from pyliggghts.interp.handlers import HANDLERS, group_function, reference_value, thermo_value
+from pyliggghts.interp.state import DeckState, Frame, QuitDeck, SessionState, state_fields
 from pyliggghts.interp.variables import VariableError, VariableStore, evaluate_formula, format_immediate
 from pyliggghts.output import log as logout
-from pyliggghts.output.dump import DumpCustom
-from pyliggghts.output.thermo import Thermo
+from pyliggghts.output.dump import atom_column
 
 
-class QuitDeck(Exception):
-    """`quit`: stop reading the deck (not an error)."""
+class Interpreter:
+    """A deck being run: the System and everything the interpreter keeps around it. Its
+    attributes are the fields declared in `interp.state` (DeckState: reset by `clear`;
+    SessionState: kept); the public Python API (`api.Simulation`) holds one."""
 
-
-@dataclass
-class Frame:
-    """One file being read: its logical lines, the next one to run and the echo cursor."""
-
-    path: str
-    lines: list[LogicalLine]
-    raw: list[str]
-    pc: int = 0
-    echoed: int = 0  # physical lines (1-based count) already echoed
-
-
-@dataclass
-class Compute:
-    id: str
-    group: str
-    style: str
-    args: tuple[str, ...]
-    span: SourceSpan | None = None
-
-
-@dataclass
-class LostRecord:
-    count: int = 0
-    first_step: int | None = None
-    last_step: int | None = None
-
-    def add(self, count: int, step: int) -> None:
-        if count <= 0:
-            return
-        self.count += count
-        self.first_step = step if self.first_step is None else self.first_step
-        self.last_step = step
-
-
-class Simulation(SimulationAPI):
-    """A deck being run; its public Python API (`from_deck`, `command(s)`, `run`, views,
-    setters, `thermo`, `contacts`) is `api.SimulationAPI`."""
+    __slots__ = state_fields()
 
     max_jumps = 100_000  # a `jump` loop taken more often than this is an endless loop (DeckError)
     max_include_depth = 20  # nested `include` files (as --check); deeper is a cycle or a mistake
-    jumps = 0
 
     def __init__(self, *, variables: dict | None = None, log_file: str | None = "log.liggghts",
                  screen: TextIO | None = None, echo: str = "log", cwd: str | None = None,
                  engine_run: Callable | None = None, threads: int | None = None):
-        self.cwd = cwd or os.getcwd()
-        self.threads = default_threads() if threads is None else int(threads)
-        self.variables = VariableStore.from_command_line(variables)
-        log_path = None if log_file in (None, "none") else self._path(log_file)
-        self.out = logout.Output.open(log_path, screen, echo)
+        cwd = cwd or os.getcwd()
+        log_path = None if log_file in (None, "none") else _path_in(cwd, log_file)
+        session = SessionState(cwd=cwd, threads=default_threads() if threads is None else int(threads),
+                               out=logout.Output.open(log_path, screen, echo),
+                               variables=VariableStore.from_command_line(variables), engine_run=engine_run)
+        for f in dataclasses.fields(SessionState):
+            setattr(self, f.name, getattr(session, f.name))
         self.out.both(logout.BANNER + "\n")
-        self.engine_run = engine_run
-        self.frames: list[Frame] = []
-        self.skip_jump = False
         self.reset()
 
-    # ---- state that `clear` resets ----------------------------------------------------
     def reset(self) -> None:
-        self.system = System(threads=self.threads)
-        self.boundary = (("p", "p"),) * 3  # LAMMPS default until `boundary`
-        self.comm_cutoff = 0.0
-        self.regions: dict = {}
-        self.computes: dict[str, Compute] = {}
-        self.dumps: dict[str, DumpCustom] = {}
-        self.thermo_style = Thermo()  # settings; `thermo` is the API's table of rows
-        self.properties: dict[str, Command] = {}
-        self.insert_objects: dict[str, object] = {}  # particle templates, distributions, inserters by fix id
-        self.pair_command: Command | None = None
-        self.lattice = None
-        self.soft_particles = False
-        self.hard_particles = False
-        self.dt_set = False
-        self.lost = LostRecord()
-        self.run_bounds_steps = (0, 0)
-        self.run_started = 0.0
-        self.last_stats = None
-        self.has_run = False  # LIGGGHTS's first_update: the first run always does its setup
-        self.atime, self.atimestep = 0.0, 0  # elapsed time at the last timestep change
+        """`clear`: every DeckState field back to its default (a fresh System)."""
+        fresh = DeckState(system=System(threads=self.threads))
+        for f in dataclasses.fields(DeckState):
+            setattr(self, f.name, getattr(fresh, f.name))
 
     def _path(self, name: str) -> str:
-        return name if os.path.isabs(name) else os.path.join(self.cwd, name)
+        return _path_in(self.cwd, name)
 
     # ---- executing text ----------------------------------------------------------------
     def lookup(self, name: str) -> str:
@@ -132,8 +78,6 @@ class Simulation(SimulationAPI):
             raise KeyError(name)
         return text
 
-    current_span: SourceSpan | None = None
-
     def execute_line(self, line: LogicalLine) -> None:
         self.current_span = line.span
         line = substitute(line, self.lookup)
@@ -143,8 +87,6 @@ class Simulation(SimulationAPI):
         self.execute(cmd)
 
     def execute(self, cmd: Command) -> None:
-        from pyliggghts.interp.handlers import HANDLERS
-
         handler = HANDLERS.get(cmd.name)
         if handler is None:
             if len(cmd.name) > 80:  # garbage (a 10 MB line): no fuzzy match, no 10 MB message
@@ -168,7 +110,7 @@ class Simulation(SimulationAPI):
                 key = (path, st.st_mtime_ns, st.st_size)
             except OSError:
                 pass
-        cache = self.__dict__.setdefault("_parsed", {})
+        cache = self.parsed_files
         if key is not None and key in cache:
             lines, raw = cache[key]
         else:
@@ -203,8 +145,6 @@ class Simulation(SimulationAPI):
         far, the value, then the rest as written (comment already cut), one line per reference."""
         if "$" not in text or self.out.echo_mode == "none":
             return
-        from pyliggghts.deck.parser import _reference_end
-
         text = _strip_comment(text)
         done, k, quote = "", 0, None
         while k < len(text):
@@ -276,27 +216,50 @@ class Simulation(SimulationAPI):
                 return
         raise DeckError.at(span, f"label '{label}' not found in '{path}'")
 
+    def drive(self, stop_before: str | None = None) -> None:
+        """Execute the file stack (see `run_frames`); `quit` empties it. Any other failure
+        writes its ERROR line, closes the outputs and is raised again."""
+        try:
+            self.run_frames(stop_before=stop_before)
+        except QuitDeck:
+            self.frames.clear()
+        except BaseException as exc:
+            _report_failure(self, exc)
+            raise
+
+    def commands(self, text: str) -> None:
+        """Execute deck text as a file of its own (`<command>`): its `label`/`jump SELF`/`include`
+        work as in a deck, and a deck paused before a `run` stays paused."""
+        paused, self.frames = self.frames, []
+        try:
+            self.push_file("<command>", text)
+            self.run_frames()
+        except QuitDeck:
+            pass
+        finally:
+            self.frames = paused
+
+    def command(self, text: str) -> None:
+        """Execute command text (echoed, variables substituted) in the context of the deck
+        being read, which is what `if ... then "jump SELF loop"` needs."""
+        for line in read_deck("<command>", text=text):
+            self.out.echo(line.text)
+            self._echo_substitutions(line.text)
+            self.execute_line(line)
+
     # ---- Environment protocol for formulas -----------------------------------------------
     def thermo_keyword(self, name: str):
-        from pyliggghts.interp.handlers import thermo_value
-
         return thermo_value(self, name)
 
     def compute_value(self, ref: str, index: int | None, per_atom: bool):
-        from pyliggghts.interp.handlers import reference_value
-
         return reference_value(self, ref, index, per_atom)
 
     def atom_value(self, name: str):
-        from pyliggghts.output.dump import atom_column
-
         if self.system.domain is None:
             raise VariableError(f"atom value '{name}' used before the box exists")
         return np.asarray(atom_column(self.system.state, self.system.domain, name), dtype=np.float64)
 
     def group_function(self, name: str, args: list[str]):
-        from pyliggghts.interp.handlers import group_function
-
         return group_function(self, name, args)
 
     def run_bounds(self):
@@ -314,6 +277,10 @@ class Simulation(SimulationAPI):
         self.close()
 
 
+def _path_in(folder: str, name: str) -> str:
+    return name if os.path.isabs(name) else os.path.join(folder, name)
+
+
 def _strip_comment(text: str) -> str:
     """The text before the first '#' outside quotes."""
     quote = None
@@ -327,7 +294,7 @@ def _strip_comment(text: str) -> str:
     return text
 
 
-def _report_failure(sim: Simulation, exc: BaseException) -> None:
+def _report_failure(sim: Interpreter, exc: BaseException) -> None:
     if hasattr(exc, "step") and hasattr(exc, "atom_ids"):  # engine.loop.RunError: names step and atoms
         sim.out.both(logout.error_line(f"run stopped: {getattr(exc, 'text', exc)}", None))
     elif isinstance(exc, DeckError):
@@ -341,7 +308,7 @@ def _report_failure(sim: Simulation, exc: BaseException) -> None:
     sim.close()
 
 
-def _run(sim: Simulation, path: str, text: str | None) -> Simulation:
+def _run(sim: Interpreter, path: str, text: str | None) -> Interpreter:
     try:
         sim.push_file(path, text)
         sim.run_frames()
@@ -364,18 +331,18 @@ def default_threads() -> int:
 
 
 def run_file(path, *, variables=None, log_file="log.liggghts", screen=sys.stdout, echo="log",
-             cwd=None, engine_run=None, threads: int | None = None) -> Simulation:
+             cwd=None, engine_run=None, threads: int | None = None) -> Interpreter:
     """Run a deck like `liggghts -in path`; DeckError on bad input (outputs closed first).
     `threads`: engine threads (default: $PYLIGGGHTS_THREADS, else 1)."""
     path = os.fspath(path)
-    sim = Simulation(variables=variables, log_file=log_file, screen=screen, echo=echo, cwd=cwd,
+    sim = Interpreter(variables=variables, log_file=log_file, screen=screen, echo=echo, cwd=cwd,
                      engine_run=engine_run, threads=threads)
     return _run(sim, path if os.path.isabs(path) or cwd is None else os.path.join(cwd, path), None)
 
 
 def run_text(text: str, *, variables=None, log_file=None, screen=None, echo="log", cwd=None,
-             name="<text>", engine_run=None, threads: int | None = None) -> Simulation:
+             name="<text>", engine_run=None, threads: int | None = None) -> Interpreter:
     """Run deck text (for tests and stdin); `jump SELF` re-reads the same text."""
-    sim = Simulation(variables=variables, log_file=log_file, screen=screen if screen is not None else io.StringIO(),
+    sim = Interpreter(variables=variables, log_file=log_file, screen=screen if screen is not None else io.StringIO(),
                      echo=echo, cwd=cwd, engine_run=engine_run, threads=threads)
     return _run(sim, name, text)

@@ -5,13 +5,13 @@ the values of thermo keywords and dump columns at the current step.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
 from pyliggghts.deck.check import thermo_keyword_problem
 from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError, did_you_mean
+from pyliggghts.interp.state import ThermoKe
 from pyliggghts.interp.variables import VariableError
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import log as logout
@@ -34,22 +34,6 @@ RUN_ONLY = frozenset({"cpu", "tpcpu", "spcpu", "cpuremain", "cu", "elapsed", "el
 ATOM_VECTORS = frozenset("id mass type x y z vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz density r".split())
 
 
-@dataclass(frozen=True)
-class ThermoKe:
-    """What a formula's `ke` reads between runs: LIGGGHTS's thermo keeps its ke compute and its
-    normalisation from the last thermo row, so a formula gets that row's value, stale or not.
-
-    owner: the thermo settings whose run initialised the compute (a new thermo_style drops it);
-    step: the step of the last evaluation; value: the compute's scalar, as the row divided it;
-    natoms: the row's divisor (0 = no division: norm off, or no atoms).
-    """
-
-    owner: object
-    step: int
-    value: float
-    natoms: int
-
-
 def keyword_value(sim, name: str):
     """A thermo column's raw value now (ke undivided; None if `name` is not a column keyword)."""
     s = sim.system
@@ -62,10 +46,10 @@ def keyword_value(sim, name: str):
     if name == "dt":
         return s.dt
     if name == "time":
-        return getattr(sim, "atime", 0.0) + (s.step - getattr(sim, "atimestep", 0)) * s.dt
+        return sim.atime + (s.step - sim.atimestep) * s.dt
     if name in ("cpu", "elapsed", "elaplong"):
         if name == "cpu":
-            return time.perf_counter() - sim.run_started if getattr(sim, "in_run", False) else 0.0
+            return time.perf_counter() - sim.run_started if sim.in_run else 0.0
         return float(s.step - sim.run_bounds_steps[0]) if name == "elapsed" else float(s.step)
     if name in ("tpcpu", "spcpu"):
         return _per_cpu_second(sim, name)
@@ -89,12 +73,12 @@ def _per_cpu_second(sim, name: str) -> float:
     """tpcpu (simulated time) or spcpu (steps) per CPU second since the last evaluation; 0 on the
     setup row and when either difference is not positive (LAMMPS's thermo)."""
     if name == "tpcpu":
-        now = getattr(sim, "atime", 0.0) + (sim.system.step - getattr(sim, "atimestep", 0)) * sim.system.dt
+        now = sim.atime + (sim.system.step - sim.atimestep) * sim.system.dt
     else:
         now = float(sim.system.step)
-    first = not getattr(sim, "in_run", False)
+    first = not sim.in_run
     cpu = 0.0 if first else time.perf_counter() - sim.run_started
-    last = getattr(sim, "thermo_per_cpu", {})
+    last = sim.thermo_per_cpu
     value = 0.0
     if not first and name in last:
         d_now, d_cpu = now - last[name][0], cpu - last[name][1]
@@ -129,7 +113,7 @@ def thermo_value(sim, name: str):
 
 def _formula_ke(sim) -> float:
     style = sim.thermo_style
-    cache = getattr(sim, "thermo_ke", None)
+    cache = sim.thermo_ke
     if "ke" not in style.keywords or (not during_run(sim) and (cache is None or cache.owner is not style)):
         raise VariableError("Thermo keyword in variable requires thermo to use/init ke (a run whose "
                             "thermo_style has the ke keyword)")
@@ -152,9 +136,8 @@ def _formula_ke(sim) -> float:
 def _row_text(sim) -> str:
     t = sim.thermo_style
     values = thermo_row(sim)
-    record = getattr(sim, "record_thermo", None)
-    if record is not None:  # full-precision copy of the row for the Python API (`sim.thermo`)
-        record(t.keywords, values)
+    # full-precision copy of the row for the Python API (`sim.thermo`)
+    sim.thermo_rows.append((sim.run_count - 1, tuple(t.keywords), tuple(values)))
     return thermomod.row_line(t.keywords, values, t.float_format, t.int_format, t.column_formats)
 
 

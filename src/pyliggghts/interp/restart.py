@@ -5,10 +5,15 @@ What is stored: the whole System (units, box, boundaries, particles, groups, pai
 materials, the fixes in deck order with their state, dt, step, neighbour and sort settings),
 the engine's carried data (neighbour list, pair histories aligned with it and the tag-keyed
 store, wall histories, hold positions and radii, rebuild counters, the last forces and
-torques in the particle arrays), and the interpreter's regions, computes, insertion templates,
-distributions and inserters (with their generators), `fix property/global` commands, pair
-command, lattice and variables (a variable the new deck already defined keeps its new value).
+torques in the particle arrays), every other `saved` field of `interp.state.DeckState`
+(regions, computes, insertion templates, distributions and inserters with their generators,
+`fix property/global` commands and their fix ids, pair command, lattice, the elapsed-time
+origin, ...) and the variables (a variable the new deck already defined keeps its new value).
 Not stored, as in LIGGGHTS: dumps, thermo settings, the log, the `restart` command itself.
+
+LIGGGHTS 3.8's own restart file keeps far less: after its read_restart the deck must define
+the fixes again (`unfix` of a property/global fix is "Could not find fix ID to delete"), and
+the timestep is the unit system's default again.
 `restart N file [file2]` writes the same files every N steps during runs (LIGGGHTS's naming).
 
 Exactness: after `read_restart`, `run N pre no` continues the stored engine state without a
@@ -25,12 +30,8 @@ import os
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.io import restart as fmt
 
+from pyliggghts.interp.state import RestartSchedule, restart_fields
 from pyliggghts.interp.words import _int, _need, _word, handler
-
-# interpreter attributes stored besides `system` (all plain data or pyliggghts objects)
-SIM_FIELDS = ("boundary", "comm_cutoff", "regions", "computes", "properties", "insert_objects",
-              "pair_command", "lattice", "soft_particles", "hard_particles", "dt_set", "atime",
-              "atimestep", "has_run")
 
 
 def _engine_for_saving(system, in_run: bool) -> dict:
@@ -74,8 +75,10 @@ def _rebuild_kernels(system) -> None:
 
 
 def write_restart(sim, path: str) -> None:
-    system = dataclasses.replace(sim.system, engine=_engine_for_saving(sim.system, bool(getattr(sim, "in_run", False))))
-    root = {"system": system, "sim": {name: getattr(sim, name) for name in SIM_FIELDS if hasattr(sim, name)},
+    """The System (its engine data as the end of a run leaves it) under "system", the other
+    saved DeckState fields under "sim", the variables under "variables"."""
+    system = dataclasses.replace(sim.system, engine=_engine_for_saving(sim.system, sim.in_run))
+    root = {"system": system, "sim": {name: getattr(sim, name) for name in restart_fields() if name != "system"},
             "variables": sim.variables.variables}
     fmt.save(path, root, sim=sim)
 
@@ -85,10 +88,19 @@ def read_restart(sim, path: str) -> None:
     system = root["system"]
     _rebuild_kernels(system)
     sim.system = system
+    saved = set(restart_fields())
     for name, value in root["sim"].items():
+        if name not in saved:
+            raise fmt.RestartError(f"the file stores '{name}', which this pyliggghts does not keep")
         setattr(sim, name, value)
     for name, var in root["variables"].items():
         sim.variables.variables.setdefault(name, var)
+
+
+def write_periodic(sim, step: int) -> None:
+    """`restart N ...`: the files due at the end of run step `step`, after its dumps."""
+    for name in sim.periodic_restart.due(step):
+        write_restart(sim, name)
 
 
 @handler("write_restart")
@@ -134,30 +146,11 @@ def do_read_restart(sim, cmd):
                  f"{len(s.fixes)} fixes\n")
 
 
-@dataclasses.dataclass
-class PeriodicRestart:
-    """`restart N file` (one file per write: `*` → step, else `.step` appended) and
-    `restart N file1 file2` (toggling between two names); both modes may be active."""
-
-    single: tuple[int, str] | None = None
-    toggle: tuple[int, str, str] | None = None
-    toggled: int = 0
-
-    def write_due(self, sim, step: int) -> None:
-        """Called at the end of every run step (not the setup step), after the dumps."""
-        if self.single is not None and step % self.single[0] == 0:
-            name = self.single[1]
-            write_restart(sim, name.replace("*", str(step)) if "*" in name else f"{name}.{step}")
-        if self.toggle is not None and step % self.toggle[0] == 0:
-            write_restart(sim, self.toggle[1 + self.toggled % 2])
-            self.toggled += 1
-
-
 @handler("restart")
 def do_restart(sim, cmd):
     _need(cmd, 1, "restart N file [file2]")
     every = _int(cmd.args[0], "restart interval")
-    periodic = getattr(sim, "periodic_restart", None) or PeriodicRestart()
+    periodic = sim.periodic_restart or RestartSchedule()
     if every == 0:
         sim.periodic_restart = None
         return

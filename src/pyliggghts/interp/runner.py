@@ -20,6 +20,7 @@ from pyliggghts.output import thermo as thermomod
 from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.fixes import build_materials
 from pyliggghts.interp.outputs import _row_text, write_dumps
+from pyliggghts.interp.restart import write_periodic
 from pyliggghts.io.restart import RestartError
 
 
@@ -191,16 +192,14 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
             sim.out.screen_only(logout.warning_line(warning))
     start = s.step
     sim.run_bounds_steps = (start, start + nsteps)
-    if not hasattr(sim, "atimestep"):
-        sim.atime, sim.atimestep = 0.0, 0
     # `pre no` on the first run still does LIGGGHTS's init and setup (with their messages)
-    setup_output = pre or not getattr(sim, "has_run", False)
+    setup_output = pre or not sim.has_run
     if setup_output:
         if s.pair is not None and s.neighbor.delay != 0:
             sim.out.both(logout.warning_line("It is heavily recommended to use 'neigh_modify delay 0' with "
                                              "granular pair styles", "./src/pair_gran.cpp:237"))
     sim.has_run = True
-    sim.run_count = getattr(sim, "run_count", 0) + 1  # thermo rows of the API are tagged by run
+    sim.run_count += 1  # thermo rows of the API are tagged by run
     if setup_output:
         sim.out.both(logout.setup_start())
     state = {"setup_done": False, "natoms": s.state.n, "output_time": 0.0}
@@ -238,9 +237,9 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
             if end_of_step is not None:
                 end_of_step(sim, step)
         state["output_time"] += write_dumps(sim)
-        if getattr(sim, "periodic_restart", None) is not None:  # `restart N file`: after the dumps
+        if sim.periodic_restart is not None:  # `restart N file`: after the dumps
             try:
-                sim.periodic_restart.write_due(sim, step)
+                write_periodic(sim, step)
             except (OSError, RestartError) as exc:
                 raise DeckError.at(sim.current_span, f"restart file at step {step}: {exc}") from None
         if show_progress and time.perf_counter() - state["shown"] > 0.5:
