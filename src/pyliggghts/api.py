@@ -103,7 +103,7 @@ class Simulation:
         self.interpreter.drive(stop_before=None)
 
     def close(self) -> None:
-        """Close the dumps and the log (later commands may reopen neither)."""
+        """Close every dump and the log."""
         self.interpreter.close()
 
     def __enter__(self):

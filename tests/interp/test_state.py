@@ -8,6 +8,8 @@ from __future__ import annotations
 import dataclasses
 import io
 import re
+import shutil
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -183,6 +185,52 @@ def test_restart_setting_does_not_survive_clear(tmp_path):
     sim.commands(SETUP + "clear\n" + second + "run 17\n")
     assert sim.system.step == 17
     assert sorted(p.name for p in tmp_path.glob("r.*")) == ["r.10", "r.5"]
+
+
+BOX = """units si
+atom_style granular
+communicate single vel yes
+newton off
+neigh_modify delay 0
+region reg block 0 1 0 1 0 1 units box
+create_box 1 reg
+fix m1 all property/global youngsModulus peratomtype 5.e6
+fix m2 all property/global poissonsRatio peratomtype 0.45
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
+pair_style gran model hertz tangential history
+pair_coeff * *
+create_atoms 1 single 0.5 0.5 0.5 units box
+set atom 1 diameter 0.01 density 2500
+fix integr all nve/sphere
+thermo_style custom step atoms dt
+"""
+ACROSS_CLEAR = ("variable a equal 3\n" + BOX + "timestep 1e-5\nrestart 5 r.*\nrun 10\nclear\n"
+                'print "a after clear = ${a}"\n' + BOX + "run 17\n")
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs Debian's liggghts binary")
+def test_what_survives_clear_is_what_liggghts_keeps(tmp_path):
+    """The variable survives, the `restart` setting and the timestep do not: the same restart
+    file names and the same log lines as LIGGGHTS 3.8."""
+    ours, theirs = tmp_path / "ours", tmp_path / "theirs"
+    for folder in (ours, theirs):
+        folder.mkdir()
+        (folder / "in.clear").write_text(ACROSS_CLEAR)
+    subprocess.run(["liggghts", "-in", "in.clear", "-log", "log.clear"], cwd=theirs, check=True,
+                   capture_output=True, timeout=120)
+    sim = Interpreter(log_file="log.clear", screen=io.StringIO(), cwd=str(ours))
+    sim.push_file(str(ours / "in.clear"))
+    sim.drive()
+    sim.close()
+    names = [sorted(p.name for p in folder.glob("r.*")) for folder in (ours, theirs)]
+    assert names[0] == names[1] == ["r.10", "r.5"]
+    lines = []
+    for folder in (ours, theirs):
+        log = (folder / "log.clear").read_text()
+        lines.append([l for l in log.splitlines() if l.startswith("a after clear") or re.match(r"\s+17\s", l)])
+    assert lines[0] == lines[1] == ["a after clear = 3", "      17        1          1e-08 "]
 
 
 def test_restart_round_trip_stores_exactly_the_saved_fields(tmp_path):
