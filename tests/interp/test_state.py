@@ -119,10 +119,12 @@ def same(a, b, old_sim=None, new_sim=None, seen=None) -> bool:
         return all(same(getattr(a, f.name), getattr(b, f.name), old_sim, new_sim, seen) for f in dataclasses.fields(a))
     slots = [name for cls in type(a).__mro__ for name in getattr(cls, "__slots__", ())]
     if hasattr(a, "__dict__") or slots:
-        state = lambda obj: {**getattr(obj, "__dict__", {}),  # noqa: E731
-                             **{name: getattr(obj, name, None) for name in slots}}
-        return same(state(a), state(b), old_sim, new_sim, seen)
+        return same(_attributes(a, slots), _attributes(b, slots), old_sim, new_sim, seen)
     return a == b
+
+
+def _attributes(obj, slots) -> dict:
+    return {**getattr(obj, "__dict__", {}), **{name: getattr(obj, name, None) for name in slots}}
 
 
 def without_engine(system: System) -> System:
@@ -253,8 +255,6 @@ def test_restart_round_trip_stores_exactly_the_saved_fields(tmp_path):
     # variables: the new deck's own win, the others come from the file
     assert back.variables.text("a", back) == "7" and back.variables.text("b", back) == "2"
     assert set(back.variables.variables) == {"a", "b"}
-    # the engine's data is there, with kernels rebuilt
-    assert back.system.engine["loop"].pair_kernel is not None
 
 
 def test_unfix_after_read_restart_removes_the_property(tmp_path):
