@@ -25,8 +25,10 @@ from pyliggghts.deck.commands import Command
 from pyliggghts.deck.errors import DeckError, SourceSpan, did_you_mean
 from pyliggghts.deck.parser import _reference_end, parse_line, substitute
 from pyliggghts.deck.source import LogicalLine, read_deck, read_text
+from pyliggghts.engine.loop import RunError
 from pyliggghts.engine.system import System
 from pyliggghts.interp.handlers import HANDLERS, group_function, reference_value, thermo_value
+from pyliggghts.interp.runner import RunStopped
 from pyliggghts.interp.state import DeckState, Frame, QuitDeck, SessionState, state_fields
 from pyliggghts.interp.variables import VariableError, VariableStore, evaluate_formula, format_immediate
 from pyliggghts.output import log as logout
@@ -295,8 +297,8 @@ def _strip_comment(text: str) -> str:
 
 
 def _report_failure(sim: Interpreter, exc: BaseException) -> None:
-    if hasattr(exc, "step") and hasattr(exc, "atom_ids"):  # engine.loop.RunError: names step and atoms
-        sim.out.both(logout.error_line(f"run stopped: {getattr(exc, 'text', exc)}", None))
+    if isinstance(exc, RunError):  # names the step and the atoms (RunStopped: also the time step)
+        sim.out.both(logout.error_line(f"run stopped: {exc.text if isinstance(exc, RunStopped) else exc}", None))
     elif isinstance(exc, DeckError):
         diag = exc.diagnostics[0] if exc.diagnostics else None
         where = str(diag.span) if diag and diag.span else None
