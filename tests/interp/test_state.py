@@ -129,7 +129,7 @@ def _attributes(obj, slots) -> dict:
 
 def without_engine(system: System) -> System:
     """The System but its engine's carried data (lists, histories, kernels), which the continued
-    runs of tests/issue5/test_restart.py compare through their dumps."""
+    runs of tests/io/test_restart.py compare through their dumps."""
     return dataclasses.replace(system, engine={})
 
 
