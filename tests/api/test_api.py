@@ -98,20 +98,6 @@ def test_cli_runs_through_run_file_only():
     assert "run_file(path" in text
 
 
-def _imports(path: Path) -> set[str]:
-    """The pyliggghts modules a file imports, at module level or inside functions."""
-    import ast
-
-    found = set()
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import):
-            found.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            found.add(node.module)
-            found.update(f"{node.module}.{a.name}" for a in node.names)
-    return {name for name in found if name.startswith("pyliggghts.")}
-
-
 def test_the_api_holds_an_interpreter_and_the_interpreter_never_imports_the_api(tmp_path):
     from pyliggghts.interp.interpreter import Interpreter
 
@@ -120,27 +106,7 @@ def test_the_api_holds_an_interpreter_and_the_interpreter_never_imports_the_api(
     assert isinstance(sim, Simulation) and isinstance(sim.interpreter, Interpreter)
     assert sim.system is sim.interpreter.system and sim.step == 10
     assert sim.thermo["Step"].tolist() == [0, 10]
-    # api → interp only; and no cycle inside interp (module-level or function-level imports)
-    src = ROOT / "src"
-    modules = {".".join(p.relative_to(src).with_suffix("").parts): p
-               for p in [src / "pyliggghts" / "api.py", *(src / "pyliggghts" / "interp").glob("*.py")]}
-    graph = {m: {d for d in _imports(p) if d in modules and d != m} for m, p in modules.items()}
-    assert not [m for m, deps in graph.items() if "pyliggghts.api" in deps]
-    done, path = set(), []
-
-    def visit(m):
-        assert m not in path, "import cycle: " + " -> ".join(path[path.index(m):] + [m])
-        if m in done:
-            return
-        path.append(m)
-        for d in sorted(graph[m]):
-            visit(d)
-        path.pop()
-        done.add(m)
-
-    for m in sorted(graph):
-        visit(m)
-    assert "pyliggghts.interp.state" in graph["pyliggghts.interp.fixes"]  # the walk sees the imports
+    # that interp never imports the api is checked with the import graph (tests/architecture)
 
 
 # ---- views, thermo, running step by step -------------------------------------------------

@@ -108,3 +108,11 @@ def test_readers_never_import_plotting():
     for name, targets in edges.items():
         if name.startswith("pyliggghts.io"):
             assert not any(t.startswith("pyliggghts.viz") for t in targets), name
+
+
+def test_the_api_sits_on_the_interpreter_and_nothing_below_imports_it():
+    edges = import_edges(module_files())
+    assert "pyliggghts.interp.interpreter" in edges["pyliggghts.api"]
+    below = ("pyliggghts.interp", "pyliggghts.engine", "pyliggghts.config", "pyliggghts.deck",
+             "pyliggghts.physics", "pyliggghts.io", "pyliggghts.output", "pyliggghts.insert")
+    assert not [m for m, deps in edges.items() if m.startswith(below) and "pyliggghts.api" in deps]
