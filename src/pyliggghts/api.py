@@ -213,9 +213,7 @@ class SimulationAPI:
 
     def _invalidate_list(self) -> None:
         """Positions or types changed: the next run must rebuild (even with `pre no`)."""
-        eng = self.system.engine.get("loop")
-        if eng is not None:
-            eng.valid = False
+        self.system.run_state.valid = False
 
     def set_positions(self, ids, x) -> None:
         """Move atoms `ids` (None = all, storage order) to `x` (float64[3] or [len(ids), 3]).
@@ -298,9 +296,9 @@ class SimulationAPI:
         from pyliggghts.engine.periodic import update_ghosts
 
         s = self.system
-        eng = s.engine.get("loop")
+        eng = s.run_state
         st = s.state
-        if s.pair is None or eng is None or eng.first is None or eng.pair_kernel is None:
+        if s.pair is None or eng.first is None or eng.pair_kernel is None:
             raise RuntimeError("contacts() needs a pair style and a finished run (run 0 is enough)")
         if not eng.valid or eng.tags_end is None or not np.array_equal(eng.tags_end, st.tag):
             raise RuntimeError("the atoms changed since the last run (positions, types or atoms were set): "

@@ -9,7 +9,8 @@ import numpy as np
 from pyliggghts.config.contact import ContactSpec, NormalModel, TangentialModel
 from pyliggghts.config.materials import MaterialTable
 from pyliggghts.engine.state import Domain, ParticleState
-from pyliggghts.engine.system import NeighborSettings, NveSphereFix, SortSettings, System
+from pyliggghts.engine.fixes import NveSphereFix
+from pyliggghts.engine.system import NeighborSettings, SortSettings, System
 
 HERTZ_HISTORY = ContactSpec(NormalModel.HERTZ, TangentialModel.HISTORY)
 HERTZ_ELASTIC = ContactSpec(NormalModel.HERTZ)

@@ -25,7 +25,7 @@ sim = Simulation.from_deck(os.path.abspath(deck), until_run=True, cwd=os.path.di
                            log_file=None)
 system = sim.system
 sim.command("run %d" % nsteps)
-eng = system.engine["loop"]; st = system.state; a = st.arrays; n = st.n; ntotal = n + eng.nghost
+eng = system.run_state; st = system.state; a = st.arrays; n = st.n; ntotal = n + eng.nghost
 lo = np.ascontiguousarray(system.domain.lo, float); hi = np.ascontiguousarray(system.domain.hi, float)
 tag = a["tag"][:ntotal]; x = a["x"][:ntotal]; rad = a["radius"][:ntotal]
 binsize = 0.5 * eng.cutneighmax

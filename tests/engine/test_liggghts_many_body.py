@@ -19,8 +19,8 @@ from pyliggghts.config.contact import (CohesionModel, ContactSpec, NormalModel, 
 from pyliggghts.config.materials import MaterialTable
 from pyliggghts.engine import loop
 from pyliggghts.engine.state import Domain, ParticleState
-from pyliggghts.engine.system import (GravityFix, NeighborSettings, NveSphereFix, SortSettings,
-                                      System, WallGranFix)
+from pyliggghts.engine.fixes import GravityFix, NveSphereFix, WallGranFix
+from pyliggghts.engine.system import NeighborSettings, SortSettings, System
 
 pytestmark = [pytest.mark.liggghts,
               pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs liggghts")]

@@ -7,7 +7,8 @@ import pytest
 
 from engine_helpers import HERTZ_ELASTIC, HERTZ_HISTORY, by_tag, make_system, materials, random_gas, sphere_mass
 from pyliggghts.engine import loop
-from pyliggghts.engine.system import FreezeFix, GravityFix, ViscousFix, WallGranFix, WallReflectFix
+from pyliggghts.engine.fix import Fix
+from pyliggghts.engine.fixes import FreezeFix, GravityFix, ViscousFix, WallGranFix, WallReflectFix
 
 
 def _grazing_pair(skin):
@@ -20,7 +21,7 @@ def _grazing_pair(skin):
 def test_history_survives_separation_until_the_next_rebuild():
     system = _grazing_pair(skin=0.05)  # huge skin: no rebuild during the run
     stats = loop.run(system, 4000)
-    eng = system.engine["loop"]
+    eng = system.run_state
     assert stats.neighbor_builds == 0
     d = system.state.x[1] - system.state.x[0]
     assert np.sqrt(d @ d) > 0.008  # separated
@@ -28,19 +29,19 @@ def test_history_survives_separation_until_the_next_rebuild():
     assert eng.touch.tolist() == [1]  # still flagged: it is saved at the next rebuild
     # a new run's setup rebuilds the list: the separated pair loses its history
     loop.run(system, 0)
-    assert np.abs(system.engine["loop"].history).max() == 0.0
+    assert np.abs(system.run_state.history).max() == 0.0
 
 
 def test_history_is_restored_at_a_rebuild_while_the_pair_overlaps():
     system = _grazing_pair(skin=0.05)
     loop.run(system, 1700)  # contact from step ~1090 to ~2390
-    eng = system.engine["loop"]
+    eng = system.run_state
     d = system.state.x[1] - system.state.x[0]
     assert np.sqrt(d @ d) < 0.008
     before = eng.history.copy()
     assert np.abs(before).max() > 0.0
     loop.run(system, 0)  # setup: save → rebuild → restore (no history update in setup)
-    assert (system.engine["loop"].history == before).all()
+    assert (system.run_state.history == before).all()
 
 
 def test_small_skin_rebuilds_during_contact_give_the_big_skin_trajectory():
@@ -62,8 +63,8 @@ def test_swapping_the_atom_order_between_runs_negates_the_history_bit_for_bit():
     b.state.take(np.array([1, 0]))  # tag 2 becomes atom 0: every pair flips its (i, j) order
     loop.run(a, 1200)
     loop.run(b, 1200)
-    hb = b.engine["loop"].history
-    ha = a.engine["loop"].history
+    hb = b.run_state.history
+    ha = a.run_state.history
     assert (hb == -ha).all() and np.abs(ha).max() > 0
     for name in ("x", "v", "omega", "f", "torque"):
         assert (by_tag(a, name) == by_tag(b, name)).all(), name
@@ -197,7 +198,7 @@ def test_shrink_wrapped_box_follows_the_atoms_but_not_inside_the_initial_box():
     system = make_system(x, 0.004, v, dt=1e-5, skin=0.001, boundary=("m", "m", "m"))
     loop.run(system, 100)
     assert system.state.n == 2
-    xmax = system.engine["loop"].xhold[:, 0].max()
+    xmax = system.run_state.xhold[:, 0].max()
     assert system.domain.hi[0] == xmax + 1e-4 * 0.2
     assert system.domain.lo[0] == -0.1 and system.domain.hi[1] == 0.1
 
@@ -233,16 +234,18 @@ def test_frictionless_elastic_gas_in_a_periodic_box_conserves_energy():
     assert (np.abs(system.state.x) <= 0.025 + 0.0005).all()
 
 
-class _GrowRadius:
+class _GrowRadius(Fix):
     """A stand-in for the interpreter's `fix adapt`: radius += dr at setup and every step."""
+
+    id, group = "grow", "all"
 
     def __init__(self, dr, varies_radius=True):
         self.dr = dr
         self.varies_radius = varies_radius
         self.calls = []
 
-    def pre_force(self, system, step, setup):
-        self.calls.append((step, setup))
+    def pre_force(self, system, run):
+        self.calls.append((system.step, run.in_setup))
         system.state.radius[:] += self.dr
 
 
@@ -253,7 +256,7 @@ def test_pre_force_fixes_and_the_radius_aware_rebuild_trigger():
         grow = _GrowRadius(1e-4, varies_radius=aware)
         system.fixes.append(grow)
         builds = []
-        stats = loop.run(system, 30, on_step=lambda s: builds.append(system.engine["loop"].ago))
+        stats = loop.run(system, 30, on_step=lambda s: builds.append(system.run_state.ago))
         assert grow.calls == [(0, True)] + [(k, False) for k in range(1, 31)]
         if aware:
             # the rule of spec §17.2 by hand: δ² = 0.25·skin·skin, δ = √δ²; radii at a build are
@@ -276,29 +279,29 @@ def test_pre_force_fixes_and_the_radius_aware_rebuild_trigger():
             assert np.abs(system.state.f).max() == 0.0  # the stale list never sees the contact
 
 
-class _DropOne:
+class _DropOne(Fix):
     """A stand-in insertion fix: one sphere appended at each event step (every 7 steps)."""
+
+    id, group = "drop", "all"
 
     def __init__(self):
         self.setups = []
 
-    def setup(self, domain, step):
-        self.setups.append(step)
-        return [f"INFO: setup at {step}"]
+    def setup(self, system, run):
+        self.setups.append(system.step)
+        run.emit([f"INFO: setup at {system.step}"])
 
-    def is_event(self, step):
+    def forces_reneighbor(self, step):
         return step % 7 == 0
 
-    def maybe_insert(self, step, state, domain):
-        if not self.is_event(step):
-            return None
+    def pre_exchange(self, system, run):
+        step, state = system.step, system.state
+        if not self.forces_reneighbor(step):
+            return
         tag = state.max_tag() + 1
         state.append(1, tag=tag, type=0, mask=1, x=[-0.03 + 0.02 * (tag - 2), 0.0, -0.0965], radius=0.004,
                      rmass=sphere_mass(0.004, 2500.0), density=2500.0)
-
-        class Report:
-            lines = [f"INFO: inserted 1 at {step}"]
-        return Report()
+        run.emit([f"INFO: inserted 1 at {step}"])
 
 
 def test_insertion_events_force_a_rebuild_and_new_atoms_start_without_wall_history():
@@ -307,11 +310,11 @@ def test_insertion_events_force_a_rebuild_and_new_atoms_start_without_wall_histo
     drop = _DropOne()
     system.fixes.append(drop)
     messages = []
-    system.engine["on_message"] = messages.append
+    system.run_state.on_message = messages.append
     agos, fz = [], {}
 
     def on_step(step):
-        agos.append(system.engine["loop"].ago)
+        agos.append(system.run_state.ago)
         fz[step] = dict(zip(system.state.tag.tolist(), system.state.f[:, 2].tolist()))
 
     stats = loop.run(system, 20, on_step=on_step)

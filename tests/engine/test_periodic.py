@@ -23,7 +23,7 @@ def test_pair_across_the_boundary_gets_equal_and_opposite_forces_from_both_sides
     system = _pair(False, ("p", "f", "f"))
     loop.run(system, 0)
     f = system.state.f
-    assert system.engine["loop"].nghost == 2
+    assert system.run_state.nghost == 2
     assert np.abs(f[0]).max() > 1e-3
     # each side computes the contact itself: not exact negatives, but within an ulp or two
     np.testing.assert_allclose(f[0], -f[1], rtol=0, atol=4 * np.spacing(np.abs(f).max()))

@@ -333,7 +333,7 @@ def test_runs_with_the_by_atom_store_equal_the_runs_with_the_tag_store(monkeypat
     assert a.state.n == b.state.n
     for name in ("tag", "x", "v", "omega", "f", "torque"):
         assert same(getattr(a.state, name), getattr(b.state, name)), name
-    ea, eb = a.engine["loop"], b.engine["loop"]
+    ea, eb = a.run_state, b.run_state
     assert same(ea.history, eb.history) and same(ea.touch, eb.touch)
     assert ea.touch.sum() > 0 and np.abs(ea.history).sum() > 0
     assert same(ea.list_tags, eb.list_tags) and same(ea.neighbors, eb.neighbors)

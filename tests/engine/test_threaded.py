@@ -77,7 +77,7 @@ def dense_system(tmp_path_factory):
 
 def test_threaded_pair_kernel_is_bit_identical_for_any_chunk_count(dense_system):
     system = dense_system
-    eng = system.engine["loop"]
+    eng = system.run_state
     st = system.state
     a = st.arrays
     n = st.n
@@ -112,7 +112,7 @@ def test_threaded_pair_kernel_is_bit_identical_for_any_chunk_count(dense_system)
 
 def test_chunk_plan_partitions_the_list(dense_system):
     system = dense_system
-    eng = system.engine["loop"]
+    eng = system.run_state
     n = system.state.n
     rows, chunk_cross, cross_k, cross_row, chunk_in, chunk_in_split, in_q = \
         eng.pair_kernel.plan_threads(eng.first, eng.neighbors, n, 3)[:7]
@@ -153,7 +153,7 @@ def test_reference_deck_with_two_threads_matches_liggghts(name, tmp_path, monkey
     shutil.copytree(deck.parent, work)
     screen = io.StringIO()
     sim = run_file(deck.name, cwd=str(work), log_file=str(work / "log.liggghts"), screen=screen, threads=2)
-    eng = sim.system.engine["loop"]
+    eng = sim.system.run_state
     assert eng.threads == 2 and eng.chunk_plan is not None and eng.ops is loop._THREADED
     assert "pyliggghts: 2 threads for" in screen.getvalue()
     for dump in case["dumps"]:
@@ -168,6 +168,6 @@ def test_small_decks_fall_back_to_the_serial_loops(tmp_path):
     shutil.copytree(deck.parent, work)
     screen = io.StringIO()
     sim = run_file(deck.name, cwd=str(work), log_file=None, screen=screen, threads=2)
-    eng = sim.system.engine["loop"]
+    eng = sim.system.run_state
     assert eng.threads == 2 and eng.chunk_plan is None and eng.ops is loop._SERIAL
     assert "atoms < 8000: serial loops despite -threads 2 (same results)" in screen.getvalue()

@@ -115,11 +115,11 @@ def test_region_outside_a_fixed_box_face_is_refused():
                                   fixes(), {"ins": BlockRegion("ins", (-0.08, -0.03, 0.0), (0.0, 0.03, 0.05))})
     box = Domain(np.array([-0.05, -0.05, 0.0]), np.array([0.05, 0.05, 0.1]), (("f", "f"),) * 3)
     with pytest.raises(DeckError) as info:
-        fix.setup(box, 0)
+        fix.prepare(box, 0)
     assert info.value.diagnostics[0].line == 9
     assert "extends outside the simulation box through the fixed xlo boundary" in str(info.value)
     shrink = Domain(box.lo, box.hi, (("m", "m"),) * 3)
-    assert fix.setup(shrink, 0)[0] == "INFO: Resetting random generator for region ins"
+    assert fix.prepare(shrink, 0)[0] == "INFO: Resetting random generator for region ins"
 
 
 def test_build_fix_dispatches_on_the_style():
@@ -148,7 +148,7 @@ def test_overlap_test_sees_periodic_images_of_existing_atoms():
     # an insertion next to xlo then never overlaps the image
     fix = InsertPack.from_command(command_from_line(PACK.format("", "particles_in_region 30")), fixes(),
                                   {"ins": BlockRegion("ins", (-0.05, -0.01, 0.04), (-0.03, 0.01, 0.06))})
-    fix.setup(periodic, 0)
+    fix.prepare(periodic, 0)
     fix.maybe_insert(1, state, periodic)
     new = state.x[2:]
     d = np.linalg.norm(new - np.array([0.049 - 0.1, 0.0, 0.05]), axis=1)
@@ -172,12 +172,12 @@ def test_side_out_region_and_all_in_without_surface_test_are_deck_errors():
     side_out = regions.Region("ins", regions.Block((-0.03, -0.03, 0.01), (0.03, 0.03, 0.05)), side_in=False)
     cmd = command_from_line(PACK.format("", "particles_in_region 5"), "in.bad", 3)
     with pytest.raises(DeckError) as info:
-        InsertPack.from_command(cmd, fixes(), {"ins": side_out}).setup(box, 0)
+        InsertPack.from_command(cmd, fixes(), {"ins": side_out}).prepare(box, 0)
     assert "inserting into the 'side out' region 'ins' is not supported" in str(info.value)
     outside = regions.Region("ins", Torus())
     cmd = command_from_line(PACK.format("all_in yes", "particles_in_region 5"), "in.bad", 4)
     fix = InsertPack.from_command(cmd, fixes(), {"ins": outside})
     with pytest.raises(DeckError) as info:
-        fix.setup(box, 0)
+        fix.prepare(box, 0)
     assert "'all_in yes' is not supported for this region" in str(info.value)
     assert info.value.diagnostics[0].line == 4

@@ -75,8 +75,8 @@ def test_compiled_placement_equals_plain_loop(region, extra):
     old.append(40, tag=np.arange(1, 41), x=rng.uniform([-0.04, -0.04, 0.0], [0.04, 0.04, 0.06], (40, 3)),
                radius=np.full(40, 0.004), rmass=1.0)
     fast, slow = build(), build()
-    fast.setup(domain, 0)
-    slow.setup(domain, 0)
+    fast.prepare(domain, 0)
+    slow.prepare(domain, 0)
     state = ParticleState()
     state.append(old.n, **{k: getattr(old, k) for k in old.names})
     report = fast.maybe_insert(1, state, domain)

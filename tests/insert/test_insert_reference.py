@@ -29,7 +29,7 @@ def replay(name: str):
     deck = load_deck(DATA / f"in.{name}")
     frames = read_dump(DATA / f"dump.{name}")
     fix = deck.inserters[0]
-    fix.setup(deck.domain, 0)
+    fix.prepare(deck.domain, 0)
     previous_max = 0
     for step in sorted(frames):
         ref = frames[step]
@@ -99,7 +99,7 @@ def test_repeated_events_are_bit_identical(name, counts):
 def test_packing_tutorial_info_line_and_volume():
     deck = load_deck(DATA / "in.packing")
     fix = deck.inserters[0]
-    assert fix.setup(deck.domain, 0) == [
+    assert fix.prepare(deck.domain, 0) == [
         "INFO: Resetting random generator for region reg",
         "INFO: Particle insertion ins: inserting every 0 steps",
     ]
@@ -109,7 +109,7 @@ def test_packing_tutorial_info_line_and_volume():
         "INFO: Particle insertion ins: inserted 338 particle templates (mass 9.409175e-01) at step 1",
         " - a total of 338 particle templates (mass 9.409175e-01) inserted so far.",
     ]
-    assert fix.setup(deck.domain, 1) == []  # a later run resets nothing
+    assert fix.prepare(deck.domain, 1) == []  # a later run resets nothing
 
 
 def test_shortfall_reports_why():
@@ -123,7 +123,7 @@ def test_without_the_mc_redo_the_positions_differ():
     # negative control: with m m m the event redoes the MC volume; skipping it shifts the stream
     deck = load_deck(DATA / "in.cylzm")
     fix = deck.inserters[0]
-    fix.setup(deck.domain, 0)
+    fix.prepare(deck.domain, 0)
     fix.box_can_change = lambda domain: False
     state = ParticleState()
     fix.maybe_insert(1, state, deck.domain)
@@ -136,7 +136,7 @@ def test_without_the_mc_redo_the_positions_differ():
 def test_start_keyword_delays_the_only_event():
     deck = load_deck(DATA / "in.start")
     fix = deck.inserters[0]
-    fix.setup(deck.domain, 0)
+    fix.prepare(deck.domain, 0)
     state = ParticleState()
     assert [fix.maybe_insert(s, state, deck.domain) is None for s in (1, 2)] == [True, True]
     report = fix.maybe_insert(3, state, deck.domain)
@@ -149,13 +149,13 @@ def test_saved_generator_states_continue_bit_identically():
     deck = load_deck(DATA / "in.cohesion500")
     frames = read_dump(DATA / "dump.cohesion500")
     fix = deck.inserters[0]
-    fix.setup(deck.domain, 0)
+    fix.prepare(deck.domain, 0)
     fix.maybe_insert(1, ParticleState(), deck.domain)
     saved = {k: f.get_state() for k, f in deck.fixes.items()}
     fresh = load_deck(DATA / "in.cohesion500")
     for k, f in fresh.fixes.items():
         f.set_state(saved[k])
-    assert fresh.inserters[0].setup(fresh.domain, 1) == []  # restored as already set up
+    assert fresh.inserters[0].prepare(fresh.domain, 1) == []  # restored as already set up
     for step in (501, 1001):
         ref = frames[step]
         state = state_from_rows(ref[ref[:, 0] <= 250])
@@ -179,7 +179,7 @@ def test_regions_of_the_interpreter_work_through_the_fallback(name):
     }[name]()
     from pyliggghts.insert.pack import RegionView
     fix.region = RegionView(regions.Region("ins", shape))
-    fix.setup(deck.domain, 0)
+    fix.prepare(deck.domain, 0)
     state = ParticleState()
     fix.maybe_insert(1, state, deck.domain)
     assert np.array_equal(state_rows(state), read_dump(DATA / f"dump.{name}")[1])
@@ -188,7 +188,7 @@ def test_regions_of_the_interpreter_work_through_the_fallback(name):
 def test_rate_region_setup_line_matches_liggghts():
     deck = load_deck(DATA / "in.rate2")
     fix = deck.inserters[0]
-    assert fix.setup(deck.domain, 0)[1] == (
+    assert fix.prepare(deck.domain, 0)[1] == (
         "INFO: Particle insertion ins: 21.695063 particles every 150 steps - particle rate "
         "14463.375491  (mass rate 2.000000e+01)")
     assert int(fix.total_particles) == 28  # mass 0.04 / expected particle mass

@@ -404,9 +404,11 @@ fix grow one adapt 40 atom diameter v_d
     fix = next(f for f in sim.system.fixes if f.id == "grow")
     assert fix.varies_radius and "variable d atom 1.00026291903569*2.*c_rad" in log  # echo after substitution
     r0, m0 = sim.radius.copy(), sim.mass.copy()
-    fix.pre_force(sim.system, 39, False)  # not an adapt step
+    sim.system.step = 39  # not an adapt step
+    fix.pre_force(sim.system, sim.system.run_state)
     assert sim.radius.tolist() == r0.tolist()
-    fix.pre_force(sim.system, 40, False)
+    sim.system.step = 40
+    fix.pre_force(sim.system, sim.system.run_state)
     g = 1.00026291903569
     r = 0.5 * ((g * 2.0) * 0.005)
     rho = m0[0] / (4.0 * np.pi / 3.0 * 0.005 * 0.005 * 0.005)

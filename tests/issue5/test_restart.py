@@ -56,7 +56,7 @@ def test_continued_run_equals_uninterrupted(runs):
     for step in cont:
         assert cont[step] == full[step], f"frame {step} differs after the restart"
     # a dense bed: contact histories carried across the restart matter
-    eng = second.system.engine["loop"]
+    eng = second.system.run_state
     assert second.system.state.n > 300
     assert int(np.count_nonzero(eng.touch)) > 100
     assert np.abs(eng.history).max() > 0.0

@@ -1,13 +1,49 @@
-"""The simple fixes as small array operations (gravity, freeze, viscous, wall/reflect) and
-the per-atom flags the kernels need. wall/gran is driven by engine/kernels.WallKernel.
+"""The engine's built-in fixes, one class per style, each overriding the hooks it acts in
+(engine/fix.py has the protocol and the step order). The per-atom loops come from `run.ops`
+(serial or threaded, engine/fix_kernels.py and engine/threaded.py), so importing this module
+compiles and imports no numba code (`--check` builds these objects too).
+
+Configuration fields are frozen: a fix compares equal to the same command given again (a
+`run N pre no` continues the wall histories only while the wall fixes are equal).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
-from numba import njit
+
+from pyliggghts.config.contact import ContactSpec
+from pyliggghts.engine.fix import Fix
+from pyliggghts.engine.runstate import WallState
+from pyliggghts.engine.state import group_flags
+
+
+def _bit(system, group: str) -> np.int32:
+    return np.int32(1 << system.groups[group])
+
+
+@dataclass(frozen=True)
+class NveSphereFix(Fix):
+    """fix nve/sphere: velocity Verlet of translation and rotation (engine/integrate.py)."""
+
+    id: str
+    group: str
+
+    def initial_integrate(self, system, run) -> None:
+        st = system.state
+        a = st.arrays
+        run.ops.nve_initial(a["x"], a["v"], a["omega"], a["f"], a["torque"], a["radius"], a["rmass"],
+                            a["mask"], _bit(system, self.group), st.n, system.dt, run.inertia,
+                            run.drift_limit, run.report)
+
+    def final_integrate(self, system, run) -> None:
+        st = system.state
+        a = st.arrays
+        run.ops.nve_final(a["v"], a["omega"], a["f"], a["torque"], a["radius"], a["rmass"], a["mask"],
+                          _bit(system, self.group), st.n, system.dt, run.inertia)
 
 
 def gravity_acceleration(magnitude: float, direction) -> tuple[float, float, float]:
@@ -17,92 +53,179 @@ def gravity_acceleration(magnitude: float, direction) -> tuple[float, float, flo
     return (magnitude * (dx / length), magnitude * (dy / length), magnitude * (dz / length))
 
 
-@njit(cache=True, error_model="numpy")
-def add_gravity(f, rmass, mask, groupbit, n, gx, gy, gz):
-    """f_k += m·a_k for the group atoms (a = g·ĝ precomputed)."""
-    for i in range(n):
-        if mask[i] & groupbit:
-            m = rmass[i]
-            f[i, 0] += m * gx
-            f[i, 1] += m * gy
-            f[i, 2] += m * gz
+@dataclass(frozen=True)
+class GravityFix(Fix):
+    """Adds m·(g·ĝ) to every atom of the group, ĝ = direction/|direction|."""
+
+    id: str
+    group: str
+    magnitude: float
+    direction: tuple[float, float, float]
+
+    @cached_property
+    def acceleration(self) -> tuple[float, float, float]:
+        return gravity_acceleration(self.magnitude, self.direction)
+
+    def post_force(self, system, run) -> None:
+        st = system.state
+        a = st.arrays
+        gx, gy, gz = self.acceleration
+        run.ops.add_gravity(a["f"], a["rmass"], a["mask"], _bit(system, self.group), st.n, gx, gy, gz)
 
 
-@njit(cache=True, error_model="numpy")
-def freeze(f, torque, mask, groupbit, n):
-    """fix freeze: zero force and torque of the group atoms (so their velocity never changes)."""
-    for i in range(n):
-        if mask[i] & groupbit:
-            for k in range(3):
-                f[i, k] = 0.0
-                torque[i, k] = 0.0
+# a candidate list must hold every atom that can reach the wall before the next rebuild; the
+# skin bounds that travel (≤ skin/2 from the last build, so ≤ skin from any later position)
+_CANDIDATE_MARGIN = 1.1
 
 
-@njit(cache=True, error_model="numpy")
-def add_viscous(f, v, mask, groupbit, n, gamma):
-    """fix viscous: f −= γ·v."""
-    for i in range(n):
-        if mask[i] & groupbit:
-            for k in range(3):
-                f[i, k] -= gamma * v[i, k]
+@dataclass(frozen=True)
+class WallGranFix(Fix):
+    """A primitive granular wall with its own contact law (engine/kernels.WallKernel).
+
+    geometry: ("xplane"|"yplane"|"zplane", position) or
+              ("xcylinder"|"ycylinder"|"zcylinder", radius, c1, c2)
+    wall_type: 0-based material type of the wall; shear: None or (axis 0..2, velocity).
+    Its run state (kernel, per-atom contact histories) is `run.walls[id]`.
+    """
+
+    id: str
+    group: str
+    contact: ContactSpec
+    geometry: tuple
+    wall_type: int
+    shear: tuple[int, float] | None = None
+
+    carries_state = True
+
+    def make_kernel(self, materials):
+        from pyliggghts.engine.kernels import WallKernel  # numba: only when a run needs it
+
+        return WallKernel(self.contact, materials, self.geometry, self.wall_type, self.shear)
+
+    def setup(self, system, run) -> None:
+        """The kernel (kept from the last run for the same wall and material table) and the
+        histories of the last run, matched to the atoms by tag at the first post_neighbor."""
+        old = run.previous_walls.get(self.id)
+        reuse = old is not None and old.fix == self and old.materials is system.materials
+        kernel = old.kernel if reuse else self.make_kernel(system.materials)
+        wall = WallState(self, kernel, np.zeros((0, kernel.history_size)), np.zeros(system.state.n, np.uint8),
+                         system.materials)
+        saved = run.wall_store.get(self.id)
+        if saved is not None and saved[1].shape[1] == kernel.history_size and len(saved[0]):
+            wall.pending = saved
+        run.walls[self.id] = wall
+
+    def post_neighbor(self, system, run) -> None:
+        wall = run.walls[self.id]
+        wall.in_group = group_flags(system.state.mask, [system.group_bit(self.group)])
+        _carry_wall_history(system, wall, _wall_candidates(system, run, wall))
+
+    def post_force(self, system, run) -> None:
+        wall = run.walls[self.id]
+        n = system.state.n
+        x, v, omega, radius, rmass, type_, f, torque = run.owned_arrays(system.state)
+        wall.kernel.compute(x, v, omega, radius, rmass, type_, wall.in_group, n, wall.history, system.dt,
+                            not run.in_setup, f, torque, atoms=wall.atoms, threaded=run.ops.threaded)
 
 
-@njit(cache=True, error_model="numpy")
-def wall_reflect(x, v, mask, groupbit, n, axis, side_hi, coord):
-    """fix wall/reflect (post-integrate): a crossing atom is mirrored back, x = c + (c − x) at a
-    lo face or x = c − (x − c) at a hi face, and its velocity component flips."""
-    for i in range(n):
-        if mask[i] & groupbit:
-            if side_hi:
-                if x[i, axis] > coord:
-                    x[i, axis] = coord - (x[i, axis] - coord)
-                    v[i, axis] = -v[i, axis]
-            else:
-                if x[i, axis] < coord:
-                    x[i, axis] = coord + (coord - x[i, axis])
-                    v[i, axis] = -v[i, axis]
+def _wall_candidates(system, run, wall: WallState) -> np.ndarray:
+    """int64 indices of the atoms a plane wall's kernel must visit until the next rebuild.
+
+    With `neigh_modify delay 0 every 1 check yes` and fixed radii no atom moves more than half
+    the skin between builds, so only the group's atoms within 1.1 skin of the plane can touch it;
+    the others get their (zero) history written here once instead of on every step, which is
+    what the full loop would write. Otherwise (or for cylinders) every atom is visited."""
+    st = system.state
+    n = st.n
+    nb = system.neighbor
+    geometry = wall.fix.geometry
+    exact_bound = (nb.check and nb.every == 1 and nb.delay == 0 and not run.hooks.pre_force
+                   and geometry[0].endswith("plane"))
+    if not exact_bound or n == 0:
+        return np.arange(n, dtype=np.int64)
+    axis = "xyz".index(geometry[0][0])
+    position = float(geometry[1])
+    gap = np.abs(st.x[:, axis] - position) - st.radius
+    near = (gap <= _CANDIDATE_MARGIN * nb.skin) & (wall.in_group[:n] != 0)
+    return np.flatnonzero(near).astype(np.int64)
 
 
-def group_flags(mask: np.ndarray, bits) -> np.ndarray:
-    """uint8[n]: 1 for atoms in any of the groups with these bit indices."""
-    out = np.zeros(len(mask), np.uint8)
-    for bit in bits:
-        out |= ((mask & np.int32(1 << bit)) != 0).astype(np.uint8)
-    return out
+def _carry_wall_history(system, wall: WallState, atoms: np.ndarray) -> None:
+    """Make `atoms` the wall's visited atoms, each keeping its history row (a newly listed
+    atom starts from zero, or from the previous run's row of its tag). An atom dropped from
+    the list cannot be touching the wall (it is beyond the candidate margin), so its row was
+    zero: keeping rows only for visited atoms saves a per-atom array per wall."""
+    n = system.state.n
+    history = np.zeros((len(atoms), wall.history.shape[1]))
+    if len(wall.atoms):
+        slot = np.full(n, -1, np.int64)
+        slot[wall.atoms] = np.arange(len(wall.atoms))
+        source = slot[atoms]
+        kept = source >= 0
+        history[kept] = wall.history[source[kept]]
+    if wall.pending is not None:
+        tags, rows = wall.pending
+        wall.pending = None
+        mine = system.state.tag[atoms]
+        sorter = np.argsort(tags, kind="stable")
+        pos = np.minimum(np.searchsorted(tags, mine, sorter=sorter), len(tags) - 1)
+        idx = sorter[pos]
+        hit = tags[idx] == mine
+        history[hit] = rows[idx[hit]]
+    wall.atoms, wall.history = atoms, history
 
 
-@njit(cache=True, error_model="numpy")
-def nonfinite_scan(f, torque, nlocal):
-    """First owned atom with a non-finite force or torque component; −1 if none."""
-    for i in range(nlocal):
-        for k in range(3):
-            if not (np.isfinite(f[i, k]) and np.isfinite(torque[i, k])):
-                return i
-    return -1
+@dataclass(frozen=True)
+class FreezeFix(Fix):
+    """Zeroes force, torque (and so velocity) of the group; m_eff uses the partner's mass."""
+
+    id: str
+    group: str
+
+    freezes = True
+
+    def post_force(self, system, run) -> None:
+        st = system.state
+        a = st.arrays
+        run.ops.freeze(a["f"], a["torque"], a["mask"], _bit(system, self.group), st.n)
 
 
-@njit(cache=True, error_model="numpy")
-def blowup_scan(x, f, torque, radius, nlocal, first, neighbors):
-    """After the forces of a step: first atom with a non-finite f or τ (out[0]) and the first pair
-    (out[1], out[2]) whose overlap (R_i + R_j) − r exceeds the smaller radius; −1 if none."""
-    out = np.full(3, -1, np.int64)
-    for i in range(nlocal):
-        for k in range(3):
-            if not (np.isfinite(f[i, k]) and np.isfinite(torque[i, k])):
-                out[0] = i
-                break
-        if out[0] >= 0:
-            break
-    for i in range(nlocal):
-        for p in range(first[i], first[i + 1]):
-            j = neighbors[p]
-            dx = x[i, 0] - x[j, 0]
-            dy = x[i, 1] - x[j, 1]
-            dz = x[i, 2] - x[j, 2]
-            # (R_i + R_j) − r > min(R_i, R_j)  ⟺  r < max(R_i, R_j): no square root needed
-            rbig = max(radius[i], radius[j])
-            if dx * dx + dy * dy + dz * dz < rbig * rbig:
-                out[1] = i
-                out[2] = j
-                return out
-    return out
+@dataclass(frozen=True)
+class ViscousFix(Fix):
+    """Adds −gamma·v to the force of each atom in the group."""
+
+    id: str
+    group: str
+    gamma: float
+
+    def post_force(self, system, run) -> None:
+        st = system.state
+        a = st.arrays
+        run.ops.add_viscous(a["f"], a["v"], a["mask"], _bit(system, self.group), st.n, float(self.gamma))
+
+
+@dataclass(frozen=True)
+class WallReflectFix(Fix):
+    """Reflects atoms crossing box faces: faces = ((axis, 'lo'|'hi', position), ...)."""
+
+    id: str
+    group: str
+    faces: tuple[tuple[int, str, float], ...]
+
+    def post_integrate(self, system, run) -> None:
+        st = system.state
+        a = st.arrays
+        bit = _bit(system, self.group)
+        for axis, side, coord in self.faces:
+            run.ops.wall_reflect(a["x"], a["v"], a["mask"], bit, st.n, int(axis), side == "hi", float(coord))
+
+
+@dataclass(frozen=True)
+class InertFix(Fix):
+    """A fix the run loop does not act on (property/global, particle templates and
+    distributions, ...): it only holds its command's words."""
+
+    id: str
+    group: str
+    style: str
+    args: tuple[str, ...] = ()

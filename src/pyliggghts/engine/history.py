@@ -1,4 +1,4 @@
-"""Pair contact history carried across neighbour rebuilds (spec §2.4, §11.2).
+"""Pair contact history carried across neighbour rebuilds.
 
 Between rebuilds the history lives in an array aligned with the neighbour list. At a rebuild
 the histories of flagged pairs (touched since the last build) are saved as per-tag partner

@@ -1,4 +1,4 @@
-"""fix nve/sphere: velocity Verlet for translation and rotation (spec §5.1).
+"""fix nve/sphere: velocity Verlet for translation and rotation.
 
 dtf = 0.5·dt and dtfrot = dtf/I_factor (I = 0.4·m·R² in 3-D, 0.5 in 2-D). The scalar factors
 are formed first and then multiply f or τ, exactly as LIGGGHTS does.

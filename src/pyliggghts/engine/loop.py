@@ -1,34 +1,32 @@
-"""The run loop: LIGGGHTS 3.8's step order around the contact kernels (spec §5, §11, §12).
+"""The run loop: LIGGGHTS 3.8's step order (LAMMPS's Verlet) around the contact kernels.
 
     run(system, nsteps, pre=True, on_step=None) -> RunStats
 
+The fixes act through the hooks of engine/fix.py; at each point below every fix overriding
+that hook is called, in deck order.
+
 Setup (every run unless `pre no` continues the previous one):
-    save pair histories → wrap periodic coordinates → shrink-wrap the box → delete lost atoms →
-    spatial sort → ghosts → full neighbour build (history restored for overlapping pairs) →
-    zero f, τ → pair forces without history update → post-force fixes in deck order →
+    save pair histories → setup hooks (wall kernels, insertion INFO lines) → neighbour cutoff →
+    wrap periodic coordinates → shrink-wrap the box → delete lost atoms → spatial sort →
+    ghosts → full neighbour build (history restored for overlapping pairs) → post_neighbor →
+    pre_force → zero f, τ → pair forces without history update → post_force →
     on_step(step) (dumps/thermo of the setup step).
 Step n:
-    initial_integrate (nve/sphere fixes in order) → post_integrate (wall/reflect) →
-    neighbour decision (forced on insertion event steps); on a rebuild: save histories →
-    insertion fixes (pre_exchange) → wrap → shrink-wrap → lost atoms →
-    sort (if due) → ghosts → build; otherwise refresh ghost copies →
-    zero f, τ → pair forces → post-force fixes in deck order (gravity, wall/gran, freeze,
-    viscous) → final_integrate → on_step(n).
+    initial_integrate (nve/sphere) → post_integrate (wall/reflect) → neighbour decision
+    (forced by a fix's forces_reneighbor, e.g. an insertion event); on a rebuild: save
+    histories → pre_exchange (insertion) → wrap → shrink-wrap → lost atoms → sort (if due) →
+    ghosts → build → post_neighbor; otherwise refresh the ghost copies → pre_force (fix adapt;
+    the ghosts take its changes) → zero f, τ → pair forces → post_force (gravity, wall/gran,
+    freeze, viscous: their additions in deck order) → final_integrate → end_of_step
+    (check/timestep/gran) → on_step(n).
 So the dump at step n holds x(n), v(n) and the forces computed from x(n) and v(n − ½).
+A fix with `varies_radius` (fix adapt) switches on the radius-aware rebuild trigger: a
+rebuild when a radius changed by more than what the skin still allows.
 
-Fixes with a `pre_force(system, step, setup)` method (e.g. an interpreter's `fix adapt`) are
-called after the neighbour build of the setup (setup=True) and after the neighbour decision of
-every step, before the forces; one with `varies_radius = True` switches on the radius-aware
-rebuild trigger of spec §17.2.
-
-Insertion fixes (objects with `maybe_insert(step, state, domain)`, e.g. insert.InsertPack) get
-`setup(domain, step)` at every setup and `maybe_insert` on every rebuild step; their INFO lines
-go to `system.engine["on_message"](line)` when the interpreter sets it, else are collected in
-`system.engine["messages"]`.
-
-Engine-private data that must survive between runs (the neighbour list with its histories for
-`run N pre no`, the tag-keyed history store, wall histories by tag, the initial box of `m`
-boundaries) live in `system.engine["loop"]`.
+Everything the loop keeps between steps and runs is `system.run_state` (engine/runstate.py):
+the neighbour list with its histories for `run N pre no`, the tag-keyed history store, wall
+histories by tag, the initial box of `m` boundaries. Messages of fixes (INFO lines) go to
+`run_state.on_message(line)` when the interpreter sets it, else to `run_state.messages`.
 """
 
 from __future__ import annotations
@@ -36,21 +34,23 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Callable
 
 import numba
 import numpy as np
 
-from pyliggghts.engine import fixes as fx
+from pyliggghts.engine import fix_kernels as fx
 from pyliggghts.engine import threaded
+from pyliggghts.engine.fix import FixHooks
 from pyliggghts.engine.history import empty_store, restore_from_store, save_pair_history_by_atom
 from pyliggghts.engine.integrate import inertia_factor, nve_sphere_final, nve_sphere_initial
 from pyliggghts.engine.neighbor import (build_half_list, make_stencil, max_displacement_exceeds,
                                         neighbor_bin_grid, neighbor_cutoff, radius_aware_exceeds)
 from pyliggghts.engine.periodic import fill_ghosts, find_ghosts, update_ghosts, wrap_positions
+from pyliggghts.engine.runstate import PerAtomOps, RunState
 from pyliggghts.engine.sort import lost_atom_order, spatial_sort_order
-from pyliggghts.engine.system import (FreezeFix, GravityFix, NveSphereFix, System,
-                                      ViscousFix, WallGranFix, WallReflectFix)
+from pyliggghts.engine.state import group_flags
+from pyliggghts.engine.system import System
 
 # LAMMPS's shrink-wrap margin: a fraction of the initial box length on each side
 _SHRINK_SMALL = 1.0e-4
@@ -105,65 +105,14 @@ def make_pair_kernel(spec, materials):
     return PairKernel(spec, materials)
 
 
-def make_wall_kernel(fix: WallGranFix, materials):
-    from pyliggghts.engine.kernels import WallKernel
-
-    return WallKernel(fix.contact, materials, fix.geometry, fix.wall_type, fix.shear)
-
-
-@dataclass
-class _Wall:
-    fix: WallGranFix
-    kernel: Any
-    history: np.ndarray  # float64[len(atoms), history_size]: row q is atom atoms[q]'s contact
-    in_group: np.ndarray  # uint8[n]
-    materials: Any = None  # the table the kernel was built from
-    atoms: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))  # visited atoms
-    pending: tuple | None = None  # (tags, rows) of the previous run, restored at the first refresh
-
-    def by_tag(self, tag: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(tags, history rows) of the visited atoms: what the next run or a restart needs
-        (every other atom's history is zero)."""
-        return tag[self.atoms].copy(), self.history.copy()
-
-
-@dataclass
-class _Engine:
-    """Per-run engine data (kept between runs for `pre no` and for history carry-over)."""
-
-    pair_kernel: Any = None
-    pair_token: Any = None
-    walls: list[_Wall] = field(default_factory=list)
-    cutneighmax: float = 0.0
-    first: np.ndarray | None = None
-    neighbors: np.ndarray | None = None
-    history: np.ndarray | None = None
-    touch: np.ndarray | None = None
-    ghost_owner: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
-    ghost_shift: np.ndarray = field(default_factory=lambda: np.empty((0, 3), np.int64))
-    frozen: np.ndarray = field(default_factory=lambda: np.empty(0, np.uint8))
-    xhold: np.ndarray | None = None
-    rhold: np.ndarray | None = None  # radii at the last build (radius-aware trigger)
-    box_hold: tuple | None = None
-    ago: int = 0
-    nextsort: int = 0
-    box0: tuple | None = None  # initial box of shrink-wrapped (m) boundaries
-    box_set: tuple | None = None  # the box this engine last wrote into the domain
-    store: tuple | None = None  # pair-history store of the previous list (history.py; until restored)
-    list_tags: np.ndarray | None = None  # after a run: the tags of the kept list's atoms and ghosts
-    list_nlocal: int = 0  # after a run: the owned atoms of the kept list
-    wall_store: dict = field(default_factory=dict)  # fix id -> (tags, history)
-    tags_end: np.ndarray | None = None
-    valid: bool = False  # True after a run finished cleanly (a `pre no` run may continue it)
-    builds: int = 0  # neighbour builds since the last setup
-    threads: int = 1  # numba threads of this run (system.threads, capped by numba's pool)
-    chunk_plan: tuple | None = None  # the threaded pair kernel's plan for the current list
-    ops: Any = None  # _SERIAL or _THREADED: the per-atom loops of this run
-    dangerous: int = 0
-
-    @property
-    def nghost(self) -> int:
-        return len(self.ghost_owner)
+def reattach_kernels(system: System) -> None:
+    """Compiled kernels for a run state read from a restart file (which stores none)."""
+    run_state = system.run_state
+    if system.pair is not None and system.materials is not None:
+        run_state.pair_kernel = make_pair_kernel(system.pair, system.materials)
+        run_state.pair_token = (system.pair, id(system.materials))
+    for wall in run_state.walls.values():
+        wall.kernel = wall.fix.make_kernel(wall.materials or system.materials)
 
 
 def run(system: System, nsteps: int, *, pre: bool = True,
@@ -182,25 +131,26 @@ def run(system: System, nsteps: int, *, pre: bool = True,
     if system.domain is None:
         raise RunError(system.step, "run before the simulation box was created")
     st = system.state
-    eng: _Engine | None = system.engine.get("loop")
-    continuing = (not pre and eng is not None and eng.valid and eng.tags_end is not None
-                  and len(eng.tags_end) == st.n and np.array_equal(eng.tags_end, st.tag))
-    if eng is None:
-        eng = _Engine()
-        system.engine["loop"] = eng
-    eng.valid = False
-    eng.threads = _use_threads(system.threads)
-    plan = _FixPlan(system)
-    # `pre no` continues only what is still valid: same atoms, same wall fixes
-    continuing = continuing and [w.fix for w in eng.walls] == [
-        fix for kind, fix, _ in plan.post_force if kind == "wall"]
+    run_state = system.run_state
+    hooks = FixHooks.for_fixes(system.fixes)
+    # `pre no` continues only what is still valid: same atoms, same fixes with run state (walls)
+    continuing = (not pre and run_state.valid and run_state.tags_end is not None
+                  and len(run_state.tags_end) == st.n and np.array_equal(run_state.tags_end, st.tag)
+                  and [w.fix for w in run_state.walls.values()] == hooks.stateful)
+    run_state.valid = False
+    run_state.threads = _use_threads(system.threads)
+    run_state.hooks = hooks
+    nb = system.neighbor
+    run_state.inertia = inertia_factor(system.dimension)
+    run_state.drift_limit = (0.5 * nb.skin) * (0.5 * nb.skin)
+    run_state.in_setup = False  # _setup sets it for its own forces
     if continuing:
-        if eng.ops is None:  # read back from a restart file
-            eng.ops = _SERIAL
-        _refresh_ghosts(system, eng, full=True)
-        plan.refresh_groups(system, eng)
+        if run_state.ops is None:  # read back from a restart file
+            run_state.ops = _SERIAL
+        _refresh_ghosts(system, run_state, full=True)
+        _post_neighbor(system, run_state)
     else:
-        _setup(system, eng, plan, stats)
+        _setup(system, run_state, stats)
     _output(on_step, system.step, timings)
     # like LIGGGHTS's `Loop time` and its breakdown, the clock covers the steps only: setup
     # (kernel loading, the first build, the setup step's output) is in stats.setup_time
@@ -209,94 +159,76 @@ def run(system: System, nsteps: int, *, pre: bool = True,
     for key in timings:
         timings[key] = 0.0
 
-    nb = system.neighbor
     boxcheck = system.domain.shrink_wrapped
     triggersq = 0.25 * nb.skin * nb.skin
-    dt = system.dt
-    inertia = inertia_factor(system.dimension)
-    drift_limit = (0.5 * nb.skin) * (0.5 * nb.skin)
-    report = np.empty(2, np.int64)
-    ops = eng.ops
+    report = run_state.report
+    ops = run_state.ops
     for _ in range(int(nsteps)):
         system.step += 1
         step = system.step
-        n = st.n
-        a = st.arrays
         # initial integrate and post-integrate
         report[:] = -1
-        for fix_bit in plan.integrate:
-            ops.nve_initial(a["x"], a["v"], a["omega"], a["f"], a["torque"], a["radius"],
-                               a["rmass"], a["mask"], fix_bit, n, dt, inertia, drift_limit, report)
-        for fix_bit, axis, side_hi, coord in plan.reflect:
-            fx.wall_reflect(a["x"], a["v"], a["mask"], fix_bit, n, axis, side_hi, coord)
+        for fix in hooks.initial_integrate:
+            fix.initial_integrate(system, run_state)
+        for fix in hooks.post_integrate:
+            fix.post_integrate(system, run_state)
         if report[0] >= 0:
             raise RunError(step, "non-finite position or velocity", [st.tag[report[0]]])
         if report[1] >= 0:
             raise RunError(step, f"a particle moved more than half the neighbour skin "
                                  f"({0.5 * nb.skin:g}) in one step", [st.tag[report[1]]])
-        # neighbour decision: an insertion event forces a rebuild before `ago` is counted
+        # neighbour decision: a fix's event (insertion) forces a rebuild before `ago` is counted
         t0 = time.perf_counter()
-        rebuild = any(f.is_event(step) for f in plan.inserters)
+        rebuild = any(fix.forces_reneighbor(step) for fix in hooks.reneighbor)
         if not rebuild:
-            eng.ago += 1
-        if not rebuild and eng.ago >= nb.delay and eng.ago % nb.every == 0:
+            run_state.ago += 1
+        if not rebuild and run_state.ago >= nb.delay and run_state.ago % nb.every == 0:
             if not nb.check:
                 rebuild = True
             else:
+                n = st.n
+                x = st.arrays["x"]
                 deltasq = triggersq
                 if boxcheck:
-                    deltasq = _box_trigger_sq(system, eng)
-                if plan.varies_radius:
-                    delta = math.sqrt(deltasq) if not boxcheck else _box_trigger_delta(system, eng)
-                    rebuild = bool(radius_aware_exceeds(a["x"], eng.xhold, a["radius"], eng.rhold, n,
-                                                        delta, deltasq))
+                    deltasq = _box_trigger_sq(system, run_state)
+                if hooks.varies_radius:
+                    delta = math.sqrt(deltasq) if not boxcheck else _box_trigger_delta(system, run_state)
+                    rebuild = bool(radius_aware_exceeds(x, run_state.xhold, st.arrays["radius"], run_state.rhold,
+                                                        n, delta, deltasq))
                 else:
-                    rebuild = bool(ops.displacement_exceeds(a["x"], eng.xhold, n, deltasq))
-                if rebuild and eng.ago == max(nb.every, nb.delay):
-                    eng.dangerous += 1
+                    rebuild = bool(ops.displacement_exceeds(x, run_state.xhold, n, deltasq))
+                if rebuild and run_state.ago == max(nb.every, nb.delay):
+                    run_state.dangerous += 1
         timings["neigh"] += time.perf_counter() - t0
         if rebuild:
-            _reneighbor(system, eng, stats, setup=False, inserters=plan.inserters)
-            eng.builds += 1
-            plan.refresh_groups(system, eng)
-            ops = eng.ops
+            _reneighbor(system, run_state, stats, setup=False)
+            run_state.builds += 1
+            _post_neighbor(system, run_state)
+            ops = run_state.ops
         else:
             t0 = time.perf_counter()
-            _refresh_ghosts(system, eng, full=False)
+            _refresh_ghosts(system, run_state, full=False)
             timings["comm"] += time.perf_counter() - t0
-        _pre_force(system, eng, plan, step, setup=False)
-        _compute_forces(system, eng, plan, update_history=True, timings=timings)
-        n = st.n
-        a = st.arrays
-        for fix_bit in plan.integrate:
-            ops.nve_final(a["v"], a["omega"], a["f"], a["torque"], a["radius"], a["rmass"],
-                             a["mask"], fix_bit, n, dt, inertia)
-        _check_forces(system, eng, step)
+        _pre_force(system, run_state)
+        _compute_forces(system, run_state, timings=timings)
+        for fix in hooks.final_integrate:
+            fix.final_integrate(system, run_state)
+        _check_forces(system, run_state, step)
+        for fix in hooks.end_of_step:
+            fix.end_of_step(system, run_state)
         _output(on_step, step, timings)
 
-    _finish(system, eng, stats)
+    _finish(system, run_state, stats)
     stats.loop_time = time.perf_counter() - t_loop
     timings["other"] = max(0.0, stats.loop_time - sum(v for k, v in timings.items() if k != "other"))
     return stats
 
 
-@dataclass(frozen=True)
-class _PerAtomOps:
-    """The per-atom loops of a step; the threaded set is bit-identical to the serial one."""
-
-    threaded: bool
-    zero_forces: Callable | None
-    nve_initial: Callable
-    nve_final: Callable
-    add_gravity: Callable
-    displacement_exceeds: Callable
-    nonfinite_scan: Callable
-
-
-_SERIAL = _PerAtomOps(False, None, nve_sphere_initial, nve_sphere_final, fx.add_gravity,
-                      max_displacement_exceeds, fx.nonfinite_scan)
-_THREADED = _PerAtomOps(True, threaded.zero_forces, threaded.nve_sphere_initial, threaded.nve_sphere_final,
-                        threaded.add_gravity, threaded.max_displacement_exceeds, threaded.nonfinite_scan)
+_SERIAL = PerAtomOps(False, None, nve_sphere_initial, nve_sphere_final, fx.add_gravity, fx.freeze,
+                     fx.add_viscous, fx.wall_reflect, max_displacement_exceeds, fx.nonfinite_scan)
+_THREADED = PerAtomOps(True, threaded.zero_forces, threaded.nve_sphere_initial, threaded.nve_sphere_final,
+                       threaded.add_gravity, fx.freeze, fx.add_viscous, fx.wall_reflect,
+                       threaded.max_displacement_exceeds, threaded.nonfinite_scan)
 
 
 # fewer owned atoms than this run serially even with -threads N (same results either way)
@@ -311,217 +243,92 @@ def _use_threads(requested: int) -> int:
     return threads
 
 
-# ---- fixes ------------------------------------------------------------------------------
-
-_ENGINE_FIXES = (NveSphereFix, WallReflectFix, GravityFix, WallGranFix, FreezeFix, ViscousFix)
-
-
-class _FixPlan:
-    """The deck's fixes sorted into integrate / post-integrate / post-force calls."""
-
-    def __init__(self, system: System):
-        self.integrate: list[np.int32] = []
-        self.reflect: list[tuple] = []
-        self.post_force: list[tuple] = []  # (kind, fix, extra)
-        self.freeze_bits: list[int] = []
-        self.inserters: list[Any] = []  # insertion fixes, in deck order
-        self.pre_force: list[Any] = []  # fixes acting before the forces (fix adapt), deck order
-        self.varies_radius = False
-        for fix in system.fixes:
-            if hasattr(fix, "pre_force"):
-                self.pre_force.append(fix)
-                self.varies_radius |= bool(getattr(fix, "varies_radius", False))
-            if hasattr(fix, "maybe_insert"):
-                self.inserters.append(fix)
-            if not isinstance(fix, _ENGINE_FIXES):
-                continue  # InertFix and fixes of other modules (output, ...) do nothing here
-            bit = np.int32(1 << system.group_bit(fix.group))
-            if isinstance(fix, NveSphereFix):
-                self.integrate.append(bit)
-            elif isinstance(fix, WallReflectFix):
-                for axis, side, coord in fix.faces:
-                    self.reflect.append((bit, int(axis), side == "hi", float(coord)))
-            elif isinstance(fix, GravityFix):
-                self.post_force.append(("gravity", fix, (bit, *fx.gravity_acceleration(fix.magnitude, fix.direction))))
-            elif isinstance(fix, WallGranFix):
-                self.post_force.append(("wall", fix, bit))
-            elif isinstance(fix, FreezeFix):
-                self.freeze_bits.append(system.group_bit(fix.group))
-                self.post_force.append(("freeze", fix, bit))
-            elif isinstance(fix, ViscousFix):
-                self.post_force.append(("viscous", fix, (bit, float(fix.gamma))))
-
-    def refresh_groups(self, system: System, eng: _Engine) -> None:
-        mask = system.state.mask
-        for wall in eng.walls:
-            wall.in_group = fx.group_flags(mask, [system.group_bit(wall.fix.group)])
-            _carry_wall_history(system, wall, _wall_candidates(system, self, wall))
-
-
-# a candidate list must hold every atom that can reach the wall before the next rebuild; the
-# skin bounds that travel (≤ skin/2 from the last build, so ≤ skin from any later position)
-_CANDIDATE_MARGIN = 1.1
-
-
-def _wall_candidates(system: System, plan: _FixPlan, wall: _Wall) -> np.ndarray:
-    """int64 indices of the atoms a plane wall's kernel must visit until the next rebuild.
-
-    With `neigh_modify delay 0 every 1 check yes` and fixed radii no atom moves more than half
-    the skin between builds, so only the group's atoms within 1.1 skin of the plane can touch it;
-    the others get their (zero) history written here once instead of on every step, which is
-    what the full loop would write. Otherwise (or for cylinders) every atom is visited."""
-    st = system.state
-    n = st.n
-    nb = system.neighbor
-    geometry = wall.fix.geometry
-    exact_bound = (nb.check and nb.every == 1 and nb.delay == 0 and not plan.pre_force
-                   and geometry[0].endswith("plane"))
-    if not exact_bound or n == 0:
-        return np.arange(n, dtype=np.int64)
-    axis = "xyz".index(geometry[0][0])
-    position = float(geometry[1])
-    gap = np.abs(st.x[:, axis] - position) - st.radius
-    near = (gap <= _CANDIDATE_MARGIN * nb.skin) & (wall.in_group[:n] != 0)
-    return np.flatnonzero(near).astype(np.int64)
-
-
-def _carry_wall_history(system: System, wall: _Wall, atoms: np.ndarray) -> None:
-    """Make `atoms` the wall's visited atoms, each keeping its history row (a newly listed
-    atom starts from zero, or from the previous run's row of its tag). An atom dropped from
-    the list cannot be touching the wall (it is beyond the candidate margin), so its row was
-    zero: keeping rows only for visited atoms saves a per-atom array per wall."""
-    n = system.state.n
-    history = np.zeros((len(atoms), wall.history.shape[1]))
-    if len(wall.atoms):
-        slot = np.full(n, -1, np.int64)
-        slot[wall.atoms] = np.arange(len(wall.atoms))
-        source = slot[atoms]
-        kept = source >= 0
-        history[kept] = wall.history[source[kept]]
-    if wall.pending is not None:
-        tags, rows = wall.pending
-        wall.pending = None
-        mine = system.state.tag[atoms]
-        sorter = np.argsort(tags, kind="stable")
-        pos = np.minimum(np.searchsorted(tags, mine, sorter=sorter), len(tags) - 1)
-        idx = sorter[pos]
-        hit = tags[idx] == mine
-        history[hit] = rows[idx[hit]]
-    wall.atoms, wall.history = atoms, history
-
-
 # ---- setup and reneighbouring -------------------------------------------------------------
 
-def _setup(system: System, eng: _Engine, plan: _FixPlan, stats: RunStats) -> None:
+def _setup(system: System, run_state: RunState, stats: RunStats) -> None:
     st = system.state
     dom = system.domain
+    hooks = run_state.hooks
+    run_state.in_setup = True
     # kernels: rebuilt when the law or the material table changed
     if system.pair is not None:
         token = (system.pair, id(system.materials))
-        if eng.pair_token != token:
-            eng.pair_kernel = make_pair_kernel(system.pair, system.materials)
-            eng.pair_token = token
+        if run_state.pair_token != token:
+            run_state.pair_kernel = make_pair_kernel(system.pair, system.materials)
+            run_state.pair_token = token
     else:
-        eng.pair_kernel, eng.pair_token = None, None
-    hsize = eng.pair_kernel.history_size if eng.pair_kernel is not None else 0
+        run_state.pair_kernel, run_state.pair_token = None, None
+    hsize = run_state.pair_kernel.history_size if run_state.pair_kernel is not None else 0
     # 1. save the histories of the previous run (keyed by tags, so changes between runs are harmless)
-    if eng.list_tags is not None and eng.first is not None:
-        eng.store = save_pair_history_by_atom(eng.first, eng.neighbors, eng.history, eng.touch,
-                                              eng.list_tags, eng.list_nlocal)
-    eng.list_tags = None
-    if eng.store is None or eng.store[2].shape[1] != hsize:
-        eng.store = empty_store(hsize)
-    # wall kernels and their per-atom histories, matched to the atoms by tag
-    old_walls = {w.fix.id: w for w in eng.walls}
-    eng.walls = []
-    for kind, fix, _ in plan.post_force:
-        if kind != "wall":
-            continue
-        old = old_walls.get(fix.id)
-        reuse = old is not None and old.fix == fix and old.materials is system.materials
-        kernel = old.kernel if reuse else make_wall_kernel(fix, system.materials)
-        wall = _Wall(fix, kernel, np.zeros((0, kernel.history_size)), np.zeros(st.n, np.uint8),
-                     system.materials)
-        saved = eng.wall_store.get(fix.id)
-        if saved is not None and saved[1].shape[1] == kernel.history_size and len(saved[0]):
-            wall.pending = saved  # matched by tag to the visited atoms at the first refresh
-        eng.walls.append(wall)
+    if run_state.list_tags is not None and run_state.first is not None:
+        run_state.store = save_pair_history_by_atom(run_state.first, run_state.neighbors, run_state.history,
+                                                    run_state.touch, run_state.list_tags, run_state.list_nlocal)
+    run_state.list_tags = None
+    if run_state.store is None or run_state.store[2].shape[1] != hsize:
+        run_state.store = empty_store(hsize)
     # the box of shrink-wrapped boundaries grows from the box the deck made
-    if eng.box0 is None or eng.box_set is None or not (
-            np.array_equal(eng.box_set[0], dom.lo) and np.array_equal(eng.box_set[1], dom.hi)):
-        eng.box0 = (np.array(dom.lo, float), np.array(dom.hi, float))
-    for fix in plan.inserters:
-        if hasattr(fix, "setup"):
-            _emit(system, fix.setup(dom, system.step) or [])
-    # neighbour cutoff from the current radii and the insertion templates (LIGGGHTS's init)
+    if run_state.box0 is None or run_state.box_set is None or not (
+            np.array_equal(run_state.box_set[0], dom.lo) and np.array_equal(run_state.box_set[1], dom.hi)):
+        run_state.box0 = (np.array(dom.lo, float), np.array(dom.hi, float))
+    # the fixes' setup: the walls of this run are those the setup hooks create
+    run_state.previous_walls, run_state.walls = run_state.walls, {}
+    for fix in hooks.setup:
+        fix.setup(system, run_state)
+    run_state.previous_walls = {}
+    # neighbour cutoff from the current radii and the particles fixes will insert (LIGGGHTS's init)
     nb = system.neighbor
-    templates = [(t.type, t.max_radius) for f in plan.inserters
-                 for t in getattr(getattr(f, "distribution", None), "templates", ())]
-    eng.cutneighmax = neighbor_cutoff(st.radius, st.type, system.n_types, nb.skin, templates)
+    run_state.cutneighmax = neighbor_cutoff(st.radius, st.type, system.n_types, nb.skin, hooks.templates)
     if st.n and not np.isfinite(st.x).all():
         bad = np.nonzero(~np.isfinite(st.x).all(axis=1))[0]
         raise RunError(system.step, "non-finite position", st.tag[bad[:10]])
-    eng.first = None  # the history of the previous list is already in eng.store
-    _reneighbor(system, eng, stats, setup=True)
-    eng.builds = eng.dangerous = 0
-    plan.refresh_groups(system, eng)
-    _pre_force(system, eng, plan, system.step, setup=True)
-    _compute_forces(system, eng, plan, update_history=False, timings=stats.timings)
-    _check_forces(system, eng, system.step)
+    run_state.first = None  # the history of the previous list is already in run_state.store
+    _reneighbor(system, run_state, stats, setup=True)
+    run_state.builds = run_state.dangerous = 0
+    _post_neighbor(system, run_state)
+    _pre_force(system, run_state)
+    _compute_forces(system, run_state, timings=stats.timings)
+    _check_forces(system, run_state, system.step)
+    run_state.in_setup = False
 
 
-def _apply_order(system: System, eng: _Engine, order: np.ndarray) -> None:
+def _apply_order(system: System, run_state: RunState, order: np.ndarray) -> None:
     """Reorder (or select) the atoms and every per-atom engine array with them."""
     n_old = system.state.n
     system.state.take(order)
-    new_index = None
-    for wall in eng.walls:  # the visited atoms follow their atoms; deleted ones drop out
-        if not len(wall.atoms):
-            continue
-        if new_index is None:
-            new_index = np.full(n_old, -1, np.int64)
-            new_index[order] = np.arange(len(order))
-        moved = new_index[wall.atoms]
-        kept = moved >= 0
-        wall.atoms, wall.history = moved[kept], wall.history[kept]
+    run_state.follow_order(order, n_old)
 
 
-def _emit(system: System, lines) -> None:
-    sink = system.engine.get("on_message")
-    for line in lines:
-        if sink is not None:
-            sink(line)
-        else:
-            system.engine.setdefault("messages", []).append(line)
+def _post_neighbor(system: System, run_state: RunState) -> None:
+    for fix in run_state.hooks.post_neighbor:
+        fix.post_neighbor(system, run_state)
 
 
-def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, inserters=()) -> None:
+def _reneighbor(system: System, run_state: RunState, stats: RunStats, *, setup: bool) -> None:
     st = system.state
     dom = system.domain
     t0 = time.perf_counter()
     # save the histories of touching pairs, keyed by tags
-    if eng.first is not None:
+    if run_state.first is not None:
         a = st.arrays
-        ntotal = st.n + eng.nghost
+        ntotal = st.n + run_state.nghost
         # the by-atom store indexes the old list in place (no copy of the histories); nothing
         # may write into the old list until the new one is restored from it
-        eng.store = save_pair_history_by_atom(eng.first, eng.neighbors, eng.history, eng.touch,
-                                              a["tag"][:ntotal], st.n)
-    eng.first = eng.neighbors = eng.history = eng.touch = eng.chunk_plan = None
+        run_state.store = save_pair_history_by_atom(run_state.first, run_state.neighbors, run_state.history,
+                                                    run_state.touch, a["tag"][:ntotal], st.n)
+    run_state.first = run_state.neighbors = run_state.history = run_state.touch = run_state.chunk_plan = None
     t1 = time.perf_counter()
     stats.timings["neigh"] += t1 - t0
-    # pre_exchange: insertion (new atoms are appended; the ghost slots are rebuilt below)
-    for fix in inserters:
-        report = fix.maybe_insert(system.step, st, dom)
-        if report is not None:
-            _emit(system, report.lines)
+    # pre_exchange (insertion: new atoms are appended; the ghost slots are rebuilt below)
+    if not setup:
+        for fix in run_state.hooks.pre_exchange:
+            fix.pre_exchange(system, run_state)
     t1 = time.perf_counter()
     a = st.arrays
     periodic = np.array(dom.periodic, dtype=np.bool_)
     if periodic.any():
         wrap_positions(a["x"], a["image"], st.n, dom.lo.astype(float), dom.hi.astype(float), periodic)
     if dom.shrink_wrapped:
-        _shrink_wrap(system, eng)
+        _shrink_wrap(system, run_state)
     lo = np.ascontiguousarray(dom.lo, dtype=float)
     hi = np.ascontiguousarray(dom.hi, dtype=float)
     # lost atoms
@@ -530,45 +337,45 @@ def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, i
         tags = tuple(int(t) for t in st.tag[lost])
         stats.lost.append((system.step, tags))
         n0 = st.n
-        _apply_order(system, eng, order)
+        _apply_order(system, run_state, order)
         if system.lost == "error":
             raise RunError(system.step, f"Lost atoms: original {n0} current {st.n}", tags)
     # spatial sort: at every setup, during a run at the first rebuild at/after nextsort
     srt = system.sort
-    if srt.every > 0 and (setup or system.step >= eng.nextsort):
-        binsize = srt.binsize if srt.binsize > 0.0 else 0.5 * eng.cutneighmax
+    if srt.every > 0 and (setup or system.step >= run_state.nextsort):
+        binsize = srt.binsize if srt.binsize > 0.0 else 0.5 * run_state.cutneighmax
         if binsize > 0.0 and st.n:
             order = spatial_sort_order(st.arrays["x"], st.n, lo, hi, binsize, system.dimension)
             if len(order):
-                _apply_order(system, eng, order)
-        eng.nextsort = (system.step // srt.every) * srt.every + srt.every
+                _apply_order(system, run_state, order)
+        run_state.nextsort = (system.step // srt.every) * srt.every + srt.every
     # ghosts
     n = st.n
-    eng.frozen = np.zeros(n, np.uint8)
-    freeze_bits = [system.group_bit(f.group) for f in system.fixes if isinstance(f, FreezeFix)]
-    if freeze_bits:
-        eng.frozen = fx.group_flags(st.mask, freeze_bits)
+    run_state.frozen = np.zeros(n, np.uint8)
+    frozen_groups = run_state.hooks.frozen_groups
+    if frozen_groups:
+        run_state.frozen = group_flags(st.mask, [system.group_bit(g) for g in frozen_groups])
     if periodic.any():
-        half_slab = 0.5 * eng.cutneighmax + 0.5 * system.neighbor.skin
+        half_slab = 0.5 * run_state.cutneighmax + 0.5 * system.neighbor.skin
         owner, shift = find_ghosts(st.arrays["x"], st.arrays["radius"], n, lo, hi, periodic, half_slab)
     else:
         owner, shift = np.empty(0, np.int64), np.empty((0, 3), np.int64)
-    eng.ghost_owner, eng.ghost_shift = owner, shift
+    run_state.ghost_owner, run_state.ghost_shift = owner, shift
     ntotal = n + len(owner)
     st.reserve(ntotal)
     frozen = np.zeros(ntotal, np.uint8)
-    frozen[:n] = eng.frozen
-    eng.frozen = frozen
+    frozen[:n] = run_state.frozen
+    run_state.frozen = frozen
     a = st.arrays
-    fill_ghosts(a["x"], a["v"], a["omega"], a["radius"], a["rmass"], a["type"], a["tag"], eng.frozen,
+    fill_ghosts(a["x"], a["v"], a["omega"], a["radius"], a["rmass"], a["type"], a["tag"], run_state.frozen,
                 n, owner, shift, lo, hi)
     t2 = time.perf_counter()
     stats.timings["comm"] += t2 - t1
     # the list, with histories restored for overlapping pairs
     nb = system.neighbor
-    binsize = nb.binsize if nb.binsize > 0.0 else 0.5 * eng.cutneighmax
+    binsize = nb.binsize if nb.binsize > 0.0 else 0.5 * run_state.cutneighmax
     nbin, width, bininv = neighbor_bin_grid(lo, hi, binsize, system.dimension)
-    stencil = make_stencil(width, eng.cutneighmax, system.dimension)
+    stencil = make_stencil(width, run_state.cutneighmax, system.dimension)
     x_all = a["x"][:ntotal]
     first, neighbors, nbins = build_half_list(x_all, a["radius"][:ntotal], n, ntotal, lo, hi, nbin,
                                               bininv, stencil, nb.skin, _MAX_BINS)
@@ -576,40 +383,40 @@ def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, i
         far = np.argmax(np.abs(st.x - 0.5 * (lo + hi)).max(axis=1)) if n else 0
         raise RunError(system.step, "too many neighbour bins: a particle is far outside the box",
                        [st.tag[far]] if n else [])
-    if eng.store is None:  # the previous build failed part-way
-        eng.store = empty_store(eng.pair_kernel.history_size if eng.pair_kernel is not None else 0)
-    hsize = eng.store[2].shape[1]
+    if run_state.store is None:  # the previous build failed part-way
+        run_state.store = empty_store(run_state.pair_kernel.history_size if run_state.pair_kernel is not None else 0)
+    hsize = run_state.store[2].shape[1]
     history = np.zeros((len(neighbors), hsize))
     touch = np.zeros(len(neighbors), np.uint8)
     restore_from_store(first, neighbors, x_all, a["radius"][:ntotal], a["tag"][:ntotal], n,
-                       eng.store, history, touch)
-    eng.store = None  # releases the old list
-    eng.first, eng.neighbors, eng.history, eng.touch = first, neighbors, history, touch
+                       run_state.store, history, touch)
+    run_state.store = None  # releases the old list
+    run_state.first, run_state.neighbors, run_state.history, run_state.touch = first, neighbors, history, touch
     # threads only pay off with enough atoms: every parallel loop costs a start-up, and on a
     # busy machine a descheduled thread stalls each one (milliseconds a step on small decks)
-    threaded_now = eng.threads > 1 and n >= THREADED_MIN_ATOMS
+    threaded_now = run_state.threads > 1 and n >= THREADED_MIN_ATOMS
     ops = _THREADED if threaded_now else _SERIAL
-    if eng.threads > 1 and (setup or ops is not eng.ops):  # say whether -threads N is in effect
-        _emit(system, [f"pyliggghts: {eng.threads} threads for {n} atoms" if threaded_now else
-                       f"pyliggghts: {n} atoms < {THREADED_MIN_ATOMS}: serial loops despite -threads "
-                       f"{eng.threads} (same results)"])
-    eng.ops = ops
-    eng.chunk_plan = None
-    if threaded_now and eng.pair_kernel is not None:
-        eng.chunk_plan = eng.pair_kernel.plan_threads(first, neighbors, n, eng.threads)
-    eng.xhold = np.array(a["x"][:n])
-    eng.rhold = np.array(a["radius"][:n])
-    eng.box_hold = (lo.copy(), hi.copy())
-    eng.ago = 0
+    if run_state.threads > 1 and (setup or ops is not run_state.ops):  # say whether -threads N is in effect
+        run_state.emit([f"pyliggghts: {run_state.threads} threads for {n} atoms" if threaded_now else
+                        f"pyliggghts: {n} atoms < {THREADED_MIN_ATOMS}: serial loops despite -threads "
+                        f"{run_state.threads} (same results)"])
+    run_state.ops = ops
+    run_state.chunk_plan = None
+    if threaded_now and run_state.pair_kernel is not None:
+        run_state.chunk_plan = run_state.pair_kernel.plan_threads(first, neighbors, n, run_state.threads)
+    run_state.xhold = np.array(a["x"][:n])
+    run_state.rhold = np.array(a["radius"][:n])
+    run_state.box_hold = (lo.copy(), hi.copy())
+    run_state.ago = 0
     stats.timings["neigh"] += time.perf_counter() - t2
 
 
-def _shrink_wrap(system: System, eng: _Engine) -> None:
+def _shrink_wrap(system: System, run_state: RunState) -> None:
     """Box of `s`/`m` boundaries from the atom extents ± 1e-4 of the initial box length; an `m`
     bound never moves inside the initial box."""
     dom = system.domain
     st = system.state
-    lo0, hi0 = eng.box0
+    lo0, hi0 = run_state.box0
     small = _SHRINK_SMALL * (hi0 - lo0)
     lo = np.array(dom.lo, float)
     hi = np.array(dom.hi, float)
@@ -628,17 +435,17 @@ def _shrink_wrap(system: System, eng: _Engine) -> None:
             elif bhi == "m":
                 hi[k] = max(xmax[k] + small[k], hi0[k])
     dom.lo, dom.hi = lo, hi
-    eng.box_set = (lo.copy(), hi.copy())
+    run_state.box_set = (lo.copy(), hi.copy())
 
 
-def _box_trigger_sq(system: System, eng: _Engine) -> float:
+def _box_trigger_sq(system: System, run_state: RunState) -> float:
     """Trigger² when the box can change: δ = 0.5·(skin − (|Δlo| + |Δhi|)) since the last build."""
-    delta = _box_trigger_delta(system, eng)
+    delta = _box_trigger_delta(system, run_state)
     return delta * delta
 
 
-def _box_trigger_delta(system: System, eng: _Engine) -> float:
-    lo_hold, hi_hold = eng.box_hold
+def _box_trigger_delta(system: System, run_state: RunState) -> float:
+    lo_hold, hi_hold = run_state.box_hold
     dlo = np.asarray(system.domain.lo, float) - lo_hold
     dhi = np.asarray(system.domain.hi, float) - hi_hold
     d1 = math.sqrt(dlo[0] * dlo[0] + dlo[1] * dlo[1] + dlo[2] * dlo[2])
@@ -646,91 +453,78 @@ def _box_trigger_delta(system: System, eng: _Engine) -> float:
     return 0.5 * (system.neighbor.skin - (d1 + d2))
 
 
-def _pre_force(system: System, eng: _Engine, plan: _FixPlan, step: int, *, setup: bool) -> None:
+def _pre_force(system: System, run_state: RunState) -> None:
     """Fixes acting between the neighbour decision and the forces; ghosts take their changes."""
-    if not plan.pre_force:
+    fixes = run_state.hooks.pre_force
+    if not fixes:
         return
-    for fix in plan.pre_force:
-        fix.pre_force(system, step, setup)
-    _refresh_ghosts(system, eng, full=True)
+    for fix in fixes:
+        fix.pre_force(system, run_state)
+    _refresh_ghosts(system, run_state, full=True)
 
 
-def _refresh_ghosts(system: System, eng: _Engine, *, full: bool) -> None:
-    if not eng.nghost:
+def _refresh_ghosts(system: System, run_state: RunState, *, full: bool) -> None:
+    if not run_state.nghost:
         return
     st = system.state
     a = st.arrays
-    lo = np.ascontiguousarray(eng.box_hold[0])
-    hi = np.ascontiguousarray(eng.box_hold[1])
+    lo = np.ascontiguousarray(run_state.box_hold[0])
+    hi = np.ascontiguousarray(run_state.box_hold[1])
     if full:
-        st.reserve(st.n + eng.nghost)
+        st.reserve(st.n + run_state.nghost)
         a = st.arrays
         fill_ghosts(a["x"], a["v"], a["omega"], a["radius"], a["rmass"], a["type"], a["tag"],
-                    eng.frozen, st.n, eng.ghost_owner, eng.ghost_shift, lo, hi)
+                    run_state.frozen, st.n, run_state.ghost_owner, run_state.ghost_shift, lo, hi)
     else:
-        update_ghosts(a["x"], a["v"], a["omega"], st.n, eng.ghost_owner, eng.ghost_shift, lo, hi)
+        update_ghosts(a["x"], a["v"], a["omega"], st.n, run_state.ghost_owner, run_state.ghost_shift, lo, hi)
 
 
 # ---- forces -------------------------------------------------------------------------------
 
-def _compute_forces(system: System, eng: _Engine, plan: _FixPlan, *, update_history: bool,
-                    timings: dict) -> None:
+def _compute_forces(system: System, run_state: RunState, *, timings: dict) -> None:
+    """Zero f and τ, the pair forces, then the post_force hooks in deck order (in the setup
+    the histories are used but not advanced)."""
     st = system.state
     n = st.n
-    ntotal = n + eng.nghost
+    ntotal = n + run_state.nghost
     a = st.arrays
     f = a["f"][:ntotal]
     torque = a["torque"][:ntotal]
-    ops = eng.ops if eng.ops is not None else _SERIAL
+    ops = run_state.ops
     if ops.zero_forces is not None:
         ops.zero_forces(f, torque, n)
     else:
         f[:n] = 0.0
         torque[:n] = 0.0
-    dt = system.dt
-    if eng.pair_kernel is not None:
+    if run_state.pair_kernel is not None:
         t0 = time.perf_counter()
         # the kernel only sets touch flags: a pair that touched once since the last rebuild stays
         # flagged (and its history is saved) even after it separated, as in LIGGGHTS (resetting
         # the flag on separation breaks the 250-sphere demo deck at step 9755)
         args = (a["x"][:ntotal], a["v"][:ntotal], a["omega"][:ntotal], a["radius"][:ntotal],
-                a["rmass"][:ntotal], a["type"][:ntotal], eng.frozen, n, eng.first, eng.neighbors,
-                eng.history, eng.touch, dt, update_history, f, torque)
-        if eng.chunk_plan is not None:  # same additions in the same order: bit-identical
-            eng.pair_kernel.compute_threaded(*args, eng.chunk_plan)
+                a["rmass"][:ntotal], a["type"][:ntotal], run_state.frozen, n, run_state.first,
+                run_state.neighbors, run_state.history, run_state.touch, system.dt, not run_state.in_setup,
+                f, torque)
+        if run_state.chunk_plan is not None:  # same additions in the same order: bit-identical
+            run_state.pair_kernel.compute_threaded(*args, run_state.chunk_plan)
         else:
-            eng.pair_kernel.compute(*args)
+            run_state.pair_kernel.compute(*args)
         timings["pair"] += time.perf_counter() - t0
-    walls = iter(eng.walls)
-    if eng.walls:  # the owned-atom views, sliced once for all walls (each slice costs ~0.3 µs)
-        owned = tuple(a[k][:n] for k in ("x", "v", "omega", "radius", "rmass", "type"))
-        f_owned, torque_owned = a["f"][:n], a["torque"][:n]
-    for kind, fix, extra in plan.post_force:
-        if kind == "gravity":
-            bit, gx, gy, gz = extra
-            ops.add_gravity(a["f"], a["rmass"], a["mask"], bit, n, gx, gy, gz)
-        elif kind == "wall":
-            wall = next(walls)
-            wall.kernel.compute(*owned, wall.in_group, n, wall.history, dt, update_history,
-                                f_owned, torque_owned, atoms=wall.atoms, threaded=ops.threaded)
-        elif kind == "freeze":
-            fx.freeze(a["f"], a["torque"], a["mask"], extra, n)
-        elif kind == "viscous":
-            bit, gamma = extra
-            fx.add_viscous(a["f"], a["v"], a["mask"], bit, n, gamma)
+    run_state.owned = None  # sliced again for this evaluation's fixes (owned_arrays)
+    for fix in run_state.hooks.post_force:
+        fix.post_force(system, run_state)
 
 
-def _check_forces(system: System, eng: _Engine, step: int) -> None:
+def _check_forces(system: System, run_state: RunState, step: int) -> None:
     st = system.state
     a = st.arrays
-    ntotal = st.n + eng.nghost
-    if eng.pair_kernel is not None:
+    ntotal = st.n + run_state.nghost
+    if run_state.pair_kernel is not None:
         # the pair kernel found the first deep overlap while computing r² (same test, same order)
-        ops = eng.ops if eng.ops is not None else _SERIAL
-        out = (ops.nonfinite_scan(a["f"], a["torque"], st.n), *eng.pair_kernel.overlap_pair)
+        out = (run_state.ops.nonfinite_scan(a["f"], a["torque"], st.n), *run_state.pair_kernel.overlap_pair)
     else:
         out = fx.blowup_scan(a["x"][:ntotal], a["f"], a["torque"], a["radius"][:ntotal], st.n,
-                             eng.first, eng.neighbors)
+                             run_state.first, run_state.neighbors)
     if out[0] >= 0:
         raise RunError(step, "non-finite force or torque", [st.tag[out[0]]])
     if out[1] >= 0:
@@ -746,21 +540,11 @@ def _output(on_step, step: int, timings: dict) -> None:
     timings["output"] += time.perf_counter() - t0
 
 
-def _finish(system: System, eng: _Engine, stats: RunStats) -> None:
-    """Keep what the next run needs: the list with the tags of its atoms (the next setup turns
-    it into the tag-keyed history store, so no second copy of the history exists at the end
-    of a run) and the wall histories by tag."""
-    st = system.state
-    if eng.first is not None and eng.pair_kernel is not None:
-        eng.list_tags = st.arrays["tag"][: st.n + eng.nghost].copy()
-        eng.list_nlocal = st.n
-        eng.store = None
-    tags = st.tag.copy()
-    eng.wall_store = {w.fix.id: w.by_tag(st.tag) for w in eng.walls}
-    eng.tags_end = tags
-    eng.valid = True
-    stats.natoms = st.n
-    stats.neighbor_builds = eng.builds
-    stats.dangerous_builds = eng.dangerous
-    stats.n_neighbors = len(eng.neighbors) if eng.neighbors is not None else 0
-    stats.n_ghosts = eng.nghost
+def _finish(system: System, run_state: RunState, stats: RunStats) -> None:
+    """The run state's end of run (RunState.finish), then the counters of the log's summary."""
+    run_state.finish(system.state)
+    stats.natoms = system.state.n
+    stats.neighbor_builds = run_state.builds
+    stats.dangerous_builds = run_state.dangerous
+    stats.n_neighbors = len(run_state.neighbors) if run_state.neighbors is not None else 0
+    stats.n_ghosts = run_state.nghost

@@ -1,5 +1,5 @@
 """Binned granular half neighbour list (style bin, newton off) and the rebuild decision,
-in LIGGGHTS's exact order (spec §5.2, §11.2).
+in LIGGGHTS's exact order.
 
 The list is CSR: the partners of owned atom i are neighbors[first[i]:first[i+1]], all > i
 (ghosts have indices ≥ nlocal), in stencil order and, inside a bin, increasing index.
@@ -293,7 +293,7 @@ def max_displacement_exceeds(x, xhold, n, trigger_sq):
 
 @njit(cache=True, error_model="numpy")
 def radius_aware_exceeds(x, xhold, radius, rhold, n, delta, deltasq):
-    """Rebuild check when a fix varies radii (spec §17.2): with Δr = R − R_at_last_build,
+    """Rebuild check when a fix varies radii: with Δr = R − R_at_last_build,
     rebuild if Δr² > δ² or (Δx·Δx + Δy·Δy) + Δz·Δz > (δ² − (2·Δr)·δ) + Δr² (|Δx| > δ − Δr)."""
     for i in range(n):
         dr = radius[i] - rhold[i]

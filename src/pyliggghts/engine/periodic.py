@@ -1,4 +1,4 @@
-"""Periodic boundaries as LIGGGHTS does them on one process (spec §12): wrapping only at
+"""Periodic boundaries as LIGGGHTS does them on one process: wrapping only at
 reneighbouring, ghost images made by the granular border rule, ghosts refreshed every step.
 
 Ghosts live in the capacity of the ParticleState arrays right after the n owned atoms (index

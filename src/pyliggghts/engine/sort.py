@@ -1,4 +1,4 @@
-"""Local atom order: LIGGGHTS's default spatial sort and the lost-atom deletion (spec §11.1).
+"""Local atom order: LIGGGHTS's default spatial sort and the lost-atom deletion.
 
 Both only compute a permutation `order` (new atom k is old atom order[k]); the loop applies it
 to `ParticleState` and to every per-atom engine array (wall histories), so per-atom data travel

@@ -106,3 +106,11 @@ class Domain:
     @property
     def shrink_wrapped(self) -> bool:
         return any(s in ("m", "s") for b in self.boundary for s in b)
+
+
+def group_flags(mask: np.ndarray, bits) -> np.ndarray:
+    """uint8[n]: 1 for atoms in any of the groups with these bit indices."""
+    out = np.zeros(len(mask), np.uint8)
+    for bit in bits:
+        out |= ((mask & np.int32(1 << bit)) != 0).astype(np.uint8)
+    return out

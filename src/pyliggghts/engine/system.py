@@ -1,18 +1,21 @@
 """The mutable simulation the interpreter builds command by command and `engine.loop.run`
-advances. Configuration pieces are small frozen dataclasses; per-atom data live in
-`ParticleState`; engine-private data carried between runs (pair-history store, wall
-histories, neighbour bookkeeping) live in `System.engine` and belong to engine/*.
+advances. Configuration pieces are small dataclasses; per-atom data live in `ParticleState`;
+the fixes (engine/fix.py protocol, built-in ones in engine/fixes.py) in deck order; the
+engine's data carried between runs (pair-history store, wall histories, neighbour
+bookkeeping) in `System.run_state` (engine/runstate.py), which only engine/* changes.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from pyliggghts.config.contact import ContactSpec
 from pyliggghts.config.materials import MaterialTable
+from pyliggghts.engine.fix import Fix
+from pyliggghts.engine.fixes import WallGranFix  # noqa: F401  (config.validate builds it from here)
+from pyliggghts.engine.runstate import RunState
 from pyliggghts.engine.state import Domain, ParticleState
 
 
@@ -37,79 +40,6 @@ class SortSettings:
     binsize: float = 0.0
 
 
-# ---- fixes, in deck order (System.fixes) ------------------------------------------------
-# `group` is the group name; `System.group_bit(name)` gives its mask bit.
-
-
-@dataclass(frozen=True)
-class NveSphereFix:
-    id: str
-    group: str
-
-
-@dataclass(frozen=True)
-class GravityFix:
-    """Adds m·(g·ĝ) to every atom of the group, ĝ = direction/|direction|."""
-
-    id: str
-    group: str
-    magnitude: float
-    direction: tuple[float, float, float]
-
-
-@dataclass(frozen=True)
-class WallGranFix:
-    """A primitive granular wall with its own contact law (spec §0.2, §10).
-
-    geometry: ("xplane"|"yplane"|"zplane", position) or
-              ("xcylinder"|"ycylinder"|"zcylinder", radius, c1, c2)
-    wall_type: 0-based material type of the wall; shear: None or (axis 0..2, velocity).
-    """
-
-    id: str
-    group: str
-    contact: ContactSpec
-    geometry: tuple
-    wall_type: int
-    shear: tuple[int, float] | None = None
-
-
-@dataclass(frozen=True)
-class FreezeFix:
-    """Zeroes force, torque (and so velocity) of the group; m_eff uses the partner's mass."""
-
-    id: str
-    group: str
-
-
-@dataclass(frozen=True)
-class ViscousFix:
-    """Adds −gamma·v to the force of each atom in the group."""
-
-    id: str
-    group: str
-    gamma: float
-
-
-@dataclass(frozen=True)
-class WallReflectFix:
-    """Reflects atoms crossing box faces: faces = ((axis, 'lo'|'hi', position), ...)."""
-
-    id: str
-    group: str
-    faces: tuple[tuple[int, str, float], ...]
-
-
-@dataclass(frozen=True)
-class InertFix:
-    """A fix the engine loop does not act on (property/global, check/timestep/gran, ...)."""
-
-    id: str
-    group: str
-    style: str
-    args: tuple[str, ...] = ()
-
-
 @dataclass
 class System:
     """Everything a deck has set up so far."""
@@ -123,7 +53,7 @@ class System:
     groups: dict[str, int] = field(default_factory=lambda: {"all": 0})  # name → bit index
     pair: ContactSpec | None = None
     materials: MaterialTable | None = None
-    fixes: list[Any] = field(default_factory=list)
+    fixes: list[Fix] = field(default_factory=list)  # deck order: the order of every hook
     dt: float = 1e-8
     step: int = 0
     neighbor: NeighborSettings = field(default_factory=NeighborSettings)
@@ -132,7 +62,7 @@ class System:
     comm_vel: bool = False
     lost: str = "ignore"  # thermo_modify lost ignore|warn|error
     threads: int = 1  # engine threads (-threads N); results are bit-identical for any count
-    engine: dict[str, Any] = field(default_factory=dict)  # engine-private, carried across runs
+    run_state: RunState = field(default_factory=RunState)  # engine-private, carried across runs
 
     def group_bit(self, name: str) -> int:
         return self.groups[name]

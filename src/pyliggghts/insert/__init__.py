@@ -3,16 +3,17 @@ and `fix insert/rate/region`, driven by the same Park–Miller generators and dr
 real program, so a deck inserts the same particles (spec §13, §15, §16).
 
 The interpreter builds the objects from their commands, through `build_fix(cmd, fixes=...,
-regions=..., step=..., groups=..., dt=...)` (styles in FIX_STYLES) or directly:
+regions=..., step=..., groups=..., dt=...)` (styles in CONSTRUCTORS) or directly:
     ParticleTemplate.from_command(cmd)
     Distribution.from_command(cmd, fixes)
     InsertPack.from_command(cmd, fixes, regions, step=system.step, groups=system.groups)
     InsertRateRegion.from_command(cmd, fixes, regions, step=..., groups=..., dt=system.dt)
-then calls `fix.setup(domain, step)` at each run setup and `fix.maybe_insert(step, state,
-domain)` in pre_exchange of every step (after initial_integrate), printing the report's lines.
+The inserters are fixes (engine/fix.py): the run loop calls `prepare(domain, step)` at each
+run setup and `maybe_insert(step, state, domain)` in pre_exchange of every rebuild step (after
+initial_integrate), printing the report's lines.
 """
 
-from pyliggghts.insert.build import FIX_STYLES, build_fix
+from pyliggghts.insert.build import CONSTRUCTORS, build_fix
 from pyliggghts.insert.distribution import Distribution
 from pyliggghts.insert.pack import InsertOptions, InsertPack, InsertReport, PackTarget, mc_region_volume
 from pyliggghts.insert.random import ParkMiller
@@ -20,7 +21,7 @@ from pyliggghts.insert.rate_region import InsertRateRegion
 from pyliggghts.insert.templates import ParticleTemplate, sphere_mass, sphere_volume
 
 __all__ = [
-    "FIX_STYLES", "build_fix", "Distribution", "InsertOptions", "InsertPack", "InsertRateRegion", "InsertReport",
+    "CONSTRUCTORS", "build_fix", "Distribution", "InsertOptions", "InsertPack", "InsertRateRegion", "InsertReport",
     "PackTarget", "ParkMiller", "ParticleTemplate", "mc_region_volume", "sphere_mass",
     "sphere_volume",
 ]

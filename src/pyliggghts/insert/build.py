@@ -1,4 +1,5 @@
-"""One table from fix style to constructor, for the interpreter's `fix` handler."""
+"""How each insertion style's object is made from its command. The interpreter's one fix-style
+table (interp.fixes.FIX_STYLES) lists these styles; `build_fix` makes the object."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from pyliggghts.insert.pack import InsertPack
 from pyliggghts.insert.rate_region import InsertRateRegion
 from pyliggghts.insert.templates import ParticleTemplate
 
-FIX_STYLES = {
+CONSTRUCTORS = {
     "particletemplate/sphere": lambda cmd, ctx: ParticleTemplate.from_command(cmd),
     **{style: (lambda cmd, ctx: Distribution.from_command(cmd, ctx["fixes"]))
        for style in DISTRIBUTION_STYLES},
@@ -24,8 +25,8 @@ FIX_STYLES = {
 def build_fix(command: Command, *, fixes: Mapping[str, object], regions: Mapping[str, object],
               step: int = 0, groups: Mapping[str, int] | None = None, dt: float = 1.0):
     """The insertion object of `fix ID group STYLE ...` (STYLE = command.args[2]), which must
-    be one of FIX_STYLES. `fixes`/`regions` map ids to objects defined so far, `step` is the
+    be one of CONSTRUCTORS. `fixes`/`regions` map ids to objects defined so far, `step` is the
     current timestep, `groups` maps group names to mask bits, `dt` the timestep size."""
     style = command.args[2].text
     ctx = {"fixes": fixes, "regions": regions, "step": step, "groups": groups, "dt": dt}
-    return FIX_STYLES[style](command, ctx)
+    return CONSTRUCTORS[style](command, ctx)

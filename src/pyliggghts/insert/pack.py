@@ -23,6 +23,7 @@ import numpy as np
 
 from pyliggghts.deck.commands import Command
 from pyliggghts.deck.errors import DeckError
+from pyliggghts.engine.fix import Fix
 from pyliggghts.engine.state import Domain, ParticleState
 from pyliggghts.insert.distribution import Distribution
 from pyliggghts.insert.keywords import ArgReader
@@ -253,9 +254,11 @@ def mc_region_volume(region: RegionView, rng: ParkMiller, ntry: int, box_lo, box
 # ---- the event core --------------------------------------------------------------------
 
 
-class InsertFixBase:
+class InsertFixBase(Fix):
     """What insert/pack and insert/rate/region share: generators, schedule, the candidate
-    loop and appending atoms."""
+    loop and appending atoms. As a fix (engine/fix.py): `prepare` at every run setup, an
+    insertion (`maybe_insert`) in pre_exchange of each rebuild step, and a forced rebuild on
+    its event steps."""
 
     style = "insert"
 
@@ -341,7 +344,22 @@ class InsertFixBase:
             self.region, self.region_rng, self.ntry_mc, np.asarray(domain.lo, float),
             np.asarray(domain.hi, float), self.distribution.max_radius, self.options.all_in)
 
-    def setup(self, domain: Domain, step: int) -> list[str]:
+    # ---- the fix hooks ------------------------------------------------------------------
+    def setup(self, system, run) -> None:
+        run.emit(self.prepare(system.domain, system.step))
+
+    def pre_exchange(self, system, run) -> None:
+        report = self.maybe_insert(system.step, system.state, system.domain)
+        if report is not None:
+            run.emit(report.lines)
+
+    def forces_reneighbor(self, step: int) -> bool:
+        return self.is_event(step)
+
+    def particle_templates(self) -> list[tuple[int, float]]:
+        return [(t.type, t.max_radius) for t in self.distribution.templates]
+
+    def prepare(self, domain: Domain, step: int) -> list[str]:
         """Run setup. The first time: reset the region generator to seed + 12 and measure the
         region volume (3·ntry_mc draws). Returns the INFO lines LIGGGHTS prints."""
         if self._is_setup:  # later runs: nothing is reset or redrawn, nothing printed

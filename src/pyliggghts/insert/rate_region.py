@@ -88,9 +88,9 @@ class InsertRateRegion(InsertFixBase):
         rate = t.rate / self.distribution.mass_expect if t.rate_is_mass else t.rate
         return rate * self.options.insert_every * self.dt
 
-    def setup(self, domain: Domain, step: int) -> list[str]:
+    def prepare(self, domain: Domain, step: int) -> list[str]:
         first = not self._is_setup
-        lines = super().setup(domain, step)
+        lines = super().prepare(domain, step)
         if first:
             rate = self.particles_per_event / (self.options.insert_every * self.dt)
             lines[1:] = [f"INFO: Particle insertion {self.id}: {self.particles_per_event:f} particles "

@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 from pyliggghts.deck.errors import DeckError
+from pyliggghts.engine.fix import Fix
 from pyliggghts.output import log as logout
 
 from pyliggghts.interp.words import _float, _int, _need, _yes_no
@@ -45,11 +46,13 @@ def hertz_time(radius: float, mass: float, youngs: float, poisson: float, v_rel:
     return 2.87 * (mass * mass / denominator) ** 0.2
 
 
-class FixCheckTimestepGran:
-    """The fix; `end_of_step(sim, step)` is called by the run's per-step output callback."""
+class FixCheckTimestepGran(Fix):
+    """The fix; its end_of_step hook checks every `every` steps. `sim` (the interpreter) takes
+    its warnings and gives the deck line of an error."""
 
-    def __init__(self, fid: str, group: str, every: int, fraction_r: float, fraction_h: float,
+    def __init__(self, sim, fid: str, group: str, every: int, fraction_r: float, fraction_h: float,
                  warn: bool = True, error: bool = False, vmax: float = 0.0):
+        self.sim = sim
         self.id, self.group, self.style = fid, group, "check/timestep/gran"
         self.every, self.fraction_r, self.fraction_h = every, fraction_r, fraction_h
         self.warn, self.error, self.vmax = warn, error, vmax
@@ -80,10 +83,10 @@ class FixCheckTimestepGran:
         dt = system.dt
         return dt / t_r, dt / t_h, v_rel * dt / system.neighbor.skin, v_rel
 
-    def end_of_step(self, sim, step: int) -> None:
-        if self.every <= 0 or step % self.every:
+    def end_of_step(self, system, run) -> None:
+        if self.every <= 0 or system.step % self.every:
             return
-        system = sim.system
+        sim = self.sim
         if system.materials is None or system.materials.get("youngs_modulus") is None:
             raise DeckError.at(sim.current_span, f"fix {self.id} check/timestep/gran needs the "
                                                  "youngsModulus and poissonsRatio properties")
@@ -128,4 +131,4 @@ def make_fix(sim, cmd, fid: str, group: str) -> FixCheckTimestepGran:
         value = rest[k + 1]
         options[key] = _float(sim, value, "vmax") if key == "vmax" else _yes_no(value, key)
         k += 2
-    return FixCheckTimestepGran(fid, group, every, fraction_r, fraction_h, **options)
+    return FixCheckTimestepGran(sim, fid, group, every, fraction_r, fraction_h, **options)

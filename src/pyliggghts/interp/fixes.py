@@ -7,8 +7,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from pyliggghts.config.legacy import LEGACY_WALL_STYLES
 from pyliggghts.deck.errors import DeckError, did_you_mean
-from pyliggghts.engine import system as sysmod
+from pyliggghts.engine import fixes as enginefix
+from pyliggghts.engine.fix import Fix
+from pyliggghts.insert import CONSTRUCTORS as INSERT_CONSTRUCTORS
+from pyliggghts.insert import build_fix
+from pyliggghts.interp.check_timestep import make_fix as make_check_timestep
 from pyliggghts.interp.variables import VariableError
 from pyliggghts.io import data as datafile
 from pyliggghts.output import dump as dumpmod
@@ -31,8 +36,6 @@ def do_fix(sim, cmd):
     group = _group(sim, cmd.args[1])
     style = cmd.args[2].text
     maker = FIX_STYLES.get(style)
-    if maker is None and style in _insert_styles():
-        maker = _fix_insertion
     if maker is None:
         raise DeckError.at(cmd.args[2].span, f"unknown fix style '{style}'{did_you_mean(style, FIX_STYLES)}")
     fix = maker(sim, cmd, fid, group)
@@ -44,7 +47,7 @@ def do_fix(sim, cmd):
 
 
 def _fix_nve_sphere(sim, cmd, fid, group):
-    return sysmod.NveSphereFix(fid, group)
+    return enginefix.NveSphereFix(fid, group)
 
 
 def _fix_gravity(sim, cmd, fid, group):
@@ -54,16 +57,16 @@ def _fix_gravity(sim, cmd, fid, group):
     direction = tuple(_float(sim, cmd.args[5 + d], "gravity direction") for d in range(3))
     if direction == (0.0, 0.0, 0.0):
         raise DeckError.at(cmd.args[5].span, "gravity direction must not be the zero vector")
-    return sysmod.GravityFix(fid, group, magnitude, direction)
+    return enginefix.GravityFix(fid, group, magnitude, direction)
 
 
 def _fix_freeze(sim, cmd, fid, group):
-    return sysmod.FreezeFix(fid, group)
+    return enginefix.FreezeFix(fid, group)
 
 
 def _fix_viscous(sim, cmd, fid, group):
     _need(cmd, 4, "fix ID group viscous gamma")
-    return sysmod.ViscousFix(fid, group, _float(sim, cmd.args[3], "viscous gamma"))
+    return enginefix.ViscousFix(fid, group, _float(sim, cmd.args[3], "viscous gamma"))
 
 
 def _fix_wall_reflect(sim, cmd, fid, group):
@@ -90,7 +93,7 @@ def _fix_wall_reflect(sim, cmd, fid, group):
         k += 2
     if not faces:
         raise DeckError.at(cmd.span, "fix wall/reflect needs at least one face")
-    return sysmod.WallReflectFix(fid, group, tuple(faces))
+    return enginefix.WallReflectFix(fid, group, tuple(faces))
 
 
 def _fix_wall_gran(sim, cmd, fid, group):
@@ -110,43 +113,26 @@ def _fix_property_global(sim, cmd, fid, group):
     sim.properties[cmd.args[3].text] = cmd
     sim.property_fix_ids = getattr(sim, "property_fix_ids", {})
     sim.property_fix_ids[fid] = cmd.args[3].text
-    return sysmod.InertFix(fid, group, "property/global", tuple(a.text for a in cmd.args[3:]))
-
-
-def _insert_styles():
-    from pyliggghts.insert import FIX_STYLES as INSERT_STYLES
-
-    return INSERT_STYLES
+    return enginefix.InertFix(fid, group, "property/global", tuple(a.text for a in cmd.args[3:]))
 
 
 def _fix_insertion(sim, cmd, fid, group):
-    """Templates, distributions and insert/pack|rate/region (pyliggghts.insert). Inserters go
-    into the fix list (the engine calls them); templates and distributions are looked up by id."""
-    from pyliggghts.insert import build_fix
-
+    """Templates, distributions and insert/pack|rate/region (pyliggghts.insert). Inserters are
+    fixes of their own (the engine calls their hooks); templates and distributions are looked
+    up by id and stand in the fix list as inert fixes."""
     s = sim.system
     obj = build_fix(cmd, fixes=sim.insert_objects, regions=sim.regions, step=s.step, groups=s.groups, dt=s.dt)
     sim.insert_objects[fid] = obj
-    if hasattr(obj, "maybe_insert"):
+    if isinstance(obj, Fix):
         return obj
-    return sysmod.InertFix(fid, group, cmd.args[2].text, tuple(a.text for a in cmd.args[3:]))
+    return enginefix.InertFix(fid, group, cmd.args[2].text, tuple(a.text for a in cmd.args[3:]))
 
 
-def _fix_check_timestep(sim, cmd, fid, group):
-    from pyliggghts.interp.check_timestep import make_fix
+class FixAdapt(Fix):
+    """`fix ID group adapt N atom diameter v_name [scale yes|no] [reset yes|no]`.
 
-    return make_fix(sim, cmd, fid, group)
-
-
-def _fix_inert(sim, cmd, fid, group):
-    return sysmod.InertFix(fid, group, cmd.args[2].text, tuple(a.text for a in cmd.args[3:]))
-
-
-class FixAdapt:
-    """`fix ID group adapt N atom diameter v_name [scale yes|no] [reset yes|no]` (spec §17.2).
-
-    Called by the engine loop (`pre_force`) at the setup of every run and on steps n with
-    n % N == 0 (N = 0: setup only), after the neighbour decision and before the forces. For
+    Its pre_force acts at the setup of every run and on steps n with n % N == 0 (N = 0:
+    setup only), after the neighbour decision and before the forces. For
     each group atom in index order: ρ = m/((4π/3)·r·r·r) with the old radius, r = 0.5·d,
     m = (4π/3)·r·r·r·ρ (left to right, 4π/3 first); `scale yes` uses d = value·(2r).
     The per-atom density array is left alone; `reset` does not apply to atom attributes.
@@ -158,8 +144,8 @@ class FixAdapt:
         self.sim, self.id, self.group = sim, fid, group
         self.every, self.variable, self.scale = every, variable, scale
 
-    def pre_force(self, system, step: int, setup: bool) -> None:
-        if not setup and (self.every == 0 or step % self.every):
+    def pre_force(self, system, run) -> None:
+        if not run.in_setup and (self.every == 0 or system.step % self.every):
             return
         var = self.sim.variables.variables.get(self.variable)
         if var is None:
@@ -211,6 +197,8 @@ def _fix_adapt(sim, cmd, fid, group):
     return FixAdapt(sim, fid, group, every, variable, scale)
 
 
+# The one fix-style table: style → builder(sim, cmd, fid, group) -> Fix (engine/fix.py). A new
+# fix is its class plus one line here.
 FIX_STYLES = {
     "adapt": _fix_adapt,
     "nve/sphere": _fix_nve_sphere,
@@ -220,16 +208,12 @@ FIX_STYLES = {
     "wall/reflect": _fix_wall_reflect,
     "wall/gran": _fix_wall_gran,
     "property/global": _fix_property_global,
-    "check/timestep/gran": _fix_check_timestep,
+    "check/timestep/gran": make_check_timestep,
+    # particle templates, distributions, insert/pack and insert/rate/region (pyliggghts.insert)
+    **{style: _fix_insertion for style in INSERT_CONSTRUCTORS},
+    # LIGGGHTS 2.x wall styles (wall/gran/hertz/history, ...): config.validate translates them
+    **{style: _fix_wall_gran for style in LEGACY_WALL_STYLES},
 }
-# LIGGGHTS 2.x wall styles (wall/gran/hertz/history, ...): config.validate translates them
-def _legacy_wall_styles():
-    from pyliggghts.config.legacy import LEGACY_WALL_STYLES
-
-    return LEGACY_WALL_STYLES
-
-
-FIX_STYLES.update({style: _fix_wall_gran for style in _legacy_wall_styles()})
 
 
 @handler("unfix")
@@ -460,7 +444,7 @@ def build_materials(sim):
         specs.append(sim.system.pair)
         origins.append(sim.pair_command.span if sim.pair_command is not None else None)
     for f in sim.system.fixes:
-        if isinstance(f, sysmod.WallGranFix):
+        if isinstance(f, enginefix.WallGranFix):
             specs.append(f.contact)
             origins.append(getattr(sim, "wall_spans", {}).get(f.id))
     if not specs:

@@ -33,48 +33,15 @@ SIM_FIELDS = ("boundary", "comm_cutoff", "regions", "computes", "properties", "i
               "atimestep", "has_run")
 
 
-def _engine_for_saving(system, in_run: bool) -> dict:
-    """The engine dict without callbacks and compiled kernels (rebuilt by `_rebuild_kernels`).
-    Written during a run (`restart N`), the copy gets what the loop's end of run would keep
-    (the pair list with its atoms' tags, wall histories by tag, atom tags, valid), so that `run N pre no`
-    continues it exactly; the live engine is not touched."""
-    out = {}
-    for key, value in system.engine.items():
-        if callable(value):
-            continue
-        if key == "loop" and value is not None:
-            eng = value
-            extra = {}
-            if in_run:
-                st = system.state
-                tags = st.tag.copy()
-                extra = {"tags_end": tags, "valid": True,
-                         "wall_store": {w.fix.id: w.by_tag(tags) for w in eng.walls}}
-                if eng.first is not None and eng.pair_kernel is not None:
-                    # as the loop's end of run: the list and its tags; the next setup makes the store
-                    extra.update(list_tags=st.arrays["tag"][: st.n + eng.nghost].copy(), list_nlocal=st.n,
-                                 store=None)
-            value = dataclasses.replace(eng, pair_kernel=None, pair_token=None, ops=None, chunk_plan=None,
-                                        walls=[dataclasses.replace(w, kernel=None) for w in eng.walls], **extra)
-        out[key] = value
-    return out
-
-
 def _rebuild_kernels(system) -> None:
     from pyliggghts.engine import loop
 
-    eng = system.engine.get("loop")
-    if eng is None:
-        return
-    if system.pair is not None and system.materials is not None:
-        eng.pair_kernel = loop.make_pair_kernel(system.pair, system.materials)
-        eng.pair_token = (system.pair, id(system.materials))
-    for wall in eng.walls:
-        wall.kernel = loop.make_wall_kernel(wall.fix, wall.materials or system.materials)
+    loop.reattach_kernels(system)
 
 
 def write_restart(sim, path: str) -> None:
-    system = dataclasses.replace(sim.system, engine=_engine_for_saving(sim.system, bool(getattr(sim, "in_run", False))))
+    run_state = sim.system.run_state.for_restart(sim.system.state, in_run=bool(getattr(sim, "in_run", False)))
+    system = dataclasses.replace(sim.system, run_state=run_state)
     root = {"system": system, "sim": {name: getattr(sim, name) for name in SIM_FIELDS if hasattr(sim, name)},
             "variables": sim.variables.variables}
     fmt.save(path, root, sim=sim)

@@ -180,7 +180,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         except ImportError as exc:
             raise DeckError.at(sim.current_span, f"the time-integration engine is not available ({exc})") from None
     s.materials = build_materials(sim)
-    s.engine["on_message"] = lambda line: _message(sim, line)
+    s.run_state.on_message = lambda line: _message(sim, line)
     _check_finite(sim)
     _check_fix_frequencies(sim)
     advice = _advice(s)
@@ -233,10 +233,6 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
             output_setup()
             if step == start:
                 return
-        for fix in s.fixes:  # end_of_step fixes (check/timestep/gran), before this step's output
-            end_of_step = getattr(fix, "end_of_step", None)
-            if end_of_step is not None:
-                end_of_step(sim, step)
         state["output_time"] += write_dumps(sim)
         if getattr(sim, "periodic_restart", None) is not None:  # `restart N file`: after the dumps
             try:

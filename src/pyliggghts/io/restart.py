@@ -3,10 +3,10 @@
     save(path, root: dict, *, sim=None) -> None      root: name → value (the Simulation's parts)
     load(path, *, sim=None) -> dict
 
-Unlike LIGGGHTS's binary restart (deck_conventions §2.7) the file is self-contained: the caller
-stores the whole System (settings, particles incl. ghost slots, materials, pair style, fixes in
-deck order, groups, the engine's neighbour list, pair and wall contact histories, hold
-positions, rebuild counters) and the interpreter's regions, computes, insertion objects with
+Unlike LIGGGHTS's binary restart (after which the deck redefines its styles and fixes) the
+file is self-contained: the caller stores the whole System (settings, particles incl. ghost
+slots, materials, pair style, fixes in deck order, groups, the engine's run state: neighbour
+list, pair and wall contact histories, hold positions, rebuild counters) and the interpreter's regions, computes, insertion objects with
 their random-generator states, `fix property/global` commands and variables.
 
 Encoding (no pickle): JSON for plain values (floats through repr, so exact; inf/nan as JSON's
