@@ -1,7 +1,8 @@
 """The engine's built-in fixes, one class per style, each overriding the hooks it acts in
 (engine/fix.py has the protocol and the step order). The per-atom loops come from `run.ops`
 (serial or threaded, engine/fix_kernels.py and engine/threaded.py), so importing this module
-compiles and imports no numba code (`--check` builds these objects too).
+compiles and imports no numba code (`--check` builds these objects too); a group's mask bit
+is `run.group_bits[group]` (an np.int32 made once per run: making one costs ~1 µs).
 
 Configuration fields are frozen: a fix compares equal to the same command given again (a
 `run N pre no` continues the wall histories only while the wall fixes are equal).
@@ -21,10 +22,6 @@ from pyliggghts.engine.runstate import WallState
 from pyliggghts.engine.state import group_flags
 
 
-def _bit(system, group: str) -> np.int32:
-    return np.int32(1 << system.groups[group])
-
-
 @dataclass(frozen=True)
 class NveSphereFix(Fix):
     """fix nve/sphere: velocity Verlet of translation and rotation (engine/integrate.py)."""
@@ -36,14 +33,14 @@ class NveSphereFix(Fix):
         st = system.state
         a = st.arrays
         run.ops.nve_initial(a["x"], a["v"], a["omega"], a["f"], a["torque"], a["radius"], a["rmass"],
-                            a["mask"], _bit(system, self.group), st.n, system.dt, run.inertia,
+                            a["mask"], run.group_bits[self.group], st.n, system.dt, run.inertia,
                             run.drift_limit, run.report)
 
     def final_integrate(self, system, run) -> None:
         st = system.state
         a = st.arrays
         run.ops.nve_final(a["v"], a["omega"], a["f"], a["torque"], a["radius"], a["rmass"], a["mask"],
-                          _bit(system, self.group), st.n, system.dt, run.inertia)
+                          run.group_bits[self.group], st.n, system.dt, run.inertia)
 
 
 def gravity_acceleration(magnitude: float, direction) -> tuple[float, float, float]:
@@ -70,7 +67,7 @@ class GravityFix(Fix):
         st = system.state
         a = st.arrays
         gx, gy, gz = self.acceleration
-        run.ops.add_gravity(a["f"], a["rmass"], a["mask"], _bit(system, self.group), st.n, gx, gy, gz)
+        run.ops.add_gravity(a["f"], a["rmass"], a["mask"], run.group_bits[self.group], st.n, gx, gy, gz)
 
 
 # a candidate list must hold every atom that can reach the wall before the next rebuild; the
@@ -187,7 +184,7 @@ class FreezeFix(Fix):
     def post_force(self, system, run) -> None:
         st = system.state
         a = st.arrays
-        run.ops.freeze(a["f"], a["torque"], a["mask"], _bit(system, self.group), st.n)
+        run.ops.freeze(a["f"], a["torque"], a["mask"], run.group_bits[self.group], st.n)
 
 
 @dataclass(frozen=True)
@@ -201,7 +198,7 @@ class ViscousFix(Fix):
     def post_force(self, system, run) -> None:
         st = system.state
         a = st.arrays
-        run.ops.add_viscous(a["f"], a["v"], a["mask"], _bit(system, self.group), st.n, float(self.gamma))
+        run.ops.add_viscous(a["f"], a["v"], a["mask"], run.group_bits[self.group], st.n, float(self.gamma))
 
 
 @dataclass(frozen=True)
@@ -215,7 +212,7 @@ class WallReflectFix(Fix):
     def post_integrate(self, system, run) -> None:
         st = system.state
         a = st.arrays
-        bit = _bit(system, self.group)
+        bit = run.group_bits[self.group]
         for axis, side, coord in self.faces:
             run.ops.wall_reflect(a["x"], a["v"], a["mask"], bit, st.n, int(axis), side == "hi", float(coord))
 

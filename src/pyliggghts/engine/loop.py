@@ -140,6 +140,7 @@ def run(system: System, nsteps: int, *, pre: bool = True,
     run_state.valid = False
     run_state.threads = _use_threads(system.threads)
     run_state.hooks = hooks
+    run_state.group_bits = {name: np.int32(1 << bit) for name, bit in system.groups.items()}
     nb = system.neighbor
     run_state.inertia = inertia_factor(system.dimension)
     run_state.drift_limit = (0.5 * nb.skin) * (0.5 * nb.skin)

@@ -97,6 +97,7 @@ class RunState:
     ops: PerAtomOps | None = None
     # what the fix hooks read (engine/fix.py)
     hooks: FixHooks = field(default_factory=FixHooks)
+    group_bits: dict[str, np.int32] = field(default_factory=dict)  # group name -> mask bit, this run
     in_setup: bool = False  # True while the setup runs (its forces do not advance histories)
     inertia: float = 0.4  # nve/sphere's I/(m·R²)
     drift_limit: float = 0.0  # (skin/2)²: a larger drift in one step stops the run
@@ -161,4 +162,4 @@ class RunState:
             copy.finish(state)
         copy.walls = {fid: dataclasses.replace(w, kernel=None) for fid, w in copy.walls.items()}
         return dataclasses.replace(copy, pair_kernel=None, pair_token=None, ops=None, chunk_plan=None,
-                                   hooks=FixHooks(), owned=None, on_message=None, messages=[])
+                                   hooks=FixHooks(), group_bits={}, owned=None, on_message=None, messages=[])
