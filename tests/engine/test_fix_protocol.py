@@ -137,3 +137,12 @@ def test_restart_copy_mid_run_is_the_end_of_run_state_and_leaves_the_run_alone()
     mid_tags, mid_rows = mid.wall_store["floor"]
     assert tags.tolist() == mid_tags.tolist() and np.array_equal(rows, mid_rows) and np.abs(rows).max() > 0.0
     assert live.walls["floor"].kernel is not None and live.pair_kernel is not None
+
+
+def test_the_one_fix_style_table_holds_insertion_and_legacy_wall_styles():
+    styles = interp_fixes.FIX_STYLES
+    for style in ("nve/sphere", "wall/gran", "wall/gran/hertz/history", "wall/gran/hooke", "insert/pack",
+                  "insert/rate/region", "particletemplate/sphere", "particledistribution/discrete",
+                  "check/timestep/gran", "adapt", "property/global"):
+        assert callable(styles[style]), style
+    assert "insert/stream" not in styles  # not supported
