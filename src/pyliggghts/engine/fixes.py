@@ -1,8 +1,9 @@
 """The engine's built-in fixes, one class per style, each overriding the hooks it acts in
 (engine/fix.py has the protocol and the step order). The per-atom loops come from `run.ops`
 (serial or threaded, engine/fix_kernels.py and engine/threaded.py), so importing this module
-compiles and imports no numba code (`--check` builds these objects too); a group's mask bit
-is `run.group_bits[group]` (an np.int32 made once per run: making one costs ~1 µs).
+imports no numba code (the interpreter builds these objects without compiling anything); a
+group's mask bit is `run.group_bits[group]` (an np.int32 made once per run: making one
+costs ~1 µs).
 
 Configuration fields are frozen: a fix compares equal to the same command given again (a
 `run N pre no` continues the wall histories only while the wall fixes are equal).
