@@ -56,7 +56,7 @@ def test_continued_run_equals_uninterrupted(runs):
     for step in cont:
         assert cont[step] == full[step], f"frame {step} differs after the restart"
     # a dense bed: contact histories carried across the restart matter
-    eng = second.system.engine["loop"]
+    eng = second.system.run_state
     assert second.system.state.n > 300
     assert int(np.count_nonzero(eng.touch)) > 100
     assert np.abs(eng.history).max() > 0.0
@@ -128,7 +128,7 @@ def test_format_round_trip_and_schema(tmp_path):
     with pytest.raises(fmt.RestartError, match="cannot store h: a .*_Holder"):
         fmt.save(str(tmp_path / "x.npz"), {"h": _Holder()})
     bumped = dict(np.load(tmp_path / "r.npz"))
-    meta = bumped.pop("__meta__").tobytes().decode().replace('"schema": 1', '"schema": 99')
+    meta = bumped.pop("__meta__").tobytes().decode().replace(f'"schema": {fmt.SCHEMA}', '"schema": 99')
     np.savez(tmp_path / "old.npz", __meta__=np.frombuffer(meta.encode(), dtype=np.uint8), **bumped)
     with pytest.raises(fmt.RestartError, match="schema 99"):
         fmt.load(str(tmp_path / "old.npz"))
