@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from pyliggghts.deck.errors import DeckError
+from pyliggghts.engine.runstate import RunState
 from pyliggghts.engine.system import System
 from pyliggghts.interp.interpreter import Interpreter
 from pyliggghts.interp.state import DeckState, SessionState, restart_fields, state_fields
@@ -130,7 +131,7 @@ def _attributes(obj, slots) -> dict:
 def without_engine(system: System) -> System:
     """The System but its engine's carried data (lists, histories, kernels), which the continued
     runs of tests/io/test_restart.py compare through their dumps."""
-    return dataclasses.replace(system, engine={})
+    return dataclasses.replace(system, run_state=RunState())
 
 
 def deck_defaults(threads: int) -> dict:
