@@ -4,7 +4,8 @@ import math
 
 import numpy as np
 
-from pyliggghts.insert.random import MODULUS, ParkMiller, park_miller_uniforms
+from pyliggghts.insert.random import MODULUS, ParkMiller
+from pyliggghts.insert.random_kernels import park_miller_uniforms
 
 
 def test_park_miller_reaches_published_check_value_after_10000_steps():

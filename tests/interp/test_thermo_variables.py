@@ -214,7 +214,7 @@ def test_compute_erotate_sphere_is_liggghts_sum(tmp_path, units, normval):
 
 
 def test_reduce_sum_kernel_is_the_left_to_right_loop():
-    from pyliggghts.interp.fixes import ordered_sum
+    from pyliggghts.output.reductions import ordered_sum
 
     x = np.random.default_rng(3).normal(size=20_000) * np.logspace(-8, 8, 20_000)
     plain = 0.0

@@ -42,6 +42,7 @@ import numba
 import numpy as np
 
 from pyliggghts.engine import fixes as fx
+from pyliggghts.engine.errors import RunError
 from pyliggghts.engine import threaded
 from pyliggghts.engine.history import empty_store, restore_from_store, save_pair_history_by_atom
 from pyliggghts.engine.integrate import inertia_factor, nve_sphere_final, nve_sphere_initial
@@ -56,18 +57,6 @@ from pyliggghts.engine.system import (FreezeFix, GravityFix, NveSphereFix, Syste
 _SHRINK_SMALL = 1.0e-4
 # a neighbour bin grid larger than this means a runaway coordinate, not a real system
 _MAX_BINS = 1 << 27
-
-
-class RunError(Exception):
-    """A run stopped by a blow-up (NaN, overlap beyond a radius, a jump of more than half the
-    skin) or lost atoms under `thermo_modify lost error`. `atom_ids` are deck tags."""
-
-    def __init__(self, step: int, message: str, atom_ids=()):
-        self.step = int(step)
-        self.message = message
-        self.atom_ids = tuple(int(a) for a in atom_ids)
-        ids = f" (atoms {', '.join(map(str, self.atom_ids))})" if self.atom_ids else ""
-        super().__init__(f"step {self.step}: {message}{ids}")
 
 
 @dataclass

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,9 +27,11 @@ from pyliggghts.deck.errors import DeckError
 from pyliggghts.engine.state import Domain, ParticleState
 from pyliggghts.insert.distribution import Distribution
 from pyliggghts.insert.keywords import ArgReader
-from pyliggghts.insert.placement import EXHAUSTED, REFILL, CandidateStream, PartnerGrid, scan_candidates
 from pyliggghts.insert.random import ParkMiller
 from pyliggghts.insert.templates import sphere_mass
+
+if TYPE_CHECKING:  # numba module: imported where an event places its spheres
+    from pyliggghts.insert.placement import CandidateStream, PartnerGrid
 
 REGION_SEED_OFFSET = 12  # the region generator restarts from insert seed + 12
 FOUR_THIRDS_PI = 4.0 * math.pi / 3.0
@@ -408,6 +411,8 @@ class InsertFixBase:
         draws, then the overlap test ((dx·dx + dy·dy) + dz·dz) ≤ (r + r_o)² against every
         partner. When the tries run out, the candidate drawn on the last one is discarded.
         """
+        from pyliggghts.insert.placement import EXHAUSTED, REFILL, scan_candidates  # numba: at insertion only
+
         o = self.options
         border = o.overlapcheck and self.check_border
         n_velocity = 0
@@ -431,6 +436,8 @@ class InsertFixBase:
     def insert(self, step: int, state: ParticleState, domain: Domain, n: int, maxtry: int,
                reason: str) -> InsertReport | None:
         """Steps 3–6 of an event with n particles wanted and at most maxtry tries."""
+        from pyliggghts.insert.placement import CandidateStream, PartnerGrid
+
         o = self.options
         if self.box_can_change(domain):
             self.compute_volume(domain)

@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from pyliggghts.insert.random import ParkMiller, park_miller_uniforms_states
+from pyliggghts.insert.random import ParkMiller
+from pyliggghts.insert.random_kernels import park_miller_uniforms_states
 
 FOUND, REFILL, EXHAUSTED = 0, 1, 2
 

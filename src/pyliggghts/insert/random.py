@@ -12,46 +12,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 MULTIPLIER = 16807  # a
 MODULUS = 2147483647  # m = 2^31 - 1
 SCHRAGE_Q = 127773  # m div a
 SCHRAGE_R = 2836  # m mod a
 RECIPROCAL = 1.0 / MODULUS
-
-
-@njit(cache=True, error_model="numpy")
-def park_miller_step(seed):
-    """Next state: a·s mod m, Schrage's form  a·(s − k·q) − r·k (+ m if negative), k = s div q."""
-    k = seed // SCHRAGE_Q
-    seed = MULTIPLIER * (seed - k * SCHRAGE_Q) - SCHRAGE_R * k
-    if seed < 0:
-        seed += MODULUS
-    return seed
-
-
-@njit(cache=True, error_model="numpy")
-def park_miller_uniforms(seed, n):
-    """n uniforms u_k = s_k·(1/m) from the states after `seed`; returns (u: float64[n], state)."""
-    out = np.empty(n, dtype=np.float64)
-    for i in range(n):
-        seed = park_miller_step(seed)
-        out[i] = seed * RECIPROCAL
-    return out, seed
-
-
-@njit(cache=True, error_model="numpy")
-def park_miller_uniforms_states(seed, n):
-    """Like park_miller_uniforms, plus the state after each draw (int64[n]), so a caller that
-    draws ahead can rewind the generator to just after the last draw it really used."""
-    out = np.empty(n, dtype=np.float64)
-    states = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        seed = park_miller_step(seed)
-        out[i] = seed * RECIPROCAL
-        states[i] = seed
-    return out, states
 
 
 def _step(seed: int) -> int:
@@ -84,6 +50,8 @@ class ParkMiller:
 
     def uniforms(self, n: int) -> np.ndarray:
         """The next n uniforms, in draw order (one compiled loop; MC volumes draw 3·10⁵)."""
+        from pyliggghts.insert.random_kernels import park_miller_uniforms  # numba: only when drawing in bulk
+
         out, self.seed = park_miller_uniforms(np.int64(self.seed), np.int64(n))
         self.seed = int(self.seed)
         return out

@@ -5,7 +5,6 @@ built at each run from the `fix property/global` commands.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.engine import system as sysmod
@@ -289,30 +288,6 @@ def do_uncompute(sim, cmd):
     del sim.computes[cid]
 
 
-@njit(cache=True, error_model="numpy")
-def spin_sum_masked(omega, radius, rmass, mask, groupbit):
-    """Σ ((ω_x² + ω_y²) + ω_z²)·r·r·m over the atoms with `mask & groupbit`, storage order.
-
-    compute erotate/sphere = this sum · (0.5·mvv2e·0.4) (solid-sphere inertia 2/5·m·r²); one
-    left-to-right accumulator and that grouping, which gave LIGGGHTS 3.8's bits [obs].
-    """
-    total = 0.0
-    for i in range(rmass.shape[0]):
-        if mask[i] & groupbit:
-            w = omega[i, 0] * omega[i, 0] + omega[i, 1] * omega[i, 1] + omega[i, 2] * omega[i, 2]
-            total += w * radius[i] * radius[i] * rmass[i]
-    return total
-
-
-@njit(cache=True, error_model="numpy")
-def ordered_sum(values):
-    """Σ x_i left to right: compute reduce sum (and ave's numerator) over the group's atoms."""
-    total = 0.0
-    for i in range(values.shape[0]):
-        total += values[i]
-    return total
-
-
 def during_run(sim) -> bool:
     """True inside a run (LIGGGHTS's whichflag), thermo rows included: the setup row clears
     in_run for its cpu cell, but a thermo row is always part of a run."""
@@ -344,6 +319,8 @@ def compute_scalar_or_vector(sim, comp, per_atom: bool):
 
 
 def _compute_now(sim, comp, per_atom: bool):
+    from pyliggghts.output.reductions import ordered_sum, spin_sum_masked  # numba: only when computed
+
     state = sim.system.state
     mask = sim.system.group_mask(comp.group)
     if comp.style == "erotate/sphere":

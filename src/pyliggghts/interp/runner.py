@@ -13,7 +13,7 @@ import numpy as np
 
 from pyliggghts.advisor import advise_system
 from pyliggghts.deck.errors import DeckError, Diagnostic
-from pyliggghts.engine.loop import RunError
+from pyliggghts.engine.errors import RunError
 from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
 DEFAULT_KEYWORDS = ("step", "atoms", "ke", "cpu")
 
@@ -79,28 +78,6 @@ def row_line(keywords, values, float_format: str = "%14.8g", int_format: str = "
     return "".join(cells)
 
 
-@njit(cache=True, error_model="numpy")
-def mass_speed_squared_sum(v, rmass):
-    """Σ_i m_i·((v_x² + v_y²) + v_z²), i = 0..n-1 in storage order.
-
-    One left-to-right accumulator and LIGGGHTS's grouping, so the rounding is compute ke's.
-    """
-    total = 0.0
-    for i in range(rmass.shape[0]):
-        total += rmass[i] * (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2])
-    return total
-
-
-@njit(cache=True, error_model="numpy")
-def mass_speed_squared_sum_masked(v, rmass, mask, groupbit):
-    """Σ m_i·((v_x² + v_y²) + v_z²) over the atoms with `mask[i] & groupbit` (storage order)."""
-    total = 0.0
-    for i in range(rmass.shape[0]):
-        if mask[i] & groupbit:
-            total += rmass[i] * (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2])
-    return total
-
-
 def _f64(a) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.float64)
 
@@ -111,12 +88,16 @@ def translational_ke(v: np.ndarray, rmass: np.ndarray, units: str, dimension: in
     v: float64[n, 3], rmass: float64[n] in local storage order. `dimension` is accepted for the
     callers' sake and does not enter (compute ke sums all three components in 2-d too).
     """
+    from pyliggghts.output.reductions import mass_speed_squared_sum  # numba: only when a value is asked for
+
     pfactor = 0.5 * MVV2E.get(units, 1.0)
     return float(mass_speed_squared_sum(_f64(v), _f64(rmass)) * pfactor)
 
 
 def group_ke(v: np.ndarray, rmass: np.ndarray, mask: np.ndarray, groupbit: int, units: str) -> float:
     """`compute ke` on a group: the thermo formula restricted to `mask & groupbit` atoms."""
+    from pyliggghts.output.reductions import mass_speed_squared_sum_masked
+
     pfactor = 0.5 * MVV2E.get(units, 1.0)
     mask = np.ascontiguousarray(mask, dtype=np.int32)
     return float(mass_speed_squared_sum_masked(_f64(v), _f64(rmass), mask, np.int32(groupbit)) * pfactor)
@@ -125,6 +106,8 @@ def group_ke(v: np.ndarray, rmass: np.ndarray, mask: np.ndarray, groupbit: int, 
 def temperature(v: np.ndarray, rmass: np.ndarray, units: str, dimension: int = 3) -> float:
     """LAMMPS-style T = Σ m·v² · mvv2e/(dof·k_B) with dof = dimension·N (kept for callers; LIGGGHTS
     3.8 itself has no `temp` keyword, so nothing here is checked against it)."""
+    from pyliggghts.output.reductions import mass_speed_squared_sum
+
     n = len(rmass)
     dof = dimension * n
     tfactor = MVV2E.get(units, 1.0) / (dof * BOLTZ.get(units, 1.0)) if dof > 0 else 0.0
