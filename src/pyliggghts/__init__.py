@@ -10,7 +10,7 @@ load numba):
 __version__ = "0.1.0"
 
 _LAZY = {
-    "check": ("pyliggghts.deck.check", "check"),
+    "check": ("pyliggghts.checker", "check"),
     "Diagnostic": ("pyliggghts.deck.errors", "Diagnostic"),
     "DeckError": ("pyliggghts.deck.errors", "DeckError"),
     "Simulation": ("pyliggghts.interp.interpreter", "Simulation"),

@@ -173,7 +173,7 @@ def parse_args(argv: list[str]) -> Options:
 
 
 def _run_check(path: str, opts: Options, out, err, text: str | None = None) -> int:
-    from pyliggghts.deck.check import analyse
+    from pyliggghts.checker import analyse
 
     report = analyse(path, opts.variables, text=text)
     for diagnostic in report.diagnostics:

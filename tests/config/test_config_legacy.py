@@ -170,7 +170,7 @@ def test_whole_2x_deck_checks_to_the_same_models_as_its_3x_form():
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "deck"))
     from deck_helpers import deck
-    from pyliggghts.deck.check import analyse
+    from pyliggghts.checker import analyse
 
     extra = {21: "fix m5 all property/global coefficientRollingFriction peratomtypepair 2 0.1 0.1 0.1 0.1",
              22: "fix m6 all property/global characteristicVelocity scalar 1.0"}

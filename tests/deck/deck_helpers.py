@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pyliggghts.deck.check import analyse
+from pyliggghts.checker import analyse
 
 # line numbers are part of the golden messages: keep this deck stable
 BASE_DECK = """\

@@ -1,4 +1,4 @@
-"""`--check` and the run judge `thermo_style custom` keywords alike (deck.check.thermo_keyword_problem).
+"""`--check` and the run judge `thermo_style custom` keywords alike (interp.vocabulary.thermo_keyword_problem).
 
 LIGGGHTS 3.8 rejects the LAMMPS temperature, pressure and potential-energy keywords ("Invalid
 keyword in thermo_style custom command" [obs]); the keywords it accepts are
@@ -12,7 +12,8 @@ import io
 import pytest
 
 from deck_helpers import deck, errors
-from pyliggghts.deck.check import analyse, thermo_keyword_problem
+from pyliggghts.checker import analyse
+from pyliggghts.interp.vocabulary import thermo_keyword_problem
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.interp.interpreter import run_file
 from pyliggghts.output import thermo

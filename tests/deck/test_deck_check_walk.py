@@ -1,19 +1,18 @@
-"""The static walk of --check: variables, include, -var, clear, unfix, several runs."""
+"""The dry run of --check: variables, include, -var, clear, unfix, several runs."""
 
 import pytest
 
 from deck_helpers import deck, errors
-from pyliggghts.deck.check import ConstantFormula, analyse, format_equal
+from pyliggghts.checker import analyse
 
 
 def test_equal_variable_is_substituted_with_15_significant_digits():
-    # the packing tutorial's grow rate (spec §17.1): %.15g of the formula's value
+    # the packing tutorial's grow rate: %.15g of the formula's value, through the run's evaluator
     text = deck({17: "variable g equal (0.67/0.25)^(40/(3.*50000))"},
-                "variable shown string ${g}\nprint 'unused'\n")
+                "variable shown string ${g}\nprint 'unused'\nvariable check equal ${shown}==1.00026291903569\n"
+                "if \"${check} == 0\" then \"print 'not %.15g'\" \"timestep -1\"\n")
     report = analyse("in.v", text=text)
-    assert report.ok
-    assert format_equal(ConstantFormula("(0.67/0.25)^(40/(3.*50000))", lambda n: 1 / 0).value()) == \
-        "1.00026291903569"
+    assert report.ok, report.diagnostics
 
 
 def test_immediate_expression_and_index_variables_feed_numbers():
@@ -23,16 +22,25 @@ def test_immediate_expression_and_index_variables_feed_numbers():
 
 
 def test_run_time_values_are_not_guessed():
-    # an atom-style variable (or c_/f_ references) only exists while running: no false errors
-    text = deck({17: "variable r atom 0.5*c_rad"}, "variable t equal step*dt\nrun ${t}\nrun $(v_r+1)\n")
+    # an atom-style variable (or c_/f_ references) only exists while running: no false errors;
+    # after a run, positions and thermo keywords are unknown, so a line using them is not checked
+    text = deck({17: "variable r atom 0.5*c_rad"},
+                "variable t equal step\nrun ${t}\nvariable z1 equal z[1]\nrun $(v_z1+1)\n"
+                "variable k equal ke\ntimestep ${k}\n")
     assert errors(text) == []
+
+
+def test_values_known_before_any_run_are_checked():
+    # before the first run the atoms are where the deck put them: z[1] = 0.05, so this is dt = -0.05
+    text = deck({21: "variable dt equal 0.0-z[1]", 22: "timestep ${dt}"})
+    assert errors(text) == ["in.bad:22:10: error: the time step must be > 0, got -0.05"]
 
 
 def test_command_line_variable_cannot_change_style():
     text = deck({17: "variable dt equal 1e-6"})
     assert errors(text, variables={"dt": ["1e-6"]}) == [
-        "in.bad:17:13: error: Cannot redefine variable as a different style: 'dt' is set with -var "
-        "(index style) on the command line"]
+        "in.bad:17:13: error: Cannot redefine variable 'dt' as a different style (it is 'index', this line "
+        "says 'equal')"]
 
 
 def test_include_is_followed_and_its_lines_are_checked(tmp_path):
@@ -41,13 +49,13 @@ def test_include_is_followed_and_its_lines_are_checked(tmp_path):
         "fix m2 all property/global poissonsRatio peratomtype 0.45 0.9\n")
     main = tmp_path / "in.main"
     main.write_text(deck({11: "include in.materials", 12: "# (in the include)"}))
-    report = analyse(main)
+    report = analyse(main, cwd=str(tmp_path))  # file names resolve as in a run started there
     assert [(d.file, d.line, d.message) for d in report.errors] == [
         (str(tmp_path / "in.materials"), 2, "0 <= poissonsRatio <= 0.5 required (type 2: 0.9)")]
 
 
 def test_missing_include_is_an_error():
-    assert errors(deck({11: "include in.nowhere"}))[0] == "in.bad:11:9: error: include file 'in.nowhere' not found"
+    assert errors(deck({11: "include in.nowhere"}))[0] == "in.bad:11:9: error: Cannot open input script 'in.nowhere'"
 
 
 def test_unfix_removes_the_property_and_the_next_run_misses_it():
@@ -126,6 +134,7 @@ def test_forgotten_units_si_is_pointed_out():
         "forget 'units si'?"]
 
 
-def test_box_from_a_run_time_value_still_counts_as_a_box():
+def test_a_group_count_before_the_box_is_the_run_s_error():
+    # count(all) before the box is 0 in LIGGGHTS 3.8 [obs] and in the run: create_box 0 fails
     text = deck({3: "variable n equal count(all)", 8: "create_box ${n} reg"})
-    assert errors(text) == []  # types unknown: the type-count checks are skipped, nothing else fails
+    assert errors(text)[0] == "in.bad:8:12: error: create_box needs at least one atom type"

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from pyliggghts.cli import main
-from pyliggghts.deck.check import analyse
+from pyliggghts.checker import analyse
 
 DATA = Path(__file__).parent / "data"
 EXAMPLES = Path("/usr/share/doc/liggghts/examples")
@@ -23,6 +23,9 @@ EXAMPLES = Path("/usr/share/doc/liggghts/examples")
 REJECTED_BY_LIGGGHTS = (
     "unknown fix style 'couple/pascal'",   # needs the ParScale coupling library
     "unknown fix style 'nve/superquadric'",  # superquadric package not in the Debian build
+    "Fix particletemplate/sphere (id pts1): invalid radius random style",  # 3.8 has only 'constant'
+    "Fix particletemplate/sphere (id pts2): invalid radius random style",
+    "Cannot open restart file",  # a deck continuing the restart file of another one: run that first
 )
 # variables a deck documents as required on the command line
 DECK_VARIABLES = {"in.particle_particle": {"blockiness1": ["2"], "blockiness2": ["2"], "angle": ["0"]}}
@@ -54,13 +57,13 @@ def run_check(path: Path, variables=None) -> tuple[int, str, str]:
 def assert_clean(path: Path) -> None:
     if path.suffix == ".gz":
         text = gzip.decompress(path.read_bytes()).decode()
-        report = analyse(path, DECK_VARIABLES.get(path.name), text=text)
+        report = analyse(path, DECK_VARIABLES.get(path.name), text=text, cwd=str(path.parent))
         errors = report.errors
         code = 0 if report.ok else 2
         stderr = "\n".join(d.render() for d in errors)
     else:
         code, _, stderr = run_check(path, DECK_VARIABLES.get(path.name))
-        errors = analyse(path, DECK_VARIABLES.get(path.name)).errors if code else []
+        errors = analyse(path, DECK_VARIABLES.get(path.name), cwd=str(path.parent)).errors if code else []
     assert "Traceback" not in stderr
     assert code in (0, 2)
     for d in errors:
@@ -123,6 +126,6 @@ def test_every_project_input_deck_is_valid():
     decks = sorted(INPUTS.rglob("in.*"))
     assert decks
     for path in decks:
-        report = analyse(path)
+        report = analyse(path, cwd=str(path.parent))  # run where the deck is, as its data files are
         assert report.ok, "\n".join(d.render() for d in report.errors)
         assert report.runs >= 1 and report.summary, path

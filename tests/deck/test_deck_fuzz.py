@@ -4,7 +4,7 @@ import random
 from pathlib import Path
 
 from deck_helpers import BASE_DECK
-from pyliggghts.deck.check import analyse
+from pyliggghts.checker import analyse
 
 WORDS = ["", "1e", "nan", "-1", "0", "3", "*", "model", "hertz", "type", "zplane", "&", "#", '"', "'", "$",
          "${x}", "$(1/0)", "peratomtypepair", "primitive", "off", "on", "gran", "run", "fix", "1e400", "2.5"]

@@ -487,7 +487,7 @@ CASES = [
         {19: 'create_atoms 3 single 0 0 0.05 units box'},
         '',
         [
-            'in.bad:19:14: error: create_atoms atom type 3 is outside 1..2 (create_box defines 2)',
+            'in.bad:19:14: error: Invalid atom type in create_atoms command (type 3; the box has 2 types)',
         ],
         id='atom_type_out_of_range',
     ),
@@ -634,7 +634,7 @@ LIGGGHTS_TEXT = ["missing_friction", "missing_characteristic_velocity", "missing
                  "long_peratomtype", "pair_matrix_asymmetric", "youngs_too_small", "youngs_too_large",
                  "poisson_out_of_range", "restitution_too_small", "restitution_too_large", "cgs_youngs",
                  "missing_pair_coeff", "pair_coeff_partial", "missing_comm_vel", "newton_on", "characteristic_velocity_small",
-                 "wall_missing_type", "create_box_twice", "unfix_unknown", "triple_quotes",
+                 "wall_missing_type", "create_box_twice", "atom_type_out_of_range", "unfix_unknown", "triple_quotes",
                  "gravity_style_typo", "gravity_short_vector"]
 
 

@@ -14,7 +14,7 @@ pytest.importorskip("hypothesis")  # in the [test] extras
 from hypothesis import HealthCheck, Phase, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from pyliggghts.deck.check import analyse
+from pyliggghts.checker import analyse
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.engine.loop import RunError
 from pyliggghts.interp.interpreter import Simulation, run_file

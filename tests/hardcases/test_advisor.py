@@ -4,7 +4,7 @@ the skin check, and --check printing them (no numba needed)."""
 import math
 
 from pyliggghts.advisor import advise
-from pyliggghts.deck.check import analyse
+from pyliggghts.checker import analyse
 
 
 def test_rayleigh_time_is_the_smallest_over_particles_and_types():

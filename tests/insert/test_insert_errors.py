@@ -49,7 +49,7 @@ def test_unknown_template_keyword_suggests_the_right_one():
 
 def test_bad_radius_style():
     err = error_of(TEMPLATE.replace("radius constant", "radius constnt"), ParticleTemplate.from_command)
-    assert "'radius' expects one of constant, uniform, gaussian, lognormal, got 'constnt'" in str(err)
+    assert "Fix particletemplate/sphere (id pts1): invalid radius random style" in str(err)
 
 
 def test_distribution_needs_existing_templates():

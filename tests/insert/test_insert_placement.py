@@ -49,9 +49,10 @@ def plain_event(fix, state, domain, n, maxtry):
 
 
 DECK = [
-    "fix pts1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius uniform 0.003 0.005",
+    "fix pts1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.003",
     "fix pts2 all particletemplate/sphere 15485867 atom_type 2 density constant 2600 radius constant 0.006",
-    "fix pdd1 all particledistribution/discrete 32452843 2 pts1 0.5 pts2 0.5",
+    "fix pts3 all particletemplate/sphere 15485917 atom_type 1 density constant 2500 radius constant 0.0045",
+    "fix pdd1 all particledistribution/discrete 32452843 3 pts1 0.4 pts2 0.3 pts3 0.3",
 ]
 
 

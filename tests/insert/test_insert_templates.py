@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from pyliggghts.deck.errors import DeckError
 from pyliggghts.insert import Distribution, ParticleTemplate
 from pyliggghts.insert.distribution import exact_split, number_fractions
 from pyliggghts.insert.random import ParkMiller
@@ -76,20 +77,13 @@ def test_constant_templates_draw_nothing():
     assert t.rng.seed == 15485863
 
 
-def test_uniform_radius_extension_draws_from_the_template_generator():
-    t = ParticleTemplate.from_command(command_from_line(
-        "fix p all particletemplate/sphere 15485863 radius uniform 0.004 0.006 density constant 2500"))
-    ref = ParkMiller(15485863)
-    r, _ = t.generate(3)
-    assert list(r) == [0.004 + ref.uniform() * (0.006 - 0.004) for _ in range(3)]
-    assert t.max_radius == 0.006
-    assert t.warnings == ["in.test:1:5: warning: fix p: 'radius uniform' is a pyliggghts extension; "
-                          "LIGGGHTS 3.8 accepts only 'constant'"]
-    assert t.expected_volume() == pytest.approx(4 * math.pi / 3 * (0.006**4 - 0.004**4) / (4 * 0.002))
-
-
-def test_gaussian_radius_extension_stays_within_three_sigma():
-    t = ParticleTemplate("p", "all", 15485863, radius=Pdf("gaussian", 0.005, 0.001))
-    r, _ = t.generate(2000)
-    assert r.min() >= 0.002 and r.max() <= 0.008
-    assert abs(r.mean() - 0.005) < 1e-4
+@pytest.mark.parametrize("key, style", [("radius", "uniform 0.004 0.006"), ("radius", "gaussian 0.005 0.001"),
+                                        ("radius", "gaussian number 0.008 2.5e-3"), ("density", "lognormal 7 0.1"),
+                                        ("radius", "bogus 0.005")])
+def test_only_constant_values_as_in_liggghts(key, style):
+    # LIGGGHTS 3.8: "Fix particletemplate/sphere (id p): invalid radius random style" [obs]
+    other = "density constant 2500" if key == "radius" else "radius constant 0.005"
+    with pytest.raises(DeckError) as err:
+        ParticleTemplate.from_command(command_from_line(
+            f"fix p all particletemplate/sphere 15485863 {key} {style} {other}"))
+    assert err.value.diagnostics[0].message == f"Fix particletemplate/sphere (id p): invalid {key} random style"

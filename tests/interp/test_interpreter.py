@@ -97,7 +97,7 @@ velocity all set v_ax NULL NULL sum yes
 
 @pytest.mark.parametrize("line, message", [
     ("atom_stlye granular", "unknown command 'atom_stlye' — did you mean 'atom_style'?"),
-    ("create_atoms 3 single 0 0 0", "Invalid atom type 3 in create_atoms command (the box has 2 types)"),
+    ("create_atoms 3 single 0 0 0", "Invalid atom type in create_atoms command (type 3; the box has 2 types)"),
     ("region r sphere 0 0 0 x", "radius must be a number, not 'x'"),
     ("group g region nowhere", "could not find region ID 'nowhere'"),
     ("fix 1 all gravty 9.81 vector 0 0 -1", "unknown fix style 'gravty' — did you mean 'gravity'?"),

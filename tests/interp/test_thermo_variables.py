@@ -143,7 +143,7 @@ def test_keywords_that_work_between_runs(tmp_path):
 
 
 def test_thermo_style_verdicts_of_run_and_check_are_one(tmp_path):
-    from pyliggghts.deck.check import thermo_keyword_problem
+    from pyliggghts.interp.vocabulary import thermo_keyword_problem
 
     for key in ("temp", "erotate", "kee"):
         message, _ = thermo_keyword_problem(key)

@@ -356,7 +356,7 @@ def _contact_laws(text: str) -> list:
 
 @pytest.mark.parametrize("deck", TWO_X, ids=[d.parent.name for d in TWO_X])
 def test_translated_2x_deck_has_the_same_contact_laws_and_passes_check(deck, tmp_path):
-    from pyliggghts.deck.check import analyse
+    from pyliggghts.checker import analyse
 
     text = deck.read_text()
     new, diags = translate_deck(text, str(deck))

@@ -128,7 +128,7 @@ class System:
     step: int = 0
     neighbor: NeighborSettings = field(default_factory=NeighborSettings)
     sort: SortSettings = field(default_factory=SortSettings)
-    newton: bool = False
+    newton: bool = True  # LIGGGHTS default: newton pair on (granular shear history needs `newton off`)
     comm_vel: bool = False
     lost: str = "ignore"  # thermo_modify lost ignore|warn|error
     threads: int = 1  # engine threads (-threads N); results are bit-identical for any count

@@ -4,11 +4,8 @@ A template says what one inserted sphere is: its atom type, radius and density. 
 template owns a Park–Miller generator (its SEED); `constant` values draw nothing (spec §15),
 so decks with constant templates never touch it.
 
-LIGGGHTS 3.8 itself accepts only `constant` ("invalid radius random style" otherwise). The
-styles `uniform MIN MAX`, `gaussian MU SIGMA` and `lognormal MU SIGMA` (MU, SIGMA of ln r) are
-a pyliggghts extension, drawn from the template's generator; nothing real to compare with.
-Gaussian and lognormal draws are redrawn outside MU ± 3·SIGMA (of r, resp. ln r), which keeps
-the bounding radius finite.
+LIGGGHTS 3.8 accepts only `constant` values: any other style is "invalid radius random style"
+(resp. density) [obs], and so it is here.
 """
 
 from __future__ import annotations
@@ -19,10 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from pyliggghts.deck.commands import Command
+from pyliggghts.deck.errors import DeckError
 from pyliggghts.insert.keywords import ArgReader
 from pyliggghts.insert.random import ParkMiller
 
-PDF_STYLES = ("constant", "uniform", "gaussian", "lognormal")
 TEMPLATE_KEYWORDS = ("atom_type", "density", "radius", "volume_limit", "relative")
 
 
@@ -38,83 +35,37 @@ def sphere_mass(radius, density):
 
 @dataclass(frozen=True)
 class Pdf:
-    """A one-dimensional distribution of a template property."""
+    """A template property. LIGGGHTS 3.8 has only `constant` values (any other "random style"
+    is refused), so a draw is the value itself and takes nothing from the generator."""
 
     style: str
-    a: float  # constant value | uniform min | mu
-    b: float = 0.0  # uniform max | sigma
+    a: float  # the value
 
     @property
     def is_constant(self) -> bool:
-        return self.style == "constant"
+        return True
 
     @property
     def max_value(self) -> float:
-        if self.style == "constant":
-            return self.a
-        if self.style == "uniform":
-            return self.b
-        if self.style == "gaussian":
-            return self.a + 3.0 * self.b
-        return math.exp(self.a + 3.0 * self.b)
+        return self.a
 
     @property
     def min_value(self) -> float:
-        if self.style in ("constant", "uniform"):
-            return self.a
-        if self.style == "gaussian":
-            return self.a - 3.0 * self.b
-        return math.exp(self.a - 3.0 * self.b)
+        return self.a
 
     def mean(self) -> float:
-        if self.style == "constant":
-            return self.a
-        if self.style == "uniform":
-            return 0.5 * (self.a + self.b)
-        if self.style == "gaussian":
-            return self.a
-        return math.exp(self.a + 0.5 * self.b * self.b)
-
-    def mean_cube(self) -> float:
-        """E[x³] (untruncated closed forms for gaussian and lognormal)."""
-        if self.style == "constant":
-            return self.a * self.a * self.a
-        if self.style == "uniform":
-            lo, hi = self.a, self.b
-            return (hi**4 - lo**4) / (4.0 * (hi - lo)) if hi > lo else lo**3
-        if self.style == "gaussian":
-            return self.a**3 + 3.0 * self.a * self.b * self.b
-        return math.exp(3.0 * self.a + 4.5 * self.b * self.b)
+        return self.a
 
     def draw(self, rng: ParkMiller) -> float:
-        if self.style == "constant":
-            return self.a
-        if self.style == "uniform":
-            return self.a + rng.uniform() * (self.b - self.a)
-        lo, hi = self.a - 3.0 * self.b, self.a + 3.0 * self.b
-        while True:
-            g = self.a + self.b * rng.gaussian()
-            if lo <= g <= hi:
-                return g if self.style == "gaussian" else math.exp(g)
+        return self.a
 
 
-def _read_pdf(reader: ArgReader, keyword: str) -> Pdf:
-    style = reader.choice(keyword, PDF_STYLES)
-    if style == "constant":
-        return Pdf(style, reader.positive(keyword))
-    word = reader.args[reader.pos] if reader.more() else None
-    if style == "lognormal":
-        a = reader.float_(keyword)
-    else:
-        a = reader.positive(keyword)
-    b = reader.float_(keyword) if style != "uniform" else reader.positive(keyword)
-    if style == "uniform" and b < a:
-        raise reader.error(f"'{keyword} uniform' needs MIN <= MAX, got {a:g} > {b:g}", word)
-    if style in ("gaussian", "lognormal") and b < 0.0:
-        raise reader.error(f"'{keyword} {style}' needs SIGMA >= 0, got {b:g}", word)
-    if style == "gaussian" and a - 3.0 * b <= 0.0:
-        raise reader.error(f"'{keyword} gaussian' MU − 3·SIGMA must be > 0 (got {a - 3.0 * b:g})", word)
-    return Pdf(style, a, b)
+def _read_pdf(reader: ArgReader, keyword: str, template_id: str) -> Pdf:
+    word = reader.next(keyword)
+    if word.text != "constant":
+        raise DeckError.at(word.span, f"Fix particletemplate/sphere (id {template_id}): invalid {keyword} "
+                                      "random style", "LIGGGHTS 3.8 accepts only 'constant'")
+    return Pdf("constant", reader.positive(keyword))
 
 
 class ParticleTemplate:
@@ -132,7 +83,6 @@ class ParticleTemplate:
         self.volume_limit = volume_limit
         self.relative = relative
         self.rng = ParkMiller(seed)
-        self.warnings: list[str] = []  # for the interpreter to print (non-LIGGGHTS styles)
 
     @classmethod
     def from_command(cls, command: Command) -> "ParticleTemplate":
@@ -150,7 +100,7 @@ class ParticleTemplate:
             if key == "atom_type":
                 opts["atom_type"] = reader.int_(key, minimum=1)
             elif key in ("density", "radius"):
-                opts[key] = _read_pdf(reader, key)
+                opts[key] = _read_pdf(reader, key, words[0].text)
             elif key == "volume_limit":
                 opts[key] = reader.positive(key)
             elif key == "relative":
@@ -158,12 +108,6 @@ class ParticleTemplate:
             else:
                 raise reader.unknown(word, TEMPLATE_KEYWORDS)
         template = cls(words[0].text, words[1].text, seed, **opts)
-        for name in ("radius", "density"):
-            pdf = getattr(template, name)
-            if not pdf.is_constant:
-                template.warnings.append(
-                    f"{command.args[0].span}: warning: fix {template.id}: '{name} {pdf.style}' is a "
-                    "pyliggghts extension; LIGGGHTS 3.8 accepts only 'constant'")
         if sphere_volume(template.radius.min_value) < template.volume_limit:
             raise reader.error(
                 f"particle volume {sphere_volume(template.radius.min_value):g} is below "
@@ -195,10 +139,8 @@ class ParticleTemplate:
         return self.radius.min_value
 
     def expected_volume(self) -> float:
-        """V = (((r·r)·r)·4)·π/3 for a constant radius; E[r³]·4·π/3 otherwise."""
-        if self.radius.is_constant:
-            return sphere_volume(self.radius.a)
-        return self.radius.mean_cube() * 4.0 * math.pi / 3.0
+        """V = (((r·r)·r)·4)·π/3."""
+        return sphere_volume(self.radius.a)
 
     def expected_mass(self) -> float:
         return self.density.mean() * self.expected_volume()

@@ -17,7 +17,8 @@ from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.engine.state import Domain
 from pyliggghts.interp import regions as reg
 from pyliggghts.interp.lattice import BASIS, Lattice, inside_box
-from pyliggghts.interp.variables import VariableError
+from pyliggghts.interp.variables import UNKNOWN, VariableError
+from pyliggghts.interp.vocabulary import name_problem, style_problem
 from pyliggghts.io import data as datafile
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import log as logout
@@ -28,6 +29,8 @@ from pyliggghts.interp.words import (_box, _choice, _float, _group, _int, _need,
 
 
 # ---- regions, box, atoms --------------------------------------------------------------
+
+REGION_STYLES = ("block", "cylinder", "sphere")
 
 
 def _bound(sim, word: Word, k: int, side: int) -> float:
@@ -44,7 +47,10 @@ def _bound(sim, word: Word, k: int, side: int) -> float:
 @handler("region")
 def do_region(sim, cmd):
     rid = _word(cmd, 0, "region ID style args").text
-    style = _choice(_word(cmd, 1, "region ID style args"), ("block", "cylinder", "sphere"), "region style")
+    style = _word(cmd, 1, "region ID style args")
+    if style.text not in REGION_STYLES:
+        raise style_problem("region", style.text, style.span, REGION_STYLES)
+    style = style.text
     a = cmd.args
     if style == "block":
         _need(cmd, 8, "region ID block xlo xhi ylo yhi zlo zhi")
@@ -123,7 +129,10 @@ def do_create_box(sim, cmd):
 
 @handler("lattice")
 def do_lattice(sim, cmd):
-    style = _choice(_word(cmd, 0, "lattice style scale"), list(BASIS) + ["none"], "lattice style")
+    style = _word(cmd, 0, "lattice style scale")
+    if style.text not in BASIS and style.text != "none":
+        raise name_problem("lattice style", style, list(BASIS) + ["none"])
+    style = style.text
     scale = _float(sim, _word(cmd, 1, "lattice style scale"), "lattice scale")
     origin = (0.0, 0.0, 0.0)
     rest = cmd.args[2:]
@@ -161,8 +170,8 @@ def do_create_atoms(sim, cmd):
     dom = _box(sim, cmd)
     itype = _int(_word(cmd, 0, "create_atoms type style"), "atom type")
     if not 1 <= itype <= sim.system.n_types:
-        raise DeckError.at(cmd.args[0].span, f"Invalid atom type {itype} in create_atoms command "
-                                             f"(the box has {sim.system.n_types} types)")
+        raise DeckError.at(cmd.args[0].span, f"Invalid atom type in create_atoms command (type {itype}; "
+                                             f"the box has {sim.system.n_types} types)")
     style = _choice(_word(cmd, 1, "create_atoms type style"), ("single", "box", "region"), "create_atoms style")
     periodic = dom.periodic
     if style == "single":
@@ -212,7 +221,7 @@ def do_read_data(sim, cmd):
     try:
         data = datafile.read_data_file(path)
     except OSError as exc:
-        raise DeckError.at(word.span, f"cannot open data file '{word.text}': {exc.strerror}") from None
+        raise DeckError.at(word.span, f"Cannot open file {word.text}: {exc.strerror}") from None
     except datafile.NotTextError as exc:
         raise DeckError.at(word.span, _NOT_TEXT[exc.reason].format(name=word.text, offset=exc.offset)) from None
     except datafile.DataFileError as exc:
@@ -252,6 +261,8 @@ def do_write_data(sim, cmd):
     dom = _box(sim, cmd)
     sim.out.screen_only("System init for write_data ...\n")
     name = word.text.replace("*", str(sim.system.step))
+    if sim.dry is not None:  # a dry run writes nothing
+        return
     text = datafile.data_text(sim.system.state, dom, sim.system.n_types, sim.system.step, logout.VERSION)
     with open(sim._path(name), "w") as fh:
         fh.write(text)
@@ -315,7 +326,9 @@ def do_set(sim, cmd):
     sim.out.screen_only("Setting atom values ...\n")
     k = 2
     while k < len(cmd.args):
-        key = _choice(cmd.args[k], _SET_KEYS, "set keyword")
+        if cmd.args[k].text not in _SET_KEYS:
+            raise name_problem("set keyword", cmd.args[k], _SET_KEYS)
+        key = cmd.args[k].text
         if key == "image":
             _need(cmd, k + 4, "image nx ny nz")
             for d in range(3):
@@ -504,13 +517,32 @@ def _centre_of_mass(vectors: np.ndarray, rmass: np.ndarray, mask: np.ndarray) ->
     return np.array(p) / total if total > 0 else np.zeros(3)
 
 
-# ---- group functions for formulas -------------------------------------------------------------
+# ---- atom values and group functions for formulas ---------------------------------------------
+
+
+def atom_value_by_id(sim, name: str, atom_id: int):
+    """`x[ID]` in a formula: the value of the atom with that tag now, 0 if there is none
+    (LIGGGHTS 3.8 sums each process's match, so a missing ID reads 0 [obs])."""
+    s = sim.system
+    if s.domain is None:
+        raise VariableError("Variable evaluation before simulation box is defined")
+    if sim.dry is not None and sim.dry.atoms_unknown:
+        return UNKNOWN
+    state = s.state
+    where = np.nonzero(state.tag[: state.n] == atom_id)[0]
+    if len(where) == 0:
+        return 0.0
+    column = dumpmod.atom_column(state, s.domain, "radius" if name == "r" else name)
+    return float(column[where[0]])
+
 
 
 def group_function(sim, name: str, args: list[str]):
     s = sim.system
     if not args or args[0] not in s.groups:
         raise VariableError(f"Group ID '{args[0] if args else ''}' in variable formula does not exist")
+    if sim.dry is not None and (sim.dry.atoms_unknown or name == "ke"):
+        return UNKNOWN  # the atoms after a run (and ke's compiled sum) are not known without running
     mask = s.group_mask(args[0])
     state = s.state
     if name == "count":

@@ -13,6 +13,8 @@ from pyliggghts.io import data as datafile
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import thermo as thermomod
 
+from pyliggghts.interp.pair import whitelist_warning
+from pyliggghts.interp.vocabulary import style_problem
 from pyliggghts.interp.words import _box, _choice, _float, _group, _int, _need, _word, _yes_no, handler
 
 
@@ -27,13 +29,14 @@ def _fix_id_unique(sim, fid: str) -> None:
 def do_fix(sim, cmd):
     _need(cmd, 3, "fix ID group style args")
     fid = cmd.args[0].text
+    _box(sim, cmd)
     group = _group(sim, cmd.args[1])
     style = cmd.args[2].text
     maker = FIX_STYLES.get(style)
     if maker is None and style in _insert_styles():
         maker = _fix_insertion
     if maker is None:
-        raise DeckError.at(cmd.args[2].span, f"unknown fix style '{style}'{did_you_mean(style, FIX_STYLES)}")
+        raise style_problem("fix", style, cmd.args[2].span, [*FIX_STYLES, *_insert_styles()])
     fix = maker(sim, cmd, fid, group)
     old = [k for k, f in enumerate(sim.system.fixes) if f.id == fid]
     if old:
@@ -46,13 +49,24 @@ def _fix_nve_sphere(sim, cmd, fid, group):
     return sysmod.NveSphereFix(fid, group)
 
 
+GRAVITY_STYLES = ("vector", "chute", "spherical", "gradient")  # LIGGGHTS 3.8's; pyliggghts has vector
+
+
 def _fix_gravity(sim, cmd, fid, group):
-    _need(cmd, 8, "fix ID group gravity magnitude vector x y z")
-    magnitude = _float(sim, cmd.args[3], "gravity magnitude")
-    _choice(cmd.args[4], ("vector",), "gravity style")
-    direction = tuple(_float(sim, cmd.args[5 + d], "gravity direction") for d in range(3))
+    words, usage = cmd.args[3:], "e.g. fix g all gravity 9.81 vector 0.0 0.0 -1.0"
+    if not words:
+        raise DeckError.at(cmd.args[2].span, "Illegal fix gravity command: needs a magnitude and a style", usage)
+    magnitude = _float(sim, words[0], "gravity magnitude")
+    if len(words) < 2 or words[1].text not in GRAVITY_STYLES:
+        got = f" '{words[1].text}'{did_you_mean(words[1].text, GRAVITY_STYLES)}" if len(words) > 1 else ""
+        raise DeckError.at(words[min(1, len(words) - 1)].span, f"Illegal fix gravity command: unknown style{got}", usage)
+    if words[1].text != "vector":
+        raise DeckError.at(words[1].span, f"not supported yet: fix gravity {words[1].text}")
+    if len(words) != 5:
+        raise DeckError.at(words[1].span, f"Illegal fix gravity command: 'vector' needs 3 numbers, got {len(words) - 2}")
+    direction = tuple(_float(sim, words[2 + d], "gravity direction") for d in range(3))
     if direction == (0.0, 0.0, 0.0):
-        raise DeckError.at(cmd.args[5].span, "gravity direction must not be the zero vector")
+        raise DeckError.at(words[1].span, "Illegal fix gravity command: the direction vector is zero")
     return sysmod.GravityFix(fid, group, magnitude, direction)
 
 
@@ -100,7 +114,7 @@ def _fix_wall_gran(sim, cmd, fid, group):
     sim.wall_spans = getattr(sim, "wall_spans", {})
     sim.wall_spans[fid] = cmd.span
     if len(cmd.args) > 3 and cmd.args[3].text == "model":
-        _whitelist_warning(sim, fix.contact)
+        whitelist_warning(sim, fix.contact)
     return fix
 
 
@@ -236,7 +250,7 @@ def do_unfix(sim, cmd):
     fid = _word(cmd, 0, "unfix ID").text
     ids = [f.id for f in sim.system.fixes]
     if fid not in ids:
-        raise DeckError.at(cmd.args[0].span, f"Could not find fix ID '{fid}' to delete{did_you_mean(fid, ids)}")
+        raise DeckError.at(cmd.args[0].span, f"Could not find fix ID to delete ('{fid}'){did_you_mean(fid, ids)}")
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
     sim.insert_objects.pop(fid, None)
     name = getattr(sim, "property_fix_ids", {}).pop(fid, None)
@@ -258,7 +272,9 @@ def do_compute(sim, cmd):
     _need(cmd, 3, "compute ID group style args")
     cid = cmd.args[0].text
     group = _group(sim, cmd.args[1])
-    style = _choice(cmd.args[2], COMPUTE_STYLES, "compute style")
+    style = cmd.args[2].text
+    if style not in COMPUTE_STYLES:
+        raise style_problem("compute", style, cmd.args[2].span, COMPUTE_STYLES)
     args = tuple(a.text for a in cmd.args[3:])
     if cid in sim.computes:
         raise DeckError.at(cmd.args[0].span, f"Reuse of compute ID '{cid}'")
@@ -397,51 +413,3 @@ def reference_value(sim, ref: str, index: int | None, per_atom: bool):
             return value[:, index - 1]
         return float(value[index - 1]) if value.ndim == 1 and comp.style == "reduce" else value
     return value
-
-
-# ---- materials and pair style --------------------------------------------------------------
-
-
-@handler("pair_style")
-def do_pair_style(sim, cmd):
-    from pyliggghts.config import validate
-
-    sim.system.pair = validate.contact_from_pair_style(cmd)
-    sim.pair_command = cmd
-    if len(cmd.args) > 1 and cmd.args[1].text == "model":  # 2.x style names never warn
-        _whitelist_warning(sim, sim.system.pair)
-
-
-def _whitelist_warning(sim, spec) -> None:
-    from pyliggghts.interp import whitelist
-
-    if not whitelist.is_compiled(spec):
-        sim.out.both(whitelist.WARNING_TEXT)
-
-
-@handler("pair_coeff")
-def do_pair_coeff(sim, cmd):
-    _need(cmd, 2, "pair_coeff * *")
-    if sim.system.pair is None:
-        raise DeckError.at(cmd.span, "pair_coeff command before pair_style is defined")
-    if len(cmd.args) > 2:
-        raise DeckError.at(cmd.args[2].span, "pair_coeff for granular pair styles takes no coefficients "
-                                             "(materials come from fix property/global)")
-
-
-def build_materials(sim):
-    from pyliggghts.config import validate
-
-    specs, origins = [], []
-    if sim.system.pair is not None:
-        specs.append(sim.system.pair)
-        origins.append(sim.pair_command.span if sim.pair_command is not None else None)
-    for f in sim.system.fixes:
-        if isinstance(f, sysmod.WallGranFix):
-            specs.append(f.contact)
-            origins.append(getattr(sim, "wall_spans", {}).get(f.id))
-    if not specs:
-        return None
-    implied = validate.positional_properties(sim.pair_command) if sim.pair_command is not None else {}
-    return validate.material_table(sim.properties, specs, sim.system.n_types, sim.system.units,
-                                   sim.soft_particles, sim.hard_particles, origins=origins, implied=implied)

@@ -4,11 +4,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
+import subprocess
 
 from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError
-from pyliggghts.interp.variables import VariableError, evaluate_formula
+from pyliggghts.interp.variables import UNKNOWN, UnknownValue, VariableError, evaluate_formula
 
 from pyliggghts.interp.words import _choice, _need, _word, handler
 
@@ -38,9 +40,14 @@ def do_next(sim, cmd):
 
 @handler("jump")
 def do_jump(sim, cmd):
-    target = _word(cmd, 0, "jump file|SELF [label]").text
+    target = _word(cmd, 0, "jump file|SELF [label]")
     label = cmd.args[1].text if len(cmd.args) > 1 else None
-    sim.jump(target, label, cmd.span)
+    if sim.dry is not None:  # a dry run reads each line once: whether a loop goes on is known only running
+        if target.text != "SELF" and not os.path.isfile(sim._path(target.text)):
+            raise DeckError.at(target.span, f"Cannot open input script '{target.text}'")
+        sim.skip_jump = False
+        return
+    sim.jump(target.text, label, cmd.span)
 
 
 @handler("label")
@@ -53,13 +60,18 @@ def _resubstitute(sim, word: Word) -> str:
     from pyliggghts.deck.parser import substitute
     from pyliggghts.deck.source import LogicalLine
 
-    line = LogicalLine(word.text, word.span)
-    return substitute(line, sim.lookup).text
+    span = word.span
+    if word.quoted and span is not None:  # positions inside the quotes
+        span = dataclasses.replace(span, column=span.column + 1)
+    return substitute(LogicalLine(word.text, span), sim.lookup).text
 
 
 @handler("print")
 def do_print(sim, cmd):
-    text = " ".join(_resubstitute(sim, w) for w in cmd.args)
+    try:
+        text = " ".join(_resubstitute(sim, w) for w in cmd.args)
+    except UnknownValue:  # a dry run: the text holds a value known only while running
+        return
     sim.out.both(text + "\n")
 
 
@@ -79,6 +91,10 @@ def do_if(sim, cmd):
             value = evaluate_formula(_resubstitute(sim, args[k]), sim.variables, sim)
         except VariableError as exc:
             raise DeckError.at(args[k].span, str(exc)) from None
+        except UnknownValue:
+            value = UNKNOWN
+        if value is UNKNOWN:  # a dry run: which branch runs is known only while running
+            return
         if value != 0.0:
             for c in args[first:j]:
                 sim.command(c.text)
@@ -98,6 +114,8 @@ def do_if(sim, cmd):
 def do_log(sim, cmd):
     name = _word(cmd, 0, "log file|none [append]").text
     append = len(cmd.args) > 1 and cmd.args[1].text == "append"
+    if sim.dry is not None:
+        return
     sim.out.switch_log(None if name == "none" else sim._path(name), append)
 
 
@@ -124,6 +142,8 @@ def do_clear(sim, cmd):
     for dump in sim.dumps.values():
         dump.close()
     sim.reset()
+    if sim.dry is not None:
+        sim.dry.clear()
 
 
 @handler("quit")
@@ -135,4 +155,33 @@ def do_quit(sim, cmd):
 
 @handler("shell")
 def do_shell(sim, cmd):
-    raise DeckError.at(cmd.span, "shell commands are not run by pyliggghts")
+    """LIGGGHTS 3.8's `shell`: cd, mkdir, mv, rm, rmdir and putenv are done here (relative to
+    the deck's folder, `cd` changes it), anything else goes to the system shell. A dry run
+    runs none of them."""
+    _need(cmd, 1, "shell command args ...")
+    name, args = cmd.args[0].text, [a.text for a in cmd.args[1:]]
+    if sim.dry is not None:
+        return
+    if name == "cd":
+        target = _word(cmd, 1, "shell cd folder")
+        if not os.path.isdir(sim._path(target.text)):
+            raise DeckError.at(target.span, f"Shell command 'cd {target.text}' failed: no such folder")
+        sim.cwd = sim._path(target.text)
+        return
+    actions = {"mkdir": os.mkdir, "rm": os.unlink, "rmdir": os.rmdir}
+    if name in actions:
+        for arg in args:
+            try:
+                actions[name](sim._path(arg))
+            except OSError as exc:
+                sim.out.both(f"WARNING: Shell command '{name} {arg}' failed: {exc.strerror}\n")
+    elif name == "mv":
+        _need(cmd, 3, "shell mv old new")
+        os.replace(sim._path(args[0]), sim._path(args[1]))
+    elif name == "putenv":
+        for arg in args:
+            key, _, value = arg.partition("=")
+            os.environ[key] = value
+    else:
+        sim.out.flush()
+        subprocess.run(" ".join(a.text for a in cmd.args), shell=True, cwd=sim.cwd, check=False)

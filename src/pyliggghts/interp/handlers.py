@@ -14,18 +14,20 @@ from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.engine import system as sysmod
 from pyliggghts.output import log as logout
 
+from pyliggghts.interp.vocabulary import name_problem
 from pyliggghts.interp.words import (DEFAULT_DT, DEFAULT_SKIN, HANDLERS, _choice, _float, _int, _need, _word,
                                      _yes_no, handler)
 
 # the other command families register their handlers in HANDLERS when imported; the names
 # below are what interpreter.py and the Python API use
-from pyliggghts.interp import atoms, fixes, flow, outputs, restart, runner  # noqa: F401
+from pyliggghts.interp import atoms, fixes, flow, outputs, pair, restart, runner  # noqa: F401
 from pyliggghts.interp.atoms import group_function
 from pyliggghts.interp.fixes import FIX_STYLES, reference_value
-from pyliggghts.interp.outputs import thermo_value, write_dumps
+from pyliggghts.interp.outputs import dry_reference_value, thermo_value, write_dumps
 from pyliggghts.interp.runner import do_run
 
-__all__ = ["HANDLERS", "FIX_STYLES", "do_run", "group_function", "reference_value", "thermo_value", "write_dumps"]
+__all__ = ["HANDLERS", "FIX_STYLES", "do_run", "dry_reference_value", "group_function", "reference_value",
+           "thermo_value", "write_dumps"]
 
 
 # ---- setup commands -------------------------------------------------------------------
@@ -37,6 +39,7 @@ def do_units(sim, cmd):
     if sim.system.domain is not None:
         raise DeckError.at(cmd.span, "units command after simulation box is defined")
     sim.system.units = style
+    sim.units_span = cmd.args[0].span
     if not sim.dt_set:
         sim.system.dt = DEFAULT_DT[style]
     sim.system.neighbor.skin = DEFAULT_SKIN[style]
@@ -44,7 +47,10 @@ def do_units(sim, cmd):
 
 @handler("atom_style")
 def do_atom_style(sim, cmd):
-    style = _choice(_word(cmd, 0, "atom style"), ("granular", "sphere"), "atom style")
+    style = _word(cmd, 0, "atom style")
+    if style.text not in ("granular", "sphere"):
+        raise name_problem("atom style", style, ("granular", "sphere"))
+    style = style.text
     if sim.system.domain is not None:
         raise DeckError.at(cmd.span, "atom_style command after simulation box is defined")
     sim.system.atom_style = style
@@ -92,13 +98,12 @@ def do_newton(sim, cmd):
     sim.system.newton = _yes_no(_word(cmd, 0, "newton on|off"), "newton")
 
 
-@handler("communicate", "comm_modify")
+@handler("communicate")
 def do_communicate(sim, cmd):
+    """`communicate single|multi [vel yes|no] [cutoff R] [group ID]` (3.8 has no comm_modify)."""
     args = [a.text for a in cmd.args]
-    k = 0
-    if cmd.name == "communicate":
-        _choice(_word(cmd, 0, "communicate single|multi"), ("single", "multi"), "communicate style")
-        k = 1
+    _choice(_word(cmd, 0, "communicate single|multi"), ("single", "multi"), "communicate style")
+    k = 1
     while k < len(args):
         if args[k] == "vel":
             sim.system.comm_vel = _yes_no(_word(cmd, k + 1, "vel yes|no"), "vel")
@@ -112,8 +117,10 @@ def do_communicate(sim, cmd):
 @handler("dimension")
 def do_dimension(sim, cmd):
     d = _int(_word(cmd, 0, "dimension 3"), "dimension")
+    if d == 2:
+        raise DeckError.at(cmd.args[0].span, "not supported yet: dimension 2 (pyliggghts is 3d only)")
     if d != 3:
-        raise DeckError.at(cmd.args[0].span, "only 3d simulations are supported (dimension 3)")
+        raise DeckError.at(cmd.args[0].span, "Illegal dimension command: 2 or 3")
     sim.system.dimension = d
 
 
@@ -122,14 +129,15 @@ def do_processors(sim, cmd):
     _need(cmd, 3, "three processor counts")
     for w in cmd.args[:3]:
         if w.text not in ("1", "*"):
-            raise DeckError.at(w.span, "pyliggghts runs on one process: use 'processors 1 1 1' (or *)")
+            raise DeckError.at(w.span, "not supported yet: processors other than 1 (pyliggghts runs on one "
+                                       "process: use 'processors 1 1 1' or *)")
 
 
 @handler("timestep")
 def do_timestep(sim, cmd):
     dt = _float(sim, _word(cmd, 0, "timestep value"), "timestep")
     if dt <= 0:
-        raise DeckError.at(cmd.args[0].span, "timestep must be positive")
+        raise DeckError.at(cmd.args[0].span, f"the time step must be > 0, got {cmd.args[0].text}")
     # elapsed time is kept per timestep segment (thermo `time` = atime + (step - atimestep)·dt)
     sim.atime = getattr(sim, "atime", 0.0) + (sim.system.step - getattr(sim, "atimestep", 0)) * sim.system.dt
     sim.atimestep = sim.system.step
@@ -186,6 +194,8 @@ def do_neigh_modify(sim, cmd):
     while k < len(args):
         key = _choice(args[k], ("delay", "every", "check", "one", "page", "binsize", "exclude", "include"),
                       "neigh_modify keyword")
+        if key in ("delay", "every"):
+            sim.neigh_modify_span = cmd.span
         value = _word(cmd, k + 1, f"{key} value")
         if key == "delay":
             nb.delay = _int(value, "delay")

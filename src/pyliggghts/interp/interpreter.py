@@ -23,11 +23,13 @@ import numpy as np
 
 from pyliggghts.api import SimulationAPI
 from pyliggghts.deck.commands import Command
-from pyliggghts.deck.errors import DeckError, SourceSpan, did_you_mean
+from pyliggghts.deck.errors import DeckError, SourceSpan
 from pyliggghts.deck.parser import parse_line, substitute
 from pyliggghts.deck.source import LogicalLine, read_deck, read_text
 from pyliggghts.engine.system import System
-from pyliggghts.interp.variables import VariableError, VariableStore, evaluate_formula, format_immediate
+from pyliggghts.interp.dryrun import DryRun
+from pyliggghts.interp.variables import UNKNOWN, VariableError, VariableStore, evaluate_formula, format_immediate
+from pyliggghts.interp.vocabulary import command_problem
 from pyliggghts.output import log as logout
 from pyliggghts.output.dump import DumpCustom
 from pyliggghts.output.thermo import Thermo
@@ -81,8 +83,9 @@ class Simulation(SimulationAPI):
 
     def __init__(self, *, variables: dict | None = None, log_file: str | None = "log.liggghts",
                  screen: TextIO | None = None, echo: str = "log", cwd: str | None = None,
-                 engine_run: Callable | None = None, threads: int | None = None):
+                 engine_run: Callable | None = None, threads: int | None = None, dry_run: bool = False):
         self.cwd = cwd or os.getcwd()
+        self.dry = DryRun() if dry_run else None  # --check: read and validate, run and write nothing
         self.threads = default_threads() if threads is None else int(threads)
         self.variables = VariableStore.from_command_line(variables)
         log_path = None if log_file in (None, "none") else self._path(log_file)
@@ -105,6 +108,9 @@ class Simulation(SimulationAPI):
         self.properties: dict[str, Command] = {}
         self.insert_objects: dict[str, object] = {}  # particle templates, distributions, inserters by fix id
         self.pair_command: Command | None = None
+        self.pair_coeffs: set[tuple[int, int]] = set()  # type pairs (i <= j) given a pair_coeff
+        self.units_span: SourceSpan | None = None  # the `units` style word (for the granular-units error)
+        self.neigh_modify_span: SourceSpan | None = None  # the `neigh_modify` that set delay/every
         self.lattice = None
         self.soft_particles = False
         self.hard_particles = False
@@ -147,11 +153,10 @@ class Simulation(SimulationAPI):
 
         handler = HANDLERS.get(cmd.name)
         if handler is None:
-            if len(cmd.name) > 80:  # garbage (a 10 MB line): no fuzzy match, no 10 MB message
-                span = (dataclasses.replace(cmd.span, text=cmd.span.text[:120] + " ...", end_column=cmd.span.column + 40)
-                        if cmd.span else None)
-                raise DeckError.at(span, f"unknown command '{cmd.name[:40]}...' ({len(cmd.name)} characters)")
-            raise DeckError.at(cmd.span, f"unknown command '{cmd.name}'{did_you_mean(cmd.name, HANDLERS)}")
+            span = cmd.span
+            if len(cmd.name) > 80 and span is not None:  # garbage (a 10 MB line): a short excerpt
+                span = dataclasses.replace(span, text=span.text[:120] + " ...", end_column=span.column + 40)
+            raise command_problem(cmd.name, span, HANDLERS)
         self.current_span = cmd.span
         try:
             handler(self, cmd)
@@ -283,8 +288,10 @@ class Simulation(SimulationAPI):
         return thermo_value(self, name)
 
     def compute_value(self, ref: str, index: int | None, per_atom: bool):
-        from pyliggghts.interp.handlers import reference_value
+        from pyliggghts.interp.handlers import dry_reference_value, reference_value
 
+        if self.dry is not None:
+            return dry_reference_value(self, ref, index, per_atom)
         return reference_value(self, ref, index, per_atom)
 
     def atom_value(self, name: str):
@@ -292,7 +299,14 @@ class Simulation(SimulationAPI):
 
         if self.system.domain is None:
             raise VariableError(f"atom value '{name}' used before the box exists")
+        if self.dry is not None and self.dry.atoms_unknown:
+            return UNKNOWN
         return np.asarray(atom_column(self.system.state, self.system.domain, name), dtype=np.float64)
+
+    def atom_value_by_id(self, name: str, atom_id: int):
+        from pyliggghts.interp.atoms import atom_value_by_id
+
+        return atom_value_by_id(self, name, atom_id)
 
     def group_function(self, name: str, args: list[str]):
         from pyliggghts.interp.handlers import group_function

@@ -9,10 +9,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pyliggghts.deck.check import thermo_keyword_problem
 from pyliggghts.deck.commands import Word
-from pyliggghts.deck.errors import DeckError, did_you_mean
-from pyliggghts.interp.variables import VariableError
+from pyliggghts.deck.errors import DeckError, Diagnostic, did_you_mean
+from pyliggghts.interp.variables import UNKNOWN, VariableError
+from pyliggghts.interp.vocabulary import LIGGGHTS_NAMES, style_problem, thermo_keyword_problem
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
@@ -27,6 +27,25 @@ from pyliggghts.interp.fixes import compute_scalar_or_vector, during_run, refere
 # keywords 3.8 refuses in a formula outside a run: "This variable thermo keyword cannot be used
 # between runs" [obs: each one tried after `run 0`]
 RUN_ONLY = frozenset({"cpu", "tpcpu", "spcpu", "cpuremain", "cu", "elapsed", "elaplong"})
+
+
+# thermo keywords a dry run knows after a run: the step, time and box do not need the atoms
+KNOWN_WITHOUT_RUNNING = frozenset("step dt time vol lx ly lz xlo xhi ylo yhi zlo zhi".split())
+
+
+def dry_reference_value(sim, ref: str, index: int | None, per_atom: bool):
+    """c_ID, f_ID, v_name in a formula of a dry run: the reference must exist, as in a run; a
+    compute or fix value is UNKNOWN (computing it needs the run)."""
+    kind, name = ref[:2], ref[2:]
+    if kind == "v_":
+        return reference_value(sim, ref, index, per_atom)
+    if kind == "f_":
+        if not any(f.id == name and hasattr(f, "vector") for f in sim.system.fixes):
+            return reference_value(sim, ref, index, per_atom)  # its error
+        return UNKNOWN
+    if name not in sim.computes:
+        raise VariableError(f"Could not find compute ID '{name}'")
+    return UNKNOWN
 
 
 # names 3.8's formulas read as atom vectors; in an equal-style formula they are an error [obs]
@@ -120,6 +139,8 @@ def thermo_value(sim, name: str):
         raise VariableError(f"This variable thermo keyword cannot be used between runs ('{name}')")
     if name == "ke":
         return _formula_ke(sim)
+    if sim.dry is not None and sim.dry.atoms_unknown and name not in KNOWN_WITHOUT_RUNNING:
+        return UNKNOWN
     value = keyword_value(sim, name) if name in thermomod.HEADERS else None
     if value is None:
         raise VariableError(f"Thermo keyword '{name}' in variable formula is valid in LIGGGHTS 3.8 but "
@@ -130,6 +151,8 @@ def thermo_value(sim, name: str):
 def _formula_ke(sim) -> float:
     style = sim.thermo_style
     cache = getattr(sim, "thermo_ke", None)
+    if sim.dry is not None and "ke" in style.keywords and sim.dry.atoms_unknown:
+        return UNKNOWN  # the value of the last run's thermo row
     if "ke" not in style.keywords or (not during_run(sim) and (cache is None or cache.owner is not style)):
         raise VariableError("Thermo keyword in variable requires thermo to use/init ke (a run whose "
                             "thermo_style has the ke keyword)")
@@ -202,19 +225,26 @@ def _thermo_row(sim) -> tuple:
     return tuple(values)
 
 
-def _thermo_key_ok(sim, w: Word) -> str:
+def _thermo_key_problem(sim, w: Word) -> Diagnostic | None:
+    """What is wrong with one `thermo_style custom` word; 3.8 resolves c_ and f_ IDs here."""
     key = w.text
     if key.startswith("v_"):
         var = sim.variables.variables.get(key[2:].split("[")[0])
         if var is not None and var.style == "atom":
-            raise DeckError.at(w.span, f"Thermo custom variable is not equal-style variable ('{key[2:]}' is atom-style)")
-        return key
+            return Diagnostic(w.span, f"Thermo custom variable is not equal-style variable ('{key[2:]}' is atom-style)")
+        return None
     if key.startswith(("c_", "f_")):
-        return key
+        name = key[2:].split("[")[0]
+        if key[0] == "c" and name not in sim.computes:
+            return Diagnostic(w.span, f"Could not find thermo custom compute ID '{name}'"
+                                      f"{did_you_mean(name, sim.computes)}", hint="define the compute before thermo_style")
+        fixes = [f.id for f in sim.system.fixes]
+        if key[0] == "f" and name not in fixes:
+            return Diagnostic(w.span, f"Could not find thermo custom fix ID '{name}'{did_you_mean(name, fixes)}",
+                              hint="define the fix before thermo_style")
+        return None
     problem = thermo_keyword_problem(key)
-    if problem is None:
-        return key
-    raise DeckError.at(w.span, *problem)
+    return None if problem is None else Diagnostic(w.span, problem[0], hint=problem[1])
 
 
 @handler("thermo")
@@ -230,7 +260,10 @@ def do_thermo_style(sim, cmd):
     style = _choice(_word(cmd, 0, "thermo_style style"), ("one", "multi", "custom"), "thermo style")
     if style == "custom":
         _need(cmd, 2, "thermo_style custom keyword ...")
-        keys = tuple(_thermo_key_ok(sim, w) for w in cmd.args[1:])
+        problems = [p for p in (_thermo_key_problem(sim, w) for w in cmd.args[1:]) if p is not None]
+        if problems:
+            raise DeckError(problems)
+        keys = tuple(w.text for w in cmd.args[1:])
     else:
         keys = thermomod.DEFAULT_KEYWORDS
     if sim.thermo_style.modified:
@@ -276,7 +309,7 @@ def do_dump(sim, cmd):
     group = _group(sim, cmd.args[1])
     style = cmd.args[2].text
     if style not in ("custom", "custom/vtk"):
-        raise DeckError.at(cmd.args[2].span, f"dump style '{style}' is not supported (only custom and custom/vtk)")
+        raise style_problem("dump", style, cmd.args[2].span, ("custom", "custom/vtk"))
     every = _int(cmd.args[3], "dump interval")
     if every <= 0:
         raise DeckError.at(cmd.args[3].span, "Illegal dump command: interval must be > 0")
@@ -285,6 +318,8 @@ def do_dump(sim, cmd):
     if len(cmd.args) < 6:
         raise DeckError.at(cmd.span, "dump custom needs at least one column")
     for w in cmd.args[5:]:
+        if not dumpmod.is_valid_column(w.text) and w.text in LIGGGHTS_NAMES["dump column"]:
+            raise DeckError.at(w.span, f"not supported yet: dump column '{w.text}'")
         if not dumpmod.is_valid_column(w.text):
             raise DeckError.at(w.span, f"Invalid attribute '{w.text}' in dump custom command"
                                        f"{did_you_mean(w.text, dumpmod.BUILTIN_COLUMNS)}")

@@ -25,6 +25,7 @@ import os
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.io import restart as fmt
 
+from pyliggghts.interp.variables import UnknownValue
 from pyliggghts.interp.words import _int, _need, _word, handler
 
 # interpreter attributes stored besides `system` (all plain data or pyliggghts objects)
@@ -83,7 +84,8 @@ def write_restart(sim, path: str) -> None:
 def read_restart(sim, path: str) -> None:
     root = fmt.load(path, sim=sim)
     system = root["system"]
-    _rebuild_kernels(system)
+    if sim.dry is None:  # a dry run compiles no kernel
+        _rebuild_kernels(system)
     sim.system = system
     for name, value in root["sim"].items():
         setattr(sim, name, value)
@@ -99,6 +101,9 @@ def do_write_restart(sim, cmd):
     if len(cmd.args) > 1:
         raise DeckError.at(cmd.args[1].span, "write_restart takes one file name (no keywords in pyliggghts)")
     path = sim._path(name.text.replace("*", str(sim.system.step)))
+    if sim.dry is not None:  # a dry run writes nothing
+        sim.dry.written.add(path)
+        return
     try:
         write_restart(sim, path)
     except fmt.RestartError as exc:
@@ -125,6 +130,8 @@ def do_read_restart(sim, cmd):
         if not steps:
             raise DeckError.at(name.span, f"Found no restart file matching {name.text}")
         path = os.path.join(folder, f"{head}{max(steps)}{tail}")
+    if sim.dry is not None and path in sim.dry.written:
+        raise UnknownValue(f"{path} is written by this deck")  # a dry run did not write it
     try:
         read_restart(sim, path)
     except fmt.RestartError as exc:

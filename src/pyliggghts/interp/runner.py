@@ -12,13 +12,17 @@ import time
 import numpy as np
 
 from pyliggghts.advisor import advise_system
+from pyliggghts.config import validate
 from pyliggghts.deck.errors import DeckError, Diagnostic
+from pyliggghts.engine import system as sysmod
 from pyliggghts.engine.errors import RunError
+from pyliggghts.engine.plan import contact_coefficients, make_plan
 from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
 
+from pyliggghts.interp.dryrun import warn
 from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
-from pyliggghts.interp.fixes import build_materials
+from pyliggghts.interp.pair import build_materials, pair_setup_problems
 from pyliggghts.interp.outputs import _row_text, write_dumps
 from pyliggghts.io.restart import RestartError
 
@@ -167,11 +171,69 @@ def _message(sim, line: str) -> None:
         sim.out.both(text)
 
 
+def _wall_problems(sim) -> list[Diagnostic]:
+    """Wall setups the engine cannot build: a cylinder sheared across its own axis (LIGGGHTS
+    3.8 runs it, as a rotating mantle; pyliggghts has no such wall motion)."""
+    problems = []
+    for f in sim.system.fixes:
+        if isinstance(f, sysmod.WallGranFix) and f.shear is not None and f.geometry[0].endswith("cylinder"):
+            if f.shear[0] != "xyz".index(f.geometry[0][0]):
+                span = getattr(sim, "wall_spans", {}).get(f.id)
+                problems.append(validate.not_supported(span, f"fix wall/gran shear of a {f.geometry[0]} along "
+                                                             f"{'xyz'[f.shear[0]]} (only along its axis)"))
+    return problems
+
+
+def setup_run(sim) -> None:
+    """Everything a run checks and builds before its first step, as pure Python (a dry run
+    stops after it): LIGGGHTS's pair and neighbour init, the material table, the walls."""
+    s = sim.system
+    problems = pair_setup_problems(sim, sim.current_span)
+    try:
+        s.materials = build_materials(sim)
+    except DeckError as exc:
+        problems.extend(exc.diagnostics)
+    problems.extend(_wall_problems(sim))
+    if any(p.severity == "error" for p in problems):
+        raise DeckError(problems)
+    _check_finite(sim)
+    _check_fix_frequencies(sim)
+
+
+def _dry_run(sim, nsteps: int) -> None:
+    """A run without steps: the kernel plans and coefficients the engine would compile, the
+    setup warnings; afterwards the atoms are UNKNOWN."""
+    s = sim.system
+    span = sim.current_span
+    specs = [s.pair] if s.pair is not None else []
+    specs += [f.contact for f in s.fixes if isinstance(f, sysmod.WallGranFix)]
+    for spec in specs:
+        make_plan(spec)
+        contact_coefficients(spec, s.materials)
+    advice = None if sim.dry.atoms_unknown else _advice(s)
+    if advice is not None and advice.rayleigh_time is not None:
+        for message in advice.warnings():
+            warn(sim, Diagnostic(span, message, "warning"))
+    sim.dry.runs += 1
+    sim.run_bounds_steps = (s.step, s.step + nsteps)
+    s.step += nsteps
+    sim.has_run = True
+    if nsteps > 0:
+        sim.dry.atoms_unknown = True
+
+
 def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
     """Run `nsteps` with thermo/dump output, LIGGGHTS's run banner and summary."""
     s = sim.system
     if s.domain is None:
         raise DeckError.at(sim.current_span, "Run command before simulation box is defined")
+    if sim.dry is not None and s.pair is not None and s.neighbor.delay != 0:  # the setup's warning
+        warn(sim, Diagnostic(sim.neigh_modify_span or sim.current_span, "It is heavily recommended to use "
+                             "'neigh_modify delay 0' with granular pair styles", "warning"))
+    setup_run(sim)
+    if sim.dry is not None:
+        _dry_run(sim, nsteps)
+        return
     if sim.engine_run is not None:
         engine = sim.engine_run
     else:
@@ -179,10 +241,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
             engine = _engine_run()
         except ImportError as exc:
             raise DeckError.at(sim.current_span, f"the time-integration engine is not available ({exc})") from None
-    s.materials = build_materials(sim)
     s.engine["on_message"] = lambda line: _message(sim, line)
-    _check_finite(sim)
-    _check_fix_frequencies(sim)
     advice = _advice(s)
     if advice is not None and advice.rayleigh_time is not None:
         # screen only: the log stays line-for-line LIGGGHTS's

@@ -26,12 +26,38 @@ class VariableError(Exception):
     """A problem in a variable definition or formula (the interpreter adds file:line)."""
 
 
+class UnknownValue(Exception):
+    """A value only known while running was needed as a number or as text (a dry run only)."""
+
+
+class _Unknown:
+    """A value only known while running (a dry run's thermo keywords, computes, atoms after a
+    run): every operation on it gives UNKNOWN; turning it into a number raises UnknownValue."""
+
+    _instance = None
+
+    def __new__(cls):
+        if cls._instance is None:
+            cls._instance = super().__new__(cls)
+        return cls._instance
+
+    def __float__(self):
+        raise UnknownValue("a value known only while running")
+
+    def __repr__(self) -> str:
+        return "UNKNOWN"
+
+
+UNKNOWN = _Unknown()
+
+
 class Environment(Protocol):
     """What formulas can read from the running simulation."""
 
     def thermo_keyword(self, name: str) -> float | None: ...
     def compute_value(self, cid: str, index: int | None, per_atom: bool): ...
     def atom_value(self, name: str) -> np.ndarray | None: ...
+    def atom_value_by_id(self, name: str, atom_id: int) -> float: ...
     def group_function(self, name: str, args: list[str]) -> float: ...
 
 
@@ -140,12 +166,17 @@ _GROUP_FUNCTIONS = {"count", "mass", "charge", "xcm", "vcm", "fcm", "bound", "gy
 # per-atom vectors an atom-style formula may name
 ATOM_KEYWORDS = ("id", "mass", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "radius")
 
+# `name[ID]`: one atom's value in any formula; LIGGGHTS 3.8 names the radius `r` there [obs]
+ATOM_VALUES_BY_ID = frozenset("id mass type x y z vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz r".split())
+
 
 def _truth(v):
     return np.where(v, 1.0, 0.0) if isinstance(v, np.ndarray) else (1.0 if v else 0.0)
 
 
 def _binary(op: str, a, b):
+    if a is UNKNOWN or b is UNKNOWN:
+        return UNKNOWN
     arrays = isinstance(a, np.ndarray) or isinstance(b, np.ndarray)
     if op == "+":
         return a + b
@@ -231,6 +262,8 @@ class _Parser:
         if kind == "op" and op in ("-", "!"):
             self.pos += 1
             value = self.unary()
+            if value is UNKNOWN:
+                return UNKNOWN
             if op == "-":
                 return -value
             return _truth(np.asarray(value) == 0.0) if isinstance(value, np.ndarray) else _truth(value == 0.0)
@@ -279,6 +312,8 @@ class _Parser:
             return self.env.compute_value(val, index, self.per_atom)
         if nxt == "(":
             return self.function(val)
+        if nxt == "[":
+            return self.atom_by_id(val)
         if val in _CONSTANTS:
             return _CONSTANTS[val]
         if self.per_atom and val in ATOM_KEYWORDS and self.env is not None:
@@ -289,18 +324,36 @@ class _Parser:
                 return value
         raise VariableError(f"Invalid thermo keyword '{val}' in variable formula")
 
+    def atom_by_id(self, name: str):
+        """`x[ID]`: the value of the atom with tag ID (0 when no atom has it, as 3.8 gives)."""
+        self.take("[")
+        kind, text = self.take()
+        if kind != "num" or not text.isdigit() or self.peek()[0] != "]":
+            raise VariableError("Non digit character between brackets in variable")
+        self.take("]")
+        atom_id = int(text)
+        if atom_id <= 0:
+            raise VariableError("Index between variable brackets must be positive")
+        if name not in ATOM_VALUES_BY_ID:
+            raise VariableError(f"Invalid atom vector in variable formula ('{name}[{text}]')")
+        if self.env is None:
+            raise VariableError(f"'{name}[{text}]' needs a running simulation")
+        return self.env.atom_value_by_id(name, atom_id)
+
     def function(self, name: str):
         if name in _UNARY_FUNCTIONS:
             self.take("(")
             value = self.expression(0)
             self.take(")")
-            return _UNARY_FUNCTIONS[name](value)
+            return UNKNOWN if value is UNKNOWN else _UNARY_FUNCTIONS[name](value)
         if name == "atan2":
             self.take("(")
             y = self.expression(0)
             self.take(",")
             x = self.expression(0)
             self.take(")")
+            if x is UNKNOWN or y is UNKNOWN:
+                return UNKNOWN
             return np.arctan2(y, x) if isinstance(y, np.ndarray) or isinstance(x, np.ndarray) else math.atan2(y, x)
         if name in ("ramp", "stagger", "logfreq", "stride"):
             return self.time_function(name)
@@ -320,6 +373,8 @@ class _Parser:
         self.take(")")
         env = self.env
         step = env.thermo_keyword("step") if env else 0.0
+        if step is UNKNOWN or any(a is UNKNOWN for a in args):
+            return UNKNOWN
         if name == "ramp":
             begin, end = env.run_bounds() if env and hasattr(env, "run_bounds") else (0, 0)
             delta = 0.0 if end == begin else (step - begin) / (end - begin)
@@ -468,7 +523,7 @@ class VariableStore:
         if var.style == "getenv":
             return os.environ.get(var.values[0], "")
         if var.style == "equal":
-            return format_equal(self.evaluate(name, env))
+            return format_equal(self.evaluate(name, env))  # UnknownValue for UNKNOWN
         raise VariableError(f"Variable '{name}' is atom-style: it cannot be substituted as text")
 
     def evaluate(self, name: str, env: Environment | None, per_atom: bool = False):
@@ -499,7 +554,10 @@ class VariableStore:
             if not per_atom:
                 raise VariableError(f"Atom-style variable '{name}' used in an equal-style formula")
             return evaluate_formula(var.values[0], self, env, per_atom=True)
-        return c_atof(self.text(name, env))
+        try:
+            return c_atof(self.text(name, env))
+        except UnknownValue:
+            return UNKNOWN
 
     def is_equal_style(self, name: str) -> bool:
         var = self.variables.get(name)
@@ -518,6 +576,8 @@ def c_atof(text: str) -> float:
 def evaluate_formula(text: str, store: VariableStore, env: Environment | None, per_atom: bool = False):
     """Value of a LAMMPS formula (float; float64[n] if per_atom and it reads atom data)."""
     value = _Parser(text, store, env, per_atom).parse()
+    if value is UNKNOWN:
+        return UNKNOWN
     if not per_atom and isinstance(value, np.ndarray):
         if value.ndim == 0:
             return float(value)

@@ -77,8 +77,8 @@ def _choice(word: Word, choices, what: str) -> str:
 
 def _box(sim, cmd: Command):
     if sim.system.domain is None:
-        raise DeckError.at(cmd.span, f"{cmd.name} command before simulation box is defined "
-                                     "(use create_box or read_data first)")
+        raise DeckError.at(cmd.span, f"{cmd.name.capitalize()} command before simulation box is defined",
+                           "define the box first with create_box, read_data or read_restart")
     return sim.system.domain
 
 

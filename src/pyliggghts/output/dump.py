@@ -21,6 +21,13 @@ from pyliggghts.engine.state import Domain, ParticleState
 
 INT_COLUMNS = frozenset({"id", "type", "ix", "iy", "iz", "mol", "id_multisphere", "proc", "procp1"})
 
+def make_folder(path: str) -> None:
+    """LIGGGHTS 3.8 creates the folders of a dump file that do not exist yet [obs]."""
+    folder = os.path.dirname(path)
+    if folder:
+        os.makedirs(folder, exist_ok=True)
+
+
 # built-in per-atom columns: name → function(state, domain) returning an array[n]
 _VEC = {"x": ("x", 0), "y": ("x", 1), "z": ("x", 2), "vx": ("v", 0), "vy": ("v", 1), "vz": ("v", 2),
         "fx": ("f", 0), "fy": ("f", 1), "fz": ("f", 2),
@@ -164,8 +171,10 @@ class DumpCustom:
     def file_for(self, step: int):
         if self.multifile:
             name = self.path.replace("*", str(step).zfill(self.pad) if self.pad else str(step))
+            make_folder(name)
             return open(name, "w")
         if self._file is None:
+            make_folder(self.path)
             self._file = open(self.path, "a" if self.append else "w")
         return self._file
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pyliggghts.engine.state import Domain, ParticleState
-from pyliggghts.output.dump import INT_COLUMNS, DumpCustom, atom_column
+from pyliggghts.output.dump import INT_COLUMNS, DumpCustom, atom_column, make_folder
 
 LEGACY_VERSIONS = ("5.1", "4.2")
 SUFFIXES = (".vtk", ".vtu")
@@ -193,6 +193,7 @@ class DumpCustomVTK(DumpCustom):
             text, box = legacy_text(points, arrays, self.legacy_version), legacy_box_text(domain, self.legacy_version)
         else:
             text, box = vtu_text(points, arrays), vtr_box_text(domain)
+        make_folder(name)
         with open(name, "w") as f:
             f.write(text)
         with open(self.box_path(step), "w") as f:
