@@ -10,6 +10,7 @@ from __future__ import annotations
 import io
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -141,3 +142,15 @@ def test_liggghts_computes_the_same_formula_values(tmp_path):
     deck.write_text((DATA / "base.include").read_text() + text)
     theirs = [line[2:] for line in liggghts_output(deck).splitlines() if line.startswith("v ")]
     assert theirs == atom_values(text) == ["0.05 0.02 3 -2 0.005"]
+
+
+@pytest.mark.parametrize("deck", ["in.packing", "in.conveyor", "in.hysteresis"])
+def test_check_of_a_tutorial_loads_no_numba(deck):
+    # templates, insertion, computes, thermo formulas: all read without the engine's modules
+    folder = Path(__file__).parents[1] / "deck" / "data"
+    src = Path(__file__).resolve().parents[2] / "src"
+    code = ("import sys; from pyliggghts.checker import analyse; analyse(sys.argv[1]); "
+            "print(sorted(m for m in sys.modules if m == 'numba' or m.startswith('pyliggghts.engine.kernels')))")
+    result = subprocess.run([sys.executable, "-c", code, deck], cwd=folder, capture_output=True, text=True,
+                            env={"PYTHONPATH": str(src), "PATH": "/usr/bin:/bin"}, timeout=120)
+    assert result.stdout.strip() == "[]", result.stderr

@@ -138,3 +138,16 @@ def test_a_group_count_before_the_box_is_the_run_s_error():
     # count(all) before the box is 0 in LIGGGHTS 3.8 [obs] and in the run: create_box 0 fails
     text = deck({3: "variable n equal count(all)", 8: "create_box ${n} reg"})
     assert errors(text)[0] == "in.bad:8:12: error: create_box needs at least one atom type"
+
+
+def test_variable_of_an_if_branch_decided_while_running_is_not_called_undefined():
+    # the condition needs the atoms after a run: neither branch is taken, ${dt} is unknown, not missing
+    text = deck(append='variable z1 equal z[1]\nif "${z1} > 0" then "variable dt2 equal 1e-6" else '
+                       '"variable dt2 equal 2e-6"\ntimestep ${dt2}\ntimestep ${nothere}\n')
+    assert errors(text) == ["in.bad:26:10: error: undefined variable 'nothere'"]
+
+
+def test_a_keyword_given_twice_on_a_wall_is_a_warning():
+    text = deck({18: "fix wall all wall/gran model hertz tangential history limitForce on limitForce off "
+                     "primitive type 2 zplane 0.0"})
+    assert errors(text) == ["in.bad:18:69: warning: 'limitForce' is given twice; the last value (off) is used"]

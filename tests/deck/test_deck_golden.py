@@ -332,7 +332,7 @@ CASES = [
         {1: 'units metal'},
         '',
         [
-            "in.bad:1:7: error: granular pair styles need units si, cgs or lj, not 'metal'",
+            "in.bad:1:7: error: Cannot use a non-consistent unit system with pair gran. Please use si,cgs or lj. (units metal)",
         ],
         id='units_metal',
     ),
@@ -634,7 +634,7 @@ LIGGGHTS_TEXT = ["missing_friction", "missing_characteristic_velocity", "missing
                  "long_peratomtype", "pair_matrix_asymmetric", "youngs_too_small", "youngs_too_large",
                  "poisson_out_of_range", "restitution_too_small", "restitution_too_large", "cgs_youngs",
                  "missing_pair_coeff", "pair_coeff_partial", "missing_comm_vel", "newton_on", "characteristic_velocity_small",
-                 "wall_missing_type", "create_box_twice", "atom_type_out_of_range", "unfix_unknown", "triple_quotes",
+                 "wall_missing_type", "create_box_twice", "atom_type_out_of_range", "units_metal", "unfix_unknown", "triple_quotes",
                  "gravity_style_typo", "gravity_short_vector"]
 
 

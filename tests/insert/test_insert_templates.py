@@ -9,7 +9,7 @@ from pyliggghts.deck.errors import DeckError
 from pyliggghts.insert import Distribution, ParticleTemplate
 from pyliggghts.insert.distribution import exact_split, number_fractions
 from pyliggghts.insert.random import ParkMiller
-from pyliggghts.insert.templates import Pdf, sphere_mass
+from pyliggghts.insert.templates import sphere_mass
 
 from deckutil import command_from_line
 

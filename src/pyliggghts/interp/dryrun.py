@@ -21,6 +21,7 @@ class DryRun:
     atoms_unknown: bool = False  # a run of N > 0 steps has "happened": atom data is not known
     warnings: list[Diagnostic] = field(default_factory=list)  # what the real run would warn about
     written: set[str] = field(default_factory=set)  # restart files the deck would have written
+    maybe_defined: set[str] = field(default_factory=set)  # variables of `if` branches not taken or taken
 
     def clear(self) -> None:
         """`clear`: a fresh box and fresh atoms (the count of runs is kept)."""

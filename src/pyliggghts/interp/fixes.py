@@ -13,6 +13,7 @@ from pyliggghts.io import data as datafile
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import thermo as thermomod
 
+from pyliggghts.interp.dryrun import warn
 from pyliggghts.interp.pair import whitelist_warning
 from pyliggghts.interp.vocabulary import style_problem
 from pyliggghts.interp.words import _box, _choice, _float, _group, _int, _need, _word, _yes_no, handler
@@ -59,11 +60,13 @@ def _fix_gravity(sim, cmd, fid, group):
     magnitude = _float(sim, words[0], "gravity magnitude")
     if len(words) < 2 or words[1].text not in GRAVITY_STYLES:
         got = f" '{words[1].text}'{did_you_mean(words[1].text, GRAVITY_STYLES)}" if len(words) > 1 else ""
-        raise DeckError.at(words[min(1, len(words) - 1)].span, f"Illegal fix gravity command: unknown style{got}", usage)
+        raise DeckError.at(words[min(1, len(words) - 1)].span, f"Illegal fix gravity command: unknown style{got}",
+                           usage)
     if words[1].text != "vector":
         raise DeckError.at(words[1].span, f"not supported yet: fix gravity {words[1].text}")
     if len(words) != 5:
-        raise DeckError.at(words[1].span, f"Illegal fix gravity command: 'vector' needs 3 numbers, got {len(words) - 2}")
+        raise DeckError.at(words[1].span, "Illegal fix gravity command: 'vector' needs 3 numbers, "
+                                          f"got {len(words) - 2}")
     direction = tuple(_float(sim, words[2 + d], "gravity direction") for d in range(3))
     if direction == (0.0, 0.0, 0.0):
         raise DeckError.at(words[1].span, "Illegal fix gravity command: the direction vector is zero")
@@ -110,7 +113,10 @@ def _fix_wall_gran(sim, cmd, fid, group):
     from pyliggghts.config import validate
 
     _box(sim, cmd)
-    fix = validate.wall_from_fix(cmd, sim.system.n_types)
+    warnings = []
+    fix = validate.wall_from_fix(cmd, sim.system.n_types, warnings=warnings)
+    for warning in warnings:
+        warn(sim, warning)
     sim.wall_spans = getattr(sim, "wall_spans", {})
     sim.wall_spans[fid] = cmd.span
     if len(cmd.args) > 3 and cmd.args[3].text == "model":

@@ -94,6 +94,10 @@ def do_if(sim, cmd):
         except UnknownValue:
             value = UNKNOWN
         if value is UNKNOWN:  # a dry run: which branch runs is known only while running
+            for c in args[2:]:  # a variable a branch defines may exist afterwards
+                words = c.text.split()
+                if c.quoted and len(words) > 1 and words[0] == "variable":
+                    sim.dry.maybe_defined.add(words[1])
             return
         if value != 0.0:
             for c in args[first:j]:

@@ -28,7 +28,8 @@ from pyliggghts.deck.parser import parse_line, substitute
 from pyliggghts.deck.source import LogicalLine, read_deck, read_text
 from pyliggghts.engine.system import System
 from pyliggghts.interp.dryrun import DryRun
-from pyliggghts.interp.variables import UNKNOWN, VariableError, VariableStore, evaluate_formula, format_immediate
+from pyliggghts.interp.variables import (UNKNOWN, UnknownValue, VariableError, VariableStore, evaluate_formula,
+                                         format_immediate)
 from pyliggghts.interp.vocabulary import command_problem
 from pyliggghts.output import log as logout
 from pyliggghts.output.dump import DumpCustom
@@ -135,6 +136,8 @@ class Simulation(SimulationAPI):
         except VariableError as exc:
             raise DeckError.at(self.current_span, str(exc)) from None
         if text is None:
+            if self.dry is not None and name in self.dry.maybe_defined:
+                raise UnknownValue(name)  # defined in an `if` branch a dry run did not take
             raise KeyError(name)
         return text
 

@@ -237,7 +237,8 @@ def _thermo_key_problem(sim, w: Word) -> Diagnostic | None:
         name = key[2:].split("[")[0]
         if key[0] == "c" and name not in sim.computes:
             return Diagnostic(w.span, f"Could not find thermo custom compute ID '{name}'"
-                                      f"{did_you_mean(name, sim.computes)}", hint="define the compute before thermo_style")
+                                      f"{did_you_mean(name, sim.computes)}",
+                              hint="define the compute before thermo_style")
         fixes = [f.id for f in sim.system.fixes]
         if key[0] == "f" and name not in fixes:
             return Diagnostic(w.span, f"Could not find thermo custom fix ID '{name}'{did_you_mean(name, fixes)}",

@@ -15,7 +15,8 @@ from pyliggghts.interp import whitelist
 from pyliggghts.interp.dryrun import warn
 from pyliggghts.interp.words import _box, _need, handler
 
-GRANULAR_UNITS = ("si", "cgs", "lj")
+# unit systems pair gran refuses in LIGGGHTS 3.8 [obs: si, cgs, lj, micro, nano, electron run]
+NON_GRANULAR_UNITS = ("real", "metal")
 
 
 @handler("pair_style")
@@ -88,9 +89,9 @@ def pair_setup_problems(sim, span) -> list[Diagnostic]:
                                    "Neighbor delay must be 0 or multiple of every setting"))
     if s.pair is None:
         return problems
-    if s.units not in GRANULAR_UNITS:
-        problems.append(Diagnostic(sim.units_span or span,
-                                   f"granular pair styles need units si, cgs or lj, not '{s.units}'"))
+    if s.units in NON_GRANULAR_UNITS:
+        problems.append(Diagnostic(sim.units_span or span, "Cannot use a non-consistent unit system with pair "
+                                   f"gran. Please use si,cgs or lj. (units {s.units})"))
     n = s.n_types
     missing = [(i, j) for i in range(1, n + 1) for j in range(i, n + 1) if (i, j) not in sim.pair_coeffs]
     if missing and not sim.pair_coeffs:

@@ -126,5 +126,6 @@ def thermo_keyword_problem(text: str) -> tuple[str, str | None] | None:
                 "pyliggghts computes: " + " ".join(thermo.HEADERS))
     message = f"Invalid keyword '{text}' in thermo_style custom command"
     if text in _LAMMPS_ONLY_THERMO:  # a near name ('temp' ~ 'step') would mislead here
-        return message, "LIGGGHTS 3.8 has no temperature, pressure or potential-energy keywords; ke is the kinetic energy"
+        return message, ("LIGGGHTS 3.8 has no temperature, pressure or potential-energy keywords; ke is the "
+                         "kinetic energy")
     return message + did_you_mean(text, thermo.HEADERS), None
