@@ -2,7 +2,7 @@
 
 A `Simulation` built with `dry_run=True` carries one `DryRun`; every handler runs as usual,
 except that nothing is written (log, dumps, data and restart files), no shell command is
-run, a `jump` is not taken, and `run` validates and builds everything the engine would get
+run, each `jump` is taken once, and `run` validates and builds everything the engine would get
 (materials, contact models, wall setup) but runs no step. After a run of N > 0 steps the
 atoms' positions, velocities and forces, compute results and run-time thermo keywords are
 UNKNOWN (interp.variables): formulas propagate it instead of guessing a value.
@@ -22,6 +22,7 @@ class DryRun:
     warnings: list[Diagnostic] = field(default_factory=list)  # what the real run would warn about
     written: set[str] = field(default_factory=set)  # restart files the deck would have written
     maybe_defined: set[str] = field(default_factory=set)  # variables of `if` branches not taken or taken
+    jumps_taken: set[tuple] = field(default_factory=set)  # (file, line) of each `jump` followed once
 
     def clear(self) -> None:
         """`clear`: a fresh box and fresh atoms (the count of runs is kept)."""

@@ -42,11 +42,15 @@ def do_next(sim, cmd):
 def do_jump(sim, cmd):
     target = _word(cmd, 0, "jump file|SELF [label]")
     label = cmd.args[1].text if len(cmd.args) > 1 else None
-    if sim.dry is not None:  # a dry run reads each line once: whether a loop goes on is known only running
-        if target.text != "SELF" and not os.path.isfile(sim._path(target.text)):
-            raise DeckError.at(target.span, f"Cannot open input script '{target.text}'")
-        sim.skip_jump = False
-        return
+    if target.text != "SELF" and not os.path.isfile(sim._path(target.text)):
+        raise DeckError.at(target.span, f"Cannot open input script '{target.text}'")
+    if sim.dry is not None and not sim.skip_jump:
+        # a dry run takes each jump once: a loop's body is read twice (its second pass with the
+        # loop variables advanced), since whether it goes on is known only while running
+        where = (cmd.span.file, cmd.span.line) if cmd.span else None
+        if where in sim.dry.jumps_taken:
+            return
+        sim.dry.jumps_taken.add(where)
     sim.jump(target.text, label, cmd.span)
 
 
