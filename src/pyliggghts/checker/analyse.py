@@ -63,7 +63,7 @@ class _Walk:
         self.seen: set[tuple] = set()
         self.failed: set[str] = set()  # command names that failed (and what a misspelt one meant)
         self.failed_ids: set[str] = set()  # IDs a failed fix/compute/region/dump line would have defined
-        self.advice = None  # (Advice, radius, density, type) at the last run
+        self.advice = None  # (Advice, its (radius, density, type) rows) at the last run with sizes
 
     def add(self, diagnostic: Diagnostic) -> None:
         span = diagnostic.span
@@ -102,8 +102,9 @@ class _Walk:
             name = line.text.split()[0] if line.text.split() else ""
             sim.current_span = line.span
             try:
-                cmd = parse_line(substitute(line, sim.lookup))
-                if cmd.name:
+                substituted = substitute(line, sim.lookup)
+                if substituted.text.strip():  # as the interpreter's execute_line
+                    cmd = parse_line(substituted)
                     sim.execute(cmd)
                     self.after(cmd)
             except QuitDeck:

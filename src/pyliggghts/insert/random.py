@@ -13,11 +13,7 @@ import math
 
 import numpy as np
 
-MULTIPLIER = 16807  # a
-MODULUS = 2147483647  # m = 2^31 - 1
-SCHRAGE_Q = 127773  # m div a
-SCHRAGE_R = 2836  # m mod a
-RECIPROCAL = 1.0 / MODULUS
+from pyliggghts.insert.lehmer import MODULUS, MULTIPLIER, RECIPROCAL, SCHRAGE_Q, SCHRAGE_R
 
 
 def _step(seed: int) -> int:

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from pyliggghts.insert.random import MODULUS, MULTIPLIER, RECIPROCAL, SCHRAGE_Q, SCHRAGE_R
+from pyliggghts.insert.lehmer import MODULUS, MULTIPLIER, RECIPROCAL, SCHRAGE_Q, SCHRAGE_R
 
 
 @njit(cache=True, error_model="numpy")

@@ -1,5 +1,5 @@
-"""`fix`, `unfix`, `compute`, `uncompute`, `pair_style`, `pair_coeff` and the material table
-built at each run from the `fix property/global` commands.
+"""`fix`, `unfix`, `compute`, `uncompute` and the values of computes and fixes in formulas
+(pair_style, pair_coeff and the material table are in interp/pair.py).
 """
 
 from __future__ import annotations
