@@ -35,7 +35,10 @@ __all__ = ["HANDLERS", "FIX_STYLES", "do_run", "dry_reference_value", "group_fun
 
 @handler("units")
 def do_units(sim, cmd):
-    style = _choice(_word(cmd, 0, "units style"), list(DEFAULT_DT), "units style")
+    style = _word(cmd, 0, "units style")
+    if style.text not in DEFAULT_DT:
+        raise name_problem("units style", style, list(DEFAULT_DT))
+    style = style.text
     if sim.system.domain is not None:
         raise DeckError.at(cmd.span, "units command after simulation box is defined")
     sim.system.units = style

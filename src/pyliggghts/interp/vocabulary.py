@@ -67,6 +67,7 @@ LIGGGHTS_STYLES: dict[str, frozenset[str]] = {
 # LIGGGHTS 3.8 names besides commands and styles: atom styles, lattices, `set` keywords and
 # dump custom columns (superquadric, SPH and multisphere ones included)
 LIGGGHTS_NAMES: dict[str, frozenset[str]] = {
+    "units style": frozenset("lj real metal si cgs electron micro nano".split()),
     "atom style": frozenset("""angle atomic body bond charge dipole electron ellipsoid full granular granular/disc
         hybrid line meso molecular peri sph sphere superquadric template tri wavepacket""".split()),
     "lattice style": frozenset("none sc bcc fcc hcp diamond sq sq2 hex custom".split()),
