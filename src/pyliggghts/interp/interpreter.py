@@ -22,15 +22,18 @@ from typing import Callable, TextIO
 import numpy as np
 
 from pyliggghts.deck.commands import Command
-from pyliggghts.deck.errors import DeckError, SourceSpan, did_you_mean
+from pyliggghts.deck.errors import DeckError, SourceSpan
 from pyliggghts.deck.parser import _reference_end, parse_line, substitute
 from pyliggghts.deck.source import LogicalLine, read_deck, read_text
 from pyliggghts.engine.loop import RunError
 from pyliggghts.engine.system import System
-from pyliggghts.interp.handlers import HANDLERS, group_function, reference_value, thermo_value
+from pyliggghts.interp.dryrun import DryRun
+from pyliggghts.interp.handlers import HANDLERS, dry_reference_value, group_function, reference_value, thermo_value
 from pyliggghts.interp.runner import RunStopped
 from pyliggghts.interp.state import DeckState, Frame, QuitDeck, SessionState, state_fields
-from pyliggghts.interp.variables import VariableError, VariableStore, evaluate_formula, format_immediate
+from pyliggghts.interp.variables import (UNKNOWN, UnknownValue, VariableError, VariableStore, evaluate_formula,
+                                         format_immediate)
+from pyliggghts.interp.vocabulary import command_problem
 from pyliggghts.output import log as logout
 from pyliggghts.output.dump import atom_column
 
@@ -47,12 +50,13 @@ class Interpreter:
 
     def __init__(self, *, variables: dict | None = None, log_file: str | None = "log.liggghts",
                  screen: TextIO | None = None, echo: str = "log", cwd: str | None = None,
-                 engine_run: Callable | None = None, threads: int | None = None):
+                 engine_run: Callable | None = None, threads: int | None = None, dry_run: bool = False):
         cwd = cwd or os.getcwd()
         log_path = None if log_file in (None, "none") else _path_in(cwd, log_file)
         session = SessionState(cwd=cwd, threads=default_threads() if threads is None else int(threads),
                                out=logout.Output.open(log_path, screen, echo),
-                               variables=VariableStore.from_command_line(variables), engine_run=engine_run)
+                               variables=VariableStore.from_command_line(variables), engine_run=engine_run,
+                               dry=DryRun() if dry_run else None)  # --check: run and write nothing
         for f in dataclasses.fields(SessionState):
             setattr(self, f.name, getattr(session, f.name))
         self.out.both(logout.BANNER + "\n")
@@ -77,6 +81,8 @@ class Interpreter:
         except VariableError as exc:
             raise DeckError.at(self.current_span, str(exc)) from None
         if text is None:
+            if self.dry is not None and name in self.dry.maybe_defined:
+                raise UnknownValue(name)  # defined in an `if` branch a dry run did not take
             raise KeyError(name)
         return text
 
@@ -91,11 +97,10 @@ class Interpreter:
     def execute(self, cmd: Command) -> None:
         handler = HANDLERS.get(cmd.name)
         if handler is None:
-            if len(cmd.name) > 80:  # garbage (a 10 MB line): no fuzzy match, no 10 MB message
-                span = (dataclasses.replace(cmd.span, text=cmd.span.text[:120] + " ...", end_column=cmd.span.column + 40)
-                        if cmd.span else None)
-                raise DeckError.at(span, f"unknown command '{cmd.name[:40]}...' ({len(cmd.name)} characters)")
-            raise DeckError.at(cmd.span, f"unknown command '{cmd.name}'{did_you_mean(cmd.name, HANDLERS)}")
+            span = cmd.span
+            if len(cmd.name) > 80 and span is not None:  # garbage (a 10 MB line): a short excerpt
+                span = dataclasses.replace(span, text=span.text[:120] + " ...", end_column=span.column + 40)
+            raise command_problem(cmd.name, span, HANDLERS)
         self.current_span = cmd.span
         try:
             handler(self, cmd)
@@ -254,12 +259,21 @@ class Interpreter:
         return thermo_value(self, name)
 
     def compute_value(self, ref: str, index: int | None, per_atom: bool):
+        if self.dry is not None:
+            return dry_reference_value(self, ref, index, per_atom)
         return reference_value(self, ref, index, per_atom)
 
     def atom_value(self, name: str):
         if self.system.domain is None:
             raise VariableError(f"atom value '{name}' used before the box exists")
+        if self.dry is not None and self.dry.atoms_unknown:
+            return UNKNOWN
         return np.asarray(atom_column(self.system.state, self.system.domain, name), dtype=np.float64)
+
+    def atom_value_by_id(self, name: str, atom_id: int):
+        from pyliggghts.interp.atoms import atom_value_by_id
+
+        return atom_value_by_id(self, name, atom_id)
 
     def group_function(self, name: str, args: list[str]):
         return group_function(self, name, args)

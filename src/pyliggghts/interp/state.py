@@ -27,6 +27,7 @@ from pyliggghts.deck.commands import Command
 from pyliggghts.deck.errors import SourceSpan
 from pyliggghts.deck.source import LogicalLine
 from pyliggghts.engine.system import System
+from pyliggghts.interp.dryrun import DryRun
 from pyliggghts.interp.lattice import Lattice
 from pyliggghts.interp.regions import Region
 from pyliggghts.interp.variables import VariableStore
@@ -137,6 +138,7 @@ class DeckState:
     insert_objects: dict[str, object] = saved(factory=dict)  # particle templates, distributions, inserters by fix id
     wall_spans: dict[str, SourceSpan] = saved(factory=dict)  # `fix wall/gran` lines by fix id (material errors)
     pair_command: Command | None = saved(None)
+    pair_coeffs: set[tuple[int, int]] = saved(factory=set)  # type pairs (i <= j) given a pair_coeff
     lattice: Lattice | None = saved(None)
     soft_particles: bool = saved(False)
     hard_particles: bool = saved(False)
@@ -148,6 +150,8 @@ class DeckState:
     # ---- not in a restart file (as in LIGGGHTS 3.8) ------------------------------------------
     dumps: dict[str, DumpCustom] = field(default_factory=dict)
     thermo_style: Thermo = field(default_factory=Thermo)  # thermo, thermo_style, thermo_modify
+    units_span: SourceSpan | None = None  # the `units` style word (for the granular-units error)
+    neigh_modify_span: SourceSpan | None = None  # the `neigh_modify` that set delay/every
     periodic_restart: RestartSchedule | None = None  # `restart N file [file2]`
 
     # ---- one run's bookkeeping -----------------------------------------------------------------
@@ -171,6 +175,7 @@ class SessionState:
     out: Output  # screen, log file and echo mode
     variables: VariableStore  # also written to restart files: read_restart adds those the deck lacks
     engine_run: Callable | None = None  # replaces engine.loop.run (tests)
+    dry: DryRun | None = None  # --check: read and validate every line, run and write nothing
     frames: list[Frame] = field(default_factory=list)  # the files being read, innermost last
     skip_jump: bool = False  # `next` exhausted a variable: skip the next `jump`
     jumps: int = 0  # jumps taken (an endless loop is an error)

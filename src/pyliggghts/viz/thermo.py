@@ -19,7 +19,7 @@ import re
 import numpy as np
 
 from pyliggghts.io.dump import ThermoLog, _open_text
-from pyliggghts.viz.difference import INSTALL_HINT, PlotUnavailable, _matplotlib
+from pyliggghts.viz.difference import _matplotlib
 
 _TIMESTEP = re.compile(r"^\s*timestep\s+(\S+)")
 _EROTATE = re.compile(r"^\s*compute\s+(\S+)\s+\S+\s+erotate/sphere\b")
