@@ -16,7 +16,7 @@ from hypothesis import strategies as st  # noqa: E402
 
 from pyliggghts.checker import analyse
 from pyliggghts.deck.errors import DeckError
-from pyliggghts.engine.loop import RunError
+from pyliggghts.engine.errors import RunError
 from pyliggghts.interp.interpreter import Interpreter, run_file
 
 from .hostile import DECKS, assert_clean_exit, assert_outputs_whole, cap_runs, deck_text, main

@@ -8,7 +8,7 @@ import pytest
 
 from pyliggghts.advisor import advise_system
 from pyliggghts.deck.errors import DeckError
-from pyliggghts.engine.loop import RunError
+from pyliggghts.engine.errors import RunError
 from pyliggghts.interp.interpreter import run_text
 
 from .decks import advance, atoms, head, max_overlap_ratio, prepare

@@ -187,7 +187,7 @@ class ExplodingEngine(FakeEngine):
     """Raises engine.loop.RunError at step 3 after two complete dump frames."""
 
     def __call__(self, system, nsteps, *, pre=True, on_step=None):
-        from pyliggghts.engine.loop import RunError
+        from pyliggghts.engine.errors import RunError
 
         on_step(system.step)
         for _ in range(nsteps):
@@ -198,7 +198,7 @@ class ExplodingEngine(FakeEngine):
 
 
 def test_blow_up_keeps_complete_dumps_and_says_why_in_the_log(tmp_path):
-    from pyliggghts.engine.loop import RunError
+    from pyliggghts.engine.errors import RunError
 
     deck = HEAD + """create_atoms 1 single 0.0 0.0 0.05
 create_atoms 2 single 0.01 0.0 0.05

@@ -24,7 +24,8 @@ from pyliggghts.deck.errors import DeckError, Diagnostic, SourceSpan, suggest
 from pyliggghts.deck.parser import parse_line, substitute
 from pyliggghts.engine.fixes import WallGranFix
 from pyliggghts.interp.handlers import HANDLERS
-from pyliggghts.interp.interpreter import QuitDeck, Simulation
+from pyliggghts.interp.interpreter import Interpreter
+from pyliggghts.interp.state import QuitDeck
 from pyliggghts.interp.variables import UnknownValue
 from pyliggghts.interp.vocabulary import LIGGGHTS_COMMANDS
 
@@ -58,7 +59,7 @@ class CheckReport:
 
 
 class _Walk:
-    def __init__(self, report: CheckReport, sim: Simulation):
+    def __init__(self, report: CheckReport, sim: Interpreter):
         self.report, self.sim = report, sim
         self.seen: set[tuple] = set()
         self.failed: set[str] = set()  # command names that failed (and what a misspelt one meant)
@@ -263,7 +264,7 @@ def analyse(path, variables=None, text: str | None = None, cwd: str | None = Non
     Relative file names resolve against `cwd` (default: the current folder), as in a run."""
     path = os.fspath(path)
     report = CheckReport(path)
-    sim = Simulation(variables=variables, log_file=None, screen=io.StringIO(), echo="none", cwd=cwd, dry_run=True)
+    sim = Interpreter(variables=variables, log_file=None, screen=io.StringIO(), echo="none", cwd=cwd, dry_run=True)
     walk = _Walk(report, sim)
     try:
         sim.push_file(path if os.path.isabs(path) or cwd is None or text is not None else os.path.join(cwd, path), text)

@@ -1,6 +1,6 @@
 """What the interpreter keeps when it reads a deck without running it (`pyliggghts --check`).
 
-A `Simulation` built with `dry_run=True` carries one `DryRun`; every handler runs as usual,
+An `Interpreter` built with `dry_run=True` carries one `DryRun`; every handler runs as usual,
 except that nothing is written (log, dumps, data and restart files), no shell command is
 run, each `jump` is taken once, and `run` validates and builds everything the engine would get
 (materials, contact models, wall setup) but runs no step. After a run of N > 0 steps the

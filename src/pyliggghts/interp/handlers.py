@@ -1,6 +1,6 @@
 """One small function per deck command, found through `HANDLERS` (no if-chains on names).
 
-Each handler takes the `Simulation` and the parsed `Command`, checks its words (every
+Each handler takes the `Interpreter` and the parsed `Command`, checks its words (every
 problem is a DeckError pointing at the offending word) and changes the System or the
 interpreter state. Semantics and defaults are LIGGGHTS 3.8's (spec deck_conventions,
 contact_models §5.4): `region` and `create_atoms single` default to `units box`,

@@ -25,7 +25,7 @@ from pyliggghts.deck.commands import Command
 from pyliggghts.deck.errors import DeckError, SourceSpan
 from pyliggghts.deck.parser import _reference_end, parse_line, substitute
 from pyliggghts.deck.source import LogicalLine, read_deck, read_text
-from pyliggghts.engine.loop import RunError
+from pyliggghts.engine.errors import RunError
 from pyliggghts.engine.system import System
 from pyliggghts.interp.dryrun import DryRun
 from pyliggghts.interp.handlers import HANDLERS, dry_reference_value, group_function, reference_value, thermo_value

@@ -286,14 +286,17 @@ def do_thermo_modify(sim, cmd):
 # ---- dumps --------------------------------------------------------------------------------
 
 
+DUMP_STYLES = ("custom", "custom/vtk")
+
+
 @handler("dump")
 def do_dump(sim, cmd):
     _need(cmd, 5, "dump ID group custom N file columns ...")
     did = cmd.args[0].text
     group = _group(sim, cmd.args[1])
     style = cmd.args[2].text
-    if style not in ("custom", "custom/vtk"):
-        raise style_problem("dump", style, cmd.args[2].span, ("custom", "custom/vtk"))
+    if style not in DUMP_STYLES:
+        raise style_problem("dump", style, cmd.args[2].span, DUMP_STYLES)
     every = _int(cmd.args[3], "dump interval")
     if every <= 0:
         raise DeckError.at(cmd.args[3].span, "Illegal dump command: interval must be > 0")

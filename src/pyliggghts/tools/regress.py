@@ -177,7 +177,7 @@ def run_liggghts(binary: str, folder: str, deck_name: str, timeout: float, varia
 
 def run_pyliggghts(folder: str, deck_name: str, variables=None) -> str | None:
     """Run pyliggghts in-process; None on success, else why it stopped."""
-    from pyliggghts.engine.loop import RunError
+    from pyliggghts.engine.errors import RunError
     from pyliggghts.interp.interpreter import run_file
 
     screen = io.StringIO()
