@@ -286,7 +286,28 @@ def do_thermo_modify(sim, cmd):
 # ---- dumps --------------------------------------------------------------------------------
 
 
-DUMP_STYLES = ("custom", "custom/vtk")
+def _dump_custom(sim, cmd, did: str, group: str, every: int, columns: tuple[str, ...]):
+    return dumpmod.DumpCustom(did, group, every, sim._path(cmd.args[4].text), columns)
+
+
+def _dump_custom_vtk(sim, cmd, did: str, group: str, every: int, columns: tuple[str, ...]):
+    from pyliggghts.output import vtk as vtkmod
+
+    name = cmd.args[4]
+    if "*" not in name.text:
+        raise DeckError.at(name.span, "dump custom/vtk needs a '*' in the file name (one file per snapshot)")
+    if not name.text.endswith(vtkmod.SUFFIXES):
+        raise DeckError.at(name.span, f"dump custom/vtk file '{name.text}': only legacy .vtk and XML .vtu "
+                                      "are supported")
+    return vtkmod.DumpCustomVTK(did, group, every, sim._path(name.text), columns)
+
+
+# The one dump-style table: style → builder(sim, cmd, id, group, every, columns) -> a writer with
+# due(step), write(step, state, domain, mask, extra) and close() (output/dump.py's DumpCustom).
+DUMP_STYLES = {
+    "custom": _dump_custom,
+    "custom/vtk": _dump_custom_vtk,
+}
 
 
 @handler("dump")
@@ -311,19 +332,7 @@ def do_dump(sim, cmd):
             raise DeckError.at(w.span, f"Invalid attribute '{w.text}' in dump custom command"
                                        f"{did_you_mean(w.text, dumpmod.BUILTIN_COLUMNS)}")
     columns = tuple(w.text for w in cmd.args[5:])
-    if style == "custom/vtk":
-        from pyliggghts.output import vtk as vtkmod
-
-        name = cmd.args[4]
-        if "*" not in name.text:
-            raise DeckError.at(name.span, "dump custom/vtk needs a '*' in the file name (one file per snapshot)")
-        if not name.text.endswith(vtkmod.SUFFIXES):
-            raise DeckError.at(name.span, f"dump custom/vtk file '{name.text}': only legacy .vtk and XML .vtu "
-                                          "are supported")
-        dump = vtkmod.DumpCustomVTK(did, group, every, sim._path(name.text), columns)
-    else:
-        dump = dumpmod.DumpCustom(did, group, every, sim._path(cmd.args[4].text), columns)
-    sim.dumps[did] = dump
+    sim.dumps[did] = DUMP_STYLES[style](sim, cmd, did, group, every, columns)
 
 
 @handler("dump_modify")
