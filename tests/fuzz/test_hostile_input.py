@@ -2,6 +2,8 @@
 deep and cyclic includes, an endless jump loop. Bad input exits 2 with `file:line:col: error:`;
 the outputs written before the error are whole."""
 
+import gzip
+
 import pytest
 
 from pyliggghts.interp.interpreter import Interpreter
@@ -181,3 +183,45 @@ def test_ten_megabyte_command_word_gives_a_short_message(tmp_path, monkeypatch):
     assert rc == 2 and err.startswith("in.deck:2:1: error: unknown command 'yyyy") and "(10000000 characters)" in err
     assert len(err) < 1000
     assert (tmp_path / "log.liggghts").read_text().splitlines()[-1].startswith("ERROR: unknown command 'yyyy")
+
+
+HOSTILE_DATA = {
+    "negative_radius": (GOOD_DATA.replace("2 1 0.01 2500 0.02", "2 1 -0.01 2500 0.02").encode(),
+                        "data.bad:13: Invalid radius in Atoms section of data file"),
+    "zero_id": (GOOD_DATA.replace("2 1 0.01 2500 0.02", "0 1 0.01 2500 0.02").encode(),
+                "data.bad:13: Invalid atom ID 0 in Atoms section of data file"),
+    "outside": (GOOD_DATA.replace("2500 0.02", "2500 0.5").encode(), "Did not assign all atoms correctly"),
+    "nan": (GOOD_DATA.replace("2500 0.02", "2500 nan").encode(), "Did not assign all atoms correctly"),
+    "velocity_id": ((GOOD_DATA + "\nVelocities\n\n1 0 0 0 0 0 0\n9 0 0 0 0 0 0\n").encode(),
+                    "Invalid atom ID in Velocities section of data file: atom 9"),
+    "1e12_atoms": (GOOD_DATA.replace("2 atoms", "1000000000000 atoms").encode(),
+                   "data.bad:3: Per-processor system is too big"),
+    "gzip": (gzip.compress(GOOD_DATA.encode()), "is gzip-compressed: unpack it first"),
+    "gzip_bomb": (gzip.compress(b"\0" * (64 << 20)), "is gzip-compressed"),
+}
+
+
+@pytest.mark.parametrize("kind", list(HOSTILE_DATA))
+def test_hostile_data_files_are_refused_with_the_reason(tmp_path, monkeypatch, kind):
+    content, message = HOSTILE_DATA[kind]
+    (tmp_path / "data.bad").write_bytes(content)
+    (tmp_path / "in.deck").write_text(DATA_HEAD.format(name="data.bad"))
+    monkeypatch.chdir(tmp_path)
+    rc, out, err = main(["-in", "in.deck", "-screen", "none"])
+    assert_clean_exit(rc, err)
+    assert rc == 2 and err.startswith("in.deck:7:") and message in err.splitlines()[0], err[:300]
+
+
+def test_read_data_dev_zero_fails_fast(tmp_path, monkeypatch):
+    (tmp_path / "in.deck").write_text(DATA_HEAD.format(name="/dev/zero"))
+    monkeypatch.chdir(tmp_path)
+    rc, out, err = main(["-in", "in.deck", "-screen", "none"])
+    assert rc == 2 and "data file '/dev/zero' contains NUL bytes" in err
+
+
+def test_latin1_comment_in_a_data_file_reads(tmp_path, monkeypatch):
+    (tmp_path / "data.ok").write_bytes(GOOD_DATA.replace("2 atoms\n", "2 atoms # \xe9t\xe9\n")
+                                       .encode("latin-1"))
+    (tmp_path / "in.deck").write_text(DATA_HEAD.format(name="data.ok"))
+    monkeypatch.chdir(tmp_path)
+    assert main(["-in", "in.deck", "-screen", "none"])[0] == 0

@@ -197,7 +197,9 @@ def do_create_atoms(sim, cmd):
 
 
 _NOT_TEXT = {
-    "undecodable": "data file '{name}' is not a text file (undecodable byte at offset {offset}): binary or corrupt?",
+    "gzip": "data file '{name}' is gzip-compressed: unpack it first (LIGGGHTS 3.8 cannot read it either)",
+    "too large": "data file '{name}' holds non-ASCII bytes and is larger than %d MiB: binary or corrupt?"
+                 % (datafile.MAX_DECODED_BYTES >> 20),
     "nul": "data file '{name}' contains NUL bytes: binary or corrupt?",
     "empty": "data file '{name}' is empty",
 }

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
+import stat
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -80,8 +82,7 @@ class DataFile:
 
 
 class NotTextError(DataFileError):
-    """The file is not a text data file: `reason` is 'undecodable' (with the byte `offset`),
-    'nul' or 'empty'."""
+    """The file is not a text data file: `reason` is 'nul', 'gzip', 'too large' or 'empty'."""
 
     def __init__(self, reason: str, offset: int | None = None):
         super().__init__(reason)
@@ -111,23 +112,49 @@ _UNPLAIN = (b"\x00", b"\x0b", b"\x0c", b"\x1c", b"\x1d", b"\x1e", b"\x1f")
 
 def parse_data(text: str) -> DataFile:
     """Parse the text of a data file (granular/sphere atom lines)."""
-    return _parse(iter(text.splitlines()))
+    return _parse(iter(text.splitlines()), len(text))
+
+
+# A data file with non-ASCII bytes is decoded whole: beyond this size it is refused rather than
+# read into memory (/dev/urandom, a huge file with a stray byte).
+MAX_DECODED_BYTES = 256 << 20
+_GZIP_MAGIC = b"\x1f\x8b"
 
 
 def read_data_file(path) -> DataFile:
     """Read a data file from disk without holding its text in memory.
 
     Plain ASCII files (the normal case) are streamed as binary lines, with the Atoms and
-    Velocities rows parsed by numpy in chunks; anything else is decoded whole and parsed like
-    `parse_data`, so both give the same numbers, line numbers and errors. Raises `OSError`,
-    `NotTextError` (binary, NUL bytes, empty) or `DataFileError`.
+    Velocities rows parsed by numpy in chunks; anything else (up to `MAX_DECODED_BYTES`) is
+    decoded whole and parsed like `parse_data`, so both give the same numbers, line numbers and
+    errors. A NUL byte stops the reading at once, so `/dev/zero` fails fast. Raises `OSError`,
+    `NotTextError` (binary, NUL bytes, gzip, too large, empty) or `DataFileError`.
     """
     with open(path, "rb") as fh:
+        if fh.read(2) == _GZIP_MAGIC:
+            raise NotTextError("gzip")  # LIGGGHTS 3.8 cannot open gzipped data files either
+        fh.seek(0)
         if _is_plain(fh):
             fh.seek(0)
-            return _parse(fh)  # '\n' and '\r\n' end lines here as in str.splitlines()
+            st = os.fstat(fh.fileno())
+            size = st.st_size if stat.S_ISREG(st.st_mode) else _MAX_ATOMS * _MIN_ROW_BYTES
+            return _parse(fh, size)  # '\n' and '\r\n' end lines here as in str.splitlines()
         fh.seek(0)
-        return parse_data(_decode(fh.read()))
+        raw = _read_capped(fh)
+        return _parse(iter(_decode(raw).splitlines()), len(raw))
+
+
+def _read_capped(fh) -> bytes:
+    """The whole file, read in pieces: NotTextError at the first NUL byte or past the cap."""
+    parts, total = [], 0
+    while chunk := fh.read(1 << 20):
+        if b"\x00" in chunk:
+            raise NotTextError("nul")
+        total += len(chunk)
+        if total > MAX_DECODED_BYTES:
+            raise NotTextError("too large")
+        parts.append(chunk)
+    return b"".join(parts)
 
 
 def _is_plain(fh) -> bool:
@@ -136,6 +163,8 @@ def _is_plain(fh) -> bool:
     while chunk := fh.read(1 << 20):
         if chunk.endswith(b"\r"):
             chunk += fh.read(1)  # its '\n', if any
+        if b"\x00" in chunk:
+            raise NotTextError("nul")
         if (not chunk.isascii() or any(b in chunk for b in _UNPLAIN)  # memchr scans
                 or b"\r" in chunk and chunk.count(b"\r") != chunk.count(b"\r\n")):
             return False
@@ -144,10 +173,11 @@ def _is_plain(fh) -> bool:
 
 
 def _decode(raw: bytes) -> str:
+    """UTF-8, else latin-1 (as decks are read): a comment may hold any byte but NUL."""
     try:
         text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise NotTextError("undecodable", exc.start) from None
+    except UnicodeDecodeError:
+        text = raw.decode("latin-1")
     if "\x00" in text:
         raise NotTextError("nul")
     if not text.strip():
@@ -164,9 +194,14 @@ def _blank(line: str | bytes) -> bool:
     return not line or line.isspace() or ("#" in line and not _strip(line))
 
 
-def _parse(lines) -> DataFile:
+# the shortest Atoms or Velocities line: seven one-character values, six blanks and a line end
+_MIN_ROW_BYTES = 14
+_MAX_ATOMS = 2**31 - 1  # LIGGGHTS counts local atoms in a 32-bit int
+
+
+def _parse(lines, size: int) -> DataFile:
     """The data file whose lines (str or ASCII bytes, with or without their line ends)
-    `lines` yields."""
+    `lines` yields; `size` is the file's length, which bounds the atoms it can hold."""
     lines = iter(lines)
     data = DataFile()
     lineno = 1 if next(lines, None) is not None else 0  # the first line is always skipped
@@ -185,6 +220,7 @@ def _parse(lines) -> DataFile:
         try:
             if key == "atoms":
                 data.natoms = int(words[0])
+                _check_atom_count(data.natoms, size, lineno)
             elif key == "atom types":
                 data.ntypes = int(words[0])
             elif key in ("xlo xhi", "ylo yhi", "zlo zhi"):
@@ -236,6 +272,19 @@ def _parse(lines) -> DataFile:
     return data
 
 
+def _check_atom_count(natoms: int, size: int, lineno: int) -> None:
+    """Refuse a count no file of this size can hold before anything is allocated for it."""
+    if natoms < 0:
+        raise DataFileError(f"invalid atom count {natoms} in the header", lineno)
+    if natoms > _MAX_ATOMS:
+        raise DataFileError(f"Per-processor system is too big: the header declares {natoms} atoms "
+                            f"(at most {_MAX_ATOMS})", lineno)
+    if natoms * _MIN_ROW_BYTES > size:
+        raise DataFileError(f"the header declares {natoms} atoms, more than a file of {size} bytes can "
+                            f"hold (an Atoms line takes at least {_MIN_ROW_BYTES} bytes): truncated "
+                            f"or a wrong count?", lineno)
+
+
 def _chunks(lines, count: int):
     """Consume the next `count` non-blank lines of `lines` (and the blank ones among them) in
     chunks of at most `_CHUNK` lines: yields (the chunk's lines, how many are non-blank).
@@ -270,7 +319,7 @@ def _atom_rows(data: DataFile, k: int, chunk: list[str], rows: int, first: int) 
     head = next(line for line in chunk if not _blank(line))
     dtype = _ATOM_ROWS.get(len(_strip(_text(head)).split()))
     parsed = _bulk(chunk, rows, dtype) if dtype is not None else None
-    if parsed is not None and ((parsed["type"] >= 1) & (parsed["type"] <= data.ntypes)).all():
+    if parsed is not None and _valid_atoms(parsed, data.ntypes):
         sl = slice(k, k + rows)
         data.tag[sl] = parsed["tag"]
         data.type[sl] = parsed["type"]
@@ -284,6 +333,12 @@ def _atom_rows(data: DataFile, k: int, chunk: list[str], rows: int, first: int) 
         if not _blank(line):
             _fill_atom(data, k, _strip(_text(line)).split(), line_no)
             k += 1
+
+
+def _valid_atoms(parsed: np.ndarray, ntypes: int) -> bool:
+    """The checks of `_fill_atom`, for a whole chunk at once (NaN passes them, as in LIGGGHTS)."""
+    return bool(((parsed["type"] >= 1) & (parsed["type"] <= ntypes) & (parsed["tag"] >= 1)
+                 & ~(parsed["diameter"] < 0.0) & ~(parsed["density"] <= 0.0)).all())
 
 
 def _velocity_rows(tags: np.ndarray, vel: np.ndarray, k: int, chunk: list[str], rows: int,
@@ -333,35 +388,43 @@ def _fill_atom(data: DataFile, k: int, words: list[str], line: int) -> None:
             data.image[k] = [int(w) for w in words[7:10]]
     except ValueError:
         raise DataFileError("non-numeric value in an Atoms line", line) from None
+    if data.tag[k] < 1:
+        raise DataFileError(f"Invalid atom ID {data.tag[k]} in Atoms section of data file "
+                            f"(atom IDs start at 1)", line)
     if not 1 <= data.type[k] <= data.ntypes:
         raise DataFileError(f"Invalid atom type {data.type[k]} in Atoms section of data file "
                             f"(there are {data.ntypes} atom types)", line)
+    if data.diameter[k] < 0.0:
+        raise DataFileError(f"Invalid radius in Atoms section of data file: diameter "
+                            f"{data.diameter[k]:g} is negative", line)
+    if data.density[k] <= 0.0:
+        raise DataFileError(f"Invalid density in Atoms section of data file: density "
+                            f"{data.density[k]:g} is not positive", line)
 
 
 def append_atoms(state: ParticleState, domain: Domain, data: DataFile) -> int:
     """Add the data file's atoms to `state` in file order; returns how many were added.
 
-    Periodic coordinates are remapped into the box (image flags adjusted); atoms outside a
-    non-periodic box are dropped, as LAMMPS does when it assigns atoms to processors.
+    Periodic coordinates are remapped into the box (image flags adjusted). An atom outside a
+    non-periodic box or at NaN is an error, as in LIGGGHTS ("Did not assign all atoms
+    correctly"), and so is a Velocities row for an ID the Atoms section does not have; the
+    state is left untouched then.
     All atoms go in at once, written straight into the state's arrays, with the arithmetic of
     LAMMPS's per-atom remap: one box length added (or subtracted) at a time, then
     x = max(x, lo).
     """
     _check_wrappable(domain, data)
+    _check_assignable(domain, data)
+    _check_velocity_ids(data)
     n = len(data.tag)
     sl = state.append(n, mask=1, exact=True)
     arrays = {k: a[sl] for k, a in state.arrays.items()}  # views of the new atoms
     x, image = arrays["x"], arrays["image"]
     x[:] = data.x
     image[:] = data.image
-    keep = np.ones(n, bool)
     for d in range(3):
-        lo, hi = domain.lo[d], domain.hi[d]
-        xd, imd = x[:, d], image[:, d]
         if domain.boundary[d][0] == "p":
-            _remap(xd, imd, lo, hi)
-        else:
-            keep &= (lo <= xd) & (xd < hi)
+            _remap(x[:, d], image[:, d], domain.lo[d], domain.hi[d])
     arrays["tag"][:] = data.tag
     np.subtract(data.type, 1, out=arrays["type"])
     radius, rmass, density = arrays["radius"], arrays["rmass"], arrays["density"]
@@ -373,9 +436,31 @@ def append_atoms(state: ParticleState, domain: Domain, data: DataFile) -> int:
     rmass *= density
     np.copyto(rmass, density, where=radius == 0.0)
     _fill_velocities(data, arrays["tag"], arrays["v"], arrays["omega"])
-    if not keep.all():
-        state.take(np.concatenate([np.arange(sl.start), sl.start + np.flatnonzero(keep)]))
-    return int(keep.sum())
+    return n
+
+
+def _check_assignable(domain: Domain, data: DataFile) -> None:
+    """Every atom at a finite position, inside the box along its non-periodic axes."""
+    with np.errstate(invalid="ignore"):
+        keep = np.isfinite(data.x).all(axis=1)
+        for d in range(3):
+            if domain.boundary[d][0] != "p":
+                keep &= (domain.lo[d] <= data.x[:, d]) & (data.x[:, d] < domain.hi[d])
+    if keep.all():
+        return
+    k = int(np.flatnonzero(~keep)[0])
+    where = " ".join(repr(float(c)) for c in data.x[k])
+    raise DataFileError(f"Did not assign all atoms correctly: {int((~keep).sum())} of {len(keep)} atoms "
+                        f"lie outside the box or at NaN, the first is atom {int(data.tag[k])} at ({where}); "
+                        f"box ({' '.join('%g' % v for v in domain.lo)}) to "
+                        f"({' '.join('%g' % v for v in domain.hi)})")
+
+
+def _check_velocity_ids(data: DataFile) -> None:
+    unknown = np.setdiff1d(data.vel_tag, data.tag)
+    if unknown.size:
+        raise DataFileError(f"Invalid atom ID in Velocities section of data file: atom {int(unknown[0])} "
+                            f"is not in the Atoms section ({unknown.size} such IDs)")
 
 
 _MAX_WRAPS = 1e6  # box lengths; LAMMPS would loop (forever for inf), we refuse
