@@ -139,3 +139,38 @@ def test_read_log_with_a_compute_column_printed_as_a_number():
     assert runs[0].column("Atoms").tolist() == [0, 338]       # INFO lines between the rows skipped
     assert runs[1].column("Step").tolist() == [1, 1000, 2000, 2001]
     assert runs[2].column("1")[-1] == 0.0046074118
+
+
+@pytest.mark.parametrize("cut_at", ["mid_row", "missing_rows", "after_header", "after_timestep"])
+def test_last_frame_cut_short_keeps_the_complete_frames_and_reports_the_cut(tmp_path, cut_at):
+    whole = frame_text(0, [(1, 1, 0.5, 0.0), (2, 1, 0.6, 0.0)]) + frame_text(10, [(1, 1, 0.25, 0.0)])
+    last = frame_text(20, [(1, 1, 0.125, 1.5), (2, 1, 0.75, 2.5)])
+    tail = {"mid_row": last[:-6], "missing_rows": last.rsplit("\n", 2)[0] + "\n",
+            "after_header": last.split("ITEM: ATOMS")[0], "after_timestep": "ITEM: TIMESTEP\n20\n"}[cut_at]
+    p = tmp_path / "dump.7"
+    p.write_text(whole + tail)
+    frames = read_dump(p)
+    assert [f.timestep for f in frames] == [0, 10] and frames[1].column("x").tolist() == [0.25]
+    n_lines = (whole + tail).count("\n") + (not tail.endswith("\n"))
+    assert frames.cut == [f"{p}:{n_lines}: the last frame (from line 22) is cut short: the file ends where "
+                          + {"mid_row": "the rest of atom line 2", "missing_rows": "atom line 2 of 2",
+                             "after_header": "the atoms section", "after_timestep": "the atoms section"}[cut_at]
+                          + " should be"]
+    assert read_dump(tmp_path / "dump.*").cut == frames.cut  # a series reports it too
+
+
+def test_damage_before_the_last_frame_is_still_an_error(tmp_path):
+    p = tmp_path / "dump.bad"
+    rows = frame_text(0, [(1, 1, 0.5, 0.0), (2, 1, 0.6, 0.0)])
+    p.write_text(rows.replace("2 1 0.6 0.0 \n", "2 1 0.6\n") + frame_text(10, [(1, 1, 0.25, 0.0)]))
+    with pytest.raises(DumpFormatError, match=r"dump\.bad:11: expected 4 values per atom line"):
+        read_dump(p)
+
+
+def test_gzip_bomb_and_endless_line_are_refused_without_reading_them_whole(tmp_path):
+    p = tmp_path / "dump.bomb.gz"
+    with gzip.open(p, "wb") as fh:  # 256 MB of zeros in ~250 kB: one endless line
+        for _ in range(256):
+            fh.write(b"\0" * (1 << 20))
+    with pytest.raises(DumpFormatError, match=r"dump\.bomb\.gz:1: line longer than 1048576 characters"):
+        read_dump(p)

@@ -1,8 +1,9 @@
 """Readers for LIGGGHTS/LAMMPS text output: `dump custom` files and the thermo tables of a log.
 
 - `read_dump(path)`: one dump file, a `*` series (`dump.*.txt` → one frame per file, ordered by
-  the number the `*` stands for) or gzip-compressed files (`.gz`), into a list of `DumpFrame`s
-  in file order. Atoms are kept in the order written; `DumpFrame.sorted_by_id()` and the
+  the number the `*` stands for) or gzip-compressed files (`.gz`), read line by line, into a
+  list of `DumpFrame`s in file order (`DumpFrames`; a last frame cut short is reported in its
+  `cut`, the complete frames before it are kept). Atoms are kept in the order written; `DumpFrame.sorted_by_id()` and the
   compare module match atoms by id, so unsorted dumps (`dump_modify sort` off) are fine.
 - `read_log(path)`: every thermo table of a `log.liggghts` (ours or the real program's) as a
   list of `ThermoRun`s, one per `run`, with the column names and the rows.
@@ -67,6 +68,19 @@ def _open_text(path: str):
     return open(path, "r", encoding="utf-8", errors="replace")
 
 
+MAX_LINE_CHARS = 1 << 20  # a dump line is a few hundred characters; longer is not a dump
+
+
+class DumpFrames(list):
+    """The complete frames of a dump (a list of `DumpFrame`s); `cut` holds one sentence per file
+    whose last frame was cut short (a run that was killed or a full disk), naming the file,
+    the line and the step. Complete frames before the cut are kept."""
+
+    def __init__(self, frames=(), cut=()):
+        super().__init__(frames)
+        self.cut = list(cut)
+
+
 def _series(path: str) -> list[str]:
     """The files of a `*` pattern, ordered by the integer the `*` matched."""
     pattern = re.compile("^" + re.escape(path).replace(r"\*", r"(\d+)") + "$")
@@ -80,13 +94,17 @@ def _series(path: str) -> list[str]:
     return [name for _, name in sorted(found)]
 
 
-def read_dump(path) -> list[DumpFrame]:
-    """All frames of a dump file or a `*` series (plain or .gz); see the module docstring."""
+def read_dump(path) -> DumpFrames:
+    """All complete frames of a dump file or a `*` series (plain or .gz); see the module
+    docstring. A last frame cut short is left out and reported in `.cut`; a file with no
+    complete frame, or damaged anywhere else, raises DumpFormatError."""
     path = os.fspath(path)
     if "*" in os.path.basename(path):
-        frames = []
+        frames = DumpFrames()
         for name in _series(path):
-            frames.extend(_read_one(name))
+            part = _read_one(name)
+            frames.extend(part)
+            frames.cut += part.cut
         return frames
     if not os.path.exists(path) and os.path.exists(path + ".gz"):
         path += ".gz"
@@ -100,71 +118,119 @@ def _parse_floats(words, where):
         raise DumpFormatError(f"{where}: not a number ({exc})") from None
 
 
-def _read_one(path: str) -> list[DumpFrame]:
-    with _open_text(path) as fh:
-        lines = fh.read().splitlines()
-    frames, i, n = [], 0, len(lines)
+class _Cut(Exception):
+    """The file ends inside a frame."""
 
-    def where(k):
-        return f"{path}:{k + 1}"
 
-    def need(k, what):
-        if k >= n:
-            raise DumpFormatError(f"{path}:{n}: file ends inside a frame (expected {what})")
-        return lines[k]
+class _Lines:
+    """The lines of an open text file, one at a time (never the whole file), numbered from 1,
+    with one line of look-ahead; a line longer than MAX_LINE_CHARS is an error."""
 
-    while i < n:
-        line = lines[i].strip()
+    def __init__(self, fh, path: str):
+        self.fh, self.path, self.number = fh, path, 0
+        self.ended_cleanly = True  # the last line read ended with a line break
+        self._next = self._read()
+
+    def _read(self):
+        line = self.fh.readline(MAX_LINE_CHARS + 1)
         if not line:
-            i += 1
-            continue
-        if line != "ITEM: TIMESTEP":
-            raise DumpFormatError(f"{where(i)}: expected 'ITEM: TIMESTEP', found {line[:60]!r}")
-        try:
-            timestep = int(need(i + 1, "a timestep").split()[0])
-        except (ValueError, IndexError):
-            raise DumpFormatError(f"{where(i + 1)}: bad timestep {lines[i + 1][:40]!r}") from None
-        i += 2
-        natoms, box, boundary, columns, data = None, None, "", None, None
-        while i < n and not lines[i].startswith("ITEM: TIMESTEP"):
-            item = lines[i].strip()
-            if item.startswith("ITEM: NUMBER OF ATOMS"):
-                try:
-                    natoms = int(need(i + 1, "an atom count").split()[0])
-                except (ValueError, IndexError):
-                    raise DumpFormatError(f"{where(i + 1)}: bad atom count") from None
-                i += 2
-            elif item.startswith("ITEM: BOX BOUNDS"):
-                words = item.split()[3:]
-                triclinic = words[:3] == ["xy", "xz", "yz"]
-                boundary = " ".join(words[3:] if triclinic else words)
-                rows = [_parse_floats(need(i + 1 + k, "box bounds").split(), where(i + 1 + k)) for k in range(3)]
-                width = 3 if triclinic else 2
-                if any(len(r) < width for r in rows):
-                    raise DumpFormatError(f"{where(i + 1)}: box bounds need {width} numbers per line")
-                box = np.array([r[:width] for r in rows])
-                i += 4
-            elif item.startswith("ITEM: ATOMS"):
-                columns = tuple(item.split()[2:])
-                if natoms is None:
-                    raise DumpFormatError(f"{where(i)}: ITEM: ATOMS before ITEM: NUMBER OF ATOMS")
-                body = [need(i + 1 + k, f"{natoms} atom lines") for k in range(natoms)]
-                words = " ".join(body).split()
-                if len(words) != natoms * len(columns):
-                    bad = next((k for k, b in enumerate(body) if len(b.split()) != len(columns)), 0)
-                    raise DumpFormatError(f"{where(i + 1 + bad)}: expected {len(columns)} values per atom line "
-                                          f"({' '.join(columns)})")
-                data = _parse_floats(words, where(i + 1)).reshape(natoms, len(columns))
-                i += 1 + natoms
-            elif item.startswith("ITEM:"):
-                i += 2  # ITEM: LABEL / TIME / UNITS: one value line
-            else:
-                raise DumpFormatError(f"{where(i)}: unexpected line {item[:60]!r}")
-        if natoms is None or columns is None:
-            raise DumpFormatError(f"{path}: frame of step {timestep} has no atoms section")
-        frames.append(DumpFrame(timestep, natoms, box if box is not None else np.zeros((3, 2)), boundary,
-                                columns, data, path))
-    return frames
+            return None
+        if len(line) > MAX_LINE_CHARS:
+            raise DumpFormatError(f"{self.path}:{self.number + 1}: line longer than {MAX_LINE_CHARS} "
+                                  f"characters: not a dump file")
+        return line
+
+    def peek(self):
+        return None if self._next is None else self._next.rstrip("\r\n")
+
+    def take(self, what: str) -> str:
+        line = self._next
+        if line is None:
+            raise _Cut(what)
+        self.number += 1
+        self.ended_cleanly = line.endswith("\n")
+        self._next = self._read()
+        return line.rstrip("\r\n")
+
+    def where(self, k: int | None = None) -> str:
+        return f"{self.path}:{self.number if k is None else k}"
+
+
+def _read_one(path: str) -> DumpFrames:
+    frames, cut = [], []
+    with _open_text(path) as fh:
+        lines = _Lines(fh, path)
+        while lines.peek() is not None:
+            if not lines.peek().strip():
+                lines.take("")
+                continue
+            start = lines.number + 1
+            try:
+                frames.append(_read_frame(lines, path))
+            except _Cut as exc:
+                cut.append(f"{path}:{lines.number}: the last frame (from line {start}) is cut short: "
+                           f"the file ends where {exc} should be")
+    if cut and not frames:
+        raise DumpFormatError(f"{path}:{lines.number}: file ends inside a frame, and no frame before it "
+                              f"is complete")
+    return DumpFrames(frames, cut)
+
+
+def _read_frame(lines: _Lines, path: str) -> DumpFrame:
+    line = lines.take("").strip()
+    if line != "ITEM: TIMESTEP":
+        raise DumpFormatError(f"{lines.where()}: expected 'ITEM: TIMESTEP', found {line[:60]!r}")
+    word = lines.take("a timestep")
+    try:
+        timestep = int(word.split()[0])
+    except (ValueError, IndexError):
+        raise DumpFormatError(f"{lines.where()}: bad timestep {word[:40]!r}") from None
+    natoms, box, boundary, columns, data = None, None, "", None, None
+    while lines.peek() is not None and not lines.peek().startswith("ITEM: TIMESTEP"):
+        item = lines.take("").strip()
+        if item.startswith("ITEM: NUMBER OF ATOMS"):
+            word = lines.take("an atom count")
+            try:
+                natoms = int(word.split()[0])
+            except (ValueError, IndexError):
+                raise DumpFormatError(f"{lines.where()}: bad atom count") from None
+            if natoms < 0:
+                raise DumpFormatError(f"{lines.where()}: bad atom count")
+        elif item.startswith("ITEM: BOX BOUNDS"):
+            words = item.split()[3:]
+            triclinic = words[:3] == ["xy", "xz", "yz"]
+            boundary = " ".join(words[3:] if triclinic else words)
+            rows = [_parse_floats(lines.take("box bounds").split(), lines.where()) for _ in range(3)]
+            width = 3 if triclinic else 2
+            if any(len(r) < width for r in rows):
+                raise DumpFormatError(f"{lines.where(lines.number - 2)}: box bounds need {width} numbers per line")
+            box = np.array([r[:width] for r in rows])
+        elif item.startswith("ITEM: ATOMS"):
+            columns = tuple(item.split()[2:])
+            if natoms is None:
+                raise DumpFormatError(f"{lines.where()}: ITEM: ATOMS before ITEM: NUMBER OF ATOMS")
+            first = lines.number + 1
+            body = []
+            for k in range(natoms):
+                body.append(lines.take(f"atom line {k + 1} of {natoms}"))
+            words = " ".join(body).split()
+            if len(words) != natoms * len(columns):
+                bad = next((k for k, b in enumerate(body) if len(b.split()) != len(columns)), 0)
+                if bad == natoms - 1 and lines.peek() is None and not lines.ended_cleanly:
+                    raise _Cut(f"the rest of atom line {natoms}")  # cut inside the last line
+                raise DumpFormatError(f"{lines.where(first + bad)}: expected {len(columns)} values per atom line "
+                                      f"({' '.join(columns)})")
+            data = _parse_floats(words, lines.where(first)).reshape(natoms, len(columns))
+        elif item.startswith("ITEM:"):
+            lines.take("a value")  # ITEM: LABEL / TIME / UNITS: one value line
+        else:
+            raise DumpFormatError(f"{lines.where()}: unexpected line {item[:60]!r}")
+    if natoms is None or columns is None:
+        if lines.peek() is None:
+            raise _Cut("the atoms section")
+        raise DumpFormatError(f"{path}: frame of step {timestep} has no atoms section")
+    return DumpFrame(timestep, natoms, box if box is not None else np.zeros((3, 2)), boundary,
+                     columns, data, path)
 
 
 # ---------------------------------------------------------------------------------------------
