@@ -193,3 +193,16 @@ def test_plot_subcommand_writes_the_image_whatever_the_differences(tmp_path, cap
     assert out.read_bytes()[:4] == b"\x89PNG"
     assert plot_main([a, str(tmp_path / "missing"), "-o", str(out)]) == 2
     assert plot_main(["--help"]) == 0
+
+
+def test_dump_with_its_last_frame_cut_compares_the_complete_frames_and_says_so(tmp_path, capsys):
+    a = write(tmp_path / "a")
+    text = dump_text([(s, atoms(s)) for s in STEPS])
+    (tmp_path / "b").write_text(text[:-10])  # the run was killed while writing step 30
+    rc, out = run([a, str(tmp_path / "b")], capsys)
+    assert rc == 1
+    assert "frames: 3 matched, 1 only in A, 0 only in B" in out.out
+    assert f"note: {tmp_path / 'b'}:48: the last frame (from line 37) is cut short: the file ends where the " \
+           f"rest of atom line 3 should be" in out.out
+    rc, out = run([str(tmp_path / "b"), str(tmp_path / "b")], capsys)
+    assert rc == 0 and "result: OK (bit-identical)" in out.out

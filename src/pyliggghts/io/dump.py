@@ -3,7 +3,8 @@
 - `read_dump(path)`: one dump file, a `*` series (`dump.*.txt` → one frame per file, ordered by
   the number the `*` stands for) or gzip-compressed files (`.gz`), read line by line, into a
   list of `DumpFrame`s in file order (`DumpFrames`; a last frame cut short is reported in its
-  `cut`, the complete frames before it are kept). Atoms are kept in the order written; `DumpFrame.sorted_by_id()` and the
+  `cut`, the complete frames before it are kept). `dump custom/vtk` files (`.vtk`, `.vtk.gz`,
+  `.vtu`; io/vtk.py) read as one frame each, the step from the number in the file name. Atoms are kept in the order written; `DumpFrame.sorted_by_id()` and the
   compare module match atoms by id, so unsorted dumps (`dump_modify sort` off) are fine.
 - `read_log(path)`: every thermo table of a `log.liggghts` (ours or the real program's) as a
   list of `ThermoRun`s, one per `run`, with the column names and the rows.
@@ -20,6 +21,8 @@ import re
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from pyliggghts.io.vtk import VtkFormatError, is_vtk, read_vtk_particles
 
 
 class DumpFormatError(ValueError):
@@ -81,8 +84,8 @@ class DumpFrames(list):
         self.cut = list(cut)
 
 
-def _series(path: str) -> list[str]:
-    """The files of a `*` pattern, ordered by the integer the `*` matched."""
+def _series(path: str) -> list[tuple[int, str]]:
+    """(the integer the `*` matched, file) of a `*` pattern, ordered by that integer."""
     pattern = re.compile("^" + re.escape(path).replace(r"\*", r"(\d+)") + "$")
     found = []
     for name in glob.glob(path):
@@ -90,8 +93,10 @@ def _series(path: str) -> list[str]:
         if m:
             found.append((int(m.group(1)), name))
     if not found:
-        raise FileNotFoundError(f"no files match {path!r}")
-    return [name for _, name in sorted(found)]
+        if not path.endswith(".gz"):
+            return _series(path + ".gz")  # a compressed series
+        raise FileNotFoundError(f"no files match {path[:-3]!r}")
+    return sorted(found)
 
 
 def read_dump(path) -> DumpFrames:
@@ -101,8 +106,8 @@ def read_dump(path) -> DumpFrames:
     path = os.fspath(path)
     if "*" in os.path.basename(path):
         frames = DumpFrames()
-        for name in _series(path):
-            part = _read_one(name)
+        for step, name in _series(path):
+            part = _read_one(name, step)
             frames.extend(part)
             frames.cut += part.cut
         return frames
@@ -156,7 +161,25 @@ class _Lines:
         return f"{self.path}:{self.number if k is None else k}"
 
 
-def _read_one(path: str) -> DumpFrames:
+def _read_vtk(path: str, step: int | None) -> DumpFrames:
+    """One custom/vtk particle file as a frame; the step is the number in its name."""
+    if step is None:
+        numbers = re.findall(r"\d+", os.path.basename(path))
+        step = int(numbers[-1]) if numbers else 0
+    try:
+        points, arrays = read_vtk_particles(path)
+    except VtkFormatError as exc:
+        raise DumpFormatError(str(exc)) from None
+    columns = {c: arrays[c] for c in ("id", "type") if c in arrays}
+    columns.update(x=points[:, 0], y=points[:, 1], z=points[:, 2])
+    columns.update((c, v) for c, v in arrays.items() if c not in columns)
+    data = np.column_stack(list(columns.values())) if len(points) else np.zeros((0, len(columns)))
+    return DumpFrames([DumpFrame(step, len(points), np.zeros((3, 2)), "", tuple(columns), data, path)])
+
+
+def _read_one(path: str, step: int | None = None) -> DumpFrames:
+    if is_vtk(path):
+        return _read_vtk(path, step)
     frames, cut = [], []
     with _open_text(path) as fh:
         lines = _Lines(fh, path)

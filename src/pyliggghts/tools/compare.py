@@ -82,6 +82,8 @@ class Report:
     # logs: (run, counter, value in a, value in b) for run counters that differ (steps, atoms,
     # neighbor_builds, dangerous_builds), compared where both logs print them
     summary_mismatches: list = field(default_factory=list)
+    # dumps whose last frame was cut short: one sentence each (the complete frames are compared)
+    cut: list = field(default_factory=list)
     scale_rule: str = SCALE_RULE
 
     @property
@@ -172,6 +174,7 @@ class Report:
                 worst = max(f.max_norm.values(), default=0.0)
                 lines.append(f"{f.timestep:>10} {f.n_matched:>8} {worst:>13.4g} "
                              f"{f'{f.n_identical}/{f.n_values}':>17}  {' '.join(f.exceeded)}")
+        lines += [f"note: {c}" for c in self.cut]
         if self.ok:
             lines.append("result: OK" + (" (bit-identical)" if self.max_norm() == 0.0 and all(
                 c.n_identical == c.n_values for c in self.columns) else ""))
@@ -329,6 +332,7 @@ def compare_dumps(a, b, rtol: float = 1e-12, atol: float = 0.0, columns=None) ->
     name_a, fa = _frames(a)
     name_b, fb = _frames(b)
     rep = Report("dump", name_a, name_b, rtol, atol)
+    rep.cut = [*getattr(fa, "cut", ()), *getattr(fb, "cut", ())]
     ka, kb = _keyed(fa), _keyed(fb)
     rep.frames_only_in_a = [k[0] for k in ka if k not in kb]
     rep.frames_only_in_b = [k[0] for k in kb if k not in ka]

@@ -11,6 +11,7 @@ import sys
 
 from pyliggghts.tools.compare import compare_dumps, compare_logs
 from pyliggghts.io.dump import DumpFormatError
+from pyliggghts.io.vtk import is_vtk
 from pyliggghts.viz.difference import PlotUnavailable, plot_report
 
 DUMP_RTOL = 1e-12
@@ -18,9 +19,9 @@ LOG_RTOL = 2e-7   # thermo values are printed with 8 significant digits
 
 
 def detect_kind(path: str) -> str:
-    """'dump' for a `*` pattern or a file whose first non-blank line is `ITEM: TIMESTEP`,
-    else 'log'. FileNotFoundError if there is no such file."""
-    if "*" in os.path.basename(path):
+    """'dump' for a `*` pattern, a VTK particle file or a file whose first non-blank line is
+    `ITEM: TIMESTEP`, else 'log'. FileNotFoundError if there is no such file."""
+    if "*" in os.path.basename(path) or is_vtk(path):
         return "dump"
     if not os.path.exists(path) and os.path.exists(path + ".gz"):
         path += ".gz"
