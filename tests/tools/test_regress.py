@@ -275,3 +275,35 @@ def test_variables_reach_both_programs(tiny, tmp_path, capsys):
                                                                 "-var", "n", "400"]
     assert "time: liggghts" in capsys.readouterr().out
     assert regress_main([str(deck_dir / "in.tiny"), "--liggghts", fake, "--var", "n"]) == 2
+
+
+def test_every_output_is_compared_and_wall_clock_columns_are_skipped(tmp_path, capsys):
+    deck_dir = tmp_path / "deck"
+    (deck_dir / "post").mkdir(parents=True)
+    deck = DECK.format(pair="gran model hertz tangential history").replace(
+        "thermo_style custom step atoms ke", "thermo_style custom step atoms ke cpu tpcpu spcpu").replace(
+        "run 400", "dump v all custom/vtk 200 post/tiny_*.vtk id type x y z vx vy vz radius\n"
+                   "write_data data.tiny\nrun 400")
+    (deck_dir / "in.tiny").write_text(deck)
+    made = tmp_path / "made"
+    shutil.copytree(deck_dir, made)
+    run_file("in.tiny", cwd=str(made), log_file=str(made / "log.liggghts"), screen=io.StringIO())
+    log = (made / "log.liggghts").read_text().splitlines()
+    head = next(k for k, line in enumerate(log) if line.split()[:4] == ["Step", "Atoms", "KinEng", "CPU"])
+    for k in range(head + 1, head + 6):  # another machine's timings
+        words = log[k].split()
+        log[k] = " ".join(words[:3] + ["12.5", "3e6", "99"])
+    (made / "log.liggghts").write_text("\n".join(log) + "\n")
+    fake = _script(tmp_path / "fake.sh", f'cp -r "{made}"/post "{made}"/dump.tiny "{made}"/data.tiny '
+                                         f'"{made}"/log.liggghts .\n')
+    res = regress(str(deck_dir / "in.tiny"), liggghts=fake, keep=str(tmp_path / "k"))
+    assert res.ok, res.summary()
+    assert [label for label, _ in res.comparisons] == ["dump post/tiny_*.vtk", "dump dump.tiny",
+                                                       "thermo table (log.liggghts)"]
+    vtk = res.comparisons[0][1]
+    assert [f.timestep for f in vtk.frames] == [0, 200, 400]
+    summary = res.summary()
+    assert "    compared: 3 frames, 6 atoms, columns type x y z vx vy vz radius\n" in summary
+    assert ("    compared: 1 thermo runs, 5 rows, columns Atoms KinEng; wall-clock columns not compared: "
+            "CPU T/CPU S/CPU\n") in summary
+    assert "not compared (neither dumps nor the log): data.tiny" in summary

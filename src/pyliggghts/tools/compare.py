@@ -31,6 +31,8 @@ import numpy as np
 from pyliggghts.io.dump import DumpFrame, ThermoRun, read_dump, read_log
 
 SCALE_RULE = "max(|a|, |b|, max |column| in the frame over both inputs)"
+# thermo columns that measure the computer, not the physics: never compared
+WALL_CLOCK_COLUMNS = ("CPU", "T/CPU", "S/CPU", "CPULeft")
 
 
 @dataclass(frozen=True)
@@ -84,6 +86,8 @@ class Report:
     summary_mismatches: list = field(default_factory=list)
     # dumps whose last frame was cut short: one sentence each (the complete frames are compared)
     cut: list = field(default_factory=list)
+    # logs: the wall-clock columns both logs print, left out of the comparison
+    skipped_columns: list = field(default_factory=list)
     scale_rule: str = SCALE_RULE
 
     @property
@@ -148,6 +152,15 @@ class Report:
             out.append(f"columns differ: only in A {self.columns_only_in_a}, only in B {self.columns_only_in_b}")
         return out
 
+    def compared(self) -> str:
+        """What was compared, in a few words: frames (runs), atoms (rows), columns, skipped ones."""
+        unit = ("frames", "atoms") if self.kind == "dump" else ("thermo runs", "rows")
+        out = (f"{len(self.frames)} {unit[0]}, {sum(f.n_matched for f in self.frames)} {unit[1]}, "
+               f"columns {' '.join(c.column for c in self.columns) or '(none)'}")
+        if self.skipped_columns:
+            out += f"; wall-clock columns not compared: {' '.join(self.skipped_columns)}"
+        return out
+
     def table(self, per_frame: bool = False) -> str:
         lines = [f"compare {self.kind}s  A = {self.a}  B = {self.b}",
                  f"tolerance: rtol {self.rtol:g}, atol {self.atol:g}; normalised difference = |a-b| / "
@@ -175,6 +188,8 @@ class Report:
                 lines.append(f"{f.timestep:>10} {f.n_matched:>8} {worst:>13.4g} "
                              f"{f'{f.n_identical}/{f.n_values}':>17}  {' '.join(f.exceeded)}")
         lines += [f"note: {c}" for c in self.cut]
+        if self.skipped_columns:
+            lines.append(f"note: wall-clock columns not compared: {' '.join(self.skipped_columns)}")
         if self.ok:
             lines.append("result: OK" + (" (bit-identical)" if self.max_norm() == 0.0 and all(
                 c.n_identical == c.n_values for c in self.columns) else ""))
@@ -362,7 +377,7 @@ def _runs(x) -> tuple[str, list[ThermoRun]]:
 
 def compare_logs(a, b, rtol: float = 1e-12, atol: float = 0.0, columns=None) -> Report:
     """Compare the thermo tables of two logs (paths or lists of ThermoRun): runs by position,
-    rows by Step, columns by name. The printed values have 8 significant digits, so use
+    rows by Step, columns by name; the wall-clock columns (`WALL_CLOCK_COLUMNS`) are left out. The printed values have 8 significant digits, so use
     rtol ≥ 1e-7 unless the two logs come from bit-identical runs."""
     name_a, ra = _runs(a)
     name_b, rb = _runs(b)
@@ -371,6 +386,9 @@ def compare_logs(a, b, rtol: float = 1e-12, atol: float = 0.0, columns=None) -> 
     rep.frames_only_in_b = list(range(len(ra), len(rb)))
     cols_a = ra[0].columns if ra else ()
     cols_b = rb[0].columns if rb else ()
+    rep.skipped_columns = [c for c in WALL_CLOCK_COLUMNS if c in cols_a or c in cols_b]
+    cols_a = tuple(c for c in cols_a if c not in WALL_CLOCK_COLUMNS)
+    cols_b = tuple(c for c in cols_b if c not in WALL_CLOCK_COLUMNS)
     wanted = _shared_columns(rep, cols_a, cols_b, "Step", columns)
     acc = {c: _ColumnAccumulator(c) for c in wanted}
     for k, (x, y) in enumerate(zip(ra, rb)):

@@ -1,5 +1,7 @@
 """`pyliggghts regress in.deck`: run a deck in the real LIGGGHTS 3.8 and in pyliggghts, each in
-its own scratch copy of the deck's folder, and compare every dump both wrote and the thermo table.
+its own scratch copy of the deck's folder, and compare every dump both wrote (`dump custom`, the
+particle files of `custom/vtk`) and the thermo table (without its wall-clock columns CPU, T/CPU,
+S/CPU, CPULeft); the summary says what each comparison covered and which files were not compared.
 
 Data flow:  deck ──translate.translate_deck (if it has 2.x lines)──▶ 3.8 deck for `liggghts`
             scratch/liggghts:   `liggghts -in <deck> -log log.liggghts`   (translated deck)
@@ -67,6 +69,7 @@ class RegressResult:
     atol: float
     comparisons: list = field(default_factory=list)   # (label, Report)
     problems: list = field(default_factory=list)      # sentences: what fails besides the reports
+    not_compared: list = field(default_factory=list)  # files both wrote that are not dumps or the log
     warnings: list = field(default_factory=list)      # rendered translation diagnostics
     seconds: dict = field(default_factory=dict)
 
@@ -78,6 +81,9 @@ class RegressResult:
         lines = []
         for label, rep in self.comparisons:
             lines.append(f"{label:<40} {'OK  ' if rep.ok else 'FAIL'} max norm diff {rep.max_norm():.3g}")
+            lines.append(f"    compared: {rep.compared()}")
+        if self.not_compared:
+            lines.append(f"not compared (neither dumps nor the log): {', '.join(self.not_compared)}")
         lines += [f"problem: {p}" for p in self.problems]
         if self.seconds:
             lines.append("time: " + ", ".join(f"{k} {v:.2f} s" for k, v in self.seconds.items()))
@@ -87,6 +93,7 @@ class RegressResult:
     def to_dict(self) -> dict:
         return {"deck": self.deck, "scratch": self.scratch, "translated": self.translated, "rtol": self.rtol,
                 "atol": self.atol, "ok": self.ok, "problems": self.problems, "warnings": self.warnings,
+                "not_compared": self.not_compared,
                 "seconds": self.seconds,
                 "comparisons": [{"label": label, **rep.to_dict()} for label, rep in self.comparisons]}
 
@@ -141,12 +148,18 @@ def _written(folder: str, before: dict) -> set[str]:
 
 
 def _is_dump(path: str) -> bool:
+    """A `dump custom` text file or a custom/vtk particle file (not its boundingBox file)."""
     try:
         opener = gzip.open if path.endswith(".gz") else open
         with opener(path, "rb") as fh:
-            return fh.read(14) == b"ITEM: TIMESTEP"
+            head = fh.read(512)
     except OSError:
         return False
+    if head.startswith(b"ITEM: TIMESTEP"):
+        return True
+    if head.startswith(b"# vtk DataFile Version"):
+        return b"\nDATASET POLYDATA" in head
+    return path.endswith(".vtu") and b"UnstructuredGrid" in head
 
 
 def _prepare(src_dir: str, dst: str) -> None:
@@ -290,6 +303,8 @@ def regress(deck: str, *, liggghts: str | None = None, keep: str | None = None, 
         result.problems.append(failure)
     new_l, new_p = _written(dir_l, before_l), _written(dir_p, before_p)
     pairs, only_l, only_p = _pairs(dir_l, new_l, dir_p, new_p, dump_patterns(new_text, deck))
+    result.not_compared = sorted(n for n in new_l & new_p if n != LOG_NAME and not n.startswith("screen.")
+                                 and not _is_dump(os.path.join(dir_p, n)))
     if only_l:
         result.problems.append(f"dumps written only by LIGGGHTS: {', '.join(only_l)}")
     if only_p:
