@@ -255,8 +255,13 @@ def do_write_data(sim, cmd):
     sim.out.screen_only("System init for write_data ...\n")
     name = word.text.replace("*", str(sim.system.step))
     text = datafile.data_text(sim.system.state, dom, sim.system.n_types, sim.system.step, logout.VERSION)
-    with open(sim._path(name), "w") as fh:
-        fh.write(text)
+    fh = logout.open_output(sim._path(name), "w", "data file")
+    try:
+        logout.write_output(fh, text, name, "data file", sim.system.step)
+    except OSError:
+        logout.discard(fh)
+        raise
+    fh.close()
 
 
 # ---- set, group, velocity --------------------------------------------------------------

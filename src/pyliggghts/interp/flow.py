@@ -12,6 +12,7 @@ from pyliggghts.interp.state import QuitDeck
 from pyliggghts.interp.variables import VariableError, evaluate_formula
 
 from pyliggghts.interp.words import _choice, _need, _word, handler
+from pyliggghts.output import log as logout
 
 
 # ---- variables and flow control --------------------------------------------------------------
@@ -99,6 +100,8 @@ def do_if(sim, cmd):
 def do_log(sim, cmd):
     name = _word(cmd, 0, "log file|none [append]").text
     append = len(cmd.args) > 1 and cmd.args[1].text == "append"
+    if name != "none" and any(logout.same_file(sim._path(name), frame.path) for frame in sim.frames):
+        raise DeckError.at(cmd.args[0].span, f"log {name} is an input deck being read: writing it would destroy it")
     sim.out.switch_log(None if name == "none" else sim._path(name), append)
 
 

@@ -101,6 +101,8 @@ class Interpreter:
             handler(self, cmd)
         except VariableError as exc:
             raise DeckError.at(cmd.span, str(exc)) from None
+        except OSError as exc:  # an output file that cannot be opened or written
+            raise DeckError.at(cmd.span, logout.describe_os_error(exc)) from None
 
     # ---- files, echo and flow control --------------------------------------------------
     def push_file(self, path: str, text: str | None = None) -> None:

@@ -18,6 +18,7 @@ from typing import Callable
 import numpy as np
 
 from pyliggghts.engine.state import Domain, ParticleState
+from pyliggghts.output.log import discard, open_output, write_output
 
 INT_COLUMNS = frozenset({"id", "type", "ix", "iy", "iz", "mol", "id_multisphere", "proc", "procp1"})
 
@@ -164,9 +165,9 @@ class DumpCustom:
     def file_for(self, step: int):
         if self.multifile:
             name = self.path.replace("*", str(step).zfill(self.pad) if self.pad else str(step))
-            return open(name, "w")
+            return open_output(name, "w", "dump file")
         if self._file is None:
-            self._file = open(self.path, "a" if self.append else "w")
+            self._file = open_output(self.path, "a" if self.append else "w", "dump file")
         return self._file
 
     def write(self, step: int, state: ParticleState, domain: Domain, mask: np.ndarray,
@@ -185,8 +186,12 @@ class DumpCustom:
             values = [v[order] for v in values]
         text = frame_text(step, domain, self.columns, values, self.formats())
         f = self.file_for(step)
-        f.write(text)
-        f.flush()
+        try:
+            write_output(f, text, f.name, "dump file", step)
+        except OSError:
+            discard(f)  # its unwritten rest would fail again at close; the frames before stay
+            self._file = None
+            raise
         if self.multifile:
             f.close()
         self.last_step = step

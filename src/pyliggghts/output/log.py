@@ -8,6 +8,7 @@ histograms, neighbour counters) is built by `run_summary`.
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -22,31 +23,111 @@ def ctime(t: float | None = None) -> str:
     return time.ctime(time.time() if t is None else t)
 
 
+class OutputFileError(OSError):
+    """An output file that cannot be opened or written; the message names it and the reason."""
+
+
+def describe_os_error(exc: OSError) -> str:
+    """One line for a failed file operation: OutputFileError's own text, else path and reason."""
+    if isinstance(exc, OutputFileError):
+        return exc.strerror
+    return f"cannot open '{exc.filename}': {exc.strerror}" if exc.filename else (exc.strerror or str(exc))
+
+
+def write_output(handle, text: str, path: str, what: str, step: int) -> None:
+    """Write and flush `text`; OutputFileError naming the file and the step on failure."""
+    try:
+        handle.write(text)
+        handle.flush()
+    except OSError as exc:
+        raise OutputFileError(exc.errno, f"cannot write {what} '{path}' at step {step}: {exc.strerror}") from None
+
+
+def same_file(a: str, b: str) -> bool:
+    """True when the two paths name one file (an output about to overwrite an input)."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return os.path.realpath(a) == os.path.realpath(b)
+
+
+def discard(handle) -> None:
+    """Close a file whose write failed, dropping what it could not write."""
+    try:
+        handle.close()
+    except OSError:
+        pass
+
+
+def open_output(path: str, mode: str, what: str):
+    """open(path, mode) for an output file; OutputFileError naming `what` and the path."""
+    try:
+        return open(path, mode)
+    except OSError as exc:
+        raise OutputFileError(exc.errno, f"cannot open {what} '{path}': {exc.strerror}") from None
+
+
 @dataclass
 class Output:
-    """Screen + log + echo mode ('none' | 'screen' | 'log' | 'both')."""
+    """Screen + log + echo mode ('none' | 'screen' | 'log' | 'both').
+
+    A screen that cannot be written (a closed pipe such as `| head`, stdout on a full disk) is
+    dropped and the run goes on writing its files; `screen_error` keeps the first such error.
+    A log that cannot be written is closed (what it holds stays) and OutputFileError is raised."""
 
     screen: TextIO | None = None
     log: TextIO | None = None
     echo_mode: str = "log"
+    log_path: str | None = None
+    screen_error: OSError | None = None
     _owned_log: bool = field(default=False, repr=False)
     _progress_shown: bool = field(default=False, repr=False)
 
     @classmethod
     def open(cls, log_file: str | None, screen: TextIO | None, echo: str = "log") -> "Output":
-        log = open(log_file, "w") if log_file and log_file != "none" else None
-        return cls(screen=screen, log=log, echo_mode=echo, _owned_log=log is not None)
+        has_log = bool(log_file and log_file != "none")
+        log = open_output(log_file, "w", "log file") if has_log else None
+        return cls(screen=screen, log=log, echo_mode=echo, log_path=log_file if has_log else None,
+                   _owned_log=log is not None)
+
+    def _to_screen(self, text: str, flush: bool = False) -> None:
+        if self.screen is None:
+            return
+        try:
+            self.screen.write(text)
+            if flush:
+                self.screen.flush()
+        except OSError as exc:  # BrokenPipeError, ENOSPC, EIO: the reader or the disk is gone
+            self.screen_error = self.screen_error or exc
+            self.screen = None
+        except ValueError:  # a screen the caller has closed
+            if text:
+                raise
+
+    def _to_log(self, text: str) -> None:
+        if self.log is None:
+            return
+        try:
+            self.log.write(text)
+        except OSError as exc:
+            self._log_failed(exc)
+
+    def _log_failed(self, exc: OSError) -> None:
+        log, self.log = self.log, None
+        if log is not None:
+            discard(log)
+        self._owned_log = False
+        raise OutputFileError(exc.errno, f"cannot write log file '{self.log_path}': {exc.strerror}") from None
 
     def _clear_progress(self) -> None:
         if self._progress_shown and self.screen is not None:
-            self.screen.write("\r\033[K")
+            self._to_screen("\r\033[K")
             self._progress_shown = False
 
     def progress(self, text: str) -> None:
         """Overwrite one status line on a terminal screen (never written to the log)."""
         if self.screen is not None:
-            self.screen.write("\r" + text + "\033[K")
-            self.screen.flush()
+            self._to_screen("\r" + text + "\033[K", flush=True)
             self._progress_shown = True
 
     def screen_is_terminal(self) -> bool:
@@ -57,52 +138,57 @@ class Output:
 
     def both(self, text: str) -> None:
         self._clear_progress()
-        for stream in (self.screen, self.log):
-            if stream is not None:
-                stream.write(text)
+        self._to_screen(text)
+        self._to_log(text)
 
     def screen_only(self, text: str) -> None:
         self._clear_progress()
-        if self.screen is not None:
-            self.screen.write(text)
+        self._to_screen(text)
 
     def log_only(self, text: str) -> None:
-        if self.log is not None:
-            self.log.write(text)
+        self._to_log(text)
 
     def echo(self, line: str) -> None:
         """Copy one input line to the streams the echo mode names."""
         text = line.rstrip("\n") + "\n"
         self._clear_progress()
-        if self.echo_mode in ("screen", "both") and self.screen is not None:
-            self.screen.write(text)
-        if self.echo_mode in ("log", "both") and self.log is not None:
-            self.log.write(text)
+        if self.echo_mode in ("screen", "both"):
+            self._to_screen(text)
+        if self.echo_mode in ("log", "both"):
+            self._to_log(text)
 
     def switch_log(self, path: str | None, append: bool = False) -> None:
         """`log file [append]` / `log none`."""
         self.close_log()
         if path and path != "none":
-            self.log = open(path, "a" if append else "w")
+            self.log = open_output(path, "a" if append else "w", "log file")
+            self.log_path = path
             self._owned_log = True
 
     def flush(self) -> None:
-        for stream in (self.screen, self.log):
-            if stream is not None:
-                try:
-                    stream.flush()
-                except ValueError:
-                    pass
+        self._to_screen("", flush=True)
+        if self.log is not None:
+            try:
+                self.log.flush()
+            except ValueError:
+                pass
+            except OSError as exc:
+                self._log_failed(exc)
 
     def close_log(self) -> None:
         if self.log is not None and self._owned_log:
-            self.log.close()
+            try:
+                self.log.close()
+            except OSError as exc:
+                self._log_failed(exc)
         self.log = None
         self._owned_log = False
 
     def close(self) -> None:
-        self.flush()
-        self.close_log()
+        try:
+            self.flush()
+        finally:
+            self.close_log()
 
 
 def progress_text(step: int, first: int, last: int, elapsed: float) -> str:

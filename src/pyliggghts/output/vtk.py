@@ -26,6 +26,7 @@ import numpy as np
 
 from pyliggghts.engine.state import Domain, ParticleState
 from pyliggghts.output.dump import INT_COLUMNS, DumpCustom, atom_column
+from pyliggghts.output.log import discard, open_output, write_output
 
 LEGACY_VERSIONS = ("5.1", "4.2")
 SUFFIXES = (".vtk", ".vtu")
@@ -193,10 +194,14 @@ class DumpCustomVTK(DumpCustom):
             text, box = legacy_text(points, arrays, self.legacy_version), legacy_box_text(domain, self.legacy_version)
         else:
             text, box = vtu_text(points, arrays), vtr_box_text(domain)
-        with open(name, "w") as f:
-            f.write(text)
-        with open(self.box_path(step), "w") as f:
-            f.write(box)
+        for path, content in ((name, text), (self.box_path(step), box)):
+            f = open_output(path, "w", "VTK dump file")
+            try:
+                write_output(f, content, path, "VTK dump file", step)
+            except OSError:
+                discard(f)
+                raise
+            f.close()
         self.last_step = step
 
     def close(self) -> None:

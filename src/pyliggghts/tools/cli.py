@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 from pyliggghts import __version__
 from pyliggghts.deck.errors import DeckError
+from pyliggghts.output.log import same_file
 
 USAGE = """usage: pyliggghts [deck] [options]
 
@@ -188,21 +189,62 @@ def _run_check(path: str, opts: Options, out, err, text: str | None = None) -> i
     return 0
 
 
+def _output_over_input(path: str, opts: Options) -> str | None:
+    """Why an output named on the command line would overwrite the deck (None if none does)."""
+    for flag, out in (("-log", opts.log), ("-screen", opts.screen if opts.screen != "-" else None)):
+        if out is not None and same_file(out, path):
+            return f"{flag} {out} is the input deck {path}: writing it would destroy the deck"
+    return None
+
+
+def _release_stdout() -> OSError | None:
+    """Flush stdout; if it cannot be written (a closed pipe, a full disk) point it at /dev/null
+    so that the interpreter's own flush at exit stays quiet, and return the error."""
+    try:
+        sys.stdout.flush()
+        return None
+    except OSError as exc:
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            os.close(devnull)
+        except (OSError, ValueError):
+            pass
+        return exc
+
+
 def _run_deck(path: str, opts: Options) -> int:
     from pyliggghts.interp.interpreter import run_file
+    from pyliggghts.output.log import OutputFileError, open_output
 
+    clash = _output_over_input(path, opts)
+    if clash is not None:  # refused before anything is opened
+        print(f"pyliggghts: error: {clash}", file=sys.stderr)
+        return 2
     screen = sys.stdout
     handle = None
-    if opts.screen is None:
-        screen = None
-    elif opts.screen != "-":
-        handle = screen = open(opts.screen, "w")
+    sim = None
     try:
-        run_file(path, variables=opts.variables, log_file=opts.log, screen=screen, echo=opts.echo,
-                 threads=opts.threads)
+        if opts.screen is None:
+            screen = None
+        elif opts.screen != "-":
+            handle = screen = open_output(opts.screen, "w", "screen file")
+        sim = run_file(path, variables=opts.variables, log_file=opts.log, screen=screen, echo=opts.echo,
+                       threads=opts.threads)
+    except OutputFileError as exc:  # -screen or -log cannot be opened
+        print(f"pyliggghts: error: {exc.strerror}", file=sys.stderr)
+        return 2
     finally:
         if handle is not None:
             handle.close()
+        lost = (sim.out.screen_error if sim is not None else None) or (
+            _release_stdout() if screen is sys.stdout else None)
+        if screen is sys.stdout and lost is not None:
+            _release_stdout()
+        if lost is not None and not isinstance(lost, BrokenPipeError) and sim is not None:
+            # a reader that closed the pipe (`| head`) wanted no more; anything else is news
+            print(f"pyliggghts: the screen output could not be written ({lost.strerror}); the log and "
+                  f"the other output files are complete", file=sys.stderr)
     return 0
 
 
