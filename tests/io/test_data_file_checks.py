@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from pyliggghts.engine.state import Domain, ParticleState
+from pyliggghts.io import data as datafile
 from pyliggghts.io.data import DataFileError, NotTextError, append_atoms, parse_data, read_data_file
 
 HEAD = "LAMMPS data file\n\n{n} atoms\n1 atom types\n\n-0.1 0.1 xlo xhi\n-0.1 0.1 ylo yhi\n-0.1 0.1 zlo zhi\n\n"
@@ -75,7 +76,6 @@ def test_dev_zero_and_random_bytes_are_refused_without_reading_them_whole():
 
 
 def test_non_ascii_file_over_the_cap_is_refused(tmp_path, monkeypatch):
-    from pyliggghts.io import data as datafile
     monkeypatch.setattr(datafile, "MAX_DECODED_BYTES", 1000)
     path = tmp_path / "data.latin"
     path.write_bytes(("# caf\xe9\n" + text()).encode("latin-1") + b"#" * 2000 + b"\n")

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from pyliggghts.io.dump import DumpFormatError, read_dump, read_log
+from pyliggghts.tools.compare_cli import detect_kind
 
 REFS = pathlib.Path(__file__).resolve().parents[2] / "reference_outputs"
 
@@ -174,3 +175,13 @@ def test_gzip_bomb_and_endless_line_are_refused_without_reading_them_whole(tmp_p
             fh.write(b"\0" * (1 << 20))
     with pytest.raises(DumpFormatError, match=r"dump\.bomb\.gz:1: line longer than 1048576 characters"):
         read_dump(p)
+
+
+def test_log_gzip_bomb_is_refused_after_one_line(tmp_path):
+    p = tmp_path / "log.bomb.gz"
+    with gzip.open(p, "wb") as fh:
+        for _ in range(64):
+            fh.write(b"x" * (1 << 20))
+    with pytest.raises(DumpFormatError, match=r"log\.bomb\.gz:1: more than 50000000 lines or a line longer"):
+        read_log(p)
+    assert detect_kind(str(p)) == "log"  # the kind is told from a bounded first read

@@ -311,12 +311,26 @@ def _run_summary(lines: list[str], j: int) -> dict:
     return out
 
 
+MAX_LOG_LINES = 50_000_000  # a log of a long run has a few hundred thousand
+
+
+def _log_lines(fh, path: str) -> list[str]:
+    """The lines of a log, read one at a time with bounded length and count (a gzip bomb stops)."""
+    lines = []
+    while line := fh.readline(MAX_LINE_CHARS + 1):
+        if len(line) > MAX_LINE_CHARS or len(lines) >= MAX_LOG_LINES:
+            raise DumpFormatError(f"{path}:{len(lines) + 1}: more than {MAX_LOG_LINES} lines or a line longer "
+                                  f"than {MAX_LINE_CHARS} characters: not a log file")
+        lines.append(line.rstrip("\r\n"))
+    return lines
+
+
 def read_log(path) -> ThermoLog:
     """The thermo tables of a log: a header line (first word a name) followed by numeric rows with
     as many fields, up to `Loop time of ...`. WARNING/INFO lines inside a table are skipped."""
     path = os.fspath(path)
     with _open_text(path) as fh:
-        lines = fh.read().splitlines()
+        lines = _log_lines(fh, path)
     runs, k = [], 0
     while k < len(lines) - 1:
         head = lines[k].split()

@@ -27,7 +27,7 @@ def detect_kind(path: str) -> str:
         path += ".gz"
     opener = gzip.open if path.endswith(".gz") else open
     with opener(path, "rt", encoding="utf-8", errors="replace") as fh:
-        for line in fh:
+        while line := fh.readline(1 << 16):  # bounded: a gzip bomb may be one endless line
             if line.strip():
                 return "dump" if line.strip() == "ITEM: TIMESTEP" else "log"
     return "log"
