@@ -4,7 +4,7 @@ Public entry points (imported lazily, so `import pyliggghts` and `pyliggghts.che
 load numba):
 - `check(path)` → list of Diagnostic, what `pyliggghts --check` prints;
 - `Simulation`, `run_file` — run decks and inspect the state from Python;
-- `read_dump(path)`, `read_log(path)` — dump files / `*` series / `.gz`, and thermo tables.
+- `read_dump(path)`, `read_log(path)` — dump files / `*` series / `.gz` / custom/vtk files, and thermo tables.
 """
 
 __version__ = "0.1.0"

@@ -6,6 +6,7 @@ import gzip
 
 import pytest
 
+from pyliggghts.deck import source
 from pyliggghts.interp.interpreter import Interpreter
 
 from .hostile import assert_clean_exit, assert_dump_complete, assert_outputs_whole, deck_text, main
@@ -225,3 +226,18 @@ def test_latin1_comment_in_a_data_file_reads(tmp_path, monkeypatch):
     (tmp_path / "in.deck").write_text(DATA_HEAD.format(name="data.ok"))
     monkeypatch.chdir(tmp_path)
     assert main(["-in", "in.deck", "-screen", "none"])[0] == 0
+
+
+@pytest.mark.parametrize("kind", ["dev_zero", "gzip_bomb"])
+def test_deck_that_is_a_device_or_a_gzip_bomb_fails_at_once(tmp_path, monkeypatch, kind):
+    if kind == "gzip_bomb":
+        monkeypatch.setattr(source, "MAX_DECK_BYTES", 4 << 20)  # the real cap is 256 MiB: kept quick here
+        (tmp_path / "in.bomb.gz").write_bytes(gzip.compress(b"#" * (64 << 20)))  # 64 MiB in 64 kB
+        (tmp_path / "in.deck").write_text("include in.bomb.gz\n")
+        message = "error: cannot read deck '" + str(tmp_path / "in.bomb.gz") + "': larger than 4 MiB"
+    else:
+        (tmp_path / "in.deck").write_text("include /dev/zero\n")
+        message = "'/dev/zero' is not a text file (it contains NUL bytes)"
+    monkeypatch.chdir(tmp_path)
+    rc, out, err = main(["-in", "in.deck", "-screen", "none", "-log", "none"])
+    assert rc == 2 and "Traceback" not in err and message in err, err

@@ -15,6 +15,7 @@ exact carets even after joining.
 
 from __future__ import annotations
 
+import gzip
 import os
 from dataclasses import dataclass
 
@@ -77,21 +78,36 @@ def _decode(path: str, data: bytes) -> str:
             raise DeckError.at(None, f"'{path}' is not a text file") from None
 
 
+MAX_DECK_BYTES = 256 << 20  # a deck is a few kB; more is a device, a bomb or a wrong file
+
+
+def _read_bounded(name: str, handle) -> bytes:
+    """The bytes of `handle`, read in pieces: DeckError at the first NUL or past MAX_DECK_BYTES."""
+    parts, total = [], 0
+    while chunk := handle.read(1 << 20):
+        if b"\x00" in chunk:
+            raise DeckError.at(None, f"'{name}' is not a text file (it contains NUL bytes)")
+        total += len(chunk)
+        if total > MAX_DECK_BYTES:
+            raise DeckError.at(None, f"cannot read deck '{name}': larger than {MAX_DECK_BYTES >> 20} MiB "
+                                     f"(uncompressed): not an input deck")
+        parts.append(chunk)
+    return b"".join(parts)
+
+
 def read_text(path: str | os.PathLike) -> str:
-    """The text of a deck file (gzip-compressed decks are read transparently)."""
+    """The text of a deck file (gzip-compressed decks are read transparently), read in bounded
+    pieces so that `/dev/zero` or a gzip bomb fails at once."""
     name = os.fspath(path)
     try:
         with open(name, "rb") as handle:
-            data = handle.read()
-    except OSError as exc:
-        raise DeckError.at(None, f"cannot read deck '{name}': {exc.strerror or exc}") from None
-    if name.endswith(".gz") or data[:2] == b"\x1f\x8b":
-        import gzip
-
-        try:
-            data = gzip.decompress(data)
-        except OSError as exc:
-            raise DeckError.at(None, f"cannot read deck '{name}': {exc}") from None
+            if name.endswith(".gz") or handle.peek(2)[:2] == b"\x1f\x8b":
+                with gzip.GzipFile(fileobj=handle) as unpacked:
+                    data = _read_bounded(name, unpacked)
+            else:
+                data = _read_bounded(name, handle)
+    except (OSError, EOFError) as exc:
+        raise DeckError.at(None, f"cannot read deck '{name}': {getattr(exc, 'strerror', None) or exc}") from None
     return _decode(name, data)
 
 

@@ -1,7 +1,9 @@
 """Compare two dumps (or two logs' thermo tables) value by value: the engine of `pyliggghts compare`
 and of the regression suite.
 
-Dumps are matched by timestep and atom id. For every numeric column except `id`, per frame and
+Dumps (`dump custom` text or `custom/vtk` particle files, read by io/dump.py) are matched by
+timestep and atom id; a dump whose last frame is cut short is compared on its complete frames
+and the cut is noted. For every numeric column except `id`, per frame and
 overall, the report gives the largest absolute difference, the largest normalised difference
 
     norm = |a - b| / max(|a|, |b|, scale)
@@ -15,8 +17,9 @@ a number is an infinite difference. Atoms or frames present in only one input ar
 make the comparison fail.
 
 Logs: thermo runs are matched by position, rows by the `Step` value (by row index if there is
-no Step column), columns by name; the counters printed after each run (steps, atoms, neighbour
-list builds, dangerous builds) must be equal where both logs print them.
+no Step column), columns by name, without the wall-clock columns (CPU, T/CPU, S/CPU, CPULeft);
+the counters printed after each run (steps, atoms, neighbour list builds, dangerous builds)
+must be equal where both logs print them.
 """
 
 from __future__ import annotations

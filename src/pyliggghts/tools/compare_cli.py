@@ -1,4 +1,4 @@
-"""`pyliggghts compare A B`: two dumps, two `*` dump series or two logs' thermo tables
+"""`pyliggghts compare A B`: two dumps, two `*` dump series (text or custom/vtk) or two logs' thermo tables
 (detected from the files), the table of compare.py on screen or as JSON, exit 0/1 by tolerance,
 and `--plot out.png` (viz/difference.py)."""
 
@@ -36,8 +36,8 @@ def detect_kind(path: str) -> str:
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="pyliggghts compare",
-        description="Compare two dump files (or two 'dump.*.txt' series, or two log files' thermo "
-                    "tables) value by value: frames by timestep, atoms by id, per column the largest "
+        description="Compare two dump files (or two 'dump.*.txt' series, custom/vtk files or series, or "
+                    "two log files' thermo tables) value by value: frames by timestep, atoms by id, per column the largest "
                     "absolute and normalised difference |a-b| / max(|a|, |b|, largest |column| in the "
                     "frame), the count of bit-identical values and the first step above tolerance.",
         epilog="exit status: 0 within tolerance, 1 differences above it (or missing atoms/frames), "
