@@ -53,7 +53,8 @@ NAMES = dict(dump="dump.x", vtk="post/p_*.vtk", log="log.run", data="data.out", 
 def deck(tmp_path, monkeypatch, **names):
     (tmp_path / "post").mkdir(exist_ok=True)
     (tmp_path / "taken").mkdir(exist_ok=True)
-    (tmp_path / "post" / "p_50.vtk").mkdir(exist_ok=True) if names.get("vtk") == "post/p_*.vtk!" else None
+    if names.get("vtk") == "post/p_*.vtk!":  # '!': the file of step 50 is taken by a folder
+        (tmp_path / "post" / "p_50.vtk").mkdir(exist_ok=True)
     (tmp_path / "in.deck").write_text(DECK.format(**{**NAMES, **names}).replace(".vtk!", ".vtk"))
     monkeypatch.chdir(tmp_path)
 
