@@ -206,7 +206,9 @@ def do_create_atoms(sim, cmd):
 
 
 _NOT_TEXT = {
-    "undecodable": "data file '{name}' is not a text file (undecodable byte at offset {offset}): binary or corrupt?",
+    "gzip": "data file '{name}' is gzip-compressed: unpack it first (LIGGGHTS 3.8 cannot read it either)",
+    "too large": "data file '{name}' holds non-ASCII bytes and is larger than %d MiB: binary or corrupt?"
+                 % (datafile.MAX_DECODED_BYTES >> 20),
     "nul": "data file '{name}' contains NUL bytes: binary or corrupt?",
     "empty": "data file '{name}' is empty",
 }
@@ -264,8 +266,13 @@ def do_write_data(sim, cmd):
     if sim.dry is not None:  # a dry run writes nothing
         return
     text = datafile.data_text(sim.system.state, dom, sim.system.n_types, sim.system.step, logout.VERSION)
-    with open(sim._path(name), "w") as fh:
-        fh.write(text)
+    fh = logout.open_output(sim._path(name), "w", "data file")
+    try:
+        logout.write_output(fh, text, name, "data file", sim.system.step)
+    except OSError:
+        logout.discard(fh)
+        raise
+    fh.close()
 
 
 # ---- set, group, velocity --------------------------------------------------------------

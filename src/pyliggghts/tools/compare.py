@@ -1,7 +1,9 @@
 """Compare two dumps (or two logs' thermo tables) value by value: the engine of `pyliggghts compare`
 and of the regression suite.
 
-Dumps are matched by timestep and atom id. For every numeric column except `id`, per frame and
+Dumps (`dump custom` text or `custom/vtk` particle files, read by io/dump.py) are matched by
+timestep and atom id; a dump whose last frame is cut short is compared on its complete frames
+and the cut is noted. For every numeric column except `id`, per frame and
 overall, the report gives the largest absolute difference, the largest normalised difference
 
     norm = |a - b| / max(|a|, |b|, scale)
@@ -15,8 +17,9 @@ a number is an infinite difference. Atoms or frames present in only one input ar
 make the comparison fail.
 
 Logs: thermo runs are matched by position, rows by the `Step` value (by row index if there is
-no Step column), columns by name; the counters printed after each run (steps, atoms, neighbour
-list builds, dangerous builds) must be equal where both logs print them.
+no Step column), columns by name, without the wall-clock columns (CPU, T/CPU, S/CPU, CPULeft);
+the counters printed after each run (steps, atoms, neighbour list builds, dangerous builds)
+must be equal where both logs print them.
 """
 
 from __future__ import annotations
@@ -31,6 +34,8 @@ import numpy as np
 from pyliggghts.io.dump import DumpFrame, ThermoRun, read_dump, read_log
 
 SCALE_RULE = "max(|a|, |b|, max |column| in the frame over both inputs)"
+# thermo columns that measure the computer, not the physics: never compared
+WALL_CLOCK_COLUMNS = ("CPU", "T/CPU", "S/CPU", "CPULeft")
 
 
 @dataclass(frozen=True)
@@ -82,6 +87,10 @@ class Report:
     # logs: (run, counter, value in a, value in b) for run counters that differ (steps, atoms,
     # neighbor_builds, dangerous_builds), compared where both logs print them
     summary_mismatches: list = field(default_factory=list)
+    # dumps whose last frame was cut short: one sentence each (the complete frames are compared)
+    cut: list = field(default_factory=list)
+    # logs: the wall-clock columns both logs print, left out of the comparison
+    skipped_columns: list = field(default_factory=list)
     scale_rule: str = SCALE_RULE
 
     @property
@@ -146,6 +155,15 @@ class Report:
             out.append(f"columns differ: only in A {self.columns_only_in_a}, only in B {self.columns_only_in_b}")
         return out
 
+    def compared(self) -> str:
+        """What was compared, in a few words: frames (runs), atoms (rows), columns, skipped ones."""
+        unit = ("frames", "atoms") if self.kind == "dump" else ("thermo runs", "rows")
+        out = (f"{len(self.frames)} {unit[0]}, {sum(f.n_matched for f in self.frames)} {unit[1]}, "
+               f"columns {' '.join(c.column for c in self.columns) or '(none)'}")
+        if self.skipped_columns:
+            out += f"; wall-clock columns not compared: {' '.join(self.skipped_columns)}"
+        return out
+
     def table(self, per_frame: bool = False) -> str:
         lines = [f"compare {self.kind}s  A = {self.a}  B = {self.b}",
                  f"tolerance: rtol {self.rtol:g}, atol {self.atol:g}; normalised difference = |a-b| / "
@@ -172,6 +190,9 @@ class Report:
                 worst = max(f.max_norm.values(), default=0.0)
                 lines.append(f"{f.timestep:>10} {f.n_matched:>8} {worst:>13.4g} "
                              f"{f'{f.n_identical}/{f.n_values}':>17}  {' '.join(f.exceeded)}")
+        lines += [f"note: {c}" for c in self.cut]
+        if self.skipped_columns:
+            lines.append(f"note: wall-clock columns not compared: {' '.join(self.skipped_columns)}")
         if self.ok:
             lines.append("result: OK" + (" (bit-identical)" if self.max_norm() == 0.0 and all(
                 c.n_identical == c.n_values for c in self.columns) else ""))
@@ -329,6 +350,7 @@ def compare_dumps(a, b, rtol: float = 1e-12, atol: float = 0.0, columns=None) ->
     name_a, fa = _frames(a)
     name_b, fb = _frames(b)
     rep = Report("dump", name_a, name_b, rtol, atol)
+    rep.cut = [*getattr(fa, "cut", ()), *getattr(fb, "cut", ())]
     ka, kb = _keyed(fa), _keyed(fb)
     rep.frames_only_in_a = [k[0] for k in ka if k not in kb]
     rep.frames_only_in_b = [k[0] for k in kb if k not in ka]
@@ -358,7 +380,7 @@ def _runs(x) -> tuple[str, list[ThermoRun]]:
 
 def compare_logs(a, b, rtol: float = 1e-12, atol: float = 0.0, columns=None) -> Report:
     """Compare the thermo tables of two logs (paths or lists of ThermoRun): runs by position,
-    rows by Step, columns by name. The printed values have 8 significant digits, so use
+    rows by Step, columns by name; the wall-clock columns (`WALL_CLOCK_COLUMNS`) are left out. The printed values have 8 significant digits, so use
     rtol ≥ 1e-7 unless the two logs come from bit-identical runs."""
     name_a, ra = _runs(a)
     name_b, rb = _runs(b)
@@ -367,6 +389,9 @@ def compare_logs(a, b, rtol: float = 1e-12, atol: float = 0.0, columns=None) -> 
     rep.frames_only_in_b = list(range(len(ra), len(rb)))
     cols_a = ra[0].columns if ra else ()
     cols_b = rb[0].columns if rb else ()
+    rep.skipped_columns = [c for c in WALL_CLOCK_COLUMNS if c in cols_a or c in cols_b]
+    cols_a = tuple(c for c in cols_a if c not in WALL_CLOCK_COLUMNS)
+    cols_b = tuple(c for c in cols_b if c not in WALL_CLOCK_COLUMNS)
     wanted = _shared_columns(rep, cols_a, cols_b, "Step", columns)
     acc = {c: _ColumnAccumulator(c) for c in wanted}
     for k, (x, y) in enumerate(zip(ra, rb)):

@@ -1,4 +1,4 @@
-"""`pyliggghts compare A B`: two dumps, two `*` dump series or two logs' thermo tables
+"""`pyliggghts compare A B`: two dumps, two `*` dump series (text or custom/vtk) or two logs' thermo tables
 (detected from the files), the table of compare.py on screen or as JSON, exit 0/1 by tolerance,
 and `--plot out.png` (viz/difference.py)."""
 
@@ -11,6 +11,7 @@ import sys
 
 from pyliggghts.tools.compare import compare_dumps, compare_logs
 from pyliggghts.io.dump import DumpFormatError
+from pyliggghts.io.vtk import is_vtk
 from pyliggghts.viz.difference import PlotUnavailable, plot_report
 
 DUMP_RTOL = 1e-12
@@ -18,15 +19,15 @@ LOG_RTOL = 2e-7   # thermo values are printed with 8 significant digits
 
 
 def detect_kind(path: str) -> str:
-    """'dump' for a `*` pattern or a file whose first non-blank line is `ITEM: TIMESTEP`,
-    else 'log'. FileNotFoundError if there is no such file."""
-    if "*" in os.path.basename(path):
+    """'dump' for a `*` pattern, a VTK particle file or a file whose first non-blank line is
+    `ITEM: TIMESTEP`, else 'log'. FileNotFoundError if there is no such file."""
+    if "*" in os.path.basename(path) or is_vtk(path):
         return "dump"
     if not os.path.exists(path) and os.path.exists(path + ".gz"):
         path += ".gz"
     opener = gzip.open if path.endswith(".gz") else open
     with opener(path, "rt", encoding="utf-8", errors="replace") as fh:
-        for line in fh:
+        while line := fh.readline(1 << 16):  # bounded: a gzip bomb may be one endless line
             if line.strip():
                 return "dump" if line.strip() == "ITEM: TIMESTEP" else "log"
     return "log"
@@ -35,8 +36,8 @@ def detect_kind(path: str) -> str:
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="pyliggghts compare",
-        description="Compare two dump files (or two 'dump.*.txt' series, or two log files' thermo "
-                    "tables) value by value: frames by timestep, atoms by id, per column the largest "
+        description="Compare two dump files (or two 'dump.*.txt' series, custom/vtk files or series, or "
+                    "two log files' thermo tables) value by value: frames by timestep, atoms by id, per column the largest "
                     "absolute and normalised difference |a-b| / max(|a|, |b|, largest |column| in the "
                     "frame), the count of bit-identical values and the first step above tolerance.",
         epilog="exit status: 0 within tolerance, 1 differences above it (or missing atoms/frames), "
