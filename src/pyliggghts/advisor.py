@@ -7,10 +7,11 @@ One function for both `pyliggghts --check` (sizes from templates and `set`, spee
 deck's gravity and box) and the interpreter's `run` setup (the actual particles). Pure
 Python/numpy, no numba, so `--check` stays light.
 
-Formulas (the ones `fix check/timestep/gran` documents, evaluated per particle, minimum taken):
+Formulas (physics/timescales.py, evaluated per particle, minimum taken):
     Rayleigh  t_R = pi r sqrt(rho / G) / (0.1631 nu + 0.8766),   G = Y / (2 (1 + nu))
     Hertz     t_H = 2.87 (m_eff^2 / (r_eff Y_eff^2 v))^(1/5)   for a particle hitting its twin:
-              m_eff = m/2, r_eff = r/2, Y_eff = Y / (2 (1 - nu^2)), v = the impact velocity
+              m_eff = m/2 (where `fix check/timestep/gran` puts m), r_eff = r/2,
+              Y_eff = Y / (2 (1 - nu^2)), v = the impact velocity
     skin      a particle moves at most v_max dt per step; the list is checked every
               max(every, delay) steps at the earliest, and must be rebuilt before anyone has
               moved half the skin: ratio = (skin/2) / (v_max dt max(every, delay)) must be > 1.
@@ -22,6 +23,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from pyliggghts.physics.timescales import rayleigh_time, twin_hertz_time
 
 # dt above this fraction of the Rayleigh time is reported as a warning (DEM folklore: 10-20 %)
 RAYLEIGH_WARN_FRACTION = 0.2
@@ -89,21 +92,17 @@ def _ratio(value: float) -> str:
     return "inf" if math.isinf(value) else f"{value:.3g}"
 
 
-def rayleigh_times(radius, density, shear_modulus, poisson) -> np.ndarray:
-    """t_R per particle (arrays broadcast): pi r sqrt(rho/G) / (0.1631 nu + 0.8766)."""
-    radius = np.asarray(radius, dtype=np.float64)
-    density = np.asarray(density, dtype=np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return math.pi * radius * np.sqrt(density / shear_modulus) / (0.1631 * np.asarray(poisson) + 0.8766)
+def rayleigh_times(radius, density, youngs, poisson) -> np.ndarray:
+    """t_R per particle (arrays broadcast), physics/timescales.py's definition."""
+    return np.asarray(rayleigh_time(np.asarray(radius, dtype=np.float64), np.asarray(density, dtype=np.float64),
+                                    np.asarray(youngs, dtype=np.float64), np.asarray(poisson, dtype=np.float64)))
 
 
 def hertz_times(radius, mass, youngs, poisson, speed: float) -> np.ndarray:
-    """t_H per particle hitting its twin at `speed`: 2.87 (m_eff^2 / (r_eff Y_eff^2 v))^0.2."""
-    m_eff = 0.5 * np.asarray(mass, dtype=np.float64)
-    r_eff = 0.5 * np.asarray(radius, dtype=np.float64)
-    y_eff = np.asarray(youngs, dtype=np.float64) / (2.0 * (1.0 - np.asarray(poisson) ** 2))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return 2.87 * (m_eff * m_eff / (r_eff * y_eff * y_eff * speed)) ** 0.2
+    """t_H per particle hitting its twin at `speed` (reduced mass m* = m/2, physics/timescales.py)."""
+    return np.asarray(twin_hertz_time(np.asarray(radius, dtype=np.float64), np.asarray(mass, dtype=np.float64),
+                                      np.asarray(youngs, dtype=np.float64), np.asarray(poisson, dtype=np.float64),
+                                      speed))
 
 
 def advise(dt: float, radius, density, atom_type, youngs, poisson, *, speed=None, gravity: float = 0.0,
@@ -146,8 +145,7 @@ def advise(dt: float, radius, density, atom_type, youngs, poisson, *, speed=None
     idx = np.nonzero(known)[0]
     t = atom_type[idx]
     y, nu = youngs[t], poisson[t]
-    shear = y / (2.0 * (1.0 + nu))
-    t_r = rayleigh_times(radius[idx], density[idx], shear, nu)
+    t_r = rayleigh_times(radius[idx], density[idx], y, nu)
     finite = np.isfinite(t_r) & (t_r > 0)
     if not finite.any():
         return Advice(**base)

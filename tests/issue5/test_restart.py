@@ -115,13 +115,13 @@ def test_format_round_trip_and_schema(tmp_path):
     from pyliggghts.config.contact import NormalModel
 
     shared = np.arange(6.0).reshape(2, 3)
-    root = {"a": (1, 2.5, float("inf"), None, "s"), "b": {(1, 2): shared, "k": [shared, NormalModel(1)]},
+    root = {"a": (1, 2.5, float("inf"), None, "s"), "b": {(1, 2): shared, "k": [shared, NormalModel.HERTZ]},
             "c": np.int32(7)}
     fmt.save(str(tmp_path / "r.npz"), root)
     back = fmt.load(str(tmp_path / "r.npz"))
     assert back["a"] == (1, 2.5, float("inf"), None, "s")
     assert back["b"][(1, 2)] is back["b"]["k"][0]  # one array, referenced twice
-    assert np.array_equal(back["b"][(1, 2)], shared) and back["b"]["k"][1] is NormalModel(1)
+    assert np.array_equal(back["b"][(1, 2)], shared) and back["b"]["k"][1] == NormalModel.HERTZ == "hertz"
     assert back["c"] == 7 and back["c"].dtype == np.int32
     with pytest.raises(fmt.RestartError, match=r"cannot store x\['f'\]: a builtins"):
         fmt.save(str(tmp_path / "x.npz"), {"x": {"f": open}})

@@ -10,7 +10,7 @@ import pytest
 
 
 from pyliggghts.engine.kernels import PairKernel, WallKernel
-from pyliggghts.physics.normal import hooke_stiffness
+from pyliggghts.physics.models.hooke import hooke_stiffness
 
 from .common import HERTZ_CDT, HERTZ_EPSD2, HERTZ_HISTORY, HERTZ_SJKR, HERTZ_SJKR2, HOOKE_HISTORY, Y_EFF, materials
 from .driver import Bodies, Gravity, Simulation, sphere_mass

@@ -1,95 +1,113 @@
 """Validated contact-model configuration shared by the parser, the planner and the engine.
 
-A `ContactSpec` says which sub-model of each family a pair style (or a wall fix) uses and
-which on/off options are set. The LIGGGHTS 3.x parser, the 2.x legacy translator and the
-LAMMPS positional form all produce it; the engine compiles one kernel per distinct
-`ContactSpec.key()`.
+A `ContactSpec` says which sub-model of each family a pair style (or a wall fix) uses, by its
+keyword, and which on/off options are set. The LIGGGHTS 3.x parser, the 2.x legacy translator
+and the LAMMPS positional form all produce it; the engine compiles one kernel per distinct
+`ContactSpec.key()`. The sub-models themselves are declared in `pyliggghts.physics.models`;
+this module depends on nothing else in the project.
 """
 
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
+
+SELECTORS = {  # ContactSpec field → the 3.x selector word, in the order LIGGGHTS requires them
+    "normal": "model",
+    "tangential": "tangential",
+    "cohesion": "cohesion",
+    "rolling": "rolling_friction",
+    "surface": "surface",
+}
 
 
-class NormalModel(enum.IntEnum):
-    HOOKE = 0
-    HERTZ = 1
-    HOOKE_STIFFNESS = 2
-    HERTZ_STIFFNESS = 3
+class NormalModel(enum.StrEnum):
+    """Names of the normal models pyliggghts ships with (any declared keyword is valid)."""
+
+    HOOKE = "hooke"
+    HERTZ = "hertz"
+    HOOKE_STIFFNESS = "hooke/stiffness"
+    HERTZ_STIFFNESS = "hertz/stiffness"
 
 
-class TangentialModel(enum.IntEnum):
-    OFF = 0
-    NO_HISTORY = 1
-    HISTORY = 2
+class TangentialModel(enum.StrEnum):
+    OFF = "off"
+    NO_HISTORY = "no_history"
+    HISTORY = "history"
 
 
-class CohesionModel(enum.IntEnum):
-    OFF = 0
-    SJKR = 1
-    SJKR2 = 2
+class CohesionModel(enum.StrEnum):
+    OFF = "off"
+    SJKR = "sjkr"
+    SJKR2 = "sjkr2"
 
 
-class RollingModel(enum.IntEnum):
-    OFF = 0
-    CDT = 1
-    EPSD = 2
-    EPSD2 = 3
-    EPSD3 = 4
+class RollingModel(enum.StrEnum):
+    OFF = "off"
+    CDT = "cdt"
+    EPSD = "epsd"
+    EPSD2 = "epsd2"
+    EPSD3 = "epsd3"
 
 
-class SurfaceModel(enum.IntEnum):
-    DEFAULT = 0
+class SurfaceModel(enum.StrEnum):
+    DEFAULT = "default"
+
+
+def option(keyword: str, default: bool = False):
+    """An on/off model keyword of pair_style gran / fix wall/gran, stored as a bool field."""
+    return field(default=default, metadata={"keyword": keyword})
 
 
 @dataclass(frozen=True)
 class ContactSpec:
-    """One granular contact law: a sub-model per family plus the on/off keywords.
+    """One granular contact law: a sub-model keyword per family plus the on/off keywords.
 
     Defaults are those of LIGGGHTS 3.8 (`tangential_damping on`, everything else off).
-    Keyword applicability (e.g. `viscous` is hooke-only) is enforced by the validator,
-    not here; a `ContactSpec` that reaches the engine is always a legal combination.
+    Keyword applicability (e.g. `viscous` only with the models that declare it) is enforced by
+    the validator, not here; a `ContactSpec` that reaches the engine is a legal combination.
     """
 
-    normal: NormalModel
-    tangential: TangentialModel = TangentialModel.OFF
-    cohesion: CohesionModel = CohesionModel.OFF
-    rolling: RollingModel = RollingModel.OFF
-    surface: SurfaceModel = SurfaceModel.DEFAULT
-    tangential_damping: bool = True
-    limit_force: bool = False
-    kt_to_kn_user: bool = False
-    viscous: bool = False
-    absolute_damping: bool = False
-    tangential_reduce: bool = False
-    torsion_torque: bool = False
+    normal: str
+    tangential: str = "off"
+    cohesion: str = "off"
+    rolling: str = "off"
+    surface: str = "default"
+    tangential_damping: bool = option("tangential_damping", True)
+    limit_force: bool = option("limitForce")
+    kt_to_kn_user: bool = option("ktToKnUser")
+    viscous: bool = option("viscous")
+    absolute_damping: bool = option("absolute_damping")
+    tangential_reduce: bool = option("tangential_reduce")
+    torsion_torque: bool = option("torsionTorque")
+
+    def __post_init__(self):
+        for name in SELECTORS:  # plain strings inside (enum members compare equal to them)
+            object.__setattr__(self, name, str(getattr(self, name)))
 
     def key(self) -> tuple:
         """Hashable identity of the compiled kernel this spec needs."""
-        return tuple(int(getattr(self, f.name)) for f in fields(self))
+        return tuple(getattr(self, f.name) for f in fields(self))
+
+    def options(self) -> dict[str, bool]:
+        """The on/off options by field name."""
+        return {f.name: bool(getattr(self, f.name)) for f in fields(self) if "keyword" in f.metadata}
 
     def with_options(self, **options) -> "ContactSpec":
         return replace(self, **options)
 
     def describe(self) -> str:
         """A 3.x-syntax description, e.g. 'model hertz tangential history rolling_friction cdt'."""
-        from pyliggghts.config.registry import family_name
-
-        parts = ["model", family_name("normal", self.normal)]
-        if self.tangential != TangentialModel.OFF:
-            parts += ["tangential", family_name("tangential", self.tangential)]
-        if self.cohesion != CohesionModel.OFF:
-            parts += ["cohesion", family_name("cohesion", self.cohesion)]
-        if self.rolling != RollingModel.OFF:
-            parts += ["rolling_friction", family_name("rolling", self.rolling)]
-        defaults = ContactSpec(self.normal)
+        parts = ["model", self.normal]
+        for name in ("tangential", "cohesion", "rolling"):
+            if getattr(self, name) != "off":
+                parts += [SELECTORS[name], getattr(self, name)]
         for f in fields(self):
-            if f.name in ("normal", "tangential", "cohesion", "rolling", "surface"):
-                continue
-            value = getattr(self, f.name)
-            if value != getattr(defaults, f.name):
-                from pyliggghts.config.registry import KEYWORD_BY_FIELD
-
-                parts += [KEYWORD_BY_FIELD[f.name].name, "on" if value else "off"]
+            if "keyword" in f.metadata and getattr(self, f.name) != f.default:
+                parts += [f.metadata["keyword"], "on" if getattr(self, f.name) else "off"]
         return " ".join(parts)
+
+
+def option_keywords() -> dict[str, tuple[str, bool]]:
+    """keyword → (ContactSpec field, default) of every on/off option."""
+    return {f.metadata["keyword"]: (f.name, f.default) for f in fields(ContactSpec) if "keyword" in f.metadata}

@@ -25,6 +25,7 @@ import re
 from typing import Sequence
 
 from pyliggghts.config.contact import ContactSpec
+from pyliggghts.config.parsing import parse_float, spec_from_choices
 from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError, SourceSpan, did_you_mean
 
@@ -125,8 +126,6 @@ def finish_legacy(style: Word, chosen: dict[str, str], options: dict[str, bool],
 
 def legacy_spec(style: Word, words: Sequence[Word], problems) -> ContactSpec | None:
     """`pair_style gran/<2.x style> [keyword value ...]` → ContactSpec (keywords in any order)."""
-    from pyliggghts.config.validate import spec_from_choices
-
     chosen, _ = legacy_choices(style, problems)
     options: dict[str, bool] = {}
     given: set[str] = set()
@@ -163,8 +162,6 @@ def positional_pair(style: Word, words: Sequence[Word], problems,
                     end: SourceSpan | None = None) -> tuple[ContactSpec | None, dict[str, float]]:
     """`pair_style gran/hooke/history Kn Kt gamma_n gamma_t xmu dampflag` → (spec, implied
     per-type-pair values of kn, kt, gamman, gammat, coefficientFriction)."""
-    from pyliggghts.config.validate import parse_float, spec_from_choices
-
     if style.text not in POSITIONAL_MODELS:
         problems.error(style.span, f"'{style.text}' has no LAMMPS positional form; only "
                                    f"{', '.join(POSITIONAL_MODELS)} take 'Kn Kt gamma_n gamma_t xmu dampflag'")

@@ -1,74 +1,85 @@
-"""The vocabulary of granular contact physics: one table, read by the parser, `--check`,
-the validator, the planner and the docs.
+"""The vocabulary of granular contact physics, derived from the sub-model declarations.
 
-Every sub-model a deck can name is one `SubModelSpec`; every on/off keyword is one
-`KeywordSpec`; every material property a model can ask for is one `PropertySpec`.
-Facts (names, required properties, range checks, message texts) follow LIGGGHTS 3.8 as
-recorded in shared/spec/contact_models.md §1-§7.
+Every sub-model a deck can name is one module of `pyliggghts.physics.models` declaring a
+`SubModel`; this module collects them into the tables the parser, `--check`, the validator, the
+planner and the docs read: SUBMODELS (with each family's "off" entry), PROPERTIES (every
+material property a declared model requires), KEYWORDS (each on/off option with the models
+that declare it), `required_properties`, `history_layout` and `describe_contact`. Nothing here
+is written per model.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pyliggghts.config.contact import (
-    CohesionModel,
-    ContactSpec,
-    NormalModel,
-    RollingModel,
-    SurfaceModel,
-    TangentialModel,
-)
+from pyliggghts.config.contact import SELECTORS, ContactSpec, option_keywords
+from pyliggghts.physics.models import SUBMODELS as DECLARED
+from pyliggghts.physics.submodel import FAMILIES, Property, SubModel, absent
 
-# --------------------------------------------------------------------------------------
-# material properties (fix ID all property/global NAME STYLE values)
-# --------------------------------------------------------------------------------------
+PropertySpec = Property  # the name other modules import
+SubModelSpec = SubModel
+
+# the family entries that stand for "none": they need nothing and compile to nothing
+ABSENT = (absent("surface", "default"), absent("tangential"), absent("cohesion"), absent("rolling"))
+SUBMODELS: tuple[SubModel, ...] = ABSENT + DECLARED
 
 
-@dataclass(frozen=True)
-class PropertySpec:
-    """A `fix property/global` material property.
+def _check_declarations(models: tuple[SubModel, ...]) -> None:
+    seen: dict[tuple[str, object], SubModel] = {}
+    for s in models:
+        if s.family not in FAMILIES:
+            raise ValueError(f"{s.keyword}: unknown family {s.family!r}")
+        for key in ((s.family, s.keyword), (s.family, s.ident)):
+            if key in seen:
+                raise ValueError(f"{s.family} {s.keyword}: {key[1]!r} is also used by {seen[key].keyword}")
+            seen[key] = s
+        unknown = set(s.options) - {name for name, _ in option_keywords().values()}
+        if unknown:
+            raise ValueError(f"{s.family} {s.keyword}: options {sorted(unknown)} are not ContactSpec fields")
 
-    `style` is the shape LIGGGHTS requires; `field` is the attribute name inside
-    `MaterialTable` (physics names inside, deck names at the boundary).
-    """
 
-    name: str
-    field: str
-    style: str  # "scalar" | "peratomtype" | "peratomtypepair"
-    unit: str
-    example: float  # a plausible value, used in "add this line" suggestions
+_check_declarations(SUBMODELS)
+
+FAMILY_SELECTOR = dict(SELECTORS)  # family → the 3.x selector word, in LIGGGHTS's order
+SELECTOR_FAMILY = {v: k for k, v in FAMILY_SELECTOR.items()}
 
 
-PROPERTIES: dict[str, PropertySpec] = {
-    p.name: p
-    for p in (
-        PropertySpec("youngsModulus", "youngs_modulus", "peratomtype", "Pa", 5e6),
-        PropertySpec("poissonsRatio", "poisson_ratio", "peratomtype", "1", 0.45),
-        PropertySpec("coefficientRestitution", "restitution", "peratomtypepair", "1", 0.5),
-        PropertySpec("coefficientFriction", "friction", "peratomtypepair", "1", 0.5),
-        PropertySpec("coefficientRollingFriction", "rolling_friction", "peratomtypepair", "1", 0.05),
-        PropertySpec(
-            "coefficientRollingViscousDamping", "rolling_viscous_damping", "peratomtypepair", "1", 0.3
-        ),
-        PropertySpec("cohesionEnergyDensity", "cohesion_energy_density", "peratomtypepair", "J/m^3", 3e5),
-        PropertySpec("characteristicVelocity", "characteristic_velocity", "scalar", "m/s", 1.0),
-        PropertySpec("rollingStiffness", "rolling_stiffness", "scalar", "1", 3.0),
-        PropertySpec("kn", "kn", "peratomtypepair", "N/m", 2e4),
-        PropertySpec("kt", "kt", "peratomtypepair", "N/m", 1e4),
-        PropertySpec("gamman", "gamman", "peratomtypepair", "1/s", 500.0),
-        PropertySpec("gammat", "gammat", "peratomtypepair", "1/s", 250.0),
-        PropertySpec("gamman_abs", "gamman_abs", "peratomtypepair", "kg/s", 0.3),
-        PropertySpec("gammat_abs", "gammat_abs", "peratomtypepair", "kg/s", 0.15),
-        PropertySpec("FluidViscosity", "fluid_viscosity", "peratomtypepair", "Pa s", 1e-3),
-        PropertySpec("CriticalStokes", "critical_stokes", "peratomtypepair", "1", 10.0),
-        PropertySpec("MaximumRestitution", "max_restitution", "peratomtypepair", "1", 0.9),
-    )
-}
+def submodels(family: str) -> dict[str, SubModel]:
+    """Keyword → declaration for one family, e.g. submodels('rolling')['cdt']."""
+    return {s.keyword: s for s in SUBMODELS if s.family == family}
 
-# --------------------------------------------------------------------------------------
-# on/off keywords of pair_style gran / fix wall/gran
-# --------------------------------------------------------------------------------------
+
+def submodel(family: str, keyword: str) -> SubModel:
+    for s in SUBMODELS:
+        if s.family == family and s.keyword == keyword:
+            return s
+    raise KeyError((family, keyword))
+
+
+def family_name(family: str, keyword: str) -> str:
+    """The keyword of a ContactSpec family value (ContactSpec stores keywords already)."""
+    return submodel(family, keyword).keyword
+
+
+def choices(family: str, include_off: bool = True) -> list[str]:
+    return [n for n, s in submodels(family).items() if include_off or not s.is_off]
+
+
+def _collect_properties() -> dict[str, Property]:
+    out: dict[str, Property] = {}
+    for s in SUBMODELS:
+        for req in s.requirements:
+            known = out.setdefault(req.property.name, req.property)
+            if known is not req.property:
+                raise ValueError(f"property {req.property.name} is declared twice ({s.keyword})")
+    return out
+
+
+PROPERTIES: dict[str, Property] = _collect_properties()
+
+# ---------------------------------------------------------------------------------------
+# on/off keywords: the ContactSpec options, accepted by the sub-models that declare them
+# ---------------------------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -78,170 +89,102 @@ class KeywordSpec:
     name: str
     field: str
     family: str  # the family whose sub-models accept it
-    accepted_by: tuple[str, ...]  # sub-model names (within `family`) that accept it
+    accepted_by: tuple[str, ...]  # sub-model keywords (within `family`) that declare it
     default: bool
 
 
-KEYWORDS: dict[str, KeywordSpec] = {
-    k.name: k
-    for k in (
-        KeywordSpec(
-            "tangential_damping", "tangential_damping", "normal",
-            ("hooke", "hertz", "hooke/stiffness", "hertz/stiffness"), True,
-        ),
-        KeywordSpec(
-            "limitForce", "limit_force", "normal",
-            ("hooke", "hertz", "hooke/stiffness", "hertz/stiffness"), False,
-        ),
-        KeywordSpec("ktToKnUser", "kt_to_kn_user", "normal", ("hooke",), False),
-        KeywordSpec("viscous", "viscous", "normal", ("hooke",), False),
-        KeywordSpec("absolute_damping", "absolute_damping", "normal", ("hooke/stiffness",), False),
-        KeywordSpec("tangential_reduce", "tangential_reduce", "cohesion", ("sjkr", "sjkr2"), False),
-        KeywordSpec(
-            "torsionTorque", "torsion_torque", "rolling", ("cdt", "epsd", "epsd2", "epsd3"), False
-        ),
-    )
-}
+def _collect_keywords() -> dict[str, KeywordSpec]:
+    out = {}
+    for keyword, (name, default) in option_keywords().items():
+        owners = [s for s in SUBMODELS if name in s.options]
+        families = {s.family for s in owners}
+        if len(families) != 1:
+            raise ValueError(f"option {keyword} must be declared by sub-models of one family, got {families}")
+        out[keyword] = KeywordSpec(keyword, name, families.pop(), tuple(s.keyword for s in owners), default)
+    return out
+
+
+KEYWORDS: dict[str, KeywordSpec] = _collect_keywords()
 KEYWORD_BY_FIELD: dict[str, KeywordSpec] = {k.field: k for k in KEYWORDS.values()}
 
-# --------------------------------------------------------------------------------------
-# sub-models
-# --------------------------------------------------------------------------------------
+# ---------------------------------------------------------------------------------------
+# what one ContactSpec needs
+# ---------------------------------------------------------------------------------------
+
+CHECK_ORDER = ("normal", "cohesion", "tangential", "rolling")  # LIGGGHTS's property checks
+HISTORY_ORDER = ("surface", "normal", "cohesion", "tangential", "rolling")  # history columns
 
 
-@dataclass(frozen=True)
-class SubModelSpec:
-    """One selectable sub-model (`model hertz`, `rolling_friction epsd`, ...).
-
-    `caller` is the name LIGGGHTS prints in "as requested by <caller>"; `properties` are
-    those it always needs (option-dependent ones are added by `required_properties`);
-    `history_size` is the number of per-contact doubles it keeps.
-    """
-
-    family: str  # "normal" | "tangential" | "cohesion" | "rolling" | "surface"
-    name: str
-    model_id: int
-    caller: str
-    properties: tuple[str, ...]
-    history_size: int = 0
-
-
-SUBMODELS: tuple[SubModelSpec, ...] = (
-    SubModelSpec("normal", "hooke", NormalModel.HOOKE, "model hooke",
-                 ("youngsModulus", "poissonsRatio", "coefficientRestitution", "characteristicVelocity")),
-    SubModelSpec("normal", "hertz", NormalModel.HERTZ, "model hertz",
-                 ("youngsModulus", "poissonsRatio", "coefficientRestitution")),
-    SubModelSpec("normal", "hooke/stiffness", NormalModel.HOOKE_STIFFNESS, "model hooke/stiffness",
-                 ("kn", "kt", "gamman", "gammat")),
-    SubModelSpec("normal", "hertz/stiffness", NormalModel.HERTZ_STIFFNESS, "model hertz/stiffness",
-                 ("kn", "kt", "gamman", "gammat")),
-    SubModelSpec("tangential", "off", TangentialModel.OFF, "tangential_model off", ()),
-    SubModelSpec("tangential", "no_history", TangentialModel.NO_HISTORY, "tangential_model history",
-                 ("coefficientFriction",)),
-    SubModelSpec("tangential", "history", TangentialModel.HISTORY, "tangential_model history",
-                 ("coefficientFriction",), history_size=3),
-    SubModelSpec("cohesion", "off", CohesionModel.OFF, "cohesion_model off", ()),
-    SubModelSpec("cohesion", "sjkr", CohesionModel.SJKR, "cohesion_model sjkr", ("cohesionEnergyDensity",)),
-    SubModelSpec("cohesion", "sjkr2", CohesionModel.SJKR2, "cohesion_model sjkr2", ("cohesionEnergyDensity",)),
-    SubModelSpec("rolling", "off", RollingModel.OFF, "rolling_model off", ()),
-    SubModelSpec("rolling", "cdt", RollingModel.CDT, "rolling_model cdt", ("coefficientRollingFriction",)),
-    SubModelSpec("rolling", "epsd", RollingModel.EPSD, "rolling_model epsd",
-                 ("coefficientRollingFriction", "coefficientRollingViscousDamping"), history_size=3),
-    SubModelSpec("rolling", "epsd2", RollingModel.EPSD2, "rolling_model epsd2",
-                 ("coefficientRollingFriction",), history_size=3),
-    SubModelSpec("rolling", "epsd3", RollingModel.EPSD3, "rolling_model epsd3",
-                 ("coefficientRollingFriction", "coefficientRollingViscousDamping", "rollingStiffness"),
-                 history_size=3),
-    SubModelSpec("surface", "default", SurfaceModel.DEFAULT, "surface_model default", ()),
-)
-
-FAMILIES = ("normal", "tangential", "cohesion", "rolling", "surface")
-# The 3.x selector word of each family, in the order LIGGGHTS requires them.
-FAMILY_SELECTOR = {
-    "normal": "model",
-    "tangential": "tangential",
-    "cohesion": "cohesion",
-    "rolling": "rolling_friction",
-    "surface": "surface",
-}
-SELECTOR_FAMILY = {v: k for k, v in FAMILY_SELECTOR.items()}
-
-
-def submodels(family: str) -> dict[str, SubModelSpec]:
-    """Name → spec for one family, e.g. submodels('rolling')['cdt']."""
-    return {s.name: s for s in SUBMODELS if s.family == family}
-
-
-def submodel(family: str, model_id: int) -> SubModelSpec:
-    for s in SUBMODELS:
-        if s.family == family and s.model_id == int(model_id):
-            return s
-    raise KeyError((family, model_id))
-
-
-def family_name(family: str, model_id: int) -> str:
-    return submodel(family, model_id).name
-
-
-def choices(family: str, include_off: bool = True) -> list[str]:
-    return [n for n in submodels(family) if include_off or n != "off"]
+def chosen(spec: ContactSpec) -> dict[str, SubModel]:
+    """family → the declared sub-model `spec` selects (KeyError for an undeclared keyword)."""
+    return {family: submodel(family, getattr(spec, family)) for family in HISTORY_ORDER}
 
 
 def required_properties(spec: ContactSpec) -> list[tuple[str, str]]:
     """(property name, caller) pairs a contact law needs, in LIGGGHTS's check order
-    (normal → cohesion → tangential → rolling), with option-dependent substitutions:
-    hooke `viscous on` needs FluidViscosity/CriticalStokes/MaximumRestitution instead of
-    coefficientRestitution; hooke/stiffness `absolute_damping on` needs gamman_abs/gammat_abs.
-    """
-    out: list[tuple[str, str]] = []
-    normal = submodel("normal", spec.normal)
-    for name in normal.properties:
-        if spec.normal == NormalModel.HOOKE and name == "coefficientRestitution":
-            if spec.viscous:
-                continue
-            out.append((name, "model hooke viscous"))
-            continue
-        if spec.absolute_damping and name in ("gamman", "gammat"):
-            name = name + "_abs"
-        out.append((name, normal.caller))
-    if spec.normal == NormalModel.HOOKE and spec.viscous:
-        for name in ("FluidViscosity", "CriticalStokes", "MaximumRestitution"):
-            out.append((name, "model hooke viscous"))
-    for family, model in (("cohesion", spec.cohesion), ("tangential", spec.tangential),
-                          ("rolling", spec.rolling)):
-        sub = submodel(family, model)
-        out.extend((name, sub.caller) for name in sub.properties)
+    (normal → cohesion → tangential → rolling), each sub-model's option-dependent ones
+    included (e.g. hooke `viscous on` asks for FluidViscosity instead of coefficientRestitution)."""
+    options = spec.options()
+    models = chosen(spec)
+    out = []
+    for family in CHECK_ORDER:
+        model = models[family]
+        out.extend((r.property.name, r.caller or model.caller) for r in model.requirements if r.applies(options))
     return out
 
 
 def history_layout(spec: ContactSpec) -> dict[str, slice]:
-    """Columns of the per-contact history array: shear displacement first, then the
-    rolling spring torque (LIGGGHTS stores the rolling history after the shear history)."""
+    """Columns of the per-contact history array, by history name, family after family
+    (the shear displacement before the rolling spring torque, as LIGGGHTS stores them)."""
     layout: dict[str, slice] = {}
     offset = 0
-    for family, model, column in (("tangential", spec.tangential, "shear_history"),
-                                  ("rolling", spec.rolling, "rolling_history")):
-        size = submodel(family, model).history_size
-        if size:
-            layout[column] = slice(offset, offset + size)
-            offset += size
+    models = chosen(spec)
+    for family in HISTORY_ORDER:
+        for column in models[family].history:
+            layout[column.name] = slice(offset, offset + column.size)
+            offset += column.size
     return layout
 
 
 def history_size(spec: ContactSpec) -> int:
     return sum(s.stop - s.start for s in history_layout(spec).values())
 
+
+def describe_contact(spec: ContactSpec, label: str = "") -> list[str]:
+    """`--check` summary lines of one contact law: its sub-models (with their history columns)
+    and the material properties it requires, e.g.
+    ['model hertz tangential history', '  normal hertz', '  tangential history (history: shear_history x3)',
+     '  needs: youngsModulus (peratomtype), ...']."""
+    models = chosen(spec)
+    lines = [f"{label}{spec.describe()}"]
+    for family in ("normal", "tangential", "cohesion", "rolling"):
+        model = models[family]
+        if model.is_off:
+            continue
+        history = ", ".join(f"{h.name} x{h.size}" for h in model.history)
+        lines.append(f"  {family} {model.keyword}" + (f" (history: {history})" if history else ""))
+    needed = [f"{name} ({PROPERTIES[name].shape})" for name, _ in required_properties(spec)]
+    if needed:
+        lines.append("  needs: " + ", ".join(needed))
+    return lines
+
+
 # --------------------------------------------------------------------------------------
-# names LIGGGHTS 3.8 accepts that pyliggghts does not implement (yet): the checker answers
-# "not supported yet: ..." for them instead of "unknown ..." (liggghts -h, 3.8.0)
+# the sub-models LIGGGHTS 3.8 knows (liggghts -h, 3.8.0): those no module declares are answered
+# "not supported yet: ..." by the checker instead of "unknown ..."
 # --------------------------------------------------------------------------------------
 
+LIGGGHTS_SUBMODELS: dict[str, tuple[str, ...]] = {
+    "normal": ("edinburgh", "edinburgh/stiffness", "hertz", "hertz/stiffness", "hooke", "hooke/hysteresis",
+               "hooke/stiffness", "luding", "thornton_ning"),
+    "tangential": ("history", "tan_luding", "no_history"),
+    "cohesion": ("easo/capillary/viscous", "sjkr", "sjkr2", "washino/capillary/viscous"),
+    "rolling": ("cdt", "epsd", "epsd2", "epsd3", "luding"),
+    "surface": ("default", "multicontact", "superquadric"),
+}
 UNSUPPORTED_SUBMODELS: dict[str, tuple[str, ...]] = {
-    "normal": ("edinburgh", "edinburgh/stiffness", "hooke/hysteresis", "luding", "thornton_ning"),
-    "tangential": ("tan_luding",),
-    "cohesion": ("easo/capillary/viscous", "washino/capillary/viscous"),
-    "rolling": ("luding",),
-    "surface": ("multicontact", "superquadric"),
+    family: tuple(name for name in names if name not in submodels(family))
+    for family, names in LIGGGHTS_SUBMODELS.items()
 }
 
 # accepted by some 3.8 models, not implemented here (energy bookkeeping, heat sources)

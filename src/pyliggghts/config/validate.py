@@ -9,16 +9,21 @@ Range checks and their texts follow LIGGGHTS 3.8 (spec contact_models.md §7).
 
 from __future__ import annotations
 
-import math
-import re
-from dataclasses import dataclass, field
 from typing import Iterable, Sequence
 
 import numpy as np
 
-from pyliggghts.config import registry
+from pyliggghts.config import legacy, registry
 from pyliggghts.config.contact import ContactSpec
 from pyliggghts.config.materials import MaterialTable
+from pyliggghts.config.parsing import (  # noqa: F401  (Problems, parse_* are imported from here)
+    _FLOAT,
+    Problems,
+    not_supported,
+    parse_float,
+    parse_int,
+    spec_from_choices,
+)
 from pyliggghts.config.registry import (
     FAMILY_SELECTOR,
     KEYWORDS,
@@ -31,64 +36,6 @@ from pyliggghts.config.registry import (
 )
 from pyliggghts.deck.commands import Command, Word
 from pyliggghts.deck.errors import DeckError, Diagnostic, SourceSpan, did_you_mean
-
-# ---------------------------------------------------------------------------------------
-# collecting problems
-# ---------------------------------------------------------------------------------------
-
-
-@dataclass
-class Problems:
-    """Diagnostics gathered while validating; `raise_if_any` turns them into one DeckError."""
-
-    items: list[Diagnostic] = field(default_factory=list)
-
-    def error(self, span: SourceSpan | None, message: str, hint: str | None = None) -> None:
-        self.items.append(Diagnostic(span, message, "error", hint))
-
-    def extend(self, error: DeckError) -> None:
-        self.items.extend(error.diagnostics)
-
-    def raise_if_any(self, warnings: list[Diagnostic] | None = None) -> None:
-        """DeckError if there is any error (warnings ride along); otherwise hand the warnings
-        to `warnings` when the caller collects them."""
-        if any(d.severity == "error" for d in self.items):
-            raise DeckError(list(self.items))
-        if warnings is not None:
-            warnings.extend(self.items)
-
-    def __bool__(self) -> bool:
-        return any(d.severity == "error" for d in self.items)
-
-
-def not_supported(span: SourceSpan | None, what: str) -> Diagnostic:
-    """The one wording for real LIGGGHTS features pyliggghts lacks."""
-    return Diagnostic(span, f"not supported yet: {what}")
-
-
-# ---------------------------------------------------------------------------------------
-# numbers (C strtod syntax; nan/inf and partial numbers such as '1e' are refused)
-# ---------------------------------------------------------------------------------------
-
-_FLOAT = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\Z")
-_INT = re.compile(r"[+-]?\d+\Z")
-
-
-def parse_float(word: Word, what: str) -> float:
-    """float(word) or DeckError "expected a number for <what>, got '1e'"."""
-    if not _FLOAT.match(word.text):
-        raise DeckError.at(word.span, f"expected a number for {what}, got '{word.text}'")
-    value = float(word.text)
-    if not math.isfinite(value):
-        raise DeckError.at(word.span, f"{what} must be finite, got '{word.text}'")
-    return value
-
-
-def parse_int(word: Word, what: str) -> int:
-    if not _INT.match(word.text):
-        raise DeckError.at(word.span, f"expected an integer for {what}, got '{word.text}'")
-    return int(word.text)
-
 
 def _end_span(cmd: Command) -> SourceSpan:
     """Just past the last word (for 'missing argument' messages)."""
@@ -148,19 +95,6 @@ def parse_selectors(words: Sequence[Word], problems: Problems, where: str) -> tu
             chosen.setdefault("unsupported", value.text)
         k += 2
     return chosen, k
-
-
-def spec_from_choices(chosen: dict[str, str]) -> ContactSpec | None:
-    if "normal" not in chosen or "unsupported" in chosen:
-        return None
-    ids = {family: submodels(family)[name].model_id for family, name in chosen.items()}
-    return ContactSpec(
-        normal=ids["normal"],
-        tangential=ids.get("tangential", submodels("tangential")["off"].model_id),
-        cohesion=ids.get("cohesion", submodels("cohesion")["off"].model_id),
-        rolling=ids.get("rolling", submodels("rolling")["off"].model_id),
-        surface=ids.get("surface", submodels("surface")["default"].model_id),
-    )
 
 
 def _selector_order_error(word: Word, problems: Problems) -> None:
@@ -247,8 +181,6 @@ def contact_from_pair_style(cmd: Command, *, dimension: int = 3,
     order, on/off values, keywords the chosen model does not accept, positional numbers).
     `warnings`, if given, receives the non-fatal remarks (e.g. a keyword given twice).
     """
-    from pyliggghts.config import legacy
-
     problems = Problems()
     if not cmd.args:
         raise DeckError.at(_end_span(cmd), "pair_style needs a style",
@@ -276,8 +208,6 @@ def contact_from_pair_style(cmd: Command, *, dimension: int = 3,
 def positional_properties(cmd: Command) -> dict[str, float]:
     """Material values a LAMMPS-style positional `pair_style gran/... Kn Kt ...` implies
     ({} for the other syntaxes). They hold for every type pair."""
-    from pyliggghts.config import legacy
-
     if len(cmd.args) > 1 and cmd.args[0].text in legacy.LEGACY_PAIR_STYLES and legacy.looks_positional(cmd.args[1]):
         problems = Problems()
         _, values = legacy.positional_pair(cmd.args[0], cmd.args[1:], problems, end=_end_span(cmd))
@@ -363,7 +293,6 @@ def _parse_primitive(cmd: Command, words: Sequence[Word], k: int, n_types: int, 
 def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | None = None):
     """`fix ID group wall/gran ...` (3.x form or 2.x `wall/gran/<style>`) → WallGranFix.
     `warnings`, if given, receives the non-fatal remarks."""
-    from pyliggghts.config import legacy
     from pyliggghts.engine.system import WallGranFix
 
     problems = Problems()
@@ -469,41 +398,13 @@ def example_line(name: str, n_types: int, fix_id: str = "m") -> str:
     return f"fix {fix_id} all property/global {name} {prop.style} {values}"
 
 
-def _youngs_limits(units: str, soft: bool, hard: bool):
-    """(lower, upper, unit label) of the 3.8 youngsModulus check, None for no check."""
-    if units == "si":
-        return (None if soft else (5e6, "5e6")), (None if hard else (1e9, "1e9")), "SI"
-    if units == "cgs":
-        return (None if soft else (5e7, "5e7")), (None if hard else (1e10, "1e10")), "CGS"
-    return None, None, ""
-
-
 def _range_problems(name: str, values: np.ndarray, words: Sequence[Word], units: str, soft: bool,
                     hard: bool) -> list[tuple[int, str]]:
-    """(index of the offending value, LIGGGHTS 3.8 message) for every value out of range."""
+    """(index of the offending value, LIGGGHTS 3.8 message) for every value out of its declared range."""
+    prop = PROPERTIES[name]
     out = []
-    lo, hi, label = _youngs_limits(units, soft, hard) if name == "youngsModulus" else (None, None, "")
     for idx, v in enumerate(values.ravel()):
-        message = None
-        if name == "youngsModulus":
-            if lo is not None and v < lo[0]:
-                message = f"youngsModulus >= {lo[1]} required for {label} units (use command 'soft_particles yes' to override)"
-            elif hi is not None and v > hi[0]:
-                message = f"youngsModulus <= {hi[1]} required for {label} units (use command 'hard_particles yes' to override)"
-        elif name == "poissonsRatio" and (v < 0 or v > 0.5):
-            message = "0 <= poissonsRatio <= 0.5 required"
-        elif name == "coefficientRestitution" and (v <= 0.05 or v > 1):
-            message = "0.05 < coefficientRestitution <= 1 required"
-        elif name == "characteristicVelocity" and units == "si" and v < 1e-2:
-            message = "characteristicVelocity >= 1e-2 required for SI units"
-        elif name == "FluidViscosity" and v <= 0:
-            message = "coeffMu > 0 required (FluidViscosity)"
-        elif name == "CriticalStokes" and v <= 0:
-            message = "CriticalStokes > 0 required"
-        elif name == "MaximumRestitution" and (v <= 0 or v > 1):
-            message = "0 < MaximumRestitution <= 1 required"
-        elif name == "rollingStiffness" and units == "si" and v < 1:
-            message = "rollingStiffness >= 1 required for SI units"
+        message = prop.problem(v, units, soft, hard)
         if message:
             out.append((idx, message))
     return out

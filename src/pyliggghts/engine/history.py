@@ -5,7 +5,8 @@ the histories of flagged pairs (touched since the last build) are saved as per-t
 lists; an owned partner also gets the negated copy in its own list, as LIGGGHTS's per-atom
 partner lists do ("newton flag 1"). The new list looks each overlapping pair up in the list
 of tag_i for tag_j: so a pair whose (i, j) order flipped after a sort finds the exact
-negation, and every other pair starts from zeros with an unset flag. A ghost's tag is its
+negation (of the columns that change sign with the pair's orientation: a shear vector, not a
+maximum overlap), and every other pair starts from zeros with an unset flag. A ghost's tag is its
 owner's, so each side of a periodic pair keeps its own history.
 
 Two layouts of the same store: keyed by tag (`save_pair_history`, kept between runs and in
@@ -22,10 +23,12 @@ from numba import njit
 
 
 @njit(cache=True, error_model="numpy")
-def save_pair_history(first, neighbors, history, touch, tag, nlocal):
+def save_pair_history(first, neighbors, history, touch, tag, nlocal, signs=None):
     """Store of the flagged pairs as per-tag partner lists (CSR over tags, in list order):
     (row_start: int64[max_tag + 2], partner_tag: int64[s], values: float64[s, history_size]).
-    The partners of tag t are partner_tag[row_start[t]:row_start[t + 1]]."""
+    The partners of tag t are partner_tag[row_start[t]:row_start[t + 1]]. signs: float64[size],
+    −1 for the columns the partner's copy negates (a shear vector), +1 for symmetric ones (a
+    maximum overlap); None negates every column."""
     size = history.shape[1]
     max_tag = 0
     for i in range(nlocal):
@@ -58,7 +61,10 @@ def save_pair_history(first, neighbors, history, touch, tag, nlocal):
                     fill[tag[j]] += 1
                     partner[m] = tag[i]
                     for c in range(size):
-                        values[m, c] = -history[k, c]
+                        if signs is None or signs[c] < 0.0:
+                            values[m, c] = -history[k, c]
+                        else:
+                            values[m, c] = history[k, c]
     return row_start, partner, values
 
 
@@ -176,13 +182,14 @@ def _rows_of_tags(row_tag, tag, nlocal):
 @njit(cache=True, error_model="numpy")
 def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, old_first, old_neighbors,
                                  old_history, old_touch, old_tag, rev_start, rev_pair, rev_partner,
-                                 history, touch):
+                                 history, touch, signs=None):
     """`restore_pair_history` from a `save_pair_history_by_atom` store: the row of atom i is that
     of the old atom with tag[i] (`_rows_of_tags`); tag[j] is looked up first among the row's
     reverse entries (whose value is the negated old history), then among the touched entries
     of the old atom's own list: the order of the tag-keyed row, so the same first match. Same
-    overlap rule. Returns the number of old atoms whose tag an earlier one already had (0
-    unless tags repeat, when the tag-keyed store would have merged their rows)."""
+    overlap rule; `signs` as in save_pair_history. Returns the number of old atoms whose tag an
+    earlier one already had (0 unless tags repeat, when the tag-keyed store would have merged
+    their rows)."""
     size = history.shape[1]
     old_nlocal = len(old_first) - 1
     row_of_atom, duplicates = _rows_of_tags(old_tag[:old_nlocal], tag, nlocal)
@@ -214,7 +221,10 @@ def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, old_f
                 touch[k] = 1
                 if negate:
                     for c in range(size):
-                        history[k, c] = -old_history[found, c]
+                        if signs is None or signs[c] < 0.0:
+                            history[k, c] = -old_history[found, c]
+                        else:
+                            history[k, c] = old_history[found, c]
                 else:
                     for c in range(size):
                         history[k, c] = old_history[found, c]
@@ -225,12 +235,12 @@ def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, old_f
     return duplicates
 
 
-def restore_from_store(first, neighbors, x, radius, tag, nlocal, store, history, touch) -> None:
+def restore_from_store(first, neighbors, x, radius, tag, nlocal, store, history, touch, signs=None) -> None:
     """`restore_pair_history` from either layout: a tag-keyed store (3 arrays, from
-    `save_pair_history` or `empty_store`) or a by-atom store (8 arrays, from
-    `save_pair_history_by_atom`). Both restore the same values."""
+    `save_pair_history` or `empty_store`, signed when saved) or a by-atom store (8 arrays, from
+    `save_pair_history_by_atom`, signed here with `signs`). Both restore the same values."""
     if len(store) != 3:
-        restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, *store, history, touch)
+        restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, *store, history, touch, signs)
     else:
         restore_pair_history(first, neighbors, x, radius, tag, nlocal, *store, history, touch)
 

@@ -1,15 +1,27 @@
 """Pair and wall granular force kernels (spec contact_models.md §0-§4, §10).
 
-One module-level numba function per loop (pairs, walls), specialised on literal model ids
-and option flags. The per-contact laws are chosen by two `@overload` selectors
-(`normal_coefficients`, `contact_response`) that bake the literal ids into their
-implementation as constants; numba prunes the branches of absent sub-models before typing,
-so a hertz-only scene neither types nor compiles any rolling, cohesion or viscous code.
-(A plain `if model == 2` on a literal argument is NOT pruned by numba 0.68: its branch
-pruner resolves literal arguments only against None.) Each specialisation is cached on
-disk (`cache=True`); the Python wrappers compile (or load) it once and then call its entry
-point directly: calling the dispatcher with plain ints would retry a non-literal compile
-on every call (~12 ms).
+One module-level numba function per loop (pairs, walls), specialised on one literal: the
+packed model code of engine/plan.py (each family's declared sub-model and the on/off options),
+plus the wall geometry kind for walls. The per-contact physics is chosen by the `@overload`
+selector `contact_response`, generated from the declarations of physics/models: it decodes the
+literal at compile time, asks each chosen sub-model for its step (`SubModel.step(options,
+wall)`: a function with its options bound as constants) and returns an implementation that
+calls only those steps. Families that are off are constants False there, so numba prunes their
+branches before typing: a hertz-only kernel neither types nor compiles any rolling, cohesion or
+viscous code. A literal no module declares is a numba TypingError at compile time (`decode`
+raises), never another model. (A plain `if model == 2` on a literal argument is NOT pruned by
+numba 0.68: its branch pruner resolves literal arguments only against None; closure constants
+of an overload's implementation are.)
+
+Disk cache: every top-level kernel is `cache=True`. numba keys a cached specialisation by this
+file's source stamp and the signature, i.e. the literal code (so the declared idents, which are
+never reused) and the argument types (ContactCoefficients is a named tuple with one field per
+declared coefficient, so declaring a new table changes the key). The compiled code of the
+steps is part of the cached kernel: a second process loads it without typing or compiling any
+law. The cache does not see edits inside a physics module (that file is not this one): after
+changing a law, touch this file or clear the cache. The Python wrappers compile (or load) a
+specialisation once and then call its entry point directly: calling the dispatcher with plain
+ints would retry a non-literal compile on every call (~12 ms).
 
 Inside the loops, per-contact functions get only scalars and tuples (type-pair parameters,
 history values): arrays passed to a non-inlined function cost atomic reference-count
@@ -22,11 +34,13 @@ not by its `parallel` flag.
 Per contact the sub-models run in LIGGGHTS's order surface → normal → cohesion →
 tangential → rolling, into per-contact accumulators:
 ΔF = ((0 + normal) + cohesion) + tangential, Δτ_i = (0 + tangential) − rolling,
-Δτ_j = (0 + tangential) + rolling.
+Δτ_j = (0 + tangential) + rolling. The history of a contact travels as one tuple per family
+(HISTORY_ORDER), each the sub-model's own columns.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numba
@@ -39,32 +53,14 @@ from pyliggghts.config.materials import MaterialTable
 from pyliggghts.engine import threaded as _threaded  # noqa: F401  (chooses the threading layer)
 from pyliggghts.engine.plan import (
     AXES,
-    CDT,
-    COHESION_OFF,
+    COEFFICIENT_FIELDS,
     CYLINDER,
-    EPSD,
-    EPSD2,
-    EPSD3,
-    HERTZ,
-    HERTZ_STIFFNESS,
-    HISTORY,
-    HOOKE,
-    HOOKE_STIFFNESS,
     PLANE,
-    ROLLING_OFF,
-    TANGENTIAL_OFF,
-    SJKR,
     KernelPlan,
     TypePairParameters,
     contact_coefficients,
+    decode,
     make_plan,
-)
-from pyliggghts.physics.cohesion import (
-    cohesion_force,
-    sjkr2_pair_area,
-    sjkr2_wall_area,
-    sjkr_pair_area,
-    sjkr_wall_area,
 )
 from pyliggghts.physics.geometry import (
     contact_point_velocity,
@@ -76,182 +72,182 @@ from pyliggghts.physics.geometry import (
     plane_wall_gap,
     wall_rotation_term,
 )
-from pyliggghts.physics.normal import (
-    KT_TO_KN_USER,
-    hertz_coefficients,
-    hertz_stiffness_coefficients,
-    hooke_damping,
-    hooke_stiffness,
-    normal_force,
-    viscous_log_restitution,
-)
-from pyliggghts.physics.rolling import (
-    cdt_pair_torque,
-    cdt_wall_torque,
-    epsd2_rolling_stiffness,
-    epsd3_rolling_stiffness,
-    epsd_damping_coefficient,
-    epsd_rolling_stiffness,
-    epsd_spring_torque,
-    pair_rolling_inertia,
-    remove_normal_part,
-    wall_rolling_inertia,
-)
-from pyliggghts.physics.tangential import (
-    advance_shear_history,
-    history_tangential_force,
-    no_history_tangential_force,
-    sliding_shear_history,
-    tangential_torque,
-)
+from pyliggghts.physics.jit import compile_physics
+from pyliggghts.physics.tangential import tangential_torque
 
 JIT = dict(cache=True, error_model="numpy")
+compile_physics()  # the sub-models' laws become numba dispatchers from here on
 
 
-@njit(inline="always")
-def type_pair_parameters(c, ti, tj):
-    """TypePairParameters of types (ti, tj). Inlined into the loops on purpose: handing
-    the table arrays to a per-contact function costs atomic reference-count updates on
-    every contact (numba cannot prune them there); scalars by value cost nothing, and
-    LLVM drops the loads a model does not use."""
-    return TypePairParameters(
-        c.y_eff[ti, tj], c.g_eff[ti, tj], c.beta[ti, tj], c.log_restitution[ti, tj], c.characteristic_velocity,
-        c.kn[ti, tj], c.kt[ti, tj], c.gamman[ti, tj], c.gammat[ti, tj], c.fluid_viscosity[ti, tj],
-        c.critical_stokes[ti, tj], c.log_max_restitution[ti, tj], c.friction[ti, tj], c.rolling_friction[ti, tj],
-        c.rolling_viscous_damping[ti, tj], c.rolling_stiffness, c.cohesion_energy_density[ti, tj])
+def _type_pair_reader():
+    """`type_pair_parameters(c, ti, tj)`: the TypePairParameters of types (ti, tj), one read per
+    declared coefficient (generated from COEFFICIENT_FIELDS). Inlined into the loops on purpose:
+    handing the table arrays to a per-contact function costs atomic reference-count updates on
+    every contact; scalars by value cost nothing, and LLVM drops the loads a model does not use."""
+    reads = ", ".join(f"c.{name}" if is_scalar else f"c.{name}[ti, tj]"
+                      for name, is_scalar in COEFFICIENT_FIELDS.items())
+    namespace = {"TypePairParameters": TypePairParameters}
+    exec(f"def type_pair_parameters(c, ti, tj):\n    return TypePairParameters({reads})\n", namespace)
+    return njit(inline="always")(namespace["type_pair_parameters"])
+
+
+type_pair_parameters = _type_pair_reader()
 
 
 def _literal(value_type):
-    """The Python value of a numba literal argument type (model ids and flags)."""
+    """The Python value of a numba literal argument type (the model code, the wall flag)."""
     if not isinstance(value_type, types.Literal):
-        raise numba.errors.TypingError("contact kernels need literal model ids and flags")
+        raise numba.errors.TypingError("contact kernels need a literal model code")
     return value_type.literal_value
 
 
-def normal_coefficients(normal_model, tangential_damping, kt_to_kn_user, viscous, absolute_damping,
-                        p, r_eff, m_eff, overlap, v_n):
-    """(k_n, k_t, γ_n, γ_t) of one contact for the literal normal model (§1.2).
+def _decoded(code: int):
+    try:
+        return decode(code)
+    except KeyError as exc:
+        raise numba.errors.TypingError(f"unknown contact model code {code}: {exc.args[0]}") from None
 
-    Resolved at compile time by the overload below: the literal ids become constants of
-    the returned implementation, so numba prunes the branches of absent models before
-    typing them (they are neither typed nor compiled)."""
+
+@functools.lru_cache(maxsize=None)
+def _step(model, options: tuple, wall: bool):
+    """The compiled step of one declared sub-model for these option values (shared by the pair,
+    wall and threaded kernels that use it)."""
+    compile_physics()  # a physics module imported after this one
+    return model.step(dict(options), wall)
+
+
+@functools.lru_cache(maxsize=None)
+def _column_reader(size: int):
+    """read(history, row, first) → the tuple history[row, first:first + size]."""
+    if size == 0:
+        @njit(inline="always")
+        def read(history, row, first):
+            return ()
+        return read
+    head = _column_reader(size - 1)
+    last = size - 1
+
+    @njit(inline="always")
+    def read(history, row, first):
+        return head(history, row, first) + (history[row, first + last],)
+    return read
+
+
+@functools.lru_cache(maxsize=None)
+def _column_writer(size: int):
+    """write(history, row, first, values): history[row, first:first + size] = values."""
+    if size == 0:
+        @njit(inline="always")
+        def write(history, row, first, values):
+            pass
+        return write
+
+    @njit(inline="always")
+    def write(history, row, first, values):
+        for a in range(size):
+            history[row, first + a] = values[a]
+    return write
+
+
+def _layout(code: int):
+    """(first column, size) of each family (HISTORY_ORDER) in the history rows of `code`."""
+    models, _ = _decoded(code)
+    out, offset = [], 0
+    for model in models.values():
+        out.append((offset, model.history_size))
+        offset += model.history_size
+    return out
+
+
+def read_history(model, history, row):
+    """The history of contact `row` as one tuple per family (HISTORY_ORDER), for the literal
+    model code (resolved at compile time by the overload below)."""
     raise TypeError("only callable from numba-compiled code (resolved by the @overload below)")
 
 
-@overload(normal_coefficients, prefer_literal=True, jit_options={"error_model": "numpy"})
-def _normal_coefficients(normal_model, tangential_damping, kt_to_kn_user, viscous, absolute_damping,
-                         p, r_eff, m_eff, overlap, v_n):
-    NORMAL = _literal(normal_model)
-    DAMP_T = _literal(tangential_damping)
-    KT_TO_KN = _literal(kt_to_kn_user)
-    VISCOUS = _literal(viscous)
-    ABSOLUTE = _literal(absolute_damping)
+@overload(read_history, prefer_literal=True)
+def _read_history(model, history, row):
+    (o_s, n_s), (o_n, n_n), (o_c, n_c), (o_t, n_t), (o_r, n_r) = _layout(_literal(model))
+    rs, rn, rc, rt, rr = (_column_reader(n) for n in (n_s, n_n, n_c, n_t, n_r))
 
-    def impl(normal_model, tangential_damping, kt_to_kn_user, viscous, absolute_damping,
-             p, r_eff, m_eff, overlap, v_n):
-        if NORMAL == HERTZ:
-            k_n, k_t, gamma_n, gamma_t = hertz_coefficients(p.y_eff, p.g_eff, p.beta,
-                                                            r_eff, m_eff, overlap)
-        elif NORMAL == HOOKE:
-            k_n = hooke_stiffness(p.y_eff, r_eff, m_eff, p.characteristic_velocity)
-            k_t = k_n
-            if KT_TO_KN:
-                k_t = k_n * KT_TO_KN_USER
-            if VISCOUS:
-                log_e = viscous_log_restitution(m_eff, v_n, r_eff, p.fluid_viscosity,
-                                                p.critical_stokes, p.log_max_restitution)
-            else:
-                log_e = p.log_restitution
-            gamma_n = hooke_damping(k_n, m_eff, log_e)
-            gamma_t = gamma_n
-        elif NORMAL == HOOKE_STIFFNESS:
-            k_n = p.kn
-            k_t = p.kt
-            if ABSOLUTE:
-                gamma_n = p.gamman  # the tables hold gamman_abs/gammat_abs here
-                gamma_t = p.gammat
-            else:
-                gamma_n = m_eff * p.gamman
-                gamma_t = m_eff * p.gammat
-        else:  # HERTZ_STIFFNESS
-            k_n, k_t, gamma_n, gamma_t = hertz_stiffness_coefficients(
-                p.kn, p.kt, p.gamman, p.gammat, r_eff, m_eff, overlap)
-        if not DAMP_T:
-            gamma_t = 0.0
-        return k_n, k_t, gamma_n, gamma_t
-
+    def impl(model, history, row):
+        return (rs(history, row, o_s), rn(history, row, o_n), rc(history, row, o_c),
+                rt(history, row, o_t), rr(history, row, o_r))
     return impl
 
 
-def contact_response(normal_model, tangential_model, cohesion_model, rolling_model,
-                     tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-                     tangential_reduce, torsion_torque, wall,
-                     p, normal, overlap, r, r_eff, m_eff,
-                     radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
-                     v_n, vtr, omega_rel, shear, torque_history, dt, update_history):
-    """Force on i, torques on i and j (the force on j is −ΔF) and the new history
-    (shear ξ, rolling T_h) of one contact: (ΔF, Δτ_i, Δτ_j, ξ', T_h').
+def write_history(model, history, row, values):
+    """Store the per-family history tuples `values` of contact `row` (the inverse of read_history)."""
+    raise TypeError("only callable from numba-compiled code (resolved by the @overload below)")
 
-    The first twelve arguments are literal ints (model ids, on/off flags, `wall`); the
-    overload below turns them into constants, so the sub-models a scene does not use are
-    pruned before typing. `wall` = 1 selects the wall forms of cdt, the cohesion areas and
-    I_r (R* = radius_i, m* = mass_i; the j-side values are then ignored). The history
-    comes in and goes out as tuples (passing the history array itself would cost two
-    atomic reference-count updates per contact); it is advanced only when
-    `update_history`, and returned unchanged by models that keep none.
+
+@overload(write_history, prefer_literal=True)
+def _write_history(model, history, row, values):
+    (o_s, n_s), (o_n, n_n), (o_c, n_c), (o_t, n_t), (o_r, n_r) = _layout(_literal(model))
+    ws, wn, wc, wt, wr = (_column_writer(n) for n in (n_s, n_n, n_c, n_t, n_r))
+
+    def impl(model, history, row, values):
+        ws(history, row, o_s, values[0])
+        wn(history, row, o_n, values[1])
+        wc(history, row, o_c, values[2])
+        wt(history, row, o_t, values[3])
+        wr(history, row, o_r, values[4])
+    return impl
+
+
+def contact_response(model, wall, p, normal, overlap, r, r_eff, m_eff,
+                     radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
+                     v_n, vtr, omega_rel, history, dt, update_history):
+    """Force on i, torques on i and j (the force on j is −ΔF) and the new history of one
+    contact: (ΔF, Δτ_i, Δτ_j, history').
+
+    `model` (the packed model code) and `wall` are literal ints; the overload below turns them
+    into the chosen sub-models' steps, so the sub-models a scene does not use are never typed.
+    `wall` = 1 selects the wall forms (cdt, cohesion areas, I_r; R* = radius_i, m* = mass_i,
+    the j-side values are then ignored). The history comes in and goes out as tuples (passing
+    the history array itself would cost two atomic reference-count updates per contact); a
+    sub-model advances its own columns when `update_history` (and returns them unchanged
+    otherwise, unless its law says so: hooke/hysteresis tracks the maximum overlap always).
     """
     raise TypeError("only callable from numba-compiled code (resolved by the @overload below)")
 
 
 @overload(contact_response, prefer_literal=True, jit_options={"error_model": "numpy"})
-def _contact_response(normal_model, tangential_model, cohesion_model, rolling_model,
-                      tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-                      tangential_reduce, torsion_torque, wall,
-                      p, normal, overlap, r, r_eff, m_eff,
+def _contact_response(model, wall, p, normal, overlap, r, r_eff, m_eff,
                       radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
-                      v_n, vtr, omega_rel, shear, torque_history, dt, update_history):
-    TANGENTIAL = _literal(tangential_model)
-    COHESION = _literal(cohesion_model)
-    ROLLING = _literal(rolling_model)
-    LIMIT_FORCE = _literal(limit_force)
-    REDUCE = _literal(tangential_reduce)
-    TORSION = _literal(torsion_torque)
-    WALL = _literal(wall)
+                      v_n, vtr, omega_rel, history, dt, update_history):
+    models, options = _decoded(_literal(model))
+    WALL = bool(_literal(wall))
 
-    def impl(normal_model, tangential_model, cohesion_model, rolling_model,
-             tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-             tangential_reduce, torsion_torque, wall,
-             p, normal, overlap, r, r_eff, m_eff,
+    def step(family):
+        chosen = models[family]
+        if chosen.is_off:
+            return None
+        return _step(chosen, tuple((k, options[k]) for k in chosen.options), WALL)
+
+    NORMAL = step("normal")
+    COHESION = step("cohesion")
+    TANGENTIAL = step("tangential")
+    ROLLING = step("rolling")
+    HAS_COHESION = COHESION is not None
+    HAS_TANGENTIAL = TANGENTIAL is not None
+    HAS_ROLLING = ROLLING is not None
+
+    def impl(model, wall, p, normal, overlap, r, r_eff, m_eff,
              radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
-             v_n, vtr, omega_rel, shear, torque_history, dt, update_history):
-        k_n, k_t, gamma_n, gamma_t = normal_coefficients(normal_model, tangential_damping, kt_to_kn_user,
-                                                         viscous, absolute_damping, p,
-                                                         r_eff, m_eff, overlap, v_n)
-        f_n = normal_force(k_n, gamma_n, overlap, v_n)
-        if LIMIT_FORCE:
-            if f_n < 0.0:
-                f_n = 0.0
+             v_n, vtr, omega_rel, history, dt, update_history):
+        h_surface, h_normal, h_cohesion, h_tangential, h_rolling = history
+        f_n, k_n, k_t, gamma_n, gamma_t, h_normal = NORMAL(p, r_eff, m_eff, overlap, v_n, h_normal,
+                                                           update_history)
         df_x = 0.0 + f_n * normal[0]
         df_y = 0.0 + f_n * normal[1]
         df_z = 0.0 + f_n * normal[2]
 
-        if COHESION != COHESION_OFF:
-            if COHESION == SJKR:
-                if WALL:
-                    area = sjkr_wall_area(radius_i, r)
-                else:
-                    area = sjkr_pair_area(r, radius_i, radius_j)
-            else:
-                if WALL:
-                    area = sjkr2_wall_area(radius_i, r)
-                else:
-                    area = sjkr2_pair_area(r, radius_i, radius_j)
-            f_coh = cohesion_force(p.cohesion_energy_density, area)
+        if HAS_COHESION:
+            f_coh, f_n = COHESION(p, f_n, r, radius_i, radius_j)
             df_x += f_coh * normal[0]
             df_y += f_coh * normal[1]
             df_z += f_coh * normal[2]
-            if REDUCE:
-                f_n = f_n + f_coh
 
         dti_x = 0.0
         dti_y = 0.0
@@ -259,16 +255,8 @@ def _contact_response(normal_model, tangential_model, cohesion_model, rolling_mo
         dtj_x = 0.0
         dtj_y = 0.0
         dtj_z = 0.0
-        if TANGENTIAL != TANGENTIAL_OFF:
-            mu = p.friction
-            if TANGENTIAL == HISTORY:
-                if update_history:
-                    shear = advance_shear_history(shear, vtr, normal, dt)
-                f_t, capped = history_tangential_force(shear, vtr, k_t, gamma_t, f_n, mu)
-                if update_history and capped:
-                    shear = sliding_shear_history(f_t, k_t)
-            else:
-                f_t = no_history_tangential_force(vtr, gamma_t, f_n, mu)
+        if HAS_TANGENTIAL:
+            f_t, h_tangential = TANGENTIAL(p, normal, vtr, k_t, gamma_t, f_n, h_tangential, dt, update_history)
             t = tangential_torque(normal, f_t)
             dti_x += -contact_radius_i * t[0]
             dti_y += -contact_radius_i * t[1]
@@ -281,78 +269,25 @@ def _contact_response(normal_model, tangential_model, cohesion_model, rolling_mo
             df_y += f_t[1]
             df_z += f_t[2]
 
-        if ROLLING != ROLLING_OFF:
-            mu_r = p.rolling_friction
-            if ROLLING == CDT:
-                if WALL:
-                    tr = cdt_wall_torque(omega_rel, mu_r, k_n, overlap, radius_i)
-                else:
-                    tr = cdt_pair_torque(omega_rel, mu_r, k_n, overlap, r_eff)
-                if not TORSION:
-                    tr = remove_normal_part(tr, normal)
-            else:
-                if TORSION:
-                    omega_t = omega_rel
-                else:
-                    omega_t = remove_normal_part(omega_rel, normal)
-                if ROLLING == EPSD:
-                    k_r = epsd_rolling_stiffness(k_n, mu_r, r_eff)
-                elif ROLLING == EPSD2:
-                    k_r = epsd2_rolling_stiffness(k_t, r_eff)
-                else:
-                    k_r = epsd3_rolling_stiffness(p.rolling_stiffness, k_n, mu_r, r_eff)
-                tr, limited = epsd_spring_torque(torque_history, omega_t, k_r, dt, f_n, r_eff, mu_r)
-                if update_history:
-                    torque_history = tr  # stored without the dashpot
-                if ROLLING != EPSD2:
-                    if not limited:  # the dashpot acts only below the plastic limit
-                        if WALL:
-                            inertia = wall_rolling_inertia(mass_i, radius_i)
-                        else:
-                            inertia = pair_rolling_inertia(mass_i, radius_i, mass_j, radius_j)
-                        damping = epsd_damping_coefficient(p.rolling_viscous_damping, inertia, k_r)
-                        tr = (tr[0] + damping * omega_t[0], tr[1] + damping * omega_t[1],
-                              tr[2] + damping * omega_t[2])
+        if HAS_ROLLING:
+            tr, h_rolling = ROLLING(p, normal, omega_rel, k_n, k_t, f_n, overlap, r_eff, radius_i, mass_i,
+                                    radius_j, mass_j, h_rolling, dt, update_history)
             dti_x -= tr[0]
             dti_y -= tr[1]
             dti_z -= tr[2]
             dtj_x += tr[0]
             dtj_y += tr[1]
             dtj_z += tr[2]
-        return (df_x, df_y, df_z), (dti_x, dti_y, dti_z), (dtj_x, dtj_y, dtj_z), shear, torque_history
+        return ((df_x, df_y, df_z), (dti_x, dti_y, dti_z), (dtj_x, dtj_y, dtj_z),
+                (h_surface, h_normal, h_cohesion, h_tangential, h_rolling))
 
     return impl
 
 
 @njit(inline="always")
-def read_history(history, row, shear_column, rolling_column):
-    """(ξ, T_h) of one contact; zeros for the columns a law does not keep (column −1)."""
-    shear = (0.0, 0.0, 0.0)
-    torque_history = (0.0, 0.0, 0.0)
-    if shear_column >= 0:
-        shear = (history[row, shear_column], history[row, shear_column + 1], history[row, shear_column + 2])
-    if rolling_column >= 0:
-        torque_history = (history[row, rolling_column], history[row, rolling_column + 1],
-                          history[row, rolling_column + 2])
-    return shear, torque_history
-
-
-@njit(inline="always")
-def write_history(history, row, shear_column, rolling_column, shear, torque_history):
-    if shear_column >= 0:
-        for a in range(3):
-            history[row, shear_column + a] = shear[a]
-    if rolling_column >= 0:
-        for a in range(3):
-            history[row, rolling_column + a] = torque_history[a]
-
-
-@njit(inline="always")
-def pair_response(normal_model, tangential_model, cohesion_model, rolling_model,
-                  tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-                  tangential_reduce, torsion_torque, p, d, rsq, radius_i, radius_j, mass_i, mass_j,
-                  frozen_i, frozen_j, v_rel, omega_i, omega_j, shear, torque_history, dt, update_history):
-    """One touching pair: (ΔF, Δτ_i, Δτ_j, ξ', T_h') from d = x_i − x_j, r² = |d|² and the two
+def pair_response(model, p, d, rsq, radius_i, radius_j, mass_i, mass_j,
+                  frozen_i, frozen_j, v_rel, omega_i, omega_j, history, dt, update_history):
+    """One touching pair: (ΔF, Δτ_i, Δτ_j, history') from d = x_i − x_j, r² = |d|² and the two
     spheres' scalars (§0.1). Scalars and tuples only — an array argument would cost atomic
     reference counts per contact; the serial and the threaded pair loops both call this, so
     they do the same arithmetic."""
@@ -369,18 +304,14 @@ def pair_response(normal_model, tangential_model, cohesion_model, rolling_model,
     vtr = contact_point_velocity(v_rel, normal, v_n, d, w)
     omega_rel = (omega_i[0] - omega_j[0], omega_i[1] - omega_j[1], omega_i[2] - omega_j[2])
     return contact_response(
-        normal_model, tangential_model, cohesion_model, rolling_model,
-        tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-        tangential_reduce, torsion_torque, 0,
+        model, 0,
         p, normal, overlap, r, r_eff, m_eff,
         radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
-        v_n, vtr, omega_rel, shear, torque_history, dt, update_history)
+        v_n, vtr, omega_rel, history, dt, update_history)
 
 
 @njit(**JIT)
-def compute_pair_forces(normal_model, tangential_model, cohesion_model, rolling_model,
-                        tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-                        tangential_reduce, torsion_torque, c, shear_column, rolling_column,
+def compute_pair_forces(model, c,
                         x, v, omega, radius, rmass, type_, frozen, nlocal, first, neighbors,
                         history, touch, dt, update_history, f, torque, overlap_pair):
     """Granular pair forces over a half CSR neighbour list (newton off, §0.1, §11.3).
@@ -393,17 +324,7 @@ def compute_pair_forces(normal_model, tangential_model, cohesion_model, rolling_
     overlap (R_i + R_j) − r exceeds the smaller radius, i.e. r < max(R_i, R_j) (the engine's
     blow-up test, done here because this loop already has r² of every pair).
     """
-    literally(normal_model)
-    literally(tangential_model)
-    literally(cohesion_model)
-    literally(rolling_model)
-    literally(tangential_damping)
-    literally(limit_force)
-    literally(kt_to_kn_user)
-    literally(viscous)
-    literally(absolute_damping)
-    literally(tangential_reduce)
-    literally(torsion_torque)
+    literally(model)
     for i in range(nlocal):
         for k in range(first[i], first[i + 1]):
             j = neighbors[k]
@@ -420,17 +341,14 @@ def compute_pair_forces(normal_model, tangential_model, cohesion_model, rolling_
                 if rsq < radius_big * radius_big:
                     overlap_pair[0] = i
                     overlap_pair[1] = j
-            shear, torque_history = read_history(history, k, shear_column, rolling_column)
-            df, dti, dtj, shear, torque_history = pair_response(
-                normal_model, tangential_model, cohesion_model, rolling_model,
-                tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-                tangential_reduce, torsion_torque, type_pair_parameters(c, type_[i], type_[j]),
+            state = read_history(model, history, k)
+            df, dti, dtj, state = pair_response(
+                model, type_pair_parameters(c, type_[i], type_[j]),
                 d, rsq, radius_i, radius_j, rmass[i], rmass[j], frozen[i] != 0, frozen[j] != 0,
                 (v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2]),
                 (omega[i, 0], omega[i, 1], omega[i, 2]), (omega[j, 0], omega[j, 1], omega[j, 2]),
-                shear, torque_history, dt, update_history)
-            if update_history:
-                write_history(history, k, shear_column, rolling_column, shear, torque_history)
+                state, dt, update_history)
+            write_history(model, history, k, state)
             for a in range(3):
                 f[i, a] += df[a]
                 torque[i, a] += dti[a]
@@ -454,9 +372,7 @@ def add_incoming(f, torque, neighbors, cross_k, cross_flag, cross_buffer, in_q, 
 
 
 @njit(parallel=True, **JIT)
-def compute_pair_forces_threaded(normal_model, tangential_model, cohesion_model, rolling_model,
-                                 tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-                                 tangential_reduce, torsion_torque, c, shear_column, rolling_column,
+def compute_pair_forces_threaded(model, c,
                                  x, v, omega, radius, rmass, type_, frozen, nlocal, first, neighbors,
                                  history, touch, dt, update_history, f, torque, overlap_pair,
                                  chunk_rows, chunk_cross, cross_k, cross_row, chunk_in, chunk_in_split, in_q,
@@ -473,17 +389,7 @@ def compute_pair_forces_threaded(normal_model, tangential_model, cohesion_model,
     i side is added from the buffer at its own slot — and then the ones from later chunks. So
     every f and τ receives the same additions in the same order as in the serial loop.
     """
-    literally(normal_model)
-    literally(tangential_model)
-    literally(cohesion_model)
-    literally(rolling_model)
-    literally(tangential_damping)
-    literally(limit_force)
-    literally(kt_to_kn_user)
-    literally(viscous)
-    literally(absolute_damping)
-    literally(tangential_reduce)
-    literally(torsion_torque)
+    literally(model)
     ncross = cross_k.shape[0]
     nchunk = chunk_rows.shape[0] - 1
     for q in prange(ncross):  # phase 1: pairs whose two atoms are in different chunks
@@ -501,17 +407,14 @@ def compute_pair_forces_threaded(normal_model, tangential_model, cohesion_model,
         touch[k] = 1
         radius_big = max(radius_i, radius_j)
         cross_flag[q] = 2 if rsq < radius_big * radius_big else 1
-        shear, torque_history = read_history(history, k, shear_column, rolling_column)
-        df, dti, dtj, shear, torque_history = pair_response(
-            normal_model, tangential_model, cohesion_model, rolling_model,
-            tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-            tangential_reduce, torsion_torque, type_pair_parameters(c, type_[i], type_[j]),
+        state = read_history(model, history, k)
+        df, dti, dtj, state = pair_response(
+            model, type_pair_parameters(c, type_[i], type_[j]),
             d, rsq, radius_i, radius_j, rmass[i], rmass[j], frozen[i] != 0, frozen[j] != 0,
             (v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2]),
             (omega[i, 0], omega[i, 1], omega[i, 2]), (omega[j, 0], omega[j, 1], omega[j, 2]),
-            shear, torque_history, dt, update_history)
-        if update_history:
-            write_history(history, k, shear_column, rolling_column, shear, torque_history)
+            state, dt, update_history)
+        write_history(model, history, k, state)
         for a in range(3):
             cross_buffer[q, a] = df[a]
             cross_buffer[q, 3 + a] = dti[a]
@@ -546,17 +449,14 @@ def compute_pair_forces_threaded(normal_model, tangential_model, cohesion_model,
                     radius_big = max(radius_i, radius_j)
                     if rsq < radius_big * radius_big:
                         chunk_deep[ch] = k
-                shear, torque_history = read_history(history, k, shear_column, rolling_column)
-                df, dti, dtj, shear, torque_history = pair_response(
-                    normal_model, tangential_model, cohesion_model, rolling_model,
-                    tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-                    tangential_reduce, torsion_torque, type_pair_parameters(c, type_[i], type_[j]),
+                state = read_history(model, history, k)
+                df, dti, dtj, state = pair_response(
+                    model, type_pair_parameters(c, type_[i], type_[j]),
                     d, rsq, radius_i, radius_j, rmass[i], rmass[j], frozen[i] != 0, frozen[j] != 0,
                     (v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2]),
                     (omega[i, 0], omega[i, 1], omega[i, 2]), (omega[j, 0], omega[j, 1], omega[j, 2]),
-                    shear, torque_history, dt, update_history)
-                if update_history:
-                    write_history(history, k, shear_column, rolling_column, shear, torque_history)
+                    state, dt, update_history)
+                write_history(model, history, k, state)
                 for a in range(3):
                     f[i, a] += df[a]
                     torque[i, a] += dti[a]
@@ -664,11 +564,9 @@ def wall_gap(geometry_kind, axis, position, cylinder_radius, center_b, center_c,
 
 
 @njit(inline="always")
-def wall_response(normal_model, tangential_model, cohesion_model, rolling_model,
-                  tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-                  tangential_reduce, torsion_torque, p, d, gap, radius_i, mass_i, v_i, omega_i,
-                  wall_velocity, shear, torque_history, dt, update_history):
-    """One atom touching a wall (gap D ≤ 0): (ΔF, Δτ_i, ξ', T_h'). The wall is a body of
+def wall_response(model, p, d, gap, radius_i, mass_i, v_i, omega_i,
+                  wall_velocity, history, dt, update_history):
+    """One atom touching a wall (gap D ≤ 0): (ΔF, Δτ_i, history'). The wall is a body of
     infinite mass and radius (R* = R_i, m* = m_i); the overlap is recomputed from r = R − δ_w
     and the contact radius uses δ_w (§0.2). Scalars and tuples only, shared by the serial
     and the threaded wall loops."""
@@ -682,20 +580,16 @@ def wall_response(normal_model, tangential_model, cohesion_model, rolling_model,
     v_n = normal_velocity(v_rel, normal)
     w = wall_rotation_term(contact_radius, omega_i, rinv)
     vtr = contact_point_velocity(v_rel, normal, v_n, d, w)
-    df, dti, _, shear, torque_history = contact_response(
-        normal_model, tangential_model, cohesion_model, rolling_model,
-        tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-        tangential_reduce, torsion_torque, 1,
+    df, dti, _, history = contact_response(
+        model, 1,
         p, normal, overlap, r, radius_i, mass_i,
         radius_i, radius_i, mass_i, mass_i, contact_radius, contact_radius,
-        v_n, vtr, w, shear, torque_history, dt, update_history)
-    return df, dti, shear, torque_history
+        v_n, vtr, w, history, dt, update_history)
+    return df, dti, history
 
 
 @njit(**JIT)
-def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_model,
-                        tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-                        tangential_reduce, torsion_torque, geometry_kind, c, shear_column, rolling_column,
+def compute_wall_forces(model, geometry_kind, c,
                         axis, position, cylinder_radius, center_b, center_c, wall_velocity, wall_type,
                         x, v, omega, radius, rmass, type_, in_group, n, atoms, history, dt, update_history,
                         f, torque):
@@ -706,17 +600,7 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
     history: float64[len(atoms), history_size], row q for atom atoms[q]; zeroed for every
     visited atom not touching the wall.
     """
-    literally(normal_model)
-    literally(tangential_model)
-    literally(cohesion_model)
-    literally(rolling_model)
-    literally(tangential_damping)
-    literally(limit_force)
-    literally(kt_to_kn_user)
-    literally(viscous)
-    literally(absolute_damping)
-    literally(tangential_reduce)
-    literally(torsion_torque)
+    literally(model)
     literally(geometry_kind)
     for q in range(atoms.shape[0]):
         i = atoms[q]
@@ -727,40 +611,24 @@ def compute_wall_forces(normal_model, tangential_model, cohesion_model, rolling_
             for col in range(history.shape[1]):
                 history[q, col] = 0.0
             continue
-        shear, torque_history = read_history(history, q, shear_column, rolling_column)
-        df, dti, shear, torque_history = wall_response(
-            normal_model, tangential_model, cohesion_model, rolling_model,
-            tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-            tangential_reduce, torsion_torque, type_pair_parameters(c, type_[i], wall_type), d, gap,
+        state = read_history(model, history, q)
+        df, dti, state = wall_response(
+            model, type_pair_parameters(c, type_[i], wall_type), d, gap,
             radius_i, rmass[i], (v[i, 0], v[i, 1], v[i, 2]), (omega[i, 0], omega[i, 1], omega[i, 2]),
-            wall_velocity, shear, torque_history, dt, update_history)
-        if update_history:
-            write_history(history, q, shear_column, rolling_column, shear, torque_history)
+            wall_velocity, state, dt, update_history)
+        write_history(model, history, q, state)
         for a in range(3):
             f[i, a] += df[a]
             torque[i, a] += dti[a]
 
 
 @njit(parallel=True, **JIT)
-def compute_wall_forces_threaded(normal_model, tangential_model, cohesion_model, rolling_model,
-                                 tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-                                 tangential_reduce, torsion_torque, geometry_kind, c, shear_column,
-                                 rolling_column, axis, position, cylinder_radius, center_b, center_c,
+def compute_wall_forces_threaded(model, geometry_kind, c, axis, position, cylinder_radius, center_b, center_c,
                                  wall_velocity, wall_type, x, v, omega, radius, rmass, type_, in_group, n,
                                  atoms, history, dt, update_history, f, torque):
     """compute_wall_forces with the visited atoms split over threads (each atom's wall force
     and history depend on that atom alone, and every listed atom appears once: bit-identical)."""
-    literally(normal_model)
-    literally(tangential_model)
-    literally(cohesion_model)
-    literally(rolling_model)
-    literally(tangential_damping)
-    literally(limit_force)
-    literally(kt_to_kn_user)
-    literally(viscous)
-    literally(absolute_damping)
-    literally(tangential_reduce)
-    literally(torsion_torque)
+    literally(model)
     literally(geometry_kind)
     for q in prange(atoms.shape[0]):
         i = atoms[q]
@@ -771,15 +639,12 @@ def compute_wall_forces_threaded(normal_model, tangential_model, cohesion_model,
             for col in range(history.shape[1]):
                 history[q, col] = 0.0
             continue
-        shear, torque_history = read_history(history, q, shear_column, rolling_column)
-        df, dti, shear, torque_history = wall_response(
-            normal_model, tangential_model, cohesion_model, rolling_model,
-            tangential_damping, limit_force, kt_to_kn_user, viscous, absolute_damping,
-            tangential_reduce, torsion_torque, type_pair_parameters(c, type_[i], wall_type), d, gap,
+        state = read_history(model, history, q)
+        df, dti, state = wall_response(
+            model, type_pair_parameters(c, type_[i], wall_type), d, gap,
             radius_i, rmass[i], (v[i, 0], v[i, 1], v[i, 2]), (omega[i, 0], omega[i, 1], omega[i, 2]),
-            wall_velocity, shear, torque_history, dt, update_history)
-        if update_history:
-            write_history(history, q, shear_column, rolling_column, shear, torque_history)
+            wall_velocity, state, dt, update_history)
+        write_history(model, history, q, state)
         for a in range(3):
             f[i, a] += df[a]
             torque[i, a] += dti[a]
@@ -832,8 +697,10 @@ class PairKernel:
         self.plan: KernelPlan = make_plan(spec)
         self.coefficients = contact_coefficients(spec, materials)
         self.history_size = self.plan.history_size
-        self._literals = self.plan.literals()
-        self._fixed = (self.coefficients, self.plan.shear_column, self.plan.rolling_column)
+        # per history column: −1 if the partner's copy is negated (engine/history.py)
+        self.history_signs = np.array(self.plan.history_signs, dtype=np.float64)
+        self._literals = (self.plan.code,)
+        self._fixed = (self.coefficients,)
         self._entries: dict = {}
         self._threaded_entries: dict = {}
         # after compute: the first pair (i, j) overlapping by more than the smaller radius, or −1
@@ -895,8 +762,8 @@ class WallKernel:
                 raise ValueError("shear of a cylinder wall is supported only along its own axis")
             velocity[shear_axis] = speed
         self.wall_velocity = tuple(velocity)
-        self._literals = self.plan.literals() + (self.geometry_kind,)
-        self._fixed = (self.coefficients, self.plan.shear_column, self.plan.rolling_column, self.axis,
+        self._literals = (self.plan.code, self.geometry_kind)
+        self._fixed = (self.coefficients, self.axis,
                        self.position, self.cylinder_radius, self.center_b, self.center_c, self.wall_velocity,
                        self.wall_type)
         self._entries: dict = {}

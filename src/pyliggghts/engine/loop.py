@@ -582,7 +582,8 @@ def _reneighbor(system: System, eng: _Engine, stats: RunStats, *, setup: bool, i
     history = np.zeros((len(neighbors), hsize))
     touch = np.zeros(len(neighbors), np.uint8)
     restore_from_store(first, neighbors, x_all, a["radius"][:ntotal], a["tag"][:ntotal], n,
-                       eng.store, history, touch)
+                       eng.store, history, touch,
+                       eng.pair_kernel.history_signs if eng.pair_kernel is not None else np.ones(hsize))
     eng.store = None  # releases the old list
     eng.first, eng.neighbors, eng.history, eng.touch = first, neighbors, history, touch
     # threads only pay off with enough atoms: every parallel loop costs a start-up, and on a

@@ -1,194 +1,119 @@
-"""Kernel plan: what one ContactSpec compiles to (spec contact_models.md §1-§4).
+"""Kernel plan: what one ContactSpec compiles to, derived from the sub-model declarations.
 
-`make_plan` maps the config enums to the plain integer ids the kernels are specialised on
-(numba literals), and fixes the history layout. `contact_coefficients` gathers the
-per-type-pair material tables a kernel reads, by name. This module is the only place where
-config enums become kernel integers.
+`make_plan` packs the spec into one integer, the literal the kernels are specialised on: the
+declared `ident` of each family's sub-model and one bit per on/off option (`encode` / `decode`).
+It also fixes the history layout. `contact_coefficients` gathers the per-type-pair tables the
+declared sub-models read, into `ContactCoefficients`, a named tuple with one field per
+coefficient any declared sub-model names (tables a scene does not use are zeros; the kernel
+never reads them).
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-from typing import NamedTuple
+import collections
+from dataclasses import dataclass, fields
 
 import numpy as np
 
-from pyliggghts.config.contact import (
-    CohesionModel,
-    ContactSpec,
-    NormalModel,
-    RollingModel,
-    TangentialModel,
-)
+from pyliggghts.config.contact import ContactSpec
 from pyliggghts.config.materials import MaterialTable
-from pyliggghts.config.registry import history_layout
-
-# Plain ints for the kernels (the only enum → int mapping).
-HOOKE = int(NormalModel.HOOKE)
-HERTZ = int(NormalModel.HERTZ)
-HOOKE_STIFFNESS = int(NormalModel.HOOKE_STIFFNESS)
-HERTZ_STIFFNESS = int(NormalModel.HERTZ_STIFFNESS)
-TANGENTIAL_OFF = int(TangentialModel.OFF)
-NO_HISTORY = int(TangentialModel.NO_HISTORY)
-HISTORY = int(TangentialModel.HISTORY)
-COHESION_OFF = int(CohesionModel.OFF)
-SJKR = int(CohesionModel.SJKR)
-SJKR2 = int(CohesionModel.SJKR2)
-ROLLING_OFF = int(RollingModel.OFF)
-CDT = int(RollingModel.CDT)
-EPSD = int(RollingModel.EPSD)
-EPSD2 = int(RollingModel.EPSD2)
-EPSD3 = int(RollingModel.EPSD3)
+from pyliggghts.config.registry import HISTORY_ORDER, SUBMODELS, chosen, history_layout, submodels
 
 # Wall geometry kinds (literal ids of the wall kernel).
 PLANE = 0
 CYLINDER = 1
 AXES = {"x": 0, "y": 1, "z": 2}
 
+ID_BITS = 6  # per family: up to 64 sub-models each
+OPTION_FIELDS = tuple(f.name for f in fields(ContactSpec) if "keyword" in f.metadata)
+
+
+def encode(spec: ContactSpec) -> int:
+    """The packed literal of a spec: family idents (HISTORY_ORDER, ID_BITS each), then the
+    option bits (OPTION_FIELDS order, lowest bit last)."""
+    code = 0
+    for family, model in chosen(spec).items():
+        code = (code << ID_BITS) | model.ident
+    for name in OPTION_FIELDS:
+        code = (code << 1) | int(bool(getattr(spec, name)))
+    return code
+
+
+def decode(code: int) -> tuple[dict, dict[str, bool]]:
+    """(family → SubModel, option field → bool) of a packed literal; KeyError for an ident no
+    module declares."""
+    options = {}
+    for name in reversed(OPTION_FIELDS):
+        options[name] = bool(code & 1)
+        code >>= 1
+    models = {}
+    for family in reversed(HISTORY_ORDER):
+        ident = code & ((1 << ID_BITS) - 1)
+        code >>= ID_BITS
+        by_ident = {s.ident: s for s in submodels(family).values()}
+        if ident not in by_ident:
+            raise KeyError(f"no {family} sub-model has the id {ident}")
+        models[family] = by_ident[ident]
+    if code:
+        raise KeyError("the packed model literal has bits beyond its families")
+    return {family: models[family] for family in HISTORY_ORDER}, {k: options[k] for k in OPTION_FIELDS}
+
 
 @dataclass(frozen=True)
 class KernelPlan:
-    """Literal ids and history layout of one compiled contact kernel."""
+    """The literal and history layout of one compiled contact kernel.
 
-    normal: int
-    tangential: int
-    cohesion: int
-    rolling: int
-    tangential_damping: int
-    limit_force: int
-    kt_to_kn_user: int
-    viscous: int
-    absolute_damping: int
-    tangential_reduce: int
-    torsion_torque: int
+    history_columns: (family, first column, size) of every family that keeps history;
+    history_signs: per column, −1.0 if the value changes sign when the pair is seen from the
+    other atom (a shear displacement), +1.0 if it does not (a maximum overlap)."""
+
+    code: int
     history_size: int
-    shear_column: int  # first shear-history column, -1 if none
-    rolling_column: int  # first rolling-history column, -1 if none
-
-    def literals(self) -> tuple[int, ...]:
-        """The kernel's leading literal arguments, in signature order."""
-        return (
-            self.normal, self.tangential, self.cohesion, self.rolling,
-            self.tangential_damping, self.limit_force, self.kt_to_kn_user, self.viscous,
-            self.absolute_damping, self.tangential_reduce, self.torsion_torque,
-        )
+    history_columns: tuple[tuple[str, int, int], ...]
+    history_signs: tuple[float, ...]
 
 
 def make_plan(spec: ContactSpec) -> KernelPlan:
-    layout = history_layout(spec)
-    shear = layout.get("shear_history")
-    rolling = layout.get("rolling_history")
-    return KernelPlan(
-        normal=int(spec.normal),
-        tangential=int(spec.tangential),
-        cohesion=int(spec.cohesion),
-        rolling=int(spec.rolling),
-        tangential_damping=int(spec.tangential_damping),
-        limit_force=int(spec.limit_force),
-        kt_to_kn_user=int(spec.kt_to_kn_user),
-        viscous=int(spec.viscous),
-        absolute_damping=int(spec.absolute_damping),
-        tangential_reduce=int(spec.tangential_reduce),
-        torsion_torque=int(spec.torsion_torque),
-        history_size=max((s.stop for s in layout.values()), default=0),
-        shear_column=shear.start if shear else -1,
-        rolling_column=rolling.start if rolling else -1,
-    )
+    models = chosen(spec)
+    columns, signs = [], []
+    offset = 0
+    for family in HISTORY_ORDER:
+        size = models[family].history_size
+        if size:
+            columns.append((family, offset, size))
+            offset += size
+        for column in models[family].history:
+            signs += [-1.0 if column.flips else 1.0] * column.size
+    assert offset == sum(s.stop - s.start for s in history_layout(spec).values())
+    return KernelPlan(encode(spec), offset, tuple(columns), tuple(signs))
 
 
-class ContactCoefficients(NamedTuple):
-    """Per-type-pair tables float64[n, n] (and two scalars) a contact kernel reads.
-
-    Tables a spec does not use are zero-filled; the kernel never reads them (its branches
-    are pruned on the literal model ids), they only keep the argument types uniform.
-    """
-
-    y_eff: np.ndarray
-    g_eff: np.ndarray
-    beta: np.ndarray
-    log_restitution: np.ndarray
-    characteristic_velocity: float
-    kn: np.ndarray
-    kt: np.ndarray
-    gamman: np.ndarray
-    gammat: np.ndarray
-    fluid_viscosity: np.ndarray
-    critical_stokes: np.ndarray
-    log_max_restitution: np.ndarray
-    friction: np.ndarray
-    rolling_friction: np.ndarray
-    rolling_viscous_damping: np.ndarray
-    rolling_stiffness: float
-    cohesion_energy_density: np.ndarray
-
-
-class TypePairParameters(NamedTuple):
-    """The material scalars of one contact's type pair (i type, j type), read from
-    `ContactCoefficients` once per contact and passed by value to the contact laws."""
-
-    y_eff: float
-    g_eff: float
-    beta: float
-    log_restitution: float
-    characteristic_velocity: float
-    kn: float
-    kt: float
-    gamman: float
-    gammat: float
-    fluid_viscosity: float
-    critical_stokes: float
-    log_max_restitution: float
-    friction: float
-    rolling_friction: float
-    rolling_viscous_damping: float
-    rolling_stiffness: float
-    cohesion_energy_density: float
-
-
-def _elementwise_log(table: np.ndarray) -> np.ndarray:
-    # math.log (glibc), element by element: numpy's vectorised log may round differently.
-    out = np.empty_like(table)
-    for idx, value in np.ndenumerate(table):
-        out[idx] = math.log(value)
+def _coefficient_fields() -> dict[str, bool]:
+    """name → scalar? of every coefficient a declared sub-model reads (declaration order)."""
+    out: dict[str, bool] = {}
+    for s in SUBMODELS:
+        for c in s.coefficients:
+            if out.setdefault(c.name, c.scalar) != c.scalar:
+                raise ValueError(f"coefficient {c.name} is declared both as a table and as a scalar")
     return out
 
 
+COEFFICIENT_FIELDS = _coefficient_fields()
+# Per-type-pair tables float64[n, n] (scalars for the scalar coefficients) a contact kernel reads.
+ContactCoefficients = collections.namedtuple("ContactCoefficients", tuple(COEFFICIENT_FIELDS))
+# The same values for one contact's type pair (i type, j type), read once per contact.
+TypePairParameters = collections.namedtuple("TypePairParameters", tuple(COEFFICIENT_FIELDS))
+
+
 def contact_coefficients(spec: ContactSpec, materials: MaterialTable) -> ContactCoefficients:
-    """Gather (and mix, via MaterialTable) the tables `spec` needs, as float64[n, n]."""
+    """Gather (and mix, via MaterialTable) the tables `spec`'s sub-models declare."""
     n = materials.n_types
-    zeros = np.zeros((n, n))
-
-    def table(name: str) -> np.ndarray:
-        value = materials.get(name)
-        if value is None:
-            return zeros
-        return np.ascontiguousarray(np.broadcast_to(np.asarray(value, dtype=np.float64), (n, n)))
-
-    def scalar(name: str) -> float:
-        value = materials.get(name)
-        return 0.0 if value is None else float(value)
-
-    elastic = spec.normal in (NormalModel.HOOKE, NormalModel.HERTZ)
-    uses_restitution = elastic and not (spec.normal == NormalModel.HOOKE and spec.viscous)
-    damping = "_abs" if spec.absolute_damping else ""
-    viscous = spec.normal == NormalModel.HOOKE and spec.viscous
-    return ContactCoefficients(
-        y_eff=np.ascontiguousarray(materials.y_eff) if elastic else zeros,
-        g_eff=np.ascontiguousarray(materials.g_eff) if elastic else zeros,
-        beta=np.ascontiguousarray(materials.beta) if uses_restitution else zeros,
-        log_restitution=_elementwise_log(table("restitution")) if uses_restitution else zeros,
-        characteristic_velocity=scalar("characteristic_velocity"),
-        kn=table("kn"),
-        kt=table("kt"),
-        gamman=table("gamman" + damping),
-        gammat=table("gammat" + damping),
-        fluid_viscosity=table("fluid_viscosity") if viscous else zeros,
-        critical_stokes=table("critical_stokes") if viscous else zeros,
-        log_max_restitution=_elementwise_log(table("max_restitution")) if viscous else zeros,
-        friction=table("friction"),
-        rolling_friction=table("rolling_friction"),
-        rolling_viscous_damping=table("rolling_viscous_damping"),
-        rolling_stiffness=scalar("rolling_stiffness"),
-        cohesion_energy_density=table("cohesion_energy_density"),
-    )
+    options = spec.options()
+    values: dict[str, object] = {}
+    for model in chosen(spec).values():
+        for c in model.coefficients:
+            if c.name not in values:
+                value = c.gather(materials, options)
+                values[c.name] = float(value) if c.scalar else np.ascontiguousarray(value, dtype=np.float64)
+    return ContactCoefficients(**{name: values.get(name, 0.0 if scalar else np.zeros((n, n)))
+                                  for name, scalar in COEFFICIENT_FIELDS.items()})

@@ -11,6 +11,7 @@ LIGGGHTS's end_of_step), over the group's atoms [obs, Debian LIGGGHTS 3.8.0, /tm
 Both minima start at 1e6 (a standing bed gives f_ID[2] = dt / 1e6 [obs: 1e-11 at dt 1e-5]); the
 vector is zero until the first check. A fraction above its limit (or a skin fraction above 1)
 prints the real program's WARNING line (or stops the run with its ERROR line under `error yes`).
+The two times are physics/timescales.py's (t_H with the particle mass m, as 3.8 prints it).
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ import numpy as np
 
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.output import log as logout
+from pyliggghts.physics.timescales import liggghts_hertz_time as hertz_time
+from pyliggghts.physics.timescales import rayleigh_time
 
 from pyliggghts.interp.words import _float, _int, _need, _yes_no
 
@@ -28,21 +31,6 @@ _BIG = 1.0e6  # starting value of both minima
 _WHERE = "./src/fix_check_timestep_gran.cpp"
 # source lines the real program names: (warning, error) per criterion
 _LINES = {"rayleigh": (200, 198), "hertz": (208, 206), "skin": (217, 215)}
-
-
-def rayleigh_time(radius: float, density: float, youngs: float, poisson: float) -> float:
-    """t_R = pi r sqrt(rho / G) / (0.1631 nu + 0.8766) with G = Y / (2 (1 + nu))."""
-    shear_modulus = youngs / (2.0 * (poisson + 1.0))
-    return math.pi * radius * math.sqrt(density / shear_modulus) / (0.1631 * poisson + 0.8766)
-
-
-def hertz_time(radius: float, mass: float, youngs: float, poisson: float, v_rel: float) -> float:
-    """t_H = 2.87 (m^2 / (r_eff Y*^2 v_rel))^0.2, r_eff = r/2, Y* = Y / (2 (1 - nu^2)); inf at v_rel = 0."""
-    y_eff = youngs / (2.0 * (1.0 - poisson * poisson))
-    denominator = 0.5 * radius * y_eff * y_eff * v_rel
-    if denominator == 0.0:
-        return math.inf
-    return 2.87 * (mass * mass / denominator) ** 0.2
 
 
 class FixCheckTimestepGran:

@@ -2,26 +2,21 @@
 
 A `pair_style gran` or `fix wall/gran` whose model combination is not compiled in makes
 LIGGGHTS print a multi-line WARNING right after the command (the model still runs). The
-table below lists, per (normal, tangential) model, the "cohesion/rolling" pairs that did
+table lists, per (normal, tangential) model, the "cohesion/rolling" pairs that did
 NOT warn when each of the 180 combinations was given to `liggghts` 3.8.0 one by one
-(surface default; options such as tangential_damping do not matter).
+(surface default; options such as tangential_damping do not matter). Each normal model's
+module declares its own list (`SubModel.whitelist`).
 """
 
 from __future__ import annotations
 
 from pyliggghts.config.contact import ContactSpec
-from pyliggghts.config.registry import family_name
+from pyliggghts.config.registry import family_name, submodels
 
-_COMPILED = {
-    ("hooke", "no_history"): "off/off off/cdt off/epsd off/epsd2 off/epsd3 sjkr/off sjkr/cdt sjkr/epsd sjkr/epsd2 sjkr/epsd3 sjkr2/off sjkr2/cdt sjkr2/epsd sjkr2/epsd2",
-    ("hooke", "history"): "off/off off/cdt off/epsd off/epsd2 off/epsd3 sjkr/off sjkr/cdt sjkr/epsd sjkr/epsd2 sjkr2/off sjkr2/cdt sjkr2/epsd",
-    ("hertz", "no_history"): "off/off off/cdt off/epsd sjkr/off sjkr2/off",
-    ("hertz", "history"): "off/off off/cdt sjkr/off",
-    ("hooke/stiffness", "no_history"): "off/off off/cdt off/epsd off/epsd2 off/epsd3 sjkr/off sjkr/cdt sjkr/epsd sjkr2/off sjkr2/cdt",
-    ("hooke/stiffness", "history"): "off/off off/cdt off/epsd off/epsd2 sjkr/off sjkr/cdt sjkr2/off",
-    ("hertz/stiffness", "no_history"): "off/off off/cdt sjkr/off",
-    ("hertz/stiffness", "history"): "off/off",
-}
+# (normal, tangential) → "cohesion/rolling ..." that compile without the warning, as each
+# normal model's declaration records it
+_COMPILED = {(model.keyword, tangential): pairs for model in submodels("normal").values()
+             for tangential, pairs in model.whitelist.items()}
 
 WARNING_TEXT = (
     "WARNING: \n"

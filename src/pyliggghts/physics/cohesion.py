@@ -1,47 +1,43 @@
-"""Cohesion laws (spec contact_models.md §4): F_coh = −k_coh·A, only while in contact.
+"""What the cohesion models share: F_coh = −k_coh·A, only while in contact.
 
-The areas are the LIGGGHTS 3.8 ones, including the factor-2 difference between the pair
-and the wall form of sjkr2.
+The cohesion models themselves (sjkr, sjkr2) are modules of `pyliggghts.physics.models`; each
+gives the contact area A of a pair and of a wall.
 """
 
 from __future__ import annotations
 
-import math
+from pyliggghts.physics.jit import law, step_function
+from pyliggghts.physics.properties import COHESION_ENERGY_DENSITY, table
+from pyliggghts.physics.submodel import Coefficient, Requirement
 
-from numba import njit
-
-JIT = dict(cache=True, error_model="numpy")
-PI = math.pi
-
-
-@njit(**JIT)
-def sjkr_pair_area(r, radius_i, radius_j):
-    """Area of the intersection circle of two spheres at centre distance r:
-    A = −(π/4) ((r−R_i−R_j)(r+R_i−R_j)(r−R_i+R_j)(r+R_i+R_j)) / r²."""
-    product = (((r - radius_i) - radius_j) * ((r + radius_i) - radius_j)) * ((r - radius_i) + radius_j)
-    product = product * ((r + radius_i) + radius_j)
-    return (((-PI) / 4.0) * product) / (r * r)
+REQUIREMENTS = (Requirement(COHESION_ENERGY_DENSITY),)
+COEFFICIENTS = (Coefficient("cohesion_energy_density", lambda m, o: table(m, "cohesion_energy_density")),)
 
 
-@njit(**JIT)
-def sjkr_wall_area(radius, r):
-    """A = π (R² − r²), r = centre-to-wall distance."""
-    return (radius * radius - r * r) * PI
-
-
-@njit(**JIT)
-def sjkr2_pair_area(r, radius_i, radius_j):
-    """A = 2π (2 R_i R_j/(R_i+R_j)) (R_i+R_j−r) = 4π R* δ."""
-    return ((PI * 2.0) * (((2.0 * radius_i) * radius_j) / (radius_i + radius_j))) * ((radius_i + radius_j) - r)
-
-
-@njit(**JIT)
-def sjkr2_wall_area(radius, r):
-    """A = 2π R (R − r) = 2π R δ."""
-    return ((PI * 2.0) * radius) * (radius - r)
-
-
-@njit(**JIT)
+@law
 def cohesion_force(cohesion_energy_density, area):
     """F_coh = (−k_coh)·A (attractive, negative)."""
     return (-cohesion_energy_density) * area
+
+
+def make_cohesion_step(pair_area, wall_area, options, wall):
+    """The step of a cohesion model with these area laws; `tangential_reduce on` makes the
+    friction limit see F_n + F_coh."""
+    REDUCE = options["tangential_reduce"]
+    if wall:
+        @step_function
+        def area_of(r, radius_i, radius_j):
+            return wall_area(radius_i, r)
+    else:
+        @step_function
+        def area_of(r, radius_i, radius_j):
+            return pair_area(r, radius_i, radius_j)
+
+    @step_function
+    def step(p, f_n, r, radius_i, radius_j):
+        f_coh = cohesion_force(p.cohesion_energy_density, area_of(r, radius_i, radius_j))
+        if REDUCE:
+            f_n = f_n + f_coh
+        return f_coh, f_n
+
+    return step

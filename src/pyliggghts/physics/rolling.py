@@ -1,73 +1,32 @@
-"""Rolling-friction laws (spec contact_models.md §3).
+"""What the rolling-friction models share: the elastic-plastic spring-dashpot of the epsd family.
 
-Ω is the relative rotation: ω_i − ω_j for a pair, (c·ω_i)/r for a wall. The returned
-torque T is applied as τ_i −= T, τ_j += T. Vectors are 3-tuples.
+The rolling models themselves (cdt, epsd, epsd2, epsd3) are modules of
+`pyliggghts.physics.models`. Ω is the relative rotation: ω_i − ω_j for a pair, (c·ω_i)/r for a
+wall. The returned torque T is applied as τ_i −= T, τ_j += T. Vectors are 3-tuples.
 """
 
 from __future__ import annotations
 
 import math
 
-from numba import njit
+from pyliggghts.physics.jit import law, step_function
+from pyliggghts.physics.properties import ROLLING_FRICTION, ROLLING_VISCOUS_DAMPING, table
+from pyliggghts.physics.submodel import Coefficient, History, Requirement
 
-JIT = dict(cache=True, error_model="numpy")
 
-
-@njit(**JIT)
+@law
 def magnitude(a):
     return math.sqrt((a[0] * a[0] + a[1] * a[1]) + a[2] * a[2])
 
 
-@njit(**JIT)
+@law
 def remove_normal_part(a, normal):
     """a − (a·n) n."""
     dot = (a[0] * normal[0] + a[1] * normal[1]) + a[2] * normal[2]
     return a[0] - dot * normal[0], a[1] - dot * normal[1], a[2] - dot * normal[2]
 
 
-@njit(**JIT)
-def cdt_pair_torque(omega_rel, mu_r, k_n, overlap, r_eff):
-    """cdt, pair: T = ((μ_r k_n δ R*)/|Ω|) Ω (elastic force only; 0 if Ω = 0)."""
-    omega_mag = magnitude(omega_rel)
-    if omega_mag > 0.0:
-        sigma = (((mu_r * k_n) * overlap) * r_eff) / omega_mag
-        return sigma * omega_rel[0], sigma * omega_rel[1], sigma * omega_rel[2]
-    return 0.0, 0.0, 0.0
-
-
-@njit(**JIT)
-def cdt_wall_torque(omega_rel, mu_r, k_n, overlap, radius):
-    """cdt, wall: T_k = ((μ_r (δ k_n) Ω_k)/|Ω|) R (lever arm R, not the contact radius)."""
-    omega_mag = magnitude(omega_rel)
-    if omega_mag > 0.0:
-        force = overlap * k_n
-        return (
-            (((mu_r * force) * omega_rel[0]) / omega_mag) * radius,
-            (((mu_r * force) * omega_rel[1]) / omega_mag) * radius,
-            (((mu_r * force) * omega_rel[2]) / omega_mag) * radius,
-        )
-    return 0.0, 0.0, 0.0
-
-
-@njit(**JIT)
-def epsd_rolling_stiffness(k_n, mu_r, r_eff):
-    """epsd: k_r = 2.25 k_n μ_r² R*²."""
-    return ((((2.25 * k_n) * mu_r) * mu_r) * r_eff) * r_eff
-
-
-@njit(**JIT)
-def epsd2_rolling_stiffness(k_t, r_eff):
-    """epsd2: k_r = k_t R*²."""
-    return (k_t * r_eff) * r_eff
-
-
-@njit(**JIT)
-def epsd3_rolling_stiffness(k_rs, k_n, mu_r, r_eff):
-    """epsd3: k_r = k_rs k_n μ_r² R*²."""
-    return ((((k_rs * k_n) * mu_r) * mu_r) * r_eff) * r_eff
-
-
-@njit(**JIT)
+@law
 def pair_rolling_inertia(mass_i, radius_i, mass_j, radius_j):
     """I_r = 1.4 a b/(a+b), a = m_i R_i², b = m_j R_j² (3-D)."""
     a = (mass_i * radius_i) * radius_i
@@ -75,13 +34,13 @@ def pair_rolling_inertia(mass_i, radius_i, mass_j, radius_j):
     return ((1.4 * a) * b) / (a + b)
 
 
-@njit(**JIT)
+@law
 def wall_rolling_inertia(mass, radius):
     """I_r = 1.4 m R² (3-D)."""
     return ((1.4 * mass) * radius) * radius
 
 
-@njit(**JIT)
+@law
 def epsd_spring_torque(torque_history, omega_t, k_r, dt, f_n, r_eff, mu_r):
     """Elastic-plastic rolling spring. Returns (T, limited).
 
@@ -100,7 +59,51 @@ def epsd_spring_torque(torque_history, omega_t, k_r, dt, f_n, r_eff, mu_r):
     return (t_x, t_y, t_z), False
 
 
-@njit(**JIT)
+@law
 def epsd_damping_coefficient(eta, inertia, k_r):
     """Rolling dashpot C = 2 η √(I_r k_r)."""
     return (eta * 2.0) * math.sqrt(inertia * k_r)
+
+
+FRICTION_REQUIREMENT = Requirement(ROLLING_FRICTION)
+DAMPING_REQUIREMENT = Requirement(ROLLING_VISCOUS_DAMPING)
+FRICTION_COEFFICIENT = Coefficient("rolling_friction", lambda m, o: table(m, "rolling_friction"))
+DAMPING_COEFFICIENT = Coefficient("rolling_viscous_damping", lambda m, o: table(m, "rolling_viscous_damping"))
+SPRING_HISTORY = (History("rolling_history", 3),)
+
+
+def make_epsd_step(rolling_stiffness, damped, options, wall):
+    """The step of an epsd-family model: its stiffness law `rolling_stiffness(p, k_n, k_t, μ_r,
+    R*)` → k_r, and whether the dashpot acts (below the plastic limit only). The spring torque
+    T_h (without the dashpot) is the history; `torsionTorque on` keeps Ω's normal part."""
+    TORSION = options["torsion_torque"]
+    DAMPED = damped
+    if wall:
+        @step_function
+        def inertia_of(mass_i, radius_i, mass_j, radius_j):
+            return wall_rolling_inertia(mass_i, radius_i)
+    else:
+        @step_function
+        def inertia_of(mass_i, radius_i, mass_j, radius_j):
+            return pair_rolling_inertia(mass_i, radius_i, mass_j, radius_j)
+
+    @step_function
+    def step(p, normal, omega_rel, k_n, k_t, f_n, overlap, r_eff, radius_i, mass_i, radius_j, mass_j,
+             history, dt, update_history):
+        mu_r = p.rolling_friction
+        if TORSION:
+            omega_t = omega_rel
+        else:
+            omega_t = remove_normal_part(omega_rel, normal)
+        k_r = rolling_stiffness(p, k_n, k_t, mu_r, r_eff)
+        tr, limited = epsd_spring_torque(history, omega_t, k_r, dt, f_n, r_eff, mu_r)
+        if update_history:
+            history = tr  # stored without the dashpot
+        if DAMPED:
+            if not limited:  # the dashpot acts only below the plastic limit
+                inertia = inertia_of(mass_i, radius_i, mass_j, radius_j)
+                damping = epsd_damping_coefficient(p.rolling_viscous_damping, inertia, k_r)
+                tr = (tr[0] + damping * omega_t[0], tr[1] + damping * omega_t[1], tr[2] + damping * omega_t[2])
+        return tr, history
+
+    return step
