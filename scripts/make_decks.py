@@ -895,6 +895,74 @@ run		${{relaxts}}
 """
 
 
+def tutorial_hysteresis_deck() -> str:
+    return f"""# case: tutorial_hysteresis
+# exercises: the hysteresis tutorial shortened to 16000 steps (run 1, run 10000, unfix, run 16000 upto): model hooke/hysteresis with tangential history between the particles (loading, plastic unloading and adhesion as they pile up), hooke walls, insert/pack every 3000 steps, m m m
+# tolerance: 1e-12
+
+atom_style		granular
+atom_modify		map array
+boundary		m m m
+newton			off
+
+communicate		single vel yes
+
+units			si
+
+region			reg block -0.05 0.05 -0.05 0.05 0. 0.15 units box
+create_box		1 reg
+
+neighbor		0.002 bin
+neigh_modify	delay 0
+
+fix 		m1 all property/global youngsModulus peratomtype 5.e6
+fix 		m2 all property/global poissonsRatio peratomtype 0.45
+fix 		m3 all property/global coefficientRestitution peratomtypepair 1 0.9
+fix 		m4 all property/global coefficientFriction peratomtypepair 1 0.05
+fix 		m5 all property/global characteristicVelocity scalar 2.
+fix     m6 all property/global coefficientMaxElasticStiffness peratomtypepair 1 2.
+fix     m7 all property/global coefficientAdhesionStiffness peratomtypepair 1 0.2
+fix     m8 all property/global coefficientPlasticityDepth peratomtypepair 1 0.05
+
+pair_style gran model hooke/hysteresis tangential history
+pair_coeff	* *
+
+timestep	0.00001
+
+fix			gravi all gravity 9.81 vector 0.0 0.0 -1.0
+
+fix zwalls1 all wall/gran model hooke tangential history primitive type 1  zplane 0.0
+fix zwalls2 all wall/gran model hooke tangential history primitive type 1  zplane 0.15
+fix cylwalls all wall/gran model hooke tangential history primitive type 1  zcylinder 0.05 0. 0.
+
+region		bc cylinder z 0.01 0.01 0.025 0.05 0.0603 units box
+group		nve_group region reg
+
+fix			pts1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.0015
+fix			pdd1 all particledistribution/discrete 15485867 1 pts1 1.0
+
+fix		ins nve_group insert/pack seed 32452843 distributiontemplate pdd1 &
+			maxattempt 100 insert_every 3000 overlapcheck yes all_in yes vel constant 0.0 0.0 -0.2 &
+			region bc particles_in_region 250 ntry_mc 10000
+
+fix		integr nve_group nve/sphere
+
+compute			rke all erotate/sphere
+thermo_style	custom step atoms ke c_rke vol
+thermo			1000
+thermo_modify	lost ignore norm no
+
+run			1
+dump		d all custom 2000 dump.tutorial_hysteresis {COLUMNS}
+dump_modify	d sort id format "{LINE_FORMAT}"
+
+run			10000
+unfix		ins
+
+run			16000 upto
+"""
+
+
 def main(argv=None) -> None:
     import argparse
     ap = argparse.ArgumentParser(description="write the regression decks")
@@ -907,6 +975,7 @@ def main(argv=None) -> None:
     decks.update(many_body_cases(inputs))
     decks["tutorial_cohesion"] = tutorial_cohesion_deck()
     decks["tutorial_packing"] = tutorial_packing_deck()
+    decks["tutorial_hysteresis"] = tutorial_hysteresis_deck()
     for name, text in decks.items():
         folder = inputs / name
         folder.mkdir(parents=True, exist_ok=True)

@@ -50,7 +50,7 @@ def test_check_bad_deck_exits_2_with_caret_and_hint(tmp_path):
         f"{path}:15:23: error: unknown normal model 'herz' — did you mean 'hertz'?",
         "    pair_style gran model herz tangential history",
         "                          ^~~~",
-        "    hint: choices: hooke, hertz, hooke/stiffness, hertz/stiffness",
+        "    hint: choices: hooke, hertz, hooke/stiffness, hertz/stiffness, hooke/hysteresis",
         f"{path}: 1 error",
     ]
 

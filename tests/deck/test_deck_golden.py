@@ -73,7 +73,7 @@ CASES = [
         {15: 'pair_style gran model hertz tangential history viscous on'},
         '',
         [
-            "in.bad:15:48: error: 'viscous' is only accepted with model hooke (this one uses model hertz)",
+            "in.bad:15:48: error: 'viscous' is only accepted with model hooke or hooke/hysteresis (this one uses model hertz)",
         ],
         id='viscous_on_hertz',
     ),

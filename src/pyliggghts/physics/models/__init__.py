@@ -10,6 +10,7 @@ from importlib import import_module
 
 REGISTERED = (
     "hooke", "hertz", "hooke_stiffness", "hertz_stiffness",
+    "hooke_hysteresis",
     "tangential_no_history", "tangential_history",
     "sjkr", "sjkr2",
     "cdt", "epsd", "epsd2", "epsd3",
