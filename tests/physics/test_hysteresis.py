@@ -120,3 +120,29 @@ def test_the_maximum_overlap_is_not_negated_for_the_partner():
                                            np.array([1, 2]), 2, signs)
     assert partner.tolist() == [2, 1]
     assert values.tolist() == [[2.5e-5, 1.0, -2.0, 3.0], [2.5e-5, -1.0, 2.0, -3.0]]
+
+
+@pytest.mark.slow
+def test_tutorial_with_two_threads_matches_liggghts_bit_for_bit(tmp_path, monkeypatch):
+    """The threaded pair and wall loops carry the δ_max history like the serial ones."""
+    import io
+    import json
+    import pathlib
+    import shutil
+
+    from pyliggghts.compare import compare_dumps
+    from pyliggghts.engine import loop
+    from pyliggghts.interp.interpreter import run_file
+
+    root = pathlib.Path(__file__).resolve().parents[2]
+    refs = root / "reference_outputs" / "tutorial_hysteresis"
+    case = json.loads((refs / "case.json").read_text())
+    work = tmp_path / "tutorial_hysteresis"
+    shutil.copytree(root / pathlib.Path(case["deck"]).parent, work)
+    monkeypatch.setattr(loop, "THREADED_MIN_ATOMS", 0)
+    screen = io.StringIO()
+    sim = run_file(pathlib.Path(case["deck"]).name, cwd=str(work), log_file=None, screen=screen, threads=2)
+    assert sim.system.engine["loop"].ops is loop._THREADED and "pyliggghts: 2 threads for" in screen.getvalue()
+    for dump in case["dumps"]:
+        rep = compare_dumps(refs / dump, work / dump.removesuffix(".gz"), rtol=0.0, atol=0.0)
+        assert rep.ok, rep.table()

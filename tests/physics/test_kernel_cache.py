@@ -23,7 +23,7 @@ from pyliggghts.config.contact import *
 from pyliggghts.config.materials import MaterialTable
 from pyliggghts.engine import kernels
 from pyliggghts.physics import rolling
-from pyliggghts.physics.models import cdt, hooke, sjkr, sjkr2, tangential_history, tangential_no_history
+from pyliggghts.physics.models import cdt, hooke, hooke_hysteresis, sjkr, sjkr2, tangential_history, tangential_no_history
 
 mat = MaterialTable.from_properties(1, {
     "youngsModulus": np.array([5e6]), "poissonsRatio": np.array([0.45]),
@@ -43,7 +43,8 @@ OPTIONAL = {"cdt_pair_torque": cdt.cdt_pair_torque, "epsd_spring_torque": rollin
             "sjkr_pair_area": sjkr.sjkr_pair_area, "sjkr2_pair_area": sjkr2.sjkr2_pair_area,
             "viscous_log_restitution": hooke.viscous_log_restitution, "hooke_damping": hooke.hooke_damping,
             "history_tangential_force": tangential_history.history_tangential_force,
-            "no_history_tangential_force": tangential_no_history.no_history_tangential_force}
+            "no_history_tangential_force": tangential_no_history.no_history_tangential_force,
+            "hysteresis_force": hooke_hysteresis.hysteresis_force}
 which = __import__("sys").argv[1:]
 out = {"import_s": time.perf_counter() - t0}
 x = np.array([[0.0, 0.0, 0.0], [0.0019, 0.0001, 0.0]])
