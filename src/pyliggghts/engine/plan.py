@@ -75,6 +75,10 @@ class KernelPlan:
 
 def make_plan(spec: ContactSpec) -> KernelPlan:
     models = chosen(spec)
+    wide = [f"{m.family} {m.keyword}" for m in models.values() if m.widens_cutoff]
+    if wide:  # its surfacesClose would need pairs beyond contact in the list
+        raise ValueError(f"{', '.join(wide)} acts beyond touching spheres; the neighbour list and the "
+                         "kernels only visit touching pairs")
     columns, signs = [], []
     offset = 0
     for family in HISTORY_ORDER:

@@ -121,7 +121,6 @@ class SubModel:
     widens_cutoff: bool = False
     whitelist: dict[str, str] = field(default_factory=dict)
     make_step: Callable[[dict[str, bool], bool], Callable] | None = None
-    doc: str = ""
 
     @property
     def name(self) -> str:
