@@ -1,6 +1,6 @@
 """Older granular syntaxes → the same ContactSpec the LIGGGHTS 3.x syntax gives.
 
-Two forms are translated (spec contact_models.md §6):
+Two forms are translated:
 
 1. LIGGGHTS 2.x styles `gran/hooke`, `gran/hooke/history`, `gran/hertz/history`,
    `gran/hooke/history/stiffness`, `gran/hertz/history/stiffness` (and 2.3's
@@ -14,8 +14,8 @@ Two forms are translated (spec contact_models.md §6):
    as in LAMMPS; dampflag 0 = tangential_damping off).
 
 The translation keeps the 3.8 contact laws. Where 2.x computed differently (history reset
-on separation, cohesion inside the friction limit, the Stokes number of `viscous`,
-§6.3), results follow 3.8, not 2.x. LAMMPS's sliding branch also damps differently from
+on separation, cohesion inside the friction limit, the Stokes number of `viscous`),
+results follow 3.8, not 2.x. LAMMPS's sliding branch also damps differently from
 LIGGGHTS's history model, so a positional deck reproduces LIGGGHTS 3.8 semantics.
 """
 
@@ -26,6 +26,7 @@ from typing import Sequence
 
 from pyliggghts.config.contact import ContactSpec
 from pyliggghts.config.parsing import parse_float, spec_from_choices
+from pyliggghts.config.registry import KEYWORD_BY_FIELD
 from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError, SourceSpan, did_you_mean
 
@@ -49,11 +50,10 @@ LEGACY_KEYWORDS: dict[str, tuple[str, dict[str, object]]] = {
     "viscous": ("viscous", {"stokes": True, "off": False}),
     "absolute_damping": ("absolute_damping", {"on": True, "off": False}),
 }
-# which 3.x normal models accept the 2.x option keywords (spec §1.3 / §6.2)
+# the normal models of the 2.x styles that accept each 2.x option keyword (as 3.x declares it)
 LEGACY_OPTION_MODELS = {
-    "tangential_damping": ("hooke", "hertz", "hooke/stiffness", "hertz/stiffness"),
-    "viscous": ("hooke",),
-    "absolute_damping": ("hooke/stiffness",),
+    field: tuple(m for m in KEYWORD_BY_FIELD[field].accepted_by if m in {n for n, _ in LEGACY_MODELS.values()})
+    for field in ("tangential_damping", "viscous", "absolute_damping")
 }
 
 _POSITIONAL = re.compile(r"([+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|NULL)\Z")

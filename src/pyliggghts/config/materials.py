@@ -2,7 +2,7 @@
 
 Per-type properties are float64[n_types]; per-type-pair properties float64[n_types, n_types]
 (0-based inside, 1-based in every message). Derived pair tables (Y*, G*, beta) are computed
-once here with the operation order of LIGGGHTS 3.8 (spec §1.1), so kernels only index them.
+once here with the operation order of LIGGGHTS 3.8, so kernels only index them.
 """
 
 from __future__ import annotations

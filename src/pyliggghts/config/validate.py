@@ -4,7 +4,7 @@ Everything a deck says about granular contacts passes through here, in all three
 users have (LIGGGHTS 3.x `gran model ...`, the 2.x `gran/hertz/history ...` styles and the
 LAMMPS positional form, the last two in config/legacy.py). Every problem found in a command
 is collected; the DeckError raised at the end lists all of them, each with its span.
-Range checks and their texts follow LIGGGHTS 3.8 (spec contact_models.md §7).
+Range checks and their texts follow LIGGGHTS 3.8 (its fix property/global checks).
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ def _end_span(cmd: Command) -> SourceSpan:
 
 # ---------------------------------------------------------------------------------------
 # LIGGGHTS 3.x model syntax: model M [tangential T] [cohesion C] [rolling_friction R]
-# [surface S] then on/off keywords (spec §1.3, §6.2)
+# [surface S] then on/off keywords
 # ---------------------------------------------------------------------------------------
 
 SELECTOR_ORDER = tuple(FAMILY_SELECTOR.values())  # model, tangential, cohesion, rolling_friction, surface

@@ -1,4 +1,4 @@
-"""Pair and wall granular force kernels (spec contact_models.md §0-§4, §10).
+"""Pair and wall granular force kernels.
 
 One module-level numba function per loop (pairs, walls), specialised on one literal: the
 packed model code of engine/plan.py (each family's declared sub-model and the on/off options),
@@ -288,7 +288,7 @@ def _contact_response(model, wall, p, normal, overlap, r, r_eff, m_eff,
 def pair_response(model, p, d, rsq, radius_i, radius_j, mass_i, mass_j,
                   frozen_i, frozen_j, v_rel, omega_i, omega_j, history, dt, update_history):
     """One touching pair: (ΔF, Δτ_i, Δτ_j, history') from d = x_i − x_j, r² = |d|² and the two
-    spheres' scalars (§0.1). Scalars and tuples only — an array argument would cost atomic
+    spheres' scalars. Scalars and tuples only — an array argument would cost atomic
     reference counts per contact; the serial and the threaded pair loops both call this, so
     they do the same arithmetic."""
     r = math.sqrt(rsq)
@@ -314,7 +314,7 @@ def pair_response(model, p, d, rsq, radius_i, radius_j, mass_i, mass_j,
 def compute_pair_forces(model, c,
                         x, v, omega, radius, rmass, type_, frozen, nlocal, first, neighbors,
                         history, touch, dt, update_history, f, torque, overlap_pair):
-    """Granular pair forces over a half CSR neighbour list (newton off, §0.1, §11.3).
+    """Granular pair forces over a half CSR neighbour list (newton off).
 
     x, v, omega, f, torque: float64[ntotal, 3]; radius, rmass: float64[ntotal];
     type_: int32[ntotal]; frozen: uint8[ntotal]; first: int[nlocal + 1]; neighbors: int[m];
@@ -540,7 +540,7 @@ def plan_pair_chunks(first, neighbors, nlocal, nchunk):
 @njit(inline="always")
 def wall_gap(geometry_kind, axis, position, cylinder_radius, center_b, center_c, x_i, radius_i):
     """(D, d) of one atom: the surface gap to a plane or cylinder wall (contact iff D ≤ 0) and
-    the wall→particle vector d in xyz (§0.2, §10). x_i: the atom's position as a tuple."""
+    the wall→particle vector d in xyz. x_i: the atom's position as a tuple."""
     if geometry_kind == PLANE:
         gap, d_axis = plane_wall_gap(x_i[axis], position, radius_i)
         if axis == 0:
@@ -568,7 +568,7 @@ def wall_response(model, p, d, gap, radius_i, mass_i, v_i, omega_i,
                   wall_velocity, history, dt, update_history):
     """One atom touching a wall (gap D ≤ 0): (ΔF, Δτ_i, history'). The wall is a body of
     infinite mass and radius (R* = R_i, m* = m_i); the overlap is recomputed from r = R − δ_w
-    and the contact radius uses δ_w (§0.2). Scalars and tuples only, shared by the serial
+    and the contact radius uses δ_w. Scalars and tuples only, shared by the serial
     and the threaded wall loops."""
     delta_w = -gap
     r = radius_i - delta_w

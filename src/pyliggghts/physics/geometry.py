@@ -1,8 +1,8 @@
-"""Contact geometry and kinematics (spec contact_models.md §0, §10).
+"""Contact geometry and kinematics.
 
 Pure scalar laws: no particle arrays, no state. Vectors are 3-tuples of float64.
-Every expression keeps LIGGGHTS 3.8's operation order (left to right as written in the
-spec), because the engine reproduces it bit for bit.
+Every expression keeps LIGGGHTS 3.8's operation order (parenthesised as it evaluates), because
+the engine reproduces it bit for bit.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from numba import njit
 
 JIT = dict(cache=True, error_model="numpy")
 
-# Below this radial distance a particle centre is "on the axis" of a cylinder wall (§10).
+# Below this radial distance a particle centre is "on the axis" of a cylinder wall.
 CYLINDER_AXIS_EPSILON = 1e-13
 
 
@@ -41,7 +41,7 @@ def normal_velocity(v_rel, normal):
 
 @njit(**JIT)
 def contact_point_velocity(v_rel, normal, v_n, d, w):
-    """Tangential velocity of i's contact point relative to j's (§0.1).
+    """Tangential velocity of i's contact point relative to j's.
 
     v_t = v_r − v_n·n; vtr = v_t − d × w, with w = (c_i·ω_i + c_j·ω_j)/r (so vtr = v_t +
     n × (c_i ω_i + c_j ω_j)); `d` is the unnormalised centre difference.
@@ -79,7 +79,7 @@ def wall_rotation_term(contact_radius, omega, rinv):
 @njit(**JIT)
 def plane_wall_gap(x_axis, position, radius):
     """Plane wall: (D, d_a) with D the surface gap (contact iff D ≤ 0) and d_a = x_a − P
-    the wall→particle component (§0.2)."""
+    the wall→particle component."""
     if x_axis > position:
         gap = (x_axis - position) - radius
     else:
@@ -89,7 +89,7 @@ def plane_wall_gap(x_axis, position, radius):
 
 @njit(**JIT)
 def cylinder_wall_gap(e_b, e_c, cylinder_radius, radius):
-    """Cylinder wall (§10): (D, d_b, d_c), the gap and the wall→particle vector on the two
+    """Cylinder wall: (D, d_b, d_c), the gap and the wall→particle vector on the two
     radial axes; e = particle centre − axis. Acts from inside and from outside."""
     rho = math.sqrt(e_b * e_b + e_c * e_c)
     if math.fabs(rho - 0.0) < CYLINDER_AXIS_EPSILON:
