@@ -1,6 +1,6 @@
 """Older granular syntaxes → the same ContactSpec the LIGGGHTS 3.x syntax gives.
 
-Two forms are translated (spec contact_models.md §6):
+Two forms are translated:
 
 1. LIGGGHTS 2.x styles `gran/hooke`, `gran/hooke/history`, `gran/hertz/history`,
    `gran/hooke/history/stiffness`, `gran/hertz/history/stiffness` (and 2.3's
@@ -14,8 +14,8 @@ Two forms are translated (spec contact_models.md §6):
    as in LAMMPS; dampflag 0 = tangential_damping off).
 
 The translation keeps the 3.8 contact laws. Where 2.x computed differently (history reset
-on separation, cohesion inside the friction limit, the Stokes number of `viscous`,
-§6.3), results follow 3.8, not 2.x. LAMMPS's sliding branch also damps differently from
+on separation, cohesion inside the friction limit, the Stokes number of `viscous`),
+results follow 3.8, not 2.x. LAMMPS's sliding branch also damps differently from
 LIGGGHTS's history model, so a positional deck reproduces LIGGGHTS 3.8 semantics.
 """
 
@@ -25,6 +25,8 @@ import re
 from typing import Sequence
 
 from pyliggghts.config.contact import ContactSpec
+from pyliggghts.config.parsing import parse_float, spec_from_choices
+from pyliggghts.config.registry import KEYWORD_BY_FIELD
 from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError, SourceSpan, did_you_mean
 
@@ -48,11 +50,10 @@ LEGACY_KEYWORDS: dict[str, tuple[str, dict[str, object]]] = {
     "viscous": ("viscous", {"stokes": True, "off": False}),
     "absolute_damping": ("absolute_damping", {"on": True, "off": False}),
 }
-# which 3.x normal models accept the 2.x option keywords (spec §1.3 / §6.2)
+# the normal models of the 2.x styles that accept each 2.x option keyword (as 3.x declares it)
 LEGACY_OPTION_MODELS = {
-    "tangential_damping": ("hooke", "hertz", "hooke/stiffness", "hertz/stiffness"),
-    "viscous": ("hooke",),
-    "absolute_damping": ("hooke/stiffness",),
+    field: tuple(m for m in KEYWORD_BY_FIELD[field].accepted_by if m in {n for n, _ in LEGACY_MODELS.values()})
+    for field in ("tangential_damping", "viscous", "absolute_damping")
 }
 
 _POSITIONAL = re.compile(r"([+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|NULL)\Z")
@@ -125,8 +126,6 @@ def finish_legacy(style: Word, chosen: dict[str, str], options: dict[str, bool],
 
 def legacy_spec(style: Word, words: Sequence[Word], problems) -> ContactSpec | None:
     """`pair_style gran/<2.x style> [keyword value ...]` → ContactSpec (keywords in any order)."""
-    from pyliggghts.config.validate import spec_from_choices
-
     chosen, _ = legacy_choices(style, problems)
     options: dict[str, bool] = {}
     given: set[str] = set()
@@ -163,8 +162,6 @@ def positional_pair(style: Word, words: Sequence[Word], problems,
                     end: SourceSpan | None = None) -> tuple[ContactSpec | None, dict[str, float]]:
     """`pair_style gran/hooke/history Kn Kt gamma_n gamma_t xmu dampflag` → (spec, implied
     per-type-pair values of kn, kt, gamman, gammat, coefficientFriction)."""
-    from pyliggghts.config.validate import parse_float, spec_from_choices
-
     if style.text not in POSITIONAL_MODELS:
         problems.error(style.span, f"'{style.text}' has no LAMMPS positional form; only "
                                    f"{', '.join(POSITIONAL_MODELS)} take 'Kn Kt gamma_n gamma_t xmu dampflag'")

@@ -379,7 +379,8 @@ def _reneighbor(system: System, run_state: RunState, stats: RunStats, *, setup: 
     history = np.zeros((len(neighbors), hsize))
     touch = np.zeros(len(neighbors), np.uint8)
     restore_from_store(first, neighbors, x_all, a["radius"][:ntotal], a["tag"][:ntotal], n,
-                       run_state.store, history, touch)
+                       run_state.store, history, touch,
+                       run_state.pair_kernel.history_signs if run_state.pair_kernel is not None else np.ones(hsize))
     run_state.store = None  # releases the old list
     run_state.first, run_state.neighbors, run_state.history, run_state.touch = first, neighbors, history, touch
     # threads only pay off with enough atoms: every parallel loop costs a start-up, and on a

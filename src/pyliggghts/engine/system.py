@@ -14,7 +14,6 @@ import numpy as np
 from pyliggghts.config.contact import ContactSpec
 from pyliggghts.config.materials import MaterialTable
 from pyliggghts.engine.fix import Fix
-from pyliggghts.engine.fixes import WallGranFix  # noqa: F401  (config.validate builds it from here)
 from pyliggghts.engine.runstate import RunState
 from pyliggghts.engine.state import Domain, ParticleState
 

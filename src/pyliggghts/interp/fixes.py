@@ -118,13 +118,13 @@ def _fix_wall_gran(sim, cmd, fid, group):
 
     _box(sim, cmd)
     warnings = []
-    fix = validate.wall_from_fix(cmd, sim.system.n_types, warnings=warnings)
+    wall = validate.wall_from_fix(cmd, sim.system.n_types, warnings=warnings)
     for warning in warnings:
         warn(sim, warning)
     sim.wall_spans[fid] = cmd.span
     if len(cmd.args) > 3 and cmd.args[3].text == "model":
-        whitelist_warning(sim, fix.contact)
-    return fix
+        whitelist_warning(sim, wall.contact)
+    return enginefix.WallGranFix(wall.id, wall.group, wall.contact, wall.geometry, wall.wall_type, wall.shear)
 
 
 def _fix_property_global(sim, cmd, fid, group):
