@@ -17,14 +17,17 @@ by reference_outputs/*/case.json.
 from __future__ import annotations
 
 import json
-import re
 import sys
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 
+from pyliggghts.config.legacy import LEGACY_PAIR_STYLES, LEGACY_WALL_STYLES
+from pyliggghts.config.registry import LIGGGHTS_SUBMODELS, submodels
+from pyliggghts.config.validate import UNSUPPORTED_PAIR_STYLES
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.deck.source import read_deck
+from pyliggghts.interp.vocabulary import LIGGGHTS_COMMANDS, LIGGGHTS_STYLES
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -162,10 +165,78 @@ def render(entries: list[Entry], notes: dict[str, str] | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _escape(text: str) -> str:
-    return re.sub(r"\s+", " ", text).strip()
+# LIGGGHTS 3.8's pair styles (manual, Section_commands 4.4 and `liggghts -h`)
+LIGGGHTS_PAIR_STYLES = frozenset({"gran", *UNSUPPORTED_PAIR_STYLES})
+
+NOTES = {
+    "command": "A command not listed here is refused as `unknown command` (LIGGGHTS 3.8 has no such "
+               "command either), with the nearest name suggested.",
+    "fix": "The `wall/gran/<model>` styles are the LIGGGHTS 2.x wall syntax: 3.8 refuses them, "
+           "pyliggghts reads them onto the 3.8 physics (and `pyliggghts translate` rewrites them).",
+    "pair_style": "The `gran/<model>` styles are the LIGGGHTS 2.x pair syntax (see the fix styles' note).",
+}
+
+
+def _requirements(model) -> str:
+    """The material properties a sub-model needs; those that depend on an option grouped
+    after it ("with viscous: ...", "without tangential_damping: ...")."""
+    groups: dict[str, list[str]] = {}
+    for r in model.requirements:
+        key = f"with {r.only_if}" if r.only_if else f"without {r.unless}" if r.unless else ""
+        names = groups.setdefault(key, [])
+        if r.property.name not in names:
+            names.append(r.property.name)
+    parts = [", ".join(groups.pop(""))] if "" in groups else []
+    parts += [f"{key}: {', '.join(names)}" for key, names in groups.items()]
+    return "; ".join(parts)
+
+
+def contact_models() -> dict[str, dict[str, str]]:
+    """family → {keyword: the material properties it needs} for the declared sub-models (and the
+    names LIGGGHTS 3.8 has that no module declares, with an empty entry)."""
+    out = {}
+    for family, theirs in LIGGGHTS_SUBMODELS.items():
+        ours = {k: m for k, m in submodels(family).items() if k != "off"}
+        out[family] = {k: _requirements(m) for k, m in ours.items()}
+        out[family].update({k: "" for k in theirs if k not in ours})
+    return out
+
+
+def vocabulary() -> tuple[dict[str, set[str]], dict[str, set[str]]]:
+    """(pyliggghts's accepted names, LIGGGHTS 3.8's names) per category, from the interpreter's
+    tables and interp.vocabulary."""
+    from pyliggghts.interp.atoms import REGION_STYLES
+    from pyliggghts.interp.fixes import COMPUTE_STYLES, FIX_STYLES
+    from pyliggghts.interp.handlers import HANDLERS
+    from pyliggghts.interp.outputs import DUMP_STYLES
+
+    legacy_walls = set(LEGACY_WALL_STYLES)
+    accepted = {"command": set(HANDLERS), "fix": set(FIX_STYLES), "compute": set(COMPUTE_STYLES),
+                "dump": set(DUMP_STYLES), "region": set(REGION_STYLES),
+                "pair_style": {"gran", *LEGACY_PAIR_STYLES}}
+    theirs = {"command": set(LIGGGHTS_COMMANDS), "fix": set(LIGGGHTS_STYLES["fix"]) - legacy_walls,
+              "compute": set(LIGGGHTS_STYLES["compute"]), "dump": set(LIGGGHTS_STYLES["dump"]),
+              "region": set(LIGGGHTS_STYLES["region"]), "pair_style": set(LIGGGHTS_PAIR_STYLES)}
+    for family, models in contact_models().items():
+        accepted[family] = set(submodels(family)) & set(models)
+        theirs[family] = set(LIGGGHTS_SUBMODELS[family])
+    return accepted, theirs
+
+
+def supported_page(root: Path = ROOT) -> str:
+    accepted, theirs = vocabulary()
+    entries = verdicts(accepted, theirs, {}, reference_use(root))
+    needs = {(family, k): v for family, models in contact_models().items() for k, v in models.items() if v}
+    entries = [Entry(e.category, e.name, e.verdict, "; ".join(filter(None, (
+        f"needs {needs[(e.category, e.name)]}" if (e.category, e.name) in needs else "", e.detail))))
+        for e in entries]
+    return render(entries, NOTES)
 
 
 def main(argv=None) -> int:
     sys.stdout.write(supported_page())
     return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
