@@ -1,7 +1,7 @@
 """LIGGGHTS 2.x and LAMMPS positional syntaxes give the same ContactSpec as LIGGGHTS 3.x.
 
 The 2.x side is the seed's syntax (shared/seeds/000_df30945e38513cf8.txt); the mapping is
-spec contact_models.md §6.1/§6.2.
+LIGGGHTS 3.8's model and option names.
 """
 
 import itertools
@@ -41,7 +41,7 @@ KEYWORDS = {
     ("absolute_damping", "on"): ("", "absolute_damping on"),
     ("absolute_damping", "off"): ("", "absolute_damping off"),
 }
-# which 3.x normal models accept the option keywords (spec §1.3)
+# which 3.x normal models accept the option keywords
 ACCEPTS = {"viscous": ("hooke",), "absolute_damping": ("hooke/stiffness",)}
 
 

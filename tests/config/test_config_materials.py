@@ -36,7 +36,7 @@ def test_material_table_has_per_type_and_pair_arrays_zero_based():
     assert table.restitution.shape == (3, 3)
     assert table.restitution[0, 2] == 0.7 and table.restitution[2, 1] == 0.9
     assert table.friction[1, 1] == 0.4
-    # Y* of types 1-3 from the deck values (spec §1.1)
+    # Y* of types 1-3 from the deck values
     expected = 1.0 / ((1.0 - 0.45 ** 2) / 5e6 + (1.0 - 0.25 ** 2) / 2e7)
     assert table.y_eff[0, 2] == pytest.approx(expected, rel=1e-15)
 
@@ -62,7 +62,7 @@ def test_soft_and_hard_particles_lift_the_youngs_modulus_bounds():
 
 
 def test_boundary_values_accepted_as_liggghts_does():
-    # e = 0.051 and 1.0, nu = 0 and 0.5, Y = 5e6 exactly are legal (spec §7, §6.4)
+    # e = 0.051 and 1.0, nu = 0 and 0.5, Y = 5e6 exactly are legal
     text = """\
 fix m1 all property/global youngsModulus peratomtype 5e6 1e9
 fix m2 all property/global poissonsRatio peratomtype 0 0.5

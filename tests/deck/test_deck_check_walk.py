@@ -76,7 +76,7 @@ def test_misspelt_property_name_warns_and_the_missing_one_is_reported():
 
 
 def test_wall_may_use_its_own_model_and_its_properties_are_required():
-    # spec §0.2: the wall keeps its own contact law (here hooke, which needs characteristicVelocity)
+    # the wall keeps its own contact law (here hooke, which needs characteristicVelocity)
     text = deck({18: "fix wall all wall/gran model hooke tangential history rolling_friction cdt "
                      "primitive type 2 zplane 0.0"})
     assert errors(text) == [

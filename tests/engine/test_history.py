@@ -1,5 +1,5 @@
 """Pair history store: kept for touching pairs, restored only when overlapping, negated on an
-(i, j) order flip, keyed by the partner's tag (spec §2.4, §11.2)."""
+(i, j) order flip, keyed by the partner's tag."""
 
 import numpy as np
 

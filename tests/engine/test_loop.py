@@ -259,7 +259,7 @@ def test_pre_force_fixes_and_the_radius_aware_rebuild_trigger():
         stats = loop.run(system, 30, on_step=lambda s: builds.append(system.run_state.ago))
         assert grow.calls == [(0, True)] + [(k, False) for k in range(1, 31)]
         if aware:
-            # the rule of spec §17.2 by hand: δ² = 0.25·skin·skin, δ = √δ²; radii at a build are
+            # LIGGGHTS's radius-aware trigger by hand: δ² = 0.25·skin·skin, δ = √δ²; radii at a build are
             # those before that step's growth
             deltasq = 0.25 * 0.001 * 0.001
             delta = math.sqrt(deltasq)

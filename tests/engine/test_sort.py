@@ -1,4 +1,4 @@
-"""Spatial sort (stable by bin, z slowest) and lost-atom deletion order (spec §11.1)."""
+"""Spatial sort (stable by bin, z slowest) and lost-atom deletion order, as LIGGGHTS 3.8 orders them."""
 
 import numpy as np
 

@@ -1,5 +1,5 @@
 """Test helpers: read the insertion commands of a small reference deck into the insert API,
-with protocol-conforming block/cylinder regions of our own (docs/architecture.md, spec §16.2),
+with protocol-conforming block/cylinder regions of our own (docs/architecture.md),
 and read LIGGGHTS dumps written with %.17g."""
 
 from __future__ import annotations

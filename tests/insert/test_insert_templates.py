@@ -47,7 +47,7 @@ def test_number_based_weights_are_only_normalised():
 
 
 def test_exact_split_gives_the_remainder_to_the_large_template():
-    # spec §15: 11.88/8.12 → (11, 8), one gap; u = 0.98793 > e_0 = 0.881 → (11, 9)
+    # 11.88/8.12 → (11, 8), one gap; u = 0.98793 > e_0 = 0.881 → (11, 9)
     fixes = make_templates()
     d = Distribution.from_command(command_from_line(
         "fix pdd1 all particledistribution/discrete 32452843 2 pts1 0.4 pts2 0.6"), fixes)

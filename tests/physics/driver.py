@@ -1,5 +1,5 @@
 """A tiny test-only driver: a few spheres, a brute-force pair list, plane/cylinder walls,
-gravity and the fix nve/sphere velocity-Verlet of spec §5.1-§5.2. The real run-time is
+gravity and the fix nve/sphere velocity-Verlet of LIGGGHTS 3.8. The real run-time is
 engine/loop.py; this one exists so the physics tests depend only on the kernels.
 
 Step order: setup forces (no history update) → per step: v += (dtf/m) f; x += dt v;
@@ -135,7 +135,7 @@ class Simulation:
                 b.omega[i, a] += dtirotate * b.torque[i, a]
 
     def advance(self) -> None:
-        """One velocity-Verlet step (spec §5.2)."""
+        """One velocity-Verlet step."""
         b = self.bodies
         dtf = 0.5 * self.dt
         dtfrot = dtf / 0.4

@@ -318,7 +318,7 @@ CASES["cylinder_shear_axis"] = Case(
     pair="model hertz tangential history",
     walls=[("model hertz tangential history rolling_friction cdt", "zcylinder 0.02 0.0 0.0", "shear z 0.3", 2)],
     steps=3000)
-CASES["cylinder_on_axis_then_plane"] = Case(  # §10 degenerate on-axis "contact", then a floor
+CASES["cylinder_on_axis_then_plane"] = Case(  # a degenerate on-axis "contact", then a floor
     "cylinder_on_axis_then_plane", [wall_atom(x=(0.0, 0.0, 0.0052), v=(0.0, 0.0, -0.2), omega=(0.0, 0.0, 5.0))],
     pair="model hertz tangential history",
     walls=[("model hertz tangential history rolling_friction epsd2", "zcylinder 0.02 0.0 0.0", "", 2),

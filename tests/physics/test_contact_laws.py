@@ -146,7 +146,7 @@ def test_coulomb_limit_holds_while_sliding():
     ratios = np.array(ratios)
     assert len(ratios) > 50
     # At contact onset and at the last contact step the spring k_t|ξ| is still below the cap
-    # and the (uncapped, spec §2.1.4) dashpot γ_t·vtr dominates: sticking branch.
+    # and the (uncapped) dashpot γ_t·vtr dominates: sticking branch.
     sticking = np.flatnonzero(ratios > mu * (1.0 + 1e-12))
     assert set(sticking) <= {0, 1, len(ratios) - 1}
     sliding = np.delete(ratios, sticking)

@@ -78,7 +78,7 @@ def test_shear_history_advances_only_when_updating(kernel):
 
 
 def test_separated_pair_keeps_its_history(kernel):
-    """Spec §2.4: only the neighbour rebuild drops a pair history, not the separation."""
+    """Only the neighbour rebuild drops a pair history, not the separation."""
     stale = np.array([[1e-7, -2e-7, 3e-8]])
     _, _, history, touch = pair_call(kernel, (2 * RADIUS + 1e-4, 0.0, 0.0), (0.0, 0.0, 0.0), history=stale.copy())
     assert touch[0] == 0 and np.all(history == stale)

@@ -1,5 +1,5 @@
 """`pyliggghts translate`: exact 3.8 text for every 2.x form of the seed, layout kept byte for byte,
-the same ContactSpec before and after, §6.3 warnings on the right lines, the LAMMPS positional
+the same ContactSpec before and after, physics warnings on the right lines, the LAMMPS positional
 form with inserted property lines, refusals with reasons, and (marked liggghts) that Debian's
 LIGGGHTS accepts every translated inputs/*_2x deck and reproduces its 3.x twin's reference."""
 
@@ -137,10 +137,10 @@ def test_physics_warnings_cite_the_line_of_each_difference():
     lines4 = [m for ln, m in w if ln == 4]
     lines6 = [m for ln, m in w if ln == 6]
     assert len(lines4) == 3 and len(lines6) == 1
-    assert any("shear history" in m and "neighbour-list rebuild" in m for m in lines4)    # §6.3.1
-    assert any("Coulomb friction limit" in m and "tangential_reduce on" in m for m in lines4)  # §6.3.2
-    assert any("Stokes number" in m for m in lines4)                                    # §6.3.3
-    assert "lever arm" in lines6[0] and "R - delta/2" in lines6[0]                      # §6.3.5
+    assert any("shear history" in m and "neighbour-list rebuild" in m for m in lines4)
+    assert any("Coulomb friction limit" in m and "tangential_reduce on" in m for m in lines4)
+    assert any("Stokes number" in m for m in lines4)
+    assert "lever arm" in lines6[0] and "R - delta/2" in lines6[0]
 
 
 def test_no_history_pair_has_no_history_warning_and_cgs_is_flagged():

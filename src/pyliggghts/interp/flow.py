@@ -62,7 +62,7 @@ def do_label(sim, cmd):
 
 
 def _resubstitute(sim, word: Word) -> str:
-    """print/if arguments are substituted again (deck_conventions §2.2)."""
+    """print/if arguments are substituted again (LIGGGHTS substitutes them when the command runs)."""
     from pyliggghts.deck.parser import substitute
     from pyliggghts.deck.source import LogicalLine
 

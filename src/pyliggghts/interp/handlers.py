@@ -2,10 +2,9 @@
 
 Each handler takes the `Interpreter` and the parsed `Command`, checks its words (every
 problem is a DeckError pointing at the offending word) and changes the System or the
-interpreter state. Semantics and defaults are LIGGGHTS 3.8's (spec deck_conventions,
-contact_models §5.4): `region` and `create_atoms single` default to `units box`,
-`velocity` too, `thermo_modify lost` defaults to ignore, the default thermo style is
-`step atoms ke cpu`.
+interpreter state. Semantics and defaults are LIGGGHTS 3.8's: `region` and `create_atoms
+single` default to `units box`, `velocity` too, `thermo_modify lost` defaults to ignore, the
+default thermo style is `step atoms ke cpu`.
 """
 
 from __future__ import annotations

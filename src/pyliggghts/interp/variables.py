@@ -1,10 +1,10 @@
 """Input-script variables (LIGGGHTS 3.8 `variable` command) and the LAMMPS expression evaluator.
 
-Styles: index, loop, string, getenv, equal, atom, delete (spec deck_conventions §2.2).
+Styles: index, loop, string, getenv, equal, atom, delete (manual: variable.html).
 `-var name v1 v2 ...` on the command line defines an index variable that a later
 `variable name index ...` line does not replace.
 
-Text substitution (`${name}`, `$x`) prints an equal-style value with %.15g (spec §17.1);
+Text substitution (`${name}`, `$x`) prints an equal-style value with %.15g;
 an immediate `$(expr)` prints with %.20g. The evaluator follows LAMMPS's precedence
 table: unary > ^ > * / % > + - > comparisons > == != > && > ||, all left-associative,
 so `-2^2` is 4 and `2^3^2` is 64. Values are floats, or float64 arrays for atom style;
