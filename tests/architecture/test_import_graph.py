@@ -116,3 +116,15 @@ def test_the_api_sits_on_the_interpreter_and_nothing_below_imports_it():
     below = ("pyliggghts.interp", "pyliggghts.engine", "pyliggghts.config", "pyliggghts.deck",
              "pyliggghts.physics", "pyliggghts.io", "pyliggghts.output", "pyliggghts.insert")
     assert not [m for m, deps in edges.items() if m.startswith(below) and "pyliggghts.api" in deps]
+
+
+def test_no_subpackage_holds_more_than_a_fifth_of_the_code():
+    """A layer that grows past a fifth of the package is doing several jobs: split it."""
+    lines = {}
+    for name, path in module_files().items():
+        top = name.split(".")[1] if name.count(".") >= 1 else name
+        lines[top] = lines.get(top, 0) + len(path.read_text(encoding="utf-8").splitlines())
+    total = sum(lines.values())
+    assert total > 10_000
+    big = {top: f"{n / total:.1%}" for top, n in lines.items() if n > 0.20 * total}
+    assert not big, f"subpackages over 20 % of {total} lines: {big}"

@@ -18,7 +18,7 @@ import pytest
 from pyliggghts.checker import analyse
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.interp.interpreter import run_file, run_text
-from pyliggghts.interp.variables import VariableStore, evaluate_formula
+from pyliggghts.variables import VariableStore, evaluate_formula
 
 DATA = Path(__file__).parent / "data"
 DECKS = sorted(DATA.glob("*.in"))

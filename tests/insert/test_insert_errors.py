@@ -156,7 +156,7 @@ def test_overlap_test_sees_periodic_images_of_existing_atoms():
 
 
 def test_side_out_region_and_all_in_without_surface_test_are_deck_errors():
-    regions = pytest.importorskip("pyliggghts.interp.regions")
+    regions = pytest.importorskip("pyliggghts.geometry.regions")
     from pyliggghts.engine.state import Domain
 
     class Torus:  # a shape the fallback has no surface test for

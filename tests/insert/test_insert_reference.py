@@ -167,8 +167,8 @@ def test_saved_generator_states_continue_bit_identically():
 
 @pytest.mark.parametrize("name", ["cylzm", "sphere", "massno"])
 def test_regions_of_the_interpreter_work_through_the_fallback(name):
-    # interp/regions.py offers extent()/contains() and a shape: the packing deck with it
-    regions = pytest.importorskip("pyliggghts.interp.regions")
+    # geometry/regions.py offers extent()/contains() and a shape: the packing deck with it
+    regions = pytest.importorskip("pyliggghts.geometry.regions")
     deck = load_deck(DATA / f"in.{name}")
     fix = deck.inserters[0]
     r = deck.regions["ins"]

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from pyliggghts.interp.regions import Block, Cylinder, Region, Sphere
+from pyliggghts.geometry.regions import Block, Cylinder, Region, Sphere
 
 
 def test_block_includes_its_faces():

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pyliggghts.interp.variables import (VariableError, VariableStore, evaluate_formula, format_equal,
+from pyliggghts.variables import (VariableError, VariableStore, evaluate_formula, format_equal,
                                          format_immediate)
 
 

@@ -2,7 +2,7 @@
 
 A line that fails leaves the state as the handler left it and the walk goes on with the next
 line, so independent problems are all reported; a line whose text needs a value known only
-while running (interp.variables.UNKNOWN) is not checked. On top of the run's own errors and
+while running (variables.UNKNOWN) is not checked. On top of the run's own errors and
 warnings, --check adds advice the run does not print: a property name that looks misspelt,
 `units` never set while the materials look SI, a formula naming a LAMMPS-only thermo keyword.
 """
@@ -26,7 +26,7 @@ from pyliggghts.engine.fixes import WallGranFix
 from pyliggghts.interp.handlers import HANDLERS
 from pyliggghts.interp.interpreter import Interpreter
 from pyliggghts.interp.state import QuitDeck
-from pyliggghts.interp.variables import UnknownValue
+from pyliggghts.variables import UnknownValue
 from pyliggghts.interp.vocabulary import LIGGGHTS_COMMANDS
 
 # a failed command whose absence makes a later command fail for the same reason

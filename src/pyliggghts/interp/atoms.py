@@ -15,9 +15,9 @@ import numpy as np
 from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.engine.state import Domain
-from pyliggghts.interp import regions as reg
-from pyliggghts.interp.lattice import BASIS, Lattice, inside_box
-from pyliggghts.interp.variables import UNKNOWN, VariableError
+from pyliggghts.geometry import regions as reg
+from pyliggghts.geometry.lattice import BASIS, Lattice, inside_box
+from pyliggghts.variables import UNKNOWN, VariableError
 from pyliggghts.interp.vocabulary import name_problem, style_problem
 from pyliggghts.io import data as datafile
 from pyliggghts.output import dump as dumpmod

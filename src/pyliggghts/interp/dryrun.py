@@ -5,7 +5,7 @@ except that nothing is written (log, dumps, data and restart files), no shell co
 run, each `jump` is taken once, and `run` validates and builds everything the engine would get
 (materials, contact models, wall setup) but runs no step. After a run of N > 0 steps the
 atoms' positions, velocities and forces, compute results and run-time thermo keywords are
-UNKNOWN (interp.variables): formulas propagate it instead of guessing a value.
+UNKNOWN (pyliggghts.variables): formulas propagate it instead of guessing a value.
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ from pyliggghts.insert import CONSTRUCTORS as INSERT_CONSTRUCTORS
 from pyliggghts.insert import build_fix
 from pyliggghts.interp.check_timestep import make_fix as make_check_timestep
 from pyliggghts.interp.state import Compute
-from pyliggghts.interp.variables import VariableError
+from pyliggghts.variables import VariableError
 from pyliggghts.io import data as datafile
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import thermo as thermomod

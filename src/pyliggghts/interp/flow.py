@@ -11,7 +11,7 @@ import subprocess
 from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.interp.state import QuitDeck
-from pyliggghts.interp.variables import UNKNOWN, UnknownValue, VariableError, evaluate_formula
+from pyliggghts.variables import UNKNOWN, UnknownValue, VariableError, evaluate_formula
 
 from pyliggghts.interp.words import _choice, _need, _word, handler
 from pyliggghts.output import log as logout

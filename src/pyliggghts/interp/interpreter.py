@@ -31,7 +31,7 @@ from pyliggghts.interp.dryrun import DryRun
 from pyliggghts.interp.handlers import HANDLERS, dry_reference_value, group_function, reference_value, thermo_value
 from pyliggghts.interp.runner import RunStopped
 from pyliggghts.interp.state import DeckState, Frame, QuitDeck, SessionState, state_fields
-from pyliggghts.interp.variables import (UNKNOWN, UnknownValue, VariableError, VariableStore, evaluate_formula,
+from pyliggghts.variables import (UNKNOWN, UnknownValue, VariableError, VariableStore, evaluate_formula,
                                          format_immediate)
 from pyliggghts.interp.vocabulary import command_problem
 from pyliggghts.output import log as logout

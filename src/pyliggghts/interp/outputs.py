@@ -11,7 +11,7 @@ import numpy as np
 from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError, Diagnostic, did_you_mean
 from pyliggghts.interp.state import ThermoKe
-from pyliggghts.interp.variables import UNKNOWN, VariableError
+from pyliggghts.variables import UNKNOWN, VariableError
 from pyliggghts.interp.vocabulary import LIGGGHTS_NAMES, style_problem, thermo_keyword_problem
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import log as logout

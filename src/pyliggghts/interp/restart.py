@@ -31,7 +31,7 @@ from pyliggghts.deck.errors import DeckError
 from pyliggghts.io import restart as fmt
 
 from pyliggghts.interp.state import RestartSchedule, restart_fields
-from pyliggghts.interp.variables import UnknownValue
+from pyliggghts.variables import UnknownValue
 from pyliggghts.interp.words import _int, _need, _word, handler
 
 

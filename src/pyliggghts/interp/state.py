@@ -28,9 +28,9 @@ from pyliggghts.deck.errors import SourceSpan
 from pyliggghts.deck.source import LogicalLine
 from pyliggghts.engine.system import System
 from pyliggghts.interp.dryrun import DryRun
-from pyliggghts.interp.lattice import Lattice
-from pyliggghts.interp.regions import Region
-from pyliggghts.interp.variables import VariableStore
+from pyliggghts.geometry.lattice import Lattice
+from pyliggghts.geometry.regions import Region
+from pyliggghts.variables import VariableStore
 from pyliggghts.output.dump import DumpCustom
 from pyliggghts.output.log import Output
 from pyliggghts.output.thermo import Thermo

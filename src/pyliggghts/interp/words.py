@@ -8,7 +8,7 @@ from typing import Callable
 
 from pyliggghts.deck.commands import Command, Word
 from pyliggghts.deck.errors import DeckError, did_you_mean
-from pyliggghts.interp.variables import VariableError
+from pyliggghts.variables import VariableError
 
 
 HANDLERS: dict[str, Callable] = {}  # command name → handler(sim, cmd)

@@ -1,0 +1,1 @@
+"""Shapes a deck defines in space: regions (block, cylinder, sphere) and lattices."""
