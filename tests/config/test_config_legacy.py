@@ -189,4 +189,6 @@ def test_whole_2x_deck_checks_to_the_same_models_as_its_3x_form():
                            "tangential_damping off"
     # the same wall law, material table and Rayleigh fraction; only the pair_style label differs
     assert a.summary[2:] == b.summary[2:]
-    assert a.summary[2] == "fix wall wall/gran (zplane 0, wall type 2): model hooke tangential history cohesion sjkr"
+    wall = a.summary.index("fix wall wall/gran (zplane 0, wall type 2): model hooke tangential history cohesion sjkr")
+    assert a.summary[wall + 1:wall + 4] == ["  normal hooke", "  tangential history (history: shear_history x3)",
+                                            "  cohesion sjkr"]

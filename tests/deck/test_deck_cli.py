@@ -30,10 +30,18 @@ def test_check_valid_deck_exits_0_with_summary(tmp_path):
     path.write_text(deck())
     code, out, err = run(["--check", str(path)])
     assert (code, err) == (0, "")
-    assert out.splitlines()[1:4] == [
+    needs = ("    needs: youngsModulus (peratomtype), poissonsRatio (peratomtype), coefficientRestitution "
+             "(peratomtypepair), coefficientFriction (peratomtypepair)")
+    assert out.splitlines()[1:10] == [
         "  units si, 2 atom type(s), 1 run command(s) checked",
         "  pair_style gran: model hertz tangential history",
+        "    normal hertz",
+        "    tangential history (history: shear_history x3)",
+        needs,
         "  fix wall wall/gran (zplane 0, wall type 2): model hertz tangential history",
+        "    normal hertz",
+        "    tangential history (history: shear_history x3)",
+        needs,
     ]
     assert "    coefficientRestitution             0.5 0.7 / 0.7 0.9" in out.splitlines()
     # r = 5 mm, rho = 2500, type 1: Y = 5e6, nu = 0.45 → t_R = 6.296e-4 s; dt = 1e-6

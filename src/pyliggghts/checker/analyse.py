@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pyliggghts.advisor import advise_system
-from pyliggghts.config.registry import PROPERTIES
+from pyliggghts.config.registry import PROPERTIES, describe_contact
 from pyliggghts.deck.commands import Command
 from pyliggghts.deck.errors import DeckError, Diagnostic, SourceSpan, suggest
 from pyliggghts.deck.parser import parse_line, substitute
@@ -159,11 +159,11 @@ class _Walk:
         n_types = s.n_types if s.domain is not None else "?"
         lines = [f"units {s.units}, {n_types} atom type(s), {self.sim.dry.runs} run command(s) checked"]
         if s.pair is not None and self.sim.pair_command is not None:
-            lines.append(f"pair_style {self.sim.pair_command.args[0].text}: {s.pair.describe()}")
+            lines += describe_contact(s.pair, f"pair_style {self.sim.pair_command.args[0].text}: ")
         for f in s.fixes:
             if isinstance(f, WallGranFix):
                 where = " ".join(f"{g:g}" if isinstance(g, float) else str(g) for g in f.geometry)
-                lines.append(f"fix {f.id} wall/gran ({where}, wall type {f.wall_type + 1}): {f.contact.describe()}")
+                lines += describe_contact(f.contact, f"fix {f.id} wall/gran ({where}, wall type {f.wall_type + 1}): ")
         if s.materials is not None:
             lines.append(f"material table ({s.materials.n_types} type(s)):")
             deck_names = {p.field: p.name for p in PROPERTIES.values()}
