@@ -34,6 +34,8 @@ Besides hooks a fix may declare (class attributes / methods with defaults here):
     forces_reneighbor(step)   True on steps that need a neighbour rebuild (insertion events)
     particle_templates()      (type, largest radius) of particles it will create, so the
                               neighbour cutoff covers them from the setup on
+    global_vector()           the values `f_ID[i]` reads (None: the fix computes none)
+    global_freq     steps between two evaluations of that vector (0: every step)
 """
 
 from __future__ import annotations
@@ -56,6 +58,7 @@ class Fix:
     varies_radius: ClassVar[bool] = False
     freezes: ClassVar[bool] = False
     carries_state: ClassVar[bool] = False
+    global_freq: ClassVar[int] = 0
 
     def setup(self, system, run) -> None:
         pass
@@ -89,6 +92,9 @@ class Fix:
 
     def particle_templates(self) -> list[tuple[int, float]]:
         return []
+
+    def global_vector(self):
+        return None
 
 
 def overrides(fix: Fix, name: str) -> bool:

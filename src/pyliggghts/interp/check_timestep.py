@@ -51,6 +51,9 @@ class FixCheckTimestepGran(Fix):
         """Steps between two evaluations of the vector (thermo must print at multiples of it)."""
         return self.every
 
+    def global_vector(self):
+        return self.vector
+
     def evaluate(self, system) -> tuple[float, float, float, float]:
         """(dt/t_R, dt/t_H, v_rel dt/skin, v_rel) for the system as it is now."""
         st = system.state

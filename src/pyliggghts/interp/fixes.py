@@ -379,12 +379,12 @@ def reference_value(sim, ref: str, index: int | None, per_atom: bool):
     if kind == "v_":
         return sim.variables.evaluate(name, sim, per_atom=per_atom)
     if kind == "f_":
-        fix = next((f for f in sim.system.fixes if f.id == name and hasattr(f, "vector")), None)
-        if fix is None:
+        vector = next((f.global_vector() for f in sim.system.fixes if f.id == name), None)
+        if vector is None:
             raise VariableError(f"fix reference '{ref}' is not supported (no fix provides a value)")
-        if index is None or not 1 <= index <= len(fix.vector):
-            raise VariableError(f"fix '{name}' computes a {len(fix.vector)}-vector: use f_{name}[1..{len(fix.vector)}]")
-        return float(fix.vector[index - 1])
+        if index is None or not 1 <= index <= len(vector):
+            raise VariableError(f"fix '{name}' computes a {len(vector)}-vector: use f_{name}[1..{len(vector)}]")
+        return float(vector[index - 1])
     comp = sim.computes.get(name)
     if comp is None:
         raise VariableError(f"Could not find compute ID '{name}'")

@@ -40,7 +40,7 @@ def dry_reference_value(sim, ref: str, index: int | None, per_atom: bool):
     if kind == "v_":
         return reference_value(sim, ref, index, per_atom)
     if kind == "f_":
-        if not any(f.id == name and hasattr(f, "vector") for f in sim.system.fixes):
+        if not any(f.id == name and f.global_vector() is not None for f in sim.system.fixes):
             return reference_value(sim, ref, index, per_atom)  # its error
         return UNKNOWN
     if name not in sim.computes:

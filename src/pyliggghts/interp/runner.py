@@ -133,7 +133,7 @@ def _check_fix_frequencies(sim) -> None:
     every = sim.thermo_style.every
     bases = {key.split("[")[0][2:] for key in sim.thermo_style.keywords if key.startswith("f_")}
     for fix in sim.system.fixes:
-        freq = getattr(fix, "global_freq", None)
+        freq = fix.global_freq
         if freq and fix.id in bases and every % freq:
             raise DeckError.at(sim.current_span, "Thermo and fix not computed at compatible times "
                                                  f"(thermo every {every} steps, fix {fix.id} every {freq}) "
