@@ -130,7 +130,7 @@ def test_tutorial_with_two_threads_matches_liggghts_bit_for_bit(tmp_path, monkey
     import pathlib
     import shutil
 
-    from pyliggghts.compare import compare_dumps
+    from pyliggghts.tools.compare import compare_dumps
     from pyliggghts.engine import loop
     from pyliggghts.interp.interpreter import run_file
 
