@@ -42,7 +42,8 @@ options:
   -nocite, -nc          accepted and ignored
   -nonbuf               accepted and ignored
   --check, -sr, -skiprun
-                        parse and validate everything up to each run; run nothing
+                        a dry run: every command through the run's own handlers,
+                        each run's setup built; no step run, no file written
   --version             print the version and exit
   -h, -help, --help     print this help and exit
 
