@@ -142,7 +142,7 @@ def test_tutorial_with_two_threads_matches_liggghts_bit_for_bit(tmp_path, monkey
     monkeypatch.setattr(loop, "THREADED_MIN_ATOMS", 0)
     screen = io.StringIO()
     sim = run_file(pathlib.Path(case["deck"]).name, cwd=str(work), log_file=None, screen=screen, threads=2)
-    assert sim.system.engine["loop"].ops is loop._THREADED and "pyliggghts: 2 threads for" in screen.getvalue()
+    assert sim.system.run_state.ops is loop._THREADED and "pyliggghts: 2 threads for" in screen.getvalue()
     for dump in case["dumps"]:
         rep = compare_dumps(refs / dump, work / dump.removesuffix(".gz"), rtol=0.0, atol=0.0)
         assert rep.ok, rep.table()
