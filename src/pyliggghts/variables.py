@@ -413,11 +413,29 @@ def _logfreq(step, x, y, z):
 # ---- the store ------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class LoopValues:
+    """The values lo..hi of a loop variable as text (zero-padded to `width`), made when read:
+    `variable i loop 10000000000000` costs nothing until it is used."""
+
+    lo: int
+    hi: int
+    width: int = 0
+
+    def __len__(self) -> int:
+        return self.hi - self.lo + 1
+
+    def __getitem__(self, k: int) -> str:
+        if not 0 <= k < len(self):
+            raise IndexError(k)
+        return str(self.lo + k).zfill(self.width)
+
+
 @dataclass
 class Variable:
     name: str
     style: str  # index | loop | string | getenv | equal | atom
-    values: list[str]
+    values: list[str] | LoopValues
     which: int = 0
     pad: int = 0  # loop pad width (0 = none)
 
@@ -469,8 +487,8 @@ class VariableStore:
             # one world only: these behave like the first value of an index variable
             if not args:
                 raise VariableError(f"Illegal variable command: {style} needs a value")
-            self.variables[name] = Variable(name, "index" if style != "uloop" else "loop",
-                                            list(args) if style != "uloop" else [str(k) for k in range(1, int(args[0]) + 1)])
+            self.variables[name] = (Variable(name, "index", list(args)) if style != "uloop"
+                                    else self._loop(name, args[:1]))
         else:
             raise VariableError(f"Unknown variable style '{style}' (choices: index, loop, string, getenv, equal, atom, delete)")
 
@@ -493,8 +511,7 @@ class VariableStore:
         if hi < lo or hi < 1:
             raise VariableError("Invalid variable loop bounds")
         width = len(str(hi)) if pad else 0
-        values = [str(k).zfill(width) for k in range(lo, hi + 1)]
-        return Variable(name, "loop", values, pad=width)
+        return Variable(name, "loop", LoopValues(lo, hi, width), pad=width)
 
     def next(self, names: list[str]) -> bool:
         """`next a b ...`: advance; True when a list ran out (the variables are deleted)."""

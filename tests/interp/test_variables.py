@@ -70,6 +70,21 @@ def test_loop_with_pad_and_next_exhaustion():
     assert "d" not in store
 
 
+def test_a_loop_of_ten_trillion_values_costs_nothing_until_read():
+    import tracemalloc
+
+    store = VariableStore()
+    tracemalloc.start()
+    store.define("i", "loop", ["10000000000000"])
+    store.define("u", "uloop", ["10000000000000"])
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 100_000
+    assert store.text("i", None) == "1" and store.text("u", None) == "1"
+    assert not store.next(["i"]) and store.text("i", None) == "2"
+    assert len(store.variables["i"].values) == 10_000_000_000_000
+
+
 def test_string_is_redefined_but_index_is_not():
     store = VariableStore()
     store.define("s", "string", ["a"])

@@ -31,9 +31,15 @@ from pyliggghts.io.restart import RestartError
 # ---- run ------------------------------------------------------------------------------------
 
 
+MAX_RUN_STEPS = 2**31 - 1
+
+
 @handler("run")
 def do_run_command(sim, cmd):
     n = _int(_word(cmd, 0, "run N"), "number of steps")
+    if not 0 <= n <= MAX_RUN_STEPS:  # LIGGGHTS reads N as a bigint and caps it at a 32-bit int
+        raise DeckError.at(cmd.args[0].span, f"Invalid run command N value: {cmd.args[0].text} is not in "
+                                             f"0..{MAX_RUN_STEPS}")
     opts = {"upto": False, "pre": True, "post": True}
     rest = cmd.args[1:]
     k = 0
@@ -55,8 +61,6 @@ def do_run_command(sim, cmd):
             raise DeckError.at(cmd.args[0].span, f"Invalid run command upto value: step {n} is before "
                                                  f"the current step {sim.system.step}")
         n -= sim.system.step
-    if n < 0:
-        raise DeckError.at(cmd.args[0].span, "Invalid run command N value (must be >= 0)")
     do_run(sim, n, pre=opts["pre"], post=opts["post"])
 
 
