@@ -16,6 +16,7 @@ from pyliggghts.config.materials import MaterialTable
 from pyliggghts.engine.fix import Fix
 from pyliggghts.engine.runstate import RunState
 from pyliggghts.engine.state import Domain, ParticleState
+from pyliggghts.geometry.mesh import TriMesh
 
 
 @dataclass
@@ -53,6 +54,7 @@ class System:
     pair: ContactSpec | None = None
     materials: MaterialTable | None = None
     fixes: list[Fix] = field(default_factory=list)  # deck order: the order of every hook
+    meshes: dict[str, TriMesh] = field(default_factory=dict)  # mesh fix ID → its (moving) triangles
     dt: float = 1e-8
     step: int = 0
     neighbor: NeighborSettings = field(default_factory=NeighborSettings)
