@@ -223,7 +223,7 @@ def positional_properties(cmd: Command) -> dict[str, float]:
 PLANES = ("xplane", "yplane", "zplane")
 CYLINDERS = ("xcylinder", "ycylinder", "zcylinder")
 # fix wall/gran keywords of 3.8 that are not implemented here
-UNSUPPORTED_WALL_KEYWORDS = ("mesh", "n_meshes", "meshes", "wiggle", "rotate", "temperature",
+UNSUPPORTED_WALL_KEYWORDS = ("wiggle", "rotate", "temperature",
                              "store_force_contact", "store_force_contact_stress", "contact_area",
                              "track_energy", "heattransfer")
 
@@ -290,6 +290,38 @@ def _parse_primitive(cmd: Command, words: Sequence[Word], k: int, n_types: int, 
     return wall_type, geometry, k + 1 + need
 
 
+def _parse_mesh_walls(cmd: Command, words: Sequence[Word], k: int, problems: Problems):
+    """`mesh n_meshes N meshes ID...` starting at words[k] == 'mesh'.
+    Returns (("mesh", ID, ...) or None, next index)."""
+    fix_id = cmd.args[0].text if cmd.args else "?"
+    k += 1
+    if k + 1 >= len(words) or words[k].text != "n_meshes":
+        span = words[k].span if k < len(words) else _end_span(cmd)
+        problems.error(span, f"Fix wall/gran (id {fix_id}): expecting keyword 'n_meshes'",
+                       "e.g. mesh n_meshes 1 meshes cad")
+        return None, len(words)
+    try:
+        count = parse_int(words[k + 1], "the number of meshes")
+    except DeckError as exc:
+        problems.extend(exc)
+        return None, len(words)
+    if count < 1:
+        problems.error(words[k + 1].span, f"Fix wall/gran (id {fix_id}): 'n_meshes' > 0 required")
+        return None, len(words)
+    k += 2
+    if k >= len(words) or words[k].text != "meshes":
+        span = words[k].span if k < len(words) else _end_span(cmd)
+        problems.error(span, f"Fix wall/gran (id {fix_id}): expecting keyword 'meshes'",
+                       "e.g. mesh n_meshes 1 meshes cad")
+        return None, len(words)
+    ids = words[k + 1:k + 1 + count]
+    if len(ids) < count:
+        problems.error(words[k].span, f"Fix wall/gran (id {fix_id}): 'meshes' needs {count} mesh ID"
+                                      f"{'s' if count > 1 else ''}, got {len(ids)}")
+        return None, len(words)
+    return ("mesh", *(w.text for w in ids)), k + 1 + count
+
+
 def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | None = None):
     """`fix ID group wall/gran ...` (3.x form or 2.x `wall/gran/<style>`) → WallSpec.
     `warnings`, if given, receives the non-fatal remarks."""
@@ -321,6 +353,10 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
         if text == "primitive":
             seen_primitive = True
             wall_type, geometry, k = _parse_primitive(cmd, words, k, n_types, problems)
+        elif text == "mesh" and not legacy_style:
+            seen_primitive = True
+            geometry, k = _parse_mesh_walls(cmd, words, k, problems)
+            wall_type = -1  # each mesh has its own material type
         elif text == "shear":
             if k + 2 >= len(words):
                 problems.error(word.span, "'shear' needs an axis (x, y or z) and a velocity")
@@ -352,7 +388,7 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
             _selector_order_error(word, problems)
             k += 2
         else:
-            extra = ("primitive", "shear", "store_force")
+            extra = ("primitive", "mesh", "shear", "store_force")
             if legacy_style:
                 problems.error(word.span, f"unknown keyword '{text}'"
                                           f"{did_you_mean(text, list(legacy.LEGACY_KEYWORDS) + list(extra))}")
@@ -361,7 +397,7 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
             k += _skip_value(words, k)
     if not seen_primitive and not problems:
         problems.error(_end_span(cmd), f"Fix wall/gran (id {fix_id.text}): missing the wall geometry",
-                       "e.g. primitive type 1 zplane 0.0")
+                       "e.g. primitive type 1 zplane 0.0 (or mesh n_meshes 1 meshes ID)")
     if legacy_style:
         legacy.finish_legacy(style, chosen, options, problems)
     spec = spec_from_choices(chosen)

@@ -66,6 +66,9 @@ class RunState:
     pair_token: Any = None
     walls: dict[str, WallState] = field(default_factory=dict)  # fix id -> wall, deck order
     previous_walls: dict[str, WallState] = field(default_factory=dict)  # the last run's, during setup
+    # mesh walls: each mesh's contact slots and lists (kept across runs), each wall's kernel
+    mesh_contacts: dict[str, Any] = field(default_factory=dict)  # mesh id -> engine.mesh_fixes.MeshContactState
+    mesh_kernels: dict[str, Any] = field(default_factory=dict)  # wall fix id -> (materials, MeshKernel)
     # the neighbour list and its pair histories
     cutneighmax: float = 0.0
     first: np.ndarray | None = None
@@ -130,6 +133,8 @@ class RunState:
     def follow_order(self, order: np.ndarray, n_old: int) -> None:
         """The atoms were reordered (or selected): new atom k is old atom order[k]. The walls'
         visited atoms follow their atoms; deleted ones drop out."""
+        for contacts in self.mesh_contacts.values():
+            contacts.follow(order)
         new_index = None
         for wall in self.walls.values():
             if not len(wall.atoms):
@@ -161,5 +166,6 @@ class RunState:
         if in_run:
             copy.finish(state)
         copy.walls = {fid: dataclasses.replace(w, kernel=None) for fid, w in copy.walls.items()}
+        copy.mesh_kernels = {}
         return dataclasses.replace(copy, pair_kernel=None, pair_token=None, ops=None, chunk_plan=None,
                                    hooks=FixHooks(), group_bits={}, owned=None, on_message=None, messages=[])

@@ -68,6 +68,9 @@ class TriMesh:
     edge_active: np.ndarray = field(init=False)
     corner_active: np.ndarray = field(init=False)
     node_velocity: np.ndarray = field(init=False)
+    moving: bool = False  # a fix move/mesh moves it (its geometry is refreshed at rebuilds)
+    has_velocity: bool = False  # node velocities take part in contacts (moved once, or surface_vel)
+    nodes_at_build: np.ndarray | None = None  # the nodes at the last neighbour rebuild
 
     def __post_init__(self):
         self.nodes = np.ascontiguousarray(self.nodes, dtype=np.float64).reshape(-1, 3, 3)
@@ -174,3 +177,202 @@ def same_node(a, b, precision: float) -> bool:
         elif not abs(ca - cb) < precision:
             return False
     return True
+
+
+def _close(a: float, b: float, precision: float) -> bool:
+    """3.8's compDouble: equal, or within precision (of zero when b is zero)."""
+    if a == b:
+        return True
+    x = a if b == 0.0 else a - b
+    return -precision < x < precision
+
+
+def _nodes_equal(p, q, precision: float) -> bool:
+    return _close(p[0], q[0], precision) and _close(p[1], q[1], precision) and _close(p[2], q[2], precision)
+
+
+class _NodeIndex:
+    """Finds the triangles that may hold a node equal (to within `precision`) to a given point:
+    nodes hashed by a grid of cells one precision wide; a query also looks in the next cell
+    along each axis where the point lies within precision of a cell face."""
+
+    def __init__(self, precision: float):
+        self.h = max(precision, 1e-300)
+        self.cells: dict[tuple[int, int, int], list[int]] = {}
+
+    def _keys(self, p):
+        h = self.h
+        base = [math.floor(c / h) for c in p]
+        options = []
+        for c, k in zip(p, base):
+            opts = [k]
+            if c - k * h < h:  # within one cell of the lower face
+                opts.append(k - 1)
+            if (k + 1) * h - c < h:
+                opts.append(k + 1)
+            options.append(opts)
+        return [(a, b, c) for a in options[0] for b in options[1] for c in options[2]]
+
+    def add(self, p, tri: int) -> None:
+        h = self.h
+        key = (math.floor(p[0] / h), math.floor(p[1] / h), math.floor(p[2] / h))
+        self.cells.setdefault(key, []).append(tri)
+
+    def near(self, p) -> set[int]:
+        out: set[int] = set()
+        for key in self._keys(p):
+            hit = self.cells.get(key)
+            if hit:
+                out.update(hit)
+        return out
+
+
+def _degenerate(tri, precision: float) -> bool:
+    return (_nodes_equal(tri[0], tri[1], precision) or _nodes_equal(tri[1], tri[2], precision)
+            or _nodes_equal(tri[0], tri[2], precision))
+
+
+def _shared_nodes(a, b, precision: float) -> int:
+    return sum(_nodes_equal(p, q, precision) for p in a for q in b)
+
+
+def accepted_triangles(triangles: np.ndarray, precision: float = DEFAULT_PRECISION,
+                       remove_duplicates: bool = False) -> np.ndarray:
+    """Indices of the file's triangles 3.8 keeps: a triangle with two equal nodes is dropped
+    silently; with `heal auto_remove_duplicates`, so is one whose three nodes all equal those
+    of an earlier kept triangle."""
+    keep = []
+    index = _NodeIndex(precision) if remove_duplicates else None
+    tris = np.asarray(triangles, dtype=np.float64).tolist()
+    for t, tri in enumerate(tris):
+        if _degenerate(tri, precision):
+            continue
+        if index is not None:
+            candidates = index.near(tri[0])
+            if any(_shared_nodes(tris[keep[c]], tri, precision) == 3 for c in sorted(candidates)):
+                continue
+            for p in tri:
+                index.add(p, len(keep))
+        keep.append(t)
+    return np.asarray(keep, dtype=np.int64)
+
+
+def _broad_phase(mesh: TriMesh, i: int, j: int) -> bool:
+    d = mesh.center[i] - mesh.center[j]
+    radsum = mesh.rbound[i] + mesh.rbound[j]
+    return not (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) > radsum * radsum
+
+
+def _edge_of(k1: int, k2: int) -> int:
+    """The edge joining nodes k1 and k2 (edge k runs from node k to node k+1)."""
+    return 2 if k1 + k2 == 2 else min(k1, k2)
+
+
+def build_topology(mesh: TriMesh) -> tuple[int, int]:
+    """Edge neighbours, active edges and active corners, as 3.8 decides them.
+
+    Each pair of triangles sharing two nodes is handled once (the later id against the
+    earlier ones). Returns (number of duplicate pairs, triangles with more than 5 neighbours):
+    both are fatal in 3.8 (`quality_problem`)."""
+    n = mesh.n
+    prec = mesh.precision
+    curv = mesh.curvature
+    nodes = mesh.nodes.tolist()
+    normal = mesh.surface_norm.tolist()
+    edge_norm = mesh.edge_norm.tolist()
+    neigh: list[list[int]] = [[] for _ in range(n)]
+    edge_active = [[True, True, True] for _ in range(n)]
+    index = _NodeIndex(prec)
+    duplicates = []
+    for i in range(n):
+        candidates = set()
+        for p in nodes[i]:
+            candidates |= index.near(p)
+        for j in sorted(candidates):
+            if not _broad_phase(mesh, i, j):
+                continue
+            matches = [(a, b) for a in range(3) for b in range(3) if _nodes_equal(nodes[i][a], nodes[j][b], prec)]
+            if len(matches) == 3:
+                duplicates.append((j, i))
+            if len(matches) < 2:
+                continue
+            (ia1, jb1), (ia2, jb2) = matches[0], matches[1]
+            i_edge, j_edge = _edge_of(ia1, ia2), _edge_of(jb1, jb2)
+            neigh[i].append(j)
+            neigh[j].append(i)
+            ni, nj = normal[i], normal[j]
+            coplanar = abs(ni[0] * nj[0] + ni[1] * nj[1] + ni[2] * nj[2]) >= curv
+            if not coplanar or _coplanar_overlap(nodes, edge_norm, i, i_edge, j, j_edge):
+                # the edge stays active in the higher id only (i > j here)
+                edge_active[i][i_edge] = True
+                edge_active[j][j_edge] = False
+            else:
+                edge_active[i][i_edge] = False
+                edge_active[j][j_edge] = False
+        for p in nodes[i]:
+            index.add(p, i)
+    too_many = sum(len(nb) > MAX_NEIGHBOURS for nb in neigh)
+    mesh.neigh_faces[:] = -1
+    for t, nb in enumerate(neigh):
+        nb = nb[:MAX_NEIGHBOURS]
+        mesh.neigh_faces[t, :len(nb)] = nb
+    mesh.edge_active[:] = edge_active
+    mesh.corner_active[:] = _corner_activity(mesh, neigh, edge_active)
+    mesh.duplicate_pairs = duplicates
+    return len(duplicates), too_many
+
+
+def _coplanar_overlap(nodes, edge_norm, i, i_edge, j, j_edge) -> bool:
+    """Do two coplanar edge neighbours lie on the same side of their shared edge?"""
+    ref = nodes[i][i_edge]
+    en = edge_norm[i][i_edge]
+    far_i = nodes[i][(i_edge + 2) % 3]
+    far_j = nodes[j][(j_edge + 2) % 3]
+    d1 = (far_i[0] - ref[0]) * en[0] + (far_i[1] - ref[1]) * en[1] + (far_i[2] - ref[2]) * en[2]
+    d2 = (far_j[0] - ref[0]) * en[0] + (far_j[1] - ref[1]) * en[1] + (far_j[2] - ref[2]) * en[2]
+    return d1 * d2 > 0.0
+
+
+def _corner_activity(mesh: TriMesh, neigh, edge_active) -> list[list[bool]]:
+    """A corner is active in the highest id of the triangles around it (those holding the node,
+    reached through edge neighbours), unless two of their edges at it are colinear with
+    different far ends, or none of them has an active edge there."""
+    prec = mesh.precision
+    curv = mesh.curvature
+    nodes = mesh.nodes.tolist()
+    edge_vec = mesh.edge_vec.tolist()
+    active = [[False, False, False] for _ in range(mesh.n)]
+    for i in range(mesh.n):
+        for k in range(3):
+            point = nodes[i][k]
+            visited = {i}
+            stack = [i]
+            highest = -1
+            edges = []  # (unit edge vector, far end) of both edges at the node, per triangle
+            any_active = False
+            while stack:
+                t = stack.pop()
+                kk = next((a for a in range(3) if _nodes_equal(nodes[t][a], point, prec)), -1)
+                if kk < 0:
+                    continue
+                highest = max(highest, t)
+                prev = (kk + 2) % 3
+                edges.append((edge_vec[t][kk], nodes[t][(kk + 1) % 3]))
+                edges.append((edge_vec[t][prev], nodes[t][prev]))
+                any_active = any_active or edge_active[t][kk] or edge_active[t][prev]
+                for u in neigh[t][:MAX_NEIGHBOURS]:
+                    if u not in visited:
+                        visited.add(u)
+                        stack.append(u)
+            active[i][k] = any_active and highest == i and not _colinear_pair(edges, curv, prec)
+    return active
+
+
+def _colinear_pair(edges, curvature: float, precision: float) -> bool:
+    for a in range(len(edges)):
+        va, ea = edges[a]
+        for b in range(a + 1, len(edges)):
+            vb, eb = edges[b]
+            if abs(va[0] * vb[0] + va[1] * vb[1] + va[2] * vb[2]) > curvature and not _nodes_equal(ea, eb, precision):
+                return True
+    return False

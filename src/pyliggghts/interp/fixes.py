@@ -20,6 +20,7 @@ from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.interp.dryrun import warn
+from pyliggghts.interp.mesh import MESH_STYLES, fix_mesh_surface
 from pyliggghts.interp.pair import whitelist_warning
 from pyliggghts.interp.vocabulary import style_problem
 from pyliggghts.interp.words import _box, _choice, _float, _group, _int, _need, _word, _yes_no, handler
@@ -124,7 +125,26 @@ def _fix_wall_gran(sim, cmd, fid, group):
     sim.wall_spans[fid] = cmd.span
     if len(cmd.args) > 3 and cmd.args[3].text == "model":
         whitelist_warning(sim, wall.contact)
+    if wall.geometry[0] == "mesh":
+        return _mesh_wall(sim, cmd, wall)
     return enginefix.WallGranFix(wall.id, wall.group, wall.contact, wall.geometry, wall.wall_type, wall.shear)
+
+
+def _mesh_wall(sim, cmd, wall):
+    from pyliggghts.engine.mesh_fixes import MeshWallFix
+
+    ids = wall.geometry[1:]
+    words = {w.text: w for w in cmd.args}
+    fix_ids = {f.id for f in sim.system.fixes}
+    for mid in ids:
+        span = words[mid].span
+        if mid not in fix_ids:
+            raise DeckError.at(span, f"Fix wall/gran (id {wall.id}): could not find fix mesh id you provided "
+                                     f"('{mid}'){did_you_mean(mid, [k for k in sim.system.meshes])}")
+        if mid not in sim.system.meshes:
+            raise DeckError.at(span, f"Fix wall/gran (id {wall.id}): the fix belonging to the id you provided is "
+                                     f"not of type mesh ('{mid}')")
+    return MeshWallFix(wall.id, wall.group, wall.contact, tuple(ids))
 
 
 def _fix_property_global(sim, cmd, fid, group):
@@ -225,6 +245,7 @@ FIX_STYLES = {
     "viscous": _fix_viscous,
     "wall/reflect": _fix_wall_reflect,
     "wall/gran": _fix_wall_gran,
+    **{style: fix_mesh_surface for style in MESH_STYLES},
     "property/global": _fix_property_global,
     "check/timestep/gran": make_check_timestep,
     # particle templates, distributions, insert/pack and insert/rate/region (pyliggghts.insert)
@@ -241,6 +262,7 @@ def do_unfix(sim, cmd):
     if fid not in ids:
         raise DeckError.at(cmd.args[0].span, f"Could not find fix ID to delete ('{fid}'){did_you_mean(fid, ids)}")
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
+    sim.system.meshes.pop(fid, None)
     sim.insert_objects.pop(fid, None)
     name = sim.property_fix_ids.pop(fid, None)
     if name is not None:

@@ -1,0 +1,192 @@
+"""`fix mesh/surface` (and `mesh/surface/planar`): a triangle mesh read from a file, placed by
+its keywords in the order written, checked as LIGGGHTS 3.8 checks it; `system.meshes[ID]`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pyliggghts.deck.errors import DeckError
+from pyliggghts.engine.mesh_fixes import MeshSurfaceFix
+from pyliggghts.geometry.mesh import (DEFAULT_CURVATURE, DEFAULT_PRECISION, MAX_NEIGHBOURS, TriMesh,
+                                      accepted_triangles, build_topology, refresh_geometry)
+from pyliggghts.interp.words import _float, _int
+
+MESH_STYLES = ("mesh/surface", "mesh/surface/planar")
+
+
+def _error(cmd, fid: str, style: str, message: str, span=None):
+    return DeckError.at(span or cmd.span, f"Fix {style} (id {fid}): {message}")
+
+
+def _read(sim, cmd, fid, style, word):
+    from pyliggghts.io.mesh import MeshFileError, read_mesh_file
+
+    path = sim._path(word.text)
+    try:
+        return read_mesh_file(path)
+    except MeshFileError as exc:
+        raise _error(cmd, fid, style, f"cannot read mesh file: {exc}", word.span) from None
+
+
+def fix_mesh_surface(sim, cmd, fid, group):
+    style = cmd.args[2].text
+    words = cmd.args[3:]
+    if not words or words[0].text not in ("file", "fix"):
+        raise _error(cmd, fid, style, "expecting keyword 'file' or 'fix'")
+    if words[0].text == "fix":
+        raise DeckError.at(words[0].span, f"not supported yet: fix {style} fix (a mesh from another fix)")
+    if len(words) < 2:
+        raise _error(cmd, fid, style, "expecting a file name after 'file'", words[0].span)
+    file_word = words[1]
+    k = 2
+    wall_type = None
+    precision = DEFAULT_PRECISION
+    heal = False
+
+    def need(count, what):
+        if k + count >= len(words):
+            raise _error(cmd, fid, style, f"not enough arguments for '{what}'", words[k].span)
+
+    # keywords before the mesh is read
+    while k < len(words):
+        key = words[k].text
+        if key == "type":
+            need(1, key)
+            wall_type = _int(words[k + 1], "mesh type")
+            if wall_type < 1:
+                raise _error(cmd, fid, style, "'type' > 0 required", words[k + 1].span)
+            k += 2
+        elif key == "verbose":
+            need(1, key)
+            if words[k + 1].text not in ("yes", "no"):
+                raise _error(cmd, fid, style, "expecing 'yes' or 'no' for 'verbose'", words[k + 1].span)
+            k += 2
+        elif key == "heal":
+            need(1, key)
+            if words[k + 1].text not in ("auto_remove_duplicates", "no"):
+                raise _error(cmd, fid, style, "expecing 'auto_remove_duplicates' or 'no' for 'heal'",
+                             words[k + 1].span)
+            heal = words[k + 1].text == "auto_remove_duplicates"
+            k += 2
+        elif key == "precision":
+            need(1, key)
+            precision = _float(sim, words[k + 1], "precision")
+            if not 0.0 <= precision <= 0.001:
+                raise _error(cmd, fid, style, "0 < precision < 0.001 required", words[k + 1].span)
+            k += 2
+        elif key in ("region", "min_feature_length", "element_exclusion_list"):
+            raise DeckError.at(words[k].span, f"not supported yet: fix {style} {key}")
+        else:
+            break
+    if wall_type is None:
+        raise _error(cmd, fid, style, "expecting keyword 'type'")
+    if wall_type > sim.system.n_types:
+        raise _error(cmd, fid, style, f"'type' {wall_type} is larger than the number of atom types "
+                                      f"({sim.system.n_types})", cmd.span)
+    source = _read(sim, cmd, fid, style, file_word)
+    keep = accepted_triangles(source.triangles, precision, heal)
+    mesh = TriMesh(source.triangles[keep], source.line[keep], precision=precision)
+    # placement keywords, each applied when read
+    while k < len(words):
+        key = words[k].text
+        if key == "move":
+            need(3, key)
+            d = tuple(_float(sim, w, "move") for w in words[k + 1:k + 4])
+            _transform().move_mesh(mesh, d)
+            k += 4
+        elif key == "rotate":
+            if k + 6 >= len(words):
+                raise _error(cmd, fid, style, "not enough arguments", words[k].span)
+            if words[k + 1].text != "axis":
+                raise _error(cmd, fid, style, "expecting keyword 'axis' after keyword 'rotate'", words[k + 1].span)
+            if words[k + 5].text != "angle":
+                raise _error(cmd, fid, style, "expecting keyword 'angle' after axis definition", words[k + 5].span)
+            axis = tuple(_float(sim, w, "rotation axis") for w in words[k + 2:k + 5])
+            angle = _float(sim, words[k + 6], "rotation angle")
+            _transform().rotate_mesh(mesh, axis, angle)
+            k += 7
+        elif key == "scale":
+            need(1, key)
+            _transform().scale_mesh(mesh, _float(sim, words[k + 1], "scale"))
+            k += 2
+        elif key in ("temperature", "mass_temperature"):
+            raise DeckError.at(words[k].span, f"not supported yet: fix {style} {key}")
+        else:
+            break
+    curvature = DEFAULT_CURVATURE
+    tolerant = False
+    surface_velocity = None
+    while k < len(words):
+        key = words[k].text
+        if key == "surface_vel":
+            if k + 3 >= len(words):
+                raise _error(cmd, fid, style, "not enough arguments", words[k].span)
+            if any(w.text.startswith("v_") for w in words[k + 1:k + 4]):
+                raise DeckError.at(words[k].span, f"not supported yet: fix {style} surface_vel with variables")
+            surface_velocity = tuple(_float(sim, w, "surface velocity") for w in words[k + 1:k + 4])
+            k += 4
+        elif key == "curvature":
+            need(1, key)
+            degrees = _float(sim, words[k + 1], "curvature")
+            if degrees <= 0.0 or degrees > 60:
+                raise _error(cmd, fid, style, "0° < curvature < 60° required", words[k + 1].span)
+            curvature = math.cos(degrees * math.pi / 180.0)
+            k += 2
+        elif key == "curvature_tolerant":
+            need(1, key)
+            if words[k + 1].text not in ("yes", "no"):
+                raise _error(cmd, fid, style, "expecting 'yes' or 'no' after 'curvature_tolerant'",
+                             words[k + 1].span)
+            tolerant = words[k + 1].text == "yes"
+            k += 2
+        elif key in ("surface_ang_vel", "extrude_planar"):
+            raise DeckError.at(words[k].span, f"not supported yet: fix {style} {key}")
+        else:
+            raise _error(cmd, fid, style, f"unknown keyword or wrong keyword order: {key}", words[k].span)
+    mesh.curvature = curvature
+    _set_up(cmd, fid, style, mesh, sim.system.domain, tolerant, file_word.text)
+    sim.system.meshes[fid] = mesh
+    return MeshSurfaceFix(fid, group, wall_type - 1, surface_velocity)
+
+
+def _transform():
+    from pyliggghts.geometry import mesh_transform
+
+    return mesh_transform
+
+
+def _set_up(cmd, fid, style, mesh: TriMesh, domain, tolerant: bool, file_name: str) -> None:
+    """3.8's first setup of a mesh: the triangles must lie in the box, the topology and the
+    quality checks (duplicates, neighbours, slivers)."""
+    if mesh.n == 0:
+        raise _error(cmd, fid, style, f"the mesh file '{file_name}' has no triangles")
+    if not np.isfinite(mesh.nodes).all():
+        raise _error(cmd, fid, style, f"the mesh file '{file_name}' has non-finite coordinates")
+    refresh_geometry(mesh)
+    lo, hi = np.asarray(domain.lo, float), np.asarray(domain.hi, float)
+    outside = ~((mesh.center >= lo) & (mesh.center < hi)).all(axis=1)
+    if outside.any():
+        raise _error(cmd, fid, style,
+                     f"Mesh (id {fid}): {int(outside.sum())} mesh elements have been lost / left the domain. "
+                     "Please use 'boundary m m m' or scale/translate/rotate the mesh or change its dynamics "
+                     f"(first outside: line {int(mesh.line[np.argmax(outside)])} of {file_name})")
+    duplicates, too_many = build_topology(mesh)
+    if duplicates:
+        j, i = mesh.duplicate_pairs[0]
+        raise _error(cmd, fid, style, f"Mesh {fid}: elements {j} and {i} (lines {mesh.line[j]} and {mesh.line[i]}) "
+                                      "are duplicate. Bad mesh, cannot continue. You can try re-running with "
+                                      "'heal auto_remove_duplicates'")
+    # −cos of the angle at each node: e_k · e_{k−1}
+    angle_dots = np.stack([-(mesh.edge_vec[:, k] * mesh.edge_vec[:, (k + 2) % 3]).sum(axis=1) for k in range(3)],
+                          axis=1)
+    if not tolerant and (angle_dots > mesh.curvature).any():
+        t = int(np.argmax((angle_dots > mesh.curvature).any(axis=1)))
+        raise _error(cmd, fid, style, f"The minumum angle of mesh element {t} (line {mesh.line[t]}) is lower than "
+                                      "the specified curvature. Bad mesh, cannot continue. You can try setting "
+                                      "'curvature' to 1e-5 or lower or use 'curvature_tolerant yes'")
+    if too_many:
+        raise _error(cmd, fid, style, f"{too_many} mesh elements have more than {MAX_NEIGHBOURS} neighbors. "
+                                      "Bad mesh, cannot continue")
