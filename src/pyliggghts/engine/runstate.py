@@ -67,7 +67,7 @@ class RunState:
     walls: dict[str, WallState] = field(default_factory=dict)  # fix id -> wall, deck order
     previous_walls: dict[str, WallState] = field(default_factory=dict)  # the last run's, during setup
     # mesh walls: each mesh's contact slots and lists (kept across runs), each wall's kernel
-    mesh_contacts: dict[str, Any] = field(default_factory=dict)  # mesh id -> engine.mesh_fixes.MeshContactState
+    mesh_contacts: dict[str, Any] = field(default_factory=dict)  # mesh id -> walls.mesh_fixes.MeshContactState
     mesh_kernels: dict[str, Any] = field(default_factory=dict)  # wall fix id -> (materials, MeshKernel)
     # the neighbour list and its pair histories
     cutneighmax: float = 0.0

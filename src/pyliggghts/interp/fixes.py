@@ -131,7 +131,7 @@ def _fix_wall_gran(sim, cmd, fid, group):
 
 
 def _mesh_wall(sim, cmd, wall):
-    from pyliggghts.engine.mesh_fixes import MeshWallFix
+    from pyliggghts.walls.mesh_fixes import MeshWallFix
 
     ids = wall.geometry[1:]
     words = {w.text: w for w in cmd.args}

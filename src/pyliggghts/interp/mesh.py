@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from pyliggghts.deck.errors import DeckError
-from pyliggghts.engine.mesh_fixes import MeshSurfaceFix
+from pyliggghts.walls.mesh_fixes import MeshSurfaceFix
 from pyliggghts.geometry.mesh import (DEFAULT_CURVATURE, DEFAULT_PRECISION, MAX_NEIGHBOURS, TriMesh,
                                       accepted_triangles, build_topology, refresh_geometry)
 from pyliggghts.interp.words import _float, _int

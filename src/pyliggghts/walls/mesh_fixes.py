@@ -3,7 +3,7 @@
 The triangles themselves are `system.meshes[mesh id]` (geometry/mesh.py), moved in place by
 `fix move/mesh`. Each mesh has one contact state (`run.mesh_contacts[mesh id]`, kept across
 runs as 3.8 keeps a mesh's contact history): per atom its contact slots and histories, and
-the mesh neighbour list of the last rebuild. The kernels (engine/mesh_kernels.py) are
+the mesh neighbour list of the last rebuild. The kernels (walls/mesh_contact.py) are
 imported only when a run has a mesh wall.
 
 Step order, as 3.8: a moving mesh is moved in initial_integrate (fix move/mesh); on a
@@ -116,7 +116,7 @@ class MeshContactState:
 
     def rebuild(self, mesh: TriMesh, system, in_group: np.ndarray, skin_m: float, step: int) -> None:
         """3.8's rebuild of one mesh: new lists, then the slots re-paged to them."""
-        from pyliggghts.engine.mesh_kernels import build_mesh_lists, repage_contacts
+        from pyliggghts.walls.mesh_contact import build_mesh_lists, repage_contacts
 
         st = system.state
         n = st.n
@@ -149,7 +149,7 @@ class MeshWallFix(Fix):
     meshes: tuple[str, ...]
 
     def make_kernel(self, materials):
-        from pyliggghts.engine.mesh_kernels import MeshKernel  # numba: only when a run needs it
+        from pyliggghts.walls.mesh_contact import MeshKernel  # numba: only when a run needs it
 
         return MeshKernel(self.contact, materials)
 
