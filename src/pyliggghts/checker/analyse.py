@@ -23,6 +23,7 @@ from pyliggghts.deck.commands import Command
 from pyliggghts.deck.errors import DeckError, Diagnostic, SourceSpan, suggest
 from pyliggghts.deck.parser import parse_line, substitute
 from pyliggghts.engine.fixes import WallGranFix
+from pyliggghts.walls.mesh_fixes import MeshWallFix
 from pyliggghts.interp.handlers import HANDLERS
 from pyliggghts.interp.interpreter import Interpreter
 from pyliggghts.interp.state import QuitDeck
@@ -164,6 +165,9 @@ class _Walk:
             if isinstance(f, WallGranFix):
                 where = " ".join(f"{g:g}" if isinstance(g, float) else str(g) for g in f.geometry)
                 lines += describe_contact(f.contact, f"fix {f.id} wall/gran ({where}, wall type {f.wall_type + 1}): ")
+            elif isinstance(f, MeshWallFix):
+                where = ", ".join(f"mesh {m}: {s.meshes[m].n} triangles" for m in f.meshes if m in s.meshes)
+                lines += describe_contact(f.contact, f"fix {f.id} wall/gran ({where}): ")
         if s.materials is not None:
             lines.append(f"material table ({s.materials.n_types} type(s)):")
             deck_names = {p.field: p.name for p in PROPERTIES.values()}

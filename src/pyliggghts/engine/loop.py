@@ -365,6 +365,7 @@ def _reneighbor(system: System, run_state: RunState, stats: RunStats, *, setup: 
     nb = system.neighbor
     binsize = nb.binsize if nb.binsize > 0.0 else 0.5 * run_state.cutneighmax
     nbin, width, bininv = neighbor_bin_grid(lo, hi, binsize, system.dimension)
+    run_state.bin_grid = (np.array(lo, float), np.array(hi, float), nbin, bininv)
     stencil = make_stencil(width, run_state.cutneighmax, system.dimension)
     x_all = a["x"][:ntotal]
     first, neighbors, nbins = build_half_list(x_all, a["radius"][:ntotal], n, ntotal, lo, hi, nbin,

@@ -69,6 +69,7 @@ class RunState:
     # mesh walls: each mesh's contact slots and lists (kept across runs), each wall's kernel
     mesh_contacts: dict[str, Any] = field(default_factory=dict)  # mesh id -> walls.mesh_fixes.MeshContactState
     mesh_kernels: dict[str, Any] = field(default_factory=dict)  # wall fix id -> (materials, MeshKernel)
+    bin_grid: tuple | None = None  # (lo, hi, nbin, bininv) of the last neighbour build
     # the neighbour list and its pair histories
     cutneighmax: float = 0.0
     first: np.ndarray | None = None

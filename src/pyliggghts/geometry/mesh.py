@@ -71,6 +71,7 @@ class TriMesh:
     moving: bool = False  # a fix move/mesh moves it (its geometry is refreshed at rebuilds)
     has_velocity: bool = False  # node velocities take part in contacts (moved once, or surface_vel)
     nodes_at_build: np.ndarray | None = None  # the nodes at the last neighbour rebuild
+    built_step: int = -1  # the step of the last neighbour rebuild
 
     def __post_init__(self):
         self.nodes = np.ascontiguousarray(self.nodes, dtype=np.float64).reshape(-1, 3, 3)

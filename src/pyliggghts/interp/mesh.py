@@ -9,12 +9,12 @@ import math
 import numpy as np
 
 from pyliggghts.deck.errors import DeckError
-from pyliggghts.walls.mesh_fixes import MeshSurfaceFix
+from pyliggghts.walls.mesh_fixes import MeshLoads, MeshSurfaceFix
 from pyliggghts.geometry.mesh import (DEFAULT_CURVATURE, DEFAULT_PRECISION, MAX_NEIGHBOURS, TriMesh,
                                       accepted_triangles, build_topology, refresh_geometry)
 from pyliggghts.interp.words import _float, _int
 
-MESH_STYLES = ("mesh/surface", "mesh/surface/planar")
+MESH_STYLES = ("mesh/surface", "mesh/surface/planar", "mesh/surface/stress")
 
 
 def _error(cmd, fid: str, style: str, message: str, span=None):
@@ -144,12 +144,43 @@ def fix_mesh_surface(sim, cmd, fid, group):
             k += 2
         elif key in ("surface_ang_vel", "extrude_planar"):
             raise DeckError.at(words[k].span, f"not supported yet: fix {style} {key}")
-        else:
+        elif style == "mesh/surface":
             raise _error(cmd, fid, style, f"unknown keyword or wrong keyword order: {key}", words[k].span)
+        else:
+            break
+    loads = _stress_keywords(sim, cmd, fid, style, words, k, mesh.n) if style == "mesh/surface/stress" else None
     mesh.curvature = curvature
     _set_up(cmd, fid, style, mesh, sim.system.domain, tolerant, file_word.text)
     sim.system.meshes[fid] = mesh
-    return MeshSurfaceFix(fid, group, wall_type - 1, surface_velocity)
+    return MeshSurfaceFix(fid, group, wall_type - 1, surface_velocity, loads)
+
+
+def _stress_keywords(sim, cmd, fid, style, words, k, n) -> MeshLoads:
+    """`reference_point x y z`, `stress on|off`, `wear finnie|off` of mesh/surface/stress."""
+    point, stress, wear = (0.0, 0.0, 0.0), True, False
+    while k < len(words):
+        key = words[k].text
+        if key == "reference_point":
+            if k + 3 >= len(words):
+                raise _error(cmd, fid, style, "not enough arguments", words[k].span)
+            point = tuple(_float(sim, w, "reference point") for w in words[k + 1:k + 4])
+            k += 4
+        elif key in ("stress", "wear"):
+            if k + 1 >= len(words):
+                raise _error(cmd, fid, style, "not enough arguments", words[k].span)
+            value = words[k + 1].text
+            choices = ("on", "off") if key == "stress" else ("finnie", "off")
+            if value not in choices:
+                raise _error(cmd, fid, style, f"expecting '{choices[0]}' or 'off' as {key} argument",
+                             words[k + 1].span)
+            if key == "stress":
+                stress = value == "on"
+            else:
+                wear = value == "finnie"
+            k += 2
+        else:
+            raise _error(cmd, fid, style, f"unknown keyword or wrong keyword order: {key}", words[k].span)
+    return MeshLoads(n, point, stress, wear)
 
 
 def _transform():

@@ -11,6 +11,7 @@ from pyliggghts.config import validate
 from pyliggghts.config.contact import TangentialModel
 from pyliggghts.deck.errors import DeckError, Diagnostic
 from pyliggghts.engine.fixes import WallGranFix
+from pyliggghts.walls.mesh_fixes import MeshWallFix
 from pyliggghts.interp import whitelist
 from pyliggghts.interp.dryrun import warn
 from pyliggghts.interp.words import _box, _need, handler
@@ -69,7 +70,7 @@ def build_materials(sim):
         specs.append(sim.system.pair)
         origins.append(sim.pair_command.span if sim.pair_command is not None else None)
     for f in sim.system.fixes:
-        if isinstance(f, WallGranFix):
+        if isinstance(f, (WallGranFix, MeshWallFix)):
             specs.append(f.contact)
             origins.append(sim.wall_spans.get(f.id))
     if not specs:

@@ -16,6 +16,7 @@ from pyliggghts.config import validate
 from pyliggghts.deck.errors import DeckError, Diagnostic
 from pyliggghts.engine.errors import RunError
 from pyliggghts.engine.fixes import WallGranFix
+from pyliggghts.walls.mesh_fixes import MeshWallFix
 from pyliggghts.engine.plan import contact_coefficients, make_plan
 from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
@@ -189,6 +190,30 @@ def _wall_problems(sim) -> list[Diagnostic]:
     return problems
 
 
+def _wear_tables(sim) -> list[Diagnostic]:
+    """`wear finnie` meshes read k_finnie (property/global peratomtypepair) at each run."""
+    problems = []
+    n = sim.system.n_types
+    for f in sim.system.fixes:
+        loads = getattr(f, "loads", None)
+        if loads is None or not loads.wear:
+            continue
+        cmd = sim.properties.get("k_finnie")
+        words = [w.text for w in cmd.args[5:]] if cmd is not None else []
+        values = None
+        if len(words) == n * n + 1 and words[0] == str(n):
+            try:
+                values = np.array([float(w) for w in words[1:]]).reshape(n, n)
+            except ValueError:
+                values = None
+        if values is None:
+            problems.append(Diagnostic(sim.current_span, "Could not locate a fix/property storing value(s) for "
+                                                         "k_finnie as requested by meshmodule/stress."))
+            continue
+        loads.k_finnie = values
+    return problems
+
+
 def setup_run(sim) -> None:
     """Everything a run checks and builds before its first step, as pure Python (a dry run
     stops after it): LIGGGHTS's pair and neighbour init, the material table, the walls."""
@@ -199,6 +224,7 @@ def setup_run(sim) -> None:
     except DeckError as exc:
         problems.extend(exc.diagnostics)
     problems.extend(_wall_problems(sim))
+    problems.extend(_wear_tables(sim))
     if any(p.severity == "error" for p in problems):
         raise DeckError(problems)
     _check_finite(sim)
@@ -211,7 +237,7 @@ def _dry_run(sim, nsteps: int) -> None:
     s = sim.system
     span = sim.current_span
     specs = [s.pair] if s.pair is not None else []
-    specs += [f.contact for f in s.fixes if isinstance(f, WallGranFix)]
+    specs += [f.contact for f in s.fixes if isinstance(f, (WallGranFix, MeshWallFix))]
     for spec in specs:
         make_plan(spec)
         contact_coefficients(spec, s.materials)

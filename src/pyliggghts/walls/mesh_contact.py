@@ -232,10 +232,13 @@ def compute_mesh_forces(model, c, wall_type,
                         nodes, center, rbound, edge_vec, edge_len, surface_norm, obtuse, edge_active, corner_active,
                         neigh_faces, node_velocity, has_velocity, precision, curvature,
                         x, v, omega, radius, rmass, type_, nlocal, tri_first, tri_index,
-                        nneighs, partner, keep, history, dt, update_history, f, torque, status):
+                        nneighs, partner, keep, history, dt, update_history, f, torque, status,
+                        record, rec_tri, rec_atom, rec_force, rec_delta, rec_wall_velocity):
     """The forces of one mesh on the atoms it lists (module docstring); history is
     float64[n·C, H], row i·C + s for slot s of atom i (C = partner.shape[1]).
-    status[0] receives the atom whose slots ran out (−1 if none)."""
+    status[0] receives the atom whose slots ran out (−1 if none), status[1] the number of
+    contacts recorded: with `record`, each contact's triangle, atom, the change of f_i it made
+    ((f + ΔF) − f, as 3.8 measures it), cp − x_i and the wall velocity (mesh/surface/stress)."""
     literally(model)
     C = partner.shape[1]
     H = history.shape[1]
@@ -305,9 +308,25 @@ def compute_mesh_forces(model, c, wall_type,
                 gap, radius_i, rmass[i], (v[i, 0], v[i, 1], v[i, 2]), (omega[i, 0], omega[i, 1], omega[i, 2]),
                 w, state, dt, update_history)
             write_history(model, history, row, state)
-            for a in range(3):
-                f[i, a] += df[a]
-                torque[i, a] += dti[a]
+            if record:
+                r = status[1]
+                for a in range(3):
+                    before = f[i, a]
+                    f[i, a] += df[a]
+                    rec_force[r, a] = f[i, a] - before
+                    torque[i, a] += dti[a]
+                rec_tri[r] = t
+                rec_atom[r] = i
+                rec_delta[r, 0] = cp[0] - p[0]
+                rec_delta[r, 1] = cp[1] - p[1]
+                rec_delta[r, 2] = cp[2] - p[2]
+                for a in range(3):
+                    rec_wall_velocity[r, a] = w[a]
+                status[1] = r + 1
+            else:
+                for a in range(3):
+                    f[i, a] += df[a]
+                    torque[i, a] += dti[a]
         for s in range(ns):  # a contact not seen this step ends here
             if keep[i, s] == 0 and partner[i, s] >= 0:
                 partner[i, s] = -1
@@ -509,12 +528,15 @@ class MeshKernel:
         self._literals = (self.plan.code,)
         self._fixed = (self.coefficients,)
         self._entries: dict = {}
-        self.status = np.full(1, -1, np.int64)
+        self.status = np.full(2, -1, np.int64)
 
     def compute(self, mesh, wall_type, contacts, x, v, omega, radius, rmass, type_, n, dt, update_history,
-                f, torque) -> int:
-        """Add the mesh's contact forces; returns −1, or an atom whose slots ran out."""
+                f, torque, records=None) -> int:
+        """Add the mesh's contact forces; returns −1, or an atom whose slots ran out. `records`
+        (ContactRecords) receives every contact when the mesh measures its loads."""
         self.status[0] = -1
+        self.status[1] = 0
+        rec = records if records is not None else _NO_RECORDS
         c = contacts.partner.shape[1]
         history = contacts.history.reshape(-1, self.history_size) if self.history_size else \
             np.zeros((len(contacts.partner) * c, 0))
@@ -523,7 +545,75 @@ class MeshKernel:
                 mesh.node_velocity, bool(mesh.has_velocity), float(mesh.precision), float(mesh.curvature),
                 x, v, omega, radius, rmass, type_, int(n), contacts.tri_first, contacts.tri_index,
                 contacts.nneighs, contacts.partner, contacts.keep, history, float(dt), bool(update_history),
-                f, torque, self.status)
+                f, torque, self.status, records is not None, rec.tri, rec.atom, rec.force, rec.delta,
+                rec.wall_velocity)
         _entry_point(compute_mesh_forces, self._literals, self._fixed, args, self._entries)(
             *self._literals, *self._fixed, *args)
+        if records is not None:
+            records.count = int(self.status[1])
         return int(self.status[0])
+
+
+class ContactRecords:
+    """The contacts of one mesh in one force evaluation (room for every listed pair)."""
+
+    def __init__(self, capacity: int):
+        self.tri = np.empty(capacity, np.int32)
+        self.atom = np.empty(capacity, np.int64)
+        self.force = np.empty((capacity, 3))
+        self.delta = np.empty((capacity, 3))
+        self.wall_velocity = np.empty((capacity, 3))
+        self.count = 0
+
+
+_NO_RECORDS = ContactRecords(0)
+
+
+@njit(cache=True)
+def add_loads(order, rec_tri, rec_atom, rec_force, rec_delta, rec_wall_velocity, x, v, type_, in_group,
+              surface_norm, area, reference_point, wall_type, k_finnie, stress, wear, dt,
+              force, total_force, total_torque, wear_step):
+    """Each recorded contact's load on the mesh, in 3.8's order (`order`: by triangle, then by
+    the atom's bin and index, as its triangle-major loop meets them): the reaction −Δf on the
+    triangle, the total force and its torque about the reference point; Finnie wear
+    E = 2 k v_rel |F| · (sin 2γ − 3 sin²γ, or cos²γ/3 at grazing angles), per unit area."""
+    for q in range(order.shape[0]):
+        r = order[q]
+        i = rec_atom[r]
+        if in_group[i] == 0:
+            continue
+        t = rec_tri[r]
+        frc = (-rec_force[r, 0], -rec_force[r, 1], -rec_force[r, 2])
+        cp = (x[i, 0] + rec_delta[r, 0], x[i, 1] + rec_delta[r, 1], x[i, 2] + rec_delta[r, 2])
+        if stress:
+            for a in range(3):
+                force[t, a] = force[t, a] + frc[a]
+                total_force[a] = total_force[a] + frc[a]
+            arm = (cp[0] - reference_point[0], cp[1] - reference_point[1], cp[2] - reference_point[2])
+            total_torque[0] = total_torque[0] + (arm[1] * frc[2] - arm[2] * frc[1])
+            total_torque[1] = total_torque[1] + (arm[2] * frc[0] - arm[0] * frc[2])
+            total_torque[2] = total_torque[2] + (arm[0] * frc[1] - arm[1] * frc[0])
+        if not wear:
+            continue
+        c = (cp[0] - x[i, 0], cp[1] - x[i, 1], cp[2] - x[i, 2])
+        vr = (v[i, 0] - rec_wall_velocity[r, 0], v[i, 1] - rec_wall_velocity[r, 1], v[i, 2] - rec_wall_velocity[r, 2])
+        if c[0] * vr[0] + c[1] * vr[1] + c[2] * vr[2] < 0.0:
+            continue
+        speed = math.sqrt(vr[0] * vr[0] + vr[1] * vr[1] + vr[2] * vr[2])
+        if 0.0000001 > speed:
+            continue
+        sn = (surface_norm[t, 0], surface_norm[t, 1], surface_norm[t, 2])
+        sin_g = abs(vr[0] * sn[0] + vr[1] * sn[1] + vr[2] * sn[2]) / speed
+        cr = (vr[1] * sn[2] - vr[2] * sn[1], vr[2] * sn[0] - vr[0] * sn[2], vr[0] * sn[1] - vr[1] * sn[0])
+        cos_g = abs(math.sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2])) / speed
+        if cos_g > 1.0:
+            cos_g = 1.0
+        if sin_g > 1.0:
+            sin_g = 1.0
+        if cos_g < 0.0001 or 3.0 * sin_g > cos_g:
+            e = 0.33333 * cos_g * cos_g
+        else:
+            e = 2.0 * sin_g * cos_g - 3.0 * sin_g * sin_g
+        fmag = math.sqrt(frc[0] * frc[0] + frc[1] * frc[1] + frc[2] * frc[2])
+        e *= 2.0 * k_finnie[wall_type, type_[i]] * speed * fmag
+        wear_step[t] += e * dt / area[t]

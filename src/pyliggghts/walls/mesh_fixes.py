@@ -16,6 +16,7 @@ the other force fixes.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -29,33 +30,129 @@ from pyliggghts.geometry.mesh import TriMesh, refresh_geometry
 MAX_SLOT_BYTES = 4 << 30
 
 
+@dataclass(eq=False)
+class MeshLoads:
+    """What `fix mesh/surface/stress` measures on its mesh: the force of each triangle on the
+    particles' side (−ΔF of every contact), the total force and torque about the reference
+    point, normal and shear stress per triangle, and Finnie wear. `f_ID[1..9]` reads
+    (force, torque, reference point); between a step's forces and its end the previous step's
+    totals are shown, as in 3.8."""
+
+    n: int
+    reference_point: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    stress: bool = True
+    wear: bool = False
+    k_finnie: np.ndarray | None = None  # [wall type, particle type] (wear finnie)
+    force: np.ndarray = field(init=False)
+    sigma_n: np.ndarray = field(init=False)
+    sigma_t: np.ndarray = field(init=False)
+    wear_total: np.ndarray = field(init=False)
+    wear_step: np.ndarray = field(init=False)
+    total_force: np.ndarray = field(init=False)
+    total_torque: np.ndarray = field(init=False)
+    old_force: np.ndarray = field(init=False)
+    old_torque: np.ndarray = field(init=False)
+    updated: bool = False
+
+    def __post_init__(self):
+        self.force = np.zeros((self.n, 3))
+        self.sigma_n = np.zeros(self.n)
+        self.sigma_t = np.zeros(self.n)
+        self.wear_total = np.zeros(self.n)
+        self.wear_step = np.zeros(self.n)
+        self.total_force = np.zeros(3)
+        self.total_torque = np.zeros(3)
+        self.old_force = np.zeros(3)
+        self.old_torque = np.zeros(3)
+
+    def vector(self) -> list[float]:
+        f, t = (self.total_force, self.total_torque) if self.updated else (self.old_force, self.old_torque)
+        return [*f.tolist(), *t.tolist(), *self.reference_point]
+
+    def start_step(self) -> None:
+        """Before a step's forces: the totals so far become the shown ones, then restart."""
+        if self.stress:
+            self.old_force[:] = self.total_force
+            self.old_torque[:] = self.total_torque
+            self.total_force[:] = 0.0
+            self.total_torque[:] = 0.0
+            self.updated = False
+
+    def finish_step(self, mesh: TriMesh) -> None:
+        """After a step's forces: wear adds up, stresses from the triangle forces."""
+        if self.wear:
+            self.wear_total += self.wear_step
+            self.wear_step[:] = 0.0
+        if self.stress:
+            self.updated = True
+            sn = mesh.surface_norm
+            f = self.force
+            normal = f[:, 0] * sn[:, 0] + f[:, 1] * sn[:, 1] + f[:, 2] * sn[:, 2]
+            shear = f - sn * normal[:, None]
+            tangential = np.sqrt(shear[:, 0] * shear[:, 0] + shear[:, 1] * shear[:, 1] + shear[:, 2] * shear[:, 2])
+            inv_area = 1.0 / mesh.area
+            self.sigma_n = np.abs(normal) * inv_area
+            self.sigma_t = np.abs(tangential) * inv_area
+
+
 @dataclass(frozen=True)
 class MeshSurfaceFix(Fix):
     """A triangle mesh of material type `wall_type` (0-based); its triangles are
     `system.meshes[id]`. `surface_velocity`: the constant velocity of its surface (a conveyor
-    belt), given to the contact law but not moving the nodes."""
+    belt), given to the contact law but not moving the nodes. `loads`: the measurements of
+    `mesh/surface/stress` (None for a plain mesh)."""
 
     id: str
     group: str
     wall_type: int
     surface_velocity: tuple[float, float, float] | None = None
+    loads: MeshLoads | None = field(default=None, compare=False)
+    # the step a moving mesh asks a rebuild for (it moved more than half the skin)
+    rebuild_step: list = field(default_factory=lambda: [-1], compare=False, repr=False)
+    global_freq = 1
 
     def setup(self, system, run) -> None:
         mesh = system.meshes[self.id]
         refresh_geometry(mesh)  # 3.8 recomputes every run setup (rotations were applied to the vectors)
+        mesh.moving = any(getattr(f, "mesh_id", None) == self.id for f in system.fixes)
         if self.surface_velocity is not None:
             mesh.node_velocity[:] = self.surface_velocity
             mesh.has_velocity = True
         mesh.nodes_at_build = mesh.nodes.copy()
+        self.rebuild_step[0] = -1
+        if self.loads is not None:
+            self.loads.force[:] = 0.0  # the setup clears the triangle forces, not the totals
 
     def post_neighbor(self, system, run) -> None:
         mesh = system.meshes[self.id]
-        if mesh.moving:
+        if mesh.moving and not run.in_setup:
             refresh_geometry(mesh)
         mesh.nodes_at_build = mesh.nodes.copy()
+        mesh.built_step = system.step
+
+    def pre_force(self, system, run) -> None:
+        if run.in_setup:
+            return
+        mesh = system.meshes[self.id]
+        if mesh.moving and mesh.built_step != system.step:
+            d = mesh.nodes - mesh.nodes_at_build
+            dist_sq = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1] + d[..., 2] * d[..., 2]
+            skin = system.neighbor.skin
+            if (dist_sq > 0.25 * skin * skin).any():
+                self.rebuild_step[0] = system.step + 1
+        if self.loads is not None:
+            self.loads.force[:] = 0.0
+            self.loads.start_step()
+
+    def final_integrate(self, system, run) -> None:
+        if self.loads is not None:
+            self.loads.finish_step(system.meshes[self.id])
 
     def forces_reneighbor(self, step: int) -> bool:
-        return False
+        return self.rebuild_step[0] == step
+
+    def global_vector(self):
+        return self.loads.vector() if self.loads is not None else None
 
 
 @dataclass
@@ -73,6 +170,8 @@ class MeshContactState:
     keep: np.ndarray = field(default_factory=lambda: np.zeros((0, 1), np.uint8))
     tri_first: np.ndarray = field(default_factory=lambda: np.zeros(1, np.int64))
     tri_index: np.ndarray = field(default_factory=lambda: np.empty(0, np.int32))
+    atom_bins: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
+    records: Any = None  # walls.mesh_contact.ContactRecords of a mesh that measures its loads
 
     def follow(self, order: np.ndarray) -> None:
         """The atoms were reordered (or selected): new atom k is old atom order[k]; atoms
@@ -136,6 +235,25 @@ class MeshContactState:
         self.partner, self.history, self.nneighs = partner, history, nneighs
         self.keep = np.zeros(partner.shape, np.uint8)
         self.tags = st.tag.copy()
+        self.atom_bins = _atom_bins(a["x"][:n], system.run_state.bin_grid)
+
+
+def _atom_bins(x: np.ndarray, grid) -> np.ndarray:
+    """int64[n, 3]: each atom's neighbour bin at this build (the order in which 3.8's
+    triangle lists meet the atoms: bins x-major, then the atoms of a bin by index)."""
+    if grid is None or not len(x):
+        return np.zeros((len(x), 3), np.int64)
+    lo, hi, nbin, bininv = grid
+    out = np.empty((len(x), 3), np.int64)
+    for k in range(3):
+        xk = x[:, k]
+        above = xk >= hi[k]
+        inside = (xk >= lo[k]) & ~above
+        b = np.where(above, np.trunc((xk - hi[k]) * bininv[k]) + nbin[k],
+                     np.where(inside, np.minimum(np.trunc((xk - lo[k]) * bininv[k]), nbin[k] - 1),
+                              np.trunc((xk - lo[k]) * bininv[k]) - 1))
+        out[:, k] = b.astype(np.int64)
+    return out
 
 
 @dataclass(frozen=True)
@@ -181,16 +299,43 @@ class MeshWallFix(Fix):
         for mid in self.meshes:
             mesh = system.meshes[mid]
             contacts = run.mesh_contacts[mid]
-            wall_type = system_mesh_type(system, mid)
-            status = kernel.compute(mesh, wall_type, contacts, x, v, omega, radius, rmass, type_, system.state.n,
-                                    system.dt, not run.in_setup, f, torque)
+            surface = mesh_fix(system, mid)
+            records = None
+            if surface.loads is not None:
+                from pyliggghts.walls.mesh_contact import ContactRecords
+
+                if contacts.records is None or len(contacts.records.tri) < len(contacts.tri_index):
+                    contacts.records = ContactRecords(len(contacts.tri_index))
+                records = contacts.records
+            status = kernel.compute(mesh, surface.wall_type, contacts, x, v, omega, radius, rmass, type_,
+                                    system.state.n, system.dt, not run.in_setup, f, torque, records)
             if status >= 0:
                 raise RunError(system.step, "mesh contact history: an atom touches more triangles than list it "
                                             "(internal error)", [system.state.tag[status]])
+            if records is not None and records.count:
+                _add_loads(system, surface, mesh, contacts, records)
 
 
-def system_mesh_type(system, mesh_id: str) -> int:
+def _add_loads(system, surface: MeshSurfaceFix, mesh: TriMesh, contacts: MeshContactState, records) -> None:
+    from pyliggghts.walls.mesh_contact import add_loads
+
+    m = records.count
+    atoms = records.atom[:m]
+    bins = contacts.atom_bins[atoms]
+    order = np.lexsort((atoms, bins[:, 2], bins[:, 1], bins[:, 0], records.tri[:m])).astype(np.int64)
+    loads = surface.loads
+    st = system.state
+    a = st.arrays
+    in_group = group_flags(st.mask, [system.group_bit(surface.group)])
+    k_finnie = loads.k_finnie if loads.wear else np.zeros((1, 1))
+    add_loads(order, records.tri, records.atom, records.force, records.delta, records.wall_velocity,
+              a["x"], a["v"], a["type"], in_group, mesh.surface_norm, mesh.area,
+              np.asarray(loads.reference_point, float), int(surface.wall_type), k_finnie, loads.stress, loads.wear,
+              float(system.dt), loads.force, loads.total_force, loads.total_torque, loads.wear_step)
+
+
+def mesh_fix(system, mesh_id: str) -> MeshSurfaceFix:
     for fix in system.fixes:
         if isinstance(fix, MeshSurfaceFix) and fix.id == mesh_id:
-            return fix.wall_type
+            return fix
     raise KeyError(mesh_id)
