@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import literally, njit
+from numba import literally, njit, prange
 
 from pyliggghts.engine.kernels import JIT, _entry_point, read_history, type_pair_parameters, wall_response, \
     write_history
@@ -227,6 +227,109 @@ def coplanar_node_neighbours(nodes, center, rbound, surface_norm, neigh_faces, a
     return abs(dot) > curvature
 
 
+@njit(inline="always")
+def _mesh_atom(i, model, c, wall_type, geo, atoms, slots, rec, has_velocity, precision, curvature, dt,
+               update_history, status, record):
+    """The mesh contacts of atom i (compute_mesh_forces; the arrays come in tuples, as a call
+    with this many arguments cannot be inlined)."""
+    (nodes, center, rbound, edge_vec, edge_len, surface_norm, obtuse, edge_active, corner_active, neigh_faces,
+     node_velocity) = geo
+    x, v, omega, radius, rmass, type_, f, torque = atoms
+    tri_first, tri_index, nneighs, partner, keep, history = slots
+    rec_tri, rec_atom, rec_force, rec_delta, rec_wall_velocity = rec
+    C = partner.shape[1]
+    H = history.shape[1]
+    q0 = tri_first[i]
+    q1 = tri_first[i + 1]
+    ns = nneighs[i]
+    for s in range(ns):
+        keep[i, s] = 0
+    if q0 == q1:
+        return
+    p = (x[i, 0], x[i, 1], x[i, 2])
+    radius_i = radius[i]
+    for q in range(q0, q1):
+        t = tri_index[q]
+        gap, cp, bary, face = triangle_gap(nodes, edge_vec, edge_len, surface_norm, rbound, obtuse,
+                                           edge_active, corner_active, precision, t, p, radius_i)
+        if not gap <= 0.0:
+            continue
+        # the contact's slot: the one it had, or none (a coplanar neighbour took this step's
+        # face contact), or the first free one
+        slot = -1
+        for s in range(ns):
+            if partner[i, s] == t:
+                slot = s
+                break
+        if slot < 0:
+            dropped = False
+            if face:
+                for s in range(ns):
+                    other = partner[i, s]
+                    if other >= 0 and other != t and keep[i, s] != 0 and coplanar_node_neighbours(
+                            nodes, center, rbound, surface_norm, neigh_faces, other, t, precision, curvature):
+                        dropped = True
+                        break
+            if dropped:
+                continue
+            for s in range(ns):
+                if partner[i, s] < 0:
+                    slot = s
+                    break
+            if slot < 0:
+                status[0] = i
+                return
+            partner[i, slot] = t
+            row = i * C + slot
+            for col in range(H):
+                history[row, col] = 0.0
+            if face:
+                for s in range(ns):
+                    other = partner[i, s]
+                    if other >= 0 and other != t and coplanar_node_neighbours(
+                            nodes, center, rbound, surface_norm, neigh_faces, other, t, precision, curvature):
+                        for col in range(H):
+                            history[row, col] = history[i * C + s, col]
+        keep[i, slot] = 1
+        if has_velocity:
+            w = (bary[0] * node_velocity[t, 0, 0] + bary[1] * node_velocity[t, 1, 0] + bary[2] * node_velocity[t, 2, 0],
+                 bary[0] * node_velocity[t, 0, 1] + bary[1] * node_velocity[t, 1, 1] + bary[2] * node_velocity[t, 2, 1],
+                 bary[0] * node_velocity[t, 0, 2] + bary[1] * node_velocity[t, 1, 2] + bary[2] * node_velocity[t, 2, 2])
+        else:
+            w = (0.0, 0.0, 0.0)
+        row = i * C + slot
+        state = read_history(model, history, row)
+        df, dti, state = wall_response(
+            model, type_pair_parameters(c, type_[i], wall_type), (p[0] - cp[0], p[1] - cp[1], p[2] - cp[2]),
+            gap, radius_i, rmass[i], (v[i, 0], v[i, 1], v[i, 2]), (omega[i, 0], omega[i, 1], omega[i, 2]),
+            w, state, dt, update_history)
+        write_history(model, history, row, state)
+        if record:
+            r = status[1]
+            for a in range(3):
+                before = f[i, a]
+                f[i, a] += df[a]
+                rec_force[r, a] = f[i, a] - before
+                torque[i, a] += dti[a]
+            rec_tri[r] = t
+            rec_atom[r] = i
+            rec_delta[r, 0] = cp[0] - p[0]
+            rec_delta[r, 1] = cp[1] - p[1]
+            rec_delta[r, 2] = cp[2] - p[2]
+            for a in range(3):
+                rec_wall_velocity[r, a] = w[a]
+            status[1] = r + 1
+        else:
+            for a in range(3):
+                f[i, a] += df[a]
+                torque[i, a] += dti[a]
+    for s in range(ns):  # a contact not seen this step ends here
+        if keep[i, s] == 0 and partner[i, s] >= 0:
+            partner[i, s] = -1
+            for col in range(H):
+                history[i * C + s, col] = 0.0
+
+
 @njit(**JIT)
 def compute_mesh_forces(model, c, wall_type,
                         nodes, center, rbound, edge_vec, edge_len, surface_norm, obtuse, edge_active, corner_active,
@@ -240,98 +343,37 @@ def compute_mesh_forces(model, c, wall_type,
     contacts recorded: with `record`, each contact's triangle, atom, the change of f_i it made
     ((f + ΔF) − f, as 3.8 measures it), cp − x_i and the wall velocity (mesh/surface/stress)."""
     literally(model)
-    C = partner.shape[1]
-    H = history.shape[1]
+    geo = (nodes, center, rbound, edge_vec, edge_len, surface_norm, obtuse, edge_active, corner_active, neigh_faces,
+           node_velocity)
+    atoms = (x, v, omega, radius, rmass, type_, f, torque)
+    slots = (tri_first, tri_index, nneighs, partner, keep, history)
+    rec = (rec_tri, rec_atom, rec_force, rec_delta, rec_wall_velocity)
     for i in range(nlocal):
-        q0 = tri_first[i]
-        q1 = tri_first[i + 1]
-        ns = nneighs[i]
-        for s in range(ns):
-            keep[i, s] = 0
-        if q0 == q1:
-            continue
-        p = (x[i, 0], x[i, 1], x[i, 2])
-        radius_i = radius[i]
-        for q in range(q0, q1):
-            t = tri_index[q]
-            gap, cp, bary, face = triangle_gap(nodes, edge_vec, edge_len, surface_norm, rbound, obtuse,
-                                               edge_active, corner_active, precision, t, p, radius_i)
-            if not gap <= 0.0:
-                continue
-            # the contact's slot: the one it had, or none (a coplanar neighbour took this step's
-            # face contact), or the first free one
-            slot = -1
-            for s in range(ns):
-                if partner[i, s] == t:
-                    slot = s
-                    break
-            if slot < 0:
-                dropped = False
-                if face:
-                    for s in range(ns):
-                        other = partner[i, s]
-                        if other >= 0 and other != t and keep[i, s] != 0 and coplanar_node_neighbours(
-                                nodes, center, rbound, surface_norm, neigh_faces, other, t, precision, curvature):
-                            dropped = True
-                            break
-                if dropped:
-                    continue
-                for s in range(ns):
-                    if partner[i, s] < 0:
-                        slot = s
-                        break
-                if slot < 0:
-                    status[0] = i
-                    return
-                partner[i, slot] = t
-                row = i * C + slot
-                for col in range(H):
-                    history[row, col] = 0.0
-                if face:
-                    for s in range(ns):
-                        other = partner[i, s]
-                        if other >= 0 and other != t and coplanar_node_neighbours(
-                                nodes, center, rbound, surface_norm, neigh_faces, other, t, precision, curvature):
-                            for col in range(H):
-                                history[row, col] = history[i * C + s, col]
-            keep[i, slot] = 1
-            if has_velocity:
-                w = (bary[0] * node_velocity[t, 0, 0] + bary[1] * node_velocity[t, 1, 0] + bary[2] * node_velocity[t, 2, 0],
-                     bary[0] * node_velocity[t, 0, 1] + bary[1] * node_velocity[t, 1, 1] + bary[2] * node_velocity[t, 2, 1],
-                     bary[0] * node_velocity[t, 0, 2] + bary[1] * node_velocity[t, 1, 2] + bary[2] * node_velocity[t, 2, 2])
-            else:
-                w = (0.0, 0.0, 0.0)
-            row = i * C + slot
-            state = read_history(model, history, row)
-            df, dti, state = wall_response(
-                model, type_pair_parameters(c, type_[i], wall_type), (p[0] - cp[0], p[1] - cp[1], p[2] - cp[2]),
-                gap, radius_i, rmass[i], (v[i, 0], v[i, 1], v[i, 2]), (omega[i, 0], omega[i, 1], omega[i, 2]),
-                w, state, dt, update_history)
-            write_history(model, history, row, state)
-            if record:
-                r = status[1]
-                for a in range(3):
-                    before = f[i, a]
-                    f[i, a] += df[a]
-                    rec_force[r, a] = f[i, a] - before
-                    torque[i, a] += dti[a]
-                rec_tri[r] = t
-                rec_atom[r] = i
-                rec_delta[r, 0] = cp[0] - p[0]
-                rec_delta[r, 1] = cp[1] - p[1]
-                rec_delta[r, 2] = cp[2] - p[2]
-                for a in range(3):
-                    rec_wall_velocity[r, a] = w[a]
-                status[1] = r + 1
-            else:
-                for a in range(3):
-                    f[i, a] += df[a]
-                    torque[i, a] += dti[a]
-        for s in range(ns):  # a contact not seen this step ends here
-            if keep[i, s] == 0 and partner[i, s] >= 0:
-                partner[i, s] = -1
-                for col in range(H):
-                    history[i * C + s, col] = 0.0
+        _mesh_atom(i, model, c, wall_type, geo, atoms, slots, rec, has_velocity, precision, curvature, dt,
+                   update_history, status, record)
+        if status[0] >= 0:
+            return
+
+
+@njit(parallel=True, **JIT)
+def compute_mesh_forces_threaded(model, c, wall_type,
+                                 nodes, center, rbound, edge_vec, edge_len, surface_norm, obtuse, edge_active, corner_active,
+                                 neigh_faces, node_velocity, has_velocity, precision, curvature,
+                                 x, v, omega, radius, rmass, type_, nlocal, tri_first, tri_index,
+                                 nneighs, partner, keep, history, dt, update_history, f, torque, status,
+                                 record, rec_tri, rec_atom, rec_force, rec_delta, rec_wall_velocity):
+    """compute_mesh_forces with the atoms split over threads: an atom's mesh forces, slots and
+    histories depend on that atom alone, so the result is the same bit for bit (not with
+    `record`, whose contacts the serial kernel lists in order)."""
+    literally(model)
+    geo = (nodes, center, rbound, edge_vec, edge_len, surface_norm, obtuse, edge_active, corner_active, neigh_faces,
+           node_velocity)
+    atoms = (x, v, omega, radius, rmass, type_, f, torque)
+    slots = (tri_first, tri_index, nneighs, partner, keep, history)
+    rec = (rec_tri, rec_atom, rec_force, rec_delta, rec_wall_velocity)
+    for i in prange(nlocal):
+        _mesh_atom(i, model, c, wall_type, geo, atoms, slots, rec, has_velocity, precision, curvature, dt,
+                   update_history, status, record)
 
 
 @njit(cache=True)
@@ -528,10 +570,11 @@ class MeshKernel:
         self._literals = (self.plan.code,)
         self._fixed = (self.coefficients,)
         self._entries: dict = {}
+        self._threaded_entries: dict = {}
         self.status = np.full(2, -1, np.int64)
 
     def compute(self, mesh, wall_type, contacts, x, v, omega, radius, rmass, type_, n, dt, update_history,
-                f, torque, records=None) -> int:
+                f, torque, records=None, threaded: bool = False) -> int:
         """Add the mesh's contact forces; returns −1, or an atom whose slots ran out. `records`
         (ContactRecords) receives every contact when the mesh measures its loads."""
         self.status[0] = -1
@@ -547,8 +590,11 @@ class MeshKernel:
                 contacts.nneighs, contacts.partner, contacts.keep, history, float(dt), bool(update_history),
                 f, torque, self.status, records is not None, rec.tri, rec.atom, rec.force, rec.delta,
                 rec.wall_velocity)
-        _entry_point(compute_mesh_forces, self._literals, self._fixed, args, self._entries)(
-            *self._literals, *self._fixed, *args)
+        if threaded and records is None:
+            kernel, entries = compute_mesh_forces_threaded, self._threaded_entries
+        else:
+            kernel, entries = compute_mesh_forces, self._entries
+        _entry_point(kernel, self._literals, self._fixed, args, entries)(*self._literals, *self._fixed, *args)
         if records is not None:
             records.count = int(self.status[1])
         return int(self.status[0])

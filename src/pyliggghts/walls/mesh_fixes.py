@@ -308,7 +308,8 @@ class MeshWallFix(Fix):
                     contacts.records = ContactRecords(len(contacts.tri_index))
                 records = contacts.records
             status = kernel.compute(mesh, surface.wall_type, contacts, x, v, omega, radius, rmass, type_,
-                                    system.state.n, system.dt, not run.in_setup, f, torque, records)
+                                    system.state.n, system.dt, not run.in_setup, f, torque, records,
+                                    threaded=run.ops.threaded)
             if status >= 0:
                 raise RunError(system.step, "mesh contact history: an atom touches more triangles than list it "
                                             "(internal error)", [system.state.tag[status]])
