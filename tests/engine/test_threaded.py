@@ -139,9 +139,9 @@ def test_chunk_plan_partitions_the_list(dense_system):
 
 
 # ghost pairs from both sides + sjkr + cdt + plane walls; a pair whose (i, j) order flips at a
-# sort; `pre no`; cylinder walls inside and outside
+# sort; `pre no`; cylinder walls inside and outside; mesh walls (corners, folds)
 # (threaded loops on small decks are slow on a loaded 2-core machine, so only these four)
-CASES = ["many_periodic", "history_sort_flip", "two_runs_pre_no", "cyl_three"]
+CASES = ["many_periodic", "history_sort_flip", "two_runs_pre_no", "cyl_three", "mesh_box_corner"]
 
 
 @pytest.mark.parametrize("name", CASES)

@@ -167,21 +167,8 @@ def refresh_geometry(mesh: TriMesh) -> None:
     mesh.area_acc = acc
 
 
-def same_node(a, b, precision: float) -> bool:
-    """3.8's node equality: per component equal, or |a − b| < precision (|a| < precision if b = 0)."""
-    for ca, cb in zip(a, b):
-        if ca == cb:
-            continue
-        if cb == 0.0:
-            if not abs(ca) < precision:
-                return False
-        elif not abs(ca - cb) < precision:
-            return False
-    return True
-
-
 def _close(a: float, b: float, precision: float) -> bool:
-    """3.8's compDouble: equal, or within precision (of zero when b is zero)."""
+    """3.8's compDouble: equal, or within precision (symmetric for finite values)."""
     if a == b:
         return True
     x = a if b == 0.0 else a - b
@@ -192,40 +179,56 @@ def _nodes_equal(p, q, precision: float) -> bool:
     return _close(p[0], q[0], precision) and _close(p[1], q[1], precision) and _close(p[2], q[2], precision)
 
 
-class _NodeIndex:
-    """Finds the triangles that may hold a node equal (to within `precision`) to a given point:
-    nodes hashed by a grid of cells one precision wide; a query also looks in the next cell
-    along each axis where the point lies within precision of a cell face."""
-
-    def __init__(self, precision: float):
-        self.h = max(precision, 1e-300)
-        self.cells: dict[tuple[int, int, int], list[int]] = {}
-
-    def _keys(self, p):
-        h = self.h
-        base = [math.floor(c / h) for c in p]
-        options = []
-        for c, k in zip(p, base):
-            opts = [k]
-            if c - k * h < h:  # within one cell of the lower face
-                opts.append(k - 1)
-            if (k + 1) * h - c < h:
-                opts.append(k + 1)
-            options.append(opts)
-        return [(a, b, c) for a in options[0] for b in options[1] for c in options[2]]
-
-    def add(self, p, tri: int) -> None:
-        h = self.h
-        key = (math.floor(p[0] / h), math.floor(p[1] / h), math.floor(p[2] / h))
-        self.cells.setdefault(key, []).append(tri)
-
-    def near(self, p) -> set[int]:
-        out: set[int] = set()
-        for key in self._keys(p):
-            hit = self.cells.get(key)
-            if hit:
-                out.update(hit)
-        return out
+def equal_node_pairs(points: np.ndarray, precision: float) -> np.ndarray:
+    """int64[m, 2]: the index pairs (a < b) of rows of `points` equal per component to within
+    `precision` (3.8's node comparison). Points are hashed by cells 4·precision wide, each also
+    filed under the next cell along an axis where it lies within precision of that face, so
+    every equal pair shares a cell; the candidates are then compared exactly."""
+    n = len(points)
+    if n < 2:
+        return np.zeros((0, 2), np.int64)
+    if precision <= 0.0:  # exact equality: equal rows
+        _, group = np.unique(points, axis=0, return_inverse=True)
+        keys, owners = group.reshape(-1, 1), np.arange(n)
+    else:
+        h = 4.0 * precision
+        cell = np.floor(points / h)
+        low = points - cell * h < precision
+        high = (cell + 1.0) * h - points < precision
+        keys_list, owner_list = [], []
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for dz in (-1, 0, 1):
+                    shift = np.array([dx, dy, dz])
+                    ok = np.ones(n, bool)
+                    for axis, d in enumerate(shift):
+                        if d == -1:
+                            ok &= low[:, axis]
+                        elif d == 1:
+                            ok &= high[:, axis]
+                    idx = np.flatnonzero(ok)
+                    keys_list.append(cell[idx] + shift)
+                    owner_list.append(idx)
+        keys = np.concatenate(keys_list)
+        owners = np.concatenate(owner_list)
+    _, group = np.unique(keys, axis=0, return_inverse=True)
+    group = group.reshape(-1)
+    order = np.lexsort((owners, group))
+    group, owners = group[order], owners[order]
+    pairs = []
+    for d in range(1, len(group)):  # members d places apart in the same cell
+        same = group[d:] == group[:-d]
+        if not same.any():
+            break
+        idx = np.flatnonzero(same)
+        pairs.append(np.stack([np.minimum(owners[idx], owners[idx + d]), np.maximum(owners[idx], owners[idx + d])],
+                              axis=1))
+    if not pairs:
+        return np.zeros((0, 2), np.int64)
+    cand = np.unique(np.concatenate(pairs), axis=0)
+    pa, pb = points[cand[:, 0]], points[cand[:, 1]]
+    close = ((pa == pb) | (np.abs(pa - pb) < precision)).all(axis=1)
+    return cand[close].astype(np.int64)
 
 
 def _degenerate(tri, precision: float) -> bool:
@@ -233,8 +236,21 @@ def _degenerate(tri, precision: float) -> bool:
             or _nodes_equal(tri[0], tri[2], precision))
 
 
-def _shared_nodes(a, b, precision: float) -> int:
-    return sum(_nodes_equal(p, q, precision) for p in a for q in b)
+def _shared_triangle_pairs(nodes: np.ndarray, precision: float) -> dict:
+    """{(i, j) with j < i: [(node of i, node of j), ...]} for triangles with equal nodes, the
+    matches in 3.8's comparison order (i's node outer, j's inner)."""
+    pairs = equal_node_pairs(nodes.reshape(-1, 3), precision)
+    out: dict = {}
+    for a, b in pairs.tolist():
+        ta, tb = a // 3, b // 3
+        if ta == tb:
+            continue
+        if ta < tb:
+            a, b, ta, tb = b, a, tb, ta
+        out.setdefault((ta, tb), []).append((a % 3, b % 3))
+    for matches in out.values():
+        matches.sort()
+    return out
 
 
 def accepted_triangles(triangles: np.ndarray, precision: float = DEFAULT_PRECISION,
@@ -242,25 +258,24 @@ def accepted_triangles(triangles: np.ndarray, precision: float = DEFAULT_PRECISI
     """Indices of the file's triangles 3.8 keeps: a triangle with two equal nodes is dropped
     silently; with `heal auto_remove_duplicates`, so is one whose three nodes all equal those
     of an earlier kept triangle."""
-    keep = []
-    index = _NodeIndex(precision) if remove_duplicates else None
-    tris = np.asarray(triangles, dtype=np.float64).tolist()
-    for t, tri in enumerate(tris):
-        if _degenerate(tri, precision):
-            continue
-        if index is not None:
-            candidates = index.near(tri[0])
-            if any(_shared_nodes(tris[keep[c]], tri, precision) == 3 for c in sorted(candidates)):
-                continue
-            for p in tri:
-                index.add(p, len(keep))
-        keep.append(t)
-    return np.asarray(keep, dtype=np.int64)
+    tris = np.asarray(triangles, dtype=np.float64).reshape(-1, 3, 3)
+    keep = [t for t, tri in enumerate(tris.tolist()) if not _degenerate(tri, precision)]
+    if not remove_duplicates:
+        return np.asarray(keep, dtype=np.int64)
+    kept = tris[keep]
+    centers = triangle_centers(kept)
+    rbound = np.max(_norm(centers[:, None, :] - kept), axis=1) if len(kept) else np.zeros(0)
+    dropped = set()
+    for (i, j), matches in sorted(_shared_triangle_pairs(kept, precision).items()):
+        # 3.8 compares each new triangle with the kept earlier ones (bounding spheres first)
+        if len(matches) == 3 and j not in dropped and _spheres_touch(centers, rbound, i, j):
+            dropped.add(i)
+    return np.asarray([t for k, t in enumerate(keep) if k not in dropped], dtype=np.int64)
 
 
-def _broad_phase(mesh: TriMesh, i: int, j: int) -> bool:
-    d = mesh.center[i] - mesh.center[j]
-    radsum = mesh.rbound[i] + mesh.rbound[j]
+def _spheres_touch(center, rbound, i: int, j: int) -> bool:
+    d = center[i] - center[j]
+    radsum = rbound[i] + rbound[j]
     return not (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) > radsum * radsum
 
 
@@ -273,52 +288,46 @@ def build_topology(mesh: TriMesh) -> tuple[int, int]:
     """Edge neighbours, active edges and active corners, as 3.8 decides them.
 
     Each pair of triangles sharing two nodes is handled once (the later id against the
-    earlier ones). Returns (number of duplicate pairs, triangles with more than 5 neighbours):
-    both are fatal in 3.8 (`quality_problem`)."""
+    earlier ones, in id order). Returns (number of duplicate pairs, triangles with more than
+    5 neighbours): both are fatal in 3.8 (`interp/mesh.py` reports them)."""
     n = mesh.n
-    prec = mesh.precision
     curv = mesh.curvature
     nodes = mesh.nodes.tolist()
     normal = mesh.surface_norm.tolist()
     edge_norm = mesh.edge_norm.tolist()
+    center, rbound = mesh.center, mesh.rbound
     neigh: list[list[int]] = [[] for _ in range(n)]
     edge_active = [[True, True, True] for _ in range(n)]
-    index = _NodeIndex(prec)
     duplicates = []
-    for i in range(n):
-        candidates = set()
-        for p in nodes[i]:
-            candidates |= index.near(p)
-        for j in sorted(candidates):
-            if not _broad_phase(mesh, i, j):
-                continue
-            matches = [(a, b) for a in range(3) for b in range(3) if _nodes_equal(nodes[i][a], nodes[j][b], prec)]
-            if len(matches) == 3:
-                duplicates.append((j, i))
-            if len(matches) < 2:
-                continue
-            (ia1, jb1), (ia2, jb2) = matches[0], matches[1]
-            i_edge, j_edge = _edge_of(ia1, ia2), _edge_of(jb1, jb2)
-            neigh[i].append(j)
-            neigh[j].append(i)
-            ni, nj = normal[i], normal[j]
-            coplanar = abs(ni[0] * nj[0] + ni[1] * nj[1] + ni[2] * nj[2]) >= curv
-            if not coplanar or _coplanar_overlap(nodes, edge_norm, i, i_edge, j, j_edge):
-                # the edge stays active in the higher id only (i > j here)
-                edge_active[i][i_edge] = True
-                edge_active[j][j_edge] = False
-            else:
-                edge_active[i][i_edge] = False
-                edge_active[j][j_edge] = False
-        for p in nodes[i]:
-            index.add(p, i)
+    shared = _shared_triangle_pairs(mesh.nodes, mesh.precision)
+    for (i, j) in sorted(shared):
+        if not _spheres_touch(center, rbound, i, j):
+            continue
+        matches = shared[(i, j)]
+        if len(matches) >= 3:
+            duplicates.append((j, i))
+        if len(matches) < 2:
+            continue
+        (ia1, jb1), (ia2, jb2) = matches[0], matches[1]
+        i_edge, j_edge = _edge_of(ia1, ia2), _edge_of(jb1, jb2)
+        neigh[i].append(j)
+        neigh[j].append(i)
+        ni, nj = normal[i], normal[j]
+        coplanar = abs(ni[0] * nj[0] + ni[1] * nj[1] + ni[2] * nj[2]) >= curv
+        if not coplanar or _coplanar_overlap(nodes, edge_norm, i, i_edge, j, j_edge):
+            # the edge stays active in the higher id only (i > j here)
+            edge_active[i][i_edge] = True
+            edge_active[j][j_edge] = False
+        else:
+            edge_active[i][i_edge] = False
+            edge_active[j][j_edge] = False
     too_many = sum(len(nb) > MAX_NEIGHBOURS for nb in neigh)
     mesh.neigh_faces[:] = -1
     for t, nb in enumerate(neigh):
         nb = nb[:MAX_NEIGHBOURS]
         mesh.neigh_faces[t, :len(nb)] = nb
     mesh.edge_active[:] = edge_active
-    mesh.corner_active[:] = _corner_activity(mesh, neigh, edge_active)
+    mesh.corner_active[:] = _corner_activity(mesh, neigh, edge_active, shared)
     mesh.duplicate_pairs = duplicates
     return len(duplicates), too_many
 
@@ -334,7 +343,7 @@ def _coplanar_overlap(nodes, edge_norm, i, i_edge, j, j_edge) -> bool:
     return d1 * d2 > 0.0
 
 
-def _corner_activity(mesh: TriMesh, neigh, edge_active) -> list[list[bool]]:
+def _corner_activity(mesh: TriMesh, neigh, edge_active, shared) -> list[list[bool]]:
     """A corner is active in the highest id of the triangles around it (those holding the node,
     reached through edge neighbours), unless two of their edges at it are colinear with
     different far ends, or none of them has an active edge there."""
@@ -342,31 +351,71 @@ def _corner_activity(mesh: TriMesh, neigh, edge_active) -> list[list[bool]]:
     curv = mesh.curvature
     nodes = mesh.nodes.tolist()
     edge_vec = mesh.edge_vec.tolist()
+    # holder[(t, k)]: {u: the first node of u equal to node k of t}
+    holder: dict = {}
+    for (i, j), matches in shared.items():
+        for ki, kj in matches:
+            holder.setdefault((i, ki), {}).setdefault(j, kj)
+            holder.setdefault((j, kj), {})
+    for (i, j), matches in shared.items():
+        for ki, kj in sorted(matches, key=lambda m: (m[1], m[0])):
+            holder[(j, kj)].setdefault(i, ki)
     active = [[False, False, False] for _ in range(mesh.n)]
     for i in range(mesh.n):
         for k in range(3):
-            point = nodes[i][k]
-            visited = {i}
-            stack = [i]
-            highest = -1
-            edges = []  # (unit edge vector, far end) of both edges at the node, per triangle
-            any_active = False
-            while stack:
-                t = stack.pop()
-                kk = next((a for a in range(3) if _nodes_equal(nodes[t][a], point, prec)), -1)
-                if kk < 0:
-                    continue
-                highest = max(highest, t)
-                prev = (kk + 2) % 3
-                edges.append((edge_vec[t][kk], nodes[t][(kk + 1) % 3]))
-                edges.append((edge_vec[t][prev], nodes[t][prev]))
-                any_active = any_active or edge_active[t][kk] or edge_active[t][prev]
-                for u in neigh[t][:MAX_NEIGHBOURS]:
-                    if u not in visited:
-                        visited.add(u)
-                        stack.append(u)
-            active[i][k] = any_active and highest == i and not _colinear_pair(edges, curv, prec)
+            around = holder.get((i, k), {})
+            if not around:  # a corner of this triangle alone
+                prev = (k + 2) % 3
+                active[i][k] = (edge_active[i][k] or edge_active[i][prev]) and not _colinear_pair(
+                    [(edge_vec[i][k], nodes[i][(k + 1) % 3]), (edge_vec[i][prev], nodes[i][prev])], curv, prec)
+                continue
+            if max(around) < i or _highest_reachable(i, around, neigh):
+                found = _reachable(i, around, neigh)
+                edges = []  # (unit edge vector, far end) of both edges at the node, per triangle
+                any_active = False
+                for t in found:
+                    kk = k if t == i else around[t]
+                    prev = (kk + 2) % 3
+                    edges.append((edge_vec[t][kk], nodes[t][(kk + 1) % 3]))
+                    edges.append((edge_vec[t][prev], nodes[t][prev]))
+                    any_active = any_active or edge_active[t][kk] or edge_active[t][prev]
+                active[i][k] = any_active and not _colinear_pair(edges, curv, prec)
     return active
+
+
+def _reachable(i: int, around: dict, neigh) -> list[int]:
+    """The triangles holding the node that edge neighbours lead to from i (i first)."""
+    visited = {i}
+    stack = [i]
+    found = []
+    while stack:
+        t = stack.pop()
+        if t != i and t not in around:
+            continue
+        found.append(t)
+        for u in neigh[t][:MAX_NEIGHBOURS]:
+            if u not in visited:
+                visited.add(u)
+                stack.append(u)
+    return found
+
+
+def _highest_reachable(i: int, around: dict, neigh) -> bool:
+    """No triangle of higher id than i holds the node among those reachable from i."""
+    visited = {i}
+    stack = [i]
+    while stack:
+        t = stack.pop()
+        if t != i:
+            if t not in around:
+                continue
+            if t > i:
+                return False
+        for u in neigh[t][:MAX_NEIGHBOURS]:
+            if u not in visited:
+                visited.add(u)
+                stack.append(u)
+    return True
 
 
 def _colinear_pair(edges, curvature: float, precision: float) -> bool:
