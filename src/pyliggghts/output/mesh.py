@@ -1,0 +1,331 @@
+"""`dump ID group mesh/stl N file ...` and `dump ID group mesh/vtk N file ...`: the triangles of
+mesh fixes, byte-compatible with Debian's LIGGGHTS 3.8 (LIGGGHTS manual: dump.html).
+
+mesh/stl (one file per frame, the name needs a `*`): ASCII
+`solid LIGGGHTS_STL_EXPORT`, per triangle `  facet normal %g %g %g` / `    outer loop` /
+3 × `      vertex %g %g %g` / `    endloop` / `  endfacet`, then `endsolid LIGGGHTS_STL_EXPORT`;
+with `binary`, an 80-byte header ("STL File written by LIGGGHTS" padded with spaces), the
+uint32 count and per triangle 12 float32 (normal, nodes) and a uint16 0. `region R` keeps the
+triangles whose centroid is in R. The group is not used. Nodes and normals are the current ones.
+
+mesh/vtk (legacy .vtk as 3.8 built on VTK 9.1 writes it [obs]): POLYDATA whose POINTS are the
+3 nodes of every triangle (no sharing, float32 printed %g), POLYGONS as OFFSETS/CONNECTIVITY
+vtktypeint64 (version 5.1), then the arrays: `%d` for int, `%.11g` for double, `%g` for float,
+each value followed by a space, a line break after every 9th value and at the end. The
+quantities asked for come in 3.8's fixed order, whatever the deck's order:
+  id → meshid (int), owner (int, 0), area (double), aedges → active_edges (int: active edges of
+  the triangle), acorners → active_corners (int), index (int), nneighs (int), then the named
+  per-triangle containers of a plain mesh (scalar `areaAcc`, then vectors `surfaceNorm`,
+  `edgeLen`), all per cell; vel → v (double[3]) per point, only for a mesh with a velocity
+  (a moving mesh). stress, stresscomponents, wear, temp, distaa and liquid belong to other mesh
+  styles: 3.8 accepts them for a plain mesh and writes nothing.
+`output face` (default) averages the point arrays over each cell (after the cell arrays);
+`output interpolate` spreads the cell arrays to their points (ints become float, after the point
+arrays); `output original` writes CELL_DATA then POINT_DATA as they are. Several meshes go into
+one POLYDATA in the dump's order; an array a mesh lacks is zeros there.
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from pyliggghts.engine.state import Domain, ParticleState
+from pyliggghts.geometry.mesh import TriMesh
+from pyliggghts.output.dump import make_folder
+from pyliggghts.output.log import discard, open_output, write_output
+from pyliggghts.output.vtk import _values_text
+
+STL_NAME = "LIGGGHTS_STL_EXPORT"
+STL_BINARY_HEADER = "STL File written by LIGGGHTS".ljust(80).encode("ascii")
+_FACET = ("  facet normal %g %g %g\n    outer loop\n      vertex %g %g %g\n      vertex %g %g %g\n"
+          "      vertex %g %g %g\n    endloop\n  endfacet\n")
+
+# mesh/vtk quantities, in the order 3.8 writes them
+VTK_KEYWORDS = ("stress", "stresscomponents", "id", "vel", "wear", "temp", "owner", "area", "aedges",
+                "acorners", "index", "nneighs", "distaa", "liquid")
+# per-triangle containers every plain mesh has: name → (TriMesh attribute, components)
+SCALAR_CONTAINERS = {"areaAcc": "area_acc"}
+VECTOR_CONTAINERS = {"surfaceNorm": "surface_norm", "edgeLen": "edge_len"}
+OUTPUT_MODES = ("face", "interpolate", "original")
+
+MeshList = Callable[[], "list[tuple[str, TriMesh]]"]
+
+
+def _no_velocity(mesh_id: str, mesh: TriMesh) -> bool:
+    return False
+
+
+# ---- mesh/stl -------------------------------------------------------------------------------
+
+
+def stl_records(meshes: list[TriMesh], region=None) -> np.ndarray:
+    """float64[n, 12]: normal and the 3 nodes of each triangle written, meshes in order."""
+    rows = []
+    for mesh in meshes:
+        keep = slice(None) if region is None else np.asarray(region.contains(mesh.center), dtype=bool)
+        rows.append(np.concatenate([mesh.surface_norm[keep], mesh.nodes[keep].reshape(-1, 9)], axis=1))
+    return np.concatenate(rows) if rows else np.zeros((0, 12))
+
+
+def stl_ascii_text(records: np.ndarray) -> str:
+    body = "".join(_FACET % tuple(row) for row in records.tolist())
+    return f"solid {STL_NAME}\n{body}endsolid {STL_NAME}\n"
+
+
+def stl_binary_bytes(records: np.ndarray) -> bytes:
+    table = np.zeros(len(records), dtype=[("values", "<f4", (12,)), ("attribute", "<u2")])
+    table["values"] = records  # double → float rounds to nearest, as the C cast
+    return STL_BINARY_HEADER + struct.pack("<I", len(records)) + table.tobytes()
+
+
+@dataclass
+class MeshDump:
+    """What every mesh dump shares with DumpCustom: the schedule and the file name."""
+
+    id: str
+    group: str
+    every: int
+    path: str
+    meshes: MeshList
+    mesh_ids: tuple[str, ...] = ()  # the mesh fixes this dump holds (3.8 refuses to unfix them)
+    first: bool = False
+    pad: int = 0
+    append: bool = False
+    sort_id: bool = False
+    user_format: str | None = None
+    last_step: int | None = None
+    every_var: str | None = None
+    next_step: int | None = None
+    columns: tuple[str, ...] = ()
+
+    @property
+    def multifile(self) -> bool:
+        return "*" in self.path
+
+    def formats(self) -> tuple[str, ...]:
+        return ()  # dump_modify format does not change a mesh dump
+
+    def due(self, step: int) -> bool:
+        if self.every_var is not None:
+            return self.next_step == step and self.last_step != step
+        return step % self.every == 0 and self.last_step != step
+
+    def frame_path(self, step: int) -> str:
+        if not self.multifile:
+            return self.path
+        return self.path.replace("*", str(step).zfill(self.pad) if self.pad else str(step), 1)
+
+    def _write_file(self, step: int, content, what: str) -> None:
+        name = self.frame_path(step)
+        make_folder(name)
+        f = open_output(name, "wb" if isinstance(content, bytes) else "w", what)
+        try:
+            write_output(f, content, name, what, step)
+        except OSError:
+            discard(f)
+            raise
+        f.close()
+        self.last_step = step
+
+    def close(self) -> None:
+        pass
+
+
+@dataclass
+class DumpMeshSTL(MeshDump):
+    """One `dump mesh/stl`; `region` is a geometry Region (centroids inside are written)."""
+
+    binary: bool = False
+    region: object = None
+
+    def write(self, step: int, state: ParticleState | None = None, domain: Domain | None = None,
+              mask: np.ndarray | None = None, extra=None) -> None:
+        records = stl_records([mesh for _, mesh in self.meshes()], self.region)
+        content = stl_binary_bytes(records) if self.binary else stl_ascii_text(records)
+        self._write_file(step, content, "STL dump file")
+
+
+# ---- mesh/vtk -------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class MeshArray:
+    """One VTK array: name, value type ('int' | 'double' | 'float') and values[n, components]."""
+
+    name: str
+    kind: str
+    values: np.ndarray
+
+    @property
+    def components(self) -> int:
+        return self.values.shape[1]
+
+
+def cell_arrays(mesh: TriMesh, keywords: frozenset[str], containers: tuple[str, ...]) -> list[MeshArray]:
+    """The per-triangle arrays of one mesh, in 3.8's order."""
+    n = mesh.n
+    out = []
+    if "id" in keywords:
+        out.append(MeshArray("meshid", "int", np.arange(n, dtype=np.int64)[:, None]))
+    if "owner" in keywords:
+        out.append(MeshArray("owner", "int", np.zeros((n, 1), dtype=np.int64)))
+    if "area" in keywords:
+        out.append(MeshArray("area", "double", np.asarray(mesh.area, dtype=np.float64)[:, None]))
+    if "aedges" in keywords:
+        out.append(MeshArray("active_edges", "int", mesh.edge_active.sum(axis=1, dtype=np.int64)[:, None]))
+    if "acorners" in keywords:
+        out.append(MeshArray("active_corners", "int", mesh.corner_active.sum(axis=1, dtype=np.int64)[:, None]))
+    if "index" in keywords:
+        out.append(MeshArray("index", "int", np.arange(n, dtype=np.int64)[:, None]))
+    if "nneighs" in keywords:
+        out.append(MeshArray("nneighs", "int", (mesh.neigh_faces >= 0).sum(axis=1, dtype=np.int64)[:, None]))
+    for name in containers:
+        if name in SCALAR_CONTAINERS:
+            out.append(MeshArray(name, "double", np.asarray(getattr(mesh, SCALAR_CONTAINERS[name]))[:, None]))
+    for name in containers:
+        if name in VECTOR_CONTAINERS:
+            out.append(MeshArray(name, "double", np.asarray(getattr(mesh, VECTOR_CONTAINERS[name])).reshape(n, 3)))
+    return _unique(out)
+
+
+def _unique(arrays: list[MeshArray]) -> list[MeshArray]:
+    """One array per name, where it first came (VTK replaces an array added twice in place)."""
+    seen, out = set(), []
+    for a in arrays:
+        if a.name not in seen:
+            seen.add(a.name)
+            out.append(a)
+    return out
+
+
+def _merge(blocks: list[list[MeshArray]], sizes: list[int]) -> list[MeshArray]:
+    """The arrays of several meshes as one: each name over all meshes, zeros where one lacks it."""
+    if len(blocks) == 1:
+        return blocks[0]
+    first = _unique([a for block in blocks for a in block])
+    merged = []
+    for proto in first:
+        parts = []
+        for block, size in zip(blocks, sizes):
+            match = next((a for a in block if a.name == proto.name), None)
+            parts.append(match.values if match is not None
+                         else np.zeros((size, proto.components), dtype=proto.values.dtype))
+        merged.append(MeshArray(proto.name, proto.kind, np.concatenate(parts)))
+    return merged
+
+
+def points_to_cells(arrays: list[MeshArray]) -> list[MeshArray]:
+    """VTK's point → cell data: the mean of each triangle's 3 points (sum from 0, then / 3)."""
+    out = []
+    for a in arrays:
+        v = a.values.reshape(-1, 3, a.components).astype(np.float64)
+        mean = (((0.0 + v[:, 0]) + v[:, 1]) + v[:, 2]) / 3.0
+        out.append(MeshArray(a.name, "double" if a.kind != "float" else "float", mean))
+    return out
+
+
+def cells_to_points(arrays: list[MeshArray]) -> list[MeshArray]:
+    """VTK's cell → point data: every point has one cell, so its value (ints become float;
+    the sum from 0 turns -0 into 0)."""
+    out = []
+    for a in arrays:
+        values = np.repeat(a.values, 3, axis=0)
+        if a.kind == "double":
+            out.append(MeshArray(a.name, "double", 0.0 + values.astype(np.float64)))
+        else:
+            out.append(MeshArray(a.name, "float", np.float32(0.0) + values.astype(np.float32)))
+    return out
+
+
+def _array_text(a: MeshArray, count: int) -> str:
+    flat = a.values.reshape(-1)
+    if a.kind == "int":
+        return f"{a.name} {a.components} {count} int\n" + _values_text([int(v) for v in flat.tolist()], "%d")
+    if a.kind == "float":
+        return f"{a.name} {a.components} {count} float\n" + _values_text(flat.astype(np.float32).astype(np.float64)
+                                                                        .tolist(), "%g")
+    return f"{a.name} {a.components} {count} double\n" + _values_text(flat.astype(np.float64).tolist(), "%.11g")
+
+
+def _field_text(section: str, count: int, arrays: list[MeshArray]) -> str:
+    if not arrays:
+        return ""
+    return f"{section} {count}\nFIELD FieldData {len(arrays)}\n" + "".join(_array_text(a, count) for a in arrays)
+
+
+def mesh_vtk_text(nodes: np.ndarray, cells: list[MeshArray], points: list[MeshArray], version: str = "5.1") -> str:
+    """A legacy POLYDATA of triangles: nodes float64[n, 3, 3], cell and point arrays (already
+    converted for the output mode)."""
+    n = len(nodes)
+    out = [f"# vtk DataFile Version {version}\nGenerated by LIGGGHTS\nASCII\nDATASET POLYDATA\n",
+           f"POINTS {3 * n} float\n", _values_text(nodes.reshape(-1).astype(np.float32).astype(np.float64).tolist(), "%g")]
+    if version == "5.1":
+        out.append(f"POLYGONS {n + 1} {3 * n}\nOFFSETS vtktypeint64\n")
+        out.append(_values_text(list(range(0, 3 * n + 1, 3)), "%d"))
+        out.append("CONNECTIVITY vtktypeint64\n")
+        out.append(_values_text(list(range(3 * n)), "%d"))
+    else:
+        out.append(f"POLYGONS {n} {4 * n}\n")
+        out.append("".join(f"3 {3 * t} {3 * t + 1} {3 * t + 2} \n" for t in range(n)))
+    out.append(_field_text("CELL_DATA", n, cells))
+    out.append(_field_text("POINT_DATA", 3 * n, points))
+    return "".join(out)
+
+
+@dataclass
+class DumpMeshVTK(MeshDump):
+    """One `dump mesh/vtk` (legacy .vtk). `velocity(mesh_id, mesh)` says whether a mesh has a
+    velocity to write (3.8 has one for a mesh moved by fix move/mesh or given a surface velocity)."""
+
+    keywords: frozenset = frozenset()
+    containers: tuple[str, ...] = ()
+    output: str = "face"
+    legacy_version: str = "5.1"
+    velocity: Callable[[str, TriMesh], bool] = _no_velocity
+
+    def arrays(self, meshes: list[tuple[str, TriMesh]]) -> tuple[list[MeshArray], list[MeshArray]]:
+        """(cell arrays, point arrays) of the whole frame, converted for the output mode."""
+        sizes = [m.n for _, m in meshes]
+        cells = _merge([cell_arrays(m, self.keywords, self.containers) for _, m in meshes], sizes)
+        point_blocks = []
+        for mid, m in meshes:
+            has_v = "vel" in self.keywords and self.velocity(mid, m)
+            point_blocks.append([MeshArray("v", "double", m.node_velocity.reshape(-1, 3))] if has_v else [])
+        points = _merge(point_blocks, [3 * s for s in sizes])
+        if self.output == "face":
+            return cells + points_to_cells(points), []
+        if self.output == "interpolate":
+            return [], points + cells_to_points(cells)
+        return cells, points
+
+    def write(self, step: int, state: ParticleState | None = None, domain: Domain | None = None,
+              mask: np.ndarray | None = None, extra=None) -> None:
+        meshes = self.meshes()
+        nodes = np.concatenate([m.nodes for _, m in meshes]) if meshes else np.zeros((0, 3, 3))
+        cells, points = self.arrays(meshes)
+        self._write_file(step, mesh_vtk_text(nodes, cells, points, self.legacy_version), "VTK dump file")
+
+
+def vtk_suffix_problem(path: str, style: str) -> str | None:
+    """3.8's check of a mesh/vtk file name (None when it is a legacy .vtk)."""
+    allowed = "Allowed file extensions for this dump style are: .vtk .vtp .pvtp"
+    if "%" in path:
+        return (f"dump {style}: It is no longer allowed to enable parallel writing by setting the % character, "
+                f"please see the documentation for help. {allowed}")
+    dot = path.rfind(".")
+    suffix = path[dot:] if dot >= 0 else ""
+    if len(suffix) == 5:
+        if suffix == ".pvtp":
+            return f"not supported yet: dump {style} parallel .pvtp files (write .vtk)"
+        return f"dump {style}: Could not find allowed filetype for parallel writing. {allowed}"
+    if len(suffix) == 4:
+        if suffix == ".vtp":
+            return f"not supported yet: dump {style} XML .vtp files (write .vtk)"
+        if suffix != ".vtk":
+            return f"dump {style}: Could not find allowed filetype for serial writing. {allowed}"
+        return None
+    return f"dump {style}: Could not find allowed filetype for writing of VTK file. {allowed}"
