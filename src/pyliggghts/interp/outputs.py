@@ -286,11 +286,24 @@ def do_thermo_modify(sim, cmd):
 # ---- dumps --------------------------------------------------------------------------------
 
 
-def _dump_custom(sim, cmd, did: str, group: str, every: int, columns: tuple[str, ...]):
-    return dumpmod.DumpCustom(did, group, every, sim._path(cmd.args[4].text), columns)
+def _columns(cmd) -> tuple[str, ...]:
+    """The columns of a dump custom or custom/vtk command (3.8's names; c_/f_/v_ references)."""
+    if len(cmd.args) < 6:
+        raise DeckError.at(cmd.span, "dump custom needs at least one column")
+    for w in cmd.args[5:]:
+        if not dumpmod.is_valid_column(w.text) and w.text in LIGGGHTS_NAMES["dump column"]:
+            raise DeckError.at(w.span, f"not supported yet: dump column '{w.text}'")
+        if not dumpmod.is_valid_column(w.text):
+            raise DeckError.at(w.span, f"Invalid attribute '{w.text}' in dump custom command"
+                                       f"{did_you_mean(w.text, dumpmod.BUILTIN_COLUMNS)}")
+    return tuple(w.text for w in cmd.args[5:])
 
 
-def _dump_custom_vtk(sim, cmd, did: str, group: str, every: int, columns: tuple[str, ...]):
+def _dump_custom(sim, cmd, did: str, group: str, every: int):
+    return dumpmod.DumpCustom(did, group, every, sim._path(cmd.args[4].text), _columns(cmd))
+
+
+def _dump_custom_vtk(sim, cmd, did: str, group: str, every: int):
     from pyliggghts.output import vtk as vtkmod
 
     name = cmd.args[4]
@@ -299,14 +312,138 @@ def _dump_custom_vtk(sim, cmd, did: str, group: str, every: int, columns: tuple[
     if not name.text.endswith(vtkmod.SUFFIXES):
         raise DeckError.at(name.span, f"dump custom/vtk file '{name.text}': only legacy .vtk and XML .vtu "
                                       "are supported")
-    return vtkmod.DumpCustomVTK(did, group, every, sim._path(name.text), columns)
+    return vtkmod.DumpCustomVTK(did, group, every, sim._path(name.text), _columns(cmd))
 
 
-# The one dump-style table: style → builder(sim, cmd, id, group, every, columns) -> a writer with
-# due(step), write(step, state, domain, mask, extra) and close() (output/dump.py's DumpCustom).
+def _mesh_list(sim, ids: tuple[str, ...], did: str):
+    """meshes() of a mesh dump: the mesh fixes it was given, in its order, as they are now."""
+    def meshes():
+        missing = [m for m in ids if m not in sim.system.meshes]
+        if missing:
+            raise ValueError(f"dump {did}: mesh fix '{missing[0]}' no longer exists")
+        return [(m, sim.system.meshes[m]) for m in ids]
+    return meshes
+
+
+def _all_meshes(sim) -> tuple[str, ...]:
+    """Every mesh fix now, in creation order (3.8 takes the mesh/surface* fixes in fix order)."""
+    return tuple(sim.system.meshes)
+
+
+def _is_fix(sim, name: str) -> bool:
+    return any(f.id == name for f in sim.system.fixes)
+
+
+def _moving_mesh(mesh_id: str, mesh) -> bool:
+    # a mesh has a velocity to write once something moves it (until the mesh fixes record it)
+    return bool(np.any(mesh.node_velocity != 0.0))
+
+
+def _dump_mesh_stl(sim, cmd, did: str, group: str, every: int):
+    """dump ID group mesh/stl N file [binary] [region R] [local|ghost|all] [mesh fix IDs]."""
+    from pyliggghts.output import mesh as meshmod
+
+    binary, region, ids, part = False, None, [], "local"
+    words = cmd.args[5:]
+    k = 0
+    while k < len(words):
+        w = words[k]
+        if w.text.startswith("binary"):  # 3.8 compares the first 6 letters only
+            binary = True
+        elif w.text == "region":
+            if k + 1 >= len(words):
+                raise DeckError.at(w.span, "Illegal dump mesh/stl command, not enough arguments")
+            rid = words[k + 1]
+            if rid.text not in sim.regions:
+                raise DeckError.at(rid.span, "Illegal dump mesh/stl command, region ID does not exist"
+                                             f"{did_you_mean(rid.text, sim.regions)}")
+            region = sim.regions[rid.text]
+            k += 1
+        elif w.text in ("all", "ghost", "local"):
+            dom = sim.system.domain
+            if w.text != "local" and dom is not None and any(lo == "p" for lo, _ in dom.boundary):
+                raise DeckError.at(w.span, f"not supported yet: dump mesh/stl '{w.text}' (the ghost triangles of "
+                                           "a periodic box)")
+            part = "ghost" if w.text == "ghost" else "local"
+        elif w.text in sim.system.meshes:
+            ids.append(w.text)
+        elif _is_fix(sim, w.text):
+            raise DeckError.at(w.span, f"Illegal dump mesh/stl command: fix '{w.text}' is not a mesh fix "
+                                       "(LIGGGHTS 3.8 crashes on it)")
+        elif w.text in sim.regions:
+            raise DeckError.at(w.span, "Illegal dump mesh/stl command, region found, but not of style 'mesh/tet'")
+        else:
+            raise DeckError.at(w.span, "Illegal dump mesh/stl command, unknown keyword or mesh"
+                                       f"{did_you_mean(w.text, list(sim.system.meshes))}")
+        k += 1
+    if not ids:
+        ids = list(_all_meshes(sim))
+        if not ids:
+            sim.out.both(logout.warning_line("Dump mesh/stl cannot find any fix of type 'mesh/surface' to dump",
+                                             "./src/dump_mesh_stl.cpp:157"))
+    name = cmd.args[4]
+    if "*" not in name.text:
+        raise DeckError.at(name.span, "You should use a filename like 'dump*.stl' for the 'mesh/stl' command to "
+                                      "produce one file per time-step")
+    return meshmod.DumpMeshSTL(did, group, every, sim._path(name.text), _mesh_list(sim, tuple(ids), did),
+                               mesh_ids=tuple(ids), binary=binary, region=region, part=part)
+
+
+def _dump_mesh_vtk(sim, cmd, did: str, group: str, every: int):
+    """dump ID group mesh/vtk N file [output face|interpolate|original] [mesh fix IDs] quantities..."""
+    from pyliggghts.output import mesh as meshmod
+
+    mode, ids, props = "face", [], []
+    words = cmd.args[5:]
+    k = 0
+    while k < len(words):
+        w = words[k]
+        if w.text == "output":
+            if k + 1 >= len(words):
+                raise DeckError.at(w.span, "Dump mesh/vtk: not enough arguments for 'interpolate'")
+            if words[k + 1].text not in meshmod.OUTPUT_MODES:
+                raise DeckError.at(words[k + 1].span, "Dump mesh/vtk: wrong argument for 'output'")
+            mode = words[k + 1].text
+            k += 2
+            continue
+        if w.text in sim.system.meshes:
+            ids.append(w.text)
+        else:
+            props.append(w)
+        k += 1
+    if not props:
+        raise DeckError.at(cmd.span, "Dump mesh/vtk: No dump quantity selected")
+    name = cmd.args[4]
+    problem = meshmod.vtk_suffix_problem(name.text, "mesh/vtk")
+    if problem is not None:
+        raise DeckError.at(name.span, problem)
+    if not ids:
+        ids = list(_all_meshes(sim))
+        if not ids:
+            sim.out.both(logout.warning_line("Dump mesh cannot find any fix of type 'mesh/surface' to dump",
+                                             "./src/dump_mesh.cpp:160"))
+            raise DeckError.at(cmd.span, "No mesh was added to the dump, use either keyword 'all' or one or several "
+                                         "mesh ids.")
+    known = set(meshmod.VTK_KEYWORDS) | set(meshmod.SCALAR_CONTAINERS) | set(meshmod.VECTOR_CONTAINERS)
+    for w in props:  # 3.8 finds this at the run's setup
+        if w.text not in known:
+            raise DeckError.at(w.span, "Illegal dump mesh/vtk command, unknown keyword or mesh"
+                                       f"{did_you_mean(w.text, sorted(known | set(sim.system.meshes)))}")
+    keywords = frozenset(w.text for w in props if w.text in meshmod.VTK_KEYWORDS)
+    containers = tuple(dict.fromkeys(w.text for w in props if w.text not in meshmod.VTK_KEYWORDS))
+    return meshmod.DumpMeshVTK(did, group, every, sim._path(name.text), _mesh_list(sim, tuple(ids), did),
+                               mesh_ids=tuple(ids), keywords=keywords, containers=containers, output=mode,
+                               velocity=_moving_mesh)
+
+
+# The one dump-style table: style → builder(sim, cmd, id, group, every) -> a writer with due(step),
+# write(step, state, domain, mask, extra) and close() (output/dump.py's DumpCustom); each builder
+# reads the words after the file name itself.
 DUMP_STYLES = {
     "custom": _dump_custom,
     "custom/vtk": _dump_custom_vtk,
+    "mesh/stl": _dump_mesh_stl,
+    "mesh/vtk": _dump_mesh_vtk,
 }
 
 
@@ -323,16 +460,7 @@ def do_dump(sim, cmd):
         raise DeckError.at(cmd.args[3].span, "Illegal dump command: interval must be > 0")
     if did in sim.dumps:
         raise DeckError.at(cmd.args[0].span, f"Reuse of dump ID '{did}'")
-    if len(cmd.args) < 6:
-        raise DeckError.at(cmd.span, "dump custom needs at least one column")
-    for w in cmd.args[5:]:
-        if not dumpmod.is_valid_column(w.text) and w.text in LIGGGHTS_NAMES["dump column"]:
-            raise DeckError.at(w.span, f"not supported yet: dump column '{w.text}'")
-        if not dumpmod.is_valid_column(w.text):
-            raise DeckError.at(w.span, f"Invalid attribute '{w.text}' in dump custom command"
-                                       f"{did_you_mean(w.text, dumpmod.BUILTIN_COLUMNS)}")
-    columns = tuple(w.text for w in cmd.args[5:])
-    sim.dumps[did] = DUMP_STYLES[style](sim, cmd, did, group, every, columns)
+    sim.dumps[did] = DUMP_STYLES[style](sim, cmd, did, group, every)
 
 
 @handler("dump_modify")

@@ -7,6 +7,7 @@ mesh/stl (one file per frame, the name needs a `*`): ASCII
 with `binary`, an 80-byte header ("STL File written by LIGGGHTS" padded with spaces), the
 uint32 count and per triangle 12 float32 (normal, nodes) and a uint16 0. `region R` keeps the
 triangles whose centroid is in R. The group is not used. Nodes and normals are the current ones.
+With no mesh IDs a dump takes every mesh fix that exists when it is defined, in creation order.
 
 mesh/vtk (legacy .vtk as 3.8 built on VTK 9.1 writes it [obs]): POLYDATA whose POINTS are the
 3 nodes of every triangle (no sharing, float32 printed %g), POLYGONS as OFFSETS/CONNECTIVITY
@@ -137,14 +138,17 @@ class MeshDump:
 
 @dataclass
 class DumpMeshSTL(MeshDump):
-    """One `dump mesh/stl`; `region` is a geometry Region (centroids inside are written)."""
+    """One `dump mesh/stl`; `region` is a geometry Region (centroids inside are written); `part`
+    'ghost' writes no triangles (a serial run without periodic boundaries has no ghost ones)."""
 
     binary: bool = False
     region: object = None
+    part: str = "local"
 
     def write(self, step: int, state: ParticleState | None = None, domain: Domain | None = None,
               mask: np.ndarray | None = None, extra=None) -> None:
-        records = stl_records([mesh for _, mesh in self.meshes()], self.region)
+        meshes = [mesh for _, mesh in self.meshes()] if self.part != "ghost" else []
+        records = stl_records(meshes, self.region)
         content = stl_binary_bytes(records) if self.binary else stl_ascii_text(records)
         self._write_file(step, content, "STL dump file")
 
