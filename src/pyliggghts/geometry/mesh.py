@@ -49,12 +49,15 @@ class TriMesh:
     neigh_faces[t]     ids of the edge neighbours, −1 padded (at most 5)
     edge_active, corner_active   bool[n, 3]: may a contact be at this edge / node
     node_velocity      float64[n, 3, 3]: the node velocities a moving mesh gives the contact law
+    has_velocity       True once 3.8 would hold node velocities for the mesh (a fix move/mesh set up
+                       on it, or surface_vel / surface_ang_vel); dump mesh/vtk writes `v` only then
     """
 
     nodes: np.ndarray
     line: np.ndarray
     precision: float = DEFAULT_PRECISION
     curvature: float = DEFAULT_CURVATURE
+    has_velocity: bool = False
     center: np.ndarray = field(init=False)
     rbound: np.ndarray = field(init=False)
     edge_len: np.ndarray = field(init=False)

@@ -334,11 +334,6 @@ def _is_fix(sim, name: str) -> bool:
     return any(f.id == name for f in sim.system.fixes)
 
 
-def _moving_mesh(mesh_id: str, mesh) -> bool:
-    # a mesh has a velocity to write once something moves it (until the mesh fixes record it)
-    return bool(np.any(mesh.node_velocity != 0.0))
-
-
 def _dump_mesh_stl(sim, cmd, did: str, group: str, every: int):
     """dump ID group mesh/stl N file [binary] [region R] [local|ghost|all] [mesh fix IDs]."""
     from pyliggghts.output import mesh as meshmod
@@ -432,8 +427,7 @@ def _dump_mesh_vtk(sim, cmd, did: str, group: str, every: int):
     keywords = frozenset(w.text for w in props if w.text in meshmod.VTK_KEYWORDS)
     containers = tuple(dict.fromkeys(w.text for w in props if w.text not in meshmod.VTK_KEYWORDS))
     return meshmod.DumpMeshVTK(did, group, every, sim._path(name.text), _mesh_list(sim, tuple(ids), did),
-                               mesh_ids=tuple(ids), keywords=keywords, containers=containers, output=mode,
-                               velocity=_moving_mesh)
+                               mesh_ids=tuple(ids), keywords=keywords, containers=containers, output=mode)
 
 
 # The one dump-style table: style → builder(sim, cmd, id, group, every) -> a writer with due(step),

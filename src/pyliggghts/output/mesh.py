@@ -56,8 +56,8 @@ OUTPUT_MODES = ("face", "interpolate", "original")
 MeshList = Callable[[], "list[tuple[str, TriMesh]]"]
 
 
-def _no_velocity(mesh_id: str, mesh: TriMesh) -> bool:
-    return False
+def mesh_has_velocity(mesh_id: str, mesh: TriMesh) -> bool:
+    return mesh.has_velocity
 
 
 # ---- mesh/stl -------------------------------------------------------------------------------
@@ -283,13 +283,14 @@ def mesh_vtk_text(nodes: np.ndarray, cells: list[MeshArray], points: list[MeshAr
 @dataclass
 class DumpMeshVTK(MeshDump):
     """One `dump mesh/vtk` (legacy .vtk). `velocity(mesh_id, mesh)` says whether a mesh has a
-    velocity to write (3.8 has one for a mesh moved by fix move/mesh or given a surface velocity)."""
+    velocity to write (by default TriMesh.has_velocity: 3.8 holds one for a mesh moved by fix
+    move/mesh, zeros from the run's setup on, or given a surface velocity)."""
 
     keywords: frozenset = frozenset()
     containers: tuple[str, ...] = ()
     output: str = "face"
     legacy_version: str = "5.1"
-    velocity: Callable[[str, TriMesh], bool] = _no_velocity
+    velocity: Callable[[str, TriMesh], bool] = mesh_has_velocity
 
     def arrays(self, meshes: list[tuple[str, TriMesh]]) -> tuple[list[MeshArray], list[MeshArray]]:
         """(cell arrays, point arrays) of the whole frame, converted for the output mode."""
