@@ -130,13 +130,16 @@ def sim(tmp_path):
 
 
 def test_deck_dumps_write_the_reference_files(sim, tmp_path):
-    sim.commands("dump d all mesh/stl 1 post/mesh*.stl m\n"
+    sim.commands("region r block 0.32 2 -2 2 -2 2 units box\n"  # keeps 4 of the 5 centroids
+                 "dump dr all mesh/stl 1 post/region*.stl region r m f\n"
+                 "dump_modify dr pad 4\n"
+                 "dump d all mesh/stl 1 post/mesh*.stl m\n"
                  "dump da all mesh/stl 1 post/all*.stl\n"
                  "dump db all mesh/stl 1 post/bin*.stl m f binary\n"
                  "dump vc all mesh/vtk 1 post/cont*.vtk owner index surfaceNorm stress areaAcc edgeLen id f m\n"
                  "dump vi all mesh/vtk 1 post/interp*.vtk output interpolate id area surfaceNorm m f\n"
                  "run 0\n")
-    for name in ("mesh0.stl", "all0.stl", "bin0.stl", "cont0.vtk", "interp0.vtk"):
+    for name in ("region0000.stl", "mesh0.stl", "all0.stl", "bin0.stl", "cont0.vtk", "interp0.vtk"):
         assert (tmp_path / "post" / name).read_bytes() == (REF / name).read_bytes(), name
     assert sim.dumps["vc"].mesh_ids == ("f", "m")
     assert sim.dumps["da"].mesh_ids == ("m", "f", "b", "s")
@@ -149,6 +152,8 @@ def test_deck_dumps_write_the_reference_files(sim, tmp_path):
     ("dump d all mesh/stl 1 post/m*.stl region", "not enough arguments"),
     ("dump d all mesh/stl 1 post/m*.stl region nosuch", "region ID does not exist"),
     ("dump d all mesh/stl 1 post/m*.stl region reg", None),
+    ("dump d all mesh/stl 1 post/m*.stl.gz", "not supported yet"),
+    ("dump d all mesh/stl 1 post/m*.stl all local ghost binaryx", None),
     ("dump v all mesh/vtk 1 post/m*.vtk", "Dump mesh/vtk: No dump quantity selected"),
     ("dump v all mesh/vtk 1 post/m*.vtk m", "Dump mesh/vtk: No dump quantity selected"),
     ("dump v all mesh/vtk 1 post/m*.vtk foo", "Illegal dump mesh/vtk command, unknown keyword or mesh"),

@@ -380,7 +380,10 @@ def _dump_mesh_stl(sim, cmd, did: str, group: str, every: int):
     if "*" not in name.text:
         raise DeckError.at(name.span, "You should use a filename like 'dump*.stl' for the 'mesh/stl' command to "
                                       "produce one file per time-step")
-    return meshmod.DumpMeshSTL(did, group, every, sim._path(name.text), _mesh_list(sim, tuple(ids), did),
+    if name.text.endswith(".gz"):
+        raise DeckError.at(name.span, "not supported yet: dump mesh/stl gzipped files (.gz)")
+    path = sim._path(name.text.replace("%", "0"))  # one file per processor: there is one, proc 0
+    return meshmod.DumpMeshSTL(did, group, every, path, _mesh_list(sim, tuple(ids), did),
                                mesh_ids=tuple(ids), binary=binary, region=region, part=part)
 
 
