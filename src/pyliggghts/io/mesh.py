@@ -290,19 +290,20 @@ def _read_stl_ascii(path: str, data: bytes) -> MeshFile:
                     np.array(lines, dtype=np.int64))
 
 
-def _read_stl_binary(path: str, data: bytes) -> MeshFile:
+def _read_stl_binary(path: str, data: bytes, first_word: str) -> MeshFile:
+    why = f" (read as binary STL: the first word, '{first_word[:40]}', is not 'solid')"
     header = STL_HEADER_BYTES + 4
     if len(data) < header:
-        raise MeshFileError(path, None, f"binary STL (the first word is not 'solid') shorter than its "
-                            f"{header}-byte header: {len(data)} bytes")
+        raise MeshFileError(path, None, f"shorter than the {header}-byte header of a binary STL: {len(data)} bytes"
+                            + why)
     count = int(np.frombuffer(data, "<u4", 1, STL_HEADER_BYTES)[0])
     room = (len(data) - header) // STL_RECORD.itemsize
     if count == 0:
         raise MeshFileError(path, None, "binary STL with a facet count of 0 (LIGGGHTS 3.8 stops with 'Corrupt "
-                            "STL file: Error in reading binary STL file.')")
+                            "STL file: Error in reading binary STL file.')" + why)
     if count > room:
         raise MeshFileError(path, None, f"binary STL header says {count} facets but the file ({len(data)} bytes) "
-                            f"holds {room}: Corrupt STL file: Error in reading binary STL file.")
+                            f"holds {room}: Corrupt STL file: Error in reading binary STL file." + why)
     records = np.frombuffer(data, STL_RECORD, count, header)
     triangles = records["vertices"].astype(np.float64)
     bad = ~np.isfinite(triangles).reshape(count, 9).all(axis=1)
@@ -425,5 +426,5 @@ def read_mesh_file(path: str) -> MeshFile:
                             "empty ...')")
     first = _first_word(data)
     if first is not None and first != "solid":
-        return _read_stl_binary(path, data)
+        return _read_stl_binary(path, data, first)
     return _read_stl_ascii(path, data)

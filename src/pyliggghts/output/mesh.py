@@ -23,7 +23,8 @@ quantities asked for come in 3.8's fixed order, whatever the deck's order:
 `output face` (default) averages the point arrays over each cell (after the cell arrays);
 `output interpolate` spreads the cell arrays to their points (ints become float, after the point
 arrays); `output original` writes CELL_DATA then POINT_DATA as they are. Several meshes go into
-one POLYDATA in the dump's order; an array a mesh lacks is zeros there.
+one POLYDATA in the dump's order; an array a mesh lacks is zeros there. `dump_modify vtk_legacy 4.2`
+writes the VTK < 9 layout (POLYGONS as `3 i j k` lines; not checked against a binary).
 """
 
 from __future__ import annotations
