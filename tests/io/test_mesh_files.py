@@ -122,7 +122,8 @@ def test_malformed_ascii_stl(tmp_path, text, line, message):
     (binary_stl([[[0, 0, 0], [1, 0, 0], [0, 1, 0]]])[:-1], "holds 0"),
     (b"binary", "shorter than the 84-byte header of a binary STL: 6 bytes (read as binary STL: the first word, "
                 "'binary', is not 'solid')"),
-    (b"SOLID a\n" + FACET.encode() + b"ENDSOLID\n", "holds 0: Corrupt STL file. (read as binary STL: the first word, 'SOLID', is not"),
+    (b"SOLID a\n" + FACET.encode() + b"ENDSOLID\n",
+     "holds 0: Corrupt STL file: Error in reading binary STL file. (read as binary STL: the first word, 'SOLID', is"),
     (binary_stl([[[0, 0, 0], [1, 0, 0], [0, 1, np.inf]]]), "facet 1 has a non-finite coordinate"),
     (binary_stl([[[0, 0, 0], [1, 0, 0], [0, 1, 0]]], header=b"solid part"), "holds NUL bytes"),
     (binary_stl([[[0, 0, 0], [1, 0, 0], [0, 1, 0]]], header=b"\0" * 80), "holds NUL bytes"),
