@@ -182,7 +182,8 @@ STANDARD_VTK = ("# vtk DataFile Version 2.0\nmesh\nASCII\nDATASET UNSTRUCTURED_G
     (STANDARD_VTK.replace("# vtk", "vtk").replace("DATASET UNSTRUCTURED_GRID", '"DATASET UNSTRUCTURED_GRID"')
      .replace("POINTS 3", "POINTS 99999999999"), 9, "'CELLS' is not a number"),  # 3.8 reads it as 0 0 0
     (STANDARD_VTK.replace("# vtk", "vtk").replace("DATASET UNSTRUCTURED_GRID", '"DATASET UNSTRUCTURED_GRID"')
-     .replace("POINTS 3", "POINTS 99999999999").split("CELLS")[0], None, "the file ends inside POINTS: 3 of 99999999999"),
+     .replace("POINTS 3", "POINTS 99999999999").split("CELLS")[0], None,
+     "the file ends inside POINTS: 3 of 99999999999"),
     (STANDARD_VTK.replace("# vtk", "vtk").replace("DATASET UNSTRUCTURED_GRID", '"DATASET UNSTRUCTURED_GRID"')
      .replace("\n5\n", "\n10\n"), None, "no triangles"),
 ])
