@@ -258,3 +258,28 @@ def test_liggghts_excludes_the_triangle_of_our_line_number(tmp_path, name, drop)
                 if line.strip().startswith("vertex")]
     kept = np.delete(mesh.triangles, drop, axis=0).reshape(-1, 3)
     assert np.allclose(vertices, kept, rtol=1e-5, atol=0)
+
+
+@pytest.mark.parametrize("name", ["lines.stl", "lines.vtk", "binary.stl"])
+def test_damaged_files_give_mesh_file_errors(tmp_path, name):
+    """Bytes flipped, cut or inserted anywhere: a MeshFile or a MeshFileError, nothing else."""
+    good = (DATA / name).read_bytes()
+    rng = np.random.default_rng(7)
+    for k in range(150):
+        data = bytearray(good)
+        for _ in range(int(rng.integers(1, 4))):
+            at = int(rng.integers(0, len(data)))
+            action = k % 3
+            if action == 0:
+                data[at] = int(rng.integers(0, 256))
+            elif action == 1:
+                del data[at:at + int(rng.integers(1, 20))]
+            else:
+                data[at:at] = bytes(rng.choice(list(b" \n\t&#'\"0123456789.e-+\0\xff"), int(rng.integers(1, 6))))
+        path = write(tmp_path, f"d{k}.{name[-3:]}", bytes(data))
+        try:
+            mesh = read_mesh_file(path)
+        except MeshFileError as exc:
+            assert exc.path == path
+        else:
+            assert mesh.triangles.shape == (mesh.n, 3, 3) and np.isfinite(mesh.triangles).all()
