@@ -195,3 +195,33 @@ def test_references_are_what_liggghts_writes(tmp_path, deck):
     for ref in REF.iterdir():
         if ref.name in made:
             assert (tmp_path / "post" / ref.name).read_bytes() == ref.read_bytes(), ref.name
+
+
+TUTORIALS = Path("/usr/share/doc/liggghts/examples/LIGGGHTS/Tutorials_public")
+TUTORIAL_MESHES = {"c": "chute_wear/meshes/simple_chute.stl", "b": "movingMeshGran/meshes/bucket.stl",
+                   "g": "meshGran/meshes/mesh.stl", "f": "insert_stream/meshes/face.stl"}
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(shutil.which("liggghts") is None or not TUTORIALS.is_dir(),
+                    reason="needs Debian's liggghts and liggghts-doc's tutorials")
+def test_tutorial_meshes_dump_as_liggghts(tmp_path):
+    """1822 triangles of four tutorial meshes: STL and VTK (area, normals, edge lengths, their
+    running area sum at 11 digits) byte for byte."""
+    fixes = []
+    for mid, name in TUTORIAL_MESHES.items():
+        shutil.copy(TUTORIALS / name, tmp_path / f"{mid}.stl")
+        fixes.append(f"fix {mid} all mesh/surface file {mid}.stl type 1")
+    deck = (HEAD.replace("block -2 2 -2 2 -2 2", "block -600 600 -600 1300 -600 800") + "\n".join(fixes)
+            + "\ndump d all mesh/stl 1 post/all*.stl\n"
+              "dump v all mesh/vtk 1 post/all*.vtk id area surfaceNorm edgeLen areaAcc\nrun 0\n")
+    (tmp_path / "in.tutorials").write_text(deck)
+    subprocess.run(["liggghts", "-in", "in.tutorials", "-screen", "/dev/null", "-log", "log"], cwd=tmp_path,
+                   check=True, timeout=120)
+    meshes = {mid: TriMesh(read_mesh_file(str(tmp_path / f"{mid}.stl")).triangles,
+                           read_mesh_file(str(tmp_path / f"{mid}.stl")).line) for mid in TUTORIAL_MESHES}
+    ours = tmp_path / "ours"
+    ours.mkdir()
+    assert written(ours, stl(ours, meshes, "cbgf"), 0) == (tmp_path / "post" / "all0.stl").read_bytes()
+    dump = vtk(ours, meshes, "cbgf", {"id", "area"}, ("surfaceNorm", "edgeLen", "areaAcc"))
+    assert written(ours, dump, 0) == (tmp_path / "post" / "all0.vtk").read_bytes()

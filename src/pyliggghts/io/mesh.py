@@ -33,6 +33,7 @@ Triangles with repeated vertices are kept here; the mesh builder drops them.
 from __future__ import annotations
 
 import math
+import os
 import re
 from dataclasses import dataclass
 
@@ -406,9 +407,10 @@ def mesh_format(path: str) -> str:
                         "triangular mesh.")
 
 
-def read_mesh_file(path: str) -> MeshFile:
+def read_mesh_file(path) -> MeshFile:
     """The triangles of an STL (ASCII or binary) or VTK mesh file; MeshFileError for anything
     3.8 refuses or this reader cannot read. Memory stays proportional to the file size."""
+    path = os.fspath(path)
     if len(path) < 5:
         mesh_format(path)
     try:
