@@ -58,7 +58,9 @@ MeshList = Callable[[], "list[tuple[str, TriMesh]]"]
 
 
 def mesh_has_velocity(mesh_id: str, mesh: TriMesh) -> bool:
-    return mesh.has_velocity
+    """3.8 holds node velocities for a mesh a fix move/mesh moves (zeros from the run's setup
+    on) or one given a surface velocity."""
+    return mesh.moving or mesh.has_velocity
 
 
 # ---- mesh/stl -------------------------------------------------------------------------------
@@ -285,8 +287,7 @@ def mesh_vtk_text(nodes: np.ndarray, cells: list[MeshArray], points: list[MeshAr
 @dataclass
 class DumpMeshVTK(MeshDump):
     """One `dump mesh/vtk` (legacy .vtk). `velocity(mesh_id, mesh)` says whether a mesh has a
-    velocity to write (by default TriMesh.has_velocity: 3.8 holds one for a mesh moved by fix
-    move/mesh, zeros from the run's setup on, or given a surface velocity)."""
+    velocity to write (by default `mesh_has_velocity`)."""
 
     keywords: frozenset = frozenset()
     containers: tuple[str, ...] = ()
