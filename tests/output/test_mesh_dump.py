@@ -1,5 +1,6 @@
 """dump mesh/stl and mesh/vtk against the files LIGGGHTS 3.8 wrote for data/mesh_dumps/in.mesh_static
-(run 0) and in.mesh_moving (a move/mesh linear mesh beside a static one, run 2), byte for byte.
+(run 0), in.mesh_moving (a move/mesh linear mesh beside a static one, run 2) and in.mesh_stress
+(a mesh/surface/stress mesh under falling spheres, run through pyliggghts), byte for byte.
 
 The meshes are built from the same files (io.mesh + geometry.mesh.TriMesh); `scale 0.001` is the
 nodes times 0.001 per component, a linear move/mesh adds v·dt to the nodes at each step.
@@ -162,6 +163,7 @@ def test_deck_dumps_write_the_reference_files(sim, tmp_path):
     ("dump v all mesh/vtk 1 post/m*.vtu id", "Could not find allowed filetype for serial writing"),
     ("dump v all mesh/vtk 1 post/m*.vtp id", "not supported yet"),
     ("dump v all mesh/vtk 1 post/m*.vtk id stress wear temp", None),
+    ("dump v all mesh/vtk 1 post/m*.vtk sigma_n", "unknown keyword or mesh"),  # a plain mesh has no stress
 ])
 def test_mesh_dump_command_errors(sim, command, message):
     if message is None:
@@ -180,14 +182,27 @@ def test_mesh_vtk_needs_a_mesh(tmp_path):
     s.close()
 
 
+def test_stress_mesh_dumps_through_a_run(tmp_path):
+    """in.mesh_stress: a mesh/surface/stress mesh with wear under falling spheres for 6000 steps;
+    stress, stresscomponents, wear and the f/sigma_n/wear_step containers as 3.8 writes them."""
+    from pyliggghts.api import run_file
+
+    for name in ("stress_mesh.stl", "in.mesh_stress"):
+        shutil.copy(DATA / name, tmp_path / name)
+    run_file(str(tmp_path / "in.mesh_stress"), cwd=str(tmp_path), log_file=str(tmp_path / "log"),
+             screen=io.StringIO())
+    for name in ("stress2000.vtk", "stress6000.vtk", "stressinterp6000.vtk", "stress6000.stl"):
+        assert (tmp_path / "post" / name).read_bytes() == (REF / name).read_bytes(), name
+
+
 # ---- regenerating the references with the real program -------------------------------------
 
 
 @pytest.mark.liggghts
 @pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs Debian's liggghts")
-@pytest.mark.parametrize("deck", ["in.mesh_static", "in.mesh_moving"])
+@pytest.mark.parametrize("deck", ["in.mesh_static", "in.mesh_moving", "in.mesh_stress"])
 def test_references_are_what_liggghts_writes(tmp_path, deck):
-    for name in ("mesh.stl", "face.stl", "binary.stl", deck):
+    for name in ("mesh.stl", "face.stl", "binary.stl", "stress_mesh.stl", deck):
         shutil.copy(DATA / name, tmp_path / name)
     subprocess.run(["liggghts", "-in", deck, "-screen", "/dev/null", "-log", "log"], cwd=tmp_path, check=True,
                    timeout=120)

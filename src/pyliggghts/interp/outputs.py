@@ -330,6 +330,11 @@ def _all_meshes(sim) -> tuple[str, ...]:
     return tuple(sim.system.meshes)
 
 
+def _mesh_loads(sim, mesh_id: str):
+    """The measurements of a mesh/surface/stress fix (None for another mesh)."""
+    return next((getattr(f, "loads", None) for f in sim.system.fixes if f.id == mesh_id), None)
+
+
 def _is_fix(sim, name: str) -> bool:
     return any(f.id == name for f in sim.system.fixes)
 
@@ -422,7 +427,11 @@ def _dump_mesh_vtk(sim, cmd, did: str, group: str, every: int):
                                              "./src/dump_mesh.cpp:160"))
             raise DeckError.at(cmd.span, "No mesh was added to the dump, use either keyword 'all' or one or several "
                                          "mesh ids.")
-    known = set(meshmod.VTK_KEYWORDS) | set(meshmod.SCALAR_CONTAINERS) | set(meshmod.VECTOR_CONTAINERS)
+    held = set()
+    for mid in ids:
+        scalars, vectors = meshmod.mesh_containers(sim.system.meshes[mid], _mesh_loads(sim, mid))
+        held |= set(scalars) | set(vectors)
+    known = set(meshmod.VTK_KEYWORDS) | held
     for w in props:  # 3.8 finds this at the run's setup
         if w.text not in known:
             raise DeckError.at(w.span, "Illegal dump mesh/vtk command, unknown keyword or mesh"
@@ -430,7 +439,8 @@ def _dump_mesh_vtk(sim, cmd, did: str, group: str, every: int):
     keywords = frozenset(w.text for w in props if w.text in meshmod.VTK_KEYWORDS)
     containers = tuple(dict.fromkeys(w.text for w in props if w.text not in meshmod.VTK_KEYWORDS))
     return meshmod.DumpMeshVTK(did, group, every, sim._path(name.text), _mesh_list(sim, tuple(ids), did),
-                               mesh_ids=tuple(ids), keywords=keywords, containers=containers, output=mode)
+                               mesh_ids=tuple(ids), keywords=keywords, containers=containers, output=mode,
+                               loads=lambda mid: _mesh_loads(sim, mid))
 
 
 # The one dump-style table: style → builder(sim, cmd, id, group, every) -> a writer with due(step),

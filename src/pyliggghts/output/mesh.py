@@ -14,12 +14,15 @@ mesh/vtk (legacy .vtk as 3.8 built on VTK 9.1 writes it [obs]): POLYDATA whose P
 vtktypeint64 (version 5.1), then the arrays: `%d` for int, `%.11g` for double, `%g` for float,
 each value followed by a space, a line break after every 9th value and at the end. The
 quantities asked for come in 3.8's fixed order, whatever the deck's order:
-  id → meshid (int), owner (int, 0), area (double), aedges → active_edges (int: active edges of
-  the triangle), acorners → active_corners (int), index (int), nneighs (int), then the named
-  per-triangle containers of a plain mesh (scalar `areaAcc`, then vectors `surfaceNorm`,
-  `edgeLen`), all per cell; vel → v (double[3]) per point, only for a mesh with a velocity
-  (a moving mesh). stress, stresscomponents, wear, temp, distaa and liquid belong to other mesh
-  styles: 3.8 accepts them for a plain mesh and writes nothing.
+  stress → normal_stress_average, shear_stress_average; stresscomponents → stress (the triangle
+  force times 1/area); id → meshid (int); wear; owner (int, 0); area; aedges → active_edges
+  (int: active edges of the triangle); acorners → active_corners (int); index (int); nneighs
+  (int); then the named per-triangle containers, scalars first (`areaAcc`; `sigma_n`,
+  `sigma_t`, `wear`, `wear_step` of a mesh/surface/stress mesh) then vectors (`surfaceNorm`,
+  `edgeLen`; `f`), all per cell; vel → v (double[3]) per point, only for a mesh with a velocity
+  (a moving mesh). stress, stresscomponents and wear exist on mesh/surface/stress meshes (with
+  `stress on` / `wear finnie`); temp, distaa and liquid on other styles: 3.8 accepts them for a
+  plain mesh and writes nothing.
 `output face` (default) averages the point arrays over each cell (after the cell arrays);
 `output interpolate` spreads the cell arrays to their points (ints become float, after the point
 arrays); `output original` writes CELL_DATA then POINT_DATA as they are. Several meshes go into
@@ -49,12 +52,13 @@ _FACET = ("  facet normal %g %g %g\n    outer loop\n      vertex %g %g %g\n     
 # mesh/vtk quantities, in the order 3.8 writes them
 VTK_KEYWORDS = ("stress", "stresscomponents", "id", "vel", "wear", "temp", "owner", "area", "aedges",
                 "acorners", "index", "nneighs", "distaa", "liquid")
-# per-triangle containers every plain mesh has: name → (TriMesh attribute, components)
-SCALAR_CONTAINERS = {"areaAcc": "area_acc"}
-VECTOR_CONTAINERS = {"surfaceNorm": "surface_norm", "edgeLen": "edge_len"}
 OUTPUT_MODES = ("face", "interpolate", "original")
 
 MeshList = Callable[[], "list[tuple[str, TriMesh]]"]
+
+
+def _no_loads(mesh_id: str):
+    return None
 
 
 def mesh_has_velocity(mesh_id: str, mesh: TriMesh) -> bool:
@@ -172,16 +176,43 @@ class MeshArray:
         return self.values.shape[1]
 
 
-def cell_arrays(mesh: TriMesh, keywords: frozenset[str], containers: tuple[str, ...]) -> list[MeshArray]:
-    """The per-triangle arrays of one mesh, in 3.8's order."""
+def mesh_containers(mesh: TriMesh, loads=None) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """The per-triangle containers 3.8 keeps for a mesh, by name: (scalars [n], vectors [n, 3]).
+    `loads`: a mesh/surface/stress mesh's measurements (walls.mesh_fixes.MeshLoads), or None."""
+    scalars = {"areaAcc": mesh.area_acc}
+    vectors = {"surfaceNorm": mesh.surface_norm, "edgeLen": mesh.edge_len}
+    if loads is not None and loads.stress:
+        scalars.update(sigma_n=loads.sigma_n, sigma_t=loads.sigma_t)
+        vectors["f"] = loads.force
+    if loads is not None and loads.wear:
+        scalars.update(wear=loads.wear_total, wear_step=loads.wear_step)
+    return scalars, vectors
+
+
+def _column(values) -> np.ndarray:
+    return np.asarray(values, dtype=np.float64).reshape(-1, 1)
+
+
+def cell_arrays(mesh: TriMesh, keywords: frozenset[str], containers: tuple[str, ...], loads=None) -> list[MeshArray]:
+    """The per-triangle arrays of one mesh, in 3.8's order (what the mesh does not hold is left
+    out: stress and wear exist on mesh/surface/stress meshes only)."""
     n = mesh.n
+    stress = loads is not None and loads.stress
     out = []
+    if "stress" in keywords and stress:
+        out.append(MeshArray("normal_stress_average", "double", _column(loads.sigma_n)))
+        out.append(MeshArray("shear_stress_average", "double", _column(loads.sigma_t)))
+    if "stresscomponents" in keywords and stress:
+        inv_area = 1.0 / np.asarray(mesh.area, dtype=np.float64)
+        out.append(MeshArray("stress", "double", np.asarray(loads.force, dtype=np.float64) * inv_area[:, None]))
     if "id" in keywords:
         out.append(MeshArray("meshid", "int", np.arange(n, dtype=np.int64)[:, None]))
+    if "wear" in keywords and loads is not None and loads.wear:
+        out.append(MeshArray("wear", "double", _column(loads.wear_total)))
     if "owner" in keywords:
         out.append(MeshArray("owner", "int", np.zeros((n, 1), dtype=np.int64)))
     if "area" in keywords:
-        out.append(MeshArray("area", "double", np.asarray(mesh.area, dtype=np.float64)[:, None]))
+        out.append(MeshArray("area", "double", _column(mesh.area)))
     if "aedges" in keywords:
         out.append(MeshArray("active_edges", "int", mesh.edge_active.sum(axis=1, dtype=np.int64)[:, None]))
     if "acorners" in keywords:
@@ -190,12 +221,10 @@ def cell_arrays(mesh: TriMesh, keywords: frozenset[str], containers: tuple[str, 
         out.append(MeshArray("index", "int", np.arange(n, dtype=np.int64)[:, None]))
     if "nneighs" in keywords:
         out.append(MeshArray("nneighs", "int", (mesh.neigh_faces >= 0).sum(axis=1, dtype=np.int64)[:, None]))
-    for name in containers:
-        if name in SCALAR_CONTAINERS:
-            out.append(MeshArray(name, "double", np.asarray(getattr(mesh, SCALAR_CONTAINERS[name]))[:, None]))
-    for name in containers:
-        if name in VECTOR_CONTAINERS:
-            out.append(MeshArray(name, "double", np.asarray(getattr(mesh, VECTOR_CONTAINERS[name])).reshape(n, 3)))
+    scalars, vectors = mesh_containers(mesh, loads)
+    out += [MeshArray(name, "double", _column(scalars[name])) for name in containers if name in scalars]
+    out += [MeshArray(name, "double", np.asarray(vectors[name], dtype=np.float64).reshape(n, 3))
+            for name in containers if name in vectors]
     return _unique(out)
 
 
@@ -294,11 +323,13 @@ class DumpMeshVTK(MeshDump):
     output: str = "face"
     legacy_version: str = "5.1"
     velocity: Callable[[str, TriMesh], bool] = mesh_has_velocity
+    loads: Callable[[str], object] = _no_loads  # mesh id → its MeshLoads (mesh/surface/stress) or None
 
     def arrays(self, meshes: list[tuple[str, TriMesh]]) -> tuple[list[MeshArray], list[MeshArray]]:
         """(cell arrays, point arrays) of the whole frame, converted for the output mode."""
         sizes = [m.n for _, m in meshes]
-        cells = _merge([cell_arrays(m, self.keywords, self.containers) for _, m in meshes], sizes)
+        cells = _merge([cell_arrays(m, self.keywords, self.containers, self.loads(mid)) for mid, m in meshes],
+                       sizes)
         point_blocks = []
         for mid, m in meshes:
             has_v = "vel" in self.keywords and self.velocity(mid, m)
