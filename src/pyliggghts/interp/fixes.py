@@ -261,6 +261,10 @@ def do_unfix(sim, cmd):
     ids = [f.id for f in sim.system.fixes]
     if fid not in ids:
         raise DeckError.at(cmd.args[0].span, f"Could not find fix ID to delete ('{fid}'){did_you_mean(fid, ids)}")
+    if fid in sim.system.meshes and any(fid in getattr(d, "mesh_ids", ()) for d in sim.dumps.values()):
+        style = next(f.style for f in sim.system.fixes if f.id == fid)
+        raise DeckError.at(cmd.args[0].span, f"Fix {style} (id {fid}): can not unfix while dump "
+                                             "command is active on mesh")
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
     sim.system.meshes.pop(fid, None)
     sim.insert_objects.pop(fid, None)

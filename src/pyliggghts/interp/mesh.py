@@ -84,8 +84,9 @@ def fix_mesh_surface(sim, cmd, fid, group):
     if wall_type is None:
         raise _error(cmd, fid, style, "expecting keyword 'type'")
     if wall_type > sim.system.n_types:
-        raise _error(cmd, fid, style, f"'type' {wall_type} is larger than the number of atom types "
-                                      f"({sim.system.n_types})", cmd.span)
+        raise DeckError.at(cmd.span, "Please increase the number of atom types in the 'create_box' command to "
+                                     "match the number of atom types you use in the simulation",
+                           f"fix {fid} uses type {wall_type}, the box has {sim.system.n_types}")
     source = _read(sim, cmd, fid, style, file_word)
     keep = accepted_triangles(source.triangles, precision, heal)
     mesh = TriMesh(source.triangles[keep], source.line[keep], precision=precision)
@@ -152,7 +153,7 @@ def fix_mesh_surface(sim, cmd, fid, group):
     mesh.curvature = curvature
     _set_up(cmd, fid, style, mesh, sim.system.domain, tolerant, file_word.text)
     sim.system.meshes[fid] = mesh
-    return MeshSurfaceFix(fid, group, wall_type - 1, surface_velocity, loads)
+    return MeshSurfaceFix(fid, group, wall_type - 1, surface_velocity, loads, style)
 
 
 def _stress_keywords(sim, cmd, fid, style, words, k, n) -> MeshLoads:

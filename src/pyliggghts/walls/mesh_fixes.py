@@ -107,6 +107,7 @@ class MeshSurfaceFix(Fix):
     wall_type: int
     surface_velocity: tuple[float, float, float] | None = None
     loads: MeshLoads | None = field(default=None, compare=False)
+    style: str = "mesh/surface"
     # the step a moving mesh asks a rebuild for (it moved more than half the skin)
     rebuild_step: list = field(default_factory=lambda: [-1], compare=False, repr=False)
     global_freq = 1
