@@ -26,6 +26,7 @@ import math
 import numpy as np
 from numba import literally, njit, prange
 
+from pyliggghts.engine.neighbor import coord_to_bin
 from pyliggghts.engine.kernels import JIT, _entry_point, read_history, type_pair_parameters, wall_response, \
     write_history
 
@@ -393,67 +394,83 @@ def _in_neighbour_range(nodes, center, surface_norm, edge_norm, t, p, reach):
 
 
 @njit(cache=True)
-def build_mesh_lists(nodes, center, surface_norm, edge_norm, x, radius, in_group, nlocal, skin_m):
+def atom_bins(x, n, lo, hi, nbin, bininv):
+    """int64[n, 3]: each atom's neighbour bin (LAMMPS's coord2bin), the order in which 3.8's
+    triangle lists meet the atoms (bins x-major, then the atoms of a bin by index)."""
+    out = np.empty((n, 3), np.int64)
+    for i in range(n):
+        for k in range(3):
+            out[i, k] = coord_to_bin(x[i, k], lo[k], hi[k], nbin[k], bininv[k])
+    return out
+
+
+@njit(cache=True)
+def build_mesh_lists(nodes, center, surface_norm, edge_norm, x, radius, in_group, nlocal, skin_m, distmax,
+                     bins, lo, hi, nbin, bininv):
     """(tri_first int64[nlocal + 1], tri_index int32[m]): per atom, the triangles that list it,
-    ascending. Candidates come from a grid of atom cells overlapping each triangle's box grown
-    by the largest reach; the exact test decides."""
+    ascending. As in 3.8, a triangle looks at the atoms of the neighbour bins its box grown by
+    `distmax` covers (`bins`: each atom's bin), and lists those within R + skin_m of its plane
+    and of each edge's outer side. A grid of cells finds the candidates quickly."""
     ntri = nodes.shape[0]
     counts = np.zeros(nlocal + 1, np.int64)
     if nlocal == 0 or ntri == 0:
         return counts, np.zeros(0, np.int32)
     rmax = 0.0
-    lo = np.full(3, np.inf)
-    hi = np.full(3, -np.inf)
+    plo = np.full(3, np.inf)
+    phi = np.full(3, -np.inf)
     for i in range(nlocal):
         if in_group[i] == 0:
             continue
         rmax = max(rmax, radius[i])
         for a in range(3):
-            lo[a] = min(lo[a], x[i, a])
-            hi[a] = max(hi[a], x[i, a])
-    if not lo[0] <= hi[0]:
+            plo[a] = min(plo[a], x[i, a])
+            phi[a] = max(phi[a], x[i, a])
+    if not plo[0] <= phi[0]:
         return counts, np.zeros(0, np.int32)
-    margin = rmax + skin_m
+    margin = max(rmax + skin_m, distmax)
     h = max(2.0 * margin, 1e-12)
     dims = np.empty(3, np.int64)
     while True:
         total = 1
         for a in range(3):
-            dims[a] = int((hi[a] - lo[a]) / h) + 1
+            dims[a] = int((phi[a] - plo[a]) / h) + 1
             total *= dims[a]
         if total <= (1 << 22):
             break
         h *= 2.0
-    cell_of = np.empty(nlocal, np.int64)
     head = np.full(total, -1, np.int64)
     nxt = np.full(nlocal, -1, np.int64)
     for i in range(nlocal - 1, -1, -1):
         if in_group[i] == 0:
-            cell_of[i] = -1
             continue
-        cx = min(int((x[i, 0] - lo[0]) / h), dims[0] - 1)
-        cy = min(int((x[i, 1] - lo[1]) / h), dims[1] - 1)
-        cz = min(int((x[i, 2] - lo[2]) / h), dims[2] - 1)
+        cx = min(int((x[i, 0] - plo[0]) / h), dims[0] - 1)
+        cy = min(int((x[i, 1] - plo[1]) / h), dims[1] - 1)
+        cz = min(int((x[i, 2] - plo[2]) / h), dims[2] - 1)
         c = (cx * dims[1] + cy) * dims[2] + cz
-        cell_of[i] = c
         nxt[i] = head[c]
         head[c] = i
     # pass 1 counts, pass 2 fills (triangle-major, so each atom's triangles come ascending)
     pairs_t = np.empty(0, np.int32)
     pairs_i = np.empty(0, np.int64)
+    bmin = np.empty(3, np.int64)
+    bmax = np.empty(3, np.int64)
+    tbin_lo = np.empty(3, np.int64)
+    tbin_hi = np.empty(3, np.int64)
     for fill in range(2):
         m = 0
         for t in range(ntri):
-            bmin = np.empty(3, np.int64)
-            bmax = np.empty(3, np.int64)
             empty = False
             for a in range(3):
-                tlo = min(nodes[t, 0, a], min(nodes[t, 1, a], nodes[t, 2, a])) - margin
-                thi = max(nodes[t, 0, a], max(nodes[t, 1, a], nodes[t, 2, a])) + margin
-                if thi < lo[a] or tlo > hi[a]:
+                tlo = min(nodes[t, 0, a], min(nodes[t, 1, a], nodes[t, 2, a]))
+                thi = max(nodes[t, 0, a], max(nodes[t, 1, a], nodes[t, 2, a]))
+                tbin_lo[a] = coord_to_bin(tlo - distmax, lo[a], hi[a], nbin[a], bininv[a])
+                tbin_hi[a] = coord_to_bin(thi + distmax, lo[a], hi[a], nbin[a], bininv[a])
+                glo = tlo - margin
+                ghi = thi + margin
+                if ghi < plo[a] or glo > phi[a]:
                     empty = True
-                bmin[a] = max(0, int(math.floor((tlo - lo[a]) / h)))
-                bmax[a] = min(dims[a] - 1, int(math.floor((thi - lo[a]) / h)))
+                bmin[a] = max(0, int(math.floor((glo - plo[a]) / h)))
+                bmax[a] = min(dims[a] - 1, int(math.floor((ghi - plo[a]) / h)))
             if empty:
                 continue
             for cx in range(bmin[0], bmax[0] + 1):
@@ -461,8 +478,10 @@ def build_mesh_lists(nodes, center, surface_norm, edge_norm, x, radius, in_group
                     for cz in range(bmin[2], bmax[2] + 1):
                         i = head[(cx * dims[1] + cy) * dims[2] + cz]
                         while i >= 0:
-                            if _in_neighbour_range(nodes, center, surface_norm, edge_norm, t,
-                                                   (x[i, 0], x[i, 1], x[i, 2]), radius[i] + skin_m):
+                            if (tbin_lo[0] <= bins[i, 0] <= tbin_hi[0] and tbin_lo[1] <= bins[i, 1] <= tbin_hi[1]
+                                    and tbin_lo[2] <= bins[i, 2] <= tbin_hi[2]
+                                    and _in_neighbour_range(nodes, center, surface_norm, edge_norm, t,
+                                                            (x[i, 0], x[i, 1], x[i, 2]), radius[i] + skin_m)):
                                 if fill == 0:
                                     counts[i + 1] += 1
                                 else:

@@ -18,6 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+import math
+
 import numpy as np
 
 from pyliggghts.config.contact import ContactSpec
@@ -214,16 +216,14 @@ class MeshContactState:
                     partner[i], history[i], nneighs[i] = self.partner[k], self.history[k], self.nneighs[k]
         self.partner, self.history, self.nneighs = partner, history, nneighs
 
-    def rebuild(self, mesh: TriMesh, system, in_group: np.ndarray, skin_m: float, step: int) -> None:
+    def rebuild(self, mesh: TriMesh, system, in_group: np.ndarray, step: int) -> None:
         """3.8's rebuild of one mesh: new lists, then the slots re-paged to them."""
-        from pyliggghts.walls.mesh_contact import build_mesh_lists, repage_contacts
+        from pyliggghts.walls.mesh_contact import repage_contacts
 
         st = system.state
         n = st.n
         self._grow(n)
-        a = st.arrays
-        self.tri_first, self.tri_index = build_mesh_lists(mesh.nodes, mesh.center, mesh.surface_norm, mesh.edge_norm,
-                                                          a["x"], a["radius"], in_group, n, float(skin_m))
+        self.tri_first, self.tri_index, self.atom_bins = mesh_lists(mesh, system, in_group)
         counts = np.diff(self.tri_first)
         capacity = max(1, int(counts.max()) if n else 1)
         if n * capacity * (self.history_size + 1) * 8 > MAX_SLOT_BYTES:
@@ -236,25 +236,34 @@ class MeshContactState:
         self.partner, self.history, self.nneighs = partner, history, nneighs
         self.keep = np.zeros(partner.shape, np.uint8)
         self.tags = st.tag.copy()
-        self.atom_bins = _atom_bins(a["x"][:n], system.run_state.bin_grid)
 
 
-def _atom_bins(x: np.ndarray, grid) -> np.ndarray:
-    """int64[n, 3]: each atom's neighbour bin at this build (the order in which 3.8's
-    triangle lists meet the atoms: bins x-major, then the atoms of a bin by index)."""
-    if grid is None or not len(x):
-        return np.zeros((len(x), 3), np.int64)
-    lo, hi, nbin, bininv = grid
-    out = np.empty((len(x), 3), np.int64)
-    for k in range(3):
-        xk = x[:, k]
-        above = xk >= hi[k]
-        inside = (xk >= lo[k]) & ~above
-        b = np.where(above, np.trunc((xk - hi[k]) * bininv[k]) + nbin[k],
-                     np.where(inside, np.minimum(np.trunc((xk - lo[k]) * bininv[k]), nbin[k] - 1),
-                              np.trunc((xk - lo[k]) * bininv[k]) - 1))
-        out[:, k] = b.astype(np.int64)
-    return out
+# without a pair list (no bins) every atom is in bin 0
+_NO_GRID = (np.full(3, -1e300), np.full(3, 1e300), np.ones(3, np.int64), np.zeros(3))
+
+
+def mesh_lists(mesh: TriMesh, system, in_group: np.ndarray) -> tuple:
+    """(tri_first, tri_index, atom_bins) of a mesh neighbour list at a rebuild, with 3.8's
+    reach: R + skin/2 around a fixed mesh (candidates in the bins of its boxes grown by
+    cutneighmax − r_max), R + skin around a moving one (grown by cutneighmax), + skin/(70π)."""
+    from pyliggghts.walls.mesh_contact import atom_bins, build_mesh_lists
+
+    st = system.state
+    n = st.n
+    a = st.arrays
+    run = system.run_state
+    skin = system.neighbor.skin
+    cut = run.cutneighmax
+    small = skin / (70.0 * math.pi)
+    if mesh.moving:
+        skin_m, distmax = skin, cut + small
+    else:
+        skin_m, distmax = 0.5 * skin, cut - 0.5 * (cut - skin) + small
+    lo, hi, nbin, bininv = run.bin_grid if run.bin_grid is not None else _NO_GRID
+    bins = atom_bins(a["x"], n, lo, hi, nbin, bininv)
+    first, index = build_mesh_lists(mesh.nodes, mesh.center, mesh.surface_norm, mesh.edge_norm, a["x"], a["radius"],
+                                    in_group, n, float(skin_m), float(distmax), bins, lo, hi, nbin, bininv)
+    return first, index, bins
 
 
 @dataclass(frozen=True)
@@ -288,11 +297,8 @@ class MeshWallFix(Fix):
     def post_neighbor(self, system, run) -> None:
         st = system.state
         in_group = group_flags(st.mask, [system.group_bit(self.group)])
-        skin = system.neighbor.skin
         for mid in self.meshes:
-            mesh = system.meshes[mid]
-            skin_m = skin if mesh.moving else 0.5 * skin
-            run.mesh_contacts[mid].rebuild(mesh, system, in_group, skin_m, system.step)
+            run.mesh_contacts[mid].rebuild(system.meshes[mid], system, in_group, system.step)
 
     def post_force(self, system, run) -> None:
         kernel = run.mesh_kernels[self.id][1]
