@@ -262,6 +262,7 @@ def _setup(system: System, run_state: RunState, stats: RunStats) -> None:
         run_state.box0 = (np.array(dom.lo, float), np.array(dom.hi, float))
     # the fixes' setup: the walls of this run are those the setup hooks create
     run_state.previous_walls, run_state.walls = run_state.walls, {}
+    run_state.per_atom = {}  # the fixes of this run register their per-atom data again
     for fix in hooks.setup:
         fix.setup(system, run_state)
     run_state.previous_walls = {}

@@ -70,6 +70,7 @@ class RunState:
     mesh_contacts: dict[str, Any] = field(default_factory=dict)  # mesh id -> walls.mesh_fixes.MeshContactState
     mesh_kernels: dict[str, Any] = field(default_factory=dict)  # wall fix id -> (materials, MeshKernel)
     bin_grid: tuple | None = None  # (lo, hi, nbin, bininv) of the last neighbour build
+    per_atom: dict[str, Any] = field(default_factory=dict)  # fix id -> per-atom fix data with follow(order)
     # the neighbour list and its pair histories
     cutneighmax: float = 0.0
     first: np.ndarray | None = None
@@ -136,6 +137,8 @@ class RunState:
         visited atoms follow their atoms; deleted ones drop out."""
         for contacts in self.mesh_contacts.values():
             contacts.follow(order)
+        for data in self.per_atom.values():
+            data.follow(order)
         new_index = None
         for wall in self.walls.values():
             if not len(wall.atoms):

@@ -20,7 +20,7 @@ from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.interp.dryrun import warn
-from pyliggghts.interp.mesh import MESH_STYLES, fix_mesh_surface
+from pyliggghts.interp.mesh import MESH_STYLES, fix_massflow_mesh, fix_mesh_surface
 from pyliggghts.interp.pair import whitelist_warning
 from pyliggghts.interp.vocabulary import style_problem
 from pyliggghts.interp.words import _box, _choice, _float, _group, _int, _need, _word, _yes_no, handler
@@ -246,6 +246,7 @@ FIX_STYLES = {
     "wall/reflect": _fix_wall_reflect,
     "wall/gran": _fix_wall_gran,
     **{style: fix_mesh_surface for style in MESH_STYLES},
+    "massflow/mesh": fix_massflow_mesh,
     "property/global": _fix_property_global,
     "check/timestep/gran": make_check_timestep,
     # particle templates, distributions, insert/pack and insert/rate/region (pyliggghts.insert)

@@ -222,3 +222,109 @@ def _set_up(cmd, fid, style, mesh: TriMesh, domain, tolerant: bool, file_name: s
     if too_many:
         raise _error(cmd, fid, style, f"{too_many} mesh elements have more than {MAX_NEIGHBOURS} neighbors. "
                                       "Bad mesh, cannot continue")
+
+
+def fix_massflow_mesh(sim, cmd, fid, group):
+    from pyliggghts.output.log import OutputFileError
+    from pyliggghts.output.massflow import MassflowFile
+    from pyliggghts.walls.massflow import MassflowMeshFix
+
+    style = "massflow/mesh"
+    words = cmd.args[3:]
+    side = (0.0, 0.0, 0.0)
+    mesh_id = None
+    once = write_time = inside_out = False
+    outlet = None
+    file_spec = None
+    k = 0
+
+    def need(count, message="Illegal keyword entry"):
+        if k + count >= len(words):
+            raise _error(cmd, fid, style, message, words[k].span)
+
+    while k < len(words):
+        key = words[k].text
+        if key == "vec_side":
+            need(3, "not enough arguments for 'vec_side'")
+            side = tuple(_float(sim, w, "vec_side") for w in words[k + 1:k + 4])
+            if math.sqrt(side[0] * side[0] + side[1] * side[1] + side[2] * side[2]) == 0.0:
+                raise _error(cmd, fid, style, "vec_side > 0 required", words[k].span)
+            k += 4
+        elif key == "mesh":
+            need(1, "not enough arguments for 'insert_stream'")
+            mesh_id = words[k + 1].text
+            if mesh_id not in sim.system.meshes:
+                raise _error(cmd, fid, style, "fix mesh ID does not exist", words[k + 1].span)
+            k += 2
+        elif key == "count":
+            need(1, "not enough arguments for 'insert_stream'")
+            if words[k + 1].text not in ("once", "multiple"):
+                raise _error(cmd, fid, style, "expecting 'once' or 'multiple' after 'count'", words[k + 1].span)
+            once = words[k + 1].text == "once"
+            k += 2
+        elif key == "writeTime":
+            write_time = True
+            k += 1
+        elif key == "point_at_outlet":
+            need(3, "not enough arguments for 'point_at_outlet'")
+            outlet = tuple(_float(sim, w, "point_at_outlet") for w in words[k + 1:k + 4])
+            k += 4
+        elif key == "inside_out":
+            if outlet is None:
+                raise _error(cmd, fid, style, "the setting 'inside_out' has no meaning in case you do not use "
+                                              "'point_at_outlet'", words[k].span)
+            inside_out = True
+            k += 1
+        elif key in ("file", "append"):
+            need(1)
+            file_spec = (words[k + 1], key == "append")
+            k += 2
+        elif key == "screen":
+            need(1)
+            if words[k + 1].text not in ("yes", "no"):
+                raise DeckError.at(words[k + 1].span, "Illegal fix print command")
+            if words[k + 1].text == "yes":
+                raise DeckError.at(words[k].span, "not supported yet: fix massflow/mesh screen yes")
+            k += 2
+        elif key == "delete_atoms":
+            need(1)
+            if words[k + 1].text not in ("yes", "no"):
+                raise DeckError.at(words[k + 1].span, "Illegal delete command")
+            if words[k + 1].text == "yes":
+                raise DeckError.at(words[k].span, "not supported yet: fix massflow/mesh delete_atoms yes")
+            k += 2
+        elif key == "sum_property":
+            raise DeckError.at(words[k].span, "not supported yet: fix massflow/mesh sum_property")
+        else:
+            raise _error(cmd, fid, style, "unknown keyword", words[k].span)
+    if not once and outlet is not None:
+        raise _error(cmd, fid, style, "setting 'point_at_outlet' requires 'count once'")
+    if side == (0.0, 0.0, 0.0) and outlet is None:
+        raise _error(cmd, fid, style, "expecting keyword 'vec_side'")
+    if mesh_id is None:
+        raise _error(cmd, fid, style, "expecting keyword 'mesh'")
+    mesh = sim.system.meshes[mesh_id]
+    n0 = mesh.surface_norm[0]
+    if abs(n0[0] * side[0] + n0[1] * side[1] + n0[2] * side[2]) < 1e-6 and outlet is None:
+        raise _error(cmd, fid, style, "need to change 'vec_side', it is currently in or to close to the mesh plane")
+    if outlet is None and not _is_planar(mesh):
+        raise _error(cmd, fid, style, "requires a planar face mass flow measurement or using 'point_at_outlet'")
+    stream = None
+    if file_spec is not None and sim.dry is None:
+        word, append = file_spec
+        try:
+            stream = MassflowFile(sim._path(word.text), append, write_time)
+        except OutputFileError:
+            raise _error(cmd, fid, style, f"Cannot open file {word.text}", word.span) from None
+    return MassflowMeshFix(fid, group, mesh_id, side, once, outlet, inside_out, stream)
+
+
+def _is_planar(mesh: TriMesh) -> bool:
+    """All edge neighbours (nearly) parallel, as 3.8's isPlanar asks."""
+    for t in range(mesh.n):
+        for u in mesh.neigh_faces[t]:
+            if u < 0:
+                break
+            if not abs(float(np.dot(mesh.surface_norm[t], mesh.surface_norm[u]))) > mesh.curvature:
+                return False
+    return True

@@ -682,3 +682,45 @@ def add_loads(order, rec_tri, rec_atom, rec_force, rec_delta, rec_wall_velocity,
         fmag = math.sqrt(frc[0] * frc[0] + frc[1] * frc[1] + frc[2] * frc[2])
         e *= 2.0 * k_finnie[wall_type, type_[i]] * speed * fmag
         wear_step[t] += e * dt / area[t]
+
+
+@njit(cache=True)
+def count_crossings(order, visit_tri, x, radius, rmass, in_group, counter, nodes, edge_vec, edge_len, surface_norm,
+                    rbound, obtuse, edge_active, corner_active, precision, pref, nvec, use_outlet, outlet,
+                    inside_out, once, counted):
+    """One step of fix massflow/mesh (walls/massflow.py) over its visits (atom order[q] by
+    triangle visit_tri[q]); returns (mass, particles, k): the atoms counted now are counted[:k],
+    in order. Masses add in visiting order, as in 3.8."""
+    mass_this = 0.0
+    n_this = 0.0
+    k = 0
+    for q in range(order.shape[0]):
+        i = order[q]
+        t = visit_tri[q]
+        if in_group[i] == 0 or counter[i] == 2.0:
+            continue
+        p = (x[i, 0], x[i, 1], x[i, 2])
+        gap, cp, bary, face = triangle_gap(nodes, edge_vec, edge_len, surface_norm, rbound, obtuse, edge_active,
+                                           corner_active, precision, t, p, radius[i])
+        if use_outlet:
+            if not gap < radius[i]:
+                continue
+            delta = (cp[0] - p[0], cp[1] - p[1], cp[2] - p[2])
+            dot = delta[0] * (p[0] - outlet[0]) + delta[1] * (p[1] - outlet[1]) + delta[2] * (p[2] - outlet[2])
+            if inside_out:
+                dot = -dot
+        else:
+            dot = (p[0] - pref[0]) * nvec[0] + (p[1] - pref[1]) * nvec[1] + (p[2] - pref[2]) * nvec[2]
+        if counter[i] == -1.0:
+            counter[i] = 0.0 if dot <= 0.0 else 1.0
+            continue
+        if dot > 0.0 and face:
+            if counter[i] == 0.0:
+                mass_this += rmass[i]
+                n_this += 1.0
+                counted[k] = i
+                k += 1
+            counter[i] = 2.0 if once else 1.0
+        elif dot <= 0.0:
+            counter[i] = 0.0
+    return mass_this, n_this, k

@@ -117,7 +117,7 @@ class MeshSurfaceFix(Fix):
     def setup(self, system, run) -> None:
         mesh = system.meshes[self.id]
         refresh_geometry(mesh)  # 3.8 recomputes every run setup (rotations were applied to the vectors)
-        mesh.moving = any(getattr(f, "mesh_id", None) == self.id for f in system.fixes)
+        mesh.moving = any(getattr(f, "moves_mesh", False) and f.mesh_id == self.id for f in system.fixes)
         if self.surface_velocity is not None:
             mesh.node_velocity[:] = self.surface_velocity
             mesh.has_velocity = True
