@@ -135,11 +135,13 @@ def _fix_property_global(sim, cmd, fid, group):
 
 
 def _fix_insertion(sim, cmd, fid, group):
-    """Templates, distributions and insert/pack|rate/region (pyliggghts.insert). Inserters are
+    """Templates, distributions and insert/pack|rate/region|stream (pyliggghts.insert). Inserters are
     fixes of their own (the engine calls their hooks); templates and distributions are looked
     up by id and stand in the fix list as inert fixes."""
     s = sim.system
-    obj = build_fix(cmd, fixes=sim.insert_objects, regions=sim.regions, step=s.step, groups=s.groups, dt=s.dt)
+    styles = {f.id: getattr(f, "style", "") for f in s.fixes}
+    obj = build_fix(cmd, fixes=sim.insert_objects, regions=sim.regions, step=s.step, groups=s.groups, dt=s.dt,
+                    meshes=s.meshes, fix_styles=styles)
     sim.insert_objects[fid] = obj
     if isinstance(obj, Fix):
         return obj
@@ -227,7 +229,7 @@ FIX_STYLES = {
     "wall/gran": _fix_wall_gran,
     "property/global": _fix_property_global,
     "check/timestep/gran": make_check_timestep,
-    # particle templates, distributions, insert/pack and insert/rate/region (pyliggghts.insert)
+    # particle templates, distributions, insert/pack, insert/rate/region, insert/stream (pyliggghts.insert)
     **{style: _fix_insertion for style in INSERT_CONSTRUCTORS},
     # LIGGGHTS 2.x wall styles (wall/gran/hertz/history, ...): config.validate translates them
     **{style: _fix_wall_gran for style in LEGACY_WALL_STYLES},
