@@ -153,9 +153,14 @@ def do_reset_timestep(sim, cmd):
     n = _int(_word(cmd, 0, "reset_timestep N"), "timestep")
     if n < 0:
         raise DeckError.at(cmd.args[0].span, "Timestep must be >= 0")
+    old = sim.system.step
     sim.system.step = n
     for dump in sim.dumps.values():
         dump.next_step = None
+    for fix in sim.system.fixes:  # fixes that keep step numbers (insert/stream) shift them
+        shift = getattr(fix, "reset_timestep", None)
+        if shift is not None:
+            shift(sim.system, n, old)
 
 
 @handler("compute_modify")
