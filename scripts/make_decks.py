@@ -963,6 +963,109 @@ run			16000 upto
 """
 
 
+# ---- fix insert/stream ------------------------------------------------------------------------
+
+# a tilted square of two triangles (normal up, right-handed; the velocities point down)
+STREAM_FACE_STL = """solid tilted_square
+facet normal 0 0 1
+  outer loop
+    vertex -0.2 -0.2 0.28
+    vertex 0.2 -0.2 0.32
+    vertex 0.2 0.2 0.32
+  endloop
+endfacet
+facet normal 0 0 1
+  outer loop
+    vertex -0.2 -0.2 0.28
+    vertex 0.2 0.2 0.32
+    vertex -0.2 0.2 0.28
+  endloop
+endfacet
+endsolid tilted_square
+"""
+
+STREAM_COMMON = """atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+
+region reg block -0.5 0.5 -0.5 0.5 0 0.5 units box
+create_box 1 reg
+neighbor 0.004 bin
+neigh_modify delay 0
+
+fix m1 all property/global youngsModulus peratomtype 5.e6
+fix m2 all property/global poissonsRatio peratomtype 0.45
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.9
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.05
+
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep 0.00002
+
+fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix floor all wall/gran model hertz tangential history primitive type 1 zplane 0.0
+
+fix pts1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.01
+fix pts2 all particletemplate/sphere 15485867 atom_type 1 density constant 2500 radius constant 0.015
+fix pdd1 all particledistribution/discrete 32452843 2 pts1 0.4 pts2 0.6
+
+fix face all mesh/surface file face.stl type 1
+"""
+
+
+def insert_stream_cases() -> dict[str, str]:
+    """The two insert/stream decks (each folder also gets face.stl)."""
+    return {
+        "insert_stream": """# case: insert_stream
+# exercises: fix insert/stream from a tilted 2-triangle face (normal flipped to the velocity), insert_every instead of extrude_length, overlapcheck no, two templates, particlerate 260 (10 or 11 per event), nparticles 45 (last event capped, then none), release by formula then fall onto a primitive floor (overlaps at release throw 3 atoms out of the box: lost ignore), 4 runs
+# tolerance: 1e-12
+
+""" + STREAM_COMMON + """fix ins all insert/stream seed 32452867 distributiontemplate pdd1 nparticles 45 &
+    vel constant 0.3 0.1 -1.5 particlerate 260 insert_every 2000 overlapcheck no insertion_face face
+
+fix integr all nve/sphere
+
+compute rke all erotate/sphere
+thermo_style custom step atoms ke c_rke
+thermo 500
+thermo_modify lost ignore norm no
+dump d all custom 500 dump.insert_stream id type mass radius x y z vx vy vz fx fy fz omegax omegay omegaz
+dump_modify d sort id format "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
+
+run 1
+run 3999
+run 4000
+run 4000
+""",
+        "insert_stream_reset_timestep": """# case: insert_stream_reset_timestep
+# exercises: fix insert/stream with extrude_length, overlapcheck yes (partners: earlier streams near the face), vel uniform (release velocities drawn after the positions), mass/massrate, start, parallel yes, verbose no, and reset_timestep forwards and backwards while particles are still carried (release data restarts from the current positions, schedule shifts)
+# tolerance: 1e-12
+
+""" + STREAM_COMMON + """fix ins all insert/stream seed 32452867 distributiontemplate pdd1 mass 1.0 &
+    vel uniform 0.3 0.1 -1.5 0.05 0.05 0.1 massrate 6 start 101 verbose no &
+    overlapcheck yes insertion_face face extrude_length 0.06 parallel yes
+
+fix integr all nve/sphere
+
+compute rke all erotate/sphere
+thermo_style custom step atoms ke c_rke
+thermo 500
+thermo_modify lost ignore norm no
+dump d all custom 250 dump.insert_stream_reset_timestep id type mass radius x y z vx vy vz fx fy fz omegax omegay omegaz
+dump_modify d sort id format "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
+
+run 2500
+reset_timestep 5000
+run 3000
+reset_timestep 4000
+run 4000
+""",
+    }
+
+
 def main(argv=None) -> None:
     import argparse
     ap = argparse.ArgumentParser(description="write the regression decks")
@@ -976,10 +1079,14 @@ def main(argv=None) -> None:
     decks["tutorial_cohesion"] = tutorial_cohesion_deck()
     decks["tutorial_packing"] = tutorial_packing_deck()
     decks["tutorial_hysteresis"] = tutorial_hysteresis_deck()
+    stream = insert_stream_cases()
+    decks.update(stream)
     for name, text in decks.items():
         folder = inputs / name
         folder.mkdir(parents=True, exist_ok=True)
         (folder / f"in.{name}").write_text(text)
+        if name in stream:
+            (folder / "face.stl").write_text(STREAM_FACE_STL)
     (inputs / "demo" / "in.settle").write_text(demo_deck(inputs))
     print(f"wrote {len(decks) + 1} decks under {inputs}")
 

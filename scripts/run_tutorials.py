@@ -39,13 +39,18 @@ DECKS = {
     "newModels": ("contactModels", "in.newModels", math.pi * 0.05 ** 2, "newModels_"),
     "cohesion": ("cohesion", "in.cohesion", math.pi * 0.05 ** 2, "cohesion_"),
     "packing": ("packing", "in.packing", 0.1 * 0.1, "packing_"),
+    "insert_stream": ("insert_stream", "in.insert_stream", 2.0 * 2.0, "stream_"),
 }
+# files a deck reads besides itself, copied next to it (relative to its folder)
+EXTRA_FILES = {"insert_stream": ("meshes/face.stl",)}
 # the shortened runs (text replacements in a scratch copy); the last dump step of each is a
 # multiple of its dump interval so that both programs write the same final frame
 SHORT = {
     "newModels": [("run\t\t\t\t5000\n", "run\t\t\t\t800\n"), ("run\t\t\t\t50000 upto", "run\t\t\t\t1600 upto")],
     "cohesion": [("run\t\t\t10000\n", "run\t\t\t3200\n"), ("run\t\t\t50000 upto", "run\t\t\t4000 upto")],
     "packing": [("growts equal 50000", "growts equal 2100"), ("relaxts equal 20000", "relaxts equal 700")],
+    # the second insertion event (step 30001) with the first stream still near the face
+    "insert_stream": [("run\t\t100000\n", "run\t\t32000\n")],
 }
 
 
@@ -61,10 +66,14 @@ def deck_text(name: str, short: bool) -> str:
 
 
 def prepare(name: str, short: bool, where: pathlib.Path) -> pathlib.Path:
-    """A scratch copy of the tutorial folder with (possibly shortened) deck and an empty post/."""
+    """A scratch copy of the tutorial folder: the (possibly shortened) deck, the files it reads,
+    an empty post/."""
     folder, deck, _, _ = DECKS[name]
     where.mkdir(parents=True, exist_ok=True)
     (where / deck).write_text(deck_text(name, short))
+    for extra in EXTRA_FILES.get(name, ()):
+        (where / extra).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(TUTORIALS / folder / extra, where / extra)
     (where / "post").mkdir(exist_ok=True)
     return where / deck
 
