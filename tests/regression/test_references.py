@@ -150,7 +150,11 @@ def test_committed_decks_are_what_make_decks_writes(tmp_path):
     numpy does not promise the same random stream across versions."""
     subprocess.run([sys.executable, str(ROOT / "scripts" / "make_decks.py"), "--out", str(tmp_path)],
                    check=True, capture_output=True)
-    written = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
+    everything = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
+    # mesh files (STL) that decks read are written too, and must equal the committed ones
+    meshes = [p for p in everything if p.suffix == ".stl"]
+    assert all((tmp_path / p).read_bytes() == (ROOT / "inputs" / p).read_bytes() for p in meshes)
+    written = [p for p in everything if p.suffix != ".stl"]
     # Only deck and data files count: running a deck in place (the README demo) leaves dumps
     # and logs beside it, which must not break this check.
     committed = sorted(p.relative_to(ROOT / "inputs") for p in (ROOT / "inputs").rglob("*")
