@@ -145,4 +145,4 @@ def test_the_one_fix_style_table_holds_insertion_and_legacy_wall_styles():
                   "insert/rate/region", "particletemplate/sphere", "particledistribution/discrete",
                   "check/timestep/gran", "adapt", "property/global"):
         assert callable(styles[style]), style
-    assert "insert/stream" not in styles  # not supported
+    assert "insert/stream" in styles and "insert/stream2" not in styles
