@@ -103,7 +103,8 @@ class RunState:
     drift_limit: float = 0.0  # (skin/2)²: a larger drift in one step stops the run
     report: np.ndarray = field(default_factory=lambda: np.full(2, -1, np.int64))  # nve's blow-up report
     owned: tuple | None = None  # the owned-atom views of this force evaluation (owned_arrays)
-    # messages of the fixes (insertion INFO lines): to on_message when set, else kept here
+    # messages of the fixes (insertion INFO lines; a (screen, log) pair where the two differ):
+    # to on_message when set, else kept here
     on_message: Callable[[str], None] | None = None
     messages: list[str] = field(default_factory=list)
 

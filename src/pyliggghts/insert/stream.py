@@ -194,17 +194,20 @@ class InsertStream(InsertFixBase):
         rd[:, 5:8] = self.v_normal
 
     # ---- setup -------------------------------------------------------------------------
-    def prepare(self, domain: Domain, step: int) -> list[str]:
+    def prepare(self, domain: Domain, step: int) -> list:
         """First run setup: the insertion properties from the face, velocity and rate, and
-        the INFO lines LIGGGHTS prints. Later setups do nothing."""
+        the INFO lines LIGGGHTS prints (the first as a (screen, log file) pair). Later setups
+        do nothing."""
         if self._is_setup:
             return []
         self._is_setup = True
         self._insertion_properties()
         n_total, per_event, every = self.ninsert, self.ninsert_per, self.insert_every
         rate, mass_rate = self.particle_rate, self.mass_rate
-        head = (f"INFO: Particle insertion {self.id}: {per_event:f} particles every {every} steps - particle rate "
-                f"{rate:f}  (mass rate {mass_rate:e})")
+        # the screen has two blanks before "(mass rate", the log file a comma and one blank
+        screen = (f"INFO: Particle insertion {self.id}: {per_event:f} particles every {every} steps - particle rate "
+                  f"{rate:f}  (mass rate {mass_rate:e})")
+        head = (screen, screen.replace("  (mass rate", ", (mass rate"))
         if self.ninsert_exists:
             if n_total <= per_event:
                 self.final_step = self.first_step

@@ -168,7 +168,11 @@ def _memory_mbytes(sim) -> float:
     return 4.0 + nbytes / 1048576.0
 
 
-def _message(sim, line: str) -> None:
+def _message(sim, line) -> None:
+    if isinstance(line, tuple):  # (screen text, log text): LIGGGHTS prints them differently
+        sim.out.screen_only(line[0].rstrip("\n") + "\n")
+        sim.out.log_only(line[1].rstrip("\n") + "\n")
+        return
     text = line.rstrip("\n") + "\n"
     if logout.is_screen_only(line):
         sim.out.screen_only(text)
