@@ -48,7 +48,7 @@ TINY = 1e-14  # added before truncating step counts
 SUBDOMAIN_PAD = 1e-8  # a sub-box face on the box face is moved out by this much
 RELEASE = "release_fix_insert_stream"  # per-atom release data: x_ins, i_step, r_step, v_n, v, ω
 RELEASE_WIDTH = 14
-WHERE = "../fix_insert.cpp"
+WHERE = "./src/fix_insert.cpp"  # where 3.8 reports its insertion warnings from
 
 
 @dataclass(frozen=True)
@@ -339,7 +339,7 @@ class InsertStream(InsertFixBase):
         lines: list[str] = []
         if not (_in_domain(self.bbox_lo, domain) and _in_domain(self.bbox_hi, domain)):
             lines.append("WARNING: Fix insert/stream: Extruded insertion face extends outside domain, may not "
-                         "insert all particles correctly (../fix_insert_stream.cpp:570)")
+                         "insert all particles correctly (./src/fix_insert_stream.cpp:561)")
         n = int(self.ninsert_per + self.rng.uniform())
         if self.ninsert_exists and self.n_inserted + n > self.ninsert:
             n = self.ninsert - self.n_inserted
@@ -368,7 +368,7 @@ class InsertStream(InsertFixBase):
             lines.append(f"WARNING: Particle insertion on proc 0: sub-domain is smaller than the bounding radius of "
                          f"insert particles to insert: \nMax. bounding sphere diameter is "
                          f"{2.0 * self.distribution.max_radius:f}, sub-domain extent in {'xyz'[dim]} direction is "
-                         f"only {extent[dim]:f}  ({WHERE}:726)")
+                         f"only {extent[dim]:f}  ({WHERE}:730)")
         positions = self._place(state, domain, radius, wanted * self.options.maxattempt)
         placed = len(positions)
         which, radius, density = which[:placed], radius[:placed], density[:placed]
@@ -385,7 +385,7 @@ class InsertStream(InsertFixBase):
             lines.append(f" - a total of {self.n_inserted} particle templates (mass {self.mass_inserted:e}) "
                          "inserted so far.")
         if placed < wanted:
-            lines.append(f"WARNING: Particle insertion: Less insertions than requested ({WHERE}:791)")
+            lines.append(f"WARNING: Particle insertion: Less insertions than requested ({WHERE}:814)")
         if not self.ninsert_exists or self.n_inserted < self.ninsert:
             self.next_step += self.insert_every
         else:

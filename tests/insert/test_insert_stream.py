@@ -1,0 +1,176 @@
+"""`fix insert/stream` against LIGGGHTS 3.8 through the insert API, with the face mesh read
+by a small ASCII STL reader here.
+
+data/stream/in.stream1 (run with Debian's liggghts in that folder; dump.stream1 = steps 0 and
+1, dump.stream1_later = steps 100 and 200, log.stream1 its log): one crowded event at step 1
+from the tilted 2-triangle face, overlap check, maxattempt 3 (fewer insertions than asked),
+vel gaussian. The whole-deck runs are the regression cases insert_stream,
+insert_stream_reset_timestep and the insert_stream tutorial.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from deckutil import command_from_line, read_dump
+from pyliggghts.deck.errors import DeckError
+from pyliggghts.engine.state import Domain, ParticleState
+from pyliggghts.geometry.mesh import TriMesh
+from pyliggghts.insert import Distribution, ParticleTemplate
+from pyliggghts.insert.stream import RELEASE, InsertStream, mesh_generator, release_array
+
+DATA = Path(__file__).parent / "data" / "stream"
+TUTORIAL = Path(__file__).resolve().parents[2] / "inputs" / "tutorials" / "insert_stream"
+DT = 2e-5
+
+
+def read_ascii_stl(path: Path, scale: float = 1.0) -> TriMesh:
+    triangles, lines, line_no = [], [], 0
+    for k, line in enumerate(path.read_text().splitlines(), 1):
+        w = line.split()
+        if w and w[0] == "facet":
+            line_no, corners = k, []
+        elif w and w[0] == "vertex":
+            corners.append([float(t) for t in w[1:4]])
+        elif w and w[0] == "endfacet":
+            triangles.append(corners)
+            lines.append(line_no)
+    return TriMesh(np.array(triangles) * scale, np.array(lines))
+
+
+def build(fix_line: str, mesh: TriMesh, templates=((15485863, 0.01), (15485867, 0.015)), weights=(0.4, 0.6),
+          dt: float = DT, density: float = 2500.0) -> InsertStream:
+    fixes = {}
+    for k, (seed, r) in enumerate(templates, 1):
+        fixes[f"pts{k}"] = ParticleTemplate.from_command(command_from_line(
+            f"fix pts{k} all particletemplate/sphere {seed} atom_type 1 density constant {density:g} "
+            f"radius constant {r:g}"))
+    parts = " ".join(f"pts{k} {w:g}" for k, w in enumerate(weights, 1))
+    fixes["pdd1"] = Distribution.from_command(command_from_line(
+        f"fix pdd1 all particledistribution/discrete 32452843 {len(weights)} {parts}"), fixes)
+    return InsertStream.from_command(command_from_line(fix_line), fixes, {"face": mesh}, step=0,
+                                     groups={"all": 0}, dt=dt)
+
+
+STREAM1 = ("fix ins all insert/stream seed 32452867 distributiontemplate pdd1 nparticles 500 maxattempt 3 "
+           "vel gaussian 0.3 0.1 -1.5 0.05 0.05 0.1 particlerate 12000 overlapcheck yes insertion_face face "
+           "extrude_length 0.06")
+BOX = Domain(np.array([-0.5, -0.5, 0.0]), np.array([0.5, 0.5, 0.5]), (("f", "f"),) * 3)
+
+
+def log_lines(name: str) -> list[str]:
+    return (DATA / name).read_text().splitlines()
+
+
+def test_crowded_event_equals_liggghts():
+    fix = build(STREAM1, read_ascii_stl(DATA / "stream_face.stl"))
+    log = log_lines("log.stream1")
+    screen, logged = fix.prepare(BOX, 0)[0]
+    assert logged in log and screen.replace("  (mass", ", (mass") == logged
+    assert fix.insert_every == 1970 and fix.ninsert_per == pytest.approx(472.8)
+    assert fix.maybe_insert(0, ParticleState(), BOX) is None
+    state = ParticleState()
+    report = fix.maybe_insert(1, state, BOX)
+    assert (report.requested, report.inserted) == (473, 348)
+    for line in report.lines:
+        assert line in log, line
+    assert report.lines[-1] == "WARNING: Particle insertion: Less insertions than requested (./src/fix_insert.cpp:814)"
+    ref = read_dump(DATA / "dump.stream1")[1]
+    assert state.n == len(ref) == 348
+    assert np.array_equal(state.tag, ref[:, 0].astype(np.int64))
+    assert np.array_equal(state.radius, ref[:, 2]) and np.array_equal(state.rmass, ref[:, 3])
+    assert np.array_equal(state.x, ref[:, 4:7])
+    assert np.array_equal(state.v, ref[:, 7:10])  # v_n until the release
+    assert np.array_equal(state.v[0], fix.v_normal)
+    # nothing else is due until 1 + 1970
+    assert fix.next_step == 1971 and fix.maybe_insert(2, state, BOX) is None
+
+
+def test_carried_positions_equal_liggghts():
+    """Atoms not yet released sit at x_ins + v_n·((step − 1)·dt) (the formula, not the
+    integration)."""
+    fix = build(STREAM1, read_ascii_stl(DATA / "stream_face.stl"))
+    fix.prepare(BOX, 0)
+    state = ParticleState()
+    fix.maybe_insert(1, state, BOX)
+    rd = release_array(state)[:state.n]
+    assert np.array_equal(rd[:, 3], np.ones(state.n)) and np.all(rd[:, 4] >= 1.0)
+    assert np.array_equal(rd[:, 5:8], np.broadcast_to(fix.v_normal, (state.n, 3)))
+    frames = read_dump(DATA / "dump.stream1_later")
+    system = SimpleNamespace(state=state, dt=DT, step=0)
+    for step in (100, 200):
+        system.step = step
+        fix.end_of_step(system, None)
+        carried = rd[:, 4] > step
+        assert carried.all()  # the shallowest starts r = 0.01 above the face: 333 steps away
+        ref = frames[step]
+        assert np.array_equal(state.x[carried], ref[carried, 4:7])
+        assert np.array_equal(state.v[carried], ref[carried, 7:10])
+        assert not np.any(state.omega[carried]) and not np.any(state.f[carried])
+
+
+def test_tutorial_schedule_and_counts():
+    """The insert_stream tutorial's face: 86 triangles, scale 0.005, v = (0, −0.5, −2), L = 0.6."""
+    mesh = read_ascii_stl(TUTORIAL / "meshes" / "face.stl", 0.005)
+    fix = build("fix ins all insert/stream seed 32452867 distributiontemplate pdd1 nparticles 5000 "
+                "vel constant 0. -0.5 -2. particlerate 1000 overlapcheck yes insertion_face face "
+                "extrude_length 0.6", mesh, templates=((15485863, 0.015), (15485867, 0.025)), weights=(0.3, 0.7),
+                dt=1e-5)
+    box = Domain(np.array([-1.0, -1.0, -0.05]), np.array([1.0, 1.0, 2.85]), (("m", "m"),) * 3)
+    head, counts = fix.prepare(box, 0)
+    assert head[0] == ("INFO: Particle insertion ins: 300.000000 particles every 30000 steps - particle rate "
+                       "1000.000000  (mass rate 7.833093e+01)")
+    assert counts == "      5000 particles (mass 3.916547e+02) within 480000 steps"
+    # the STL normal is ignored: triangle 0's unit normal (up, |n_z| one ulp below 1) turned downwards
+    assert fix.normal.tolist() == [0.0, 0.0, -0.9999999999999999]
+    assert fix.v_normal.tolist() == [0.0, 0.0, -1.9999999999999996]  # n·(v·n), both rounded
+    state = ParticleState()
+    report = fix.maybe_insert(1, state, box)
+    assert report.lines[0] == ("INFO: Particle insertion ins: inserted 300 particle templates (mass 2.355933e+01) "
+                               "at step 1")
+    # positions start between r and L + r above the face plane z = 2.215
+    z, r = state.x[:, 2], state.radius
+    assert np.all(z - r >= 2.215 - 1e-12) and np.all(z <= 2.215 + 0.6 + r)
+    # the insertion fraction drew 10^5 points from both generators; the mesh generator is the face's
+    assert mesh_generator(mesh) is mesh.insertion_random and mesh.insertion_random.seed != 179424799
+
+
+@pytest.mark.parametrize("extra, message", [
+    ("extrude_length 0.06 insert_every 100", "unknown keyword or wrong keyword order"),
+    ("", "must define an insertion face"),
+    ("insertion_face nowhere extrude_length 0.06", "Could not find fix mesh/surface id"),
+    ("insertion_face face extrude_length -1", "invalid extrude_length"),
+    ("insertion_face face ntry_mc 10", "ntry_mc must be > 1000"),
+])
+def test_bad_commands_are_reported_at_their_word(extra, message):
+    line = ("fix ins all insert/stream seed 32452867 distributiontemplate pdd1 nparticles 10 "
+            f"vel constant 0 0 -1 particlerate 100 {extra}")
+    with pytest.raises(DeckError, match=message):
+        build(line, read_ascii_stl(DATA / "stream_face.stl"))
+
+
+@pytest.mark.parametrize("extra, message", [
+    ("insertion_face face", "must define either 'insert_every' or 'extrude_length'"),
+    ("insertion_face face extrude_length 0.001", "'extrude_length' is too small"),
+    ("insert_every 10 insertion_face face", "'insert_every' or 'vel' is too small"),
+])
+def test_inconsistent_settings_are_refused_at_the_setup(extra, message):
+    line = ("fix ins all insert/stream seed 32452867 distributiontemplate pdd1 nparticles 10 "
+            f"vel constant 0 0 -1 particlerate 100 {extra}")
+    fix = build(line, read_ascii_stl(DATA / "stream_face.stl"))
+    with pytest.raises(DeckError, match=message):
+        fix.prepare(BOX, 0)
+
+
+def test_release_data_follows_the_atoms():
+    state = ParticleState()
+    state.append(2, tag=np.array([1, 2]))
+    rd = release_array(state)
+    rd[:2, 4] = [5.0, 7.0]
+    state.append(30)
+    state.take(np.array([1, 0]))
+    assert state.arrays[RELEASE][:2, 4].tolist() == [7.0, 5.0]
