@@ -1017,7 +1017,7 @@ fix face all mesh/surface file face.stl type 1
 
 
 def insert_stream_cases() -> dict[str, str]:
-    """The two insert/stream decks (each folder also gets face.stl)."""
+    """The insert/stream decks (each folder also gets face.stl)."""
     return {
         "insert_stream": """# case: insert_stream
 # exercises: fix insert/stream from a tilted 2-triangle face (normal flipped to the velocity), insert_every instead of extrude_length, overlapcheck no, two templates, particlerate 260 (10 or 11 per event), nparticles 45 (last event capped, then none), release by formula then fall onto a primitive floor (overlaps at release throw 3 atoms out of the box: lost ignore), 4 runs
@@ -1039,6 +1039,27 @@ run 1
 run 3999
 run 4000
 run 4000
+""",
+        "insert_stream_all_in": """# case: insert_stream_all_in
+# exercises: fix insert/stream on a mesh/surface/planar face with all_in yes (face points redrawn near the active edges), overlapcheck yes, insert_every with a shorter duration, nparticles INF with massrate, maxattempt 20, 3 runs
+# tolerance: 1e-12
+
+""" + STREAM_COMMON.replace("fix face all mesh/surface file", "fix face all mesh/surface/planar file") + """fix ins all insert/stream seed 32452867 distributiontemplate pdd1 nparticles INF massrate 4 &
+    vel constant 0.3 0.1 -1.5 insert_every 1500 maxattempt 20 all_in yes &
+    overlapcheck yes insertion_face face duration 1200
+
+fix integr all nve/sphere
+
+compute rke all erotate/sphere
+thermo_style custom step atoms ke c_rke
+thermo 500
+thermo_modify lost ignore norm no
+dump d all custom 500 dump.insert_stream_all_in id type mass radius x y z vx vy vz fx fy fz omegax omegay omegaz
+dump_modify d sort id format "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
+
+run 1
+run 2999
+run 3000
 """,
         "insert_stream_reset_timestep": """# case: insert_stream_reset_timestep
 # exercises: fix insert/stream with extrude_length, overlapcheck yes (partners: earlier streams near the face), vel uniform (release velocities drawn after the positions), mass/massrate, start, parallel yes, verbose no, and reset_timestep forwards and backwards while particles are still carried (release data restarts from the current positions, schedule shifts)

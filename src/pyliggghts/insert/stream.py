@@ -119,6 +119,7 @@ class InsertStream(InsertFixBase):
         self.fraction = 0.0
         self.integrator = True  # the first insert/stream fix moves every stream's atoms
         self.print_stats = True  # the per-event INFO lines (verbose no: off)
+        self.gave_up = 0  # all_in draws of the last event that used up their 500 tries
 
     @classmethod
     def from_command(cls, command: Command, fixes: Mapping[str, object], meshes: Mapping[str, object],
@@ -225,6 +226,8 @@ class InsertStream(InsertFixBase):
         mesh, t, o = self.mesh, self.target, self.options
         if not is_planar(mesh):
             raise self._error("command requires a planar face for insertion")
+        if o.all_in and not getattr(mesh, "planar_style", False):
+            raise self._error("using all_in yes requires you to use a fix mesh/surface/planar")
         v_insert = np.array(o.vel, dtype=np.float64)
         normal = np.array(mesh.surface_norm[0], dtype=np.float64)
         if _dot(v_insert, normal) < 0:
@@ -370,6 +373,7 @@ class InsertStream(InsertFixBase):
                          f"{2.0 * self.distribution.max_radius:f}, sub-domain extent in {'xyz'[dim]} direction is "
                          f"only {extent[dim]:f}  ({WHERE}:730)")
         positions = self._place(state, domain, radius, wanted * self.options.maxattempt)
+        lines += ["WARNING: 'All_in yes' did not succeed (./src/tri_mesh_planar_I.h:95)"] * self.gave_up
         placed = len(positions)
         which, radius, density = which[:placed], radius[:placed], density[:placed]
         velocity = np.broadcast_to(self.v_normal, (placed, 3))
@@ -414,12 +418,16 @@ class InsertStream(InsertFixBase):
             x_old, r_old = np.zeros((0, 3)), np.zeros(0)
         lo, hi = self._overlap_box(domain)
         grid = PartnerGrid(x_old, r_old, len(radius), lo, hi, float(radius.max()))
-        out, placed, mesh_seed, seed = place_stream(
+        m = self.mesh
+        near = planar_edge_lists(m) if o.all_in else (np.zeros(m.n), np.full((m.n, 6), -1), np.full((m.n, 6), -1))
+        face = (m.area_acc, m.nodes, m.edge_vec, m.edge_len, m.edge_norm, *near)
+        out, placed, mesh_seed, seed, gave_up = place_stream(
             np.int64(mesh_rng.seed), np.int64(self.rng.seed), np.ascontiguousarray(radius, np.float64), maxtry,
-            o.overlapcheck, self.mesh.area_acc, self.mesh.nodes, self.normal, self.ext_min, self.ext_max,
+            o.overlapcheck, o.all_in, face, self.normal, self.ext_min, self.ext_max,
             check_lo, check_hi, sub_lo, sub_hi, grid.x, grid.radius, grid.count, grid.grid_lo, grid.inv_cell,
             grid.ncell, grid.head, grid.next_in_cell)
         mesh_rng.seed, self.rng.seed = int(mesh_seed), int(seed)
+        self.gave_up = int(gave_up)
         return out[:placed].copy()
 
     def _overlap_box(self, domain: Domain) -> tuple[np.ndarray, np.ndarray]:
@@ -472,6 +480,53 @@ class InsertStream(InsertFixBase):
             rd[i, 5:8] = self.v_normal
             rd[i, 8:11] = self.velocity()
             rd[i, 11:14] = self.options.omega
+
+
+def _edge_point_distance(mesh, t: int, e: int, p) -> float:
+    d = p - mesh.nodes[t, e]
+    along = _dot(mesh.edge_vec[t, e], d)
+    if along < 0:
+        return _mag(d)
+    if along > mesh.edge_len[t, e]:
+        return _mag(p - mesh.nodes[t, (e + 1) % 3])
+    return abs(_dot(mesh.edge_norm[t, e], d))
+
+
+def planar_edge_lists(mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per triangle: up to 6 active edges kept for the all_in test, and the smallest of their
+    distances (1e8 for an empty slot), as `mesh/surface/planar` builds them once.
+
+    The distance of an active edge (u, f) from triangle t is that of node f of u from an edge
+    of t. The 6 slots fill in (u, edge of t, f) order; after that each further pair replaces the
+    slot with the largest distance, whether or not it is nearer (3.8 does so)."""
+    cached = getattr(mesh, "planar_edges", None)
+    if cached is not None:
+        return cached
+    n = mesh.n
+    min_dist = np.zeros(n)
+    near_tri = np.full((n, 6), -1, dtype=np.int64)
+    near_edge = np.full((n, 6), -1, dtype=np.int64)
+    active = mesh.edge_active
+    for t in range(n):
+        dist = [1e8] * 6
+        filled = 0
+        for u in range(n):
+            if not active[u].any():
+                continue
+            for e in range(3):
+                for f in range(3):
+                    if not active[u, f]:
+                        continue
+                    d = _edge_point_distance(mesh, t, e, mesh.nodes[u, f])
+                    if filled < 6:
+                        slot = filled
+                        filled += 1
+                    else:
+                        slot = max(range(6), key=lambda k: (dist[k], -k))  # first of the largest
+                    near_tri[t, slot], near_edge[t, slot], dist[slot] = u, f, d
+        min_dist[t] = min(dist)
+    mesh.planar_edges = (min_dist, near_tri, near_edge)
+    return mesh.planar_edges
 
 
 def release_array(state: ParticleState) -> np.ndarray:

@@ -34,8 +34,8 @@ def triangle_by_area(area, area_acc, lo, hi):
 
 @njit(cache=True, error_model="numpy")
 def face_point(seed, area_acc, nodes, out):
-    """A uniform point on the face into `out`; returns the mesh generator's new state.
-    pos = (1 − u − v)·n0 + v·n1 + u·n2 per component, left to right."""
+    """A uniform point on the face into `out`; returns (the mesh generator's new state, the
+    triangle). pos = (1 − u − v)·n0 + v·n1 + u·n2 per component, left to right."""
     seed = park_miller_step(seed)
     n_tri = len(area_acc)
     chosen = triangle_by_area(seed * RECIPROCAL * area_acc[n_tri - 1], area_acc, 0, n_tri - 1)
@@ -49,7 +49,47 @@ def face_point(seed, area_acc, nodes, out):
     b0 = 1.0 - u - v
     for k in range(3):
         out[k] = b0 * nodes[chosen, 0, k] + v * nodes[chosen, 1, k] + u * nodes[chosen, 2, k]
-    return seed
+    return seed, chosen
+
+
+@njit(cache=True, error_model="numpy")
+def edge_point_distance(t, e, p, nodes, edge_vec, edge_len, edge_norm):
+    """Distance of p from edge e of triangle t: to the nearer end node beyond the ends, else
+    |edge normal · (p − n_e)| (the in-plane distance)."""
+    d0 = p[0] - nodes[t, e, 0]
+    d1 = p[1] - nodes[t, e, 1]
+    d2 = p[2] - nodes[t, e, 2]
+    along = edge_vec[t, e, 0] * d0 + edge_vec[t, e, 1] * d1 + edge_vec[t, e, 2] * d2
+    if along < 0:
+        return np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    if along > edge_len[t, e]:
+        f = (e + 1) % 3
+        d0 = p[0] - nodes[t, f, 0]
+        d1 = p[1] - nodes[t, f, 1]
+        d2 = p[2] - nodes[t, f, 2]
+        return np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    return abs(edge_norm[t, e, 0] * d0 + edge_norm[t, e, 1] * d1 + edge_norm[t, e, 2] * d2)
+
+
+@njit(cache=True, error_model="numpy")
+def face_point_within(seed, delta, face, out):
+    """`all_in yes` on a planar face: face points redrawn (at most 500) while closer than delta
+    to one of the active edges listed for the chosen triangle. Returns (state, gave up)."""
+    area_acc, nodes, edge_vec, edge_len, edge_norm, min_edge_dist, near_tri, near_edge = face
+    ntry = 0
+    while True:
+        ntry += 1
+        seed, t = face_point(seed, area_acc, nodes, out)
+        far = True
+        if min_edge_dist[t] < delta:
+            i = 0
+            while i < 6 and near_tri[t, i] >= 0 and far:
+                d = edge_point_distance(near_tri[t, i], near_edge[t, i], out, nodes, edge_vec, edge_len, edge_norm)
+                if d < 2.0 * delta and d < delta:
+                    far = False
+                i += 1
+        if far or ntry >= 500:
+            return seed, ntry == 500
 
 
 @njit(cache=True, error_model="numpy")
@@ -74,7 +114,7 @@ def count_in_subdomain(mesh_seed, seed, ntry, area_acc, nodes, normal, length, c
     p = np.empty(3)
     n_in = 0
     for _ in range(ntry):
-        mesh_seed = face_point(mesh_seed, area_acc, nodes, p)
+        mesh_seed, _ = face_point(mesh_seed, area_acc, nodes, p)
         seed = park_miller_step(seed)
         r = -1.0 * (seed * RECIPROCAL * length)
         for k in range(3):
@@ -85,10 +125,16 @@ def count_in_subdomain(mesh_seed, seed, ntry, area_acc, nodes, normal, length, c
 
 
 @njit(cache=True, error_model="numpy")
-def candidate(mesh_seed, seed, rad, overlapcheck, area_acc, nodes, normal, ext_min, ext_max, p):
-    """One candidate centre into p: a face point moved against the normal by
-    −((u·L_max + r) + L_min) with the overlap check, −((u·(L_max − 2r) + r) + L_min) without."""
-    mesh_seed = face_point(mesh_seed, area_acc, nodes, p)
+def candidate(mesh_seed, seed, rad, overlapcheck, all_in, face, normal, ext_min, ext_max, p, gave_up):
+    """One candidate centre into p: a face point (with all_in at least r from the active
+    edges) moved against the normal by −((u·L_max + r) + L_min) with the overlap check,
+    −((u·(L_max − 2r) + r) + L_min) without. gave_up[0] counts all_in draws that gave up."""
+    if all_in:
+        mesh_seed, failed = face_point_within(mesh_seed, rad, face, p)
+        if failed:
+            gave_up[0] += 1
+    else:
+        mesh_seed, _ = face_point(mesh_seed, face[0], face[1], p)
     seed = park_miller_step(seed)
     u = seed * RECIPROCAL
     if overlapcheck:
@@ -101,14 +147,17 @@ def candidate(mesh_seed, seed, rad, overlapcheck, area_acc, nodes, normal, ext_m
 
 
 @njit(cache=True, error_model="numpy")
-def place_stream(mesh_seed, seed, radius, maxtry, overlapcheck, area_acc, nodes, normal, ext_min, ext_max,
+def place_stream(mesh_seed, seed, radius, maxtry, overlapcheck, all_in, face, normal, ext_min, ext_max,
                  check_lo, check_hi, sub_lo, sub_hi, x, xrad, count, grid_lo, inv_cell, ncell, head, next_in_cell):
     """The candidate loop of one event for spheres `radius` (insertion order), at most maxtry
     tries in all. Without the overlap check every sphere gets one draw sequence (redrawn while
     outside the sub-domain) and is placed if the tries are not used up; with it, each sphere
     is retried (also while closer than r to the sub-box border) until it overlaps no partner
     x[:count] (which it then joins), and the loop ends when the tries run out.
-    Returns (positions, placed, mesh state, insert state)."""
+    `face`: (area_acc, nodes, edge_vec, edge_len, edge_norm, min_edge_dist, near_tri,
+    near_edge), the last three the planar face's edge lists (used with all_in).
+    Returns (positions, placed, mesh state, insert state, all_in draws that gave up)."""
+    gave_up = np.zeros(1, dtype=np.int64)
     n = len(radius)
     out = np.empty((n, 3))
     p = np.empty(3)
@@ -116,22 +165,24 @@ def place_stream(mesh_seed, seed, radius, maxtry, overlapcheck, area_acc, nodes,
     placed = 0
     if not overlapcheck:
         for _ in range(n):
-            rad = radius[placed] if placed < n else 0.0
+            rad = radius[placed]
             while True:
-                mesh_seed, seed = candidate(mesh_seed, seed, rad, False, area_acc, nodes, normal, ext_min, ext_max, p)
+                mesh_seed, seed = candidate(mesh_seed, seed, rad, False, all_in, face, normal, ext_min, ext_max, p,
+                                            gave_up)
                 ntry += 1
                 if not (ntry < maxtry and not in_subdomain(p, check_lo, check_hi)):
                     break
             if ntry < maxtry:
                 out[placed] = p
                 placed += 1
-        return out, placed, mesh_seed, seed
+        return out, placed, mesh_seed, seed, gave_up[0]
     while ntry < maxtry and placed < n:
         rad = radius[placed]
         found = False
         while not found and ntry < maxtry:
             while True:
-                mesh_seed, seed = candidate(mesh_seed, seed, rad, True, area_acc, nodes, normal, ext_min, ext_max, p)
+                mesh_seed, seed = candidate(mesh_seed, seed, rad, True, all_in, face, normal, ext_min, ext_max, p,
+                                            gave_up)
                 ntry += 1
                 if not (ntry < maxtry and (not in_subdomain(p, check_lo, check_hi)
                                            or dist_subbox_borders(p, sub_lo, sub_hi) < rad)):
@@ -146,7 +197,7 @@ def place_stream(mesh_seed, seed, radius, maxtry, overlapcheck, area_acc, nodes,
         if found:
             out[placed] = p
             placed += 1
-    return out, placed, mesh_seed, seed
+    return out, placed, mesh_seed, seed, gave_up[0]
 
 
 @njit(cache=True, error_model="numpy")

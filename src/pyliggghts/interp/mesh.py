@@ -149,6 +149,7 @@ def fix_mesh_surface(sim, cmd, fid, group):
     mesh.curvature = curvature
     _set_up(cmd, fid, style, mesh, sim.system.domain, tolerant, file_word.text)
     sim.system.meshes[fid] = mesh
+    mesh.planar_style = style == "mesh/surface/planar"  # insert/stream's all_in needs one
     return MeshSurfaceFix(fid, group, wall_type - 1, surface_velocity)
 
 
