@@ -161,6 +161,7 @@ class InsertStream(InsertFixBase):
     # ---- the fix hooks -----------------------------------------------------------------
     def setup(self, system, run) -> None:
         release_array(system.state)
+        self.dt = system.dt  # the release steps of later events use the current timestep
         first = [f for f in system.fixes if isinstance(f, InsertStream)]
         self.integrator = bool(first) and first[0] is self
         run.emit(self.prepare(system.domain, system.step))
@@ -181,18 +182,17 @@ class InsertStream(InsertFixBase):
                         a["f"], a["torque"], st.n)
 
     def reset_timestep(self, system, new_step: int, old_step: int) -> None:
-        """`reset_timestep`: the event schedule shifts with the step; every atom's release
-        data restarts from its current position with steps shifted by the same amount."""
+        """`reset_timestep`: the event schedule shifts with the step (a finished one too), and
+        every atom's release data restarts from its current position with its steps shifted by
+        the same amount and this fix's v_n. 3.8 does this in every insert/stream fix, so with
+        several the shifts add up and the last one's v_n stays."""
         self.next_step += new_step - old_step
-        first = next(f for f in system.fixes if isinstance(f, InsertStream))
-        if first is not self or not self._is_setup:
-            return
         st = system.state
         rd = release_array(st)[:st.n]
         rd[:, 0:3] = st.x
         rd[:, 3] -= float(old_step - new_step)
         rd[:, 4] -= float(old_step - new_step)
-        rd[:, 5:8] = self.v_normal
+        rd[:, 5:8] = self.v_normal if self._is_setup else 0.0
 
     # ---- setup -------------------------------------------------------------------------
     def prepare(self, domain: Domain, step: int) -> list:
