@@ -174,3 +174,28 @@ def test_release_data_follows_the_atoms():
     state.append(30)
     state.take(np.array([1, 0]))
     assert state.arrays[RELEASE][:2, 4].tolist() == [7.0, 5.0]
+
+
+def test_restart_in_the_middle_of_a_stream_continues_bit_identically(tmp_path):
+    """pyliggghts's own restart keeps the fix (schedule, both generators, the face mesh's
+    included) and the per-atom release data: 4000 steps + restart + 8000 = 12000 steps."""
+    import io
+    import shutil
+
+    from pyliggghts.interp.interpreter import run_file
+    from pyliggghts.tools.compare import compare_dumps
+
+    case = Path(__file__).resolve().parents[2] / "inputs" / "insert_stream"
+    for name in ("face.stl", "in.insert_stream"):
+        shutil.copy(case / name, tmp_path / name)
+    deck = (case / "in.insert_stream").read_text()
+    head = deck.replace("run 1\nrun 3999\nrun 4000\nrun 4000\n", "run 1\nrun 3999\nwrite_restart r.restart\n")
+    (tmp_path / "in.head").write_text(head.replace("dump.insert_stream", "dump.head"))
+    dump = deck[deck.index("dump d all"):deck.index("\nrun 1")].replace("dump.insert_stream", "dump.tail")
+    (tmp_path / "in.tail").write_text(f"read_restart r.restart\n{dump}\nrun 4000 pre no\nrun 4000\n")
+    for name in ("in.insert_stream", "in.head", "in.tail"):
+        run_file(name, cwd=str(tmp_path), log_file=str(tmp_path / f"log.{name}"), screen=io.StringIO())
+    rep = compare_dumps(tmp_path / "dump.insert_stream", tmp_path / "dump.tail", rtol=0.0, atol=0.0)
+    # the tail's frames 4000..12000 (17) are all in the full run's, bit for bit
+    assert len(rep.frames) == 17 and rep.first_bad_frame is None and not rep.frames_only_in_b, rep.table()
+    assert rep.frames_only_in_a == list(range(0, 4000, 500))
