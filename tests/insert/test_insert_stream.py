@@ -199,3 +199,14 @@ def test_restart_in_the_middle_of_a_stream_continues_bit_identically(tmp_path):
     # the tail's frames 4000..12000 (17) are all in the full run's, bit for bit
     assert len(rep.frames) == 17 and rep.first_bad_frame is None and not rep.frames_only_in_b, rep.table()
     assert rep.frames_only_in_a == list(range(0, 4000, 500))
+
+
+def test_unfix_of_the_last_stream_drops_the_release_data():
+    from pyliggghts.insert.stream import forget_release_data
+
+    state = ParticleState()
+    state.append(3)
+    release_array(state)[:3, 4] = 9.0
+    system = SimpleNamespace(state=state, fixes=[])
+    forget_release_data(system)
+    assert RELEASE not in state.arrays

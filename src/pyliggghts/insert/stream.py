@@ -538,6 +538,13 @@ def release_array(state: ParticleState) -> np.ndarray:
     return a[RELEASE]
 
 
+def forget_release_data(system) -> None:
+    """After `unfix` of the last insert/stream fix the release data is gone (a later stream
+    starts from zeros, so no atom is carried by stale data)."""
+    if not any(isinstance(f, InsertStream) for f in system.fixes):
+        system.state.arrays.pop(RELEASE, None)
+
+
 def _subdomain_checks(domain: Domain) -> tuple[np.ndarray, np.ndarray]:
     """The bounds of 3.8's sub-domain test (lo ≤ x < hi), padded by 1e-8 where the sub-box
     face is the box face (always, on one process)."""

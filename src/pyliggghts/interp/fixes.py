@@ -12,6 +12,7 @@ from pyliggghts.engine import fixes as enginefix
 from pyliggghts.engine.fix import Fix
 from pyliggghts.insert import CONSTRUCTORS as INSERT_CONSTRUCTORS
 from pyliggghts.insert import build_fix
+from pyliggghts.insert.stream import InsertStream, forget_release_data
 from pyliggghts.interp.check_timestep import make_fix as make_check_timestep
 from pyliggghts.interp.state import Compute
 from pyliggghts.variables import VariableError
@@ -265,6 +266,8 @@ def do_unfix(sim, cmd):
         raise DeckError.at(cmd.args[0].span, f"Could not find fix ID to delete ('{fid}'){did_you_mean(fid, ids)}")
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
     sim.system.meshes.pop(fid, None)
+    if isinstance(sim.insert_objects.get(fid), InsertStream):
+        forget_release_data(sim.system)
     sim.insert_objects.pop(fid, None)
     name = sim.property_fix_ids.pop(fid, None)
     if name is not None:
