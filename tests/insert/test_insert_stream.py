@@ -210,3 +210,22 @@ def test_unfix_of_the_last_stream_drops_the_release_data():
     system = SimpleNamespace(state=state, fixes=[])
     forget_release_data(system)
     assert RELEASE not in state.arrays
+
+
+def test_whole_deck_with_the_fix_vector_in_thermo(tmp_path):
+    """in.stream1 through the interpreter (fix mesh/surface included): the log's thermo table
+    (f_ins[1], f_ins[2]: particles and mass inserted) and both dumps equal LIGGGHTS's."""
+    import io
+    import shutil
+
+    from pyliggghts.interp.interpreter import run_file
+    from pyliggghts.tools.compare import compare_dumps, compare_logs
+
+    for name in ("in.stream1", "stream_face.stl"):
+        shutil.copy(DATA / name, tmp_path / name)
+    run_file("in.stream1", cwd=str(tmp_path), log_file=str(tmp_path / "log.liggghts"), screen=io.StringIO())
+    assert compare_logs(DATA / "log.stream1", tmp_path / "log.liggghts", rtol=0.0).ok
+    for name in ("dump.stream1", "dump.stream1_later"):
+        assert compare_dumps(DATA / name, tmp_path / name, rtol=0.0, atol=0.0).ok, name
+    log = (tmp_path / "log.liggghts").read_text()
+    assert "WARNING: Particle insertion: Less insertions than requested (./src/fix_insert.cpp:814)" in log

@@ -169,6 +169,10 @@ class InsertStream(InsertFixBase):
     def forces_reneighbor(self, step: int) -> bool:
         return step == self.next_step
 
+    def global_vector(self):
+        """f_ID[1], f_ID[2]: particles and mass inserted so far."""
+        return np.array([float(self.n_inserted), self.mass_inserted])
+
     def end_of_step(self, system, run) -> None:
         if not self.integrator:
             return
