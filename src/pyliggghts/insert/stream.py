@@ -120,6 +120,7 @@ class InsertStream(InsertFixBase):
         self.integrator = True  # the first insert/stream fix moves every stream's atoms
         self.print_stats = True  # the per-event INFO lines (verbose no: off)
         self.gave_up = 0  # all_in draws of the last event that used up their 500 tries
+        self.planar_face = False  # the face is a mesh/surface/planar (all_in needs one)
 
     @classmethod
     def from_command(cls, command: Command, fixes: Mapping[str, object], meshes: Mapping[str, object],
@@ -142,6 +143,7 @@ class InsertStream(InsertFixBase):
         fix = cls(words[0].text, words[1].text, options, target, distribution, meshes[target.face], step,
                   groups, dt, every_given)
         fix.span = words[0].span
+        fix.planar_face = (mesh_fixes or {}).get(target.face) == "mesh/surface/planar"
         texts = command.arg_texts()
         fix.print_stats = not any(texts[k] == "verbose" and texts[k + 1] == "no" for k in range(len(texts) - 1))
         return fix
@@ -230,7 +232,7 @@ class InsertStream(InsertFixBase):
         mesh, t, o = self.mesh, self.target, self.options
         if not is_planar(mesh):
             raise self._error("command requires a planar face for insertion")
-        if o.all_in and not getattr(mesh, "planar_style", False):
+        if o.all_in and not self.planar_face:
             raise self._error("using all_in yes requires you to use a fix mesh/surface/planar")
         v_insert = np.array(o.vel, dtype=np.float64)
         normal = np.array(mesh.surface_norm[0], dtype=np.float64)
