@@ -229,3 +229,11 @@ def test_whole_deck_with_the_fix_vector_in_thermo(tmp_path):
         assert compare_dumps(DATA / name, tmp_path / name, rtol=0.0, atol=0.0).ok, name
     log = (tmp_path / "log.liggghts").read_text()
     assert "WARNING: Particle insertion: Less insertions than requested (./src/fix_insert.cpp:814)" in log
+
+
+def test_all_in_needs_a_planar_mesh_fix():
+    line = ("fix ins all insert/stream seed 32452867 distributiontemplate pdd1 nparticles 10 vel constant 0 0 -1 "
+            "particlerate 100 all_in yes insertion_face face extrude_length 0.06")
+    fix = build(line, read_ascii_stl(DATA / "stream_face.stl"))
+    with pytest.raises(DeckError, match="using all_in yes requires you to use a fix mesh/surface/planar"):
+        fix.prepare(BOX, 0)
