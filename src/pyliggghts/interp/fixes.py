@@ -12,6 +12,7 @@ from pyliggghts.engine import fixes as enginefix
 from pyliggghts.engine.fix import Fix
 from pyliggghts.insert import CONSTRUCTORS as INSERT_CONSTRUCTORS
 from pyliggghts.insert import build_fix
+from pyliggghts.insert.stream import InsertStream, forget_release_data
 from pyliggghts.interp.check_timestep import make_fix as make_check_timestep
 from pyliggghts.interp.state import Compute
 from pyliggghts.variables import VariableError
@@ -155,11 +156,13 @@ def _fix_property_global(sim, cmd, fid, group):
 
 
 def _fix_insertion(sim, cmd, fid, group):
-    """Templates, distributions and insert/pack|rate/region (pyliggghts.insert). Inserters are
+    """Templates, distributions and insert/pack|rate/region|stream (pyliggghts.insert). Inserters are
     fixes of their own (the engine calls their hooks); templates and distributions are looked
     up by id and stand in the fix list as inert fixes."""
     s = sim.system
-    obj = build_fix(cmd, fixes=sim.insert_objects, regions=sim.regions, step=s.step, groups=s.groups, dt=s.dt)
+    styles = {f.id: getattr(f, "style", "") for f in s.fixes}
+    obj = build_fix(cmd, fixes=sim.insert_objects, regions=sim.regions, step=s.step, groups=s.groups, dt=s.dt,
+                    meshes=s.meshes, fix_styles=styles)
     sim.insert_objects[fid] = obj
     if isinstance(obj, Fix):
         return obj
@@ -249,7 +252,7 @@ FIX_STYLES = {
     "massflow/mesh": fix_massflow_mesh,
     "property/global": _fix_property_global,
     "check/timestep/gran": make_check_timestep,
-    # particle templates, distributions, insert/pack and insert/rate/region (pyliggghts.insert)
+    # particle templates, distributions, insert/pack, insert/rate/region, insert/stream (pyliggghts.insert)
     **{style: _fix_insertion for style in INSERT_CONSTRUCTORS},
     # LIGGGHTS 2.x wall styles (wall/gran/hertz/history, ...): config.validate translates them
     **{style: _fix_wall_gran for style in LEGACY_WALL_STYLES},
@@ -268,6 +271,8 @@ def do_unfix(sim, cmd):
                                              "command is active on mesh")
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
     sim.system.meshes.pop(fid, None)
+    if isinstance(sim.insert_objects.get(fid), InsertStream):
+        forget_release_data(sim.system)
     sim.insert_objects.pop(fid, None)
     name = sim.property_fix_ids.pop(fid, None)
     if name is not None:
