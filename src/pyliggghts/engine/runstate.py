@@ -66,6 +66,9 @@ class RunState:
     pair_token: Any = None
     walls: dict[str, WallState] = field(default_factory=dict)  # fix id -> wall, deck order
     previous_walls: dict[str, WallState] = field(default_factory=dict)  # the last run's, during setup
+    # fix id -> engine.mesh_motion.MoverState: a move/mesh's clock and reference point, kept
+    # across runs as long as the fix lives
+    mesh_movers: dict[str, Any] = field(default_factory=dict)
     # the neighbour list and its pair histories
     cutneighmax: float = 0.0
     first: np.ndarray | None = None
@@ -157,7 +160,9 @@ class RunState:
         """A copy for a restart file: no compiled kernels, callbacks or per-run scratch. Written
         during a run (`restart N`), the copy is finished as the loop's end of run would finish
         it, so that `run N pre no` continues it exactly; this state is not touched."""
-        copy = dataclasses.replace(self, walls=dict(self.walls), previous_walls={})
+        copy = dataclasses.replace(self, walls=dict(self.walls), previous_walls={},
+                                   mesh_movers={fid: dataclasses.replace(m, fix=None)
+                                                for fid, m in self.mesh_movers.items()})
         if in_run:
             copy.finish(state)
         copy.walls = {fid: dataclasses.replace(w, kernel=None) for fid, w in copy.walls.items()}

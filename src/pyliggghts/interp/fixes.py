@@ -13,6 +13,7 @@ from pyliggghts.engine.fix import Fix
 from pyliggghts.insert import CONSTRUCTORS as INSERT_CONSTRUCTORS
 from pyliggghts.insert import build_fix
 from pyliggghts.interp.check_timestep import make_fix as make_check_timestep
+from pyliggghts.interp.move_mesh import fix_move_mesh, unfix_checks as move_mesh_unfix_checks
 from pyliggghts.interp.state import Compute
 from pyliggghts.variables import VariableError
 from pyliggghts.io import data as datafile
@@ -227,6 +228,7 @@ FIX_STYLES = {
     "wall/gran": _fix_wall_gran,
     "property/global": _fix_property_global,
     "check/timestep/gran": make_check_timestep,
+    "move/mesh": fix_move_mesh,
     # particle templates, distributions, insert/pack and insert/rate/region (pyliggghts.insert)
     **{style: _fix_insertion for style in INSERT_CONSTRUCTORS},
     # LIGGGHTS 2.x wall styles (wall/gran/hertz/history, ...): config.validate translates them
@@ -240,6 +242,7 @@ def do_unfix(sim, cmd):
     ids = [f.id for f in sim.system.fixes]
     if fid not in ids:
         raise DeckError.at(cmd.args[0].span, f"Could not find fix ID to delete ('{fid}'){did_you_mean(fid, ids)}")
+    move_mesh_unfix_checks(sim, fid, cmd.span)
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
     sim.insert_objects.pop(fid, None)
     name = sim.property_fix_ids.pop(fid, None)
