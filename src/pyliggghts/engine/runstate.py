@@ -69,6 +69,9 @@ class RunState:
     # fix id -> engine.mesh_motion.MoverState: a move/mesh's clock and reference point, kept
     # across runs as long as the fix lives
     mesh_movers: dict[str, Any] = field(default_factory=dict)
+    # mesh walls: each mesh's contact slots and lists (kept across runs), each wall's kernel
+    mesh_contacts: dict[str, Any] = field(default_factory=dict)  # mesh id -> walls.mesh_fixes.MeshContactState
+    mesh_kernels: dict[str, Any] = field(default_factory=dict)  # wall fix id -> (materials, MeshKernel)
     # the neighbour list and its pair histories
     cutneighmax: float = 0.0
     first: np.ndarray | None = None
@@ -133,6 +136,8 @@ class RunState:
     def follow_order(self, order: np.ndarray, n_old: int) -> None:
         """The atoms were reordered (or selected): new atom k is old atom order[k]. The walls'
         visited atoms follow their atoms; deleted ones drop out."""
+        for contacts in self.mesh_contacts.values():
+            contacts.follow(order)
         new_index = None
         for wall in self.walls.values():
             if not len(wall.atoms):
@@ -166,5 +171,6 @@ class RunState:
         if in_run:
             copy.finish(state)
         copy.walls = {fid: dataclasses.replace(w, kernel=None) for fid, w in copy.walls.items()}
+        copy.mesh_kernels = {}
         return dataclasses.replace(copy, pair_kernel=None, pair_token=None, ops=None, chunk_plan=None,
                                    hooks=FixHooks(), group_bits={}, owned=None, on_message=None, messages=[])
