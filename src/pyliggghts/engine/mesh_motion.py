@@ -300,7 +300,7 @@ def moved_since_rebuild(mesh: TriMesh, stored_nodes: np.ndarray, skin: float) ->
 class MoveMeshFix(Fix):
     """`fix ID group move/mesh mesh MESHID style args`: moves `system.meshes[mesh_id]` in
     initial_integrate. `first`: it was the first mover of the mesh when created (3.8 fixes
-    this at creation): it zeroes the node velocities at each setup and step. `variables`
+    this at creation): it zeroes the node velocities at each step before adding its own. `variables`
     evaluates equal-style variables for the */variable styles (`value(name) -> float`,
     `require(name, message)`); it is not part of the fix's identity."""
 
@@ -310,6 +310,8 @@ class MoveMeshFix(Fix):
     motion: Motion
     first: bool = True
     variables: Any = field(default=None, compare=False, repr=False)
+    # the step of a rebuild the mesh's drift asked for (3.8's next_reneighbor of the mesh fix)
+    rebuild_at: list = field(default_factory=lambda: [-1], compare=False, repr=False)
 
     def _values(self) -> list[float]:
         return [self.variables.value(name) for name in self.motion.variables]
@@ -322,8 +324,28 @@ class MoveMeshFix(Fix):
             self._values()
         elif isinstance(self.motion, RotateVariable):
             self.variables.require(self.motion.name, "Variable name 1 for fix move/mesh rotate dynamic does not exist")
-        if self.first:
-            system.meshes[self.mesh_id].node_velocity[...] = 0.0
+        # the node velocities stay as the last step left them: 3.8 zeroes them in the setup of
+        # the first mover, after the setup forces (which see the old velocities)
+        mesh = system.meshes[self.mesh_id]
+        mesh.moving = mesh.has_velocity = True
+        self.rebuild_at[0] = -1
+
+    def pre_force(self, system, run) -> None:
+        """3.8's FixMesh::pre_force on a step without rebuild: a node more than skin/2 from
+        where it was at the last rebuild asks for a rebuild on the next step (checked once
+        per mesh, by its first mover)."""
+        if run.in_setup:
+            return
+        movers = movers_of_mesh(system.fixes, self.mesh_id)
+        if not movers or movers[0] is not self:
+            return
+        mesh = system.meshes[self.mesh_id]
+        stored = getattr(mesh, "nodes_at_build", None)
+        if stored is not None and moved_since_rebuild(mesh, stored, system.neighbor.skin):
+            self.rebuild_at[0] = system.step + 1
+
+    def forces_reneighbor(self, step: int) -> bool:
+        return step == self.rebuild_at[0]
 
     def initial_integrate(self, system, run) -> None:
         mesh = system.meshes[self.mesh_id]

@@ -217,7 +217,12 @@ def fix_move_mesh(sim, cmd, fid: str, group: str) -> mm.MoveMeshFix:
         raise DeckError.at(args[5].span, "Mesh movement type not available",
                            f"one of: {', '.join(_PARSERS)}")
     motion = parse(sim, _Words(sim, cmd, args[5:]))
+    mesh_fix = next((f for f in sim.system.fixes if f.id == mesh_id), None)
+    if getattr(mesh_fix, "surface_velocity", None) is not None:
+        raise DeckError.at(cmd.span, "Illegal fix move/mesh command, cannot apply move to a mesh using keywords "
+                                     "'velocity' or 'angular_velocity'")
     first = not any(f.id != fid for f in mm.movers_of_mesh(sim.system.fixes, mesh_id))
+    sim.system.meshes[mesh_id].moving = True
     return mm.MoveMeshFix(fid, group, mesh_id, motion, first, DeckVariables(sim, fid))
 
 
@@ -243,3 +248,4 @@ def unfix_checks(sim, fid: str, span) -> None:
     mesh = sim.system.meshes.get(mover.mesh_id)
     if mesh is not None:
         mesh.node_velocity[...] = 0.0
+        mesh.moving = len(mm.movers_of_mesh(fixes, mover.mesh_id)) > 1
