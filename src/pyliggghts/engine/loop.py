@@ -138,7 +138,9 @@ def run(system: System, nsteps: int, *, pre: bool = True,
         if run_state.ops is None:  # read back from a restart file
             run_state.ops = _SERIAL
         _refresh_ghosts(system, run_state, full=True)
+        run_state.continuing = True  # post_neighbor of the kept list, not of a new build
         _post_neighbor(system, run_state)
+        run_state.continuing = False
     else:
         _setup(system, run_state, stats)
     _output(on_step, system.step, timings)

@@ -105,6 +105,7 @@ class RunState:
     hooks: FixHooks = field(default_factory=FixHooks)
     group_bits: dict[str, np.int32] = field(default_factory=dict)  # group name -> mask bit, this run
     in_setup: bool = False  # True while the setup runs (its forces do not advance histories)
+    continuing: bool = False  # True during the post_neighbor of a `run N pre no` that keeps the list
     inertia: float = 0.4  # nve/sphere's I/(m·R²)
     drift_limit: float = 0.0  # (skin/2)²: a larger drift in one step stops the run
     report: np.ndarray = field(default_factory=lambda: np.full(2, -1, np.int64))  # nve's blow-up report
@@ -166,8 +167,7 @@ class RunState:
         during a run (`restart N`), the copy is finished as the loop's end of run would finish
         it, so that `run N pre no` continues it exactly; this state is not touched."""
         copy = dataclasses.replace(self, walls=dict(self.walls), previous_walls={},
-                                   mesh_movers={fid: dataclasses.replace(m, fix=None)
-                                                for fid, m in self.mesh_movers.items()})
+                                   mesh_movers=dict(self.mesh_movers))
         if in_run:
             copy.finish(state)
         copy.walls = {fid: dataclasses.replace(w, kernel=None) for fid, w in copy.walls.items()}

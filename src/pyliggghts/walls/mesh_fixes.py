@@ -49,6 +49,8 @@ class MeshSurfaceFix(Fix):
         mesh.nodes_at_build = mesh.nodes.copy()
 
     def post_neighbor(self, system, run) -> None:
+        if run.continuing:  # `pre no`: 3.8 neither refreshes the mesh nor resets its drift reference
+            return
         mesh = system.meshes[self.id]
         if mesh.moving:
             refresh_geometry(mesh)
@@ -167,6 +169,8 @@ class MeshWallFix(Fix):
             contacts.align_to(system.state.tag)
 
     def post_neighbor(self, system, run) -> None:
+        if run.continuing:  # `pre no` keeps the lists and slots of the last rebuild
+            return
         st = system.state
         in_group = group_flags(st.mask, [system.group_bit(self.group)])
         skin = system.neighbor.skin
