@@ -11,8 +11,6 @@ import pytest
 from pyliggghts.api import Simulation
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.engine import mesh_motion as mm
-from pyliggghts.engine.fixes import InertFix
-from pyliggghts.geometry.mesh import TriMesh
 
 HEAD = """atom_style granular
 atom_modify map array
@@ -30,25 +28,33 @@ TRI = [[[0.1, 0.2, 0.05], [0.7, 0.15, 0.1], [0.3, 0.8, -0.05]],
        [[0.7, 0.15, 0.1], [0.9, 0.75, 0.0], [0.3, 0.8, -0.05]]]
 
 
-def with_mesh():
+def stl(tri) -> str:
+    facets = "".join("facet normal 0 0 1\nouter loop\n" + "".join(f"vertex {x!r} {y!r} {z!r}\n" for x, y, z in t)
+                     + "endloop\nendfacet\n" for t in tri)
+    return f"solid t\n{facets}endsolid t\n"
+
+
+def with_mesh(tmp_path):
+    (tmp_path / "tri.stl").write_text(stl(TRI))
     screen = io.StringIO()
-    sim = Simulation(log_file=None, screen=screen)
-    sim.commands(HEAD)
-    # what fix mesh/surface leaves: the mesh, and a fix of that id
-    sim.system.meshes["cad"] = TriMesh(np.array(TRI), [3, 10])
-    sim.system.fixes.append(InertFix("cad", "all", "mesh/surface"))
+    sim = Simulation(log_file=None, screen=screen, cwd=str(tmp_path))
+    sim.commands(HEAD + "fix cad all mesh/surface file tri.stl type 1\n")
     return sim, screen
 
 
-def error_of(text: str) -> str:
-    sim, _ = with_mesh()
+@pytest.fixture
+def mesh_sim(tmp_path):
+    return with_mesh(tmp_path)[0]
+
+
+def error_of(sim, text: str) -> str:
     with pytest.raises(DeckError) as info:
         sim.commands(text)
     return info.value.diagnostics[0].message
 
 
-def test_the_styles_become_movers():
-    sim, _ = with_mesh()
+def test_the_styles_become_movers(mesh_sim):
+    sim = mesh_sim
     sim.commands("""variable w equal 2
 fix a all move/mesh mesh cad linear 1 0 0
 fix b all move/mesh mesh cad rotate origin 0 0 0 axis 0 0 2 period 0.5
@@ -84,12 +90,12 @@ fix d all move/mesh mesh cad rotate/variable origin 0 0 0 axis 0 0 1 omega v_w
     ("fix m all move/mesh mesh cad viblin axis 1 0 0 order 1 amplitude 0.1 phase 0 period",
      "Not enough arguments for movement type viblin"),
 ])
-def test_bad_commands_get_the_messages_of_liggghts(text, message):
-    assert error_of(text) == message
+def test_bad_commands_get_the_messages_of_liggghts(mesh_sim, text, message):
+    assert error_of(mesh_sim, text) == message
 
 
-def test_extra_words_give_the_warnings_of_liggghts():
-    sim, screen = with_mesh()
+def test_extra_words_give_the_warnings_of_liggghts(tmp_path):
+    sim, screen = with_mesh(tmp_path)
     sim.commands("""fix mv1 all move/mesh mesh cad viblin axis 1 0 0 order 1 amplitude 0.1 phase 0 period 0.5
 fix mv2 all move/mesh mesh cad vibrot origin 0 0 0 axis 0 0 1 order 1 amplitude 0.1 phase 0 period 0.5
 fix mv3 all move/mesh mesh cad linear 1 0 0 5
@@ -104,8 +110,8 @@ fix mv3 all move/mesh mesh cad linear 1 0 0 5
         "(./src/mesh_mover_linear.cpp:73)"]
 
 
-def test_unfix_rules():
-    sim, _ = with_mesh()
+def test_unfix_rules(mesh_sim):
+    sim = mesh_sim
     sim.commands("""fix a all move/mesh mesh cad linear 1 0 0
 fix b all move/mesh mesh cad linear 0 1 0
 run 5
@@ -125,13 +131,15 @@ run 5
     assert np.array_equal(mesh.nodes, nodes) and not mesh.node_velocity.any()
 
 
-def test_a_run_moves_the_mesh_and_the_clock_survives_between_runs():
-    sim, _ = with_mesh()
+def test_a_run_moves_the_mesh_and_the_clock_survives_between_runs(tmp_path):
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    sim, _ = with_mesh(tmp_path / "a")
     sim.commands("""fix mv all move/mesh mesh cad wiggle amplitude 0.1 0.2 -0.1 period 0.3
 run 100
 run 100
 """)
-    other, _ = with_mesh()
+    other, _ = with_mesh(tmp_path / "b")
     other.commands("""fix mv all move/mesh mesh cad wiggle amplitude 0.1 0.2 -0.1 period 0.3
 run 200
 """)
@@ -139,8 +147,8 @@ run 200
     assert not np.array_equal(sim.system.meshes["cad"].nodes, np.array(TRI))
 
 
-def test_variables_are_evaluated_every_step():
-    sim, _ = with_mesh()
+def test_variables_are_evaluated_every_step(mesh_sim):
+    sim = mesh_sim
     sim.commands("""variable vx equal 0.5*time
 variable z equal 0
 fix mv all move/mesh mesh cad linear/variable v_vx v_z v_z
@@ -151,3 +159,36 @@ run 3
         t = step * 0.001  # the thermo keyword time at the step being made
         x += (0.5 * t) * 0.001
     assert sim.system.meshes["cad"].nodes[0, 0, 0] == pytest.approx(x, abs=1e-15)
+
+
+def test_a_surface_velocity_mesh_cannot_move(tmp_path):
+    (tmp_path / "tri.stl").write_text(stl(TRI))
+    sim = Simulation(log_file=None, screen=io.StringIO(), cwd=str(tmp_path))
+    sim.commands(HEAD + "fix cad all mesh/surface file tri.stl type 1 surface_vel 1 0 0\n")
+    assert error_of(sim, "fix m all move/mesh mesh cad linear 1 0 0") == (
+        "Illegal fix move/mesh command, cannot apply move to a mesh using keywords 'velocity' or 'angular_velocity'")
+
+
+def test_a_restart_keeps_the_movers_clock_and_reference_point(tmp_path):
+    movers = """fix a all move/mesh mesh cad linear 1 0 0
+fix b all move/mesh mesh cad rotate origin 0 0 0 axis 0 0 1 period 1
+fix c all move/mesh mesh cad wiggle amplitude 0.1 0 0 period 0.3
+"""
+    (tmp_path / "a").mkdir()
+    whole, _ = with_mesh(tmp_path / "a")
+    whole.commands(movers + "run 200\nwrite_restart r.file\nrun 200\n")
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "r.file").write_bytes((tmp_path / "a" / "r.file").read_bytes())
+    cont = Simulation(log_file=None, screen=io.StringIO(), cwd=str(tmp_path / "b"))
+    cont.commands("read_restart r.file\nrun 200\n")
+    assert np.array_equal(whole.system.meshes["cad"].nodes, cont.system.meshes["cad"].nodes)
+    ref = cont.system.run_state.mesh_movers["b"].reference_point
+    assert ref.tolist() == whole.system.run_state.mesh_movers["b"].reference_point.tolist()
+    assert ref[0] == pytest.approx(0.4, abs=1e-12)
+
+
+def test_import_rotate_refuses_a_tiny_axis(tmp_path):
+    (tmp_path / "tri.stl").write_text(stl(TRI))
+    sim = Simulation(log_file=None, screen=io.StringIO(), cwd=str(tmp_path))
+    assert error_of(sim, HEAD + "fix cad all mesh/surface file tri.stl type 1 rotate axis 0 0 0.000001 angle 3") == (
+        "Fix mesh/surface (id cad): illegal magnitude of rotation axis")

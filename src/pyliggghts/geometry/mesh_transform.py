@@ -86,13 +86,13 @@ def rotate_about(mesh: TriMesh, angle: float, axis, origin) -> np.ndarray:
     q = rotation_quaternion(angle, a)
     origin = np.asarray(origin, dtype=np.float64)
     shifted = float(origin[0] * origin[0] + origin[1] * origin[1] + origin[2] * origin[2]) > 0.0
-    nodes = mesh.nodes - origin if shifted else mesh.nodes
-    nodes = rotate_vectors(nodes, q)
-    mesh.nodes = np.ascontiguousarray(nodes + origin if shifted else nodes)
-    mesh.center = triangle_centers(mesh.nodes)
-    mesh.edge_vec = rotate_vectors(mesh.edge_vec, q)
-    mesh.edge_norm = rotate_vectors(mesh.edge_norm, q)
-    mesh.surface_norm = rotate_vectors(mesh.surface_norm, q)
+    # in place: whoever holds the mesh's arrays sees the moved mesh
+    nodes = rotate_vectors(mesh.nodes - origin if shifted else mesh.nodes, q)
+    mesh.nodes[...] = nodes + origin if shifted else nodes
+    mesh.center[...] = triangle_centers(mesh.nodes)
+    mesh.edge_vec[...] = rotate_vectors(mesh.edge_vec, q)
+    mesh.edge_norm[...] = rotate_vectors(mesh.edge_norm, q)
+    mesh.surface_norm[...] = rotate_vectors(mesh.surface_norm, q)
     return q
 
 

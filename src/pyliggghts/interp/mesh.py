@@ -106,7 +106,10 @@ def fix_mesh_surface(sim, cmd, fid, group):
                 raise _error(cmd, fid, style, "expecting keyword 'angle' after axis definition", words[k + 5].span)
             axis = tuple(_float(sim, w, "rotation axis") for w in words[k + 2:k + 5])
             angle = _float(sim, words[k + 6], "rotation angle")
-            _transform().rotate_mesh(mesh, axis, angle)
+            try:
+                _transform().rotate_mesh(mesh, axis, angle)
+            except ValueError as exc:  # an axis shorter than 1e-5
+                raise _error(cmd, fid, style, str(exc), words[k + 1].span) from None
             k += 7
         elif key == "scale":
             need(1, key)
