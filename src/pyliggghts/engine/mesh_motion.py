@@ -20,8 +20,8 @@ rotate with it (so a rotate defined after a linear turns about a travelling axis
 On neighbour-rebuild steps 3.8 recomputes edge vectors, lengths, normals, edge normals and
 areas from the nodes (geometry.mesh.refresh_geometry; centroids and bounding radii are kept),
 and stores the nodes; when a node has moved more than half the skin since then
-(`moved_since_rebuild`, checked in pre_force of a step without a rebuild), the *next* step
-rebuilds.
+(`moved_since_rebuild`, checked in pre_force of a step without a rebuild: the mesh fix's
+job, walls/mesh_fixes.py), the *next* step rebuilds.
 """
 
 from __future__ import annotations
@@ -310,8 +310,6 @@ class MoveMeshFix(Fix):
     motion: Motion
     first: bool = True
     variables: Any = field(default=None, compare=False, repr=False)
-    # the step of a rebuild the mesh's drift asked for (3.8's next_reneighbor of the mesh fix)
-    rebuild_at: list = field(default_factory=lambda: [-1], compare=False, repr=False)
 
     def _values(self) -> list[float]:
         return [self.variables.value(name) for name in self.motion.variables]
@@ -328,24 +326,6 @@ class MoveMeshFix(Fix):
         # the first mover, after the setup forces (which see the old velocities)
         mesh = system.meshes[self.mesh_id]
         mesh.moving = mesh.has_velocity = True
-        self.rebuild_at[0] = -1
-
-    def pre_force(self, system, run) -> None:
-        """3.8's FixMesh::pre_force on a step without rebuild: a node more than skin/2 from
-        where it was at the last rebuild asks for a rebuild on the next step (checked once
-        per mesh, by its first mover)."""
-        if run.in_setup:
-            return
-        movers = movers_of_mesh(system.fixes, self.mesh_id)
-        if not movers or movers[0] is not self:
-            return
-        mesh = system.meshes[self.mesh_id]
-        stored = getattr(mesh, "nodes_at_build", None)
-        if stored is not None and moved_since_rebuild(mesh, stored, system.neighbor.skin):
-            self.rebuild_at[0] = system.step + 1
-
-    def forces_reneighbor(self, step: int) -> bool:
-        return step == self.rebuild_at[0]
 
     def initial_integrate(self, system, run) -> None:
         mesh = system.meshes[self.mesh_id]
