@@ -192,3 +192,16 @@ def test_import_rotate_refuses_a_tiny_axis(tmp_path):
     sim = Simulation(log_file=None, screen=io.StringIO(), cwd=str(tmp_path))
     assert error_of(sim, HEAD + "fix cad all mesh/surface file tri.stl type 1 rotate axis 0 0 0.000001 angle 3") == (
         "Fix mesh/surface (id cad): illegal magnitude of rotation axis")
+
+
+def test_a_mesh_leaving_a_fixed_box_stops_the_run_where_liggghts_does(tmp_path):
+    from pathlib import Path
+
+    case = Path(__file__).resolve().parents[2] / "inputs" / "mesh_linear"
+    (tmp_path / "plate.stl").write_text((case / "plate.stl").read_text())
+    deck = (case / "in.mesh_linear").read_text().replace("linear 0.05 0.02 0.001", "linear 5 0 0")
+    deck = deck.replace("run 5000", "run 3000").replace("dump", "#dump")
+    sim = Simulation(log_file=None, screen=io.StringIO(), cwd=str(tmp_path))
+    with pytest.raises(DeckError, match=r"step 1619: Mesh \(id cad\): Mesh elements have been lost / left the "
+                                        r"domain. Please use 'boundary m m m'"):
+        sim.commands(deck)  # LIGGGHTS 3.8: the ERROR after the thermo line of step 1618

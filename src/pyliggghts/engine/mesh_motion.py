@@ -296,6 +296,25 @@ def moved_since_rebuild(mesh: TriMesh, stored_nodes: np.ndarray, skin: float) ->
     return bool(np.any(dist_sq > 0.25 * skin * skin))
 
 
+# 3.8 keeps an element whose centroid is within [lo, hi + this) of a fixed boundary
+_BOX_BORDER = 1.0e-8
+LEFT_DOMAIN = ("Mesh (id {}): Mesh elements have been lost / left the domain. Please use 'boundary m m m' "
+               "or scale/translate/rotate the mesh or change its dynamics")
+
+
+def left_the_box(mesh: TriMesh, domain) -> bool:
+    """True when a centroid is outside the box across a fixed ('f') boundary, where 3.8's
+    mesh exchange at a rebuild loses the element (and stops the run). Periodic and
+    shrink-wrapped sides are not checked: 3.8 wraps the element or grows the box."""
+    c = mesh.center
+    for k, (lo_style, hi_style) in enumerate(domain.boundary):
+        if lo_style == "f" and np.any(~(c[:, k] >= domain.lo[k])):
+            return True
+        if hi_style == "f" and np.any(~(c[:, k] < domain.hi[k] + _BOX_BORDER)):
+            return True
+    return False
+
+
 @dataclass(frozen=True)
 class MoveMeshFix(Fix):
     """`fix ID group move/mesh mesh MESHID style args`: moves `system.meshes[mesh_id]` in

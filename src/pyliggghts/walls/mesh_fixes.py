@@ -23,6 +23,7 @@ import numpy as np
 from pyliggghts.config.contact import ContactSpec
 from pyliggghts.engine.errors import RunError
 from pyliggghts.engine.fix import Fix
+from pyliggghts.engine.mesh_motion import LEFT_DOMAIN, left_the_box
 from pyliggghts.engine.state import group_flags
 from pyliggghts.geometry.mesh import TriMesh, refresh_geometry
 
@@ -128,6 +129,8 @@ class MeshSurfaceFix(Fix):
             return
         mesh = system.meshes[self.id]
         if mesh.moving and not run.in_setup:
+            if left_the_box(mesh, system.domain):
+                raise RunError(system.step, LEFT_DOMAIN.format(self.id))
             refresh_geometry(mesh)
         mesh.nodes_at_build = mesh.nodes.copy()
         mesh.built_step = system.step
