@@ -406,17 +406,20 @@ def _reneighbor(system: System, run_state: RunState, stats: RunStats, *, setup: 
 
 
 def _shrink_wrap(system: System, run_state: RunState) -> None:
-    """Box of `s`/`m` boundaries from the atom extents ± 1e-4 of the initial box length; an `m`
-    bound never moves inside the initial box."""
+    """Box of `s`/`m` boundaries from the extents of the atoms and the mesh nodes ± 1e-4 of the
+    initial box length; an `m` bound never moves inside the initial box."""
     dom = system.domain
     st = system.state
     lo0, hi0 = run_state.box0
     small = _SHRINK_SMALL * (hi0 - lo0)
     lo = np.array(dom.lo, float)
     hi = np.array(dom.hi, float)
-    if st.n:
-        xmin = st.x.min(axis=0)
-        xmax = st.x.max(axis=0)
+    # the extent of the atoms and of every mesh's nodes (3.8's FixMesh::box_extent)
+    extents = [(st.x[:st.n].min(axis=0), st.x[:st.n].max(axis=0))] if st.n else []
+    extents += [(m.nodes.min(axis=(0, 1)), m.nodes.max(axis=(0, 1))) for m in system.meshes.values() if m.n]
+    if extents:
+        xmin = np.min([e[0] for e in extents], axis=0)
+        xmax = np.max([e[1] for e in extents], axis=0)
         for k, (blo, bhi) in enumerate(dom.boundary):
             if blo == "p":
                 continue
