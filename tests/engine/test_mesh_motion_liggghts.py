@@ -60,7 +60,8 @@ CASES = {
     "linear": ("", "fix mv all move/mesh mesh cad linear 0.3 -0.2 0.1\nrun 400\n"),
     "rotate": ("", "fix mv all move/mesh mesh cad rotate origin 0.2 0.1 0 axis 0.1 0.2 1 period 0.7\nrun 400\n"),
     "wiggle": ("", "fix mv all move/mesh mesh cad wiggle amplitude 0.1 0.2 -0.1 period 0.3\nrun 400\n"),
-    "wiggle_two_runs": ("", "fix mv all move/mesh mesh cad wiggle amplitude 0.1 0.2 -0.1 period 0.3\nrun 200\nrun 200\n"),
+    "wiggle_two_runs": ("", "fix mv all move/mesh mesh cad wiggle amplitude 0.1 0.2 -0.1 period 0.3\n"
+                            "run 200\nrun 200\n"),
     "linear_then_rotate": ("", "fix a all move/mesh mesh cad linear 1 0 0\n"
                                "fix b all move/mesh mesh cad rotate origin 0 0 0 axis 0 0 1 period 1\nrun 400\n"),
     "rotate_then_linear": ("", "fix b all move/mesh mesh cad rotate origin 0 0 0 axis 0 0 1 period 1\n"

@@ -28,13 +28,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
 from pyliggghts.engine.fix import Fix
 from pyliggghts.geometry.mesh import TriMesh
-from pyliggghts.geometry.mesh_transform import rotate_about, rotate_vectors, rotation_quaternion, translate, unit_axis
+from pyliggghts.geometry.mesh_transform import rotate_about, rotate_vectors, rotation_quaternion, translate
 
 
 def angular_frequency(period: float) -> float:
@@ -211,26 +211,23 @@ class MoverState:
     """What a mover keeps from step to step and from run to run (`run.mesh_movers[fix id]`):
     its clock and its reference point (None for styles without one). `fix` is the fix object
     it belongs to: a fix defined again under the same id starts from zero, as a new 3.8 fix
-    does; None after a restart (the clock comes from the file, the reference point from the
-    command)."""
+    does (a restart file keeps the fix objects, so a read_restart continues the state)."""
 
     fix: Any
     time: float = 0.0
     reference_point: np.ndarray | None = None
 
 
-def _new_state(fix: "MoveMeshFix", time: float = 0.0) -> MoverState:
+def _new_state(fix: "MoveMeshFix") -> MoverState:
     ref = np.array(fix.motion.origin, dtype=np.float64) if fix.motion.has_reference_point else None
-    return MoverState(fix, time, ref)
+    return MoverState(fix, 0.0, ref)
 
 
 def mover_state(run, fix: "MoveMeshFix") -> MoverState:
     """The state of `fix` in `run.mesh_movers`, made on first use."""
     state = run.mesh_movers.get(fix.id)
-    if state is None or (state.fix is not None and state.fix is not fix):
+    if state is None or state.fix is not fix:
         state = _new_state(fix)
-    elif state.fix is None:  # restored from a restart file: only the clock is kept
-        state = _new_state(fix, state.time)
     run.mesh_movers[fix.id] = state
     return state
 
@@ -319,8 +316,8 @@ def left_the_box(mesh: TriMesh, domain) -> bool:
 class MoveMeshFix(Fix):
     """`fix ID group move/mesh mesh MESHID style args`: moves `system.meshes[mesh_id]` in
     initial_integrate. `first`: it was the first mover of the mesh when created (3.8 fixes
-    this at creation): it zeroes the node velocities at each step before adding its own. `variables`
-    evaluates equal-style variables for the */variable styles (`value(name) -> float`,
+    this at creation): it zeroes the node velocities at each step before adding its own.
+    `variables` evaluates equal-style variables for the */variable styles (`value(name) -> float`,
     `require(name, message)`); it is not part of the fix's identity."""
 
     id: str
