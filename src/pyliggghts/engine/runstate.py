@@ -66,6 +66,9 @@ class RunState:
     pair_token: Any = None
     walls: dict[str, WallState] = field(default_factory=dict)  # fix id -> wall, deck order
     previous_walls: dict[str, WallState] = field(default_factory=dict)  # the last run's, during setup
+    # fix id -> engine.mesh_motion.MoverState: a move/mesh's clock and reference point, kept
+    # across runs as long as the fix lives
+    mesh_movers: dict[str, Any] = field(default_factory=dict)
     # mesh walls: each mesh's contact slots and lists (kept across runs), each wall's kernel
     mesh_contacts: dict[str, Any] = field(default_factory=dict)  # mesh id -> walls.mesh_fixes.MeshContactState
     mesh_kernels: dict[str, Any] = field(default_factory=dict)  # wall fix id -> (materials, MeshKernel)
@@ -104,6 +107,7 @@ class RunState:
     hooks: FixHooks = field(default_factory=FixHooks)
     group_bits: dict[str, np.int32] = field(default_factory=dict)  # group name -> mask bit, this run
     in_setup: bool = False  # True while the setup runs (its forces do not advance histories)
+    continuing: bool = False  # True during the post_neighbor of a `run N pre no` that keeps the list
     inertia: float = 0.4  # nve/sphere's I/(m·R²)
     drift_limit: float = 0.0  # (skin/2)²: a larger drift in one step stops the run
     report: np.ndarray = field(default_factory=lambda: np.full(2, -1, np.int64))  # nve's blow-up report
@@ -167,7 +171,8 @@ class RunState:
         """A copy for a restart file: no compiled kernels, callbacks or per-run scratch. Written
         during a run (`restart N`), the copy is finished as the loop's end of run would finish
         it, so that `run N pre no` continues it exactly; this state is not touched."""
-        copy = dataclasses.replace(self, walls=dict(self.walls), previous_walls={})
+        copy = dataclasses.replace(self, walls=dict(self.walls), previous_walls={},
+                                   mesh_movers=dict(self.mesh_movers))
         if in_run:
             copy.finish(state)
         copy.walls = {fid: dataclasses.replace(w, kernel=None) for fid, w in copy.walls.items()}

@@ -14,6 +14,7 @@ from pyliggghts.insert import CONSTRUCTORS as INSERT_CONSTRUCTORS
 from pyliggghts.insert import build_fix
 from pyliggghts.insert.stream import InsertStream, forget_release_data
 from pyliggghts.interp.check_timestep import make_fix as make_check_timestep
+from pyliggghts.interp.move_mesh import fix_move_mesh, unfix_checks as move_mesh_unfix_checks
 from pyliggghts.interp.state import Compute
 from pyliggghts.variables import VariableError
 from pyliggghts.io import data as datafile
@@ -252,6 +253,7 @@ FIX_STYLES = {
     "massflow/mesh": fix_massflow_mesh,
     "property/global": _fix_property_global,
     "check/timestep/gran": make_check_timestep,
+    "move/mesh": fix_move_mesh,
     # particle templates, distributions, insert/pack, insert/rate/region, insert/stream (pyliggghts.insert)
     **{style: _fix_insertion for style in INSERT_CONSTRUCTORS},
     # LIGGGHTS 2.x wall styles (wall/gran/hertz/history, ...): config.validate translates them
@@ -269,6 +271,8 @@ def do_unfix(sim, cmd):
         style = next(f.style for f in sim.system.fixes if f.id == fid)
         raise DeckError.at(cmd.args[0].span, f"Fix {style} (id {fid}): can not unfix while dump "
                                              "command is active on mesh")
+    # 3.8 checks the dumps first, then the movers (FixMeshSurface::pre_delete, FixMesh::pre_delete)
+    move_mesh_unfix_checks(sim, fid, cmd.span)
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
     sim.system.meshes.pop(fid, None)
     if isinstance(sim.insert_objects.get(fid), InsertStream):

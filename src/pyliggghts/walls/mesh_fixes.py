@@ -25,6 +25,7 @@ import numpy as np
 from pyliggghts.config.contact import ContactSpec
 from pyliggghts.engine.errors import RunError
 from pyliggghts.engine.fix import Fix
+from pyliggghts.engine.mesh_motion import LEFT_DOMAIN, left_the_box
 from pyliggghts.engine.state import group_flags
 from pyliggghts.geometry.mesh import TriMesh, refresh_geometry
 
@@ -127,8 +128,12 @@ class MeshSurfaceFix(Fix):
             self.loads.force[:] = 0.0  # the setup clears the triangle forces, not the totals
 
     def post_neighbor(self, system, run) -> None:
+        if run.continuing:  # `pre no`: 3.8 neither refreshes the mesh nor resets its drift reference
+            return
         mesh = system.meshes[self.id]
         if mesh.moving and not run.in_setup:
+            if left_the_box(mesh, system.domain):
+                raise RunError(system.step, LEFT_DOMAIN.format(self.id))
             refresh_geometry(mesh)
         mesh.nodes_at_build = mesh.nodes.copy()
         mesh.built_step = system.step
@@ -295,6 +300,8 @@ class MeshWallFix(Fix):
             contacts.align_to(system.state.tag)
 
     def post_neighbor(self, system, run) -> None:
+        if run.continuing:  # `pre no` keeps the lists and slots of the last rebuild
+            return
         st = system.state
         in_group = group_flags(st.mask, [system.group_bit(self.group)])
         for mid in self.meshes:
