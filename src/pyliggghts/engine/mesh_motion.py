@@ -33,7 +33,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from pyliggghts.engine.fix import Fix
-from pyliggghts.geometry.mesh import TriMesh
+from pyliggghts.geometry.mesh import TriMesh, outside_fixed_box
 from pyliggghts.geometry.mesh_transform import rotate_about, rotate_vectors, rotation_quaternion, translate
 
 
@@ -293,23 +293,13 @@ def moved_since_rebuild(mesh: TriMesh, stored_nodes: np.ndarray, skin: float) ->
     return bool(np.any(dist_sq > 0.25 * skin * skin))
 
 
-# 3.8 keeps an element whose centroid is within [lo, hi + this) of a fixed boundary
-_BOX_BORDER = 1.0e-8
 LEFT_DOMAIN = ("Mesh (id {}): Mesh elements have been lost / left the domain. Please use 'boundary m m m' "
                "or scale/translate/rotate the mesh or change its dynamics")
 
 
 def left_the_box(mesh: TriMesh, domain) -> bool:
-    """True when a centroid is outside the box across a fixed ('f') boundary, where 3.8's
-    mesh exchange at a rebuild loses the element (and stops the run). Periodic and
-    shrink-wrapped sides are not checked: 3.8 wraps the element or grows the box."""
-    c = mesh.center
-    for k, (lo_style, hi_style) in enumerate(domain.boundary):
-        if lo_style == "f" and np.any(~(c[:, k] >= domain.lo[k])):
-            return True
-        if hi_style == "f" and np.any(~(c[:, k] < domain.hi[k] + _BOX_BORDER)):
-            return True
-    return False
+    """True when a centroid is outside the box across a fixed boundary (geometry/mesh.py)."""
+    return bool(outside_fixed_box(mesh, domain).any())
 
 
 @dataclass(frozen=True)

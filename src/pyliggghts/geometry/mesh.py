@@ -12,7 +12,6 @@ flat seam must touch one triangle, not two.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -165,6 +164,24 @@ def refresh_geometry(mesh: TriMesh) -> None:
         total = a if t == 0 else total + a
         acc[t] = total
     mesh.area_acc = acc
+
+
+# 3.8 keeps an element whose centroid is within [lo, hi + this) of a fixed boundary
+_BOX_BORDER = 1.0e-8
+
+
+def outside_fixed_box(mesh: TriMesh, domain) -> np.ndarray:
+    """bool[n]: triangles whose centroid is outside the box across a fixed ('f') boundary,
+    which 3.8's mesh exchange loses (an error). Periodic and shrink-wrapped sides are not
+    checked: 3.8 wraps the element or grows the box around the mesh."""
+    c = mesh.center
+    out = np.zeros(mesh.n, bool)
+    for k, (lo_style, hi_style) in enumerate(domain.boundary):
+        if lo_style == "f":
+            out |= ~(c[:, k] >= domain.lo[k])
+        if hi_style == "f":
+            out |= ~(c[:, k] < domain.hi[k] + _BOX_BORDER)
+    return out
 
 
 def _close(a: float, b: float, precision: float) -> bool:

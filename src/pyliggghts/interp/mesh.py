@@ -11,7 +11,7 @@ import numpy as np
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.walls.mesh_fixes import MeshLoads, MeshSurfaceFix
 from pyliggghts.geometry.mesh import (DEFAULT_CURVATURE, DEFAULT_PRECISION, MAX_NEIGHBOURS, TriMesh,
-                                      accepted_triangles, build_topology, refresh_geometry)
+                                      accepted_triangles, build_topology, outside_fixed_box, refresh_geometry)
 from pyliggghts.interp.words import _float, _int
 
 MESH_STYLES = ("mesh/surface", "mesh/surface/planar", "mesh/surface/stress")
@@ -201,8 +201,7 @@ def _set_up(cmd, fid, style, mesh: TriMesh, domain, tolerant: bool, file_name: s
     if not np.isfinite(mesh.nodes).all():
         raise _error(cmd, fid, style, f"the mesh file '{file_name}' has non-finite coordinates")
     refresh_geometry(mesh)
-    lo, hi = np.asarray(domain.lo, float), np.asarray(domain.hi, float)
-    outside = ~((mesh.center >= lo) & (mesh.center < hi)).all(axis=1)
+    outside = outside_fixed_box(mesh, domain)
     if outside.any():
         raise _error(cmd, fid, style,
                      f"Mesh (id {fid}): {int(outside.sum())} mesh elements have been lost / left the domain. "

@@ -450,7 +450,9 @@ DUMP_STYLES = {
     "custom": _dump_custom,
     "custom/vtk": _dump_custom_vtk,
     "mesh/stl": _dump_mesh_stl,
+    "stl": _dump_mesh_stl,  # 3.8's alias
     "mesh/vtk": _dump_mesh_vtk,
+    "mesh/gran/VTK": _dump_mesh_vtk,  # 3.8's alias (chute_wear writes it)
 }
 
 

@@ -634,6 +634,12 @@ class ContactRecords:
 _NO_RECORDS = ContactRecords(0)
 
 
+@njit(inline="always")
+def _keep_zero_abs(a):
+    """3.8's abs: −a if a < 0, else a (so −0 stays −0)."""
+    return -a if a < 0.0 else a
+
+
 @njit(cache=True)
 def add_loads(order, rec_tri, rec_atom, rec_force, rec_delta, rec_wall_velocity, x, v, type_, in_group,
               surface_norm, area, reference_point, wall_type, k_finnie, stress, wear, dt,
@@ -668,9 +674,9 @@ def add_loads(order, rec_tri, rec_atom, rec_force, rec_delta, rec_wall_velocity,
         if 0.0000001 > speed:
             continue
         sn = (surface_norm[t, 0], surface_norm[t, 1], surface_norm[t, 2])
-        sin_g = abs(vr[0] * sn[0] + vr[1] * sn[1] + vr[2] * sn[2]) / speed
+        sin_g = _keep_zero_abs(vr[0] * sn[0] + vr[1] * sn[1] + vr[2] * sn[2]) / speed
         cr = (vr[1] * sn[2] - vr[2] * sn[1], vr[2] * sn[0] - vr[0] * sn[2], vr[0] * sn[1] - vr[1] * sn[0])
-        cos_g = abs(math.sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2])) / speed
+        cos_g = _keep_zero_abs(math.sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2])) / speed
         if cos_g > 1.0:
             cos_g = 1.0
         if sin_g > 1.0:

@@ -94,8 +94,9 @@ class MeshLoads:
             shear = f - sn * normal[:, None]
             tangential = np.sqrt(shear[:, 0] * shear[:, 0] + shear[:, 1] * shear[:, 1] + shear[:, 2] * shear[:, 2])
             inv_area = 1.0 / mesh.area
-            self.sigma_n = np.abs(normal) * inv_area
-            self.sigma_t = np.abs(tangential) * inv_area
+            # 3.8's abs is `a < 0 ? −a : a`, which keeps −0 (the dumps show it)
+            self.sigma_n = np.where(normal < 0.0, -normal, normal) * inv_area
+            self.sigma_t = np.where(tangential < 0.0, -tangential, tangential) * inv_area
 
 
 @dataclass(frozen=True)
