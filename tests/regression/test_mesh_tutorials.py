@@ -1,0 +1,45 @@
+"""The LIGGGHTS mesh tutorials (meshGran, movingMeshGran, conveyor, chute_wear), decks and
+meshes unmodified, with shortened runs (scripts/mesh_tutorials.py): every file the real
+program wrote — particle frames, bounding boxes, mesh STL and VTK dumps with stress and
+wear — is reproduced byte for byte, and the thermo table value for value."""
+
+from __future__ import annotations
+
+import importlib.util
+import pathlib
+
+import pytest
+
+from pyliggghts.tools.compare import compare_logs
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SHIPPED = pathlib.Path("/usr/share/doc/liggghts/examples/LIGGGHTS/Tutorials_public")
+_spec = importlib.util.spec_from_file_location("mesh_tutorials", ROOT / "scripts" / "mesh_tutorials.py")
+tut = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(tut)
+
+# files LIGGGHTS wrote for each shortened run (so a missing reference folder fails loudly)
+EXPECTED_FILES = {"meshGran": 21, "movingMeshGran": 108, "conveyor": 54, "chute_wear": 90}
+
+
+@pytest.mark.parametrize("name", sorted(tut.SHORTEN))
+def test_mesh_tutorial_equals_liggghts_file_by_file(name, tmp_path):
+    ref = tut.REFS / f"tutorials_{name}"
+    assert len(list((ref / "post").iterdir())) == EXPECTED_FILES[name]
+    work = tmp_path / name
+    tut.run_pyliggghts(name, work)
+    assert tut.compare(name, work) == []
+    rep = compare_logs(ref / "log.liggghts", work / "log.liggghts", rtol=0.0)
+    assert rep.ok, rep.table()
+
+
+@pytest.mark.parametrize("name", sorted(tut.SHORTEN))
+def test_mesh_tutorial_inputs_are_the_shipped_ones(name):
+    if not SHIPPED.is_dir():
+        pytest.skip("liggghts-doc not installed")
+    ours = tut.TUTORIALS / name
+    for f in sorted(p for p in (SHIPPED / name).rglob("*") if p.is_file() and "post" not in p.parts
+                    and (p.name.startswith("in.") or p.parent.name == "meshes")):
+        if f.name.startswith("in.") and f.name != tut.SHORTEN[name][0]:
+            continue
+        assert (ours / f.relative_to(SHIPPED / name)).read_bytes() == f.read_bytes()
