@@ -39,13 +39,17 @@ DECKS = {
     "newModels": ("contactModels", "in.newModels", math.pi * 0.05 ** 2, "newModels_"),
     "cohesion": ("cohesion", "in.cohesion", math.pi * 0.05 ** 2, "cohesion_"),
     "packing": ("packing", "in.packing", 0.1 * 0.1, "packing_"),
+    "mesh_tet": ("mesh_tet", "in.mesh_tet", math.pi * 0.75 ** 2, "tetmesh_"),
 }
+# files a deck reads, copied next to it (relative to its folder)
+INPUTS = {"mesh_tet": ["data/test.vtk"]}
 # the shortened runs (text replacements in a scratch copy); the last dump step of each is a
 # multiple of its dump interval so that both programs write the same final frame
 SHORT = {
     "newModels": [("run\t\t\t\t5000\n", "run\t\t\t\t800\n"), ("run\t\t\t\t50000 upto", "run\t\t\t\t1600 upto")],
     "cohesion": [("run\t\t\t10000\n", "run\t\t\t3200\n"), ("run\t\t\t50000 upto", "run\t\t\t4000 upto")],
     "packing": [("growts equal 50000", "growts equal 2100"), ("relaxts equal 20000", "relaxts equal 700")],
+    "mesh_tet": [("run\t\t1000\n", "run\t\t800\n")],
 }
 
 
@@ -61,10 +65,14 @@ def deck_text(name: str, short: bool) -> str:
 
 
 def prepare(name: str, short: bool, where: pathlib.Path) -> pathlib.Path:
-    """A scratch copy of the tutorial folder with (possibly shortened) deck and an empty post/."""
+    """A scratch copy of the tutorial folder: the (possibly shortened) deck, the files it reads
+    (INPUTS) and an empty post/."""
     folder, deck, _, _ = DECKS[name]
     where.mkdir(parents=True, exist_ok=True)
     (where / deck).write_text(deck_text(name, short))
+    for rel in INPUTS.get(name, []):
+        (where / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(TUTORIALS / folder / rel, where / rel)
     (where / "post").mkdir(exist_ok=True)
     return where / deck
 

@@ -1,4 +1,4 @@
-"""The three LIGGGHTS tutorial decks (inputs/tutorials/, unmodified) with shortened run lengths
+"""The LIGGGHTS tutorial decks (inputs/tutorials/, unmodified) with shortened run lengths
 against the real program's last dump frame and log (reference_outputs/tutorials_<name>/):
 bit-identical frames, and the bed measures (count, highest particle, centre of mass, packing
 fraction) within 1 % as the floor."""
@@ -20,15 +20,16 @@ tut = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(tut)
 
 # at the last committed frame, from the real program's run
-EXPECTED_COUNT = {"newModels": 1800, "cohesion": 500, "packing": 338}
+EXPECTED_COUNT = {"newModels": 1800, "cohesion": 500, "packing": 338, "mesh_tet": 13121}
 
 
 def test_tutorial_decks_are_the_shipped_ones():
     shipped = pathlib.Path("/usr/share/doc/liggghts/examples/LIGGGHTS/Tutorials_public")
     if not shipped.is_dir():
         pytest.skip("liggghts-doc not installed")
-    for folder, deck, _, _ in tut.DECKS.values():
-        assert (ROOT / "inputs/tutorials" / folder / deck).read_bytes() == (shipped / folder / deck).read_bytes()
+    for name, (folder, deck, _, _) in tut.DECKS.items():
+        for rel in [deck] + tut.INPUTS.get(name, []):
+            assert (ROOT / "inputs/tutorials" / folder / rel).read_bytes() == (shipped / folder / rel).read_bytes()
 
 
 @pytest.mark.parametrize("name", sorted(tut.DECKS))

@@ -1,4 +1,4 @@
-"""Geometric regions (`region ID block|cylinder|sphere ... [side in|out] [units box|lattice]`).
+"""Geometric regions (`region ID block|cylinder|sphere|mesh/tet ... [side in|out] [units box|lattice]`).
 
 LIGGGHTS 3.8 defaults to `units box` (LAMMPS: lattice). A point on the surface counts as
 inside, as in LAMMPS's `Region::match` (`<=` comparisons). Bounds may be `INF`/`EDGE`,
@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from pyliggghts.geometry.tet_mesh import TetMesh
 
 BIG = 1.0e20
 
@@ -76,7 +78,7 @@ class Region:
     """A named shape with its side: `contains` is the shape's inside, or its complement."""
 
     id: str
-    shape: Block | Cylinder | Sphere
+    shape: Block | Cylinder | Sphere | TetMesh
     side_in: bool = True
 
     def contains(self, x: np.ndarray) -> np.ndarray:

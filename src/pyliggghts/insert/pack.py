@@ -162,6 +162,11 @@ def lookup_region(reader: ArgReader, regions: Mapping[str, object], region_id: s
     if found is None:
         word = next((w for w in reader.args if w.text == region_id), None)
         raise reader.error(f"region '{region_id}' does not exist", word)
+    if type(getattr(found, "shape", None)).__name__ == "TetMesh":
+        # 3.8 draws positions tetrahedron by tetrahedron (by volume) and has its own region volume
+        word = next((w for w in reader.args if w.text == region_id), None)
+        raise reader.error(f"region '{region_id}' is a mesh/tet region: insertion into mesh/tet regions is not "
+                           f"supported yet", word)
     return found
 
 

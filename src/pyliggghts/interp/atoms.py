@@ -17,9 +17,11 @@ from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.engine.state import Domain
 from pyliggghts.geometry import regions as reg
 from pyliggghts.geometry.lattice import BASIS, Lattice, inside_box
+from pyliggghts.geometry.tet_mesh import TetMesh, place_points
 from pyliggghts.variables import UNKNOWN, VariableError
 from pyliggghts.interp.vocabulary import name_problem, style_problem
 from pyliggghts.io import data as datafile
+from pyliggghts.io import tet_mesh as tetfile
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
@@ -30,7 +32,7 @@ from pyliggghts.interp.words import (_box, _choice, _float, _group, _int, _need,
 
 # ---- regions, box, atoms --------------------------------------------------------------
 
-REGION_STYLES = ("block", "cylinder", "sphere")
+REGION_STYLES = ("block", "cylinder", "sphere", "mesh/tet")
 
 
 def _bound(sim, word: Word, k: int, side: int) -> float:
@@ -52,7 +54,9 @@ def do_region(sim, cmd):
         raise style_problem("region", style.text, style.span, REGION_STYLES)
     style = style.text
     a = cmd.args
-    if style == "block":
+    if style == "mesh/tet":
+        shape, rest = _tet_mesh_shape(sim, cmd), a[14:]
+    elif style == "block":
         _need(cmd, 8, "region ID block xlo xhi ylo yhi zlo zhi")
         lo = tuple(_bound(sim, a[2 + 2 * k], k, 0) for k in range(3))
         hi = tuple(_bound(sim, a[3 + 2 * k], k, 1) for k in range(3))
@@ -84,11 +88,53 @@ def do_region(sim, cmd):
         else:
             raise DeckError.at(rest[k].span, f"region keyword '{key}' is not supported")
         k += 2
+    if units == "lattice" and style == "mesh/tet":
+        raise DeckError.at(cmd.span, "Lattice scaling not implemented for region mesh/tet, please use 'units box'")
     if units == "lattice":
         if sim.lattice is None:
             raise DeckError.at(cmd.span, "region with units lattice needs a lattice command first")
         shape = _scale_shape(shape, sim.lattice.scale)
     sim.regions[rid] = reg.Region(rid, shape, side_in)
+
+
+_TET_USAGE = "region ID mesh/tet file F scale s move dx dy dz rotate ax ay az"
+
+
+def _tet_mesh_shape(sim, cmd) -> TetMesh:
+    """The tetrahedra of `region ID mesh/tet file F scale s move dx dy dz rotate ax ay az`: the
+    file's points moved, scaled, rotated (angles in degrees), all inside the box."""
+    a = cmd.args
+    if len(a) < 14:
+        raise DeckError.at(cmd.span, f"Illegal region mesh/tet command: expected {_TET_USAGE} [side in|out] "
+                                     f"[units box]")
+    for k, key in ((2, "file"), (4, "scale"), (6, "move"), (10, "rotate")):
+        if a[k].text != key:
+            raise DeckError.at(a[k].span, f"Illegal region mesh/tet command, expecting keyword '{key}' "
+                                          f"(usage: {_TET_USAGE})")
+    dom = sim.system.domain
+    if dom is None:
+        raise DeckError.at(cmd.span, "Cannot load mesh before simulation box is defined.")
+    name = a[3].text
+    if len(name) < 5:
+        raise DeckError.at(a[3].span, "Illegal command, file name too short for input of tet mesh")
+    scale = _float(sim, a[5], "mesh/tet scale")
+    move = [_float(sim, a[7 + k], "mesh/tet move") for k in range(3)]
+    angles = [_float(sim, a[11 + k], "mesh/tet rotate angle") for k in range(3)]
+    try:
+        mesh = tetfile.read_tet_mesh(sim._path(name))
+    except tetfile.TetMeshFormatError as exc:
+        raise DeckError.at(a[3].span, str(exc).replace(sim._path(name), name)) from None
+    for _ in range(mesh.empty_lines):
+        sim.out.screen_only("Note: Skipping empty line in VTK mesh file\n")
+    points = place_points(mesh.points, scale, move, angles)
+    if not np.all((points >= dom.lo) & (points <= dom.hi)):
+        raise DeckError.at(a[3].span, "VTK mesh file is incompatible with simulation box: One or more vertices "
+                                      "outside simulation box")
+    if mesh.other_cells:
+        sim.out.both(logout.warning_line("VTK file contains other types than tetrahedra - only tets are currently "
+                                         "supported in LIGGGHTS, other cells are discarded",
+                                         "./src/input_mesh_tet.cpp:319"))
+    return TetMesh.from_nodes(points[mesh.tets])
 
 
 def _scale_shape(shape, s):
