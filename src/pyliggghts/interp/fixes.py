@@ -248,7 +248,7 @@ def do_unfix(sim, cmd):
 
 
 REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
-COMPUTE_STYLES = ("erotate/sphere", "ke", "property/atom", "reduce")
+COMPUTE_STYLES = ("erotate/sphere", "ke", "property/atom", "reduce", "temp")
 PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "vy", "vz", "fx", "fy", "fz",
                  "omegax", "omegay", "omegaz", "tqx", "tqy", "tqz", "radius", "diameter", "density",
                  "ix", "iy", "iz", "angmomx", "angmomy", "angmomz")
@@ -265,6 +265,14 @@ def do_compute(sim, cmd):
     args = tuple(a.text for a in cmd.args[3:])
     if cid in sim.computes:
         raise DeckError.at(cmd.args[0].span, f"Reuse of compute ID '{cid}'")
+    if style == "temp" and args and args[0] == "update_on_run_end":
+        if len(args) < 2:
+            raise DeckError.at(cmd.args[3].span, "Not enough arguments for keyword 'update_on_run_end'")
+        _choice(cmd.args[4], ("yes", "no"), "update_on_run_end value")
+        args = args[2:]
+    if style == "temp" and args:
+        raise DeckError.at(cmd.args[len(cmd.args) - len(args)].span, "Illegal compute temp command "
+                                                                     "(compute ID group temp takes no arguments)")
     if style == "property/atom":
         if not args:
             raise DeckError.at(cmd.span, "compute property/atom needs at least one attribute")
@@ -297,6 +305,49 @@ def during_run(sim) -> bool:
     return sim.in_run or sim.in_thermo_row
 
 
+def temperature_dof(sim, comp) -> float:
+    """dimension·N − (extra + fix dof) of a compute temp: N the group's atom count at the last
+    run setup, or now when `dynamic yes` (no pyliggghts fix removes degrees of freedom)."""
+    s = sim.system
+    natoms = comp.natoms if comp.natoms is not None and not comp.dynamic else \
+        int(s.group_mask(comp.group).sum())
+    extra = s.dimension if comp.extra_dof is None else comp.extra_dof
+    return float(s.dimension * natoms) - float(extra)
+
+
+def setup_computes(sim) -> None:
+    """What a run's setup does to the computes: temp counts its group's atoms."""
+    for comp in sim.computes.values():
+        if comp.style == "temp":
+            comp.natoms = int(sim.system.group_mask(comp.group).sum())
+
+
+def compute_vector(sim, comp) -> tuple[np.ndarray, bool]:
+    """The global vector of a compute with one besides its scalar (temp: the kinetic energy
+    tensor Σ m·v_a·v_b · mvv2e, extensive); kept per step as scalars are."""
+    from pyliggghts.output.reductions import mass_velocity_tensor_masked
+
+    key = comp.id + "[]"
+    step = sim.system.step
+    kept = sim.compute_invoked.get(key)
+    if not during_run(sim) and kept is not None and kept[0] is comp and kept[1] == step:
+        return kept[2], kept[3]
+    state = sim.system.state
+    groupbit = np.int32(1 << sim.system.groups[comp.group])
+    t = mass_velocity_tensor_masked(np.ascontiguousarray(state.v, dtype=np.float64),
+                                    np.ascontiguousarray(state.rmass, dtype=np.float64),
+                                    np.ascontiguousarray(state.mask, dtype=np.int32), groupbit)
+    value = t * thermomod.MVV2E.get(sim.system.units, 1.0)
+    if during_run(sim):
+        sim.compute_invoked[key] = (comp, step, value, True)
+    return value, True
+
+
+def has_vector(comp) -> bool:
+    """Does c_ID[i] index the compute's own global vector (not a reduce list)?"""
+    return comp.style == "temp"
+
+
 def compute_scalar_or_vector(sim, comp, per_atom: bool):
     """(value, extensive): a float, a 1-d vector, or per-atom array[n] / array[n, k].
 
@@ -319,7 +370,8 @@ def compute_scalar_or_vector(sim, comp, per_atom: bool):
 
 
 def _compute_now(sim, comp, per_atom: bool):
-    from pyliggghts.output.reductions import ordered_sum, spin_sum_masked  # numba: only when computed
+    from pyliggghts.output.reductions import (mass_speed_squared_sum_masked, ordered_sum,  # numba: when computed
+                                              spin_sum_masked)
 
     state = sim.system.state
     mask = sim.system.group_mask(comp.group)
@@ -330,6 +382,15 @@ def _compute_now(sim, comp, per_atom: bool):
                                 np.ascontiguousarray(state.rmass, dtype=np.float64),
                                 np.ascontiguousarray(state.mask, dtype=np.int32), groupbit)
         return total * (0.5 * thermomod.MVV2E.get(sim.system.units, 1.0) * 0.4), True
+    if comp.style == "temp":  # Σ m·v² · mvv2e/(dof·k_B); intensive
+        groupbit = np.int32(1 << sim.system.groups[comp.group])
+        total = mass_speed_squared_sum_masked(np.ascontiguousarray(state.v, dtype=np.float64),
+                                              np.ascontiguousarray(state.rmass, dtype=np.float64),
+                                              np.ascontiguousarray(state.mask, dtype=np.int32), groupbit)
+        dof = temperature_dof(sim, comp)
+        units = sim.system.units
+        tfactor = thermomod.MVV2E.get(units, 1.0) / (dof * thermomod.BOLTZ.get(units, 1.0)) if dof > 0.0 else 0.0
+        return total * tfactor, False
     if comp.style == "ke":  # the thermo ke sum over the group's atoms, local order (numba)
         groupbit = 1 << sim.system.groups[comp.group]
         return thermomod.group_ke(state.v, state.rmass, state.mask, groupbit, sim.system.units), True
@@ -388,6 +449,11 @@ def reference_value(sim, ref: str, index: int | None, per_atom: bool):
     comp = sim.computes.get(name)
     if comp is None:
         raise VariableError(f"Could not find compute ID '{name}'")
+    if index is not None and has_vector(comp):
+        vector, _ = compute_vector(sim, comp)
+        if not 1 <= index <= len(vector):
+            raise VariableError(f"Variable formula compute vector is accessed out-of-range ('c_{name}[{index}]')")
+        return float(vector[index - 1])
     value, _ = compute_scalar_or_vector(sim, comp, per_atom)
     value = np.asarray(value) if not isinstance(value, float) else value
     if index is not None:

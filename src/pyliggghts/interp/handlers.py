@@ -160,17 +160,34 @@ def do_reset_timestep(sim, cmd):
 
 @handler("compute_modify")
 def do_compute_modify(sim, cmd):
+    """`compute_modify ID extra N | dynamic yes|no | thermo yes|no` (3.8's three keywords)."""
     cid = _word(cmd, 0, "compute_modify ID keyword value").text
-    if cid not in sim.computes and cid not in ("thermo_temp", "thermo_press", "thermo_pe"):
+    comp = sim.computes.get(cid)
+    if comp is None:
         raise DeckError.at(cmd.args[0].span, f"Could not find compute_modify ID '{cid}'{did_you_mean(cid, sim.computes)}")
     rest = cmd.args[1:]
-    if not rest or len(rest) % 2:
+    if not rest:
         raise DeckError.at(cmd.span, "Illegal compute_modify command: keyword/value pairs expected")
-    for k in range(0, len(rest), 2):
-        _choice(rest[k], ("extra", "dynamic", "update_on_run_end"), "compute_modify keyword")
     if cid == "thermo_temp":
         sim.out.both(logout.warning_line("Changing thermo_temp compute object. This object is deprecated and will "
                                          "be removed in the future.", "./src/compute.cpp:161"))
+    settings = {}
+    for k in range(0, len(rest), 2):
+        key = rest[k]
+        if key.text not in ("extra", "dynamic", "thermo"):
+            raise DeckError.at(key.span, f"Illegal compute_modify command: unknown keyword '{key.text}' "
+                                         f"(LIGGGHTS 3.8 has extra, dynamic, thermo)")
+        if k + 1 >= len(rest):
+            raise DeckError.at(key.span, f"Illegal compute_modify command: '{key.text}' needs a value")
+        value = rest[k + 1]
+        if key.text == "extra":
+            settings["extra_dof"] = _int(value, "extra degrees of freedom")
+        else:
+            flag = _choice(value, ("yes", "no"), f"compute_modify {key.text} value") == "yes"
+            if key.text == "dynamic":
+                settings["dynamic"] = flag
+    for name, value in settings.items():
+        setattr(comp, name, value)
 
 
 @handler("mass")

@@ -18,7 +18,7 @@ from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.interp.words import _choice, _group, _int, _need, _word, _yes_no, handler
-from pyliggghts.interp.fixes import compute_scalar_or_vector, during_run, reference_value
+from pyliggghts.interp.fixes import compute_scalar_or_vector, compute_vector, during_run, has_vector, reference_value
 
 
 # ---- thermo -------------------------------------------------------------------------------
@@ -45,6 +45,8 @@ def dry_reference_value(sim, ref: str, index: int | None, per_atom: bool):
         return UNKNOWN
     if name not in sim.computes:
         raise VariableError(f"Could not find compute ID '{name}'")
+    if index is not None and has_vector(sim.computes[name]) and not 1 <= index <= 6:
+        raise VariableError(f"Variable formula compute vector is accessed out-of-range ('c_{name}[{index}]')")
     return UNKNOWN
 
 
@@ -192,6 +194,10 @@ def _thermo_row(sim) -> tuple:
                 comp = sim.computes.get(base[2:])
                 if comp is None:
                     raise DeckError.at(sim.current_span, f"Could not find thermo compute ID '{base[2:]}'")
+                if index is not None and has_vector(comp):
+                    vector, extensive = compute_vector(sim, comp)
+                    values.append(vector[index - 1] / natoms if norm and extensive else vector[index - 1])
+                    continue
                 value, extensive = compute_scalar_or_vector(sim, comp, False)
                 if comp.style == "property/atom":
                     raise DeckError.at(sim.current_span, f"Thermo compute '{base[2:]}' is per-atom; thermo needs a "
@@ -222,6 +228,9 @@ def _thermo_key_problem(sim, w: Word) -> Diagnostic | None:
             return Diagnostic(w.span, f"Could not find thermo custom compute ID '{name}'"
                                       f"{did_you_mean(name, sim.computes)}",
                               hint="define the compute before thermo_style")
+        index = key[2:].partition("[")[2].rstrip("]")
+        if key[0] == "c" and index.isdigit() and has_vector(sim.computes[name]) and not 1 <= int(index) <= 6:
+            return Diagnostic(w.span, "Thermo compute vector is accessed out-of-range")
         fixes = [f.id for f in sim.system.fixes]
         if key[0] == "f" and name not in fixes:
             return Diagnostic(w.span, f"Could not find thermo custom fix ID '{name}'{did_you_mean(name, fixes)}",

@@ -23,6 +23,7 @@ from pyliggghts.output import thermo as thermomod
 from pyliggghts.interp.dryrun import warn
 from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.pair import build_materials, pair_setup_problems
+from pyliggghts.interp.fixes import setup_computes
 from pyliggghts.interp.outputs import _row_text, write_dumps
 from pyliggghts.interp.restart import write_periodic
 from pyliggghts.io.restart import RestartError
@@ -274,6 +275,8 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
 
     def output_setup():
         state["setup_done"] = True
+        if setup_output:  # Modify::setup: computes count their atoms (not after `pre no`)
+            setup_computes(sim)
         if setup_output:  # after the messages of the fix setups, as LIGGGHTS orders them
             sim.out.both(logout.memory_line(_memory_mbytes(sim)))
         sim.out.both(thermomod.header_line(sim.thermo_style.keywords) + "\n")

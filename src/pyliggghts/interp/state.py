@@ -56,11 +56,25 @@ class Frame:
 
 @dataclass
 class Compute:
+    """A `compute` of the deck. For style temp: `dynamic` (recount the group's atoms at every
+    evaluation), `extra_dof` (degrees of freedom taken off, None: the dimension) and `natoms`,
+    the group's atom count at the last run setup (None before the first run)."""
+
     id: str
     group: str
     style: str
     args: tuple[str, ...]
     span: SourceSpan | None = None
+    dynamic: bool = False
+    extra_dof: int | None = None
+    natoms: int | None = None
+
+
+def default_computes() -> dict[str, Compute]:
+    """The computes LIGGGHTS 3.8 defines before the deck: thermo_temp (temp of all) and
+    thermo_kin_eng (ke of all)."""
+    return {"thermo_temp": Compute("thermo_temp", "all", "temp", ()),
+            "thermo_kin_eng": Compute("thermo_kin_eng", "all", "ke", ())}
 
 
 @dataclass
@@ -132,7 +146,7 @@ class DeckState:
     boundary: tuple[tuple[str, str], ...] = saved((("p", "p"),) * 3)  # until `boundary`, LAMMPS's p p p
     comm_cutoff: float = saved(0.0)  # `comm_modify cutoff`
     regions: dict[str, Region] = saved(factory=dict)
-    computes: dict[str, Compute] = saved(factory=dict)
+    computes: dict[str, Compute] = saved(factory=default_computes)
     properties: dict[str, Command] = saved(factory=dict)  # `fix property/global` commands by property name
     property_fix_ids: dict[str, str] = saved(factory=dict)  # property/global fix id → its property name
     insert_objects: dict[str, object] = saved(factory=dict)  # particle templates, distributions, inserters by fix id

@@ -5,6 +5,7 @@ computed, so reading a deck (and `--check`) never loads numba.
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 
@@ -28,6 +29,23 @@ def mass_speed_squared_sum_masked(v, rmass, mask, groupbit):
         if mask[i] & groupbit:
             total += rmass[i] * (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2])
     return total
+
+
+@njit(cache=True, error_model="numpy")
+def mass_velocity_tensor_masked(v, rmass, mask, groupbit):
+    """[Σ m·vx·vx, Σ m·vy·vy, Σ m·vz·vz, Σ m·vx·vy, Σ m·vx·vz, Σ m·vy·vz] over the atoms with
+    `mask & groupbit`, storage order, each term (m·v_a)·v_b (compute temp's vector)."""
+    t = np.zeros(6)
+    for i in range(rmass.shape[0]):
+        if mask[i] & groupbit:
+            m = rmass[i]
+            t[0] += m * v[i, 0] * v[i, 0]
+            t[1] += m * v[i, 1] * v[i, 1]
+            t[2] += m * v[i, 2] * v[i, 2]
+            t[3] += m * v[i, 0] * v[i, 1]
+            t[4] += m * v[i, 0] * v[i, 2]
+            t[5] += m * v[i, 1] * v[i, 2]
+    return t
 
 
 @njit(cache=True, error_model="numpy")

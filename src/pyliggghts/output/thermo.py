@@ -2,7 +2,7 @@
 
 Header cells are `%8s ` for integer keywords and `%14s ` for the rest; row cells `%8d ` and
 `%14.8g ` (as LIGGGHTS 3.8 prints them), so every line ends in a space. `c_ID`, `v_name` and
-`f_ID[i]` columns are headed without their prefix. The default style of LIGGGHTS 3.8 is
+`f_ID[i]` columns are headed without their prefix, by the first 8 characters of the rest. The default style of LIGGGHTS 3.8 is
 `step atoms ke cpu` [obs].
 
 Kinetic energy: LIGGGHTS 3.8's `ke` keyword reads a `compute ke` on group all, not the LAMMPS
@@ -48,14 +48,14 @@ EXTENSIVE = frozenset({"ke"})
 # Boltzmann constant and mv²→energy factor per unit system (LAMMPS update.cpp); LIGGGHTS's pair
 # gran accepts only si, cgs, lj, micro, nano and electron [obs]
 BOLTZ = {"si": 1.3806504e-23, "cgs": 1.3806504e-16, "lj": 1.0, "metal": 8.617343e-5,
-         "real": 0.0019872067, "micro": 1.3806504e-8, "nano": 0.013806504, "electron": 3.16681534e-6}
+         "real": 0.0019872067, "micro": 1.3806504e-8, "nano": 0.013806503, "electron": 3.16681534e-6}
 MVV2E = {"si": 1.0, "cgs": 1.0, "lj": 1.0, "metal": 1.0364269e-4, "real": 48.88821291 * 48.88821291,
          "micro": 1.0, "nano": 1.0, "electron": 1.06657236}
 
 
 def header_cell(keyword: str) -> str:
     if keyword.startswith(("c_", "v_", "f_")):
-        name = keyword[2:]
+        name = keyword[2:10]  # 3.8 heads the column with at most 8 characters of `ID[i]`
     else:
         name = HEADERS.get(keyword, keyword)
     return ("%8s " if keyword in INT_KEYWORDS else "%14s ") % name
