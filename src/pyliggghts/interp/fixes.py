@@ -440,7 +440,11 @@ def reference_value(sim, ref: str, index: int | None, per_atom: bool):
     if kind == "v_":
         return sim.variables.evaluate(name, sim, per_atom=per_atom)
     if kind == "f_":
-        vector = next((f.global_vector() for f in sim.system.fixes if f.id == name), None)
+        fix = next((f for f in sim.system.fixes if f.id == name), None)
+        scalar = getattr(fix, "global_scalar", None)
+        if index is None and scalar is not None and scalar() is not None:
+            return scalar()
+        vector = fix.global_vector() if fix is not None else None
         if vector is None:
             raise VariableError(f"fix reference '{ref}' is not supported (no fix provides a value)")
         if index is None or not 1 <= index <= len(vector):

@@ -205,7 +205,8 @@ def _thermo_row(sim) -> tuple:
                 value = value if index is None else value[index - 1]
             else:
                 value = reference_value(sim, base, index, False)
-                extensive = False
+                fix = next((f for f in sim.system.fixes if f.id == base[2:]), None) if base[0] == "f" else None
+                extensive = bool(fix.is_extensive(index)) if hasattr(fix, "is_extensive") else False
         else:
             value = ke if key == "ke" else keyword_value(sim, key)
         if norm and extensive:

@@ -23,6 +23,7 @@ from pyliggghts.output import thermo as thermomod
 from pyliggghts.interp.dryrun import warn
 from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.pair import build_materials, pair_setup_problems
+from pyliggghts.interp import ave_time
 from pyliggghts.interp.fixes import setup_computes
 from pyliggghts.interp.outputs import _row_text, write_dumps
 from pyliggghts.interp.restart import write_periodic
@@ -262,6 +263,8 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         if s.pair is not None and s.neighbor.delay != 0:
             sim.out.both(logout.warning_line("It is heavily recommended to use 'neigh_modify delay 0' with "
                                              "granular pair styles", "./src/pair_gran.cpp:237"))
+    if setup_output:
+        ave_time.run_init(sim)
     sim.has_run = True
     sim.run_count += 1  # thermo rows of the API are tagged by run
     if setup_output:
@@ -275,8 +278,9 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
 
     def output_setup():
         state["setup_done"] = True
-        if setup_output:  # Modify::setup: computes count their atoms (not after `pre no`)
+        if setup_output:  # Modify::setup: computes count their atoms, then the fixes' setup
             setup_computes(sim)
+            ave_time.setup_sample(sim)
         if setup_output:  # after the messages of the fix setups, as LIGGGHTS orders them
             sim.out.both(logout.memory_line(_memory_mbytes(sim)))
         sim.out.both(thermomod.header_line(sim.thermo_style.keywords) + "\n")
