@@ -963,6 +963,122 @@ run			16000 upto
 """
 
 
+def mesh_tet_region_deck() -> str:
+    """Reads data/cylinder.vtk (the mesh_tet tutorial's mesh) and data/cube.vtk (a unit cube as six
+    tetrahedra, a quad and a triangle), committed beside the deck."""
+    return f"""# case: mesh_tet_region
+# exercises: region mesh/tet (scale, move, rotate; side in and out) filled by create_atoms on a lattice, group and set by tet region; the atoms then fall onto a wall
+# tolerance: 1e-12
+
+atom_style	granular
+atom_modify	map array
+boundary	f f f
+newton		off
+communicate	single vel yes
+units		si
+
+region		reg block -1 1 -1 1 -0.6 1.1 units box
+create_box	2 reg
+neighbor	0.004 bin
+neigh_modify	delay 0
+
+fix 		m1 all property/global youngsModulus peratomtype 5.e6 5.e6
+fix 		m2 all property/global poissonsRatio peratomtype 0.45 0.45
+fix 		m3 all property/global coefficientRestitution peratomtypepair 2 0.9 0.9 0.9 0.9
+fix 		m4 all property/global coefficientFriction peratomtypepair 2 0.05 0.05 0.05 0.05
+pair_style	gran model hertz tangential history
+pair_coeff	* *
+timestep	0.00001
+fix		gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix		floor all wall/gran model hertz tangential history primitive type 1 zplane -0.512
+
+region		cyl mesh/tet file data/cylinder.vtk scale 0.8 move 0.05 -0.02 0.1 rotate 10. -20. 35. units box
+region		cube mesh/tet file data/cube.vtk scale 0.3 move -2.5 -0.5 -1.8 rotate 0. 0. 30. side in units box
+region		outside mesh/tet file data/cube.vtk scale 1.2 move -0.5 -0.5 -0.5 rotate 0 0 0 side out units box
+lattice		sc 0.1 origin 0.3 0.1 0.6
+create_atoms	1 region cyl
+lattice		sc 0.05
+create_atoms	2 region cube
+group		incube region cube
+group		notin region outside
+set		group all density 2500 diameter 0.1002
+set		group incube diameter 0.02
+fix		integr all nve/sphere
+
+compute		1 all erotate/sphere
+thermo_style	custom step atoms ke c_1 vol
+thermo		500
+thermo_modify	lost ignore norm no
+dump		dmp all custom 1500 dump.mesh_tet_region {COLUMNS}
+dump_modify	dmp sort id format "{LINE_FORMAT}"
+run		3000
+"""
+
+
+def temp_ave_time_deck() -> str:
+    return f"""# case: temp_ave_time
+# exercises: compute temp (dynamic, extra, group), the default thermo_temp with compute_modify dynamic yes, fix ave/time (one, running with off, window with start, vector mode, f_ID inputs, overwrite, an extensive c_ke under norm yes) in thermo and variables; atoms lost near step 1250
+# tolerance: 1e-12
+units si
+atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+region box block -1 1 -1 1 -1 1 units box
+create_box 1 box
+neighbor 0.05 bin
+neigh_modify delay 0
+fix m1 all property/global youngsModulus peratomtype 5.e6
+fix m2 all property/global poissonsRatio peratomtype 0.45
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.9
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.05
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep 0.0001
+lattice sc 0.2
+region inner block -0.55 0.55 -0.55 0.55 -0.55 0.55 units box
+create_atoms 1 region inner
+set group all density 1000 diameter 0.01
+region fastreg block 0 1 -1 1 -1 1 units box
+group fast region fastreg
+velocity all ramp vx -6 6 x -0.5 0.5
+velocity all ramp vz -2 4 y -0.5 0.5 sum yes
+velocity fast set NULL 1.5 NULL sum yes
+fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix integr all nve/sphere
+compute t all temp
+compute td all temp
+compute_modify td dynamic yes extra 0
+compute tg fast temp
+compute_modify tg extra 1
+compute_modify thermo_temp dynamic yes
+variable T equal c_t
+compute k all ke
+compute r all reduce sum vx vy vz
+fix a1 all ave/time 100 5 1000 c_t c_t[1] c_k v_T file ave1.txt
+fix a2 all ave/time 50 2 200 c_td c_tg ave running off 2 file ave2.txt
+fix a3 all ave/time 100 1 100 c_t ave window 3 file ave3.txt start 500
+fix a4 all ave/time 100 2 500 c_t c_td mode vector file ave4.txt ave window 2
+fix a5 all ave/time 1000 1 1000 f_a1[2] f_a3 file ave5.txt title1 "# my title"
+fix a6 all ave/time 200 3 1000 c_r mode vector file ave6.txt ave running overwrite
+fix a7 all ave/time 200 1 200 c_k
+variable Tg equal c_tg*2
+thermo_style custom step atoms ke c_t f_a2[1] f_a2[2] f_a3 f_a7 c_k
+thermo 200
+thermo_modify lost ignore norm yes
+dump d all custom 500 dump.temp_ave_time {COLUMNS}
+dump_modify d sort id format "{LINE_FORMAT}"
+run 1000
+thermo_modify norm no format float %20.15g
+run 1000
+variable x1 equal f_a1[1]
+variable x4 equal f_a5[2]
+variable x6 equal f_a6[3]
+print "after ${{T}} ${{Tg}} ${{x1}} ${{x4}} ${{x6}}"
+"""
+
+
 def main(argv=None) -> None:
     import argparse
     ap = argparse.ArgumentParser(description="write the regression decks")
@@ -976,6 +1092,8 @@ def main(argv=None) -> None:
     decks["tutorial_cohesion"] = tutorial_cohesion_deck()
     decks["tutorial_packing"] = tutorial_packing_deck()
     decks["tutorial_hysteresis"] = tutorial_hysteresis_deck()
+    decks["mesh_tet_region"] = mesh_tet_region_deck()
+    decks["temp_ave_time"] = temp_ave_time_deck()
     for name, text in decks.items():
         folder = inputs / name
         folder.mkdir(parents=True, exist_ok=True)
