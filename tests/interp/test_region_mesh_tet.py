@@ -202,3 +202,16 @@ def test_region_errors_in_run_and_check(tmp_path, region, message):
     assert message in str(exc.value)
     report = analyse(tmp_path / "in.deck", cwd=str(tmp_path))
     assert [message in d.message for d in report.errors] == [True]
+
+
+def test_insertion_into_a_tet_region_is_refused(tmp_path):
+    # 3.8 draws insertion positions tetrahedron by tetrahedron: not reproduced yet, so refused
+    text = deck_text([]) + """region m mesh/tet file cube.vtk scale 1 move 0 0 0 rotate 0 0 0 units box
+fix pts all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.01
+fix pdd all particledistribution/discrete 15485867 1 pts 1.0
+fix ins all insert/pack seed 32452843 distributiontemplate pdd insert_every once overlapcheck yes &
+    region m particles_in_region 10 ntry_mc 1000
+"""
+    with pytest.raises(DeckError) as exc:
+        run_deck(tmp_path, text)
+    assert "insertion into mesh/tet regions is not supported yet" in str(exc.value)
