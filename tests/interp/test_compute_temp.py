@@ -70,6 +70,8 @@ compute t all temp
     ("compute_modify t update_on_run_end yes", "Illegal compute_modify command"),
     ("compute_modify t dynamic/dof yes", "Illegal compute_modify command"),
     ("compute_modify t extra", "Illegal compute_modify command"),
+    ("thermo_modify temp t", "Illegal thermo_modify command"),
+    ("thermo_modify press t", "Illegal thermo_modify command"),
 ])
 def test_errors_in_run_and_check(tmp_path, line, message):
     (tmp_path / "in.deck").write_text(BASE + line + "\n")

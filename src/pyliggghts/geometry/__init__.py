@@ -1,1 +1,1 @@
-"""Shapes a deck defines in space: regions (block, cylinder, sphere) and lattices."""
+"""Shapes a deck defines in space: regions (block, cylinder, sphere, mesh/tet), lattices and triangle meshes."""

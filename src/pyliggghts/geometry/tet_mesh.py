@@ -8,7 +8,12 @@ node order gives a negative one, nodes 0 and 3 swap.
 Signed volume of (v0, v1, v2, v3): ((A × B) · C)/6 with A = v3 − v1, B = v2 − v1, C = v0 − v1.
 A point is inside a tetrahedron when the four volumes with the point in place of one node
 are all > 0 (a point on a face, edge or node is outside), and inside the region when it is in
-the region's bounding box (the nodes' extent) and inside any tetrahedron.
+the region's bounding box (the nodes' extent) and inside any tetrahedron. (3.8 also asks for
+the processor's sub-domain, the box padded by 1e-8 at its faces; a point strictly inside a
+tetrahedron is inside the box, since every node must be, so that test never decides.)
+
+3.8 additionally pairs the tetrahedra by shared faces to build the region's surface; that is
+used only by the `all_in` insertion test, which pyliggghts does not offer for these regions.
 """
 
 from __future__ import annotations

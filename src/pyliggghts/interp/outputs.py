@@ -271,8 +271,10 @@ def do_thermo_modify(sim, cmd):
     args = cmd.args
     k = 0
     while k < len(args):
-        key = _choice(args[k], ("lost", "norm", "flush", "format", "every", "line", "lost/bond", "temp", "press"),
-                      "thermo_modify keyword")
+        if args[k].text not in ("lost", "norm", "flush", "format", "line"):  # 3.8's five
+            raise DeckError.at(args[k].span, f"Illegal thermo_modify command: unknown keyword '{args[k].text}' "
+                                             f"(LIGGGHTS 3.8 has lost, norm, flush, line, format)")
+        key = args[k].text
         value = _word(cmd, k + 1, f"{key} value")
         if key == "lost":
             sim.thermo_style.lost = _choice(value, ("ignore", "warn", "error"), "lost setting")
