@@ -16,7 +16,7 @@ import pytest
 
 from pyliggghts.checker.analyse import analyse
 from pyliggghts.deck.errors import DeckError
-from pyliggghts.interp.ave_time import next_valid
+from pyliggghts.output.time_average import next_valid
 from pyliggghts.interp.interpreter import run_file
 
 DATA = pathlib.Path(__file__).parent / "data" / "ave_time"

@@ -50,33 +50,7 @@ def deck_text(cases=CASES) -> str:
         lines.append(f"lattice sc {a} origin {origin[0]} {origin[1]} {origin[2]}")
         lines.append(f"create_atoms 1 region m{k}")
     return "\n".join(lines) + "\n"
-CASES = [
-    # mesh, scale, move, rotate (degrees), side, lattice spacing, lattice origin
-    ("cube.vtk", 1.0, (0, 0, 0), (0, 0, 0), "in", 0.25, (0, 0, 0)),
-    ("cube.vtk", 1.0, (0, 0, 0), (0, 0, 0), "in", 0.25, (0.5, 0.5, 0.5)),
-    ("cube.vtk", 1.0, (0, 0, 0), (0, 0, 0), "in", 0.1, (0, 0, 0)),
-    ("cube.vtk", 1.0, (0, 0, 0), (0, 0, 0), "out", 0.25, (0, 0, 0)),
-    ("cube.vtk", 0.5, (-1, -1, -1), (0, 0, 0), "in", 0.125, (0, 0, 0)),
-    ("cube.vtk", 1.3, (0.1, -0.7, 0.2), (0, 0, 45), "in", 0.1, (0.25, 0, 0.5)),
-    ("cube.vtk", 1.0, (-0.5, -0.5, -0.5), (30, 20, 10), "in", 0.07, (0, 0, 0)),
-    ("cylinder.vtk", 1.0, (0, 0, 0), (0, 0, 0), "in", 0.05, (0, 0, 0)),
-    ("cylinder.vtk", 1.0, (0, 0, 0), (0, 0, 0), "in", 0.075, (0, 0, 0)),
-    ("cylinder.vtk", 1.0, (0, 0, 0), (0, 0, 0), "in", 0.05, (0.5, 0.5, 0.5)),
-    ("cylinder.vtk", 1.0, (0, 0, 0), (0, 0, 0), "out", 0.1, (0, 0, 0)),
-    ("cylinder.vtk", 0.8, (0.1, 0.05, -0.5), (15, -40, 72), "in", 0.06, (0.3, 0.1, 0.7)),
-    ("cylinder.vtk", 1.5, (0, 0, -0.5), (90, 0, 0), "in", 0.125, (0, 0, 0)),
-]
 
-
-def deck_text(cases=CASES) -> str:
-    lines = ["atom_style granular", "atom_modify map array", "boundary f f f", "newton off",
-             "communicate single vel yes", "units si", "region box block -2 2 -2 2 -2 2 units box", "create_box 1 box"]
-    for k, (mesh, scale, move, rot, side, a, origin) in enumerate(cases):
-        lines.append(f"region m{k} mesh/tet file {mesh} scale {scale} move {move[0]} {move[1]} {move[2]} "
-                     f"rotate {rot[0]} {rot[1]} {rot[2]} side {side} units box")
-        lines.append(f"lattice sc {a} origin {origin[0]} {origin[1]} {origin[2]}")
-        lines.append(f"create_atoms 1 region m{k}")
-    return "\n".join(lines) + "\n"
 
 # "Created N atoms" of LIGGGHTS 3.8 for deck_text(), in CASES order
 BINARY_COUNTS = [6, 24, 504, 4090, 6, 2106, 2922, 13121, 3929, 13904, 62407, 4126, 2731]
