@@ -55,6 +55,10 @@ def do_region(sim, cmd):
     style = style.text
     a = cmd.args
     if style == "mesh/tet":
+        # 3.8 reads the options first: units lattice stops it before the file is opened
+        if _region_options(a[14:])[1] == "lattice":
+            raise DeckError.at(cmd.span, "Lattice scaling not implemented for region mesh/tet, please use "
+                                         "'units box'")
         shape, rest = _tet_mesh_shape(sim, cmd), a[14:]
     elif style == "block":
         _need(cmd, 8, "region ID block xlo xhi ylo yhi zlo zhi")
@@ -75,9 +79,18 @@ def do_region(sim, cmd):
         _need(cmd, 6, "region ID sphere x y z radius")
         centre = tuple(_float(sim, a[2 + k], "centre") for k in range(3))
         shape, rest = reg.Sphere(centre, _float(sim, a[5], "radius")), a[6:]
+    side_in, units = _region_options(rest)
+    if units == "lattice":
+        if sim.lattice is None:
+            raise DeckError.at(cmd.span, "region with units lattice needs a lattice command first")
+        shape = _scale_shape(shape, sim.lattice.scale)
+    sim.regions[rid] = reg.Region(rid, shape, side_in)
+
+
+def _region_options(rest) -> tuple[bool, str]:
+    """(side in, units) from the words after a region's shape arguments."""
     side_in, units = True, "box"
-    k = 0
-    while k < len(rest):
+    for k in range(0, len(rest), 2):
         key = _choice(rest[k], ("side", "units", "move", "rotate", "open"), "region keyword")
         if k + 1 >= len(rest):
             raise DeckError.at(rest[k].span, f"region keyword '{key}' needs a value")
@@ -87,14 +100,7 @@ def do_region(sim, cmd):
             units = _choice(rest[k + 1], ("box", "lattice"), "units")
         else:
             raise DeckError.at(rest[k].span, f"region keyword '{key}' is not supported")
-        k += 2
-    if units == "lattice" and style == "mesh/tet":
-        raise DeckError.at(cmd.span, "Lattice scaling not implemented for region mesh/tet, please use 'units box'")
-    if units == "lattice":
-        if sim.lattice is None:
-            raise DeckError.at(cmd.span, "region with units lattice needs a lattice command first")
-        shape = _scale_shape(shape, sim.lattice.scale)
-    sim.regions[rid] = reg.Region(rid, shape, side_in)
+    return side_in, units
 
 
 _TET_USAGE = "region ID mesh/tet file F scale s move dx dy dz rotate ax ay az"
