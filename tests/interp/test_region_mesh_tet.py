@@ -189,3 +189,15 @@ fix ins all insert/pack seed 32452843 distributiontemplate pdd insert_every once
     with pytest.raises(DeckError) as exc:
         run_deck(tmp_path, text)
     assert "insertion into mesh/tet regions is not supported yet" in str(exc.value)
+
+
+def test_a_duplicated_tetrahedron_is_refused_as_by_liggghts(tmp_path):
+    # the cube with tetrahedron 2 (0 2 3 7) written again as 7 3 2 0 after it: LIGGGHTS 3.8 stops
+    # with "duplicate elements 3 and 2 in tet for region m"
+    text = (DATA / "cube.vtk").read_text().replace("CELLS 8 39\n", "CELLS 9 44\n")
+    text = text.replace("4 0 2 3 7\n", "4 0 2 3 7\n4 7 3 2 0\n").replace("CELL_TYPES 8\n", "CELL_TYPES 9\n10\n")
+    (tmp_path / "dup.vtk").write_text(text)
+    deck = deck_text([]) + "region m mesh/tet file dup.vtk scale 1 move 0 0 0 rotate 0 0 0 units box\n"
+    with pytest.raises(DeckError) as exc:
+        run_deck(tmp_path, deck)
+    assert "duplicate elements 3 and 2 in tet for region m" in str(exc.value)

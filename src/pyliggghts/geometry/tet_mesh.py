@@ -12,8 +12,10 @@ the region's bounding box (the nodes' extent) and inside any tetrahedron. (3.8 a
 the processor's sub-domain, the box padded by 1e-8 at its faces; a point strictly inside a
 tetrahedron is inside the box, since every node must be, so that test never decides.)
 
-3.8 additionally pairs the tetrahedra by shared faces to build the region's surface; that is
-used only by the `all_in` insertion test, which pyliggghts does not offer for these regions.
+3.8 additionally pairs the tetrahedra by shared faces to build the region's surface (used only
+by the `all_in` insertion test, which pyliggghts does not offer for these regions); of its
+checks this module keeps the one a plain file can trip: two tetrahedra on the same four nodes
+(`duplicate_pair`, exact coordinates; 3.8 compares them to within 1e-12).
 """
 
 from __future__ import annotations
@@ -107,6 +109,17 @@ class TetMesh:
 
     def extent(self):
         return self.lo.copy(), self.hi.copy()
+
+
+def duplicate_pair(nodes: np.ndarray) -> tuple[int, int] | None:
+    """(i, j), j < i: the first tetrahedron i whose four nodes are those of an earlier one j."""
+    seen: dict[tuple, int] = {}
+    for i, tet in enumerate(np.asarray(nodes, dtype=np.float64).tolist()):
+        key = tuple(sorted(map(tuple, tet)))
+        if key in seen:
+            return i, seen[key]
+        seen[key] = i
+    return None
 
 
 def inside_tet(n: np.ndarray, p: np.ndarray) -> np.ndarray:

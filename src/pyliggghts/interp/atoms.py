@@ -17,7 +17,7 @@ from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.engine.state import Domain
 from pyliggghts.geometry import regions as reg
 from pyliggghts.geometry.lattice import BASIS, Lattice, inside_box
-from pyliggghts.geometry.tet_mesh import TetMesh, place_points
+from pyliggghts.geometry.tet_mesh import TetMesh, duplicate_pair, place_points
 from pyliggghts.variables import UNKNOWN, VariableError
 from pyliggghts.interp.vocabulary import name_problem, style_problem
 from pyliggghts.io import data as datafile
@@ -140,7 +140,11 @@ def _tet_mesh_shape(sim, cmd) -> TetMesh:
         sim.out.both(logout.warning_line("VTK file contains other types than tetrahedra - only tets are currently "
                                          "supported in LIGGGHTS, other cells are discarded",
                                          "./src/input_mesh_tet.cpp:319"))
-    return TetMesh.from_nodes(points[mesh.tets])
+    nodes = points[mesh.tets]
+    pair = duplicate_pair(nodes)
+    if pair is not None:
+        raise DeckError.at(a[3].span, f"duplicate elements {pair[0]} and {pair[1]} in tet for region {a[0].text}")
+    return TetMesh.from_nodes(nodes)
 
 
 def _scale_shape(shape, s):
