@@ -325,19 +325,14 @@ def setup_computes(sim) -> None:
 def compute_vector(sim, comp) -> tuple[np.ndarray, bool]:
     """The global vector of a compute with one besides its scalar (temp: the kinetic energy
     tensor Σ m·v_a·v_b · mvv2e, extensive); kept per step as scalars are."""
-    from pyliggghts.output.reductions import mass_velocity_tensor_masked
-
     key = comp.id + "[]"
     step = sim.system.step
     kept = sim.compute_invoked.get(key)
     if not during_run(sim) and kept is not None and kept[0] is comp and kept[1] == step:
         return kept[2], kept[3]
     state = sim.system.state
-    groupbit = np.int32(1 << sim.system.groups[comp.group])
-    t = mass_velocity_tensor_masked(np.ascontiguousarray(state.v, dtype=np.float64),
-                                    np.ascontiguousarray(state.rmass, dtype=np.float64),
-                                    np.ascontiguousarray(state.mask, dtype=np.int32), groupbit)
-    value = t * thermomod.MVV2E.get(sim.system.units, 1.0)
+    value = thermomod.group_ke_tensor(state.v, state.rmass, state.mask, 1 << sim.system.groups[comp.group],
+                                      sim.system.units)
     if during_run(sim):
         sim.compute_invoked[key] = (comp, step, value, True)
     return value, True
@@ -370,8 +365,7 @@ def compute_scalar_or_vector(sim, comp, per_atom: bool):
 
 
 def _compute_now(sim, comp, per_atom: bool):
-    from pyliggghts.output.reductions import (mass_speed_squared_sum_masked, ordered_sum,  # numba: when computed
-                                              spin_sum_masked)
+    from pyliggghts.output.reductions import ordered_sum, spin_sum_masked  # numba: only when computed
 
     state = sim.system.state
     mask = sim.system.group_mask(comp.group)
@@ -382,15 +376,9 @@ def _compute_now(sim, comp, per_atom: bool):
                                 np.ascontiguousarray(state.rmass, dtype=np.float64),
                                 np.ascontiguousarray(state.mask, dtype=np.int32), groupbit)
         return total * (0.5 * thermomod.MVV2E.get(sim.system.units, 1.0) * 0.4), True
-    if comp.style == "temp":  # Σ m·v² · mvv2e/(dof·k_B); intensive
-        groupbit = np.int32(1 << sim.system.groups[comp.group])
-        total = mass_speed_squared_sum_masked(np.ascontiguousarray(state.v, dtype=np.float64),
-                                              np.ascontiguousarray(state.rmass, dtype=np.float64),
-                                              np.ascontiguousarray(state.mask, dtype=np.int32), groupbit)
-        dof = temperature_dof(sim, comp)
-        units = sim.system.units
-        tfactor = thermomod.MVV2E.get(units, 1.0) / (dof * thermomod.BOLTZ.get(units, 1.0)) if dof > 0.0 else 0.0
-        return total * tfactor, False
+    if comp.style == "temp":  # intensive
+        return thermomod.group_temperature(state.v, state.rmass, state.mask, 1 << sim.system.groups[comp.group],
+                                           temperature_dof(sim, comp), sim.system.units), False
     if comp.style == "ke":  # the thermo ke sum over the group's atoms, local order (numba)
         groupbit = 1 << sim.system.groups[comp.group]
         return thermomod.group_ke(state.v, state.rmass, state.mask, groupbit, sim.system.units), True

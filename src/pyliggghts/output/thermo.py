@@ -103,6 +103,26 @@ def group_ke(v: np.ndarray, rmass: np.ndarray, mask: np.ndarray, groupbit: int, 
     return float(mass_speed_squared_sum_masked(_f64(v), _f64(rmass), mask, np.int32(groupbit)) * pfactor)
 
 
+def group_temperature(v: np.ndarray, rmass: np.ndarray, mask: np.ndarray, groupbit: int, dof: float,
+                      units: str) -> float:
+    """`compute temp` on a group: Σ m·((vx² + vy²) + vz²) (storage order) · mvv2e/(dof·k_B), 0 for
+    dof ≤ 0; dof = dimension·N − (extra + fix dof) as the compute counts it."""
+    from pyliggghts.output.reductions import mass_speed_squared_sum_masked
+
+    mask = np.ascontiguousarray(mask, dtype=np.int32)
+    total = mass_speed_squared_sum_masked(_f64(v), _f64(rmass), mask, np.int32(groupbit))
+    tfactor = MVV2E.get(units, 1.0) / (dof * BOLTZ.get(units, 1.0)) if dof > 0.0 else 0.0
+    return float(total * tfactor)
+
+
+def group_ke_tensor(v: np.ndarray, rmass: np.ndarray, mask: np.ndarray, groupbit: int, units: str) -> np.ndarray:
+    """`compute temp`'s vector: [Σ m·vx·vx, yy, zz, xy, xz, yz] · mvv2e over the group."""
+    from pyliggghts.output.reductions import mass_velocity_tensor_masked
+
+    mask = np.ascontiguousarray(mask, dtype=np.int32)
+    return mass_velocity_tensor_masked(_f64(v), _f64(rmass), mask, np.int32(groupbit)) * MVV2E.get(units, 1.0)
+
+
 def temperature(v: np.ndarray, rmass: np.ndarray, units: str, dimension: int = 3) -> float:
     """LAMMPS-style T = Σ m·v² · mvv2e/(dof·k_B) with dof = dimension·N (kept for callers; LIGGGHTS
     3.8 itself has no `temp` keyword, so nothing here is checked against it)."""
