@@ -80,7 +80,7 @@ fix c all check/timestep/gran 7 0.1 0.1
 """
 
 
-# the errors LIGGGHTS 3.8 stops with for the same lines (its messages start ours)
+# the errors LIGGGHTS 3.8 stops with for the same lines (its messages start ours), but the last
 @pytest.mark.parametrize("line, message", [
     ("fix a all ave/time 10 2 25 c_t", "Illegal fix ave/time command"),
     ("fix a all ave/time 10 4 30 c_t", "Illegal fix ave/time command"),
@@ -98,6 +98,9 @@ fix c all check/timestep/gran 7 0.1 0.1
     ("fix a all ave/time 10 1 10 c_t ave window 0", "Illegal fix ave/time command"),
     ("fix a all ave/time 10 1 10 c_t bogus 1", "Illegal fix ave/time command"),
     ("fix a all ave/time 10 1 10 c_t file /nonexistent/dir/f.txt", "Cannot open fix ave/time file"),
+    # 3.8 accepts array elements; pyliggghts says it has none yet
+    ("fix a all ave/time 1 1 1 c_t c_t mode vector\nthermo_style custom step f_a[1][2]",
+     "not supported yet: array element 'f_a[1][2]'"),
 ])
 def test_errors_in_run_and_check(tmp_path, line, message):
     (tmp_path / "in.deck").write_text(BASE + line + "\n")

@@ -225,6 +225,8 @@ def _thermo_key_problem(sim, w: Word) -> Diagnostic | None:
         return None
     if key.startswith(("c_", "f_")):
         name = key[2:].split("[")[0]
+        if "][" in key:  # 3.8 reads array elements; pyliggghts has no global arrays yet
+            return Diagnostic(w.span, f"not supported yet: array element '{key}' (two indices) in thermo")
         if key[0] == "c" and name not in sim.computes:
             return Diagnostic(w.span, f"Could not find thermo custom compute ID '{name}'"
                                       f"{did_you_mean(name, sim.computes)}",
