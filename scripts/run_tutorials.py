@@ -40,9 +40,10 @@ DECKS = {
     "cohesion": ("cohesion", "in.cohesion", math.pi * 0.05 ** 2, "cohesion_"),
     "packing": ("packing", "in.packing", 0.1 * 0.1, "packing_"),
     "insert_stream": ("insert_stream", "in.insert_stream", 2.0 * 2.0, "stream_"),
+    "mesh_tet": ("mesh_tet", "in.mesh_tet", math.pi * 0.75 ** 2, "tetmesh_"),
 }
 # files a deck reads besides itself, copied next to it (relative to its folder)
-EXTRA_FILES = {"insert_stream": ("meshes/face.stl",)}
+EXTRA_FILES = {"insert_stream": ("meshes/face.stl",), "mesh_tet": ("data/test.vtk",)}
 # the shortened runs (text replacements in a scratch copy); the last dump step of each is a
 # multiple of its dump interval so that both programs write the same final frame
 SHORT = {
@@ -51,6 +52,7 @@ SHORT = {
     "packing": [("growts equal 50000", "growts equal 2100"), ("relaxts equal 20000", "relaxts equal 700")],
     # the second insertion event (step 30001) with the first stream still near the face
     "insert_stream": [("run\t\t100000\n", "run\t\t32000\n")],
+    "mesh_tet": [("run\t\t1000\n", "run\t\t800\n")],
 }
 
 

@@ -20,7 +20,7 @@ tut = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(tut)
 
 # at the last committed frame, from the real program's run
-EXPECTED_COUNT = {"newModels": 1800, "cohesion": 500, "packing": 338, "insert_stream": 600}
+EXPECTED_COUNT = {"newModels": 1800, "cohesion": 500, "packing": 338, "insert_stream": 600, "mesh_tet": 13121}
 
 
 def test_tutorial_decks_are_the_shipped_ones():

@@ -18,7 +18,7 @@ from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.interp.words import _choice, _group, _int, _need, _word, _yes_no, handler
-from pyliggghts.interp.fixes import compute_scalar_or_vector, during_run, reference_value
+from pyliggghts.interp.fixes import compute_scalar_or_vector, compute_vector, during_run, has_vector, reference_value
 
 
 # ---- thermo -------------------------------------------------------------------------------
@@ -45,6 +45,8 @@ def dry_reference_value(sim, ref: str, index: int | None, per_atom: bool):
         return UNKNOWN
     if name not in sim.computes:
         raise VariableError(f"Could not find compute ID '{name}'")
+    if index is not None and has_vector(sim.computes[name]) and not 1 <= index <= 6:
+        raise VariableError(f"Variable formula compute vector is accessed out-of-range ('c_{name}[{index}]')")
     return UNKNOWN
 
 
@@ -192,6 +194,10 @@ def _thermo_row(sim) -> tuple:
                 comp = sim.computes.get(base[2:])
                 if comp is None:
                     raise DeckError.at(sim.current_span, f"Could not find thermo compute ID '{base[2:]}'")
+                if index is not None and has_vector(comp):
+                    vector, extensive = compute_vector(sim, comp)
+                    values.append(vector[index - 1] / natoms if norm and extensive else vector[index - 1])
+                    continue
                 value, extensive = compute_scalar_or_vector(sim, comp, False)
                 if comp.style == "property/atom":
                     raise DeckError.at(sim.current_span, f"Thermo compute '{base[2:]}' is per-atom; thermo needs a "
@@ -199,7 +205,8 @@ def _thermo_row(sim) -> tuple:
                 value = value if index is None else value[index - 1]
             else:
                 value = reference_value(sim, base, index, False)
-                extensive = False
+                fix = next((f for f in sim.system.fixes if f.id == base[2:]), None) if base[0] == "f" else None
+                extensive = bool(fix.is_extensive(index)) if hasattr(fix, "is_extensive") else False
         else:
             value = ke if key == "ke" else keyword_value(sim, key)
         if norm and extensive:
@@ -218,10 +225,15 @@ def _thermo_key_problem(sim, w: Word) -> Diagnostic | None:
         return None
     if key.startswith(("c_", "f_")):
         name = key[2:].split("[")[0]
+        if "][" in key:  # 3.8 reads array elements; pyliggghts has no global arrays yet
+            return Diagnostic(w.span, f"not supported yet: array element '{key}' (two indices) in thermo")
         if key[0] == "c" and name not in sim.computes:
             return Diagnostic(w.span, f"Could not find thermo custom compute ID '{name}'"
                                       f"{did_you_mean(name, sim.computes)}",
                               hint="define the compute before thermo_style")
+        index = key[2:].partition("[")[2].rstrip("]")
+        if key[0] == "c" and index.isdigit() and has_vector(sim.computes[name]) and not 1 <= int(index) <= 6:
+            return Diagnostic(w.span, "Thermo compute vector is accessed out-of-range")
         fixes = [f.id for f in sim.system.fixes]
         if key[0] == "f" and name not in fixes:
             return Diagnostic(w.span, f"Could not find thermo custom fix ID '{name}'{did_you_mean(name, fixes)}",
@@ -261,8 +273,10 @@ def do_thermo_modify(sim, cmd):
     args = cmd.args
     k = 0
     while k < len(args):
-        key = _choice(args[k], ("lost", "norm", "flush", "format", "every", "line", "lost/bond", "temp", "press"),
-                      "thermo_modify keyword")
+        if args[k].text not in ("lost", "norm", "flush", "format", "line"):  # 3.8's five
+            raise DeckError.at(args[k].span, f"Illegal thermo_modify command: unknown keyword '{args[k].text}' "
+                                             f"(LIGGGHTS 3.8 has lost, norm, flush, line, format)")
+        key = args[k].text
         value = _word(cmd, k + 1, f"{key} value")
         if key == "lost":
             sim.thermo_style.lost = _choice(value, ("ignore", "warn", "error"), "lost setting")

@@ -2,7 +2,7 @@
 
 Header cells are `%8s ` for integer keywords and `%14s ` for the rest; row cells `%8d ` and
 `%14.8g ` (as LIGGGHTS 3.8 prints them), so every line ends in a space. `c_ID`, `v_name` and
-`f_ID[i]` columns are headed without their prefix. The default style of LIGGGHTS 3.8 is
+`f_ID[i]` columns are headed without their prefix, by the first 8 characters of the rest. The default style of LIGGGHTS 3.8 is
 `step atoms ke cpu` [obs].
 
 Kinetic energy: LIGGGHTS 3.8's `ke` keyword reads a `compute ke` on group all, not the LAMMPS
@@ -48,14 +48,14 @@ EXTENSIVE = frozenset({"ke"})
 # Boltzmann constant and mv²→energy factor per unit system (LAMMPS update.cpp); LIGGGHTS's pair
 # gran accepts only si, cgs, lj, micro, nano and electron [obs]
 BOLTZ = {"si": 1.3806504e-23, "cgs": 1.3806504e-16, "lj": 1.0, "metal": 8.617343e-5,
-         "real": 0.0019872067, "micro": 1.3806504e-8, "nano": 0.013806504, "electron": 3.16681534e-6}
+         "real": 0.0019872067, "micro": 1.3806504e-8, "nano": 0.013806503, "electron": 3.16681534e-6}
 MVV2E = {"si": 1.0, "cgs": 1.0, "lj": 1.0, "metal": 1.0364269e-4, "real": 48.88821291 * 48.88821291,
          "micro": 1.0, "nano": 1.0, "electron": 1.06657236}
 
 
 def header_cell(keyword: str) -> str:
     if keyword.startswith(("c_", "v_", "f_")):
-        name = keyword[2:]
+        name = keyword[2:10]  # 3.8 heads the column with at most 8 characters of `ID[i]`
     else:
         name = HEADERS.get(keyword, keyword)
     return ("%8s " if keyword in INT_KEYWORDS else "%14s ") % name
@@ -101,6 +101,26 @@ def group_ke(v: np.ndarray, rmass: np.ndarray, mask: np.ndarray, groupbit: int, 
     pfactor = 0.5 * MVV2E.get(units, 1.0)
     mask = np.ascontiguousarray(mask, dtype=np.int32)
     return float(mass_speed_squared_sum_masked(_f64(v), _f64(rmass), mask, np.int32(groupbit)) * pfactor)
+
+
+def group_temperature(v: np.ndarray, rmass: np.ndarray, mask: np.ndarray, groupbit: int, dof: float,
+                      units: str) -> float:
+    """`compute temp` on a group: Σ m·((vx² + vy²) + vz²) (storage order) · mvv2e/(dof·k_B), 0 for
+    dof ≤ 0; dof = dimension·N − (extra + fix dof) as the compute counts it."""
+    from pyliggghts.output.reductions import mass_speed_squared_sum_masked
+
+    mask = np.ascontiguousarray(mask, dtype=np.int32)
+    total = mass_speed_squared_sum_masked(_f64(v), _f64(rmass), mask, np.int32(groupbit))
+    tfactor = MVV2E.get(units, 1.0) / (dof * BOLTZ.get(units, 1.0)) if dof > 0.0 else 0.0
+    return float(total * tfactor)
+
+
+def group_ke_tensor(v: np.ndarray, rmass: np.ndarray, mask: np.ndarray, groupbit: int, units: str) -> np.ndarray:
+    """`compute temp`'s vector: [Σ m·vx·vx, yy, zz, xy, xz, yz] · mvv2e over the group."""
+    from pyliggghts.output.reductions import mass_velocity_tensor_masked
+
+    mask = np.ascontiguousarray(mask, dtype=np.int32)
+    return mass_velocity_tensor_masked(_f64(v), _f64(rmass), mask, np.int32(groupbit)) * MVV2E.get(units, 1.0)
 
 
 def temperature(v: np.ndarray, rmass: np.ndarray, units: str, dimension: int = 3) -> float:
