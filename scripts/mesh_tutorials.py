@@ -42,6 +42,10 @@ SHORTEN = {
     "conveyor": ("in.conveyor", [("run\t\t\t140000 upto", "run\t\t\t10801 upto")]),
     # mesh/surface/stress with Finnie wear, mesh/gran/VTK stress and wear dumps
     "chute_wear": ("in.chute_wear", [("run    100000 upto", "run    6000 upto")]),
+    # a piston (mesh/surface/stress moved by move/mesh linear) pressing soft particles, its
+    # force through fix ave/time into a file; each of the four strokes 1500 steps, not 30000
+    "hydrogel_multicontact": ("in.hydrogel_default", [("variable ts_move   equal 30000",
+                                                       "variable ts_move   equal 1500")]),
 }
 
 

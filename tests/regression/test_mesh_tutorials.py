@@ -1,7 +1,7 @@
-"""The LIGGGHTS mesh tutorials (meshGran, movingMeshGran, conveyor, chute_wear), decks and
+"""The LIGGGHTS mesh tutorials (meshGran, movingMeshGran, conveyor, chute_wear, hydrogel), decks and
 meshes unmodified, with shortened runs (scripts/mesh_tutorials.py): every file the real
 program wrote — particle frames, bounding boxes, mesh STL and VTK dumps with stress and
-wear — is reproduced byte for byte, and the thermo table value for value."""
+wear, a piston force averaged by fix ave/time — is reproduced byte for byte, and the thermo table value for value."""
 
 from __future__ import annotations
 
@@ -19,7 +19,8 @@ tut = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(tut)
 
 # files LIGGGHTS wrote for each shortened run (so a missing reference folder fails loudly)
-EXPECTED_FILES = {"meshGran": 21, "movingMeshGran": 108, "conveyor": 54, "chute_wear": 90}
+EXPECTED_FILES = {"meshGran": 21, "movingMeshGran": 108, "conveyor": 54, "chute_wear": 90,
+                  "hydrogel_multicontact": 181}
 
 
 @pytest.mark.parametrize("name", sorted(tut.SHORTEN))
@@ -39,7 +40,7 @@ def test_mesh_tutorial_inputs_are_the_shipped_ones(name):
         pytest.skip("liggghts-doc not installed")
     ours = tut.TUTORIALS / name
     for f in sorted(p for p in (SHIPPED / name).rglob("*") if p.is_file() and "post" not in p.parts
-                    and (p.name.startswith("in.") or p.parent.name == "meshes")):
+                    and (p.name.startswith("in.") or p.parent.name in ("meshes", "data"))):
         if f.name.startswith("in.") and f.name != tut.SHORTEN[name][0]:
             continue
         assert (ours / f.relative_to(SHIPPED / name)).read_bytes() == f.read_bytes()
