@@ -1232,7 +1232,8 @@ def main(argv=None) -> None:
         if name in stream:
             (folder / "face.stl").write_text(STREAM_FACE_STL)
         for file_name, key in (MESH_DECKS[name][1].items() if name in MESH_DECKS else ()):
-            (folder / file_name).write_text(MESH_FILES[key])
+            data = MESH_FILES[key]
+            (folder / file_name).write_bytes(data if isinstance(data, bytes) else data.encode())
     (inputs / "demo" / "in.settle").write_text(demo_deck(inputs))
     print(f"wrote {len(decks) + 1} decks under {inputs}")
 
