@@ -46,12 +46,18 @@ class Entry:
 
 
 def reference_decks(root: Path = ROOT) -> list[Path]:
-    """The decks of the committed 3.x reference cases (2.x decks map onto a 3.x case)."""
+    """The decks of the committed 3.x reference cases (2.x decks map onto a 3.x case), and the
+    LIGGGHTS tutorials with committed output of the real program (reference_outputs/
+    tutorials_<folder or deck name>/, compared by tests/regression)."""
     decks = []
     for manifest in sorted((root / "reference_outputs").glob("*/case.json")):
         case = json.loads(manifest.read_text())
         if "reference" not in case:
             decks.append(root / case["deck"])
+    for deck in sorted((root / "inputs" / "tutorials").glob("*/in.*")):
+        names = (deck.parent.name, deck.name.removeprefix("in."))
+        if any((root / "reference_outputs" / f"tutorials_{n}").is_dir() for n in names):
+            decks.append(deck)
     return decks
 
 
@@ -86,7 +92,7 @@ def reference_use(root: Path = ROOT) -> dict[tuple[str, str], list[str]]:
     """(category, name) → the reference cases (deck folder names) that use it."""
     use: dict[tuple[str, str], list[str]] = defaultdict(list)
     for deck in reference_decks(root):
-        case = deck.parent.name
+        case = deck.parent.name if deck.parent.parent.name != "tutorials" else f"tutorial {deck.parent.name}"
         for category, names in names_used(deck).items():
             for name in names:
                 if case not in use[(category, name)]:
