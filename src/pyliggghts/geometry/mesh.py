@@ -166,6 +166,36 @@ def refresh_geometry(mesh: TriMesh) -> None:
     mesh.area_acc = acc
 
 
+def conveyor_velocity(mesh: TriMesh, velocity) -> np.ndarray:
+    """float64[n, 3, 3]: `surface_vel`'s node velocities: v without its normal part, scaled
+    back to |v| (the belt slides along every triangle at the given speed)."""
+    v = np.asarray(velocity, float)
+    n = mesh.surface_norm
+    along = v - n * _dot(n, v)[:, None]
+    return _rescaled(np.repeat(along[:, None, :], 3, axis=1), _norm(v))
+
+
+def rotating_surface_velocity(mesh: TriMesh, origin, axis, omega: float) -> np.ndarray:
+    """float64[n, 3, 3]: `surface_ang_vel`'s node velocities: ω â × (node − origin) without its
+    normal part, scaled back to the speed of the rotation at the node."""
+    axis = np.asarray(axis, float)
+    unit = axis * (1.0 / _norm(axis))
+    arm = mesh.nodes - np.asarray(origin, float)
+    tangential = _cross(arm, unit) * -omega
+    n = mesh.surface_norm[:, None, :]
+    along = tangential - n * _dot(tangential, n)[..., None]
+    return _rescaled(along, _norm(tangential))
+
+
+def _rescaled(v: np.ndarray, speed) -> np.ndarray:
+    """v / |v| · speed where |v| > 0 (3.8's order: times 1/|v|, then times the speed)."""
+    length = _norm(v)
+    moving = length > 0.0
+    out = v.copy()
+    out[moving] = (v[moving] * (1.0 / length[moving])[:, None]) * np.broadcast_to(speed, length.shape)[moving][:, None]
+    return out
+
+
 # 3.8 keeps an element whose centroid is within [lo, hi + this) of a fixed boundary
 _BOX_BORDER = 1.0e-8
 

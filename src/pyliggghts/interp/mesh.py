@@ -11,7 +11,8 @@ import numpy as np
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.walls.mesh_fixes import MeshLoads, MeshSurfaceFix
 from pyliggghts.geometry.mesh import (DEFAULT_CURVATURE, DEFAULT_PRECISION, MAX_NEIGHBOURS, TriMesh,
-                                      accepted_triangles, build_topology, outside_fixed_box, refresh_geometry)
+                                      accepted_triangles, build_topology, conveyor_velocity, outside_fixed_box,
+                                      refresh_geometry, rotating_surface_velocity)
 from pyliggghts.interp.words import _float, _int
 
 MESH_STYLES = ("mesh/surface", "mesh/surface/planar", "mesh/surface/stress")
@@ -122,7 +123,7 @@ def fix_mesh_surface(sim, cmd, fid, group):
             break
     curvature = DEFAULT_CURVATURE
     tolerant = False
-    surface_velocity = None
+    surface_velocity = surface_rotation = None
     while k < len(words):
         key = words[k].text
         if key == "surface_vel":
@@ -146,17 +147,44 @@ def fix_mesh_surface(sim, cmd, fid, group):
                              words[k + 1].span)
             tolerant = words[k + 1].text == "yes"
             k += 2
-        elif key in ("surface_ang_vel", "extrude_planar"):
+        elif key == "surface_ang_vel":
+            if k + 10 >= len(words):
+                raise _error(cmd, fid, style, "not enough arguments", words[k].span)
+            w = words[k + 1:k + 11]
+            if w[0].text != "origin":
+                raise _error(cmd, fid, style, "expecting keyword 'origin' after 'rotation'", w[0].span)
+            if w[4].text != "axis":
+                raise _error(cmd, fid, style, "expecting keyword 'axis' after definition of 'origin'", w[4].span)
+            if w[8].text != "omega":
+                raise _error(cmd, fid, style, "expecting keyword 'omega' after definition of 'axis'", w[8].span)
+            if w[9].text.startswith("v_"):
+                raise DeckError.at(w[9].span, f"not supported yet: fix {style} surface_ang_vel with a variable")
+            origin = tuple(_float(sim, x, "origin") for x in w[1:4])
+            axis = tuple(_float(sim, x, "axis") for x in w[5:8])
+            if math.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]) < 1e-15:
+                raise _error(cmd, fid, style, "'axis' vector must me non-zero", w[5].span)
+            surface_rotation = (origin, axis, _float(sim, w[9], "omega"))
+            k += 11
+        elif key == "extrude_planar":
             raise DeckError.at(words[k].span, f"not supported yet: fix {style} {key}")
         elif style == "mesh/surface":
             raise _error(cmd, fid, style, f"unknown keyword or wrong keyword order: {key}", words[k].span)
         else:
             break
     loads = _stress_keywords(sim, cmd, fid, style, words, k, mesh.n) if style == "mesh/surface/stress" else None
+    if surface_velocity is not None and surface_rotation is not None:
+        raise _error(cmd, fid, style, "cannot use 'surface_vel' and 'surface_ang_vel' together")
+    # set when the fix is made, from the normals as placed (3.8 recomputes them only at a run)
+    if surface_velocity is not None:
+        mesh.node_velocity[:] = conveyor_velocity(mesh, surface_velocity)
+        mesh.has_velocity = True
+    elif surface_rotation is not None:
+        mesh.node_velocity[:] = rotating_surface_velocity(mesh, *surface_rotation)
+        mesh.has_velocity = True
     mesh.curvature = curvature
     _set_up(cmd, fid, style, mesh, sim.system.domain, tolerant, file_word.text)
     sim.system.meshes[fid] = mesh
-    return MeshSurfaceFix(fid, group, wall_type - 1, surface_velocity, loads, style)
+    return MeshSurfaceFix(fid, group, wall_type - 1, surface_velocity, loads, style, surface_rotation)
 
 
 def _stress_keywords(sim, cmd, fid, style, words, k, n) -> MeshLoads:

@@ -218,7 +218,7 @@ def fix_move_mesh(sim, cmd, fid: str, group: str) -> mm.MoveMeshFix:
                            f"one of: {', '.join(_PARSERS)}")
     motion = parse(sim, _Words(sim, cmd, args[5:]))
     mesh_fix = next((f for f in sim.system.fixes if f.id == mesh_id), None)
-    if getattr(mesh_fix, "surface_velocity", None) is not None:
+    if getattr(mesh_fix, "surface_velocity", None) is not None or getattr(mesh_fix, "surface_rotation", None):
         raise DeckError.at(cmd.span, "Illegal fix move/mesh command, cannot apply move to a mesh using keywords "
                                      "'velocity' or 'angular_velocity'")
     first = not any(f.id != fid for f in mm.movers_of_mesh(sim.system.fixes, mesh_id))

@@ -102,8 +102,9 @@ class MeshLoads:
 @dataclass(frozen=True)
 class MeshSurfaceFix(Fix):
     """A triangle mesh of material type `wall_type` (0-based); its triangles are
-    `system.meshes[id]`. `surface_velocity`: the constant velocity of its surface (a conveyor
-    belt), given to the contact law but not moving the nodes. `loads`: the measurements of
+    `system.meshes[id]`. `surface_velocity` / `surface_rotation`: a moving surface (a conveyor
+    belt, a turning roller) whose node velocities, set when the mesh is made, the contact law
+    sees; the nodes stay where they are. `loads`: the measurements of
     `mesh/surface/stress` (None for a plain mesh)."""
 
     id: str
@@ -112,6 +113,7 @@ class MeshSurfaceFix(Fix):
     surface_velocity: tuple[float, float, float] | None = None
     loads: MeshLoads | None = field(default=None, compare=False)
     style: str = "mesh/surface"
+    surface_rotation: tuple | None = None  # (origin, axis, omega) of surface_ang_vel
     # the step a moving mesh asks a rebuild for (it moved more than half the skin)
     rebuild_step: list = field(default_factory=lambda: [-1], compare=False, repr=False)
     global_freq = 1
@@ -120,9 +122,6 @@ class MeshSurfaceFix(Fix):
         mesh = system.meshes[self.id]
         refresh_geometry(mesh)  # 3.8 recomputes every run setup (rotations were applied to the vectors)
         mesh.moving = any(getattr(f, "moves_mesh", False) and f.mesh_id == self.id for f in system.fixes)
-        if self.surface_velocity is not None:
-            mesh.node_velocity[:] = self.surface_velocity
-            mesh.has_velocity = True
         mesh.nodes_at_build = mesh.nodes.copy()
         self.rebuild_step[0] = -1
         if self.loads is not None:
