@@ -201,3 +201,20 @@ def test_a_duplicated_tetrahedron_is_refused_as_by_liggghts(tmp_path):
     with pytest.raises(DeckError) as exc:
         run_deck(tmp_path, deck)
     assert "duplicate elements 3 and 2 in tet for region m" in str(exc.value)
+
+
+@pytest.mark.parametrize("side, message", [
+    ("in", "Mesh error - root causes: (a) mesh empty or (b) dimensions too small"),
+    ("out", None),  # 3.8 builds no surface for side out: no check, and every point is outside the mesh
+])
+def test_a_mesh_without_tetrahedra(tmp_path, side, message):
+    text = (DATA / "cube.vtk").read_text().replace("10\n10\n10\n10\n10\n10\n", "9\n9\n9\n9\n9\n9\n")
+    (tmp_path / "notet.vtk").write_text(text)
+    deck = deck_text([]) + (f"region m mesh/tet file notet.vtk scale 1 move 0 0 0 rotate 0 0 0 side {side} "
+                            "units box\nlattice sc 0.5\ncreate_atoms 1 region m\n")
+    if message is None:
+        assert created(run_deck(tmp_path, deck)) == [512]  # the binary: every lattice point of the box
+        return
+    with pytest.raises(DeckError) as exc:
+        run_deck(tmp_path, deck)
+    assert message in str(exc.value)

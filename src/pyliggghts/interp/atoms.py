@@ -56,10 +56,11 @@ def do_region(sim, cmd):
     a = cmd.args
     if style == "mesh/tet":
         # 3.8 reads the options first: units lattice stops it before the file is opened
-        if _region_options(a[14:])[1] == "lattice":
+        side_in, units = _region_options(a[14:])
+        if units == "lattice":
             raise DeckError.at(cmd.span, "Lattice scaling not implemented for region mesh/tet, please use "
                                          "'units box'")
-        shape, rest = _tet_mesh_shape(sim, cmd), a[14:]
+        shape, rest = _tet_mesh_shape(sim, cmd, side_in), a[14:]
     elif style == "block":
         _need(cmd, 8, "region ID block xlo xhi ylo yhi zlo zhi")
         lo = tuple(_bound(sim, a[2 + 2 * k], k, 0) for k in range(3))
@@ -106,9 +107,10 @@ def _region_options(rest) -> tuple[bool, str]:
 _TET_USAGE = "region ID mesh/tet file F scale s move dx dy dz rotate ax ay az"
 
 
-def _tet_mesh_shape(sim, cmd) -> TetMesh:
+def _tet_mesh_shape(sim, cmd, side_in: bool) -> TetMesh:
     """The tetrahedra of `region ID mesh/tet file F scale s move dx dy dz rotate ax ay az`: the
-    file's points moved, scaled, rotated (angles in degrees), all inside the box."""
+    file's points moved, scaled, rotated (angles in degrees), all inside the box. For `side in`
+    3.8 also builds the surface, which refuses duplicates and an empty or tiny mesh."""
     a = cmd.args
     if len(a) < 14:
         raise DeckError.at(cmd.span, f"Illegal region mesh/tet command: expected {_TET_USAGE} [side in|out] "
@@ -141,9 +143,12 @@ def _tet_mesh_shape(sim, cmd) -> TetMesh:
                                          "supported in LIGGGHTS, other cells are discarded",
                                          "./src/input_mesh_tet.cpp:319"))
     nodes = points[mesh.tets]
-    pair = duplicate_pair(nodes)
+    pair = duplicate_pair(nodes) if side_in else None
     if pair is not None:
         raise DeckError.at(a[3].span, f"duplicate elements {pair[0]} and {pair[1]} in tet for region {a[0].text}")
+    if side_in and (len(nodes) == 0 or float(nodes.max()) - float(nodes.min()) < 1e-4):
+        raise DeckError.at(a[3].span, "Mesh error - root causes: (a) mesh empty or (b) dimensions too small - use "
+                                      "different unit system")
     return TetMesh.from_nodes(nodes)
 
 
