@@ -343,7 +343,8 @@ def fix_massflow_mesh(sim, cmd, fid, group):
     if file_spec is not None and sim.dry is None:
         word, append = file_spec
         try:
-            stream = MassflowFile(sim._path(word.text), append, write_time)
+            stream = MassflowFile(sim._path(word.text), write_time)
+            stream.start(append)
         except OutputFileError:
             raise _error(cmd, fid, style, f"Cannot open file {word.text}", word.span) from None
     return MassflowMeshFix(fid, group, mesh_id, side, once, outlet, inside_out, stream)

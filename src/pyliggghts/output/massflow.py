@@ -1,19 +1,24 @@
 """The particle file of `fix massflow/mesh ... file F` (one line per counted particle), as
 LIGGGHTS 3.8 writes it: `# ID [time] diameter x y z u v w  (ex ey ez, color)`, then
-`tag [  time ] d x y z vx vy vz` with `%4.4g` numbers, flushed per line."""
+`tag [  time ] d x y z vx vy vz` with `%4.4g` numbers. The file is opened for each step's
+lines and closed again (3.8 flushes each line), so a restart file can hold the writer."""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 from pyliggghts.output.log import open_output, write_output
 
 
+@dataclass
 class MassflowFile:
-    def __init__(self, path: str, append: bool, write_time: bool):
-        self.path = path
-        self.write_time = write_time
-        self.stream = open_output(path, "a" if append else "w", "massflow file")
-        header = "# ID" + (" time " if write_time else "") + " diameter x y z u v w  (ex ey ez, color)\n"
-        write_output(self.stream, header, path, "massflow file", 0)
+    path: str
+    write_time: bool
+
+    def start(self, append: bool) -> None:
+        """Create (or, for `append`, extend) the file with its header line."""
+        header = "# ID" + (" time " if self.write_time else "") + " diameter x y z u v w  (ex ey ez, color)\n"
+        self._write(header, "a" if append else "w", 0)
 
     def write_crossings(self, state, atoms, step: int, dt: float) -> None:
         lines = []
@@ -25,7 +30,11 @@ class MassflowFile:
             line += " %4.4g %4.4g %4.4g %4.4g %4.4g %4.4g %4.4g" % (2.0 * state.radius[i], x[0], x[1], x[2],
                                                                    v[0], v[1], v[2])
             lines.append(line + "\n")
-        write_output(self.stream, "".join(lines), self.path, "massflow file", step)
+        self._write("".join(lines), "a", step)
 
-    def close(self) -> None:
-        self.stream.close()
+    def _write(self, text: str, mode: str, step: int) -> None:
+        stream = open_output(self.path, mode, "massflow file")
+        try:
+            write_output(stream, text, self.path, "massflow file", step)
+        finally:
+            stream.close()
