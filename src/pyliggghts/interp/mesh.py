@@ -15,7 +15,8 @@ from pyliggghts.geometry.mesh import (DEFAULT_CURVATURE, DEFAULT_PRECISION, MAX_
                                       refresh_geometry, rotating_surface_velocity)
 from pyliggghts.interp.words import _float, _int
 
-MESH_STYLES = ("mesh/surface", "mesh/surface/planar", "mesh/surface/stress")
+MESH_STYLES = ("mesh/surface", "mesh/surface/planar", "mesh/surface/stress", "mesh/surface/stress/servo")
+SERVO = "mesh/surface/stress/servo"
 
 
 def _error(cmd, fid: str, style: str, message: str, span=None):
@@ -171,7 +172,14 @@ def fix_mesh_surface(sim, cmd, fid, group):
             raise _error(cmd, fid, style, f"unknown keyword or wrong keyword order: {key}", words[k].span)
         else:
             break
-    loads = _stress_keywords(sim, cmd, fid, style, words, k, mesh.n) if style == "mesh/surface/stress" else None
+    loads = servo = None
+    if style in ("mesh/surface/stress", SERVO):
+        loads, k = _stress_keywords(sim, cmd, fid, style, words, k, mesh.n, style == SERVO)
+    if style == SERVO:
+        if not loads.stress:
+            raise _error(cmd, fid, style, "stress = 'on' required")
+        servo = _servo_keywords(sim, cmd, fid, style, words, k)
+        loads.reference_point = tuple(servo.xcm.tolist()) if servo.xcm is not None else loads.reference_point
     if surface_velocity is not None and surface_rotation is not None:
         raise _error(cmd, fid, style, "cannot use 'surface_vel' and 'surface_ang_vel' together")
     # set when the fix is made, from the normals as placed (3.8 recomputes them only at a run)
@@ -184,11 +192,19 @@ def fix_mesh_surface(sim, cmd, fid, group):
     mesh.curvature = curvature
     _set_up(cmd, fid, style, mesh, sim.system.domain, tolerant, file_word.text)
     sim.system.meshes[fid] = mesh
+    if servo is not None:
+        from pyliggghts.interp.move_mesh import DeckVariables
+        from pyliggghts.walls.servo import MeshServoFix
+
+        mesh.has_velocity = True  # the node velocities exist (zero) from the fix's creation on
+        return MeshServoFix(fid, group, wall_type - 1, surface_velocity, loads, style, surface_rotation,
+                            servo=servo, variables=DeckVariables(sim, fid))
     return MeshSurfaceFix(fid, group, wall_type - 1, surface_velocity, loads, style, surface_rotation)
 
 
-def _stress_keywords(sim, cmd, fid, style, words, k, n) -> MeshLoads:
-    """`reference_point x y z`, `stress on|off`, `wear finnie|off` of mesh/surface/stress."""
+def _stress_keywords(sim, cmd, fid, style, words, k, n, more=False) -> tuple[MeshLoads, int]:
+    """`reference_point x y z`, `stress on|off`, `wear finnie|off` of mesh/surface/stress;
+    `more`: other keywords (the servo's) may follow."""
     point, stress, wear = (0.0, 0.0, 0.0), True, False
     while k < len(words):
         key = words[k].text
@@ -210,9 +226,80 @@ def _stress_keywords(sim, cmd, fid, style, words, k, n) -> MeshLoads:
             else:
                 wear = value == "finnie"
             k += 2
+        elif more:
+            break
         else:
             raise _error(cmd, fid, style, f"unknown keyword or wrong keyword order: {key}", words[k].span)
-    return MeshLoads(n, point, stress, wear)
+    return MeshLoads(n, point, stress, wear), k
+
+
+def _servo_keywords(sim, cmd, fid, style, words, k):
+    """The servo's keywords, in any order, after the stress keywords; 3.8's checks of the
+    settings (made when it starts a run) are made here, where the deck line is known."""
+    from pyliggghts.interp.move_mesh import _numeric
+    from pyliggghts.walls.servo import FORCE, TORQUE, ServoControl, unit3
+
+    s = ServoControl()
+    counts = {"com": 3, "ctrlPV": 1, "vel_max": 1, "target_val": 1, "axis": 3, "kp": 1, "ki": 1, "kd": 1,
+              "mode": 1, "ratio": 1}
+    while k < len(words):
+        key = words[k].text
+        if key not in counts:
+            break
+        if k + counts[key] >= len(words):
+            what = f" for '{key}'" if key in ("com", "ctrlPV", "vel_max", "target_val", "axis") else ""
+            raise _error(cmd, fid, style, f"not enough arguments{what}", words[k].span)
+        args = words[k + 1:k + 1 + counts[key]]
+        if key == "com":
+            s.xcm = np.array([_numeric(w) for w in args])
+        elif key == "ctrlPV":
+            if args[0].text not in (FORCE, TORQUE):
+                raise _error(cmd, fid, style, "only 'force', 'torque' are valid arguments for ctrlPV", args[0].span)
+            s.ctrl = args[0].text
+        elif key == "vel_max":
+            s.vel_max = _numeric(args[0])
+            if s.vel_max <= 0.0:
+                raise _error(cmd, fid, style, "vel_max > 0 required", args[0].span)
+        elif key == "target_val":
+            if args[0].text.startswith("v_"):
+                s.target_name = args[0].text[2:]
+            else:
+                s.set_point = -_numeric(args[0])  # the particles push against the wall
+                s.target_name = None
+                if s.set_point == 0.0:
+                    raise _error(cmd, fid, style, "'target_val' (desired force/torque) has to be != 0.0",
+                                 args[0].span)
+        elif key == "axis":
+            s.axis = unit3([_numeric(w) for w in args])
+        elif key in ("kp", "ki", "kd"):
+            setattr(s, key, _numeric(args[0]))
+        elif key == "mode":
+            if args[0].text != "auto":
+                raise _error(cmd, fid, style, "mode supports only auto", args[0].span)
+            s.auto = True
+        elif key == "ratio":
+            s.ratio = _numeric(args[0])
+        k += 1 + counts[key]
+    if k < len(words):
+        raise _error(cmd, fid, style, f"unknown keyword or wrong keyword order: {words[k].text}", words[k].span)
+    # 3.8: at the fix's creation (the move it registers), then at the run's init
+    if s.ctrl is None:
+        raise _error(cmd, fid, style, "Bad registration of upcoming move.")
+    if s.xcm is None:
+        raise _error(cmd, fid, style, "please define 'com' for the mesh")
+    if s.target_name is None and s.set_point == 0.0:
+        raise _error(cmd, fid, style, "please define 'set_point' for the mesh")
+    if s.vel_max == 0.0:
+        raise _error(cmd, fid, style, "please define 'vel_max' for the mesh")
+    if s.auto:
+        if s.ratio == 0.0:
+            raise _error(cmd, fid, style, "please define 'ratio' for the mesh, since you use the auto mode")
+    else:
+        if s.kp < 0.0 or s.ki < 0.0 or s.kd < 0.0:
+            raise _error(cmd, fid, style, "kp, ki, and kd >= 0 required.")
+        if s.kp == 0.0 and s.ki == 0.0 and s.kd == 0.0:
+            raise _error(cmd, fid, style, "kp, ki, and kd are zero. Please set a valid configuration")
+    return s
 
 
 def _transform():
