@@ -376,6 +376,8 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
             if k + 1 >= len(words) or words[k + 1].text not in ("yes", "no"):
                 span = words[k + 1].span if k + 1 < len(words) else word.span
                 problems.error(span, "'store_force' needs yes or no")
+            elif words[k + 1].text == "yes":  # 3.8 then keeps each atom's wall force: not built here
+                problems.items.append(not_supported(word.span, "fix wall/gran store_force yes"))
             k += 2
         elif text in UNSUPPORTED_WALL_KEYWORDS:
             problems.items.append(not_supported(word.span, f"fix wall/gran {text}"))
