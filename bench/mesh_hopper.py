@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A conical hopper of ~10 000 triangles discharging spheres: pyliggghts against LIGGGHTS 3.8.
 
-    PYTHONPATH=src python bench/mesh_hopper.py [--atoms 10000 100000] [--steps 2000] [--reps 3]
+    PYTHONPATH=src python bench/mesh_hopper.py [--atoms 10000 100000] [--steps 1000 200] [--reps 3]
 
 The hopper (bench/data/hopper.stl, made here) is a cone from an orifice of radius 0.02 m at
 z = 0 to radius R at z = H, and a cylinder of radius R above it, tessellated with 120 segments
@@ -120,20 +120,22 @@ def run(program: str, workers: int, work: pathlib.Path) -> tuple[float, int]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--atoms", type=int, nargs="*", default=[10000, 100000])
-    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--steps", type=int, nargs="*", default=[1000, 200], help="steps for each --atoms value")
     ap.add_argument("--reps", type=int, default=3)
     args = ap.parse_args(argv)
     DATA.mkdir(parents=True, exist_ok=True)
     ntri = hopper_stl(DATA / "hopper.stl")
-    print(f"hopper: {ntri} triangles; {args.steps} steps; medians of {args.reps} interleaved runs\n")
-    print("| atoms | mesh | program | workers | Mparticle-steps/s (median) | spread | loop time s |")
-    print("|---|---|---|---|---|---|---|")
+    steps_of = dict(zip(args.atoms, args.steps + args.steps[-1:] * len(args.atoms)))
+    print(f"hopper: {ntri} triangles; medians of {args.reps} interleaved runs\n")
+    print("| atoms | steps | mesh | program | workers | Mparticle-steps/s (median) | spread | loop time s |")
+    print("|---|---|---|---|---|---|---|---|")
     for atoms in args.atoms:
+        steps = steps_of[atoms]
         for mesh in (True, False):
             with tempfile.TemporaryDirectory() as tmp:
                 work = pathlib.Path(tmp)
                 shutil.copy(DATA / "hopper.stl", work)
-                (work / "in.hopper").write_text(deck(atoms, args.steps, mesh))
+                (work / "in.hopper").write_text(deck(atoms, steps, mesh))
                 run("pyliggghts", 1, work)  # warm the numba cache
                 order = [("liggghts", 1), ("pyliggghts", 1), ("liggghts", 2), ("pyliggghts", 2)]
                 times: dict = {key: [] for key in order}
@@ -143,8 +145,8 @@ def main(argv=None) -> int:
                         t, n = run(*key, work)
                         times[key].append(t)
                 for (program, workers), ts in times.items():
-                    rates = [n * args.steps / t / 1e6 for t in ts]
-                    print(f"| {n} | {'yes' if mesh else 'no'} | {program} | {workers} | "
+                    rates = [n * steps / t / 1e6 for t in ts]
+                    print(f"| {n} | {steps} | {'yes' if mesh else 'no'} | {program} | {workers} | "
                           f"{statistics.median(rates):.3f} | {min(rates):.3f}–{max(rates):.3f} | "
                           f"{statistics.median(ts):.2f} |", flush=True)
     return 0

@@ -350,6 +350,8 @@ def compute_mesh_forces(model, c, wall_type,
     slots = (tri_first, tri_index, nneighs, partner, keep, history)
     rec = (rec_tri, rec_atom, rec_force, rec_delta, rec_wall_velocity)
     for i in range(nlocal):
+        if tri_first[i] == tri_first[i + 1]:  # no triangle lists it (no slots either): skip the call,
+            continue                          # whose tuple unpacking costs ~0.2 µs in reference counts
         _mesh_atom(i, model, c, wall_type, geo, atoms, slots, rec, has_velocity, precision, curvature, dt,
                    update_history, status, record)
         if status[0] >= 0:
@@ -373,8 +375,9 @@ def compute_mesh_forces_threaded(model, c, wall_type,
     slots = (tri_first, tri_index, nneighs, partner, keep, history)
     rec = (rec_tri, rec_atom, rec_force, rec_delta, rec_wall_velocity)
     for i in prange(nlocal):
-        _mesh_atom(i, model, c, wall_type, geo, atoms, slots, rec, has_velocity, precision, curvature, dt,
-                   update_history, status, record)
+        if tri_first[i] != tri_first[i + 1]:
+            _mesh_atom(i, model, c, wall_type, geo, atoms, slots, rec, has_velocity, precision, curvature, dt,
+                       update_history, status, record)
 
 
 @njit(cache=True)
