@@ -6,7 +6,7 @@
 The hopper (bench/data/hopper.stl, made here) is a cone from an orifice of radius 0.02 m at
 z = 0 to radius R at z = H, and a cylinder of radius R above it, tessellated with 120 segments
 around and rings of equal height: 9 600 triangles. The spheres (r = 2 mm, one type) start on a
-simple cubic lattice inside the hopper, at rest; gravity pulls them through the orifice.
+simple cubic lattice filling the cylinder above the cone, moving down at 0.5 m/s into it.
 Each program runs the same deck `reps` times, interleaved (LIGGGHTS, pyliggghts -threads 1,
 LIGGGHTS on 2 MPI ranks, pyliggghts -threads 2), and the table reports the medians (and the
 spread) of `Loop time` from each log, as particle-steps per second. The cost of the mesh
@@ -64,9 +64,11 @@ def hopper_stl(path: pathlib.Path) -> int:
 def deck(atoms: int, steps: int, mesh: bool) -> str:
     """A lattice of `atoms` spheres in the hopper (spacing 4.2 mm, filled from the cone up)."""
     spacing = 0.0042
-    # the lattice fills the cylinder above the cone: height n · a³ / (π (R − 6 mm)²)
-    z_lo = H + 0.005
-    z_hi = z_lo + atoms * spacing ** 3 / (math.pi * (R - 0.006) ** 2) + spacing
+    # the lattice fills the cylinder above the cone up to 0.5 mm from the wall (every outer
+    # atom is in the mesh lists), height n · a³ / (π (R − 2.5 mm)²); the atoms start at 0.5 m/s
+    # downwards, so the lowest layers hit the cone within the first few hundred steps
+    z_lo = H + 0.0025
+    z_hi = z_lo + atoms * spacing ** 3 / (math.pi * (R - 0.0025) ** 2) + spacing
     walls = ("fix hopper all mesh/surface file hopper.stl type 1\n"
              "fix walls all wall/gran model hertz tangential history mesh n_meshes 1 meshes hopper\n") if mesh else ""
     return f"""atom_style granular
@@ -86,10 +88,11 @@ fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
 pair_style gran model hertz tangential history
 pair_coeff * *
 timestep 0.00001
-{walls}region fill cylinder z 0 0 {R - 0.006} {z_lo} {z_hi} units box
+{walls}region fill cylinder z 0 0 {R - 0.0025} {z_lo} {z_hi} units box
 lattice sc {spacing}
 create_atoms 1 region fill
 set group all diameter 0.004 density 2500
+velocity all set 0.0 0.0 -0.5
 fix 1 all nve/sphere
 fix 2 all gravity 9.81 vector 0.0 0.0 -1.0
 thermo_style custom step atoms ke
