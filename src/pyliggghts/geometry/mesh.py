@@ -24,15 +24,6 @@ MAX_NEIGHBOURS = 5  # edge neighbours per triangle 3.8 accepts
 NO_OBTUSE_ANGLE = -1
 
 
-class MeshError(ValueError):
-    """A mesh 3.8 refuses (duplicate triangles, too many neighbours, a sliver): the message,
-    and the 0-based triangle whose file line it concerns (or None)."""
-
-    def __init__(self, message: str, triangle: int | None = None):
-        super().__init__(message)
-        self.triangle = triangle
-
-
 @dataclass(eq=False)
 class TriMesh:
     """One mesh's triangles: nodes and per-triangle quantities as float64 arrays, n triangles.

@@ -190,7 +190,8 @@ class MeshContactState:
         self.nneighs = self.nneighs[order]
         self.partner = self.partner[order]
         self.history = self.history[order]
-        self.tags = self.tags[order] if len(self.tags) >= rows and len(self.tags) else self.tags
+        if len(self.tags):  # the same length as the rows (grown with them)
+            self.tags = self.tags[order]
 
     def _grow(self, n: int) -> None:
         extra = n - len(self.nneighs)
@@ -220,6 +221,7 @@ class MeshContactState:
                 if k is not None:
                     partner[i], history[i], nneighs[i] = self.partner[k], self.history[k], self.nneighs[k]
         self.partner, self.history, self.nneighs = partner, history, nneighs
+        self.tags = np.asarray(tag, np.int64).copy()
 
     def rebuild(self, mesh: TriMesh, system, in_group: np.ndarray, step: int) -> None:
         """3.8's rebuild of one mesh: new lists, then the slots re-paged to them."""
