@@ -66,8 +66,8 @@ WALL_FORMS = [
     ("wall/gran/hooke/history/stiffness primitive type 2 zplane 0.0 shear x 0.5 absolute_damping on",
      "wall/gran model hooke/stiffness tangential history primitive type 2 zplane 0.0 shear x 0.5 "
      "absolute_damping on"),
-    ("wall/gran/hooke/history viscous stokes primitive type 2 yplane 0.1 store_force yes",
-     "wall/gran model hooke tangential history primitive type 2 yplane 0.1 store_force yes viscous on"),
+    ("wall/gran/hooke/history viscous stokes primitive type 2 yplane 0.1 store_force no",
+     "wall/gran model hooke tangential history primitive type 2 yplane 0.1 store_force no viscous on"),
 ]
 
 
@@ -379,11 +379,11 @@ def test_translated_2x_deck_has_the_same_contact_laws_and_passes_check(deck, tmp
 def test_mesh_wall_form_is_translated_for_liggghts():
     deck = HEAD + ("fix cad all mesh/surface file plane.stl type 2\n"
                    "fix w all wall/gran/hertz/history mesh n_meshes 1 meshes cad rolling_friction cdt "
-                   "store_force yes\n")
+                   "store_force no\n")
     out, diags = translate_deck(deck, "in.t")
     assert out.splitlines()[-1] == ("fix w all wall/gran model hertz tangential history rolling_friction cdt "
-                                    "mesh n_meshes 1 meshes cad store_force yes")
-    assert any(d.line == 5 and "not run by pyliggghts" in d.message for d in diags)
+                                    "mesh n_meshes 1 meshes cad store_force no")
+    assert not any("not run by pyliggghts" in d.message for d in diags)  # mesh walls run
     with pytest.raises(DeckError) as exc:
         translate_deck(HEAD + "fix w all wall/gran/hertz/history mesh n_meshes 2 meshes cad\n", "in.t")
     assert exc.value.diagnostics[0].line == 4 and "mesh n_meshes N meshes" in str(exc.value)

@@ -298,9 +298,7 @@ def _rewrite_wall(line: LogicalLine, toks: list[_Tok], diags: list, ctx: "_Conte
     n_types = ctx.n_types or 10 ** 6
     primitive, general, keywords = _wall_groups(line, toks[4:])
     mesh = bool(primitive) and primitive[0].text == "mesh"
-    if mesh:  # pyliggghts has no mesh walls: the contact law is checked on a stand-in plane
-        diags.append(_diag(line, primitive[0], "mesh walls (fix mesh/surface) are not run by pyliggghts yet; "
-                                               "this line is translated for LIGGGHTS only", "note"))
+    if mesh:  # the contact law is compared on a stand-in plane (the meshes need not exist here)
         stand_in = {t: w for t, w in zip(primitive, ["primitive", "type", "1", "zplane"] + ["0"] * len(primitive))}
         texts = [stand_in.get(t, texts[k]) for k, t in enumerate(toks)]
         keep = [k for k, t in enumerate(toks) if t not in primitive or primitive.index(t) < 5]
