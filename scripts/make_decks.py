@@ -19,7 +19,6 @@ Run from the repository root:  python scripts/make_decks.py
 from __future__ import annotations
 
 import pathlib
-import sys
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -1221,19 +1220,12 @@ def main(argv=None) -> None:
     decks["temp_ave_time"] = temp_ave_time_deck()
     stream = insert_stream_cases()
     decks.update(stream)
-    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-    from mesh_decks import MESH_DECKS, MESH_FILES
-
-    decks.update({name: text for name, (text, _) in MESH_DECKS.items()})
     for name, text in decks.items():
         folder = inputs / name
         folder.mkdir(parents=True, exist_ok=True)
         (folder / f"in.{name}").write_text(text)
         if name in stream:
             (folder / "face.stl").write_text(STREAM_FACE_STL)
-        for file_name, key in (MESH_DECKS[name][1].items() if name in MESH_DECKS else ()):
-            data = MESH_FILES[key]
-            (folder / file_name).write_bytes(data if isinstance(data, bytes) else data.encode())
     (inputs / "demo" / "in.settle").write_text(demo_deck(inputs))
     print(f"wrote {len(decks) + 1} decks under {inputs}")
 

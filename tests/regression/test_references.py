@@ -146,23 +146,19 @@ def test_reference_outputs_stay_small():
 
 
 def test_committed_decks_are_what_make_decks_writes(tmp_path):
-    """inputs/ must not drift from scripts/make_decks.py. Data files are only checked to exist:
-    numpy does not promise the same random stream across versions."""
+    """The decks scripts/make_decks.py generates must not drift from inputs/. Data files are only
+    checked to exist: numpy does not promise the same random stream across versions. Decks it does
+    not write (the mesh decks with their STL files, the tutorials) are written by hand and are
+    their own source."""
     subprocess.run([sys.executable, str(ROOT / "scripts" / "make_decks.py"), "--out", str(tmp_path)],
                    check=True, capture_output=True)
     everything = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
-    # mesh files (STL) that decks read are written too, and must equal the committed ones
     meshes = [p for p in everything if p.suffix == ".stl"]
     assert all((tmp_path / p).read_bytes() == (ROOT / "inputs" / p).read_bytes() for p in meshes)
     written = [p for p in everything if p.suffix != ".stl"]
-    # Only deck and data files count: running a deck in place (the README demo) leaves dumps
-    # and logs beside it, which must not break this check.
-    committed = sorted(p.relative_to(ROOT / "inputs") for p in (ROOT / "inputs").rglob("*")
-                       if p.is_file() and p.name.startswith(("in.", "data."))
-                       and p.parts[len((ROOT / "inputs").parts)] != "tutorials")
     assert all(p.name.startswith(("in.", "data.")) for p in written)
-    assert written == committed
-    # inputs/tutorials/: the shipped tutorial decks, copied, not generated
+    missing = [str(p) for p in written if not (ROOT / "inputs" / p).is_file()]
+    assert not missing, f"make_decks.py writes decks that are not committed: {missing}"
     stale = [str(p) for p in written if p.name.startswith("in.")
              and (tmp_path / p).read_bytes() != (ROOT / "inputs" / p).read_bytes()]
     assert not stale, f"regenerate with scripts/make_decks.py: {stale}"
