@@ -88,14 +88,14 @@ class MassflowMeshFix(Fix):
         run.per_atom[self.id] = self.state
 
     def post_neighbor(self, system, run) -> None:
-        from pyliggghts.walls.mesh_fixes import mesh_lists
+        from pyliggghts.walls.mesh_fixes import mesh_lists, triangle_visit_order
 
         st = system.state
         mesh = system.meshes[self.mesh_id]
         in_group = group_flags(st.mask, [system.group_bit(self.group)])
         first, index, bins = mesh_lists(mesh, system, in_group)
         atoms = np.repeat(np.arange(st.n), np.diff(first))
-        order = np.lexsort((atoms, bins[atoms, 2], bins[atoms, 1], bins[atoms, 0], index))
+        order = triangle_visit_order(index, atoms, bins)
         self.state.order = atoms[order].astype(np.int64)
         self.state.visit_tri = index[order].astype(np.int32)
         self.state._grow(st.n)

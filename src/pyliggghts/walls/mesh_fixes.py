@@ -332,13 +332,18 @@ class MeshWallFix(Fix):
                 _add_loads(system, surface, mesh, contacts, records)
 
 
+def triangle_visit_order(triangles: np.ndarray, atoms: np.ndarray, atom_bins: np.ndarray) -> np.ndarray:
+    """The order 3.8 visits (triangle, atom) pairs in its per-triangle lists: by triangle, then
+    by the atom's bin (its three bin coordinates in turn), then by atom index."""
+    bins = atom_bins[atoms]
+    return np.lexsort((atoms, bins[:, 2], bins[:, 1], bins[:, 0], triangles)).astype(np.int64)
+
+
 def _add_loads(system, surface: MeshSurfaceFix, mesh: TriMesh, contacts: MeshContactState, records) -> None:
     from pyliggghts.walls.mesh_contact import add_loads
 
     m = records.count
-    atoms = records.atom[:m]
-    bins = contacts.atom_bins[atoms]
-    order = np.lexsort((atoms, bins[:, 2], bins[:, 1], bins[:, 0], records.tri[:m])).astype(np.int64)
+    order = triangle_visit_order(records.tri[:m], records.atom[:m], contacts.atom_bins)
     loads = surface.loads
     st = system.state
     a = st.arrays
