@@ -323,9 +323,9 @@ def _dump_custom_vtk(sim, cmd, did: str, group: str, every: int):
     name = cmd.args[4]
     if "*" not in name.text:
         raise DeckError.at(name.span, "dump custom/vtk needs a '*' in the file name (one file per snapshot)")
-    if not name.text.endswith(vtkmod.SUFFIXES):
-        raise DeckError.at(name.span, f"dump custom/vtk file '{name.text}': only legacy .vtk and XML .vtu "
-                                      "are supported")
+    problem = vtkmod.suffix_problem(name.text)
+    if problem is not None:
+        raise DeckError.at(name.span, problem)
     return vtkmod.DumpCustomVTK(did, group, every, sim._path(name.text), _columns(cmd))
 
 
@@ -495,7 +495,8 @@ def do_dump_modify(sim, cmd):
     args = cmd.args[1:]
     k = 0
     while k < len(args):
-        key = _choice(args[k], ("sort", "format", "first", "every", "pad", "append", "flush", "vtk_legacy"),
+        key = _choice(args[k], ("sort", "format", "first", "every", "pad", "append", "flush", "vtk_legacy",
+                                "binary", "compressor"),
                       "dump_modify keyword")
         if k + 1 >= len(args):
             raise DeckError.at(args[k].span, f"dump_modify {key} needs a value")
@@ -538,7 +539,34 @@ def do_dump_modify(sim, cmd):
             if not hasattr(dump, "legacy_version"):
                 raise DeckError.at(args[k].span, "dump_modify vtk_legacy applies to dump custom/vtk only")
             dump.legacy_version = _choice(value, ("5.1", "4.2"), "legacy VTK version")
+        elif key in ("binary", "compressor"):
+            _vtk_encoding(sim, dump, key, value)
         k += 2
+
+
+def _vtk_encoding(sim, dump, key: str, value) -> None:
+    """dump_modify binary yes|no and compressor zlib|lz4|none of a VTK dump."""
+    if not hasattr(dump, "binary"):
+        raise DeckError.at(value.span, f"dump_modify {key} applies to dump custom/vtk only")
+    if key == "binary":
+        if value.text not in ("yes", "no"):
+            raise DeckError.at(value.span, "Illegal dump_modify command [binary]")
+        dump.binary = value.text == "yes"
+    else:
+        if value.text not in ("zlib", "lz4", "none"):
+            raise DeckError.at(value.span, "Illegal dump_modify command [compressor]")
+        if value.text == "lz4":
+            raise DeckError.at(value.span, "not supported yet: dump_modify compressor lz4 (use zlib)")
+        if value.text == "zlib" and dump.suffix == ".vtk":
+            raise DeckError.at(value.span, "not supported yet: compressor with a legacy .vtk dump (3.8 writes it "
+                                           "uncompressed, with a warning per file)")
+        dump.compressor = None if value.text == "none" else value.text
+        if dump.compressor is not None and not dump.binary:
+            sim.out.both(logout.warning_line("Vtk dump will switch to binary writing as compressor is used",
+                                             "./src/dump_vtk.cpp:117"))
+            dump.binary = True
+    if dump.binary and dump.suffix == ".vtk" and dump.legacy_version != "5.1":
+        raise DeckError.at(value.span, "not supported yet: binary legacy .vtk files of version 4.2")
 
 
 @handler("undump")

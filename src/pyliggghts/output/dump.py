@@ -59,13 +59,13 @@ def atom_column(state: ParticleState, domain: Domain, name: str) -> np.ndarray |
         return state.density
     if name in ("xs", "ys", "zs"):
         k = "xyz".index(name[0])
-        return (state.x[:, k] - domain.lo[k]) / (domain.hi[k] - domain.lo[k])
+        return (state.x[:, k] - domain.lo[k]) * (1.0 / (domain.hi[k] - domain.lo[k]))  # 3.8 multiplies by 1/L
     if name in ("xu", "yu", "zu"):
         k = "xyz".index(name[0])
         return state.x[:, k] + state.image[:, k] * (domain.hi[k] - domain.lo[k])
     if name in ("xsu", "ysu", "zsu"):
         k = "xyz".index(name[0])
-        return (state.x[:, k] - domain.lo[k]) / (domain.hi[k] - domain.lo[k]) + state.image[:, k]
+        return (state.x[:, k] - domain.lo[k]) * (1.0 / (domain.hi[k] - domain.lo[k])) + state.image[:, k]
     if name in ("angmomx", "angmomy", "angmomz"):
         k = "xyz".index(name[-1])
         return 0.4 * state.rmass * state.radius * state.radius * state.omega[:, k]
