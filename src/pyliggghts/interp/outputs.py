@@ -434,6 +434,9 @@ def _dump_mesh_vtk(sim, cmd, did: str, group: str, every: int):
     problem = meshmod.vtk_suffix_problem(name.text, "mesh/vtk")
     if problem is not None:
         raise DeckError.at(name.span, problem)
+    if name.text.endswith(".pvtp") and mode != "original":
+        raise DeckError.at(name.span, "Parallel writing does not allow interpolation on meshes. It is advised to "
+                                      "do this in post-processing")
     if not ids:
         ids = list(_all_meshes(sim))
         if not ids:
@@ -547,7 +550,7 @@ def do_dump_modify(sim, cmd):
 def _vtk_encoding(sim, dump, key: str, value) -> None:
     """dump_modify binary yes|no and compressor zlib|lz4|none of a VTK dump."""
     if not hasattr(dump, "binary"):
-        raise DeckError.at(value.span, f"dump_modify {key} applies to dump custom/vtk only")
+        raise DeckError.at(value.span, f"dump_modify {key} applies to dump custom/vtk and mesh/vtk only")
     if key == "binary":
         if value.text not in ("yes", "no"):
             raise DeckError.at(value.span, "Illegal dump_modify command [binary]")
