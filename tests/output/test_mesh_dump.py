@@ -161,7 +161,7 @@ def test_deck_dumps_write_the_reference_files(sim, tmp_path):
     ("dump v all mesh/vtk 1 post/m*.vtk output", "not enough arguments for 'interpolate'"),
     ("dump v all mesh/vtk 1 post/m*.vtk output cells id", "wrong argument for 'output'"),
     ("dump v all mesh/vtk 1 post/m*.vtu id", "Could not find allowed filetype for serial writing"),
-    ("dump v all mesh/vtk 1 post/m*.vtp id", "not supported yet"),
+    ("dump v all mesh/vtk 1 post/m*.pvtp id", "Parallel writing does not allow interpolation"),
     ("dump v all mesh/vtk 1 post/m*.vtk id stress wear temp", None),
     ("dump v all mesh/vtk 1 post/m*.vtk sigma_n", "unknown keyword or mesh"),  # a plain mesh has no stress
 ])

@@ -94,7 +94,7 @@ def test_meshio_reads_vtu(ours):
     assert mesh.cells[0].type == "vertex" and len(mesh.cells[0].data) == 30
 
 
-@pytest.mark.parametrize("name, message", [("a.vtk", "needs a '*'"), ("a_*.vtp", "only legacy .vtk and XML .vtu")])
+@pytest.mark.parametrize("name, message", [("a.vtk", "needs a '*'"), ("a_*.vti", "Could not find allowed filetype for serial writing")])
 def test_bad_file_names_are_deck_errors(tmp_path, name, message):
     text = (DATA / "in.vtk_dump").read_text().replace("a_*.vtk", name)
     with pytest.raises(DeckError) as info:
