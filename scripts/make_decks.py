@@ -457,6 +457,25 @@ def history_and_run_cases() -> list[Deck]:
     ]
 
 
+VTK_FORM_DUMPS = """dump vp all custom/vtk 1000 vtp_*.vtp id type x y z vx vy vz fx fy fz omegax omegay omegaz radius mass
+dump vu all custom/vtk 1000 vtu_*.vtu id type x y z vx vy vz radius ix iy iz
+dump_modify vu binary yes
+dump pp all custom/vtk 1000 pvtp_*.pvtp id x y z vx vy vz tqx tqy tqz radius
+dump_modify pp compressor zlib
+dump pu all custom/vtk 1000 pvtu_*.pvtu id type x y z fx fy fz density
+dump lb all custom/vtk 1000 legacy_*.vtk id type x y z vx vy vz radius
+dump_modify lb binary yes
+"""
+
+
+def vtk_forms_deck() -> str:
+    """A resting stack on a wall dumped in every form 3.8's dump custom/vtk writes (compared byte for byte)."""
+    deck = Deck("vtk_forms", "three_particles_wall dumped as .vtp (ASCII), .vtu (binary), .pvtp (zlib), "
+                "the .pvtu summary + piece (ASCII) and binary legacy .vtk, each with its bounding box",
+                atoms=THREE, fixes=[GRAVITY, WALL], runs=["run 2000"], every=1000).text()
+    return deck.replace("\nrun 2000\n", "\n" + VTK_FORM_DUMPS + "\nrun 2000\n")
+
+
 def legacy_cases(by_name: dict[str, Deck]) -> list[Deck]:
     """2.x-syntax twins of 3.x cases: same deck except the style lines."""
     def twin(ref: str, pair: str, fixes: list | None = None, what: str = "", mats: list | None = None,
@@ -1219,6 +1238,7 @@ def main(argv=None) -> None:
     decks["tutorial_hysteresis"] = tutorial_hysteresis_deck()
     decks["mesh_tet_region"] = mesh_tet_region_deck()
     decks["temp_ave_time"] = temp_ave_time_deck()
+    decks["vtk_forms"] = vtk_forms_deck()
     stream = insert_stream_cases()
     decks.update(stream)
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))

@@ -61,6 +61,17 @@ def deck_dumps(deck: pathlib.Path) -> list[str]:
     return [m.group(1) for m in re.finditer(r"^\s*dump\s+\S+\s+\S+\s+\S+\s+\d+\s+(\S+)", deck.read_text(), re.M)]
 
 
+VTK_SUFFIXES = (".vtk", ".vtp", ".vtu", ".pvtp", ".pvtu")
+
+
+def dump_files(name: str) -> str:
+    """The glob of a dump's files: a VTK series brings its bounding boxes and pieces
+    (`name_boundingBox_N.vtr`, `name_N_0.vtp`), which share the part before the `*`."""
+    if "*" in name and name.endswith(VTK_SUFFIXES):
+        return name.split("*", 1)[0] + "*"
+    return name
+
+
 def run_liggghts(binary: str, case_dir: pathlib.Path, deck: pathlib.Path, scratch: pathlib.Path):
     shutil.copytree(case_dir, scratch, dirs_exist_ok=True)
     proc = subprocess.run([binary, "-in", deck.name], cwd=scratch, capture_output=True, text=True, errors="replace", timeout=600)
@@ -106,7 +117,7 @@ def make_case(binary: str, deck: pathlib.Path) -> dict:
                 stale.unlink()
             for name in deck_dumps(deck):
                 numbered = lambda p: [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", p.name)]
-                for src in sorted(pathlib.Path(tmp).glob(name), key=numbered):  # a `*` series in step order
+                for src in sorted(pathlib.Path(tmp).glob(dump_files(name)), key=numbered):  # a `*` series in step order
                     data = src.read_bytes()
                     if len(data) > GZIP_ABOVE:
                         target = out / (src.name + ".gz")

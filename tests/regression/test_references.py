@@ -3,7 +3,7 @@ with the real LIGGGHTS 3.8 output committed next to it.
 
 - `test_case_matches_reference`: runs the case's deck with pyliggghts in a scratch directory
   (`interp.interpreter.run_file`) and compares every dump of the reference (matched by step and
-  atom id) and the thermo table. Anything above the case tolerance (1e-12 normalised for the
+  atom id; VTK files byte for byte) and the thermo table. Anything above the case tolerance (1e-12 normalised for the
   exact cases) fails, naming the case, the options it exercises and the first step/column.
   A 2.x-syntax deck (manifest field "reference") is compared with the 3.x case it names.
 - `test_reference_is_current` (marked `liggghts`, skipped without the binary): re-runs the real
@@ -22,7 +22,7 @@ import sys
 
 import pytest
 
-from pyliggghts.tools.compare import compare_dumps, compare_logs
+from pyliggghts.tools.compare import compare_dumps, compare_logs, is_vtk_file, same_vtk_bytes
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 REFS = ROOT / "reference_outputs"
@@ -73,6 +73,10 @@ def test_case_matches_reference(case, tmp_path):
         if not ours.exists():
             problems.append(f"dump {ours.name} was not written")
             continue
+        if is_vtk_file(name):  # VTK files: byte for byte
+            if not same_vtk_bytes(ref_dir / name, ours):
+                problems.append(f"VTK file {ours.name} differs from LIGGGHTS 3.8's bytes")
+            continue
         rep = compare_dumps(ref_dir / name, ours, rtol=tol, atol=0.0)
         if not rep.ok:
             problems.append(f"dump {ours.name} differs from LIGGGHTS 3.8 above {tol:g}:\n" + rep.table())
@@ -105,6 +109,9 @@ def test_reference_is_current(case, tmp_path):
     assert log_text.splitlines()[0] == case["liggghts_version"]
     ref_dir = REFS / case["case"]
     for name in case["dumps"]:
+        if is_vtk_file(name):
+            assert same_vtk_bytes(ref_dir / name, work / name.removesuffix(".gz")), f"{case['case']}: {name} is stale"
+            continue
         rep = compare_dumps(ref_dir / name, work / name.removesuffix(".gz"), rtol=0.0, atol=0.0)
         assert rep.ok, f"{case['case']}: committed {name} is stale; run scripts/make_references.py\n" + rep.table()
     assert compare_logs(ref_dir / case["log"], work / "log.liggghts", rtol=0.0).ok

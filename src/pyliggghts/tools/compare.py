@@ -24,9 +24,11 @@ must be equal where both logs print them.
 
 from __future__ import annotations
 
+import gzip
 import json
 import math
 import os
+import re
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -341,6 +343,28 @@ def _shared_columns(rep: Report, cols_a, cols_b, key: str, columns) -> list[str]
     rep.columns_only_in_a = [c for c in cols_a if c not in cols_b]
     rep.columns_only_in_b = [c for c in cols_b if c not in cols_a]
     return wanted
+
+
+# files of dump custom/vtk and mesh/vtk (and their bounding boxes), compared byte for byte
+VTK_FILE_SUFFIXES = (".vtk", ".vtp", ".vtu", ".pvtp", ".pvtu", ".vtr", ".pvtr")
+_VTK_ADDRESS = re.compile(rb'Name="Array 0x[0-9a-f]+"')
+
+
+def is_vtk_file(name: str) -> bool:
+    return str(name).removesuffix(".gz").endswith(VTK_FILE_SUFFIXES)
+
+
+def vtk_bytes(path) -> bytes:
+    """A VTK file's bytes with the names VTK gives unnamed arrays ("Array 0x<address>", a
+    different address in every run) blanked out."""
+    path = str(path)
+    opener = gzip.open if path.endswith(".gz") else open
+    with opener(path, "rb") as fh:
+        return _VTK_ADDRESS.sub(b'Name="Array"', fh.read())
+
+
+def same_vtk_bytes(a, b) -> bool:
+    return vtk_bytes(a) == vtk_bytes(b)
 
 
 def compare_dumps(a, b, rtol: float = 1e-12, atol: float = 0.0, columns=None) -> Report:
