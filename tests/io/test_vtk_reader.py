@@ -1,5 +1,5 @@
-"""Reading `dump custom/vtk` particle files back (legacy .vtk 5.1 and 4.2, .gz, `*` series; .vtu
-through meshio, optional) and comparing them with `pyliggghts compare`."""
+"""Reading `dump custom/vtk` particle files back (legacy .vtk 5.1 and 4.2, .gz, `*` series; the
+XML forms, read without meshio) and comparing them with `pyliggghts compare`."""
 
 from __future__ import annotations
 
@@ -62,8 +62,7 @@ def test_bounding_box_file_is_not_a_particle_file(capsys):
     assert "is not a particle file" in capsys.readouterr().err
 
 
-def test_vtu_reads_through_meshio(tmp_path):
-    pytest.importorskip("meshio")
+def test_vtu_reads_back(tmp_path):
     path = tmp_path / "particles_40.vtu"
     path.write_text(vtu_text(POINTS, arrays()))
     (frame,) = read_dump(path)
@@ -71,9 +70,22 @@ def test_vtu_reads_through_meshio(tmp_path):
     assert frame.column("y").tolist() == POINTS[:, 1].astype(np.float32).tolist()
 
 
-def test_vtu_without_meshio_says_how_to_install_it(tmp_path, monkeypatch, capsys):
+def test_vtu_reads_without_meshio(tmp_path, monkeypatch, capsys):
     path = tmp_path / "particles_40.vtu"
     path.write_text(vtu_text(POINTS, arrays()))
     monkeypatch.setitem(sys.modules, "meshio", None)  # import fails as if it were not installed
-    assert compare_main([str(path), str(path)]) == 2
-    assert "reading .vtu files needs meshio (pip install pyliggghts[vtk])" in capsys.readouterr().err
+    assert compare_main([str(path), str(path)]) == 0
+    assert "bit-identical" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", ["p_20.vtp", "u_20.vtu", "pp_20.pvtp", "pu_20.pvtu"])
+def test_xml_forms_of_liggghts_read_back(name):
+    """3.8's .vtp (ASCII), .vtu (binary), .pvtp (zlib) and .pvtu give the same particles."""
+    ref = pathlib.Path(__file__).parents[1] / "output" / "data" / "vtk_xml_ref"
+    frame = read_dump(ref / name)[0].sorted_by_id()
+    base = read_dump(ref / "p_20.vtp")[0].sorted_by_id()
+    assert frame.timestep == 20 and frame.natoms == 30
+    for column in ("id", "x", "y", "z"):
+        assert frame.column(column).tolist() == base.column(column).tolist()
+    if "vz" in frame.columns:
+        assert frame.column("vz").tolist() == base.column("vz").tolist()

@@ -1,6 +1,6 @@
 """Reader for the particle files of `dump custom/vtk`: legacy ASCII `.vtk` (POLYDATA with one
-FIELD of point arrays, VTK versions 4.2 and 5.1, plain or .gz) by this module, XML `.vtu` through
-meshio where it is installed (`pip install pyliggghts[vtk]`).
+FIELD of point arrays, VTK versions 4.2 and 5.1, plain or .gz) and the XML forms (.vtp, .vtu and
+the parallel .pvtp/.pvtu with their pieces; ASCII, base64 binary, zlib-compressed binary).
 
 `read_vtk_particles(path)` gives the points (float64[n, 3], from the float32 values of the file)
 and the point arrays by column name, the regrouped triples split back into dump columns
@@ -9,7 +9,12 @@ and the point arrays by column name, the regrouped triples split back into dump 
 
 from __future__ import annotations
 
+import base64
+import binascii
 import gzip
+import os
+import zlib
+from xml.etree import ElementTree
 
 import numpy as np
 
@@ -23,10 +28,6 @@ class VtkFormatError(ValueError):
     """A particle VTK file this reader cannot read; the message names the file (and line)."""
 
 
-class MeshioUnavailable(VtkFormatError):
-    """A .vtu file and no meshio to read it."""
-
-
 def column_names(name: str, components: int) -> list[str]:
     if components == 1:
         return [name]
@@ -35,14 +36,17 @@ def column_names(name: str, components: int) -> list[str]:
     return [f"{name}[{k + 1}]" for k in range(components)]
 
 
+XML_SUFFIXES = (".vtp", ".vtu", ".pvtp", ".pvtu")
+
+
 def is_vtk(path: str) -> bool:
-    return path.endswith((".vtk", ".vtk.gz", ".vtu"))
+    return path.endswith((".vtk", ".vtk.gz") + XML_SUFFIXES)
 
 
 def read_vtk_particles(path: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """(points float64[n, 3], {column: float64[n]}) of one custom/vtk particle file."""
-    if path.endswith(".vtu"):
-        return _read_vtu(path)
+    if path.endswith(XML_SUFFIXES):
+        return _read_xml(path)
     opener = gzip.open if path.endswith(".gz") else open
     with opener(path, "rt", encoding="latin-1") as fh:
         return _read_legacy(_Tokens(fh, path))
@@ -147,18 +151,83 @@ def _read_legacy(tok: _Tokens) -> tuple[np.ndarray, dict[str, np.ndarray]]:
             raise VtkFormatError(f"{tok.path}:{tok.line}: unexpected section {section[:40]!r}")
 
 
-def _read_vtu(path: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+_XML_TYPES = {"Int8": "i1", "UInt8": "u1", "Int16": "i2", "UInt16": "u2", "Int32": "i4", "UInt32": "u4",
+              "Int64": "i8", "UInt64": "u8", "Float32": "f4", "Float64": "f8"}
+
+
+def _xml_values(array, path: str, root) -> np.ndarray:
+    """The values of one XML <DataArray> (ascii, or base64 binary, zlib-compressed or not)."""
+    vtype = array.get("type", "")
+    if vtype not in _XML_TYPES:
+        raise VtkFormatError(f"{path}: DataArray {array.get('Name')!r} of type {vtype!r} is not read")
+    order = "<" if root.get("byte_order", "LittleEndian") == "LittleEndian" else ">"
+    dtype = np.dtype(order + _XML_TYPES[vtype])
+    text = (array.text or "").strip()
+    fmt = array.get("format", "ascii")
     try:
-        import meshio  # optional: only .vtu files need it
-    except ImportError:
-        raise MeshioUnavailable(f"{path}: reading .vtu files needs meshio (pip install pyliggghts[vtk])") from None
+        if fmt == "ascii":
+            return np.array(text.split(), dtype=np.float64).astype(dtype) if text else np.zeros(0, dtype)
+        if fmt != "binary":
+            raise VtkFormatError(f"{path}: DataArray format {fmt!r} (appended data) is not read")
+        head = np.dtype(order + ("u8" if root.get("header_type") == "UInt64" else "u4"))
+        if root.get("compressor") is None:
+            raw = base64.b64decode(text)
+            return np.frombuffer(raw[head.itemsize:head.itemsize + int(np.frombuffer(raw[:head.itemsize], head)[0])],
+                                 dtype)
+        if root.get("compressor") != "vtkZLibDataCompressor":
+            raise VtkFormatError(f"{path}: compressor {root.get('compressor')!r} is not read")
+        blocks = int(np.frombuffer(base64.b64decode(text[:8])[:head.itemsize], head)[0])
+        head_chars = -(-(3 + blocks) * head.itemsize // 3) * 4
+        sizes = np.frombuffer(base64.b64decode(text[:head_chars])[: (3 + blocks) * head.itemsize], head)[3:]
+        packed = base64.b64decode(text[head_chars:])
+        raw, at = [], 0
+        for size in sizes.tolist():
+            raw.append(zlib.decompress(packed[at:at + size]))
+            at += size
+        return np.frombuffer(b"".join(raw), dtype)
+    except (ValueError, zlib.error, binascii.Error) as exc:
+        raise VtkFormatError(f"{path}: DataArray {array.get('Name')!r} cannot be decoded ({exc})") from None
+
+
+def _children(element) -> list:
+    return list(element) if element is not None else []
+
+
+def _xml_root(path: str):
     try:
-        mesh = meshio.read(path)
-    except Exception as exc:  # meshio raises many types for a damaged file
-        raise VtkFormatError(f"{path}: meshio cannot read it ({exc})") from None
+        return ElementTree.parse(path).getroot()
+    except (ElementTree.ParseError, OSError) as exc:
+        raise VtkFormatError(f"{path}: not a readable VTK XML file ({exc})") from None
+
+
+def _read_xml(path: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """A .vtp/.vtu (the Piece's points and point arrays) or a .pvtp/.pvtu (its pieces, in order)."""
+    root = _xml_root(path)
+    kind = root.get("type", "")
+    if kind in ("PPolyData", "PUnstructuredGrid"):
+        folder = os.path.dirname(path)
+        pieces = [_read_xml(os.path.join(folder, p.get("Source", ""))) for p in root.iter("Piece")]
+        if not pieces:  # no process had particles: the summary still names the arrays
+            declared = _children(root.find(f"{kind}/PPointData"))
+            return np.zeros((0, 3)), {c: np.zeros(0) for a in declared
+                                      for c in column_names(a.get("Name", ""), int(a.get("NumberOfComponents", "1")))}
+        points = np.concatenate([p for p, _ in pieces])
+        return points, {c: np.concatenate([cols[c] for _, cols in pieces]) for c in pieces[0][1]}
+    if kind not in ("PolyData", "UnstructuredGrid"):
+        raise VtkFormatError(f"{path}: VTKFile type {kind!r} is not a particle file")
+    piece = root.find(f"{kind}/Piece")
+    if piece is None:
+        raise VtkFormatError(f"{path}: no Piece")
+    n = int(piece.get("NumberOfPoints", "0"))
+    pts = piece.find("Points/DataArray")
+    points = (_xml_values(pts, path, root).astype(np.float64).reshape(n, 3) if pts is not None
+              else np.zeros((0, 3)))
     columns = {}
-    for name, values in mesh.point_data.items():
-        values = np.asarray(values, dtype=np.float64).reshape(len(mesh.points), -1)
-        for k, column in enumerate(column_names(name, values.shape[1])):
-            columns[column] = values[:, k]
-    return np.asarray(mesh.points, dtype=np.float64), columns
+    for array in _children(piece.find("PointData")):
+        comps = int(array.get("NumberOfComponents", "1"))
+        values = _xml_values(array, path, root).astype(np.float64)
+        if values.size != n * comps:
+            raise VtkFormatError(f"{path}: array {array.get('Name')!r} has {values.size} values for {n} points")
+        for k, column in enumerate(column_names(array.get("Name", ""), comps)):
+            columns[column] = values.reshape(n, comps)[:, k]
+    return points, columns
