@@ -48,6 +48,11 @@ def read_vtk_particles(path: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     if path.endswith(XML_SUFFIXES):
         return _read_xml(path)
     opener = gzip.open if path.endswith(".gz") else open
+    with opener(path, "rb") as fh:
+        head = b"".join(fh.readline(MAX_LINE_CHARS) for _ in range(3))
+    if head.splitlines()[2:3] == [b"BINARY"]:
+        with opener(path, "rb") as fh:
+            return _read_legacy_binary(fh.read(), path)
     with opener(path, "rt", encoding="latin-1") as fh:
         return _read_legacy(_Tokens(fh, path))
 
@@ -149,6 +154,66 @@ def _read_legacy(tok: _Tokens) -> tuple[np.ndarray, dict[str, np.ndarray]]:
                     columns[column] = values[:, k]
         else:
             raise VtkFormatError(f"{tok.path}:{tok.line}: unexpected section {section[:40]!r}")
+
+
+_BINARY_SIZES = {"float": ">f4", "double": ">f8", "int": ">i4", "vtktypeint64": ">i8", "long": ">i8",
+                 "unsigned_char": "u1", "char": "i1", "short": ">i2"}
+
+
+def _read_legacy_binary(data: bytes, path: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """A BINARY legacy POLYDATA: keyword lines, each array as big-endian values then a line break."""
+    at = 0
+
+    def line() -> list[str]:
+        nonlocal at
+        while True:
+            end = data.find(b"\n", at)
+            if end < 0:
+                return []
+            text, at = data[at:end].decode("latin-1").split(), end + 1
+            if text:
+                return text
+
+    def values(count: int, vtype: str) -> np.ndarray:
+        nonlocal at
+        if vtype not in _BINARY_SIZES:
+            raise VtkFormatError(f"{path}: binary values of type {vtype!r} are not read")
+        dtype = np.dtype(_BINARY_SIZES[vtype])
+        if at + count * dtype.itemsize > len(data):
+            raise VtkFormatError(f"{path}: file ends inside {count} {vtype} values")
+        out = np.frombuffer(data, dtype, count, at).astype(np.float64)
+        at += count * dtype.itemsize
+        return out
+
+    for _ in range(3):
+        line()
+    words = line()
+    if words[:1] != ["DATASET"] or words[1:2] != ["POLYDATA"]:
+        raise VtkFormatError(f"{path}: DATASET {' '.join(words[1:2])} is not a particle file "
+                             f"(custom/vtk writes POLYDATA; a boundingBox file holds no particles)")
+    words = line()
+    n = int(words[1])
+    points = values(3 * n, words[2]).reshape(n, 3)
+    columns: dict[str, np.ndarray] = {}
+    words = line()
+    while words:
+        if words[0] == "VERTICES":
+            cells, size = int(words[1]), int(words[2])
+            if data.startswith(b"OFFSETS", at):  # version 5.1
+                values(cells, line()[1])
+                values(size, line()[1])
+            else:  # version 4.2: the cell list as int
+                values(size, "int")
+        elif words[0] == "FIELD":
+            for _ in range(int(words[2])):
+                name, comps, tuples, vtype = line()[:4]
+                block = values(int(comps) * int(tuples), vtype).reshape(int(tuples), int(comps))
+                for k, column in enumerate(column_names(name, int(comps))):
+                    columns[column] = block[:, k]
+        elif words[0] != "POINT_DATA":
+            raise VtkFormatError(f"{path}: unexpected section {words[0][:40]!r}")
+        words = line()
+    return points, columns
 
 
 _XML_TYPES = {"Int8": "i1", "UInt8": "u1", "Int16": "i2", "UInt16": "u2", "Int32": "i4", "UInt32": "u4",

@@ -190,6 +190,24 @@ def vtr_box_text(domain: Domain, encoding: Encoding = Encoding()) -> str:
     return rectilinear_box_text(np.asarray(domain.lo, float), np.asarray(domain.hi, float), encoding)
 
 
+def columns_fields(columns: tuple[str, ...]) -> tuple[Field, ...]:
+    """vtk_fields of any column list: names LIGGGHTS does not know (a reader's own columns) are
+    kept as Float64 scalars after the others."""
+    fields = vtk_fields(columns)
+    held = {c for f in fields for c in f.columns} | {"x", "y", "z"}
+    return fields + tuple(Field(c, (c,), False) for c in dict.fromkeys(columns) if c not in held)
+
+
+def frame_text(points: np.ndarray, columns: dict[str, np.ndarray], suffix: str = ".vtp",
+               encoding: Encoding = Encoding()) -> str:
+    """A .vtp or .vtu of one snapshot given as dump columns {name: values[n]} (x y z excluded):
+    the columns regrouped as custom/vtk does."""
+    arrays = [(f, np.stack([np.asarray(columns[c]) for c in f.columns], axis=1).reshape(len(points), -1))
+              for f in columns_fields(tuple(columns))]
+    arrays = [(f, np.rint(a) if f.integer else a) for f, a in arrays]
+    return (vtp_text if suffix == ".vtp" else vtu_text)(points, arrays, encoding)
+
+
 class DumpCustomVTK(DumpCustom):
     """One `dump custom/vtk` (same scheduling as DumpCustom; `legacy_version` "5.1" or "4.2";
     `binary` and `compressor` as dump_modify sets them)."""

@@ -271,3 +271,13 @@ def rectilinear_box_text(lo: np.ndarray, hi: np.ndarray, encoding: Encoding = AS
            *(data_array(a, encoding, 6) for a in arrays),
            "    </Coordinates>\n  </Piece>\n  </RectilinearGrid>\n</VTKFile>\n"]
     return "".join(out)
+
+
+def pvd_text(entries: list[tuple[float, str]]) -> str:
+    """A ParaView collection (.pvd): one DataSet per (time, file), the time index of a series
+    that ParaView and OVITO open as one animation."""
+    out = ['<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n',
+           "  <Collection>\n"]
+    out += [f'    <DataSet timestep="{number_text(t)}" group="" part="0" file="{f}"/>\n' for t, f in entries]
+    out.append("  </Collection>\n</VTKFile>\n")
+    return "".join(out)

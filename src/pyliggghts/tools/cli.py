@@ -5,7 +5,7 @@
                [--check | -sr | -skiprun]
                [--version] [-h]
 
-    pyliggghts compare A B ... | plot LOG [A B] | regress in.deck ... | translate in.deck [-o out]
+    pyliggghts compare A B ... | convert DUMP... | plot LOG [A B] | regress in.deck ... | translate in.deck
 
 The LIGGGHTS single-dash flags are parsed by hand (argparse cannot express `-var NAME V...`
 ending at the next dash word). Bad input prints `file:line:col: error: ...` with a caret and
@@ -49,6 +49,7 @@ options:
 
 subcommands (each has its own -h):
   compare A B           compare two dumps, dump series or logs
+  convert DUMP...       a dump series as .vtp/.vtu files plus a .pvd time index
   plot LOG [-o F.png]   plot a log's thermo columns (energies, atoms, ...) against time;
                         plot A B: the difference plot of two dumps or logs
   regress in.deck       run a deck in pyliggghts and in LIGGGHTS and compare the outputs
@@ -65,6 +66,7 @@ PARTITION = ("-partition", "-p", "-plog", "-pl", "-pscreen", "-ps", "-reorder")
 # subcommand → "module:function" taking argv (the words after the subcommand) → exit status
 SUBCOMMANDS = {
     "compare": "pyliggghts.tools.compare_cli:compare_main",
+    "convert": "pyliggghts.tools.convert:convert_main",
     "plot": "pyliggghts.tools.plot_cli:plot_main",
     "regress": "pyliggghts.tools.regress:regress_main",
     "translate": "pyliggghts.tools.translate:translate_main",
