@@ -189,8 +189,9 @@ def test_ovito_reads_vtp_series(ours, dumped):
     np.testing.assert_allclose(np.asarray(p["Position"])[order][:, 2], dumped["z"], rtol=2e-7)
 
 
-def test_ovito_reads_a_mesh_vtp(mesh_ours):
+@pytest.mark.parametrize("name", ["face2.vtp", "interpolate2.vtp"])  # ASCII, binary
+def test_ovito_reads_a_mesh_vtp(mesh_ours, name):
     ovito_io = pytest.importorskip("ovito.io")
-    mesh = next(o for o in ovito_io.import_file(str(mesh_ours / "face2.vtp")).compute().objects
+    mesh = next(o for o in ovito_io.import_file(str(mesh_ours / name)).compute().objects
                 if hasattr(o, "faces"))
     assert mesh.faces.count == 5 and mesh.vertices.count == 15

@@ -73,7 +73,7 @@ def test_legacy_series_to_vtp_and_pvd(tmp_path):
 
 def test_ovito_opens_the_pvd(tmp_path):
     ovito_io = pytest.importorskip("ovito.io")
-    assert convert_main([str(LEGACY), "-o", str(tmp_path / "stack.pvd")]) == 0
+    assert convert_main([str(LEGACY), "-o", str(tmp_path / "stack.pvd"), "--binary"]) == 0
     pipeline = ovito_io.import_file(str(tmp_path / "stack.pvd"))
     assert pipeline.source.num_frames == 3
     last = read_dump(LEGACY)[-1].sorted_by_id()
