@@ -195,3 +195,17 @@ def test_ovito_reads_a_mesh_vtp(mesh_ours, name):
     mesh = next(o for o in ovito_io.import_file(str(mesh_ours / name)).compute().objects
                 if hasattr(o, "faces"))
     assert mesh.faces.count == 5 and mesh.vertices.count == 15
+
+
+@pytest.mark.parametrize("modify, message", [
+    ("dump_modify p1 compressor lz4", "not supported yet: dump_modify compressor lz4"),
+    ("dump_modify lb compressor zlib", "not supported yet: compressor with a legacy .vtk dump"),
+    ("dump_modify t binary yes", "applies to dump custom/vtk and mesh/vtk only"),
+    ("dump_modify p1 binary maybe", "Illegal dump_modify command [binary]"),
+    ("dump_modify lb vtk_legacy 4.2", "binary legacy .vtk files of version 4.2"),
+])
+def test_dump_modify_encoding_errors(tmp_path, modify, message):
+    text = (DATA / "in.vtk_xml").read_text().replace("\nrun 20", f"\n{modify}\nrun 20")
+    with pytest.raises(DeckError) as info:
+        _run(tmp_path, DATA / "in.vtk_xml", text)
+    assert message in str(info.value)

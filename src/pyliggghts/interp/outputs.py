@@ -542,6 +542,8 @@ def do_dump_modify(sim, cmd):
             if not hasattr(dump, "legacy_version"):
                 raise DeckError.at(args[k].span, "dump_modify vtk_legacy applies to dump custom/vtk only")
             dump.legacy_version = _choice(value, ("5.1", "4.2"), "legacy VTK version")
+            if getattr(dump, "binary", False) and dump.legacy_version != "5.1":
+                raise DeckError.at(value.span, "not supported yet: binary legacy .vtk files of version 4.2")
         elif key in ("binary", "compressor"):
             _vtk_encoding(sim, dump, key, value)
         k += 2
