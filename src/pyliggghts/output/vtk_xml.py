@@ -76,6 +76,9 @@ def number_text(x: float) -> str:
         return "NaN"
     if math.isinf(x):
         return "Infinity" if x > 0 else "-Infinity"
+    text = repr(x)
+    if "e" not in text:  # repr's plain layout (1e-4 <= |x| < 1e16) is ECMAScript's too, less a ".0"
+        return text[:-2] if text.endswith(".0") else text
     sign = "-" if x < 0 else ""
     digits, point = _shortest_digits(abs(x))
     k = len(digits)
