@@ -465,13 +465,16 @@ dump_modify pp compressor zlib
 dump pu all custom/vtk 1000 pvtu_*.pvtu id type x y z fx fy fz density
 dump lb all custom/vtk 1000 legacy_*.vtk id type x y z vx vy vz radius
 dump_modify lb binary yes
+dump vm all custom/vtm 1000 vtm_*.vtm particle_properties id type x y z vx vy vz radius
+dump_modify vm binary yes
 """
 
 
 def vtk_forms_deck() -> str:
     """A resting stack on a wall dumped in every form 3.8's dump custom/vtk writes (compared byte for byte)."""
     deck = Deck("vtk_forms", "three_particles_wall dumped as .vtp (ASCII), .vtu (binary), .pvtp (zlib), "
-                "the .pvtu summary + piece (ASCII) and binary legacy .vtk, each with its bounding box",
+                "the .pvtu summary + piece (ASCII), binary legacy .vtk, each with its bounding box, and a "
+                "custom/vtm multiblock (binary)",
                 atoms=THREE, fixes=[GRAVITY, WALL], runs=["run 2000"], every=1000).text()
     return deck.replace("\nrun 2000\n", "\n" + VTK_FORM_DUMPS + "\nrun 2000\n")
 

@@ -61,12 +61,13 @@ def deck_dumps(deck: pathlib.Path) -> list[str]:
     return [m.group(1) for m in re.finditer(r"^\s*dump\s+\S+\s+\S+\s+\S+\s+\d+\s+(\S+)", deck.read_text(), re.M)]
 
 
-VTK_SUFFIXES = (".vtk", ".vtp", ".vtu", ".pvtp", ".pvtu")
+VTK_SUFFIXES = (".vtk", ".vtp", ".vtu", ".pvtp", ".pvtu", ".vtm")
 
 
 def dump_files(name: str) -> str:
-    """The glob of a dump's files: a VTK series brings its bounding boxes and pieces
-    (`name_boundingBox_N.vtr`, `name_N_0.vtp`), which share the part before the `*`."""
+    """The glob of a dump's files: a VTK series brings its bounding boxes, pieces and blocks
+    (`name_boundingBox_N.vtr`, `name_N_0.vtp`, the folder `name_N/` of a .vtm), which share the
+    part before the `*`."""
     if "*" in name and name.endswith(VTK_SUFFIXES):
         return name.split("*", 1)[0] + "*"
     return name
@@ -114,20 +115,23 @@ def make_case(binary: str, deck: pathlib.Path) -> dict:
             manifest["steps"] = sum(manifest["runs"])
             dumps, frames = [], {}
             for stale in out.iterdir():
-                stale.unlink()
+                shutil.rmtree(stale) if stale.is_dir() else stale.unlink()
             for name in deck_dumps(deck):
                 numbered = lambda p: [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", p.name)]
-                for src in sorted(pathlib.Path(tmp).glob(dump_files(name)), key=numbered):  # a `*` series in step order
+                found = sorted(pathlib.Path(tmp).glob(dump_files(name)), key=numbered)  # a `*` series in step order
+                for src in (f for p in found for f in (sorted(p.rglob("*")) if p.is_dir() else [p]) if f.is_file()):
                     data = src.read_bytes()
+                    rel = src.relative_to(tmp).as_posix()  # a custom/vtm block lies in its own folder
+                    target = out / (rel + ".gz" if len(data) > GZIP_ABOVE else rel)
+                    target.parent.mkdir(parents=True, exist_ok=True)
                     if len(data) > GZIP_ABOVE:
-                        target = out / (src.name + ".gz")
                         with gzip.GzipFile(target, "wb", mtime=0) as fh:  # mtime 0: reproducible bytes
                             fh.write(data)
                     else:
-                        target = out / src.name
                         target.write_bytes(data)
-                    dumps.append(target.name)
-                    frames[target.name] = data.count(b"ITEM: TIMESTEP")
+                    name_in_case = target.relative_to(out).as_posix()
+                    dumps.append(name_in_case)
+                    frames[name_in_case] = data.count(b"ITEM: TIMESTEP")
             (out / "log.liggghts").write_bytes(log_bytes)  # as written, nothing masked
             manifest.update(dumps=dumps, frames=frames, log="log.liggghts")
     (out / "case.json").write_text(json.dumps(manifest, indent=2) + "\n")

@@ -1,5 +1,5 @@
 """`dump custom/vtk` and `dump mesh/vtk` in 3.8's other forms (.vtp, .vtu, .pvtp, .pvtu; ASCII,
-binary, zlib; binary legacy .vtk): byte-identical to LIGGGHTS 3.8's files (data/vtk_xml_ref and
+binary, zlib; binary legacy .vtk) and `dump custom/vtm` (particles + box as a .vtm multiblock): byte-identical to LIGGGHTS 3.8's files (data/vtk_xml_ref and
 data/mesh_dumps/ref_xml, written by `liggghts -in in.vtk_xml` and `liggghts -in in.mesh_xml`),
 and the numbers VTK's readers, meshio and OVITO read from ours equal the dump's values (each
 reader skipped when its package is absent; a reader is tried on the forms it opens)."""
@@ -57,7 +57,7 @@ def dumped(ours):
     return {c: frame.column(c) for c in frame.columns}
 
 
-@pytest.mark.parametrize("name", sorted(p.name for p in REF.iterdir()))
+@pytest.mark.parametrize("name", sorted(str(p.relative_to(REF)) for p in REF.rglob("*") if p.is_file()))
 def test_particle_files_are_bit_identical_to_liggghts(ours, name):
     assert _masked(ours / name) == _masked(REF / name)
 
@@ -81,7 +81,7 @@ def test_numbers_are_printed_as_vtk_prints_them(x, text):
 
 
 @pytest.mark.parametrize("name, message", [
-    ("a_*.vtm", "Could not find allowed filetype for serial writing"),
+    ("a_*.vti", "Could not find allowed filetype for serial writing"),
     ("a_*.pvtr", "Could not find allowed filetype for parallel writing"),
 ])
 def test_suffixes_3_8_refuses(tmp_path, name, message):
@@ -139,6 +139,22 @@ def test_vtk_reads_each_form(ours, dumped, name, arrays):
     points, read, _, ncells = _vtk_read(ours / name)
     assert len(points) == ncells == 30
     _check_particles(points, read, dumped, arrays)
+
+
+def test_vtk_reads_the_multiblock(ours, dumped):
+    vtk = pytest.importorskip("vtk")
+    from vtk.util.numpy_support import vtk_to_numpy
+
+    reader = vtk.vtkXMLMultiBlockDataReader()
+    reader.SetFileName(str(ours / "m_20.vtm"))
+    reader.Update()
+    blocks = reader.GetOutput()
+    assert blocks.GetNumberOfBlocks() == 2
+    particles, box = blocks.GetBlock(0), blocks.GetBlock(1)
+    assert box.GetBounds() == (-0.05, 0.05, -0.05, 0.05, 0.0, 0.15)
+    pd = particles.GetPointData()
+    arrays = {pd.GetArrayName(k): vtk_to_numpy(pd.GetArray(k)) for k in range(pd.GetNumberOfArrays())}
+    _check_particles(vtk_to_numpy(particles.GetPoints().GetData()), arrays, dumped, ("id", "type", "radius"))
 
 
 def test_vtk_reads_an_empty_frame(ours):
@@ -206,6 +222,32 @@ def test_ovito_reads_a_mesh_vtp(mesh_ours, name):
 ])
 def test_dump_modify_encoding_errors(tmp_path, modify, message):
     text = (DATA / "in.vtk_xml").read_text().replace("\nrun 20", f"\n{modify}\nrun 20")
+    with pytest.raises(DeckError) as info:
+        _run(tmp_path, DATA / "in.vtk_xml", text)
+    assert message in str(info.value)
+
+
+@pytest.mark.parametrize("line, message", [
+    ("dump m2 all custom/vtm 20 n_*.vtm particle_properties id x y z", "Only one dump custom/vtm is allowed"),
+])
+def test_custom_vtm_errors(tmp_path, line, message):
+    text = (DATA / "in.vtk_xml").read_text().replace("\nrun 20", f"\n{line}\nrun 20")
+    with pytest.raises(DeckError) as info:
+        _run(tmp_path, DATA / "in.vtk_xml", text)
+    assert message in str(info.value)
+
+
+@pytest.mark.parametrize("words, message", [
+    ("meshes all", "not supported yet: dump custom/vtm meshes"),
+    ("particle_properties id x y z write_pvd_file yes", "LIGGGHTS 3.8 crashes writing it"),
+    ("particle_properties id x y z write_pv_config maybe", 'requires either "yes" or "no"'),
+    ("particle_properties id x y z meshes all", "not supported yet: dump custom/vtm meshes"),
+    ("id x y z", "Unknown keyword in dump custom/vtm"),
+])
+def test_custom_vtm_keywords(tmp_path, words, message):
+    text = (DATA / "in.vtk_xml").read_text()
+    text = text.replace("custom/vtm 20 m_*.vtm particle_properties id type x y z omegax omegay omegaz radius",
+                        f"custom/vtm 20 m_*.vtm {words}")
     with pytest.raises(DeckError) as info:
         _run(tmp_path, DATA / "in.vtk_xml", text)
     assert message in str(info.value)

@@ -304,13 +304,17 @@ def _columns(cmd) -> tuple[str, ...]:
     """The columns of a dump custom or custom/vtk command (3.8's names; c_/f_/v_ references)."""
     if len(cmd.args) < 6:
         raise DeckError.at(cmd.span, "dump custom needs at least one column")
-    for w in cmd.args[5:]:
+    return _column_words(cmd.args[5:])
+
+
+def _column_words(words) -> tuple[str, ...]:
+    for w in words:
         if not dumpmod.is_valid_column(w.text) and w.text in LIGGGHTS_NAMES["dump column"]:
             raise DeckError.at(w.span, f"not supported yet: dump column '{w.text}'")
         if not dumpmod.is_valid_column(w.text):
             raise DeckError.at(w.span, f"Invalid attribute '{w.text}' in dump custom command"
                                        f"{did_you_mean(w.text, dumpmod.BUILTIN_COLUMNS)}")
-    return tuple(w.text for w in cmd.args[5:])
+    return tuple(w.text for w in words)
 
 
 def _dump_custom(sim, cmd, did: str, group: str, every: int):
@@ -327,6 +331,49 @@ def _dump_custom_vtk(sim, cmd, did: str, group: str, every: int):
     if problem is not None:
         raise DeckError.at(name.span, problem)
     return vtkmod.DumpCustomVTK(did, group, every, sim._path(name.text), _columns(cmd))
+
+
+def _dump_custom_vtm(sim, cmd, did: str, group: str, every: int):
+    """dump ID group custom/vtm N file.vtm particle_properties columns... [write_pv_config no]
+    [write_pvd_file no]: the particles and the box as one multiblock file."""
+    from pyliggghts.output import vtk as vtkmod
+
+    name = cmd.args[4]
+    if any(getattr(d, "suffix", "") == ".vtm" for d in sim.dumps.values()):
+        raise DeckError.at(cmd.span, "Only one dump custom/vtm is allowed")
+    if "*" not in name.text:
+        raise DeckError.at(name.span, "dump custom/vtm needs a '*' in the file name (one file per snapshot)")
+    if not name.text.endswith(".vtm"):
+        raise DeckError.at(name.span, "dump custom/vtm writes .vtm files")
+    words = cmd.args[5:]
+    columns = []
+    if not words or words[0].text != "particle_properties":
+        where = words[0].span if words else cmd.span
+        if words and words[0].text in ("meshes", "local_gran"):
+            raise DeckError.at(where, f"not supported yet: dump custom/vtm {words[0].text} (particle_properties "
+                                      "only)")
+        raise DeckError.at(where, "Unknown keyword in dump custom/vtm")
+    k = 1
+    while k < len(words) and words[k].text not in ("meshes", "local_gran", "write_pv_config", "write_pvd_file"):
+        columns.append(words[k])
+        k += 1
+    while k < len(words):
+        w = words[k]
+        if w.text in ("meshes", "local_gran"):
+            raise DeckError.at(w.span, f"not supported yet: dump custom/vtm {w.text}")
+        if k + 1 >= len(words):
+            raise DeckError.at(w.span, f"{w.text} in dump custom/vtm requires one argument")
+        value = words[k + 1].text
+        if value not in ("yes", "no"):
+            raise DeckError.at(words[k + 1].span, f'{w.text} in dump custom/vtm requires either "yes" or "no" '
+                                                  "as argument")
+        if value == "yes":
+            why = " (LIGGGHTS 3.8 crashes writing it)" if w.text == "write_pvd_file" else ""
+            raise DeckError.at(words[k + 1].span, f"not supported yet: dump custom/vtm {w.text} yes{why}")
+        k += 2
+    if not columns:
+        raise DeckError.at(words[0].span, "dump custom/vtm particle_properties needs at least one column")
+    return vtkmod.DumpCustomVTK(did, group, every, sim._path(name.text), _column_words(columns))
 
 
 def _mesh_list(sim, ids: tuple[str, ...], did: str):
@@ -466,6 +513,7 @@ def _dump_mesh_vtk(sim, cmd, did: str, group: str, every: int):
 DUMP_STYLES = {
     "custom": _dump_custom,
     "custom/vtk": _dump_custom_vtk,
+    "custom/vtm": _dump_custom_vtm,
     "mesh/stl": _dump_mesh_stl,
     "stl": _dump_mesh_stl,  # 3.8's alias
     "mesh/vtk": _dump_mesh_vtk,

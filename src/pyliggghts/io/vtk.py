@@ -1,6 +1,7 @@
 """Reader for the particle files of `dump custom/vtk`: legacy ASCII `.vtk` (POLYDATA with one
 FIELD of point arrays, VTK versions 4.2 and 5.1, plain or .gz) and the XML forms (.vtp, .vtu and
-the parallel .pvtp/.pvtu with their pieces; ASCII, base64 binary, zlib-compressed binary).
+the parallel .pvtp/.pvtu with their pieces, the .vtm of dump custom/vtm; ASCII, base64 binary,
+zlib-compressed binary).
 
 `read_vtk_particles(path)` gives the points (float64[n, 3], from the float32 values of the file)
 and the point arrays by column name, the regrouped triples split back into dump columns
@@ -36,7 +37,7 @@ def column_names(name: str, components: int) -> list[str]:
     return [f"{name}[{k + 1}]" for k in range(components)]
 
 
-XML_SUFFIXES = (".vtp", ".vtu", ".pvtp", ".pvtu")
+XML_SUFFIXES = (".vtp", ".vtu", ".pvtp", ".pvtu", ".vtm")
 
 
 def is_vtk(path: str) -> bool:
@@ -278,6 +279,11 @@ def _read_xml(path: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
                                       for c in column_names(a.get("Name", ""), int(a.get("NumberOfComponents", "1")))}
         points = np.concatenate([p for p, _ in pieces])
         return points, {c: np.concatenate([cols[c] for _, cols in pieces]) for c in pieces[0][1]}
+    if kind == "vtkMultiBlockDataSet":  # dump custom/vtm: the "Particles" block (absent: none)
+        block = next((d for d in root.iter("DataSet") if d.get("name") == "Particles"), None)
+        if block is None:
+            return np.zeros((0, 3)), {}
+        return _read_xml(os.path.join(os.path.dirname(path), block.get("file", "")))
     if kind not in ("PolyData", "UnstructuredGrid"):
         raise VtkFormatError(f"{path}: VTKFile type {kind!r} is not a particle file")
     piece = root.find(f"{kind}/Piece")

@@ -32,8 +32,8 @@ import numpy as np
 from pyliggghts.engine.state import Domain, ParticleState
 from pyliggghts.output.dump import INT_COLUMNS, DumpCustom, atom_column, make_folder
 from pyliggghts.output.log import discard, open_output, write_output
-from pyliggghts.output.vtk_xml import (Encoding, XmlArray, parallel_text, polydata_text, rectilinear_box_text,
-                                       unstructured_text, vertex_cells)
+from pyliggghts.output.vtk_xml import (Encoding, XmlArray, multiblock_text, parallel_text, polydata_text,
+                                       rectilinear_box_text, unstructured_text, vertex_cells)
 
 LEGACY_VERSIONS = ("5.1", "4.2")
 SUFFIXES = (".vtk", ".vtp", ".vtu", ".pvtp", ".pvtu")  # what 3.8's dump custom/vtk accepts
@@ -208,6 +208,21 @@ def frame_text(points: np.ndarray, columns: dict[str, np.ndarray], suffix: str =
     return (vtp_text if suffix == ".vtp" else vtu_text)(points, arrays, encoding)
 
 
+def multiblock_files(name: str, points: np.ndarray, arrays, domain: Domain, encoding: Encoding):
+    """`dump custom/vtm ... particle_properties`: `<name>.vtm` and, in the folder `<name>/`,
+    block 0 "Particles" (`<name>_0.vtu`, left out when there are none) and block 1 "Domain"
+    (`<name>_1.vtr`, the box)."""
+    stem = name[: -len(".vtm")]
+    base = os.path.basename(stem)
+    blocks, out = [], []
+    if len(points):
+        blocks.append((0, "Particles", f"{base}/{base}_0.vtu"))
+        out.append((f"{stem}/{base}_0.vtu", vtu_text(points, arrays, encoding)))
+    blocks.append((1, "Domain", f"{base}/{base}_1.vtr"))
+    out.append((f"{stem}/{base}_1.vtr", vtr_box_text(domain, encoding)))
+    return [(name, multiblock_text(blocks, encoding))] + out
+
+
 class DumpCustomVTK(DumpCustom):
     """One `dump custom/vtk` (same scheduling as DumpCustom; `legacy_version` "5.1" or "4.2";
     `binary` and `compressor` as dump_modify sets them)."""
@@ -237,6 +252,8 @@ class DumpCustomVTK(DumpCustom):
     def files(self, name: str, points: np.ndarray, arrays, domain: Domain, step: int) -> list[tuple[str, object]]:
         """(path, text or bytes) of every file one snapshot writes."""
         suffix, enc = self.suffix, self.encoding
+        if suffix == ".vtm":
+            return multiblock_files(name, points, arrays, domain, enc)
         if suffix == ".vtk":
             if self.binary:
                 return [(name, legacy_binary(points, arrays)), (self.box_path(step), legacy_box_binary(domain))]
@@ -271,8 +288,8 @@ class DumpCustomVTK(DumpCustom):
         points = pick(np.asarray(state.x[: state.n][mask], dtype=np.float64))
         arrays = [(f, np.stack([pick(column(c)) for c in f.columns], axis=1)) for f in self.fields()]
         name = self.path.replace("*", str(step).zfill(self.pad) if self.pad else str(step))
-        make_folder(name)
         for path, content in self.files(name, points, arrays, domain, step):
+            make_folder(path)
             f = open_output(path, "wb" if isinstance(content, bytes) else "w", "VTK dump file")
             try:
                 write_output(f, content, path, "VTK dump file", step)

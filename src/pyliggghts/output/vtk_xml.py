@@ -284,3 +284,12 @@ def pvd_text(entries: list[tuple[float, str]]) -> str:
     out += [f'    <DataSet timestep="{number_text(t)}" group="" part="0" file="{f}"/>\n' for t, f in entries]
     out.append("  </Collection>\n</VTKFile>\n")
     return "".join(out)
+
+
+def multiblock_text(blocks: list[tuple[int, str, str]], encoding: Encoding = ASCII) -> str:
+    """A .vtm naming its blocks [(index, name, file relative to the .vtm)]."""
+    head = _header("vtkMultiBlockDataSet", encoding).replace('version="0.1"', 'version="1.0"')
+    out = [head, "  <vtkMultiBlockDataSet>\n"]
+    out += [f'    <DataSet index="{k}" name="{name}" file="{f}"/>\n' for k, name, f in blocks]
+    out.append("  </vtkMultiBlockDataSet>\n</VTKFile>\n")
+    return "".join(out)

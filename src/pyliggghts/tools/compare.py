@@ -346,7 +346,7 @@ def _shared_columns(rep: Report, cols_a, cols_b, key: str, columns) -> list[str]
 
 
 # files of dump custom/vtk and mesh/vtk (and their bounding boxes), compared byte for byte
-VTK_FILE_SUFFIXES = (".vtk", ".vtp", ".vtu", ".pvtp", ".pvtu", ".vtr", ".pvtr")
+VTK_FILE_SUFFIXES = (".vtk", ".vtp", ".vtu", ".pvtp", ".pvtu", ".vtm", ".vtr", ".pvtr")
 _VTK_ADDRESS = re.compile(rb'Name="Array 0x[0-9a-f]+"')
 
 

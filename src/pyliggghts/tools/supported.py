@@ -181,7 +181,8 @@ NOTES = {
            "pyliggghts reads them onto the 3.8 physics (and `pyliggghts translate` rewrites them).",
     "pair_style": "The `gran/<model>` styles are the LIGGGHTS 2.x pair syntax (see the fix styles' note).",
     "dump": "`custom/vtk` writes every form 3.8 picks by the file suffix (legacy `.vtk`, `.vtp`, `.vtu`, "
-            "`.pvtp`, `.pvtu`), `mesh/vtk` `.vtk`, `.vtp` and `.pvtp`; ASCII, `dump_modify binary yes` and "
+            "`.pvtp`, `.pvtu`), `mesh/vtk` `.vtk`, `.vtp` and `.pvtp`, `custom/vtm` its `.vtm` "
+            "(`particle_properties` only); ASCII, `dump_modify binary yes` and "
             "`compressor zlib` byte-identical to 3.8 (reference deck vtk_forms; docs/viewers.md says which "
             "viewer opens which).",
 }
