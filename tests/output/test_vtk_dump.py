@@ -1,4 +1,4 @@
-"""`dump custom/vtk`: legacy .vtk bit-identical to LIGGGHTS 3.8's (data/vtk_ref, written by
+"""`dump custom/vtk`: legacy .vtk and .vtu bit-identical to LIGGGHTS 3.8's (data/vtk_ref, written by
 `liggghts -in in.vtk_dump`), the 4.2 layout, the .vtu, and both opened by VTK / meshio."""
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ def test_field_regrouping_order():
     assert names == ["id", "type", "ix", "iy", "v", "fx", "radius", "omega", "d", "c_r"]
 
 
-@pytest.mark.parametrize("name", ["a_20.vtk", "b_20.vtk", "a_boundingBox_20.vtk"])
+@pytest.mark.parametrize("name", ["a_20.vtk", "b_20.vtk", "a_boundingBox_20.vtk", "c_20.vtu"])
 def test_legacy_files_are_bit_identical_to_liggghts(ours, name):
     assert (ours / name).read_bytes() == (REF / name).read_bytes()
 
