@@ -46,14 +46,19 @@ def is_vtk(path: str) -> bool:
 
 def read_vtk_particles(path: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """(points float64[n, 3], {column: float64[n]}) of one custom/vtk particle file."""
-    if path.endswith(XML_SUFFIXES):
-        return _read_xml(path)
     opener = gzip.open if path.endswith(".gz") else open
-    with opener(path, "rb") as fh:
-        head = b"".join(fh.readline(MAX_LINE_CHARS) for _ in range(3))
-    if head.splitlines()[2:3] == [b"BINARY"]:
+    try:
+        if path.endswith(XML_SUFFIXES):
+            return _read_xml(path)
         with opener(path, "rb") as fh:
-            return _read_legacy_binary(fh.read(), path)
+            head = b"".join(fh.readline(MAX_LINE_CHARS) for _ in range(3))
+        if head.splitlines()[2:3] == [b"BINARY"]:
+            with opener(path, "rb") as fh:
+                return _read_legacy_binary(fh.read(), path)
+    except VtkFormatError:
+        raise
+    except (ValueError, IndexError, KeyError, TypeError, AttributeError) as exc:  # a damaged header or count
+        raise VtkFormatError(f"{path}: damaged VTK file ({type(exc).__name__}: {exc})") from None
     with opener(path, "rt", encoding="latin-1") as fh:
         return _read_legacy(_Tokens(fh, path))
 
