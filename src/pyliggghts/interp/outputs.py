@@ -304,13 +304,17 @@ def _columns(cmd) -> tuple[str, ...]:
     """The columns of a dump custom or custom/vtk command (3.8's names; c_/f_/v_ references)."""
     if len(cmd.args) < 6:
         raise DeckError.at(cmd.span, "dump custom needs at least one column")
-    for w in cmd.args[5:]:
+    return _column_words(cmd.args[5:])
+
+
+def _column_words(words) -> tuple[str, ...]:
+    for w in words:
         if not dumpmod.is_valid_column(w.text) and w.text in LIGGGHTS_NAMES["dump column"]:
             raise DeckError.at(w.span, f"not supported yet: dump column '{w.text}'")
         if not dumpmod.is_valid_column(w.text):
             raise DeckError.at(w.span, f"Invalid attribute '{w.text}' in dump custom command"
                                        f"{did_you_mean(w.text, dumpmod.BUILTIN_COLUMNS)}")
-    return tuple(w.text for w in cmd.args[5:])
+    return tuple(w.text for w in words)
 
 
 def _dump_custom(sim, cmd, did: str, group: str, every: int):
@@ -323,10 +327,53 @@ def _dump_custom_vtk(sim, cmd, did: str, group: str, every: int):
     name = cmd.args[4]
     if "*" not in name.text:
         raise DeckError.at(name.span, "dump custom/vtk needs a '*' in the file name (one file per snapshot)")
-    if not name.text.endswith(vtkmod.SUFFIXES):
-        raise DeckError.at(name.span, f"dump custom/vtk file '{name.text}': only legacy .vtk and XML .vtu "
-                                      "are supported")
+    problem = vtkmod.suffix_problem(name.text)
+    if problem is not None:
+        raise DeckError.at(name.span, problem)
     return vtkmod.DumpCustomVTK(did, group, every, sim._path(name.text), _columns(cmd))
+
+
+def _dump_custom_vtm(sim, cmd, did: str, group: str, every: int):
+    """dump ID group custom/vtm N file.vtm particle_properties columns... [write_pv_config no]
+    [write_pvd_file no]: the particles and the box as one multiblock file."""
+    from pyliggghts.output import vtk as vtkmod
+
+    name = cmd.args[4]
+    if any(getattr(d, "suffix", "") == ".vtm" for d in sim.dumps.values()):
+        raise DeckError.at(cmd.span, "Only one dump custom/vtm is allowed")
+    if "*" not in name.text:
+        raise DeckError.at(name.span, "dump custom/vtm needs a '*' in the file name (one file per snapshot)")
+    if not name.text.endswith(".vtm"):
+        raise DeckError.at(name.span, "dump custom/vtm writes .vtm files")
+    words = cmd.args[5:]
+    columns = []
+    if not words or words[0].text != "particle_properties":
+        where = words[0].span if words else cmd.span
+        if words and words[0].text in ("meshes", "local_gran"):
+            raise DeckError.at(where, f"not supported yet: dump custom/vtm {words[0].text} (particle_properties "
+                                      "only)")
+        raise DeckError.at(where, "Unknown keyword in dump custom/vtm")
+    k = 1
+    while k < len(words) and words[k].text not in ("meshes", "local_gran", "write_pv_config", "write_pvd_file"):
+        columns.append(words[k])
+        k += 1
+    while k < len(words):
+        w = words[k]
+        if w.text in ("meshes", "local_gran"):
+            raise DeckError.at(w.span, f"not supported yet: dump custom/vtm {w.text}")
+        if k + 1 >= len(words):
+            raise DeckError.at(w.span, f"{w.text} in dump custom/vtm requires one argument")
+        value = words[k + 1].text
+        if value not in ("yes", "no"):
+            raise DeckError.at(words[k + 1].span, f'{w.text} in dump custom/vtm requires either "yes" or "no" '
+                                                  "as argument")
+        if value == "yes":
+            why = " (LIGGGHTS 3.8 crashes writing it)" if w.text == "write_pvd_file" else ""
+            raise DeckError.at(words[k + 1].span, f"not supported yet: dump custom/vtm {w.text} yes{why}")
+        k += 2
+    if not columns:
+        raise DeckError.at(words[0].span, "dump custom/vtm particle_properties needs at least one column")
+    return vtkmod.DumpCustomVTK(did, group, every, sim._path(name.text), _column_words(columns))
 
 
 def _mesh_list(sim, ids: tuple[str, ...], did: str):
@@ -434,6 +481,9 @@ def _dump_mesh_vtk(sim, cmd, did: str, group: str, every: int):
     problem = meshmod.vtk_suffix_problem(name.text, "mesh/vtk")
     if problem is not None:
         raise DeckError.at(name.span, problem)
+    if name.text.endswith(".pvtp") and mode != "original":
+        raise DeckError.at(name.span, "Parallel writing does not allow interpolation on meshes. It is advised to "
+                                      "do this in post-processing")
     if not ids:
         ids = list(_all_meshes(sim))
         if not ids:
@@ -463,6 +513,7 @@ def _dump_mesh_vtk(sim, cmd, did: str, group: str, every: int):
 DUMP_STYLES = {
     "custom": _dump_custom,
     "custom/vtk": _dump_custom_vtk,
+    "custom/vtm": _dump_custom_vtm,
     "mesh/stl": _dump_mesh_stl,
     "stl": _dump_mesh_stl,  # 3.8's alias
     "mesh/vtk": _dump_mesh_vtk,
@@ -495,7 +546,8 @@ def do_dump_modify(sim, cmd):
     args = cmd.args[1:]
     k = 0
     while k < len(args):
-        key = _choice(args[k], ("sort", "format", "first", "every", "pad", "append", "flush", "vtk_legacy"),
+        key = _choice(args[k], ("sort", "format", "first", "every", "pad", "append", "flush", "vtk_legacy",
+                                "binary", "compressor"),
                       "dump_modify keyword")
         if k + 1 >= len(args):
             raise DeckError.at(args[k].span, f"dump_modify {key} needs a value")
@@ -538,7 +590,36 @@ def do_dump_modify(sim, cmd):
             if not hasattr(dump, "legacy_version"):
                 raise DeckError.at(args[k].span, "dump_modify vtk_legacy applies to dump custom/vtk only")
             dump.legacy_version = _choice(value, ("5.1", "4.2"), "legacy VTK version")
+            if getattr(dump, "binary", False) and dump.legacy_version != "5.1":
+                raise DeckError.at(value.span, "not supported yet: binary legacy .vtk files of version 4.2")
+        elif key in ("binary", "compressor"):
+            _vtk_encoding(sim, dump, key, value)
         k += 2
+
+
+def _vtk_encoding(sim, dump, key: str, value) -> None:
+    """dump_modify binary yes|no and compressor zlib|lz4|none of a VTK dump."""
+    if not hasattr(dump, "binary"):
+        raise DeckError.at(value.span, f"dump_modify {key} applies to dump custom/vtk and mesh/vtk only")
+    if key == "binary":
+        if value.text not in ("yes", "no"):
+            raise DeckError.at(value.span, "Illegal dump_modify command [binary]")
+        dump.binary = value.text == "yes"
+    else:
+        if value.text not in ("zlib", "lz4", "none"):
+            raise DeckError.at(value.span, "Illegal dump_modify command [compressor]")
+        if value.text == "lz4":
+            raise DeckError.at(value.span, "not supported yet: dump_modify compressor lz4 (use zlib)")
+        if value.text == "zlib" and dump.suffix == ".vtk":
+            raise DeckError.at(value.span, "not supported yet: compressor with a legacy .vtk dump (3.8 writes it "
+                                           "uncompressed, with a warning per file)")
+        dump.compressor = None if value.text == "none" else value.text
+        if dump.compressor is not None and not dump.binary:
+            sim.out.both(logout.warning_line("Vtk dump will switch to binary writing as compressor is used",
+                                             "./src/dump_vtk.cpp:117"))
+            dump.binary = True
+    if dump.binary and dump.suffix == ".vtk" and dump.legacy_version != "5.1":
+        raise DeckError.at(value.span, "not supported yet: binary legacy .vtk files of version 4.2")
 
 
 @handler("undump")
