@@ -216,6 +216,7 @@ run 10
 
 def test_progress_line_is_cleared_before_other_output():
     from pyliggghts.output import log
+    from pyliggghts.output.progress import progress_line
 
     class Tty(io.StringIO):
         def isatty(self):
@@ -223,10 +224,12 @@ def test_progress_line_is_cleared_before_other_output():
 
     out = log.Output(screen=Tty())
     assert out.screen_is_terminal()
-    out.progress(log.progress_text(250, 0, 1000, 1.0))
-    out.both("row\n")
-    assert out.screen.getvalue() == ("\rstep 250 of 0..1000  25% [#####               ] 1.0 s, about 3.0 s left"
-                                     "\033[K\r\033[Krow\n")
+    line = progress_line(250, 0, 1000, 2, 1.0, 500.0)
+    assert line == "step 250/1000  25% [#####               ] 2 atoms  500 particle-steps/s  1.0 s, ETA 3.0 s"
+    out.progress(line)
+    out.both("row\n")  # cleared, the row, the line again below it
+    out.end_progress()
+    assert out.screen.getvalue() == f"\r{line}\033[K\r\033[Krow\n\r{line}\033[K\r\033[K"
 
 
 def test_python_api_command_run_and_read_only_views(tmp_path):

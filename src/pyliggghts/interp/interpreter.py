@@ -35,6 +35,7 @@ from pyliggghts.variables import (UNKNOWN, UnknownValue, VariableError, Variable
                                          format_immediate)
 from pyliggghts.interp.vocabulary import command_problem
 from pyliggghts.output import log as logout
+from pyliggghts.output.progress import progress_stream
 from pyliggghts.output.dump import atom_column
 
 
@@ -50,13 +51,16 @@ class Interpreter:
 
     def __init__(self, *, variables: dict | None = None, log_file: str | None = "log.liggghts",
                  screen: TextIO | None = None, echo: str = "log", cwd: str | None = None,
-                 engine_run: Callable | None = None, threads: int | None = None, dry_run: bool = False):
+                 engine_run: Callable | None = None, threads: int | None = None, dry_run: bool = False,
+                 progress: str = "auto"):
         cwd = cwd or os.getcwd()
         log_path = None if log_file in (None, "none") else _path_in(cwd, log_file)
         session = SessionState(cwd=cwd, threads=default_threads() if threads is None else int(threads),
                                out=logout.Output.open(log_path, screen, echo),
                                variables=VariableStore.from_command_line(variables), engine_run=engine_run,
                                dry=DryRun() if dry_run else None)  # --check: run and write nothing
+        # the live progress line goes to a terminal only (`progress`: no | yes | auto)
+        session.out.progress_to = None if dry_run else progress_stream(progress, screen)
         for f in dataclasses.fields(SessionState):
             setattr(self, f.name, getattr(session, f.name))
         self.out.both(logout.BANNER + "\n")
@@ -349,12 +353,13 @@ def default_threads() -> int:
 
 
 def run_file(path, *, variables=None, log_file="log.liggghts", screen=sys.stdout, echo="log",
-             cwd=None, engine_run=None, threads: int | None = None) -> Interpreter:
+             cwd=None, engine_run=None, threads: int | None = None, progress: str = "auto") -> Interpreter:
     """Run a deck like `liggghts -in path`; DeckError on bad input (outputs closed first).
-    `threads`: engine threads (default: $PYLIGGGHTS_THREADS, else 1)."""
+    `threads`: engine threads (default: $PYLIGGGHTS_THREADS, else 1). `progress`: the live
+    progress line on a terminal, `no`, `yes` or `auto` (when the screen is a terminal)."""
     path = os.fspath(path)
     sim = Interpreter(variables=variables, log_file=log_file, screen=screen, echo=echo, cwd=cwd,
-                     engine_run=engine_run, threads=threads)
+                     engine_run=engine_run, threads=threads, progress=progress)
     return _run(sim, path if os.path.isabs(path) or cwd is None else os.path.join(cwd, path), None)
 
 

@@ -19,6 +19,8 @@ from pyliggghts.engine.fixes import WallGranFix
 from pyliggghts.walls.mesh_fixes import MeshWallFix
 from pyliggghts.engine.plan import contact_coefficients, make_plan
 from pyliggghts.output import log as logout
+from pyliggghts.output import progress
+from pyliggghts.output.progress import ProgressMeter
 from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.interp.dryrun import warn
@@ -158,6 +160,32 @@ def _check_finite(sim) -> None:
     if bad.any():
         ids = ", ".join(str(t) for t in st.tag[: st.n][bad][:10])
         raise DeckError.at(sim.current_span, f"atoms {ids}: radius or mass is not a finite number")
+
+
+class _NoWatch:
+    spans = ()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        return False
+
+
+def _compile_watch(sim, meter: ProgressMeter | None):
+    """A watch on numba compiling during the run (engine/compile_watch.py); it tells the
+    progress terminal, never the log, that the first run of a deck compiles its kernels, and
+    keeps the compile out of the progress line's rate."""
+    try:
+        from pyliggghts.engine.compile_watch import CompileWatch
+    except ImportError:
+        return _NoWatch()
+
+    def compiled(seconds: float) -> None:
+        if meter is not None:
+            meter.skip(seconds, time.perf_counter())
+
+    return CompileWatch(on_start=lambda: sim.out.progress_note(progress.compile_notice()), on_end=compiled)
 
 
 def _engine_run():
@@ -303,8 +331,8 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
     sim.lost = type(sim.lost)()  # lost atoms of this run only
     sim.run_started = time.perf_counter()
     sim.in_run = True
-    show_progress = nsteps >= 1000 and sim.out.screen_is_terminal()
-    state["shown"] = sim.run_started
+    # the progress line: a terminal only (never the log), redrawn at most twice a second
+    meter = ProgressMeter(start, start + nsteps, sim.run_started) if sim.out.progress_to is not None else None
 
     def output_setup():
         state["setup_done"] = True
@@ -320,6 +348,8 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         sim.out.flush()
         sim.in_run = True
         sim.run_started = time.perf_counter()
+        if meter is not None:
+            meter.restart(sim.run_started, s.state.n)
 
     def on_step(step: int) -> None:
         lost = state["natoms"] - s.state.n
@@ -338,17 +368,19 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
                 write_periodic(sim, step)
             except (OSError, RestartError) as exc:
                 raise DeckError.at(sim.current_span, f"restart file at step {step}: {exc}") from None
-        if show_progress and time.perf_counter() - state["shown"] > 0.5:
-            state["shown"] = time.perf_counter()
-            sim.out.progress(logout.progress_text(step, start, start + nsteps, state["shown"] - sim.run_started))
+        if meter is not None:
+            now = time.perf_counter()
+            if meter.due(now):
+                sim.out.progress(meter.line(step, s.state.n, now))
         if step == start + nsteps or (sim.thermo_style.every > 0 and step % sim.thermo_style.every == 0):
             sim.out.both(_row_text(sim) + "\n")
             sim.out.flush()
         interrupt.check()
 
     interrupt = _DeferInterrupt()
+    watch = _compile_watch(sim, meter)
     try:
-        with interrupt:
+        with interrupt, watch:
             stats = engine(s, nsteps, pre=pre, on_step=on_step)
     except RunError as exc:
         if isinstance(exc, RunStopped):
@@ -362,9 +394,13 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
                                              f"or an extreme input value") from None
     finally:
         sim.in_run = False
+        sim.out.end_progress()
     if not state["setup_done"]:
         output_setup()
     seconds = getattr(stats, "loop_time", 0.0) or time.perf_counter() - sim.run_started
+    if watch.spans:  # like the setup, a compile during the steps is not in `Loop time`
+        seconds = max(seconds - watch.seconds_after(sim.run_started), 0.0)
+        sim.out.progress_note(progress.compiled_line(watch.seconds))
     sim.last_stats = stats
     timings = getattr(stats, "timings", {}) or {}
     sim.out.both(logout.run_summary(

@@ -80,8 +80,11 @@ class Output:
     echo_mode: str = "log"
     log_path: str | None = None
     screen_error: OSError | None = None
+    # the terminal of the progress line (output/progress.py), None for no progress
+    progress_to: TextIO | None = None
     _owned_log: bool = field(default=False, repr=False)
     _progress_shown: bool = field(default=False, repr=False)
+    _progress_text: str | None = field(default=None, repr=False)
 
     @classmethod
     def open(cls, log_file: str | None, screen: TextIO | None, echo: str = "log") -> "Output":
@@ -119,16 +122,52 @@ class Output:
         self._owned_log = False
         raise OutputFileError(exc.errno, f"cannot write log file '{self.log_path}': {exc.strerror}") from None
 
+    def _to_progress(self, text: str) -> None:
+        target = self.progress_to if self.progress_to is not None else self.screen
+        if target is self.screen:
+            self._to_screen(text, flush=True)
+            return
+        try:
+            target.write(text)
+            target.flush()
+        except (OSError, ValueError):  # the terminal went away: no more progress
+            self.progress_to = None
+
     def _clear_progress(self) -> None:
-        if self._progress_shown and self.screen is not None:
-            self._to_screen("\r\033[K")
+        if self._progress_shown:
             self._progress_shown = False
+            self._to_progress("\r\033[K")
+
+    def _hide_progress(self) -> bool:
+        """Clear the progress line before screen text when both share the terminal."""
+        if not self._progress_shown or (self.progress_to is not None and self.progress_to is not self.screen):
+            return False
+        self._clear_progress()
+        return True
+
+    def _show_progress(self) -> None:
+        if self._progress_text is not None:
+            self._to_progress("\r" + self._progress_text + "\033[K")
+            self._progress_shown = True
 
     def progress(self, text: str) -> None:
-        """Overwrite one status line on a terminal screen (never written to the log)."""
-        if self.screen is not None:
-            self._to_screen("\r" + text + "\033[K", flush=True)
-            self._progress_shown = True
+        """Overwrite one status line on the terminal (`progress_to`, else the screen); never
+        written to the log. Screen text clears it and draws it again below itself."""
+        if self.progress_to is not None or self.screen is not None:
+            self._progress_text = text
+            self._show_progress()
+
+    def end_progress(self) -> None:
+        """The run is over: its progress line is cleared for good."""
+        self._clear_progress()
+        self._progress_text = None
+
+    def progress_note(self, text: str) -> None:
+        """A line kept on the progress terminal (the progress line is cleared first)."""
+        if self.progress_to is not None:
+            self._clear_progress()
+            self._to_progress(text.rstrip("\n") + "\n")
+            self._show_progress()
 
     def screen_is_terminal(self) -> bool:
         try:
@@ -137,13 +176,17 @@ class Output:
             return False
 
     def both(self, text: str) -> None:
-        self._clear_progress()
+        shown = self._hide_progress()
         self._to_screen(text)
         self._to_log(text)
+        if shown:
+            self._show_progress()
 
     def screen_only(self, text: str) -> None:
-        self._clear_progress()
+        shown = self._hide_progress()
         self._to_screen(text)
+        if shown:
+            self._show_progress()
 
     def log_only(self, text: str) -> None:
         self._to_log(text)
@@ -151,11 +194,13 @@ class Output:
     def echo(self, line: str) -> None:
         """Copy one input line to the streams the echo mode names."""
         text = line.rstrip("\n") + "\n"
-        self._clear_progress()
+        shown = self._hide_progress()
         if self.echo_mode in ("screen", "both"):
             self._to_screen(text)
         if self.echo_mode in ("log", "both"):
             self._to_log(text)
+        if shown:
+            self._show_progress()
 
     def switch_log(self, path: str | None, append: bool = False) -> None:
         """`log file [append]` / `log none`."""
@@ -186,19 +231,13 @@ class Output:
 
     def close(self) -> None:
         try:
+            self.end_progress()
             self.flush()
         finally:
             self.close_log()
-
-
-def progress_text(step: int, first: int, last: int, elapsed: float) -> str:
-    """'step 1200 of 0..5000  24% [#####               ] 3.1 s, about 9.8 s left'."""
-    total = max(last - first, 1)
-    done = min(max(step - first, 0), total)
-    frac = done / total
-    bar = "#" * int(20 * frac)
-    left = elapsed / frac - elapsed if frac > 0 else 0.0
-    return f"step {step} of {first}..{last} {100 * frac:3.0f}% [{bar:<20s}] {elapsed:.1f} s, about {left:.1f} s left"
+            tty, self.progress_to = self.progress_to, None
+            if tty is not None and tty is not self.screen and tty not in (sys.stdout, sys.stderr):
+                discard(tty)  # /dev/tty, opened for `-progress yes`
 
 
 def histogram_block(label: str, value: float) -> str:

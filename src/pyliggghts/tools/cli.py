@@ -1,7 +1,7 @@
 """`pyliggghts`: run a LIGGGHTS deck, or check it without running (`--check`, `-sr`).
 
     pyliggghts [deck] [-in/-i F] [-var/-v NAME V...] [-log/-l F|none] [-screen/-sc F|none]
-               [-echo/-e none|screen|log|both] [-threads N] [-nocite/-nc]
+               [-echo/-e none|screen|log|both] [-threads N] [-progress no|yes|auto] [-nocite/-nc]
                [--check | -sr | -skiprun]
                [--version] [-h]
 
@@ -39,6 +39,10 @@ options:
   -threads N            engine threads (default $PYLIGGGHTS_THREADS, else 1); every
                         thread count gives the same results, bit for bit; decks under
                         8000 atoms run serially
+  -progress no|yes|auto
+                        a live line per run on the terminal (steps, particle-steps/s,
+                        atoms, ETA; never in the log); auto (default): when the screen is
+                        a terminal; yes: also when the screen is redirected (on stderr)
   -nocite, -nc          accepted and ignored
   -nonbuf               accepted and ignored
   --check, -sr, -skiprun
@@ -98,6 +102,7 @@ class Options:
     echo: str = "log"
     check: bool = False
     threads: int | None = None
+    progress: str = "auto"
     version: bool = False
     help: bool = False
 
@@ -157,6 +162,12 @@ def parse_args(argv: list[str]) -> Options:
                 opts.threads = 0
             if opts.threads < 1:
                 raise UsageError(f"{arg} takes a positive integer, not '{value}'")
+            k += 2
+        elif arg in ("-progress", "--progress"):
+            value = _value(argv, k, arg)
+            if value not in ("no", "yes", "auto"):
+                raise UsageError(f"-progress takes no, yes or auto, not '{value}'")
+            opts.progress = value
             k += 2
         elif arg in ("-nocite", "-nc", "-nonbuf"):
             k += 1
@@ -231,7 +242,7 @@ def _run_deck(path: str, opts: Options) -> int:
         elif opts.screen != "-":
             handle = screen = open_output(opts.screen, "w", "screen file")
         sim = run_file(path, variables=opts.variables, log_file=opts.log, screen=screen, echo=opts.echo,
-                       threads=opts.threads)
+                       threads=opts.threads, progress=opts.progress)
     except OutputFileError as exc:  # -screen or -log cannot be opened
         print(f"pyliggghts: error: {exc.strerror}", file=sys.stderr)
         return 2
