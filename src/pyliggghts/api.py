@@ -33,6 +33,10 @@ from pyliggghts.interp.interpreter import Interpreter
 from pyliggghts.output.thermo import INT_KEYWORDS, header_cell
 
 
+def _number(value) -> str:
+    return f"{value:.8g}" if isinstance(value, float) else str(value)
+
+
 def _readonly(a: np.ndarray) -> np.ndarray:
     a = a.view()
     a.flags.writeable = False
@@ -270,6 +274,85 @@ class Simulation:
             raise ImportError("thermo_frame() needs pandas (pip install pandas); sim.thermo gives the "
                               "same table as a numpy structured array") from None
         return pandas.DataFrame(self.thermo)
+
+    def plot(self, columns=None, *, title: str = "", out: str | None = None):
+        """The thermo rows so far as a matplotlib Figure (a notebook shows it): kinetic (and
+        rotational) energy, atom count, then `columns` (default: every other column) against
+        the step. `out`: also write it to that file. Needs matplotlib (PlotUnavailable)."""
+        from pyliggghts.viz.thermo import thermo_figure
+
+        table = self.thermo
+        if not len(table):
+            raise ValueError("no thermo rows yet: run first")
+        names = [n for n in table.dtype.names if n != "run"]
+        series = {n: table[n].astype(np.float64) for n in names}
+        x, xlabel = (series["Time"], "time") if "Time" in series else (series.get("Step", np.arange(len(table))),
+                                                                        "step")
+        rotational = {header_cell(f"c_{c.id}").strip() for c in self.interpreter.computes.values()
+                      if getattr(c, "style", "") == "erotate/sphere"}
+        fig = thermo_figure(x, xlabel, series, rotational=rotational & set(series), columns=columns,
+                            title=title or f"thermo, {self.natoms} atoms, step {self.step}")
+        if out is not None:
+            fig.savefig(out)
+        return fig
+
+    # ---- notebook display ------------------------------------------------------------------
+    def summary(self) -> dict:
+        """What the repr shows: atoms, types, step, box, boundary, contact models, last thermo."""
+        s = self.system
+        dom = s.domain
+        models = []
+        if s.pair is not None:
+            models.append(("pair", f"gran {s.pair.describe()}"))
+        for fix in s.fixes:
+            contact = getattr(fix, "contact", None)
+            if contact is None:
+                continue
+            if hasattr(fix, "geometry"):
+                where = " ".join(f"{g:g}" if isinstance(g, float) else str(g) for g in fix.geometry)
+            else:
+                where = "mesh " + " ".join(getattr(fix, "meshes", ()))
+            models.append((f"fix {fix.id}", f"wall/gran {contact.describe()} ({where})"))
+        rows = self.interpreter.thermo_rows
+        last = {}
+        if rows:
+            _, keywords, values = rows[-1]
+            last = {header_cell(k).strip(): v for k, v in zip(keywords, values)}
+        return {"step": s.step, "atoms": s.state.n, "types": s.n_types, "timestep": s.dt, "units": s.units,
+                "box": None if dom is None else self.box,
+                "boundary": None if dom is None else " ".join("".join(b) for b in dom.boundary),
+                "models": models, "last_thermo": last}
+
+    def __repr__(self) -> str:
+        info = self.summary()
+        lines = [f"<Simulation step {info['step']}: {info['atoms']} atoms, {info['types']} atom types, "
+                 f"dt {info['timestep']:g} ({info['units']} units)"]
+        if info["box"] is not None:
+            box = " x ".join(f"[{lo:g}, {hi:g}]" for lo, hi in info["box"])
+            lines.append(f"  box {box}, boundary {info['boundary']}")
+        lines += [f"  {name}: {model}" for name, model in info["models"]]
+        if info["last_thermo"]:
+            lines.append("  last thermo: " + "  ".join(f"{k} {_number(v)}" for k, v in info["last_thermo"].items()))
+        return "\n".join(lines) + ">"
+
+    def _repr_html_(self) -> str:
+        from html import escape
+
+        info = self.summary()
+        cells = [("step", info["step"]), ("atoms", f"{info['atoms']} ({info['types']} types)"),
+                 ("time step", f"{info['timestep']:g} ({info['units']} units)")]
+        if info["box"] is not None:
+            cells.append(("box", " &times; ".join(f"[{lo:g}, {hi:g}]" for lo, hi in info["box"])
+                          + f" &nbsp; boundary {escape(info['boundary'])}"))
+        cells += [(name, escape(model)) for name, model in info["models"]]
+        body = "".join(f"<tr><th style='text-align:left'>{escape(str(k))}</th><td style='text-align:left'>{v}</td></tr>"
+                       for k, v in cells)
+        thermo = ""
+        if info["last_thermo"]:
+            head = "".join(f"<th>{escape(k)}</th>" for k in info["last_thermo"])
+            vals = "".join(f"<td>{_number(v)}</td>" for v in info["last_thermo"].values())
+            thermo = f"<p style='margin:4px 0'>last thermo row</p><table><tr>{head}</tr><tr>{vals}</tr></table>"
+        return f"<div><b>pyliggghts Simulation</b><table>{body}</table>{thermo}</div>"
 
     # ---- contacts ------------------------------------------------------------------------
     def contacts(self) -> Contacts:

@@ -411,3 +411,46 @@ def test_plot_without_matplotlib_says_how_to_install(monkeypatch, tmp_path):
 
     with pytest.raises(PlotUnavailable, match=r"pip install pyliggghts\[plot\]"):
         plot_thermo(read_log(REFS / "tutorial_cohesion" / "log.liggghts"), str(tmp_path / "x.png"))
+
+
+def test_repr_names_atoms_box_models_step_and_last_thermo():
+    from pyliggghts import Simulation
+
+    sim = Simulation.from_deck("in.hertz_headon", cwd=str(ROOT / "inputs" / "hertz_headon"), until_run=True,
+                               log_file=None)
+    try:
+        sim.command("undump d")
+        sim.run(100)
+        text = repr(sim)
+        assert text.splitlines()[0] == "<Simulation step 100: 2 atoms, 2 atom types, dt 1e-06 (si units)"
+        assert "  box [-0.1, 0.1] x [-0.1, 0.1] x [-0.1, 0.1], boundary ff ff ff" in text
+        assert "  pair: gran model hertz tangential history" in text
+        assert text.endswith("last thermo: Step 100  Atoms 2  KinEng 0.00023064526>")
+        html = sim._repr_html_()
+        assert "<th>KinEng</th>" in html and "<td>0.00023064526</td>" in html
+        assert "gran model hertz tangential history" in html and "[-0.1, 0.1] &times;" in html
+        assert sim.summary()["models"] == [("pair", "gran model hertz tangential history")]
+    finally:
+        sim.close()
+
+
+def test_plot_draws_the_thermo_rows(tmp_path):
+    pytest.importorskip("matplotlib")
+    from pyliggghts import Simulation
+
+    sim = Simulation.from_deck("in.hertz_headon", cwd=str(ROOT / "inputs" / "hertz_headon"), until_run=True,
+                               log_file=None)
+    try:
+        sim.command("undump d")
+        sim.command("thermo 100")
+        with pytest.raises(ValueError, match="no thermo rows yet"):
+            sim.plot()
+        sim.run(300)
+        fig = sim.plot(out=str(tmp_path / "thermo.png"))
+        assert [ax.get_ylabel() for ax in fig.axes] == ["energy", "atoms"]
+        assert list(fig.axes[0].lines[0].get_xdata()) == [0, 100, 200, 300]
+        assert (tmp_path / "thermo.png").stat().st_size > 1000
+        with pytest.raises(KeyError, match="no thermo column Press"):
+            sim.plot(columns=["Press"])
+    finally:
+        sim.close()

@@ -185,3 +185,34 @@ def test_log_gzip_bomb_is_refused_after_one_line(tmp_path):
     with pytest.raises(DumpFormatError, match=r"log\.bomb\.gz:1: more than 50000000 lines or a line longer"):
         read_log(p)
     assert detect_kind(str(p)) == "log"  # the kind is told from a bounded first read
+
+
+def test_to_pandas_of_the_real_programs_dump():
+    pandas = pytest.importorskip("pandas")
+    frames = read_dump(REFS / "hertz_headon" / "dump.hertz_headon")  # LIGGGHTS 3.8's, 31 frames of 2 atoms
+    table = frames.to_pandas()
+    assert list(table.columns[:4]) == ["timestep", "id", "type", "mass"] and len(table) == 2 * len(frames)
+    assert table["id"].dtype == np.int64 and table["timestep"].dtype == np.int64
+    last = frames[-1]
+    np.testing.assert_array_equal(table[table.timestep == last.timestep]["vx"].to_numpy(), last.column("vx"))
+    one = last.to_pandas()
+    assert one.attrs["timestep"] == last.timestep and list(one.columns) == list(last.columns)
+    assert isinstance(one, pandas.DataFrame)
+
+
+def test_to_pandas_without_pandas_says_how_to_get_it(tmp_path, monkeypatch):
+    import builtins
+
+    p = tmp_path / "dump.one"
+    p.write_text(frame_text(0, [(1, 1, 0.5, 0.0)]))
+    frames = read_dump(p)
+    real_import = builtins.__import__
+
+    def no_pandas(name, *args, **kwargs):
+        if name == "pandas":
+            raise ImportError("No module named 'pandas'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_pandas)
+    with pytest.raises(ImportError, match=r"to_pandas\(\) needs pandas.*pip install pandas"):
+        frames.to_pandas()

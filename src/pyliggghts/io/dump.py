@@ -64,6 +64,28 @@ class DumpFrame:
         return DumpFrame(self.timestep, self.natoms, self.box, self.boundary, self.columns,
                          self.data[order], self.source)
 
+    def to_pandas(self):
+        """The atoms as a pandas DataFrame, one column per dump column (`id` and `type` as
+        integers); the step is in `.attrs["timestep"]`. ImportError with a hint without pandas."""
+        frame = _pandas().DataFrame(self.data, columns=list(self.columns))
+        for name in _INTEGER_COLUMNS.intersection(self.columns):
+            frame[name] = frame[name].astype(np.int64)
+        frame.attrs["timestep"] = self.timestep
+        return frame
+
+
+# dump columns that hold integers (written as such by both programs)
+_INTEGER_COLUMNS = frozenset({"id", "type", "mol", "ix", "iy", "iz", "proc"})
+
+
+def _pandas():
+    try:
+        import pandas
+    except ImportError:
+        raise ImportError("to_pandas() needs pandas, which is not installed (pip install pandas); "
+                          "each frame's .data and .columns hold the same table as numpy") from None
+    return pandas
+
 
 def _open_text(path: str):
     if path.endswith(".gz"):
@@ -82,6 +104,19 @@ class DumpFrames(list):
     def __init__(self, frames=(), cut=()):
         super().__init__(frames)
         self.cut = list(cut)
+
+    def to_pandas(self):
+        """Every frame in one pandas DataFrame: a `timestep` column, then the dump's columns
+        (a column missing from some frames is NaN there). ImportError without pandas."""
+        pandas = _pandas()
+        parts = []
+        for frame in self:
+            part = frame.to_pandas()
+            part.insert(0, "timestep", np.int64(frame.timestep))
+            parts.append(part)
+        if not parts:
+            return pandas.DataFrame({"timestep": np.zeros(0, np.int64)})
+        return pandas.concat(parts, ignore_index=True)
 
 
 def _series(path: str) -> list[tuple[int, str]]:

@@ -93,11 +93,22 @@ def plot_thermo(runs, out: str, *, path=None, columns=None, title: str = "") -> 
     (default: the log `runs` was read from) supplies the time step and erotate columns.
     Panels: kinetic + rotational energy (log axis), atom count, then each column of `columns`
     (default: every other numeric column). PlotUnavailable without matplotlib."""
-    Figure, FigureCanvasAgg = _matplotlib()
+    _matplotlib()
     if path is None:
         path = (runs.path or None) if isinstance(runs, ThermoLog) else None
-    title = title or (str(path) if path else "")
     x, xlabel, series, rotational = thermo_series(runs, path)
+    fig = thermo_figure(x, xlabel, series, rotational=rotational, columns=columns,
+                        title=title or (str(path) if path else ""))
+    fig.savefig(out)
+    return out
+
+
+def thermo_figure(x, xlabel: str, series: dict[str, np.ndarray], *, rotational=frozenset(), columns=None,
+                  title: str = ""):
+    """The thermo panels as a matplotlib Figure (not attached to pyplot: a notebook shows it,
+    `fig.savefig` writes it). `series`: {column: values along x}; `rotational`: the names of
+    the rotational-energy columns. KeyError for a column of `columns` not in `series`."""
+    Figure, FigureCanvasAgg = _matplotlib()
     if not len(x):
         raise ValueError("no thermo rows to plot (not a log.liggghts?)")
     energy = [n for n in series if n == "KinEng" or n in rotational]
@@ -128,8 +139,7 @@ def plot_thermo(runs, out: str, *, path=None, columns=None, title: str = "") -> 
     axes[-1].set_xlabel(xlabel)
     axes[0].set_title(title or "thermo", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out)
-    return out
+    return fig
 
 
-__all__ = ["log_facts", "plot_thermo", "thermo_series"]
+__all__ = ["log_facts", "plot_thermo", "thermo_figure", "thermo_series"]
