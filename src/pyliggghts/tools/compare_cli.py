@@ -57,6 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--plot", metavar="OUT.png",
                     help="plot the max normalised difference per quantity vs timestep (log scale; "
                          "needs matplotlib: pip install pyliggghts[plot])")
+    ap.add_argument("--labels", nargs=2, metavar=("A", "B"),
+                    help="names of the two inputs in the plot's title (default: their paths, shortened)")
     return ap
 
 
@@ -95,7 +97,7 @@ def compare_main(argv=None) -> int:
                 fh.write(report.to_json() + "\n")
     if args.plot:
         try:
-            plot_report(report, args.plot)
+            plot_report(report, args.plot, labels=args.labels)
             print(f"plot: {args.plot}", file=sys.stderr)
         except PlotUnavailable as exc:
             print(f"pyliggghts compare: {exc}", file=sys.stderr)

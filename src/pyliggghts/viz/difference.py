@@ -109,15 +109,22 @@ def plot_series(steps, series: dict[str, np.ndarray], out: str, *, title: str = 
     return out
 
 
-def _short_path(path: str) -> str:
-    """The last two components of a path (titles must fit the figure)."""
-    parts = str(path).replace("\\", "/").split("/")
-    return "/".join(parts[-2:])
+def distinct_names(a: str, b: str) -> tuple[str, str]:
+    """Short names that tell two paths apart: the last two components, or as many more as it
+    takes for them to differ (two `log.liggghts` of two folders)."""
+    pa = [p for p in str(a).replace("\\", "/").split("/") if p]
+    pb = [p for p in str(b).replace("\\", "/").split("/") if p]
+    k = 2
+    while k < max(len(pa), len(pb)) and pa[-k:] == pb[-k:]:
+        k += 1
+    return "/".join(pa[-k:]) or str(a), "/".join(pb[-k:]) or str(b)
 
 
-def plot_report(report: Report, out: str, *, floor: float = DEFAULT_FLOOR) -> str:
-    """`compare --plot out.png` for a dump or log Report."""
+def plot_report(report: Report, out: str, *, floor: float = DEFAULT_FLOOR, labels=None) -> str:
+    """`compare --plot out.png` for a dump or log Report; `labels`: names for A and B in the
+    title (default: the shortest ends of the two paths that differ)."""
     _matplotlib()  # fail before any work if matplotlib is missing
     steps, series = difference_series(report)
-    title = f"{report.kind}s: A = {_short_path(report.a)}  vs  B = {_short_path(report.b)}"
+    name_a, name_b = labels or distinct_names(report.a, report.b)
+    title = f"{report.kind}s: A = {name_a}  vs  B = {name_b}"
     return plot_series(steps, series, out, title=title, rtol=report.rtol or None, floor=floor)

@@ -8,7 +8,8 @@ Time axis: the `Time` column when the table has one; else the step times the `ti
 effect (read from the echoed input lines, which both programs write to the log), accumulated
 over runs as LIGGGHTS does when the time step changes; else the step itself.
 Rotational energy: a column computed by `compute ID group erotate/sphere` (headed `ID`).
-With two files, `pyliggghts plot A B` is the *difference* plot of `viz/difference.py`.
+With two files, `pyliggghts plot A B` is the *difference* plot of `viz/difference.py`;
+`pyliggghts plot A B --overlay` draws both logs in the same panels (`overlay_figure`).
 matplotlib is an optional extra (`pip install pyliggghts[plot]`).
 """
 
@@ -108,38 +109,61 @@ def thermo_figure(x, xlabel: str, series: dict[str, np.ndarray], *, rotational=f
     """The thermo panels as a matplotlib Figure (not attached to pyplot: a notebook shows it,
     `fig.savefig` writes it). `series`: {column: values along x}; `rotational`: the names of
     the rotational-energy columns. KeyError for a column of `columns` not in `series`."""
+    return _draw([("", np.asarray(x), xlabel, series, set(rotational))], columns, title or "thermo")
+
+
+def overlay_figure(inputs, *, columns=None, title: str = ""):
+    """Several logs in the same panels: `inputs` = [(label, x, x_label, series, rotational)],
+    as thermo_series gives them with a label each; input k is drawn in colour k and its label
+    is in every legend entry."""
+    return _draw(list(inputs), columns, title or " vs ".join(label for label, *_ in inputs))
+
+
+def _draw(inputs, columns, title: str):
     Figure, FigureCanvasAgg = _matplotlib()
-    if not len(x):
+    if not any(len(x) for _, x, _, _, _ in inputs):
         raise ValueError("no thermo rows to plot (not a log.liggghts?)")
-    energy = [n for n in series if n == "KinEng" or n in rotational]
-    unknown = [c for c in (columns or []) if c not in series]
+    names: list[str] = []
+    for _, _, _, series, _ in inputs:
+        names += [n for n in series if n not in names]
+    rotational = set().union(*(rot & set(series) for _, _, _, series, rot in inputs))
+    energy = [n for n in names if n == "KinEng" or n in rotational]
+    unknown = [c for c in (columns or []) if c not in names]
     if unknown:
-        raise KeyError(f"no thermo column {', '.join(unknown)} (columns: {' '.join(series)})")
+        raise KeyError(f"no thermo column {', '.join(unknown)} (columns: {' '.join(names)})")
     others = list(columns) if columns is not None else [
-        n for n in series if n not in _SKIP and n not in energy and n != "Atoms"]
-    panels = ([("energy", energy)] if energy else []) + ([("atoms", ["Atoms"])] if "Atoms" in series else [])
+        n for n in names if n not in _SKIP and n not in energy and n != "Atoms"]
+    panels = ([("energy", energy)] if energy else []) + ([("atoms", ["Atoms"])] if "Atoms" in names else [])
     panels += [(n, [n]) for n in others if n not in energy and n != "Atoms"]
     fig = Figure(figsize=(8, 2.4 * max(len(panels), 1) + 0.6), dpi=100)
     FigureCanvasAgg(fig)
     axes = [fig.add_subplot(len(panels), 1, k + 1) for k in range(len(panels))]
-    for ax, (ylabel, names) in zip(axes, panels):
+    styles = ["-", "--", "-.", ":"]
+    several = len(inputs) > 1
+    for ax, (ylabel, panel) in zip(axes, panels):
         energies = ylabel == "energy"
-        for n in names:
-            label = f"{n} (rotational)" if n in rotational else ("kinetic" if n == "KinEng" else n)
-            y = series[n]
-            if energies:  # rotational energy is often orders below kinetic: log axis, zeros left out
-                y = np.where(y > 0.0, y, np.nan)
-            ax.plot(x, y, marker=".", markersize=3, linewidth=1, label=label)
-        if energies and any(np.any(series[n] > 0.0) for n in names):
+        for k, (source, x, _, series, _) in enumerate(inputs):
+            for m, n in enumerate(panel):
+                if n not in series:
+                    continue
+                label = f"{n} (rotational)" if n in rotational else ("kinetic" if n == "KinEng" else n)
+                if several:
+                    label = f"{label}: {source}"
+                y = series[n]
+                if energies:  # rotational energy is often orders below kinetic: log axis, zeros left out
+                    y = np.where(y > 0.0, y, np.nan)
+                style = dict(color=f"C{k}", linestyle=styles[m % len(styles)]) if several else {}
+                ax.plot(x, y, marker=".", markersize=3, linewidth=1, label=label, **style)
+        if energies and any(np.any(series[n] > 0.0) for _, _, _, series, _ in inputs for n in panel if n in series):
             ax.set_yscale("log")
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
-        if len(names) > 1 or ylabel == "energy":
+        if several or len(panel) > 1 or energies:
             ax.legend(fontsize=8, loc="best")
-    axes[-1].set_xlabel(xlabel)
-    axes[0].set_title(title or "thermo", fontsize=9)
+    axes[-1].set_xlabel(" / ".join(dict.fromkeys(xlabel for _, _, xlabel, _, _ in inputs)))
+    axes[0].set_title(title, fontsize=9)
     fig.tight_layout()
     return fig
 
 
-__all__ = ["log_facts", "plot_thermo", "thermo_figure", "thermo_series"]
+__all__ = ["log_facts", "overlay_figure", "plot_thermo", "thermo_figure", "thermo_series"]
