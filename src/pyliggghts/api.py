@@ -85,7 +85,7 @@ class Simulation:
     @classmethod
     def from_deck(cls, path, *, variables: dict | None = None, until_run: bool = False,
                   log_file: str | None = "log.liggghts", screen=None, echo: str = "log",
-                  cwd: str | None = None, threads: int | None = None) -> Simulation:
+                  cwd: str | None = None, threads: int | None = None, progress: str = "auto") -> Simulation:
         """Read and execute the deck at `path` (relative names in it resolve against `cwd`,
         default the current directory, as `liggghts -in path`). With `until_run=True` it stops
         before the deck's first `run`; `sim.resume()` executes the rest of the deck.
@@ -94,9 +94,11 @@ class Simulation:
         call `sim.close()` or use `with Simulation.from_deck(...) as sim:`. Bad input raises
         DeckError (after closing the outputs). `screen=None` keeps the terminal quiet;
         pass `sys.stdout` to see what `pyliggghts` prints. `threads`: engine threads (default
-        $PYLIGGGHTS_THREADS, else 1; results are bit-identical for any count)."""
+        $PYLIGGGHTS_THREADS, else 1; results are bit-identical for any count). `progress`: the
+        live progress line of each run, on a terminal only (no | yes | auto: when `screen` is one)."""
         path = os.fspath(path)
-        sim = cls(variables=variables, log_file=log_file, screen=screen, echo=echo, cwd=cwd, threads=threads)
+        sim = cls(variables=variables, log_file=log_file, screen=screen, echo=echo, cwd=cwd, threads=threads,
+                  progress=progress)
         full = path if os.path.isabs(path) or cwd is None else os.path.join(cwd, path)
         sim.interpreter.push_file(full)
         sim.interpreter.drive(stop_before="run" if until_run else None)
@@ -420,11 +422,12 @@ class Simulation:
 
 
 def run_file(path, *, variables=None, log_file="log.liggghts", screen=sys.stdout, echo="log", cwd=None,
-             engine_run=None, threads: int | None = None) -> Simulation:
+             engine_run=None, threads: int | None = None, progress: str = "auto") -> Simulation:
     """Run a deck like `liggghts -in path` and return the finished Simulation (outputs closed);
-    DeckError on bad input. `threads`: engine threads (default: $PYLIGGGHTS_THREADS, else 1)."""
+    DeckError on bad input. `threads`: engine threads (default: $PYLIGGGHTS_THREADS, else 1);
+    `progress`: no | yes | auto, the live line of each run on a terminal (never in the log)."""
     return Simulation(interp.run_file(path, variables=variables, log_file=log_file, screen=screen, echo=echo,
-                                      cwd=cwd, engine_run=engine_run, threads=threads))
+                                      cwd=cwd, engine_run=engine_run, threads=threads, progress=progress))
 
 
 def run_text(text: str, *, variables=None, log_file=None, screen=None, echo="log", cwd=None, name="<text>",
