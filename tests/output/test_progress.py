@@ -174,3 +174,13 @@ def test_compile_notice_goes_to_the_progress_terminal_only(tmp_path):
     assert re.search(r"kernels compiled in [\d.]+ s \(not counted in Loop time\)\n", shown[0])
     assert "compil" not in logs[1] and re.search(r"\n +5 +2 +0.000230", logs[1])
     assert TIMES.sub(r"\1", logs[0]) == TIMES.sub(r"\1", logs[1])
+
+
+def test_a_compile_during_the_steps_is_taken_out_of_loop_time_and_its_parts():
+    from pyliggghts.interp.runner import without_compile
+
+    # 10 s loop: pair 6, neigh 1, comm 1, output 1 (other 1); a 3 s compile inside the pair timer
+    seconds, parts = without_compile(10.0, [6.0, 1.0, 1.0, 1.0], 3.0)
+    assert seconds == 7.0 and parts == [4.0, 1.0, 1.0, 1.0]
+    assert without_compile(10.0, [6.0, 1.0, 1.0, 1.0], 0.5) == (9.5, [6.0, 1.0, 1.0, 1.0])
+    assert without_compile(1.0, [0.5, 0.5, 0.0, 0.0], 5.0) == (0.0, [0.0, 0.0, 0.0, 0.0])

@@ -188,6 +188,22 @@ def _compile_watch(sim, meter: ProgressMeter | None):
     return CompileWatch(on_start=lambda: sim.out.progress_note(progress.compile_notice()), on_end=compiled)
 
 
+def without_compile(seconds: float, parts: list[float], compile_seconds: float) -> tuple[float, list[float]]:
+    """`Loop time` and its pair/neigh/comm/output parts less a compile during the steps. Which
+    timer held the compile is not known: it is taken from the untimed rest ("Other") first,
+    then from the parts in order, so that the parts still add up to at most the loop time."""
+    compile_seconds = min(max(compile_seconds, 0.0), seconds)
+    excess = compile_seconds - (seconds - sum(parts))
+    parts = list(parts)
+    for k in range(len(parts)):
+        if excess <= 0.0:
+            break
+        cut = min(parts[k], excess)
+        parts[k] -= cut
+        excess -= cut
+    return seconds - compile_seconds, parts
+
+
 def _engine_run():
     from pyliggghts.engine import loop
 
@@ -398,14 +414,15 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
     if not state["setup_done"]:
         output_setup()
     seconds = getattr(stats, "loop_time", 0.0) or time.perf_counter() - sim.run_started
-    if watch.spans:  # like the setup, a compile during the steps is not in `Loop time`
-        seconds = max(seconds - watch.seconds_after(sim.run_started), 0.0)
-        sim.out.progress_note(progress.compiled_line(watch.seconds))
     sim.last_stats = stats
     timings = getattr(stats, "timings", {}) or {}
+    parts = [timings.get("pair", 0.0), timings.get("neigh", 0.0), timings.get("comm", 0.0), state["output_time"]]
+    if watch.spans:  # like the setup, a compile during the steps is not in `Loop time`
+        seconds, parts = without_compile(seconds, parts, watch.seconds_after(sim.run_started))
+        sim.out.progress_note(progress.compiled_line(watch.seconds))
     sim.out.both(logout.run_summary(
-        seconds, nsteps, s.state.n, pair_time=timings.get("pair", 0.0), neigh_time=timings.get("neigh", 0.0),
-        comm_time=timings.get("comm", 0.0), output_time=state["output_time"],
+        seconds, nsteps, s.state.n, pair_time=parts[0], neigh_time=parts[1], comm_time=parts[2],
+        output_time=parts[3],
         nghost=getattr(stats, "n_ghosts", 0), neighbors=getattr(stats, "n_neighbors", 0),
         builds=getattr(stats, "neighbor_builds", 0), dangerous=getattr(stats, "dangerous_builds", 0), post=post))
     if sim.lost.count:
