@@ -54,7 +54,8 @@ options:
 subcommands (each has its own -h):
   compare A B           compare two dumps, dump series or logs
   plot LOG [-o F.png]   plot a log's thermo columns (energies, atoms, ...) against time;
-                        plot A B: the difference plot of two dumps or logs
+                        plot A B: the difference plot of two dumps or logs;
+                        plot A B --overlay: two logs in the same panels
   regress in.deck       run a deck in pyliggghts and in LIGGGHTS and compare the outputs
   translate in.deck     rewrite LIGGGHTS 2.x / LAMMPS granular syntax as LIGGGHTS 3.8
 """
