@@ -21,7 +21,9 @@ from pyliggghts.io import data as datafile
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import thermo as thermomod
 
+from pyliggghts.config.registry import history_size
 from pyliggghts.interp.dryrun import warn
+from pyliggghts.interp.liggghts_restart import claim_wall
 from pyliggghts.interp.mesh import MESH_STYLES, fix_massflow_mesh, fix_mesh_surface
 from pyliggghts.interp.pair import whitelist_warning
 from pyliggghts.interp.vocabulary import style_problem
@@ -129,7 +131,10 @@ def _fix_wall_gran(sim, cmd, fid, group):
         whitelist_warning(sim, wall.contact)
     if wall.geometry[0] == "mesh":
         return _mesh_wall(sim, cmd, wall)
-    return enginefix.WallGranFix(wall.id, wall.group, wall.contact, wall.geometry, wall.wall_type, wall.shear)
+    fix = enginefix.WallGranFix(wall.id, wall.group, wall.contact, wall.geometry, wall.wall_type, wall.shear)
+    if sim.foreign_restart is not None:
+        claim_wall(sim, fix, history_size(wall.contact), cmd.span)
+    return fix
 
 
 def _mesh_wall(sim, cmd, wall):

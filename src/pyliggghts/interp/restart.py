@@ -30,7 +30,9 @@ import os
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.io import restart as fmt
 
+from pyliggghts.interp.liggghts_restart import read_liggghts
 from pyliggghts.interp.state import RestartSchedule, restart_fields
+from pyliggghts.io.liggghts_restart import is_liggghts_restart
 from pyliggghts.variables import UnknownValue
 from pyliggghts.interp.words import _int, _need, _word, handler
 
@@ -111,6 +113,9 @@ def do_read_restart(sim, cmd):
         path = os.path.join(folder, f"{head}{max(steps)}{tail}")
     if sim.dry is not None and path in sim.dry.written:
         raise UnknownValue(f"{path} is written by this deck")  # a dry run did not write it
+    if is_liggghts_restart(path):  # a file of LIGGGHTS 3.8 itself
+        read_liggghts(sim, path, name.span)
+        return
     try:
         read_restart(sim, path)
     except fmt.RestartError as exc:

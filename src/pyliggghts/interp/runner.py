@@ -21,7 +21,9 @@ from pyliggghts.engine.plan import contact_coefficients, make_plan
 from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
 
+from pyliggghts.config.registry import history_size
 from pyliggghts.interp.dryrun import warn
+from pyliggghts.interp.liggghts_restart import claim_pair_history, release
 from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.pair import build_materials, pair_setup_problems
 from pyliggghts.interp import ave_time
@@ -297,6 +299,9 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         ave_time.run_init(sim)
     sim.has_run = True
     sim.run_count += 1  # thermo rows of the API are tagged by run
+    if sim.foreign_restart is not None:  # a LIGGGHTS restart file: the pair's history, then it is gone
+        claim_pair_history(sim, history_size(s.pair) if s.pair is not None else 0)
+        release(sim)
     if setup_output:
         sim.out.both(logout.setup_start())
     state = {"setup_done": False, "natoms": s.state.n, "output_time": 0.0}

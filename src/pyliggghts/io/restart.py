@@ -188,8 +188,8 @@ def load(path: str, *, sim=None) -> dict:
             arrays = {k: z[k] for k in z.files}
     except FileNotFoundError:
         raise RestartError(f"Cannot open restart file {path}") from None
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
-        raise RestartError(f"{path} is not a pyliggghts restart file ({exc})") from None
+    except (OSError, ValueError, zipfile.BadZipFile):
+        raise RestartError(f"{path} is neither a pyliggghts restart file nor one of LIGGGHTS 3.8") from None
     if "__meta__" not in arrays:
         raise RestartError(f"{path} is not a pyliggghts restart file (no description)")
     meta = json.loads(arrays.pop("__meta__").tobytes().decode())
