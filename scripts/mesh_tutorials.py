@@ -9,6 +9,10 @@ A shortened deck is the tutorial with the run lengths of SHORTEN replaced in a s
 reference_outputs/tutorials_<name>/ holds every file LIGGGHTS wrote into post/ (gzipped above
 20 kB) and its log.liggghts; the comparison is byte for byte for every file (particles and
 meshes) and value by value for the thermo table (tests/regression/test_mesh_tutorials.py).
+
+A tutorial that continues another one's restart file (PRERUN) gets that file from LIGGGHTS:
+`--references` first runs the other deck, shortened, with LIGGGHTS and keeps the restart file
+it writes (gzipped, next to the references); both programs then read that same file.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ from __future__ import annotations
 import argparse
 import gzip
 import io
+import re
 import pathlib
 import shutil
 import subprocess
@@ -46,22 +51,57 @@ SHORTEN = {
     # force through fix ave/time into a file; each of the four strokes 1500 steps, not 30000
     "hydrogel_multicontact": ("in.hydrogel_default", [("variable ts_move   equal 30000",
                                                        "variable ts_move   equal 1500")]),
+    # read_restart of LIGGGHTS's own restart file (written by in.insert_stream, PRERUN), the
+    # stream continued across two reset_timestep; one insertion event (step 51000) in 2400 steps
+    "insert_stream_reset_timestep": ("in.insert_stream_reset_timestep",
+                                     [("run             50000\n", "run             2400\n")]),
 }
+# tutorials in another tutorial's folder
+FOLDER = {"insert_stream_reset_timestep": "insert_stream"}
+# name -> (deck LIGGGHTS runs first, its run-length replacements, the restart file it writes):
+# in.insert_stream run to step 59001, two insertion events (1, 30001) done, the next at 60001
+PRERUN = {"insert_stream_reset_timestep": ("in.insert_stream", [("run\t\t100000\n", "run\t\t59000\n")],
+                                           "post/liggghts.restart")}
+# LIGGGHTS 3.8's reset_timestep before the first run copies insert/stream's v_n while it is still
+# unset (uninitialised memory, different in every run of the program): the release velocity of
+# the atoms not yet released is then a subnormal number, printed as such in their v; pyliggghts
+# prints 0 there, and the comparison reads such a reference value as 0
+UNSET_MEMORY = {"insert_stream_reset_timestep"}
+_SUBNORMAL = re.compile(rb"(?<![\w.+-])-?\d\.\d+e-3(?:0[89]|1\d|2[0-4])(?![\w.])")
+
+
+def folder(name: str) -> str:
+    return FOLDER.get(name, name)
+
+
+def restart_reference(name: str) -> pathlib.Path:
+    return REFS / f"tutorials_{name}" / (pathlib.Path(PRERUN[name][2]).name + ".gz")
 
 
 def prepare(name: str, where: pathlib.Path) -> pathlib.Path:
     """A scratch copy of the tutorial folder with the shortened deck and an empty post/."""
     deck, replacements = SHORTEN[name]
-    shutil.copytree(TUTORIALS / name, where, dirs_exist_ok=True)
-    text = (where / deck).read_text()
+    shutil.copytree(TUTORIALS / folder(name), where, dirs_exist_ok=True)
+    _shorten(name, where / deck, replacements)
+    shutil.rmtree(where / "post", ignore_errors=True)
+    (where / "post").mkdir()
+    if name in PRERUN and restart_reference(name).exists():
+        (where / PRERUN[name][2]).write_bytes(read_output(restart_reference(name)))
+    return where / deck
+
+
+def _shorten(name: str, deck: pathlib.Path, replacements) -> None:
+    text = deck.read_text()
     for old, new in replacements:
         if old not in text:
             raise SystemExit(f"{name}: cannot shorten, {old.strip()!r} is not in the deck")
         text = text.replace(old, new)
-    (where / deck).write_text(text)
-    shutil.rmtree(where / "post", ignore_errors=True)
-    (where / "post").mkdir()
-    return where / deck
+    deck.write_text(text)
+
+
+def _liggghts(deck: pathlib.Path) -> None:
+    subprocess.run(["liggghts", "-in", deck.name], cwd=deck.parent, check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.STDOUT)
 
 
 def read_output(path: pathlib.Path) -> bytes:
@@ -70,13 +110,23 @@ def read_output(path: pathlib.Path) -> bytes:
 
 def make_references(name: str) -> None:
     with tempfile.TemporaryDirectory() as tmp:
-        deck = prepare(name, pathlib.Path(tmp) / name)
-        subprocess.run(["liggghts", "-in", deck.name], cwd=deck.parent, check=True, stdout=subprocess.DEVNULL,
-                       stderr=subprocess.STDOUT)
         out = REFS / f"tutorials_{name}"
         shutil.rmtree(out, ignore_errors=True)
         (out / "post").mkdir(parents=True)
+        deck = prepare(name, pathlib.Path(tmp) / name)
+        if name in PRERUN:  # LIGGGHTS writes the restart file this tutorial reads
+            first, replacements, restart = PRERUN[name]
+            _shorten(name, deck.parent / first, replacements)
+            _liggghts(deck.parent / first)
+            data = (deck.parent / restart).read_bytes()
+            restart_reference(name).write_bytes(gzip.compress(data, mtime=0))
+            shutil.rmtree(deck.parent / "post")
+            (deck.parent / "post").mkdir()
+            (deck.parent / restart).write_bytes(data)
+        _liggghts(deck)
         for f in sorted((deck.parent / "post").iterdir()):
+            if name in PRERUN and f.name == pathlib.Path(PRERUN[name][2]).name:
+                continue  # the input, kept above
             data = f.read_bytes()
             if len(data) > GZIP_ABOVE:
                 (out / "post" / (f.name + ".gz")).write_bytes(gzip.compress(data, mtime=0))
@@ -92,7 +142,10 @@ def compare(name: str, work: pathlib.Path) -> list[str]:
     bad = []
     for f in sorted(ref.iterdir()):
         ours = work / "post" / f.name.removesuffix(".gz")
-        if not ours.exists() or ours.read_bytes() != read_output(f):
+        expected = read_output(f)
+        if name in UNSET_MEMORY:
+            expected = _SUBNORMAL.sub(b"0", expected)
+        if not ours.exists() or ours.read_bytes() != expected:
             bad.append(f.name)
     return bad
 

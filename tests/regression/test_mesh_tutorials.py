@@ -1,7 +1,9 @@
-"""The LIGGGHTS mesh tutorials (meshGran, movingMeshGran, conveyor, chute_wear, hydrogel), decks and
-meshes unmodified, with shortened runs (scripts/mesh_tutorials.py): every file the real
-program wrote — particle frames, bounding boxes, mesh STL and VTK dumps with stress and
-wear, a piston force averaged by fix ave/time — is reproduced byte for byte, and the thermo table value for value."""
+"""The LIGGGHTS mesh tutorials (meshGran, movingMeshGran, conveyor, chute_wear, hydrogel,
+insert_stream_reset_timestep), decks and meshes unmodified, with shortened runs
+(scripts/mesh_tutorials.py): every file the real program wrote — particle frames, bounding
+boxes, mesh STL and VTK dumps with stress and wear, a piston force averaged by fix ave/time,
+the stream continued from LIGGGHTS's own restart file — is reproduced byte for byte, and the
+thermo table value for value."""
 
 from __future__ import annotations
 
@@ -20,7 +22,7 @@ _spec.loader.exec_module(tut)
 
 # files LIGGGHTS wrote for each shortened run (so a missing reference folder fails loudly)
 EXPECTED_FILES = {"meshGran": 21, "movingMeshGran": 108, "conveyor": 54, "chute_wear": 90,
-                  "hydrogel_multicontact": 181}
+                  "hydrogel_multicontact": 181, "insert_stream_reset_timestep": 6}
 
 
 @pytest.mark.parametrize("name", sorted(tut.SHORTEN))
@@ -38,9 +40,22 @@ def test_mesh_tutorial_equals_liggghts_file_by_file(name, tmp_path):
 def test_mesh_tutorial_inputs_are_the_shipped_ones(name):
     if not SHIPPED.is_dir():
         pytest.skip("liggghts-doc not installed")
-    ours = tut.TUTORIALS / name
-    for f in sorted(p for p in (SHIPPED / name).rglob("*") if p.is_file() and "post" not in p.parts
+    ours = tut.TUTORIALS / tut.folder(name)
+    shipped = SHIPPED / tut.folder(name)
+    for f in sorted(p for p in shipped.rglob("*") if p.is_file() and "post" not in p.parts
                     and (p.name.startswith("in.") or p.parent.name in ("meshes", "data"))):
         if f.name.startswith("in.") and f.name != tut.SHORTEN[name][0]:
             continue
-        assert (ours / f.relative_to(SHIPPED / name)).read_bytes() == f.read_bytes()
+        assert (ours / f.relative_to(shipped)).read_bytes() == f.read_bytes()
+
+
+def test_the_restart_tutorial_reads_a_file_of_liggghts_and_its_uninitialised_velocities_are_masked_only():
+    """The restart file is LIGGGHTS's (its version string), and the only reference values read
+    as 0 are the subnormal release velocities of the not yet released atoms (frames 50400 and
+    51200; every atom is released by 52000)."""
+    name = "insert_stream_reset_timestep"
+    assert tut.read_output(tut.restart_reference(name))[8:27] == b"Version LIGGGHTS-PU"
+    post = tut.REFS / f"tutorials_{name}" / "post"
+    masked = {f.name: len(tut._SUBNORMAL.findall(tut.read_output(f))) for f in sorted(post.iterdir())}
+    assert masked["stream_52000.vtk.gz"] == 0 and masked["stream_50400.vtk.gz"] > 0
+    assert sum(masked.values()) == masked["stream_50400.vtk.gz"] + masked["stream_51200.vtk.gz"]

@@ -23,7 +23,7 @@ from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.config.registry import history_size
 from pyliggghts.interp.dryrun import warn
-from pyliggghts.interp.liggghts_restart import claim_wall
+from pyliggghts.interp.liggghts_restart import claim_insertion, claim_wall
 from pyliggghts.interp.mesh import MESH_STYLES, fix_massflow_mesh, fix_mesh_surface
 from pyliggghts.interp.pair import whitelist_warning
 from pyliggghts.interp.vocabulary import style_problem
@@ -170,6 +170,8 @@ def _fix_insertion(sim, cmd, fid, group):
     obj = build_fix(cmd, fixes=sim.insert_objects, regions=sim.regions, step=s.step, groups=s.groups, dt=s.dt,
                     meshes=s.meshes, fix_styles=styles)
     sim.insert_objects[fid] = obj
+    if sim.foreign_restart is not None:
+        claim_insertion(sim, obj)
     if isinstance(obj, Fix):
         return obj
     return enginefix.InertFix(fid, group, cmd.args[2].text, tuple(a.text for a in cmd.args[3:]))

@@ -27,6 +27,9 @@ import numpy as np
 
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.engine.state import Domain
+from pyliggghts.insert.distribution import Distribution
+from pyliggghts.insert.stream import RELEASE_WIDTH, InsertStream, release_array
+from pyliggghts.insert.templates import ParticleTemplate
 from pyliggghts.interp.words import DEFAULT_DT, DEFAULT_SKIN
 from pyliggghts.io.liggghts_restart import LiggghtsRestart, LiggghtsRestartError, read_liggghts_restart
 
@@ -218,3 +221,119 @@ def _pair_store(data: LiggghtsRestart, peratom, width: int, span):
 def release(sim) -> None:
     """After the first run's setup the file's state is gone, as LIGGGHTS deletes it then."""
     sim.foreign_restart = None
+
+
+def claim_insertion(sim, obj) -> None:
+    """Particle templates, distributions and insertion fixes take their generator states and
+    counters, as their LIGGGHTS restart() does (each generator reset to the stored state,
+    dropping a cached Gaussian deviate)."""
+    pending = sim.foreign_restart
+    if pending is None:
+        return
+    style = _insertion_style(obj)
+    record = pending.take_global(obj.id, style) if style else None
+    if record is None:
+        return
+    sim.out.both(_global_line(obj.id, style))
+    values = record.values
+    span = sim.current_span
+    if isinstance(obj, ParticleTemplate):
+        nprocs = int(values[0]) if len(values) else 0
+        if nprocs < 1 or len(values) != nprocs + 2:
+            raise _bad_state(span, obj.id, style)
+        obj.rng.reset(_seed(values[1], span, obj.id, style))  # process 0's insertion generator
+    elif isinstance(obj, Distribution):
+        if len(values) != 1:
+            raise _bad_state(span, obj.id, style)
+        obj.rng.reset(_seed(values[0], span, obj.id, style))
+    else:
+        if len(values) != 5:
+            raise _bad_state(span, obj.id, style)
+        obj.rng.reset(_seed(values[0], span, obj.id, style))
+        obj.n_inserted = int(values[1])
+        obj.first_step = int(values[2])
+        if int(values[3]) != 0 and isinstance(obj, InsertStream):  # 0: the insertion was done
+            obj.next_step = int(values[3])
+        obj.mass_inserted = float(values[4])
+    if isinstance(obj, InsertStream):
+        _claim_release_data(sim, pending, span)
+
+
+def _insertion_style(obj) -> str | None:
+    if isinstance(obj, ParticleTemplate):
+        return "particletemplate/sphere"
+    if isinstance(obj, Distribution):
+        return "particledistribution/discrete"
+    return getattr(obj, "style", None)
+
+
+def _seed(value: float, span, fid: str, style: str) -> int:
+    if not (np.isfinite(value) and 1 <= value < 2147483647 and value == int(value)):
+        raise _bad_state(span, fid, style)
+    return int(value)
+
+
+def _bad_state(span, fid: str, style: str) -> DeckError:
+    return DeckError.at(span, f"Fix {style} (id {fid}): its state in the LIGGGHTS restart file does not fit "
+                              f"(edited or from another LIGGGHTS version?)")
+
+
+def _claim_release_data(sim, pending: PendingRestart, span) -> None:
+    """insert/stream's per-atom release data (fix property/atom release_fix_insert_stream,
+    RELEASE_WIDTH values: insertion point, insertion and release steps, v_n, v, ω)."""
+    fid = "release_fix_insert_stream"
+    record = pending.take_global(fid, "property/atom")
+    if record is not None:
+        sim.out.both(_global_line(fid, "property/atom"))
+        if len(record.values) < 1 or record.values[0] != RELEASE_WIDTH:
+            raise DeckError.at(span, f"Fix property/atom (id {fid}): restarted fix has incompatible data size")
+    peratom = pending.take_peratom(fid, "property/atom")
+    if peratom is None:
+        return
+    sim.out.both(_peratom_line(fid, "property/atom"))
+    rows = _fixed_width(peratom, RELEASE_WIDTH, fid, span)
+    st = sim.system.state
+    order = np.argsort(pending.data.tag, kind="stable")
+    pos = np.minimum(np.searchsorted(pending.data.tag, st.tag, sorter=order), max(len(order) - 1, 0))
+    release = release_array(st)
+    if len(order):
+        hit = pending.data.tag[order[pos]] == st.tag
+        release[: st.n][hit] = rows[order[pos[hit]]]
+
+
+def claim_mesh(sim, fid: str, style: str, file_name: str, nodes: np.ndarray, span) -> None:
+    """A mesh fix with state in the file: LIGGGHTS reads the mesh file again, then takes the
+    triangles from the restart file. pyliggghts keeps the triangles of the mesh file, after
+    checking they are the stored ones bit for bit (a mesh moved or changed before the
+    restart is refused)."""
+    pending = sim.foreign_restart
+    record = pending.data.global_fix(fid, style) if pending is not None else None
+    if record is None:
+        return
+    sim.out.both(f"INFO: mesh file ({file_name}) is required, but data will be taken from restart file "
+                 f"(./src/fix_mesh.cpp:417)\n")
+    pending.take_global(fid, style)
+    sim.out.both(_global_line(fid, style))
+    stored = _stored_triangles(record.values)
+    if stored is None or stored.shape != nodes.shape or not np.array_equal(stored, nodes):
+        raise DeckError.at(span, f"not supported yet: fix {fid}'s triangles in the LIGGGHTS restart file differ "
+                                 f"from those of {file_name} (a mesh moved or changed before the restart)")
+
+
+def _stored_triangles(values: np.ndarray) -> np.ndarray | None:
+    """float64[n, 3, 3] of a mesh's restart record (element count, element and mesh record
+    sizes, then per element its size and its three nodes first), None if it does not parse."""
+    if len(values) < 3:
+        return None
+    n, size = int(values[0]), int(values[1])
+    if n < 0 or size < 9 or n * (size + 1) + 3 > len(values):
+        return None
+    out = np.empty((n, 3, 3))
+    m = 3
+    for e in range(n):
+        count = values[m]
+        if count != size + 1:
+            return None
+        out[e] = values[m + 1: m + 10].reshape(3, 3)
+        m += size + 1
+    return out

@@ -14,6 +14,7 @@ from pyliggghts.geometry.mesh import (DEFAULT_CURVATURE, DEFAULT_PRECISION, MAX_
                                       accepted_triangles, build_topology, conveyor_velocity, outside_fixed_box,
                                       refresh_geometry, rotating_surface_velocity)
 from pyliggghts.interp.words import _float, _int
+from pyliggghts.interp.liggghts_restart import claim_mesh
 
 MESH_STYLES = ("mesh/surface", "mesh/surface/planar", "mesh/surface/stress", "mesh/surface/stress/servo")
 SERVO = "mesh/surface/stress/servo"
@@ -192,6 +193,8 @@ def fix_mesh_surface(sim, cmd, fid, group):
     mesh.curvature = curvature
     _set_up(cmd, fid, style, mesh, sim.system.domain, tolerant, file_word.text)
     sim.system.meshes[fid] = mesh
+    if sim.foreign_restart is not None:
+        claim_mesh(sim, fid, style, file_word.text, mesh.nodes, cmd.span)
     if servo is not None:
         from pyliggghts.interp.move_mesh import DeckVariables
         from pyliggghts.walls.servo import MeshServoFix
