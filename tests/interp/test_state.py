@@ -87,6 +87,7 @@ HOW = {  # DeckState field → what in SETUP sets it
     "dumps": "dump d",
     "thermo_style": "thermo_style, thermo, thermo_modify",
     "periodic_restart": "restart 5 r.*",
+    "foreign_restart": "read_restart of a LIGGGHTS file (tests/io/test_liggghts_restart.py): set directly",
     "lost": "atom 2 leaves the box through x (boundary f)",
     "run_bounds_steps": "run 10",
     "run_started": "run 10",
@@ -97,7 +98,7 @@ HOW = {  # DeckState field → what in SETUP sets it
     "thermo_ke": "ke in the thermo rows",
     "thermo_per_cpu": "spcpu in the thermo rows",
 }
-SET_DIRECTLY = ("in_run", "in_thermo_row")
+SET_DIRECTLY = ("in_run", "in_thermo_row", "foreign_restart")
 
 
 def same(a, b, old_sim=None, new_sim=None, seen=None) -> bool:

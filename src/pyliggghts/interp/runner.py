@@ -23,7 +23,7 @@ from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.config.registry import history_size
 from pyliggghts.interp.dryrun import warn
-from pyliggghts.interp.liggghts_restart import claim_pair_history, release
+from pyliggghts.interp.liggghts_restart import claim_pair_history
 from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.pair import build_materials, pair_setup_problems
 from pyliggghts.interp import ave_time
@@ -301,7 +301,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
     sim.run_count += 1  # thermo rows of the API are tagged by run
     if sim.foreign_restart is not None:  # a LIGGGHTS restart file: the pair's history, then it is gone
         claim_pair_history(sim, history_size(s.pair) if s.pair is not None else 0)
-        release(sim)
+        sim.foreign_restart = None
     if setup_output:
         sim.out.both(logout.setup_start())
     state = {"setup_done": False, "natoms": s.state.n, "output_time": 0.0}

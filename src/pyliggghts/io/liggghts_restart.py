@@ -370,3 +370,93 @@ def read_liggghts_restart(path: str) -> LiggghtsRestart:
         nprocs=nprocs, newton_pair=int(h.get(11, 1)), boundary=tuple(boundary), atom_style=str(h[22]),
         natoms=natoms, ntypes=ntypes, lo=lo, hi=hi, groups=groups, masses=masses, pair_style=pair_style,
         pair_hash=pair_hash, global_fixes=global_fixes, peratom_fixes=peratom, **atoms)
+
+
+# ---- the fixes' state, decoded for the fixes that take it -------------------------------------
+
+def major_minor(version: str) -> str:
+    """"Version LIGGGHTS-PUBLIC 3.8.0, ..." -> "3 8" (what LIGGGHTS prints while reading)."""
+    words = version.split(" ")
+    parts = words[2].split(".") if len(words) > 2 else []
+    if len(parts) >= 3 and parts[0].isdigit() and parts[1].isdigit():
+        return f"{int(parts[0])} {int(parts[1])}"
+    return "0 0"
+
+
+def fixed_width_rows(fix: PerAtomFix, width: int) -> np.ndarray | None:
+    """float64[natoms, width] of a fix whose every atom holds `width` values (None otherwise)."""
+    if not np.all(np.diff(fix.start) == width):
+        return None
+    return fix.values.reshape(-1, width).copy()
+
+
+def rows_for_tags(file_tags: np.ndarray, rows: np.ndarray, tags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(hit: bool[len(tags)], the file's rows of the hit tags)."""
+    if not len(file_tags):
+        return np.zeros(len(tags), bool), rows[:0]
+    order = np.argsort(file_tags, kind="stable")
+    pos = np.minimum(np.searchsorted(file_tags, tags, sorter=order), len(order) - 1)
+    hit = file_tags[order[pos]] == tags
+    return hit, rows[order[pos[hit]]]
+
+
+def contact_history_store(data: LiggghtsRestart, fix: PerAtomFix, width: int):
+    """Fix contacthistory's per-atom partner lists (npartner, then per partner its tag and
+    `width` values) as the tag-keyed store of engine/history.save_pair_history: (row_start
+    over tags, partner tags, values), each atom's partners in the file's order."""
+    tags = data.tag
+    counts = np.zeros((int(tags.max()) if len(tags) else 0) + 2, np.int64)
+    parts = []
+    for k in range(len(tags)):
+        rec = fix.of_atom(k)
+        npartner = int(rec[:1].view(np.int64)[0]) if len(rec) else -1
+        if npartner < 0 or len(rec) != 1 + npartner * (width + 1):
+            raise LiggghtsRestartError(f"LIGGGHTS restart file {data.path}: atom {int(tags[k])}'s contact history "
+                                       f"does not hold {width} values per contact")
+        block = rec[1:].reshape(npartner, width + 1)
+        parts.append((int(tags[k]), block[:, 0].view(np.int64), block[:, 1:]))
+        counts[int(tags[k]) + 1] += npartner
+    row_start = np.cumsum(counts)
+    fill = row_start[:-1].copy()
+    partner = np.empty(int(row_start[-1]), np.int64)
+    values = np.empty((int(row_start[-1]), width))
+    for tag, partners, rows in parts:
+        m = fill[tag]
+        partner[m: m + len(partners)], values[m: m + len(partners)] = partners, rows
+        fill[tag] += len(partners)
+    return row_start, partner, values
+
+
+def stored_triangles(values: np.ndarray) -> np.ndarray | None:
+    """float64[n, 3, 3] of a mesh fix's state (element count, element and mesh record sizes,
+    then per element its size and its three nodes first); None if it does not parse."""
+    if len(values) < 3:
+        return None
+    n, size = int(values[0]), int(values[1])
+    if n < 0 or size < 9 or n * (size + 1) + 3 > len(values):
+        return None
+    records = values[3: 3 + n * (size + 1)].reshape(n, size + 1)
+    if not np.all(records[:, 0] == size + 1):
+        return None
+    return records[:, 1:10].reshape(n, 3, 3).copy()
+
+
+def _seed(value) -> int | None:
+    return int(value) if np.isfinite(value) and 1 <= value < 2147483647 and value == int(value) else None
+
+
+def insertion_state(style: str, values: np.ndarray) -> dict | None:
+    """The generator state (and an insertion fix's counters) a particle template, distribution
+    or insertion fix restores: a template keeps process 0's insertion generator (its second
+    generator is not restored by LIGGGHTS), a distribution and an insertion fix their one
+    generator; None if the values do not fit the style."""
+    if style == "particletemplate/sphere":
+        nprocs = int(values[0]) if len(values) and np.isfinite(values[0]) else 0
+        ok = nprocs >= 1 and len(values) == nprocs + 2
+        return {"seed": _seed(values[1])} if ok and _seed(values[1]) else None
+    if style == "particledistribution/discrete":
+        return {"seed": _seed(values[0])} if len(values) == 1 and _seed(values[0]) else None
+    if len(values) != 5 or not _seed(values[0]) or not np.isfinite(values).all():
+        return None
+    return {"seed": _seed(values[0]), "n_inserted": int(values[1]), "first_step": int(values[2]),
+            "next_step": int(values[3]), "mass_inserted": float(values[4])}
