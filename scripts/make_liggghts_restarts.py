@@ -28,6 +28,8 @@ TEST_DATA = ROOT / "tests" / "io" / "data"
 CASES = {
     "restart_liggghts_walls": ({"data.rs": "inputs/many_mixed_options/data.many_mixed_options"},
                                "restart.walls", "data.walls_3000"),
+    "restart_liggghts_midrun": ({"data.rs": "inputs/many_mixed_options/data.many_mixed_options"},
+                                "midrun.2000", None),
 }
 
 

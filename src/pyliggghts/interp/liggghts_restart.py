@@ -119,6 +119,10 @@ def claim_wall(sim, fix, history_size: int, span) -> None:
 def claim_pair_history(sim, history_size: int) -> None:
     """At the first run's setup: the pair's contact history as the engine's tag-keyed store."""
     pending = sim.foreign_restart
+    if sim.system.pair is None and pending.data.pair_style is not None:
+        raise DeckError.at(sim.current_span, f"not supported yet: a run with the pair style restored from "
+                                             f"{pending.data.path} (contact model hash {pending.data.pair_hash}); "
+                                             f"give pair_style and pair_coeff again after read_restart")
     if history_size == 0 or sim.system.pair is None:
         return
     record = pending.take("contacthistory", "contacthistory", "global")
