@@ -30,6 +30,8 @@ CASES = {
                                "restart.walls", "data.walls_3000"),
     "restart_liggghts_midrun": ({"data.rs": "inputs/many_mixed_options/data.many_mixed_options"},
                                 "midrun.2000", None),
+    "restart_liggghts_pack_every": ({}, "restart.pack", None),
+    "restart_liggghts_pack_once": ({}, "restart.pack", None),
 }
 
 

@@ -156,10 +156,15 @@ def claim_insertion(sim, obj) -> None:
                                              f"does not fit (edited, or from another version?)")
     obj.rng.reset(state["seed"])
     if "n_inserted" in state:
-        obj.n_inserted, obj.first_step, obj.mass_inserted = state["n_inserted"], state["first_step"], \
-            state["mass_inserted"]
-        if state["next_step"] != 0 and isinstance(obj, InsertStream):  # 0: the insertion was done
-            obj.next_step = state["next_step"]
+        obj.n_inserted, obj.mass_inserted = state["n_inserted"], state["mass_inserted"]
+        # a next step of 0 (the insertion was done) keeps the new fix's schedule: 3.8 inserts
+        # again at its first step (the step after read_restart, or `start`)
+        if isinstance(obj, InsertStream):
+            obj.first_step = state["first_step"]
+            if state["next_step"] != 0:
+                obj.next_step = state["next_step"]
+        elif state["next_step"] != 0:
+            obj.first_step = state["first_step"]
     if isinstance(obj, InsertStream):
         rows = _property_atom(sim, "release_fix_insert_stream", RELEASE_WIDTH, sim.current_span)
         if rows is not None:
