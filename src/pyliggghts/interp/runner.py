@@ -254,6 +254,7 @@ def _dry_run(sim, nsteps: int) -> None:
         for message in advice.warnings():
             warn(sim, Diagnostic(span, message, "warning"))
     sim.dry.runs += 1
+    sim.foreign_restart = None  # a LIGGGHTS restart file's state lasts until the first run
     sim.run_bounds_steps = (s.step, s.step + nsteps)
     s.step += nsteps
     sim.has_run = True
