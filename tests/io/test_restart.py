@@ -95,7 +95,7 @@ def test_restart_stores_what_the_deck_set_up(runs):
 def test_bad_restart_files_are_deck_errors(tmp_path):
     (tmp_path / "junk.npz").write_bytes(b"not a zip")
     np.savez(tmp_path / "plain.npz", x=np.zeros(3))
-    for name, message in (("missing.npz", "Cannot open restart file"), ("junk.npz", "not a pyliggghts restart"),
+    for name, message in (("missing.npz", "Cannot open restart file"), ("junk.npz", "is neither a pyliggghts restart file nor one of LIGGGHTS 3.8"),
                           ("plain.npz", "no description"), ("nothing.*", "Found no restart file")):
         with pytest.raises(DeckError) as info:
             _run(tmp_path, "bad", f"read_restart {name}\n")
