@@ -32,6 +32,7 @@ CASES = {
                                 "midrun.2000", None),
     "restart_liggghts_pack_every": ({}, "restart.pack", None),
     "restart_liggghts_pack_once": ({}, "restart.pack", None),
+    "restart_liggghts_mesh": ({}, "restart.mesh", None),
 }
 
 

@@ -23,7 +23,7 @@ from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.config.registry import history_size
 from pyliggghts.interp.dryrun import warn
-from pyliggghts.interp.liggghts_restart import claim_insertion, claim_wall
+from pyliggghts.interp.liggghts_restart import claim_insertion, claim_mesh_wall, claim_wall
 from pyliggghts.interp.mesh import MESH_STYLES, fix_massflow_mesh, fix_mesh_surface
 from pyliggghts.interp.pair import whitelist_warning
 from pyliggghts.interp.vocabulary import style_problem
@@ -151,7 +151,10 @@ def _mesh_wall(sim, cmd, wall):
         if mid not in sim.system.meshes:
             raise DeckError.at(span, f"Fix wall/gran (id {wall.id}): the fix belonging to the id you provided is "
                                      f"not of type mesh ('{mid}')")
-    return MeshWallFix(wall.id, wall.group, wall.contact, tuple(ids))
+    fix = MeshWallFix(wall.id, wall.group, wall.contact, tuple(ids))
+    if sim.foreign_restart is not None:
+        claim_mesh_wall(sim, fix, history_size(wall.contact), cmd.span)
+    return fix
 
 
 def _fix_property_global(sim, cmd, fid, group):

@@ -186,3 +186,34 @@ def claim_mesh(sim, fid: str, style: str, file_name: str, nodes: np.ndarray, spa
     if stored is None or stored.shape != nodes.shape or not np.array_equal(stored, nodes):
         raise DeckError.at(span, f"not supported yet: fix {fid}'s triangles in the LIGGGHTS restart file differ "
                                  f"from those of {file_name} (a mesh moved or changed before the restart)")
+
+
+def claim_mesh_wall(sim, fix, history_size: int, span) -> None:
+    """A mesh wall with history: each mesh's listed triangles and contact slots, as the
+    contact state a later run of the same wall would carry (matched to the atoms by tag)."""
+    from pyliggghts.walls.mesh_fixes import MeshContactState
+
+    pending = sim.foreign_restart
+    for mid in fix.meshes:
+        rows = _property_atom(sim, f"n_neighs_mesh_{mid}", 1, span)
+        tracker_id = f"tracker_{mid}"
+        record = pending.take(tracker_id, "contacthistory/mesh", "global")
+        if record is not None:
+            _resetting(sim, "global", tracker_id, "contacthistory/mesh")
+            if record.values[:1].tolist() != [history_size]:
+                raise DeckError.at(span, f"Fix contacthistory/mesh (id {tracker_id}): saved simulation state used "
+                                         f"different contact history model - can not restart")
+        tracker = pending.take(tracker_id, "contacthistory/mesh", "peratom")
+        if tracker is None or rows is None or history_size == 0:
+            continue
+        _resetting(sim, "per-atom", tracker_id, "contacthistory/mesh")
+        nneighs_fix = pending.data.peratom_fix(f"n_neighs_mesh_{mid}", "property/atom")
+        slots = fmt.mesh_contact_slots(pending.data, nneighs_fix, tracker, history_size)
+        if slots is None:
+            raise DeckError.at(span, f"LIGGGHTS restart file {pending.data.path}: the contacts of mesh {mid} "
+                                     f"do not fit {history_size} history values")
+        state = MeshContactState(history_size)
+        state.nneighs, state.partner, state.history = slots
+        state.keep = np.zeros(state.partner.shape, np.uint8)
+        state.tags = pending.data.tag.copy()
+        sim.system.run_state.mesh_contacts[mid] = state

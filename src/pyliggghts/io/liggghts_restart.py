@@ -436,9 +436,37 @@ def stored_triangles(values: np.ndarray) -> np.ndarray | None:
     if n < 0 or size < 9 or n * (size + 1) + 3 > len(values):
         return None
     records = values[3: 3 + n * (size + 1)].reshape(n, size + 1)
-    if not np.all(records[:, 0] == size + 1):
-        return None
+    if not np.all(records[:, 0] == size + 1) or not np.array_equal(records[:, 10], np.arange(n)):
+        return None  # each element's size, and its ID after the nodes: 0, 1, ... (the file order)
     return records[:, 1:10].reshape(n, 3, 3).copy()
+
+
+def mesh_contact_slots(data: LiggghtsRestart, nneighs_fix: PerAtomFix, tracker: PerAtomFix, width: int):
+    """A mesh wall's contacts (fix property/atom n_neighs_mesh_<mesh>: each atom's listed
+    triangles; fix contacthistory/mesh tracker_<mesh>: npartner, then per contact the triangle
+    ID and `width` values) as per-atom slots: (nneighs: int32[n], partner: int32[n, c] with −1
+    for a free slot, history: float64[n, c, width]); None if a record does not fit."""
+    n = data.natoms
+    if not np.all(np.diff(nneighs_fix.start) == 1):
+        return None
+    nneighs = nneighs_fix.values.view(np.int64)
+    records, most = [], 1
+    for k in range(n):
+        rec = tracker.of_atom(k)
+        npartner = int(rec[:1].view(np.int64)[0]) if len(rec) else -1
+        if npartner < 0 or len(rec) != 1 + npartner * (width + 1):
+            return None
+        block = rec[1:].reshape(npartner, width + 1)
+        records.append((block[:, 0].view(np.int64), block[:, 1:]))
+        most = max(most, npartner)
+    if n and (nneighs.min() < 0 or nneighs.max() > 1 << 20):
+        return None
+    columns = max(most, int(nneighs.max()) if n else 1, 1)
+    partner = np.full((n, columns), -1, np.int32)
+    history = np.zeros((n, columns, width))
+    for k, (ids, rows) in enumerate(records):
+        partner[k, : len(ids)], history[k, : len(ids)] = ids, rows
+    return nneighs.astype(np.int32), partner, history
 
 
 def _seed(value) -> int | None:
