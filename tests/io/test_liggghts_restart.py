@@ -207,3 +207,31 @@ def test_a_wall_with_another_history_width_is_refused(tmp_path):
     with pytest.raises(DeckError) as info:
         sim.commands(text.split("\nrun ")[0])
     assert "Fix property/atom (id history_w0): restarted fix has incompatible data size" in str(info.value)
+
+
+MESH_CASE = ROOT / "inputs" / "restart_liggghts_mesh"
+
+
+def test_mesh_wall_contacts_of_the_mesh_file():
+    from pyliggghts.io.liggghts_restart import mesh_contact_slots, stored_triangles
+
+    r = read_liggghts_restart(str(MESH_CASE / "restart.mesh"))
+    assert r.tag.tolist() == [3, 4, 1, 2] and r.step == 6000
+    triangles = stored_triangles(r.global_fix("cad", "mesh/surface").values)
+    assert triangles.shape == (2, 3, 3)
+    nneighs, partner, history = mesh_contact_slots(r, r.peratom_fix("n_neighs_mesh_cad", "property/atom"),
+                                                   r.peratom_fix("tracker_cad", "contacthistory/mesh"), 3)
+    assert nneighs.tolist() == [0, 2, 1, 0]  # triangles listed for each atom
+    assert partner.tolist() == [[-1, -1], [0, -1], [1, -1], [-1, -1]]  # the triangle each contact is with
+    assert history[1, 0, 0] == pytest.approx(3.45019576e-05) and not history[[0, 3]].any()
+
+
+def test_a_mesh_that_differs_from_the_stored_one_is_refused(tmp_path):
+    for name in ("restart.mesh", "mesh.stl"):
+        (tmp_path / name).write_bytes((MESH_CASE / name).read_bytes())
+    deck = (MESH_CASE / "in.restart_liggghts_mesh").read_text()
+    deck = deck.replace("file mesh.stl type 2", "file mesh.stl type 2 scale 1.0001")
+    sim = Interpreter(log_file=None, screen=io.StringIO(), cwd=str(tmp_path))
+    with pytest.raises(DeckError) as info:
+        sim.commands(deck.split("\nrun ")[0])
+    assert "fix cad's triangles in the LIGGGHTS restart file differ from those of mesh.stl" in str(info.value)

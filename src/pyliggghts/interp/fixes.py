@@ -23,7 +23,7 @@ from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.config.registry import history_size
 from pyliggghts.interp.dryrun import warn
-from pyliggghts.interp.liggghts_restart import claim_insertion, claim_mesh_wall, claim_wall
+from pyliggghts.interp.liggghts_restart import claim_insertion, claim_mesh_wall, claim_wall, refuse_unclaimed
 from pyliggghts.interp.mesh import MESH_STYLES, fix_massflow_mesh, fix_mesh_surface
 from pyliggghts.interp.pair import whitelist_warning
 from pyliggghts.interp.vocabulary import style_problem
@@ -48,6 +48,8 @@ def do_fix(sim, cmd):
     if maker is None:
         raise style_problem("fix", style, cmd.args[2].span, FIX_STYLES)
     fix = maker(sim, cmd, fid, group)
+    if sim.foreign_restart is not None:
+        refuse_unclaimed(sim, fid, style, cmd.span)
     old = [k for k, f in enumerate(sim.system.fixes) if f.id == fid]
     if old:
         sim.system.fixes[old[0]] = fix

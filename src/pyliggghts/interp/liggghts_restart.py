@@ -183,7 +183,10 @@ def claim_mesh(sim, fid: str, style: str, file_name: str, nodes: np.ndarray, spa
                  f"(./src/fix_mesh.cpp:417)\n")
     _resetting(sim, "global", fid, style)
     stored = fmt.stored_triangles(record.values)
-    if stored is None or stored.shape != nodes.shape or not np.array_equal(stored, nodes):
+    if stored is None:
+        raise DeckError.at(span, f"not supported yet: the state of fix {fid} ({style}) in the LIGGGHTS restart file "
+                                 f"(its elements carry more than their nodes and ID)")
+    if stored.shape != nodes.shape or not np.array_equal(stored, nodes):
         raise DeckError.at(span, f"not supported yet: fix {fid}'s triangles in the LIGGGHTS restart file differ "
                                  f"from those of {file_name} (a mesh moved or changed before the restart)")
 
@@ -217,3 +220,13 @@ def claim_mesh_wall(sim, fix, history_size: int, span) -> None:
         state.keep = np.zeros(state.partner.shape, np.uint8)
         state.tags = pending.data.tag.copy()
         sim.system.run_state.mesh_contacts[mid] = state
+
+
+def refuse_unclaimed(sim, fid: str, style: str, span) -> None:
+    """A fix the deck defines again whose stored state pyliggghts does not restore (move/mesh's
+    clock, massflow/mesh's counters, ...): 3.8 would continue from it, so the run is refused."""
+    pending = sim.foreign_restart
+    for part in ("global", "peratom"):
+        if (fid, style, part) not in pending.claimed and pending.take(fid, style, part) is not None:
+            raise DeckError.at(span, f"not supported yet: fix {fid} ({style}) continuing from its state in the "
+                                     f"LIGGGHTS restart file {pending.data.path}")
