@@ -12,8 +12,6 @@ state is gone after the first run's setup, and state no fix takes is ignored.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
 from pyliggghts.deck.errors import DeckError
@@ -25,24 +23,6 @@ from pyliggghts.interp.words import DEFAULT_DT, DEFAULT_SKIN
 from pyliggghts.io import liggghts_restart as fmt
 
 
-@dataclass
-class PendingRestart:
-    """A LIGGGHTS restart file's fix state, until the first run's setup."""
-
-    data: fmt.LiggghtsRestart
-    claimed: set = field(default_factory=set)  # (fix id, style, part) handed out
-
-    def take(self, fix_id: str, style: str, part: str):
-        """The global ("global") or per-atom ("peratom") record, once; None if there is none."""
-        if (fix_id, style, part) in self.claimed:
-            return None
-        find = self.data.global_fix if part == "global" else self.data.peratom_fix
-        record = find(fix_id, style)
-        if record is not None:
-            self.claimed.add((fix_id, style, part))
-        return record
-
-
 def _resetting(sim, part: str, fix_id: str, style: str) -> None:
     sim.out.both(f"Resetting {part} state of Fix {fix_id} Style {style} from restart file info\n")
 
@@ -52,21 +32,8 @@ def read_liggghts(sim, path: str, span) -> None:
         data = fmt.read_liggghts_restart(path)
     except fmt.LiggghtsRestartError as exc:
         raise DeckError.at(span, str(exc)) from None
-    where = f"LIGGGHTS restart file {path}"
     if data.units not in DEFAULT_DT:
-        raise DeckError.at(span, f"{where}: unknown units '{data.units}'")
-    if data.atom_style not in ("granular", "sphere") or data.dimension != 3:
-        raise DeckError.at(span, f"{where}: atom style {data.atom_style} in {data.dimension}d "
-                                 f"(pyliggghts reads granular or sphere in 3d)")
-    if data.groups[:1] != ["all"]:
-        raise DeckError.at(span, f"{where}: group slot 0 is not 'all'")
-    ids, counts = np.unique(data.tag, return_counts=True)
-    if len(ids) and counts.max() > 1:  # the contact histories are keyed by atom ID
-        raise DeckError.at(span, f"{where}: atom ID {int(ids[counts > 1][0])} appears {int(counts.max())} times")
-    with np.errstate(invalid="ignore"):  # one process owns [lo, hi) of the box
-        outside = int((~((data.x >= data.lo) & (data.x < data.hi)).all(axis=1)).sum())
-    if outside:
-        raise DeckError.at(span, f"Did not assign all atoms correctly ({outside} atoms of {path} are outside its box)")
+        raise DeckError.at(span, f"LIGGGHTS restart file {path}: unknown units '{data.units}'")
     sim.out.screen_only(f"Reading restart file ...\nversion {fmt.major_minor(data.version)}\n")
     s = sim.system
     if data.units != s.units:
@@ -85,7 +52,7 @@ def read_liggghts(sim, path: str, span) -> None:
         s.state.arrays[name][sl] = getattr(data, name)
     s.state.arrays["type"][sl] = data.type - 1
     sim.out.both("  %d atoms\n" % data.natoms)
-    sim.foreign_restart = PendingRestart(data)
+    sim.foreign_restart = fmt.PendingRestart(data)
 
 
 def _property_atom(sim, fid: str, width: int, span) -> np.ndarray | None:

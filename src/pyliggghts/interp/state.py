@@ -167,7 +167,7 @@ class DeckState:
     units_span: SourceSpan | None = None  # the `units` style word (for the granular-units error)
     neigh_modify_span: SourceSpan | None = None  # the `neigh_modify` that set delay/every
     periodic_restart: RestartSchedule | None = None  # `restart N file [file2]`
-    foreign_restart: Any = None  # interp.liggghts_restart.PendingRestart: a LIGGGHTS file's fix state, until the first run
+    foreign_restart: Any = None  # io.liggghts_restart.PendingRestart: a LIGGGHTS file's fix state, until the first run
 
     # ---- one run's bookkeeping -----------------------------------------------------------------
     lost: LostRecord = field(default_factory=LostRecord)

@@ -277,6 +277,20 @@ def _peratom_values(r: _Reader, buf: np.ndarray, idx: np.ndarray, peratom: list[
         fix.values = buf[take.astype(np.int64)]
 
 
+def _check_atoms(r: _Reader, atoms: dict, ntypes: int, lo: np.ndarray, hi: np.ndarray) -> None:
+    if not len(atoms["tag"]):
+        return
+    if not (1 <= atoms["type"].min() and atoms["type"].max() <= ntypes):
+        r.fail(f"an atom type outside 1..{ntypes}")
+    ids, counts = np.unique(atoms["tag"], return_counts=True)
+    if ids[0] < 0 or counts.max() > 1:  # the contact histories are keyed by atom ID
+        r.fail(f"atom ID {int(ids[0] if ids[0] < 0 else ids[counts > 1][0])} is negative or repeated")
+    with np.errstate(invalid="ignore"):  # one process owns [lo, hi) of the box
+        outside = int((~((atoms["x"] >= lo) & (atoms["x"] < hi)).all(axis=1)).sum())
+    if outside:
+        r.fail(f"Did not assign all atoms correctly: {outside} atoms are outside the box or at NaN")
+
+
 def read_liggghts_restart(path: str) -> LiggghtsRestart:
     try:
         with open(path, "rb") as f:
@@ -361,10 +375,11 @@ def read_liggghts_restart(path: str) -> LiggghtsRestart:
             r.fail(f"bad record size {maxsize} of fix {fid}")
         peratom.append(PerAtomFix(fid, style, maxsize))
     atoms = _atoms(r, nprocs, natoms, peratom)
-    if natoms and not (1 <= atoms["type"].min() and atoms["type"].max() <= ntypes):
-        r.fail(f"an atom type outside 1..{ntypes}")
-    if natoms and atoms["tag"].min() < 0:
-        r.fail("a negative atom ID")
+    _check_atoms(r, atoms, ntypes, lo, hi)
+    if str(h[22]) not in ("granular", "sphere") or int(h.get(6, 3)) != 3:
+        r.fail(f"atom style {h[22]} in {h.get(6, 3)}d (pyliggghts reads granular or sphere in 3d)")
+    if groups[:1] != ["all"]:
+        r.fail("group slot 0 is not 'all'")
     return LiggghtsRestart(
         path=path, version=str(h[0]), units=str(h[4]), step=int(h.get(5, 0)), dimension=int(h.get(6, 3)),
         nprocs=nprocs, newton_pair=int(h.get(11, 1)), boundary=tuple(boundary), atom_style=str(h[22]),
@@ -373,6 +388,24 @@ def read_liggghts_restart(path: str) -> LiggghtsRestart:
 
 
 # ---- the fixes' state, decoded for the fixes that take it -------------------------------------
+
+@dataclass
+class PendingRestart:
+    """A file's fix records while the deck defines its fixes again: each is handed out once."""
+
+    data: LiggghtsRestart
+    claimed: set = field(default_factory=set)  # (fix id, style, part) handed out
+
+    def take(self, fix_id: str, style: str, part: str):
+        """The global ("global") or per-atom ("peratom") record, once; None if there is none."""
+        if (fix_id, style, part) in self.claimed:
+            return None
+        find = self.data.global_fix if part == "global" else self.data.peratom_fix
+        record = find(fix_id, style)
+        if record is not None:
+            self.claimed.add((fix_id, style, part))
+        return record
+
 
 def major_minor(version: str) -> str:
     """"Version LIGGGHTS-PUBLIC 3.8.0, ..." -> "3 8" (what LIGGGHTS prints while reading)."""
