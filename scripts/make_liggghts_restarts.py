@@ -33,7 +33,11 @@ CASES = {
     "restart_liggghts_pack_every": ({}, "restart.pack", None),
     "restart_liggghts_pack_once": ({}, "restart.pack", None),
     "restart_liggghts_mesh": ({}, "restart.mesh", None),
+    "restart_liggghts_two_procs": ({"data.rs": "inputs/many_mixed_options/data.many_mixed_options"},
+                                   "restart.two_procs", None),
 }
+# cases whose restart file LIGGGHTS writes on several MPI processes
+PROCESSES = {"restart_liggghts_two_procs": 2}
 
 
 def make(case: str) -> None:
@@ -43,7 +47,10 @@ def make(case: str) -> None:
         shutil.copytree(INPUTS / case, work, dirs_exist_ok=True)
         for name, source in extras.items():
             shutil.copy(ROOT / source, work / name)
-        subprocess.run(["liggghts", "-in", f"gen.{case}"], cwd=work, check=True, stdout=subprocess.DEVNULL)
+        command = ["liggghts", "-in", f"gen.{case}"]
+        if case in PROCESSES:
+            command = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(PROCESSES[case])] + command
+        subprocess.run(command, cwd=work, check=True, stdout=subprocess.DEVNULL)
         shutil.copy(work / restart, INPUTS / case / restart)
         if data:
             TEST_DATA.mkdir(parents=True, exist_ok=True)

@@ -235,3 +235,18 @@ def test_a_mesh_that_differs_from_the_stored_one_is_refused(tmp_path):
     with pytest.raises(DeckError) as info:
         sim.commands(deck.split("\nrun ")[0])
     assert "fix cad's triangles in the LIGGGHTS restart file differ from those of mesh.stl" in str(info.value)
+
+
+def test_a_file_written_on_two_processes(tmp_path):
+    """Two atom chunks, read in order (the atoms as one process of LIGGGHTS holds them after
+    read_restart), with 3.8's warning in screen and log."""
+    case = ROOT / "inputs" / "restart_liggghts_two_procs"
+    r = read_liggghts_restart(str(case / "restart.two_procs"))
+    assert (r.nprocs, r.natoms, r.step) == (2, 147, 3000)
+    assert sorted(r.tag.tolist()) == sorted(read_liggghts_restart(str(WALLS)).tag.tolist())
+    (tmp_path / "restart.two_procs").write_bytes((case / "restart.two_procs").read_bytes())
+    sim = Interpreter(log_file=str(tmp_path / "log.liggghts"), screen=io.StringIO(), cwd=str(tmp_path))
+    sim.commands((case / "in.restart_liggghts_two_procs").read_text().split("\nneighbor")[0])
+    sim.out.flush()
+    assert ("WARNING: Restart file used different # of processors (./src/read_restart.cpp:574)\n"
+            "  orthogonal box") in (tmp_path / "log.liggghts").read_text()

@@ -21,6 +21,7 @@ from pyliggghts.insert.stream import RELEASE_WIDTH, InsertStream, release_array
 from pyliggghts.insert.templates import ParticleTemplate
 from pyliggghts.interp.words import DEFAULT_DT, DEFAULT_SKIN
 from pyliggghts.io import liggghts_restart as fmt
+from pyliggghts.output.log import warning_line
 
 
 def _resetting(sim, part: str, fix_id: str, style: str) -> None:
@@ -35,6 +36,8 @@ def read_liggghts(sim, path: str, span) -> None:
     if data.units not in DEFAULT_DT:
         raise DeckError.at(span, f"LIGGGHTS restart file {path}: unknown units '{data.units}'")
     sim.out.screen_only(f"Reading restart file ...\nversion {fmt.major_minor(data.version)}\n")
+    for line in _header_warnings(sim, data):
+        sim.out.both(line)
     s = sim.system
     if data.units != s.units:
         s.units = data.units
@@ -53,6 +56,23 @@ def read_liggghts(sim, path: str, span) -> None:
     s.state.arrays["type"][sl] = data.type - 1
     sim.out.both("  %d atoms\n" % data.natoms)
     sim.foreign_restart = fmt.PendingRestart(data)
+
+
+def _header_warnings(sim, data: fmt.LiggghtsRestart) -> list[str]:
+    """LIGGGHTS's warnings while reading the header (one process reads; newton pair stays the
+    deck's, the boundaries become the file's)."""
+    where = "./src/read_restart.cpp"
+    lines = []
+    if data.nprocs != 1:
+        lines.append(warning_line("Restart file used different # of processors", f"{where}:574"))
+    newton_pair = 1 if sim.system.newton else 0
+    if newton_pair != 1 and data.newton_pair != newton_pair:
+        lines.append(warning_line("Restart file used different newton pair setting, using input script value",
+                                  f"{where}:597"))
+    if any(side != "p" for axis in sim.boundary for side in axis) and tuple(sim.boundary) != data.boundary:
+        lines.append(warning_line("Restart file used different boundary settings, using restart file values",
+                                  f"{where}:645"))
+    return lines
 
 
 def _property_atom(sim, fid: str, width: int, span) -> np.ndarray | None:
