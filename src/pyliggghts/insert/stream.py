@@ -544,6 +544,23 @@ def release_array(state: ParticleState) -> np.ndarray:
     return a[RELEASE]
 
 
+def rescale_release_steps(release: np.ndarray, x: np.ndarray, step: int, dt: float) -> None:
+    """After read_restart (3.8's recalc_release_restart, when insert/stream is created again):
+    the remaining steps of every atom not yet released are rescaled by dt_old/dt, with dt_old
+    = |x − x_ins| / (|v_n|·(step − i_step)) measured from its travel so far, and truncated;
+    with the same dt the ratio is only nearly 1, so a release may come one step earlier."""
+    for i in np.flatnonzero(release[:, 4] > float(step)):
+        rd = release[i]
+        d0, d1, d2 = x[i, 0] - rd[0], x[i, 1] - rd[1], x[i, 2] - rd[2]
+        travelled = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        speed = math.sqrt(rd[5] * rd[5] + rd[6] * rd[6] + rd[7] * rd[7])
+        elapsed = speed * (float(step) - rd[3])
+        if elapsed == 0.0:
+            continue  # 3.8 divides by zero here (an atom inserted at the restart step)
+        ratio = (travelled / elapsed) / dt
+        rd[4] = float(step) + float(int(ratio * (rd[4] - float(step))))
+
+
 def forget_release_data(system) -> None:
     """After `unfix` of the last insert/stream fix the release data is gone (a later stream
     starts from zeros, so no atom is carried by stale data)."""

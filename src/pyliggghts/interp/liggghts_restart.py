@@ -17,7 +17,7 @@ import numpy as np
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.engine.state import Domain
 from pyliggghts.insert.distribution import Distribution
-from pyliggghts.insert.stream import RELEASE_WIDTH, InsertStream, release_array
+from pyliggghts.insert.stream import RELEASE_WIDTH, InsertStream, release_array, rescale_release_steps
 from pyliggghts.insert.templates import ParticleTemplate
 from pyliggghts.interp.words import DEFAULT_DT, DEFAULT_SKIN
 from pyliggghts.io import liggghts_restart as fmt
@@ -157,7 +157,9 @@ def claim_insertion(sim, obj) -> None:
         if rows is not None:
             st = sim.system.state
             hit, found = fmt.rows_for_tags(sim.foreign_restart.data.tag, rows, st.tag)
-            release_array(st)[: st.n][hit] = found
+            release = release_array(st)
+            release[: st.n][hit] = found
+            rescale_release_steps(release[: st.n], st.x, sim.system.step, sim.system.dt)
 
 
 def claim_mesh(sim, fid: str, style: str, file_name: str, nodes: np.ndarray, span) -> None:
