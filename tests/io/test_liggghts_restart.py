@@ -250,3 +250,19 @@ def test_a_file_written_on_two_processes(tmp_path):
     sim.out.flush()
     assert ("WARNING: Restart file used different # of processors (./src/read_restart.cpp:574)\n"
             "  orthogonal box") in (tmp_path / "log.liggghts").read_text()
+
+
+def test_release_steps_are_rescaled_as_liggghts_does_after_read_restart():
+    """Atom 1141 of the full-length insert_stream tutorial's restart file (step 100001): stored
+    release step 100133; 3.8 re-measures dt from its travel (a ratio just below 1) and truncates,
+    so after `reset_timestep 0` and `reset_timestep 50000` its release step reads 50131 in
+    LIGGGHTS's own dump of f_release_fix_insert_stream[5] (not 50132)."""
+    from pyliggghts.insert.stream import rescale_release_steps
+
+    rd = np.array([[-0.052975361984881175, 0.19418046438506523, 2.4176583579870212, 90001.0, 100133.0, -0.0, 0.0,
+                    -1.9999999999999996, 0.0, -0.5, -2.0, 0.0, 0.0, 0.0],
+                   [0.0, 0.0, 1.0, 90001.0, 95000.0, 0.0, 0.0, -2.0, 0.0, -0.5, -2.0, 0.0, 0.0, 0.0]])
+    x = np.array([[-0.052975361984881175, 0.19418046438506523, 2.2176583579870215], [0.0, 0.0, 0.5]])
+    rescale_release_steps(rd, x, 100001, 1e-5)
+    assert rd[0, 4] - 100001 + 50000 == 50131.0
+    assert rd[1, 4] == 95000.0  # released before the restart: untouched
