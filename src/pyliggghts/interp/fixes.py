@@ -21,7 +21,9 @@ from pyliggghts.io import data as datafile
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import thermo as thermomod
 
+from pyliggghts.config.registry import history_size
 from pyliggghts.interp.dryrun import warn
+from pyliggghts.interp.liggghts_restart import claim_insertion, claim_mesh_wall, claim_wall, refuse_unclaimed
 from pyliggghts.interp.mesh import MESH_STYLES, fix_massflow_mesh, fix_mesh_surface
 from pyliggghts.interp.pair import whitelist_warning
 from pyliggghts.interp.vocabulary import style_problem
@@ -46,6 +48,8 @@ def do_fix(sim, cmd):
     if maker is None:
         raise style_problem("fix", style, cmd.args[2].span, FIX_STYLES)
     fix = maker(sim, cmd, fid, group)
+    if sim.foreign_restart is not None:
+        refuse_unclaimed(sim, fid, style, cmd.span)
     old = [k for k, f in enumerate(sim.system.fixes) if f.id == fid]
     if old:
         sim.system.fixes[old[0]] = fix
@@ -129,7 +133,10 @@ def _fix_wall_gran(sim, cmd, fid, group):
         whitelist_warning(sim, wall.contact)
     if wall.geometry[0] == "mesh":
         return _mesh_wall(sim, cmd, wall)
-    return enginefix.WallGranFix(wall.id, wall.group, wall.contact, wall.geometry, wall.wall_type, wall.shear)
+    fix = enginefix.WallGranFix(wall.id, wall.group, wall.contact, wall.geometry, wall.wall_type, wall.shear)
+    if sim.foreign_restart is not None:
+        claim_wall(sim, fix, history_size(wall.contact), cmd.span)
+    return fix
 
 
 def _mesh_wall(sim, cmd, wall):
@@ -146,7 +153,10 @@ def _mesh_wall(sim, cmd, wall):
         if mid not in sim.system.meshes:
             raise DeckError.at(span, f"Fix wall/gran (id {wall.id}): the fix belonging to the id you provided is "
                                      f"not of type mesh ('{mid}')")
-    return MeshWallFix(wall.id, wall.group, wall.contact, tuple(ids))
+    fix = MeshWallFix(wall.id, wall.group, wall.contact, tuple(ids))
+    if sim.foreign_restart is not None:
+        claim_mesh_wall(sim, fix, history_size(wall.contact), cmd.span)
+    return fix
 
 
 def _fix_property_global(sim, cmd, fid, group):
@@ -165,6 +175,8 @@ def _fix_insertion(sim, cmd, fid, group):
     obj = build_fix(cmd, fixes=sim.insert_objects, regions=sim.regions, step=s.step, groups=s.groups, dt=s.dt,
                     meshes=s.meshes, fix_styles=styles)
     sim.insert_objects[fid] = obj
+    if sim.foreign_restart is not None:
+        claim_insertion(sim, obj)
     if isinstance(obj, Fix):
         return obj
     return enginefix.InertFix(fid, group, cmd.args[2].text, tuple(a.text for a in cmd.args[3:]))

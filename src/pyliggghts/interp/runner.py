@@ -23,7 +23,9 @@ from pyliggghts.output import progress
 from pyliggghts.output.progress import ProgressMeter
 from pyliggghts.output import thermo as thermomod
 
+from pyliggghts.config.registry import history_size
 from pyliggghts.interp.dryrun import warn
+from pyliggghts.interp.liggghts_restart import claim_pair_history
 from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.pair import build_materials, pair_setup_problems
 from pyliggghts.interp import ave_time
@@ -296,6 +298,7 @@ def _dry_run(sim, nsteps: int) -> None:
         for message in advice.warnings():
             warn(sim, Diagnostic(span, message, "warning"))
     sim.dry.runs += 1
+    sim.foreign_restart = None  # a LIGGGHTS restart file's state lasts until the first run
     sim.run_bounds_steps = (s.step, s.step + nsteps)
     s.step += nsteps
     sim.has_run = True
@@ -341,6 +344,9 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         ave_time.run_init(sim)
     sim.has_run = True
     sim.run_count += 1  # thermo rows of the API are tagged by run
+    if sim.foreign_restart is not None:  # a LIGGGHTS restart file: the pair's history, then it is gone
+        claim_pair_history(sim, history_size(s.pair) if s.pair is not None else 0)
+        sim.foreign_restart = None
     if setup_output:
         sim.out.both(logout.setup_start())
     state = {"setup_done": False, "natoms": s.state.n, "output_time": 0.0}
