@@ -6,6 +6,7 @@
                [--version] [-h]
 
     pyliggghts compare A B ... | plot LOG [A B] | regress in.deck ... | translate in.deck [-o out]
+    pyliggghts sweep in.deck --var NAME=SPEC ... [--grid|--zip|--lhs N] [--workers N|--scheduler A]
 
 The LIGGGHTS single-dash flags are parsed by hand (argparse cannot express `-var NAME V...`
 ending at the next dash word). Bad input prints `file:line:col: error: ...` with a caret and
@@ -53,6 +54,9 @@ subcommands (each has its own -h):
                         plot A B: the difference plot of two dumps or logs
   regress in.deck       run a deck in pyliggghts and in LIGGGHTS and compare the outputs
   translate in.deck     rewrite LIGGGHTS 2.x / LAMMPS granular syntax as LIGGGHTS 3.8
+  sweep in.deck --var NAME=SPEC ...
+                        run the deck over many -var values (local pool, Dask, MPI);
+                        the results in one table, sweep.csv
 """
 
 # LAMMPS-only options LIGGGHTS 3.8 does not have (its Section_start.html lists the options it takes)
@@ -68,6 +72,7 @@ SUBCOMMANDS = {
     "plot": "pyliggghts.tools.plot_cli:plot_main",
     "regress": "pyliggghts.tools.regress:regress_main",
     "translate": "pyliggghts.tools.translate:translate_main",
+    "sweep": "pyliggghts.tools.sweep_cli:sweep_main",
 }
 
 
