@@ -1204,6 +1204,76 @@ print "after ${{T}} ${{Tg}} ${{x1}} ${{x4}} ${{x6}}"
 """
 
 
+def sweep_heap_deck() -> str:
+    """The angle-of-repose example of docs/sweep.md (`pyliggghts sweep` varies mu, mur and the run lengths)."""
+    return f"""# case: sweep_heap
+# exercises: a column of spheres collapses onto a rough floor when its gate is removed (y periodic, atoms lost past x = 0.1); hertz + history + epsd2 rolling friction on spheres and walls; insert/pack; group by region after a run; bound() and formulas; the heap's angle printed for pyliggghts sweep (docs/sweep.md)
+# tolerance: 1e-12
+
+# swept by the calibration: sliding and rolling friction; the run lengths are short by default
+variable mu index 0.5
+variable mur index 0.1
+variable settle index 2000
+variable flow index 2000
+
+atom_style granular
+atom_modify map array
+boundary f p f
+newton off
+communicate single vel yes
+units si
+
+region reg block 0 0.1 0 0.012 0 0.08 units box
+create_box 1 reg
+neighbor 0.001 bin
+neigh_modify delay 0
+
+fix m1 all property/global youngsModulus peratomtype 5.e6
+fix m2 all property/global poissonsRatio peratomtype 0.45
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.3
+fix m4 all property/global coefficientFriction peratomtypepair 1 ${{mu}}
+fix m5 all property/global coefficientRollingFriction peratomtypepair 1 ${{mur}}
+
+pair_style gran model hertz tangential history rolling_friction epsd2
+pair_coeff * *
+timestep 1e-05
+
+fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix floor all wall/gran model hertz tangential history rolling_friction epsd2 primitive type 1 zplane 0.0
+fix back all wall/gran model hertz tangential history rolling_friction epsd2 primitive type 1 xplane 0.0
+fix gate all wall/gran model hertz tangential history rolling_friction epsd2 primitive type 1 xplane 0.02
+
+region column block 0 0.02 0 0.012 0 0.08 units box
+fix pts1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.0015
+fix pdd1 all particledistribution/discrete 15485867 1 pts1 1.0
+fix ins all insert/pack seed 32452843 distributiontemplate pdd1 maxattempt 200 insert_every once &
+    overlapcheck yes all_in yes vel constant 0.0 0.0 0.0 region column particles_in_region 400
+
+fix integr all nve/sphere
+thermo_style custom step atoms ke
+thermo 1000
+thermo_modify lost ignore norm no
+
+run ${{settle}}
+unfix gate
+dump d all custom 1000 dump.sweep_heap {COLUMNS}
+dump_modify d sort id format "{LINE_FORMAT}"
+run ${{flow}}
+
+# the heap's slope from the bed top in two bands 15 mm apart
+region near block 0.0 0.005 INF INF INF INF units box
+region far block 0.015 0.02 INF INF INF INF units box
+group near region near
+group far region far
+variable h_near equal bound(near,zmax)+0.0015
+variable h_far equal bound(far,zmax)+0.0015
+variable angle equal atan((v_h_near-v_h_far)/0.015)*180/PI
+print "h_near = ${{h_near}}"
+print "h_far = ${{h_far}}"
+print "angle = ${{angle}}"
+"""
+
+
 def main(argv=None) -> None:
     import argparse
     ap = argparse.ArgumentParser(description="write the regression decks")
@@ -1219,6 +1289,7 @@ def main(argv=None) -> None:
     decks["tutorial_hysteresis"] = tutorial_hysteresis_deck()
     decks["mesh_tet_region"] = mesh_tet_region_deck()
     decks["temp_ave_time"] = temp_ave_time_deck()
+    decks["sweep_heap"] = sweep_heap_deck()
     stream = insert_stream_cases()
     decks.update(stream)
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
