@@ -226,7 +226,8 @@ def mpi_pool(workers: int | None = None):
         from mpi4py.futures import MPIPoolExecutor
     except ImportError:
         raise SweepSpecError("--executor mpi needs mpi4py (pip install mpi4py, with an MPI library)") from None
-    return MPIPoolExecutor(max_workers=workers) if workers else MPIPoolExecutor()
+    # main=False: spawned workers must not run this program's main module (the `pyliggghts` command)
+    return MPIPoolExecutor(max_workers=workers, main=False) if workers else MPIPoolExecutor(main=False)
 
 
 @dataclass

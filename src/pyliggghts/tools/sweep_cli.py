@@ -28,9 +28,10 @@ def build_parser() -> argparse.ArgumentParser:
     how.add_argument("--zip", action="store_true", help="the k-th value of every variable together")
     how.add_argument("--lhs", type=int, metavar="N", help="N cases by Latin hypercube sampling of the ranges")
     ap.add_argument("--seed", type=int, default=0, help="seed of --lhs (default 0)")
+    ap.add_argument("--workers", type=int, metavar="N",
+                    help="N local worker processes (default: the CPU count), or N spawned MPI workers "
+                         "with --executor mpi; 0: run in this process")
     where = ap.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, metavar="N",
-                       help="local process pool of N workers (default: the CPU count); 0: run in this process")
     where.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://host:8786")
     where.add_argument("--executor", choices=("local", "mpi", "serial"), help="local pool, mpi4py.futures or serial")
     ap.add_argument("--out", metavar="DIR", help="output folder (default: ./<deck>.sweep)")
@@ -65,6 +66,8 @@ def sweep_main(argv: list[str]) -> int:
     args = ap.parse_args(argv)
     if args.workers is not None and args.workers < 0:
         ap.error("--workers takes a number >= 0")
+    if args.workers is not None and (args.scheduler or (args.workers == 0 and args.executor)):
+        ap.error("--workers goes with the local pool or --executor mpi (a Dask cluster has its own workers)")
     try:
         cases = cases_from(args)
     except SweepSpecError as exc:
