@@ -9,7 +9,8 @@ compiled kernels from numba's disk cache, the case folder and its files. Every m
 from a fresh process (`pyliggghts ...` or a Python driver), as a user would; the numba cache
 is warm (run the tests or this script once first). Prints one row per mode: the median wall
 time over the repetitions and its spread (min-max), the wall time per case, and the median
-in-worker run time of the cases (result.json `seconds`) of the last repetition.
+in-worker run time of the cases (result.json `seconds`) of the last repetition; for Dask also
+the cluster's start and the sweep alone (the driver's own clock).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DECK = ROOT / "tests" / "tools" / "data" / "sweep" / "in.pair"
 SRC = ROOT / "src"
+SPLITS: list[tuple[float, float]] = []  # dask: (cluster start, sweep) of each repetition
 
 DASK_DRIVER = """
 import sys, time
@@ -78,8 +80,11 @@ def run_mode(mode: str, n: int, work: Path) -> tuple[float, list[float]]:
         cmd = [sys.executable, "-c", DASK_DRIVER, str(DECK), str(work / "out"), str(n)]
     else:
         raise ValueError(mode)
-    subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL)
+    proc = subprocess.run(cmd, env=env, check=True, stdout=subprocess.PIPE, text=True)
     wall = time.perf_counter() - start
+    if mode == "dask":  # the driver's own split: cluster start, then the sweep on the running cluster
+        words = proc.stdout.split()
+        SPLITS.append((float(words[words.index("cluster") + 1]), float(words[words.index("sweep") + 1])))
     from pyliggghts.tools.sweep import read_table
 
     seconds = [float(s) for s in read_table(str(work / "out" / "sweep.csv"))["seconds"]]
@@ -107,6 +112,9 @@ def main(argv=None) -> int:
         first = f"{max(seconds):.2f}" if seconds else "-"
         print(f"{mode:8} {med:16.2f} {min(walls):6.2f}-{max(walls):6.2f} {med / args.cases:13.3f} {run:>26} {first:>15}",
               flush=True)
+        if mode == "dask":
+            for label, values in (("cluster start", [a for a, _ in SPLITS]), ("sweep only", [b for _, b in SPLITS])):
+                print(f"  {label:14} {statistics.median(values):9.2f} {min(values):6.2f}-{max(values):6.2f}", flush=True)
     shutil.rmtree(root, ignore_errors=True)
     return 0
 

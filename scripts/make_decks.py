@@ -1207,7 +1207,7 @@ print "after ${{T}} ${{Tg}} ${{x1}} ${{x4}} ${{x6}}"
 def sweep_heap_deck() -> str:
     """The angle-of-repose example of docs/sweep.md (`pyliggghts sweep` varies mu, mur and the run lengths)."""
     return f"""# case: sweep_heap
-# exercises: a column of spheres collapses onto a rough floor when its gate is removed (y periodic, atoms lost past x = 0.1); hertz + history + epsd2 rolling friction on spheres and walls; insert/pack; group by region after a run; bound() and formulas; the heap's angle printed for pyliggghts sweep (docs/sweep.md)
+# exercises: a column of spheres collapses onto a rough floor when its gate is removed (y periodic, atoms lost past x = 0.1); hertz + history + epsd2 rolling friction on spheres and walls; insert/pack; group by region after a run; count() and formulas; the heap's angle printed for pyliggghts sweep (docs/sweep.md)
 # tolerance: 1e-12
 
 # swept by the calibration: sliding and rolling friction; the run lengths are short by default
@@ -1260,16 +1260,24 @@ dump d all custom 1000 dump.sweep_heap {COLUMNS}
 dump_modify d sort id format "{LINE_FORMAT}"
 run ${{flow}}
 
-# the heap's slope from the bed top in two bands 15 mm apart
-region near block 0.0 0.005 INF INF INF INF units box
-region far block 0.015 0.02 INF INF INF INF units box
-group near region near
-group far region far
-variable h_near equal bound(near,zmax)+0.0015
-variable h_far equal bound(far,zmax)+0.0015
-variable angle equal atan((v_h_near-v_h_far)/0.015)*180/PI
-print "h_near = ${{h_near}}"
-print "h_far = ${{h_far}}"
+# the heap's slope: the bed height in four 10 mm bands from the number of spheres in each
+# (packing fraction 0.6 assumed), a least-squares line through the four heights
+variable vsphere equal 4.0/3.0*PI*0.0015*0.0015*0.0015
+region b1 block 0.005 0.015 INF INF INF INF units box
+region b2 block 0.015 0.025 INF INF INF INF units box
+region b3 block 0.025 0.035 INF INF INF INF units box
+region b4 block 0.035 0.045 INF INF INF INF units box
+group b1 region b1
+group b2 region b2
+group b3 region b3
+group b4 region b4
+variable h1 equal count(b1)*v_vsphere/(0.01*0.012*0.6)
+variable h2 equal count(b2)*v_vsphere/(0.01*0.012*0.6)
+variable h3 equal count(b3)*v_vsphere/(0.01*0.012*0.6)
+variable h4 equal count(b4)*v_vsphere/(0.01*0.012*0.6)
+variable slope equal (-1.5*v_h1-0.5*v_h2+0.5*v_h3+1.5*v_h4)/0.05
+variable angle equal atan(-v_slope)*180/PI
+print "h1 = ${{h1}} h2 = ${{h2}} h3 = ${{h3}} h4 = ${{h4}}"
 print "angle = ${{angle}}"
 """
 

@@ -156,6 +156,13 @@ def test_a_failing_case_is_recorded_the_rest_complete_and_resume_runs_nothing(tm
     assert retried.resumed == 2 and retried.cases[1].status == "failed"
 
 
+def test_a_case_listed_twice_runs_once(tmp_path):
+    result = sweep(DECK, [{"e": "0.5"}, {"e": "0.5"}], executor="serial", out=str(tmp_path), progress=False)
+    assert len(result.cases) == 2 and result.cases[0] is result.cases[1]
+    assert len(list(tmp_path.glob("case_*"))) == 1
+    assert result.table["rebound"][0] == result.table["rebound"][1]
+
+
 def test_var_specs_and_their_combinations():
     assert parse_var("e=0.3:0.9:7").grid_values() == ("0.3", "0.4", "0.5", "0.6", "0.7", "0.8", "0.9")
     assert parse_var("mu=0.2,0.4,0.6") == VarSpec("mu", values=("0.2", "0.4", "0.6"))

@@ -382,7 +382,10 @@ def sweep(deck, cases, executor=None, *, out: str | None = None, resume: bool = 
     report = progress if isinstance(progress, Progress) else (
         _Quiet(len(todo), resumed) if progress is False else Progress(len(todo), resumed, progress))
     result = SweepResult(deck=os.path.abspath(deck), out=out, names=names, cases=[])
-    pending = [k for k, r in enumerate(results) if r is None]
+    first = {}
+    for k, case in enumerate(todo):  # a case listed twice runs once (both would write one folder)
+        first.setdefault(case.key, k)
+    pending = [k for k, r in enumerate(results) if r is None and first[todo[k].key] == k]
     if pending:
         backend = resolve_executor(executor, workers)
         try:
@@ -396,7 +399,7 @@ def sweep(deck, cases, executor=None, *, out: str | None = None, resume: bool = 
         backend.close()
     else:
         report.update(len(todo), sum(not r.ok for r in results), 0, final=True)
-    result.cases = results
+    result.cases = [r if r is not None else results[first[todo[k].key]] for k, r in enumerate(results)]
     result.resumed = resumed
     result.write_csv()
     return result
@@ -414,21 +417,26 @@ def _run_all(backend: _Backend, todo: list[Case], pending: list[int], results: l
         return min(len(flying), backend.slots) if backend.slots else len(flying)
 
     report.update(done, failed, 0)
-    while queue or flying:
-        while queue and len(flying) < window:
-            k = queue.pop(0)
-            flying[backend.executor.submit(run_case, todo[k])] = k
-            if not queue or len(flying) >= window:
-                report.update(done, failed, running())
-        finished, _ = cf.wait(list(flying), return_when=cf.FIRST_COMPLETED)
-        for future in finished:
-            k = flying.pop(future)
-            try:
-                results[k] = future.result()
-            except Exception as exc:  # the worker died or the executor failed the task
-                results[k] = _failed_result(todo[k], exc)
-            done += 1
-            if not results[k].ok:
-                failed += 1
-                report.failure(results[k])
-        report.update(done, failed, running(), final=not queue and not flying)
+    try:
+        while queue or flying:
+            while queue and len(flying) < window:
+                k = queue.pop(0)
+                flying[backend.executor.submit(run_case, todo[k])] = k
+                if not queue or len(flying) >= window:
+                    report.update(done, failed, running())
+            finished, _ = cf.wait(list(flying), return_when=cf.FIRST_COMPLETED)
+            for future in finished:
+                k = flying.pop(future)
+                try:
+                    results[k] = future.result()
+                except Exception as exc:  # the worker died or the executor failed the task
+                    results[k] = _failed_result(todo[k], exc)
+                done += 1
+                if not results[k].ok:
+                    failed += 1
+                    report.failure(results[k])
+            report.update(done, failed, running(), final=not queue and not flying)
+    except BaseException:
+        for future in flying:  # an executor the caller owns keeps running: withdraw what is queued
+            future.cancel()
+        raise
