@@ -68,10 +68,12 @@ def main(argv=None) -> int:
         table = read_table(args.table)
     else:
         table = run(args.out, args.workers)
-    print(f"{'mu':>5} {'mur':>5} {'angle [deg]':>12} {'h_near [m]':>11} {'h_far [m]':>10} {'atoms':>6} {'seconds':>8}")
+    print(f"{'mu':>5} {'mur':>5} {'angle [deg]':>12} {'band heights h1..h4 [mm]':>26} {'atoms':>6} "
+          f"{'KinEng [J]':>11} {'seconds':>8}")
     for row in table:
-        print(f"{row['mu']:5g} {row['mur']:5g} {row['angle']:12.2f} {row['h_near']:11.4f} {row['h_far']:10.4f} "
-              f"{int(row['Atoms']):6d} {row['seconds']:8.1f}")
+        heights = " ".join(f"{row[h] * 1e3:5.1f}" for h in ("h1", "h2", "h3", "h4"))
+        print(f"{row['mu']:5g} {row['mur']:5g} {row['angle']:12.2f} {heights:>26} {int(row['Atoms']):6d} "
+              f"{row['KinEng']:11.2e} {row['seconds']:8.1f}")
     if args.plot:
         plot(table, args.plot)
         print(f"plot: {args.plot}")
