@@ -218,7 +218,10 @@ def dask_client(address: str):
         from distributed import Client
     except ImportError:
         raise SweepSpecError("a Dask scheduler needs dask.distributed: pip install 'pyliggghts[dask]'") from None
-    return Client(address)
+    try:
+        return Client(address)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SweepSpecError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
 
 
 def mpi_pool(workers: int | None = None):

@@ -86,6 +86,12 @@ def sweep_main(argv: list[str]) -> int:
     except SweepSpecError as exc:
         print(f"pyliggghts sweep: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # the output folder cannot be made or written
+        print(f"pyliggghts sweep: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("pyliggghts sweep: interrupted (sweep.csv holds the finished cases)", file=sys.stderr)
+        return 130
     n_failed = len(result.failed)
     ran = len(result.cases) - result.resumed
     print(f"{len(result.cases)} cases ({ran} run, {result.resumed} resumed), {n_failed} failed: "
