@@ -4,7 +4,9 @@ recorded and the rest complete; --resume runs nothing again.
 
 The deck (data/sweep/in.pair: two spheres colliding, 200 steps, hertz + history) includes
 materials.in and dumps into post/, so the case folders must get both. The rebound values
-and dump digests were written by LIGGGHTS 3.8 (Debian) for the same -var values."""
+and dump digests were written by LIGGGHTS 3.8 (Debian) for the same -var values. Of the
+single runs two are fresh `python -m pyliggghts` processes and four go through the same
+`main()` in this process (a fresh process per case costs seconds of start-up each)."""
 
 from __future__ import annotations
 

@@ -5,7 +5,7 @@
     result.table            # numpy structured array, one row per case
     result.frame()          # the same as a pandas DataFrame (needs pandas)
 
-Each case runs in `<out>/case_<key>/` (see tools/sweep_case.py for its files and for which
+Each case runs in `<out>/case_<key[:16]>/` (see tools/sweep_case.py for its files and for which
 printed values are picked up); `<out>/sweep.csv` is the table. `executor`:
 - None: a local process pool (`workers` processes, default the CPU count), started with
   forkserver (spawn where there is none: numba's threading layer is not fork-safe), one
