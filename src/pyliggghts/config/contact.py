@@ -119,7 +119,8 @@ class WallSpec:
 
     geometry: ("xplane"|"yplane"|"zplane", position) or
               ("xcylinder"|"ycylinder"|"zcylinder", radius, c1, c2)
-    wall_type: 0-based material type of the wall; shear: None or (axis 0..2, velocity).
+    wall_type: 0-based material type of the wall; shear: None or (axis 0..2, velocity);
+    temperature: None or the wall's fixed temperature (heat exchange with fix heat/gran).
     """
 
     id: str
@@ -128,3 +129,4 @@ class WallSpec:
     geometry: tuple
     wall_type: int
     shear: tuple[int, float] | None = None
+    temperature: float | None = None

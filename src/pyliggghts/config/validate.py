@@ -223,7 +223,7 @@ def positional_properties(cmd: Command) -> dict[str, float]:
 PLANES = ("xplane", "yplane", "zplane")
 CYLINDERS = ("xcylinder", "ycylinder", "zcylinder")
 # fix wall/gran keywords of 3.8 that are not implemented here
-UNSUPPORTED_WALL_KEYWORDS = ("wiggle", "rotate", "temperature",
+UNSUPPORTED_WALL_KEYWORDS = ("wiggle", "rotate",
                              "store_force_contact", "store_force_contact_stress", "contact_area",
                              "track_energy", "heattransfer")
 
@@ -344,7 +344,7 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
         if k == 0:
             problems.raise_if_any()
     options: dict[str, bool] = {}
-    wall_type = geometry = shear = None
+    wall_type = geometry = shear = temperature = None
     seen_primitive = False
     given: set[str] = set()  # 2.x keywords seen
     while k < len(words):
@@ -372,6 +372,16 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
             except DeckError as exc:
                 problems.extend(exc)
             k += 3
+        elif text == "temperature":  # the wall's fixed temperature (heat exchange with heat/gran)
+            if k + 1 >= len(words):
+                problems.error(word.span, f"Fix wall/gran (id {fix_id.text}): not enough arguments for "
+                                          "'temperature'")
+            else:
+                try:
+                    temperature = parse_float(words[k + 1], "the wall temperature")
+                except DeckError as exc:
+                    problems.extend(exc)
+            k += 2
         elif text == "store_force":
             if k + 1 >= len(words) or words[k + 1].text not in ("yes", "no"):
                 span = words[k + 1].span if k + 1 < len(words) else word.span
@@ -390,7 +400,7 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
             _selector_order_error(word, problems)
             k += 2
         else:
-            extra = ("primitive", "mesh", "shear", "store_force")
+            extra = ("primitive", "mesh", "shear", "store_force", "temperature")
             if legacy_style:
                 problems.error(word.span, f"unknown keyword '{text}'"
                                           f"{did_you_mean(text, list(legacy.LEGACY_KEYWORDS) + list(extra))}")
@@ -405,7 +415,12 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
     spec = spec_from_choices(chosen)
     problems.raise_if_any(warnings)
     assert spec is not None and geometry is not None and wall_type is not None
-    return WallSpec(fix_id.text, group.text, spec.with_options(**options), geometry, wall_type, shear)
+    if temperature is not None and geometry[0] == "mesh":
+        problems.items.append(not_supported(cmd.args[0].span, "fix wall/gran mesh ... temperature (a mesh "
+                                                              "wall's temperature)"))
+        problems.raise_if_any(warnings)
+    return WallSpec(fix_id.text, group.text, spec.with_options(**options), geometry, wall_type, shear,
+                    temperature)
 
 
 # ---------------------------------------------------------------------------------------

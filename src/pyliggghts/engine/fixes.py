@@ -82,8 +82,9 @@ class WallGranFix(Fix):
 
     geometry: ("xplane"|"yplane"|"zplane", position) or
               ("xcylinder"|"ycylinder"|"zcylinder", radius, c1, c2)
-    wall_type: 0-based material type of the wall; shear: None or (axis 0..2, velocity).
-    Its run state (kernel, per-atom contact histories) is `run.walls[id]`.
+    wall_type: 0-based material type of the wall; shear: None or (axis 0..2, velocity);
+    temperature: None or the wall's fixed temperature (its heat goes to fix heat/gran's heatFlux,
+    engine/heat.py). Its run state (kernel, per-atom contact histories) is `run.walls[id]`.
     """
 
     id: str
@@ -92,6 +93,7 @@ class WallGranFix(Fix):
     geometry: tuple
     wall_type: int
     shear: tuple[int, float] | None = None
+    temperature: float | None = None
 
     carries_state = True
 
@@ -124,6 +126,10 @@ class WallGranFix(Fix):
         x, v, omega, radius, rmass, type_, f, torque = run.owned_arrays(system.state)
         wall.kernel.compute(x, v, omega, radius, rmass, type_, wall.in_group, n, wall.history, system.dt,
                             not run.in_setup, f, torque, atoms=wall.atoms, threaded=run.ops.threaded)
+        if self.temperature is not None:
+            from pyliggghts.engine.heat import add_wall_heat
+
+            add_wall_heat(self, system, run, wall)
 
 
 def _wall_candidates(system, run, wall: WallState) -> np.ndarray:

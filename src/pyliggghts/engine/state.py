@@ -38,6 +38,8 @@ class ParticleState:
 
     n: int = 0
     arrays: dict[str, np.ndarray] = field(default_factory=dict)
+    # per-atom properties of fixes (fix property/atom): array name → the value a new atom gets
+    defaults: dict[str, np.ndarray] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not self.arrays:
@@ -72,9 +74,20 @@ class ParticleState:
         self.reserve(self.n + count, exact=exact)
         sl = slice(self.n, self.n + count)
         for k, a in self.arrays.items():
-            a[sl] = values.get(k, 0)
+            a[sl] = values.get(k, self.defaults.get(k, 0))
         self.n += count
         return sl
+
+    def add_property(self, name: str, default: np.ndarray) -> None:
+        """A per-atom float64 array `name` (shape of `default` per atom), every atom at `default`."""
+        default = np.asarray(default, dtype=np.float64)
+        self.arrays[name] = np.empty((len(self.arrays["tag"]), *default.shape))
+        self.arrays[name][:] = default
+        self.defaults[name] = default
+
+    def drop_property(self, name: str) -> None:
+        self.arrays.pop(name, None)
+        self.defaults.pop(name, None)
 
     def take(self, order: np.ndarray) -> None:
         """Reorder (or select) atoms: new atom k is old atom order[k]."""

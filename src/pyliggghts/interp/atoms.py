@@ -19,6 +19,7 @@ from pyliggghts.geometry import regions as reg
 from pyliggghts.geometry.lattice import BASIS, Lattice, inside_box
 from pyliggghts.geometry.tet_mesh import TetMesh, duplicate_pair, place_points
 from pyliggghts.variables import UNKNOWN, VariableError
+from pyliggghts.interp.heat import set_property_atom
 from pyliggghts.interp.vocabulary import name_problem, style_problem
 from pyliggghts.io import data as datafile
 from pyliggghts.io import tet_mesh as tetfile
@@ -339,7 +340,7 @@ def do_write_data(sim, cmd):
 # ---- set, group, velocity --------------------------------------------------------------
 
 _SET_KEYS = ("type", "diameter", "density", "mass", "x", "y", "z", "vx", "vy", "vz",
-             "omegax", "omegay", "omegaz", "image")
+             "omegax", "omegay", "omegaz", "image", "property/atom")
 
 
 def _id_range(word: Word) -> tuple[int, int]:
@@ -397,6 +398,10 @@ def do_set(sim, cmd):
         if cmd.args[k].text not in _SET_KEYS:
             raise name_problem("set keyword", cmd.args[k], _SET_KEYS)
         key = cmd.args[k].text
+        if key == "property/atom":  # the values are the rest of the command
+            k = set_property_atom(sim, cmd, k, sel)
+            sim.out.both("  %d settings made for %s\n" % (int(sel.sum()), key))
+            continue
         if key == "image":
             _need(cmd, k + 4, "image nx ny nz")
             for d in range(3):

@@ -21,6 +21,8 @@ from pyliggghts.io import data as datafile
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import thermo as thermomod
 
+from pyliggghts.engine.property_atom import PropertyAtomFix
+from pyliggghts.interp import heat
 from pyliggghts.interp.dryrun import warn
 from pyliggghts.interp.mesh import MESH_STYLES, fix_massflow_mesh, fix_mesh_surface
 from pyliggghts.interp.pair import whitelist_warning
@@ -51,6 +53,8 @@ def do_fix(sim, cmd):
         sim.system.fixes[old[0]] = fix
     else:
         sim.system.fixes.append(fix)
+    if hasattr(fix, "companions"):  # fixes it creates right after itself (heat/gran's properties)
+        sim.system.fixes.extend(fix.companions())
 
 
 def _fix_nve_sphere(sim, cmd, fid, group):
@@ -129,7 +133,8 @@ def _fix_wall_gran(sim, cmd, fid, group):
         whitelist_warning(sim, wall.contact)
     if wall.geometry[0] == "mesh":
         return _mesh_wall(sim, cmd, wall)
-    return enginefix.WallGranFix(wall.id, wall.group, wall.contact, wall.geometry, wall.wall_type, wall.shear)
+    return enginefix.WallGranFix(wall.id, wall.group, wall.contact, wall.geometry, wall.wall_type, wall.shear,
+                                 wall.temperature)
 
 
 def _mesh_wall(sim, cmd, wall):
@@ -252,6 +257,9 @@ FIX_STYLES = {
     **{style: fix_mesh_surface for style in MESH_STYLES},
     "massflow/mesh": fix_massflow_mesh,
     "property/global": _fix_property_global,
+    "property/atom": heat.fix_property_atom,
+    "heat/gran": heat.fix_heat_gran,
+    "heat/gran/conduction": heat.fix_heat_gran,
     "check/timestep/gran": make_check_timestep,
     "move/mesh": fix_move_mesh,
     # particle templates, distributions, insert/pack, insert/rate/region, insert/stream (pyliggghts.insert)
@@ -273,6 +281,9 @@ def do_unfix(sim, cmd):
                                              "command is active on mesh")
     # 3.8 checks the dumps first, then the movers (FixMeshSurface::pre_delete, FixMesh::pre_delete)
     move_mesh_unfix_checks(sim, fid, cmd.span)
+    for f in sim.system.fixes:
+        if f.id == fid and isinstance(f, PropertyAtomFix):
+            f.detach(sim.system.state)
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
     sim.system.meshes.pop(fid, None)
     if isinstance(sim.insert_objects.get(fid), InsertStream):
@@ -465,6 +476,18 @@ def reference_value(sim, ref: str, index: int | None, per_atom: bool):
         return sim.variables.evaluate(name, sim, per_atom=per_atom)
     if kind == "f_":
         fix = next((f for f in sim.system.fixes if f.id == name), None)
+        if isinstance(fix, PropertyAtomFix):
+            if not per_atom:
+                raise VariableError(f"fix '{name}' computes per-atom values: reduce them with compute reduce")
+            try:
+                return fix.per_atom(sim.system.state, index)
+            except ValueError as exc:
+                raise VariableError(str(exc)) from None
+        if index is None and hasattr(fix, "state_scalar"):
+            try:
+                return fix.state_scalar(sim.system)
+            except ValueError as exc:
+                raise VariableError(str(exc)) from None
         scalar = getattr(fix, "global_scalar", None)
         if index is None and scalar is not None and scalar() is not None:
             return scalar()

@@ -40,6 +40,8 @@ def dry_reference_value(sim, ref: str, index: int | None, per_atom: bool):
     if kind == "v_":
         return reference_value(sim, ref, index, per_atom)
     if kind == "f_":
+        if any(f.id == name and (hasattr(f, "state_scalar") or hasattr(f, "per_atom")) for f in sim.system.fixes):
+            return UNKNOWN
         if not any(f.id == name and f.global_vector() is not None for f in sim.system.fixes):
             return reference_value(sim, ref, index, per_atom)  # its error
         return UNKNOWN

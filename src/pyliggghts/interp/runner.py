@@ -26,6 +26,7 @@ from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.pair import build_materials, pair_setup_problems
 from pyliggghts.interp import ave_time
 from pyliggghts.interp.fixes import setup_computes
+from pyliggghts.interp.heat import heat_tables
 from pyliggghts.interp.outputs import _row_text, write_dumps
 from pyliggghts.interp.restart import write_periodic
 from pyliggghts.io.restart import RestartError
@@ -231,6 +232,7 @@ def setup_run(sim) -> None:
         problems.extend(exc.diagnostics)
     problems.extend(_wall_problems(sim))
     problems.extend(_wear_tables(sim))
+    problems.extend(heat_tables(sim))
     if any(p.severity == "error" for p in problems):
         raise DeckError(problems)
     _check_finite(sim)
