@@ -155,6 +155,13 @@ def _atof(text: str) -> float:
     return float(match.group(0)) if match else 0.0
 
 
+def set_up_properties(sim) -> None:
+    """What a run's setup does to new property/atom fixes (the engine's PropertyAtomFix.setup),
+    for a dry run, which stops before the engine: they are no longer `just_created`."""
+    for fix in property_fixes(sim):
+        fix.just_created = False
+
+
 def _peratomtype(sim, name: str, caller: str) -> np.ndarray | None:
     cmd = sim.properties.get(name)
     n = sim.system.n_types

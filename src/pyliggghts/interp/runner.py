@@ -26,7 +26,7 @@ from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.pair import build_materials, pair_setup_problems
 from pyliggghts.interp import ave_time
 from pyliggghts.interp.fixes import setup_computes
-from pyliggghts.interp.heat import heat_tables
+from pyliggghts.interp.heat import heat_tables, set_up_properties
 from pyliggghts.interp.outputs import _row_text, write_dumps
 from pyliggghts.interp.restart import write_periodic
 from pyliggghts.io.restart import RestartError
@@ -254,6 +254,7 @@ def _dry_run(sim, nsteps: int) -> None:
         for message in advice.warnings():
             warn(sim, Diagnostic(span, message, "warning"))
     sim.dry.runs += 1
+    set_up_properties(sim)  # the setup gives new property/atom fixes their defaults: `set` may follow
     sim.run_bounds_steps = (s.step, s.step + nsteps)
     s.step += nsteps
     sim.has_run = True
