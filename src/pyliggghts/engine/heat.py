@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pyliggghts.config.heat import HeatTables
 from pyliggghts.engine.fix import Fix
 from pyliggghts.engine.property_atom import PropertyAtomFix, array_name
 
@@ -48,15 +49,6 @@ def heat_properties(group: str, initial_temperature: float) -> list[PropertyAtom
                             comm_reverse=True),
             PropertyAtomFix("heatSource", "all", "heatSource", False, (0.0,), restart=True, comm_ghost=True,
                             comm_reverse=False)]
-
-
-@dataclass(eq=False)
-class HeatTables:
-    """Per-type data of a run (read from fix property/global at the run's setup)."""
-
-    conductivity: np.ndarray  # float64[n_types]: thermalConductivity
-    capacity: np.ndarray  # float64[n_types]: thermalCapacity
-    overlap_ratio: np.ndarray  # float64[n_types, n_types]: area correction (ones without it)
 
 
 @dataclass(eq=False)

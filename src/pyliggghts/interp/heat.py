@@ -12,10 +12,10 @@ import numpy as np
 
 from pyliggghts.deck.errors import DeckError, Diagnostic
 from pyliggghts.engine.fixes import WallGranFix
-from pyliggghts.engine.heat import AREA_MODES, HeatGranFix, HeatTables, TransportEquationFix
+from pyliggghts.config.heat import heat_material_tables
+from pyliggghts.engine.heat import AREA_MODES, HeatGranFix, TransportEquationFix
 from pyliggghts.engine.property_atom import PropertyAtomFix
 from pyliggghts.interp.words import _choice, _float, _need
-from pyliggghts.physics.heat import overlap_ratio_table
 
 PROPERTY_ATOM_STYLES = ("scalar", "vector")
 _LEADING_NUMBER = re.compile(r"\s*[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
@@ -162,55 +162,19 @@ def set_up_properties(sim) -> None:
         fix.just_created = False
 
 
-def _peratomtype(sim, name: str, caller: str) -> np.ndarray | None:
-    cmd = sim.properties.get(name)
-    n = sim.system.n_types
-    if cmd is None or len(cmd.args) < 5 or cmd.args[4].text != "peratomtype":
-        return None
-    words = cmd.args[5:]
-    if len(words) < n:
-        return None
-    return np.array([float(w.text) for w in words[:n]])
-
-
 def heat_tables(sim) -> list[Diagnostic]:
-    """At each run: the heat fix's per-type tables (3.8's FixHeatGranCond::init and the
-    transport equation's), and the checks of its init."""
+    """At each run: the heat fix's per-type tables (config/heat.py), or what 3.8's init refuses."""
     s = sim.system
     heat = next((f for f in s.fixes if isinstance(f, HeatGranFix)), None)
-    span = sim.current_span
     hot_walls = [f for f in s.fixes if isinstance(f, WallGranFix) and f.temperature is not None]
     if heat is None:
         if hot_walls:
-            return [Diagnostic(span, f"Fix wall/gran (id {hot_walls[0].id}): a wall temperature needs fix "
-                                     "heat/gran (Could not locate a fix/property storing value(s) for Temp)")]
+            return [Diagnostic(sim.current_span, f"Fix wall/gran (id {hot_walls[0].id}): a wall temperature needs "
+                                                 "fix heat/gran (Could not locate a fix/property storing value(s) "
+                                                 "for Temp)")]
         return []
-    style = heat.style
-    if s.pair is None:
-        return [Diagnostic(span, f"Fix {style} (id {heat.id}): needs a granular pair style to be used")]
-    missing = []
-    conductivity = _peratomtype(sim, "thermalConductivity", style)
-    capacity = _peratomtype(sim, "thermalCapacity", style)
-    for name, table in (("thermalConductivity", conductivity), ("thermalCapacity", capacity)):
-        if table is None:
-            missing.append(Diagnostic(span, f"Could not locate a fix/property storing value(s) for {name} as "
-                                            f"requested by {style}."))
-    if missing:
-        return missing
-    if (conductivity < 0.0).any():
-        return [Diagnostic(span, f"Fix {style}: Thermal conductivity must not be < 0")]
-    n = s.n_types
-    ratio = np.ones((n, n))
-    if heat.area_correction:
-        youngs = _peratomtype(sim, "youngsModulus", style)
-        poisson = _peratomtype(sim, "poissonsRatio", style)
-        original = _peratomtype(sim, "youngsModulusOriginal", style)
-        for name, table in (("youngsModulus", youngs), ("poissonsRatio", poisson),
-                            ("youngsModulusOriginal", original)):
-            if table is None:
-                return [Diagnostic(span, f"Could not locate a fix/property storing value(s) for {name} as "
-                                         f"requested by {style}.")]
-        exponent = 1.5 if str(s.pair.normal).startswith("hertz") else 1.0  # the stress–strain exponent
-        ratio = np.array(overlap_ratio_table(youngs, poisson, original, exponent))
-    heat.transport.tables = HeatTables(np.ascontiguousarray(conductivity), np.ascontiguousarray(capacity), ratio)
+    tables = heat_material_tables(sim.properties, s.n_types, s.pair, heat.style, heat.area_correction)
+    if isinstance(tables, str):
+        return [Diagnostic(sim.current_span, tables)]
+    heat.transport.tables = tables
     return []
