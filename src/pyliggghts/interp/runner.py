@@ -30,6 +30,7 @@ from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.pair import build_materials, pair_setup_problems
 from pyliggghts.interp import ave_time
 from pyliggghts.interp.fixes import setup_computes
+from pyliggghts.interp.heat import heat_tables, set_up_properties
 from pyliggghts.interp.outputs import _row_text, write_dumps
 from pyliggghts.interp.restart import write_periodic
 from pyliggghts.io.restart import RestartError
@@ -277,6 +278,7 @@ def setup_run(sim) -> None:
         problems.extend(exc.diagnostics)
     problems.extend(_wall_problems(sim))
     problems.extend(_wear_tables(sim))
+    problems.extend(heat_tables(sim))
     if any(p.severity == "error" for p in problems):
         raise DeckError(problems)
     _check_finite(sim)
@@ -299,6 +301,7 @@ def _dry_run(sim, nsteps: int) -> None:
             warn(sim, Diagnostic(span, message, "warning"))
     sim.dry.runs += 1
     sim.foreign_restart = None  # a LIGGGHTS restart file's state lasts until the first run
+    set_up_properties(sim)  # the setup gives new property/atom fixes their defaults: `set` may follow
     sim.run_bounds_steps = (s.step, s.step + nsteps)
     s.step += nsteps
     sim.has_run = True
