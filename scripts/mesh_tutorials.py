@@ -52,16 +52,16 @@ SHORTEN = {
     "hydrogel_multicontact": ("in.hydrogel_default", [("variable ts_move   equal 30000",
                                                        "variable ts_move   equal 1500")]),
     # read_restart of LIGGGHTS's own restart file (written by in.insert_stream, PRERUN), the
-    # stream continued across two reset_timestep; one insertion event (step 51000) in 2400 steps
+    # stream continued across two reset_timestep for 21000 of the 50000 steps: 21 insertion
+    # events; the one at step 70000 puts a new atom deep into one passing through the volume
     "insert_stream_reset_timestep": ("in.insert_stream_reset_timestep",
-                                     [("run             50000\n", "run             2400\n")]),
+                                     [("run             50000\n", "run             21000\n")]),
 }
 # tutorials in another tutorial's folder
 FOLDER = {"insert_stream_reset_timestep": "insert_stream"}
 # name -> (deck LIGGGHTS runs first, its run-length replacements, the restart file it writes):
-# in.insert_stream run to step 59001, two insertion events (1, 30001) done, the next at 60001
-PRERUN = {"insert_stream_reset_timestep": ("in.insert_stream", [("run\t\t100000\n", "run\t\t59000\n")],
-                                           "post/liggghts.restart")}
+# in.insert_stream as shipped: 100001 steps, 1000 atoms, the last of them not yet released
+PRERUN = {"insert_stream_reset_timestep": ("in.insert_stream", [], "post/liggghts.restart")}
 # LIGGGHTS 3.8's reset_timestep before the first run copies insert/stream's v_n while it is still
 # unset (uninitialised memory, different in every run of the program): the release velocity of
 # the atoms not yet released is then a subnormal number, printed as such in their v; pyliggghts

@@ -22,7 +22,7 @@ _spec.loader.exec_module(tut)
 
 # files LIGGGHTS wrote for each shortened run (so a missing reference folder fails loudly)
 EXPECTED_FILES = {"meshGran": 21, "movingMeshGran": 108, "conveyor": 54, "chute_wear": 90,
-                  "hydrogel_multicontact": 181, "insert_stream_reset_timestep": 6}
+                  "hydrogel_multicontact": 181, "insert_stream_reset_timestep": 52}
 
 
 @pytest.mark.parametrize("name", sorted(tut.SHORTEN))
@@ -51,11 +51,26 @@ def test_mesh_tutorial_inputs_are_the_shipped_ones(name):
 
 def test_the_restart_tutorial_reads_a_file_of_liggghts_and_its_uninitialised_velocities_are_masked_only():
     """The restart file is LIGGGHTS's (its version string), and the only reference values read
-    as 0 are the subnormal release velocities of the not yet released atoms (frames 50400 and
-    51200; every atom is released by 52000)."""
+    as 0 are the subnormal release velocities of the atoms the restart left unreleased: whole
+    velocity vectors (three per atom), fewer in each frame as they are released, and none in
+    the bounding-box files."""
     name = "insert_stream_reset_timestep"
     assert tut.read_output(tut.restart_reference(name))[8:27] == b"Version LIGGGHTS-PU"
     post = tut.REFS / f"tutorials_{name}" / "post"
     masked = {f.name: len(tut._SUBNORMAL.findall(tut.read_output(f))) for f in sorted(post.iterdir())}
-    assert masked["stream_52000.vtk.gz"] == 0 and masked["stream_50400.vtk.gz"] > 0
-    assert sum(masked.values()) == masked["stream_50400.vtk.gz"] + masked["stream_51200.vtk.gz"]
+    frames = [masked[k] for k in sorted(masked, key=lambda k: int(k.split("_")[-1].split(".")[0]))
+              if "boundingBox" not in k]
+    assert all(m % 3 == 0 for m in frames) and frames[0] > 0
+    assert all(a >= b for a, b in zip(frames, frames[1:]))
+    assert not any(masked[k] for k in masked if "boundingBox" in k)
+
+
+def test_an_insertion_deep_into_a_passing_atom_goes_on_as_in_liggghts(tmp_path):
+    """At step 70000 the stream inserts an atom deep into one that passes through the volume;
+    the new atom's motion is the stream's until its release, so the run does not stop on that
+    overlap (LIGGGHTS goes on) and every later thermo row and frame equals LIGGGHTS's."""
+    name = "insert_stream_reset_timestep"
+    work = tmp_path / name
+    tut.run_pyliggghts(name, work)
+    assert (work / "post" / "stream_70400.vtk").is_file()
+    assert tut.compare(name, work) == []

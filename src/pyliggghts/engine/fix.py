@@ -35,6 +35,10 @@ Besides hooks a fix may declare (class attributes / methods with defaults here):
     particle_templates()      (type, largest radius) of particles it will create, so the
                               neighbour cutoff covers them from the setup on
     global_vector()           the values `f_ID[i]` reads (None: the fix computes none)
+    prescribed_atoms(system)  bool[n] of the owned atoms whose motion this step it sets whatever
+                              their forces (insert/stream's atoms before release), or None: a deep
+                              overlap with such an atom is the prescription's, not a blow-up, so
+                              it does not stop the run
     global_freq     steps between two evaluations of that vector (0: every step)
 """
 
@@ -94,6 +98,9 @@ class Fix:
         return []
 
     def global_vector(self):
+        return None
+
+    def prescribed_atoms(self, system):
         return None
 
 

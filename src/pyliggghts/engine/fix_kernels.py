@@ -89,4 +89,27 @@ def blowup_scan(x, f, torque, radius, nlocal, first, neighbors):
                 out[1] = i
                 out[2] = j
                 return out
+
+
+@njit(cache=True)
+def deep_overlap_scan(x, radius, nlocal, first, neighbors, owner, skip):
+    """The first pair (i, j) of the half list, in list order, whose overlap exceeds the smaller
+    radius and neither of whose atoms `skip` leaves out (bool over owned atoms; a ghost counts
+    as its owner `owner[j − nlocal]`); (−1, −1) if none."""
+    out = np.full(2, -1, np.int64)
+    for i in range(nlocal):
+        for p in range(first[i], first[i + 1]):
+            j = neighbors[p]
+            oj = j if j < nlocal else owner[j - nlocal]
+            if skip[i] or skip[oj]:
+                continue
+            dx = x[i, 0] - x[j, 0]
+            dy = x[i, 1] - x[j, 1]
+            dz = x[i, 2] - x[j, 2]
+            rbig = max(radius[i], radius[j])
+            if dx * dx + dy * dy + dz * dz < rbig * rbig:
+                out[0] = i
+                out[1] = j
+                return out
+    return out
     return out

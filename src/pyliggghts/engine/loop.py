@@ -526,8 +526,28 @@ def _check_forces(system: System, run_state: RunState, step: int) -> None:
     if out[0] >= 0:
         raise RunError(step, "non-finite force or torque", [st.tag[out[0]]])
     if out[1] >= 0:
-        tags = a["tag"][[out[1], out[2]]]
-        raise RunError(step, "overlap larger than the smaller particle radius", tags)
+        pair = _deep_overlap_outside_prescribed(system, run_state, (out[1], out[2]))
+        if pair is not None:
+            raise RunError(step, "overlap larger than the smaller particle radius", a["tag"][list(pair)])
+
+
+def _deep_overlap_outside_prescribed(system: System, run_state: RunState, pair):
+    """The first deeply overlapping pair none of whose atoms has its motion prescribed by a fix,
+    or None. Such an overlap is made by the prescription (a stream inserting into the path of
+    an atom), not by the integration blowing up; LIGGGHTS carries on, and so does the run."""
+    st = system.state
+    masks = [m for m in (fix.prescribed_atoms(system) for fix in system.fixes) if m is not None]
+    if not masks:
+        return pair
+    skip = np.logical_or.reduce(masks)
+    owner = run_state.ghost_owner
+    if not (skip[pair[0]] or skip[pair[1] if pair[1] < st.n else owner[pair[1] - st.n]]):
+        return pair
+    a = st.arrays
+    ntotal = st.n + run_state.nghost
+    found = fx.deep_overlap_scan(a["x"][:ntotal], a["radius"][:ntotal], st.n, run_state.first,
+                                 run_state.neighbors, owner, skip)
+    return None if found[0] < 0 else (found[0], found[1])
 
 
 def _output(on_step, step: int, timings: dict) -> None:

@@ -187,6 +187,18 @@ class InsertStream(InsertFixBase):
         move_unreleased(system.step, system.dt, self.groupbit, a["mask"], a[RELEASE], a["x"], a["v"], a["omega"],
                         a["f"], a["torque"], st.n)
 
+    def prescribed_atoms(self, system):
+        """The group's atoms held on their insertion path this step (end_of_step sets their x, v,
+        ω and clears f, τ until the release step), as move_unreleased decides."""
+        st = system.state
+        a = st.arrays
+        if not self.integrator or RELEASE not in a or st.n == 0:
+            return None
+        rd = a[RELEASE][:st.n]
+        inserted = (rd[:, 3] != 0.0) & ~((rd[:, 3] < 1e-13) & (rd[:, 3] > -1e-13))
+        held = inserted & (system.step <= (rd[:, 4] + 1e-14).astype(np.int64))
+        return held & ((a["mask"][:st.n] & self.groupbit) != 0)
+
     def reset_timestep(self, system, new_step: int, old_step: int) -> None:
         """`reset_timestep`: the event schedule shifts with the step (a finished one too), and
         every atom's release data restarts from its current position with its steps shifted by
