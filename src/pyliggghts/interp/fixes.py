@@ -14,6 +14,7 @@ from pyliggghts.insert import CONSTRUCTORS as INSERT_CONSTRUCTORS
 from pyliggghts.insert import build_fix
 from pyliggghts.insert.stream import InsertStream, forget_release_data
 from pyliggghts.interp.check_timestep import make_fix as make_check_timestep
+from pyliggghts.interp.motion import STYLES as MOTION_STYLES
 from pyliggghts.interp.move_mesh import fix_move_mesh, unfix_checks as move_mesh_unfix_checks
 from pyliggghts.interp.state import Compute
 from pyliggghts.variables import VariableError
@@ -82,11 +83,6 @@ def _fix_gravity(sim, cmd, fid, group):
 
 def _fix_freeze(sim, cmd, fid, group):
     return enginefix.FreezeFix(fid, group)
-
-
-def _fix_viscous(sim, cmd, fid, group):
-    _need(cmd, 4, "fix ID group viscous gamma")
-    return enginefix.ViscousFix(fid, group, _float(sim, cmd.args[3], "viscous gamma"))
 
 
 def _fix_wall_reflect(sim, cmd, fid, group):
@@ -246,7 +242,6 @@ FIX_STYLES = {
     "nve/sphere": _fix_nve_sphere,
     "gravity": _fix_gravity,
     "freeze": _fix_freeze,
-    "viscous": _fix_viscous,
     "wall/reflect": _fix_wall_reflect,
     "wall/gran": _fix_wall_gran,
     **{style: fix_mesh_surface for style in MESH_STYLES},
@@ -254,6 +249,9 @@ FIX_STYLES = {
     "property/global": _fix_property_global,
     "check/timestep/gran": make_check_timestep,
     "move/mesh": fix_move_mesh,
+    # addforce, setforce, aveforce, lineforce, planeforce, viscous, spring, spring/self, buoyancy,
+    # momentum, nve/limit, nve/noforce, move (interp/motion.py)
+    **MOTION_STYLES,
     # particle templates, distributions, insert/pack, insert/rate/region, insert/stream (pyliggghts.insert)
     **{style: _fix_insertion for style in INSERT_CONSTRUCTORS},
     # LIGGGHTS 2.x wall styles (wall/gran/hertz/history, ...): config.validate translates them
