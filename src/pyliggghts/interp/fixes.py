@@ -14,7 +14,7 @@ from pyliggghts.insert import CONSTRUCTORS as INSERT_CONSTRUCTORS
 from pyliggghts.insert import build_fix
 from pyliggghts.insert.stream import InsertStream, forget_release_data
 from pyliggghts.interp.check_timestep import make_fix as make_check_timestep
-from pyliggghts.interp.motion import STYLES as MOTION_STYLES
+from pyliggghts.motion.styles import STYLES as MOTION_STYLES
 from pyliggghts.interp.move_mesh import fix_move_mesh, unfix_checks as move_mesh_unfix_checks
 from pyliggghts.interp.state import Compute
 from pyliggghts.variables import VariableError
@@ -250,7 +250,7 @@ FIX_STYLES = {
     "check/timestep/gran": make_check_timestep,
     "move/mesh": fix_move_mesh,
     # addforce, setforce, aveforce, lineforce, planeforce, viscous, spring, spring/self, buoyancy,
-    # momentum, nve/limit, nve/noforce, move (interp/motion.py)
+    # momentum, nve/limit, nve/noforce, move (motion/styles.py)
     **MOTION_STYLES,
     # particle templates, distributions, insert/pack, insert/rate/region, insert/stream (pyliggghts.insert)
     **{style: _fix_insertion for style in INSERT_CONSTRUCTORS},

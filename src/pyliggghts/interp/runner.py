@@ -26,7 +26,7 @@ from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.pair import build_materials, pair_setup_problems
 from pyliggghts.interp import ave_time
 from pyliggghts.interp.fixes import setup_computes
-from pyliggghts.interp.motion import init_problems as motion_init_problems
+from pyliggghts.motion.styles import init_problems as motion_init_problems
 from pyliggghts.interp.outputs import _row_text, write_dumps
 from pyliggghts.interp.restart import write_periodic
 from pyliggghts.io.restart import RestartError

@@ -1,6 +1,6 @@
 """The force and motion fix styles (addforce, setforce, aveforce, lineforce, planeforce,
 viscous, spring, spring/self, buoyancy, momentum, nve/limit, nve/noforce, move): their words
-parsed as LIGGGHTS 3.8 parses them, into the fixes of engine/motion_fixes.py.
+parsed as LIGGGHTS 3.8 parses them, into the fixes of motion/fixes.py.
 
 Variables named by these fixes are looked up at every run's setup (3.8's init), by
 `init_problems`, so a variable defined after the fix but before the run is fine and `--check`
@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from pyliggghts.deck.errors import DeckError, did_you_mean
-from pyliggghts.engine import motion_fixes as mf
+from pyliggghts.motion import fixes as mf
 from pyliggghts.engine.fixes import GravityFix, ViscousFix
 from pyliggghts.variables import VariableError
 

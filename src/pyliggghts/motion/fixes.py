@@ -4,7 +4,7 @@ momentum, nve/limit, nve/noforce, move (linear, wiggle, rotate, variable).
 
 Each acts in LIGGGHTS 3.8's hook (engine/fix.py): the force fixes in post_force (the setup's
 included, as 3.8's setup() calls post_force), the integrators in initial/final_integrate,
-momentum in end_of_step. Their loops are engine/motion_kernels.py, imported on first use.
+momentum in end_of_step. Their loops are motion/kernels.py, imported on first use.
 
 Values that come from variables are read through `values` (the interpreter's adapter, with
 `equal(name) -> float` and `atom(name) -> float64[n]`), regions through `region` (an object
@@ -23,7 +23,7 @@ from pyliggghts.engine.fix import Fix
 
 
 def _kernels():
-    from pyliggghts.engine import motion_kernels  # numba: only when a deck has one of these fixes
+    from pyliggghts.motion import kernels as motion_kernels  # numba: only when a deck has one of these fixes
 
     return motion_kernels
 

@@ -1,6 +1,6 @@
 """The per-atom loops of the force-changing and motion fixes (addforce, setforce, aveforce,
 lineforce/planeforce, viscous with per-type scales, spring, spring/self, buoyancy, momentum,
-nve/limit, nve/noforce, move). engine/motion_fixes.py imports this module only when a deck
+nve/limit, nve/noforce, move). motion/fixes.py imports this module only when a deck
 has one of them, so a deck without them compiles none of it.
 
 Every loop visits the atoms in index order (LIGGGHTS's local order) and sums in that order,
