@@ -247,3 +247,20 @@ def restore_from_store(first, neighbors, x, radius, tag, nlocal, store, history,
 
 def empty_store(size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.zeros(2, np.int64), np.empty(0, np.int64), np.empty((0, size))
+
+
+def renumber_owners(store, new_of_old: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A tag-keyed store whose owners got new tags (`new_of_old[t]`, −1 for a deleted atom),
+    while the partner tags stay the old ones: LIGGGHTS's per-atom partner lists move with
+    their atom when `delete_atoms` renumbers the IDs, and still name the old partners."""
+    row_start, partner, values = store
+    counts = np.diff(row_start)
+    owners = np.repeat(np.arange(len(counts)), counts)
+    mapped = np.where(owners < len(new_of_old), new_of_old[np.minimum(owners, len(new_of_old) - 1)], -1)
+    keep = mapped >= 0
+    order = np.argsort(mapped[keep], kind="stable")
+    owner_new = mapped[keep][order]
+    max_tag = int(new_of_old.max()) if len(new_of_old) else 0
+    new_start = np.zeros(max(max_tag, 0) + 2, np.int64)
+    np.add.at(new_start, owner_new + 1, 1)
+    return np.cumsum(new_start), partner[keep][order], values[keep][order]

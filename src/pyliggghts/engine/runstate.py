@@ -167,6 +167,32 @@ class RunState:
         self.tags_end = state.tag.copy()
         self.valid = True
 
+    def renumber_atoms(self, old_tags: np.ndarray, new_tags: np.ndarray) -> None:
+        """Atoms were deleted and the rest got new IDs (old_tags[k] → new_tags[k]) between runs:
+        wall histories follow their atoms; pair histories keep their old partner IDs, as
+        LIGGGHTS's per-atom partner lists do (engine/history.renumber_owners)."""
+        size = int(max(old_tags.max(initial=0), self.list_tags.max(initial=0) if self.list_tags is not None else 0))
+        new_of_old = np.full(size + 1, -1, np.int64)
+        new_of_old[old_tags] = new_tags
+        if self.list_tags is not None and self.first is not None and self.pair_kernel is not None:
+            from pyliggghts.engine.history import renumber_owners, save_pair_history  # numba
+
+            store = save_pair_history(self.first, self.neighbors, self.history, self.touch, self.list_tags,
+                                      self.list_nlocal, self.pair_kernel.history_signs)
+            self.store = renumber_owners(store, new_of_old)
+            self.list_tags = None
+        elif self.store is not None and len(self.store) == 3:
+            from pyliggghts.engine.history import renumber_owners
+
+            self.store = renumber_owners(self.store, new_of_old)
+        walls = {}
+        for fid, (tags, rows) in self.wall_store.items():
+            mapped = new_of_old[np.minimum(tags, size)]
+            keep = (tags <= size) & (mapped >= 0)
+            walls[fid] = (mapped[keep], rows[keep])
+        self.wall_store = walls
+        self.valid = False
+
     def for_restart(self, state: ParticleState, *, in_run: bool) -> RunState:
         """A copy for a restart file: no compiled kernels, callbacks or per-run scratch. Written
         during a run (`restart N`), the copy is finished as the loop's end of run would finish

@@ -1,0 +1,301 @@
+"""`delete_atoms` (group, region, overlap, porosity) and `displace_atoms` (move, ramp, rotate,
+random), as LIGGGHTS 3.8 edits the atoms between runs.
+
+delete_atoms removes atom i by copying the last atom into its slot (so the order changes as in
+3.8) and, with `compress yes` (the default), numbers the remaining atoms 1..N in that order.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pyliggghts.deck.errors import DeckError, did_you_mean
+from pyliggghts.insert.keywords import is_prime
+from pyliggghts.insert.marsaglia import Marsaglia, coordinate_seed
+from pyliggghts.insert.random import ParkMiller
+from pyliggghts.interp.words import _box, _need, _yes_no, handler
+
+
+def _number(word, command: str) -> float:
+    try:
+        return float(word.text)
+    except ValueError:
+        raise DeckError.at(word.span, f"Illegal {command} command: expected a number, not '{word.text}'") from None
+
+
+def _seed(word, command: str) -> int:
+    try:
+        seed = int(word.text)
+    except ValueError:
+        raise DeckError.at(word.span, f"Illegal {command} command: the seed must be an integer") from None
+    if seed <= 10000 or not is_prime(seed):
+        raise DeckError.at(word.span, f"Random number generation: It is required that the random seed value is "
+                                      f"> 10000 and a prime number (got {seed})")
+    return seed
+
+
+def _group_of(sim, word, command: str) -> str:
+    if word.text not in sim.system.groups:
+        raise DeckError.at(word.span, f"Could not find {command} group ID '{word.text}'"
+                                      f"{did_you_mean(word.text, sim.system.groups)}")
+    return word.text
+
+
+def _region_of(sim, word, command: str):
+    region = sim.regions.get(word.text)
+    if region is None:
+        raise DeckError.at(word.span, f"Could not find {command} region ID '{word.text}'"
+                                      f"{did_you_mean(word.text, sim.regions)}")
+    return region
+
+
+def _options(words, keys, command: str) -> dict:
+    opts = {}
+    k = 0
+    while k < len(words):
+        key = words[k].text
+        if key not in keys or k + 1 >= len(words):
+            raise DeckError.at(words[k].span, f"Illegal {command} command: unknown option '{key}' "
+                                              f"({', '.join(keys)})")
+        opts[key] = words[k + 1]
+        k += 2
+    return opts
+
+
+# ---- delete_atoms --------------------------------------------------------------------------
+
+
+def overlap_deletions(x, tag, in1, in2, cut: float, lo, hi, periodic) -> np.ndarray:
+    """bool[n]: 3.8's choice of atoms to delete so no (group1, group2) pair is closer than
+    `cut`. Atom i (in index order) goes when some j ≠ i of group 2 is within the cutoff that is
+    not already deleted; a partner across a periodic boundary counts unless both are in both
+    groups and i has the larger ID."""
+    n = len(x)
+    prd = hi - lo
+    cutsq = cut * cut
+    cell = max(cut, 1e-300)
+    keys = np.floor((x - lo) / cell).astype(np.int64)
+    bins: dict[tuple, list[int]] = {}
+    for i in range(n):
+        bins.setdefault(tuple(keys[i]), []).append(i)
+    ncell = np.maximum(np.ceil(prd / cell).astype(np.int64), 1)
+    dead = np.zeros(n, bool)
+    offsets = [(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)]
+    for i in range(n):
+        if not in1[i]:
+            continue
+        for off in offsets:
+            key = keys[i] + off
+            for k in range(3):
+                if periodic[k]:
+                    key[k] %= ncell[k]
+            for j in bins.get(tuple(key), ()):
+                if j == i or not in2[j]:
+                    continue
+                d = x[i] - x[j]
+                direct = float(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) < cutsq
+                if direct:
+                    if dead[j]:
+                        continue
+                else:
+                    for k in range(3):
+                        if periodic[k]:
+                            d[k] -= prd[k] * round(d[k] / prd[k])
+                    if float(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) >= cutsq:
+                        continue
+                    if in2[i] and in1[j] and tag[i] > tag[j]:
+                        continue
+                dead[i] = True
+                break
+            if dead[i]:
+                break
+    return dead
+
+
+def removal_order(dead: np.ndarray) -> np.ndarray:
+    """New atom k = old atom order[k] after 3.8's removal: a deleted atom's slot takes the last
+    atom, whose own mark moves with it."""
+    idx = list(range(len(dead)))
+    marks = dead.tolist()
+    i, nlocal = 0, len(idx)
+    while i < nlocal:
+        if marks[i]:
+            idx[i] = idx[nlocal - 1]
+            marks[i] = marks[nlocal - 1]
+            nlocal -= 1
+        else:
+            i += 1
+    return np.array(idx[:nlocal], np.int64)
+
+
+def _marked(sim, cmd) -> tuple[np.ndarray, list]:
+    s = sim.system
+    st = s.state
+    words = cmd.args
+    style = words[0].text
+    if style == "group":
+        _need(cmd, 2, "delete_atoms group ID")
+        return s.group_mask(_group_of(sim, words[1], "delete_atoms")).copy(), words[2:]
+    if style == "region":
+        _need(cmd, 2, "delete_atoms region ID")
+        region = _region_of(sim, words[1], "delete_atoms")
+        return (region.contains(st.x) if st.n else np.zeros(0, bool)), words[2:]
+    if style == "overlap":
+        _need(cmd, 4, "delete_atoms overlap cutoff group1 group2")
+        cut = _number(words[1], "delete_atoms")
+        g1, g2 = (_group_of(sim, words[k], "delete_atoms") for k in (2, 3))
+        if s.pair is None:
+            raise DeckError.at(cmd.span, "Delete_atoms requires a pair style be defined")
+        cutneigh = 2.0 * float(st.radius.max(initial=0.0)) + s.neighbor.skin
+        if cut > cutneigh:
+            raise DeckError.at(words[1].span, f"Delete_atoms cutoff > neighbor cutoff ({cut:g} > {cutneigh:g})")
+        sim.out.screen_only("System init for delete_atoms ...\n")
+        dom = s.domain
+        dead = overlap_deletions(st.x.copy(), st.tag, s.group_mask(g1), s.group_mask(g2), cut,
+                                 np.asarray(dom.lo, float), np.asarray(dom.hi, float), dom.periodic)
+        return dead, words[4:]
+    if style == "porosity":
+        _need(cmd, 4, "delete_atoms porosity region fraction seed")
+        region = _region_of(sim, words[1], "delete_atoms")
+        fraction = _number(words[2], "delete_atoms")
+        rng = Marsaglia(_seed(words[3], "delete_atoms"))
+        inside = region.contains(st.x) if st.n else np.zeros(0, bool)
+        dead = np.zeros(st.n, bool)
+        for i in np.flatnonzero(inside).tolist():
+            dead[i] = rng.uniform() <= fraction
+        return dead, words[4:]
+    raise DeckError.at(words[0].span, f"Illegal delete_atoms command: unknown style '{style}'"
+                                      f"{did_you_mean(style, ('group', 'region', 'overlap', 'porosity'))} "
+                                      "(group, region, overlap, porosity)")
+
+
+@handler("delete_atoms")
+def do_delete_atoms(sim, cmd):
+    if sim.system.domain is None:
+        raise DeckError.at(cmd.span, "Delete_atoms command before simulation box is defined")
+    _need(cmd, 1, "delete_atoms style args")
+    dead, rest = _marked(sim, cmd)
+    opts = _options(rest, ("compress", "mol"), "delete_atoms")
+    compress = _yes_no(opts["compress"], "compress") if "compress" in opts else True
+    if "mol" in opts and _yes_no(opts["mol"], "mol"):
+        raise DeckError.at(opts["mol"].span, "delete_atoms mol yes needs molecule IDs (atom_style granular has none)")
+    s = sim.system
+    st = s.state
+    before = st.n
+    order = removal_order(np.asarray(dead, bool))
+    old_tags = st.tag[order].copy()
+    origin_fixes = [f for f in s.fixes if hasattr(f, "origins")]
+    for fix in origin_fixes:  # reference positions move with their atoms
+        fix.origins.align(st, np.zeros((st.n, 3)))
+    st.take(order)
+    if compress:
+        st.tag[:] = np.arange(1, st.n + 1)
+    for fix in origin_fixes:
+        fix.origins.follow(order)
+        fix.origins.tags = st.tag.copy()
+    if compress and st.n != before or compress and not np.array_equal(old_tags, st.tag):
+        s.run_state.renumber_atoms(old_tags, st.tag.copy())
+    sim.out.both(f"Deleted {before - st.n} atoms, new total = {st.n}\n")
+
+
+# ---- displace_atoms -------------------------------------------------------------------------
+
+
+def _remap(x, image, lo, hi, periodic) -> None:
+    """Domain::remap: periodic coordinates back into [lo, hi), the image counts kept."""
+    prd = hi - lo
+    for k in range(3):
+        if not periodic[k]:
+            continue
+        for i in range(len(x)):
+            while x[i, k] < lo[k]:
+                x[i, k] += prd[k]
+                image[i, k] -= 1
+            while x[i, k] >= hi[k]:
+                x[i, k] -= prd[k]
+                image[i, k] += 1
+            x[i, k] = max(x[i, k], lo[k])
+
+
+def _axis(word, command: str) -> int:
+    if word.text not in ("x", "y", "z"):
+        raise DeckError.at(word.span, f"Illegal {command} command: expected x, y or z, not '{word.text}'")
+    return "xyz".index(word.text)
+
+
+@handler("displace_atoms")
+def do_displace_atoms(sim, cmd):
+    if sim.system.domain is None:
+        raise DeckError.at(cmd.span, "Displace_atoms command before simulation box is defined")
+    _need(cmd, 2, "displace_atoms group style args")
+    words = cmd.args
+    s = sim.system
+    st = s.state
+    group = _group_of(sim, words[0], "displace_atoms")
+    style = words[1].text
+    nargs = {"move": 5, "ramp": 8, "random": 6, "rotate": 9}
+    if style not in nargs:
+        raise DeckError.at(words[1].span, f"Illegal displace_atoms command: unknown style '{style}'"
+                                          f"{did_you_mean(style, nargs)} (move, ramp, random, rotate)")
+    _need(cmd, nargs[style], f"displace_atoms group {style} args")
+    opts = _options(words[nargs[style]:], ("units",), "displace_atoms")
+    if "units" in opts and opts["units"].text not in ("box", "lattice"):
+        raise DeckError.at(opts["units"].span, "Illegal displace_atoms command: units box or lattice")
+    scale = np.ones(3)
+    if "units" in opts and opts["units"].text == "lattice":
+        if sim.lattice is None:
+            raise DeckError.at(opts["units"].span, "Use of displace_atoms with undefined lattice")
+        scale = np.array(sim.lattice.spacing, float)
+    sim.out.screen_only("Displacing atoms ...\n")
+    x = st.x
+    members = np.flatnonzero(s.group_mask(group)).tolist()
+    if style == "move":
+        delta = [scale[k] * _number(words[2 + k], "displace_atoms") for k in range(3)]
+        for i in members:
+            for k in range(3):
+                x[i, k] += delta[k]
+    elif style == "ramp":
+        d_dim = _axis(words[2], "displace_atoms ramp")
+        d_lo, d_hi = (scale[d_dim] * _number(words[k], "displace_atoms") for k in (3, 4))
+        c_dim = _axis(words[5], "displace_atoms ramp")
+        c_lo, c_hi = (scale[c_dim] * _number(words[k], "displace_atoms") for k in (6, 7))
+        for i in members:
+            fraction = (x[i, c_dim] - c_lo) / (c_hi - c_lo)
+            fraction = min(max(fraction, 0.0), 1.0)
+            x[i, d_dim] += d_lo + fraction * (d_hi - d_lo)
+    elif style == "random":
+        amp = [scale[k] * _number(words[2 + k], "displace_atoms") for k in range(3)]
+        seed = _seed(words[5], "displace_atoms")
+        rng = ParkMiller(seed)
+        for i in members:
+            rng.reset(coordinate_seed(seed, x[i]))
+            for _ in range(5):
+                rng.uniform()
+            for k in range(3):
+                x[i, k] += amp[k] * 2.0 * (rng.uniform() - 0.5)
+    else:
+        point = [scale[k] * _number(words[2 + k], "displace_atoms") for k in range(3)]
+        axis = [_number(words[5 + k], "displace_atoms") for k in range(3)]
+        theta = _number(words[8], "displace_atoms")
+        if s.dimension == 2 and (axis[0] != 0.0 or axis[1] != 0.0):
+            raise DeckError.at(words[5].span, "Invalid displace_atoms rotate axis for 2d")
+        length = math.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
+        if length == 0.0:
+            raise DeckError.at(words[5].span, "Zero length rotation vector with displace_atoms")
+        r = [axis[k] / length for k in range(3)]
+        sine, cosine = math.sin(math.pi * theta / 180.0), math.cos(math.pi * theta / 180.0)
+        for i in members:
+            d = [x[i, k] - point[k] for k in range(3)]
+            ddotr = d[0] * r[0] + d[1] * r[1] + d[2] * r[2]
+            c = [ddotr * r[k] for k in range(3)]
+            a = [d[k] - c[k] for k in range(3)]
+            b = [r[1] * a[2] - r[2] * a[1], r[2] * a[0] - r[0] * a[2], r[0] * a[1] - r[1] * a[0]]
+            disp = [a[k] * cosine + b[k] * sine for k in range(3)]
+            x[i, 0] = point[0] + c[0] + disp[0]
+            x[i, 1] = point[1] + c[1] + disp[1]
+            if s.dimension == 3:
+                x[i, 2] = point[2] + c[2] + disp[2]
+    dom = s.domain
+    _remap(x, st.image, np.asarray(dom.lo, float), np.asarray(dom.hi, float), dom.periodic)
