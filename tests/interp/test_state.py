@@ -89,6 +89,7 @@ HOW = {  # DeckState field → what in SETUP sets it
     "periodic_restart": "restart 5 r.*",
     "lost": "atom 2 leaves the box through x (boundary f)",
     "run_bounds_steps": "run 10",
+    "run_ramp_steps": "run 10",
     "run_started": "run 10",
     "in_run": "true only inside a run: set directly",
     "in_thermo_row": "true only while a thermo row is evaluated: set directly",

@@ -281,7 +281,7 @@ class Interpreter:
         return group_function(self, name, args)
 
     def run_bounds(self):
-        return self.run_bounds_steps
+        return self.run_ramp_steps
 
     # ---- shutting down -------------------------------------------------------------------
     def close(self) -> None:

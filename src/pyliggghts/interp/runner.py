@@ -44,8 +44,9 @@ def do_run_command(sim, cmd):
     if not 0 <= n <= MAX_RUN_STEPS:  # LIGGGHTS reads N as a bigint and caps it at a 32-bit int
         raise DeckError.at(cmd.args[0].span, f"Invalid run command N value: {cmd.args[0].text} is not in "
                                              f"0..{MAX_RUN_STEPS}")
-    opts = {"upto": False, "pre": True, "post": True}
+    opts = {"upto": False, "pre": True, "post": True, "start": None, "stop": None}
     rest = cmd.args[1:]
+    every, commands = 0, []
     k = 0
     while k < len(rest):
         key = _choice(rest[k], ("upto", "pre", "post", "start", "stop", "every"), "run keyword")
@@ -56,16 +57,41 @@ def do_run_command(sim, cmd):
             opts[key] = _yes_no(_word(cmd, k + 2, f"{key} yes|no"), key)
             k += 2
         elif key in ("start", "stop"):
-            _int(_word(cmd, k + 2, f"{key} N"), key)
+            opts[key] = _int(_word(cmd, k + 2, f"{key} N"), key)
             k += 2
-        else:
-            raise DeckError.at(rest[k].span, "run every is not supported")
+        else:  # every M c1 c2 ...: the rest of the line are commands
+            _word(cmd, k + 3, "every M command ...")
+            every = _int(rest[k + 1], "every")
+            if every <= 0:
+                raise DeckError.at(rest[k + 1].span, "Illegal run command: every needs M > 0")
+            commands = [w.text for w in rest[k + 2:]]
+            if commands == ["NULL"]:
+                commands = []
+            break
     if opts["upto"]:
         if n < sim.system.step:
             raise DeckError.at(cmd.args[0].span, f"Invalid run command upto value: step {n} is before "
                                                  f"the current step {sim.system.step}")
         n -= sim.system.step
-    do_run(sim, n, pre=opts["pre"], post=opts["post"])
+    if opts["start"] is not None and opts["start"] > sim.system.step:
+        raise DeckError.at(cmd.span, "Run command start value is after start of run")
+    if opts["stop"] is not None and opts["stop"] < sim.system.step + n:
+        raise DeckError.at(cmd.span, "Run command stop value is before end of run")
+    if not every:
+        do_run(sim, n, pre=opts["pre"], post=opts["post"], start=opts["start"], stop=opts["stop"])
+        return
+    # LIGGGHTS 3.8: runs of min(left, M) steps, a full setup only for the first unless `pre yes`,
+    # the full summary for the last unless `post yes`, the commands after each
+    left, first = n, True
+    while left > 0 or first:
+        steps = min(left, every)
+        do_run(sim, steps, pre=opts["pre"] or first, post=opts["post"] or left <= steps,
+               start=opts["start"], stop=opts["stop"])
+        for text in commands:
+            sim.command(text)
+        sim.current_span = cmd.span
+        left -= steps
+        first = False
 
 
 class RunStopped(RunError, DeckError):
@@ -261,7 +287,8 @@ def _dry_run(sim, nsteps: int) -> None:
         sim.dry.atoms_unknown = True
 
 
-def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
+def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int | None = None,
+           stop: int | None = None) -> None:
     """Run `nsteps` with thermo/dump output, LIGGGHTS's run banner and summary."""
     s = sim.system
     if s.domain is None:
@@ -271,6 +298,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
                              "'neigh_modify delay 0' with granular pair styles", "warning"))
     setup_run(sim)
     if sim.dry is not None:
+        sim.run_ramp_steps = (s.step if start is None else start, s.step + nsteps if stop is None else stop)
         _dry_run(sim, nsteps)
         return
     if sim.engine_run is not None:
@@ -287,8 +315,10 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         sim.out.screen_only("Time step advisor: " + advice.line() + "\n")
         for warning in advice.warnings():
             sim.out.screen_only(logout.warning_line(warning))
+    begin = start
     start = s.step
     sim.run_bounds_steps = (start, start + nsteps)
+    sim.run_ramp_steps = (start if begin is None else begin, start + nsteps if stop is None else stop)
     # `pre no` on the first run still does LIGGGHTS's init and setup (with their messages)
     setup_output = pre or not sim.has_run
     if setup_output:

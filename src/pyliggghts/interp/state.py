@@ -171,6 +171,7 @@ class DeckState:
     # ---- one run's bookkeeping -----------------------------------------------------------------
     lost: LostRecord = field(default_factory=LostRecord)
     run_bounds_steps: tuple[int, int] = (0, 0)  # first and last step of the current/last run
+    run_ramp_steps: tuple[int, int] = (0, 0)  # what ramp() spans: the run, or its `start`/`stop`
     run_started: float = 0.0  # perf_counter at the run's start (thermo cpu)
     in_run: bool = False
     in_thermo_row: bool = False  # a thermo row is being evaluated (part of the run)
