@@ -57,8 +57,10 @@ def log_runs(log: str) -> list[int]:
 
 
 def deck_dumps(deck: pathlib.Path) -> list[str]:
-    """File names of the `dump ID group style N file ...` lines."""
-    return [m.group(1) for m in re.finditer(r"^\s*dump\s+\S+\s+\S+\s+\S+\s+\d+\s+(\S+)", deck.read_text(), re.M)]
+    """File names of the `dump ID group style N file ...` and `write_dump group style file ...` lines."""
+    text = deck.read_text()
+    return ([m.group(1) for m in re.finditer(r"^\s*dump\s+\S+\s+\S+\s+\S+\s+\d+\s+(\S+)", text, re.M)]
+            + [m.group(1) for m in re.finditer(r"^\s*write_dump\s+\S+\s+\S+\s+(\S+)", text, re.M)])
 
 
 def run_liggghts(binary: str, case_dir: pathlib.Path, deck: pathlib.Path, scratch: pathlib.Path):

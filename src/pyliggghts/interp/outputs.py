@@ -586,3 +586,38 @@ def write_dumps(sim, setup: bool = False) -> float:
                                                      f"step {s.step}, dump {dump.id})")
             dump.next_step = nxt
     return time.perf_counter() - t0
+
+
+@handler("write_dump")
+def do_write_dump(sim, cmd):
+    """`write_dump group style file args [modify dump_modify-args]`: one snapshot of the current
+    step by a dump made for it (ID WRITE_DUMP), then closed."""
+    from pyliggghts.deck.commands import Command
+
+    _need(cmd, 3, "write_dump group style file [args] [modify ...]")
+    words = list(cmd.args)
+    cut = next((k for k, w in enumerate(words) if w.text == "modify"), len(words))
+    one = Word("1", words[1].span)
+    made = Command("dump", (Word("WRITE_DUMP", cmd.span), words[0], words[1], one, *words[2:cut]), cmd.span)
+    group = _group(sim, words[0])
+    style = words[1].text
+    if style not in DUMP_STYLES:
+        raise style_problem("dump", style, words[1].span, DUMP_STYLES)
+    _need(made, 5, "write_dump group style file columns ...")
+    dump = DUMP_STYLES[style](sim, made, "WRITE_DUMP", group, 1)
+    saved = dict(sim.dumps)
+    sim.dumps.clear()
+    sim.dumps["WRITE_DUMP"] = dump
+    try:
+        if cut < len(words):
+            do_dump_modify(sim, Command("dump_modify", (Word("WRITE_DUMP", cmd.span), *words[cut + 1:]), cmd.span))
+        if sim.dry is None:
+            s = sim.system
+            try:
+                dump.write(s.step, s.state, s.domain, s.group_mask(group), lambda c: dump_extra(sim, c))
+            except ValueError as exc:
+                raise DeckError.at(cmd.span, f"write_dump: {exc}") from None
+    finally:
+        dump.close()
+        sim.dumps.clear()
+        sim.dumps.update(saved)
