@@ -338,7 +338,7 @@ def do_write_data(sim, cmd):
 
 # ---- set, group, velocity --------------------------------------------------------------
 
-_SET_KEYS = ("type", "diameter", "density", "mass", "x", "y", "z", "vx", "vy", "vz",
+_SET_KEYS = ("type", "type/fraction", "diameter", "density", "mass", "x", "y", "z", "vx", "vy", "vz",
              "omegax", "omegay", "omegaz", "image")
 
 
@@ -403,11 +403,44 @@ def do_set(sim, cmd):
                 if cmd.args[k + 1 + d].text != "NULL":
                     state.image[sel, d] = _int(cmd.args[k + 1 + d], "image flag")
             k += 4
+        elif key == "type/fraction":
+            _need(cmd, k + 4, "type/fraction type fraction seed")
+            changed = _set_type_fraction(sim, sel, *cmd.args[k + 1:k + 4])
+            sim.out.both("  %d settings made for %s\n" % (changed, key))
+            k += 4
+            continue
         else:
             value = _per_atom(sim, _word(cmd, k + 1, f"{key} value"), state.n)[sel]
             _set_values(sim, key, sel, value, cmd.args[k + 1])
             k += 2
         sim.out.both("  %d settings made for %s\n" % (int(sel.sum()), key))
+
+
+def _set_type_fraction(sim, sel, type_word, fraction_word, seed_word) -> int:
+    """3.8's set type/fraction: each selected atom draws from a Park–Miller stream seeded by a
+    hash of (seed, its position) and takes the new type when the draw is <= fraction."""
+    from pyliggghts.insert.marsaglia import coordinate_seed
+    from pyliggghts.insert.random import ParkMiller
+
+    newtype = _int(type_word, "type/fraction type")
+    fraction = _float(sim, fraction_word, "type/fraction fraction")
+    seed = _int(seed_word, "type/fraction seed")
+    if not 1 <= newtype <= sim.system.n_types or not 0.0 <= fraction <= 1.0:
+        raise DeckError.at(type_word.span, "Invalid value in set command (type/fraction type fraction seed)")
+    if seed <= 0:
+        raise DeckError.at(seed_word.span, "Invalid random number seed in set command")
+    state = sim.system.state
+    rng = ParkMiller(1)
+    changed = 0
+    for i in np.flatnonzero(sel).tolist():
+        rng.reset(coordinate_seed(seed, state.x[i]))
+        for _ in range(5):
+            rng.uniform()
+        if rng.uniform() > fraction:
+            continue
+        state.type[i] = newtype - 1
+        changed += 1
+    return changed
 
 
 def _set_values(sim, key, sel, value, word):
