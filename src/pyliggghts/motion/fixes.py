@@ -493,3 +493,43 @@ class MoveFix(_OriginFix):
         st = system.state
         _kernels().half_kick_components(st.v, st.f, st.rmass, st.mask, run.group_bits[self.group], st.n,
                                         system.dt, self.free)
+
+
+class DtResetFix(Fix):
+    """fix dt/reset N Tmin Tmax Xmax: every N steps (and at the setup, after the forces) the
+    time step becomes the largest with which no group atom moves more than Xmax, bounded by
+    Tmin/Tmax (None: no bound). `on_change(step, dt)` books the elapsed time before the change;
+    f_ID is the step of the last change."""
+
+    BIG = 1.0e20
+
+    def __init__(self, fid, group, every, tmin, tmax, xmax, on_change):
+        self.id, self.group = fid, group
+        self.every, self.tmin, self.tmax, self.xmax = every, tmin, tmax, xmax
+        self.on_change = on_change
+        self.laststep = 0
+
+    def post_force(self, system, run) -> None:
+        if run.in_setup:  # 3.8's setup() runs end_of_step after the setup forces
+            self._reset(system, run)
+
+    def end_of_step(self, system, run) -> None:
+        if system.step % self.every == 0:
+            self._reset(system, run)
+
+    def _reset(self, system, run) -> None:
+        st = system.state
+        dt = _kernels().smallest_safe_dt(st.v, st.f, st.rmass, st.mask, run.group_bits[self.group], st.n,
+                                         self.xmax, 1.0, self.BIG)
+        if self.tmin is not None:
+            dt = max(dt, self.tmin)
+        if self.tmax is not None:
+            dt = min(dt, self.tmax)
+        if dt == system.dt:
+            return
+        self.laststep = system.step
+        self.on_change(system.step, dt)
+        system.dt = dt
+
+    def global_scalar(self):
+        return float(self.laststep)

@@ -477,3 +477,31 @@ def half_kick_components(v, f, rmass, mask, groupbit, n, dt, free):
                 if free[k]:
                     dtfm = dtf / rmass[i]
                     v[i, k] += dtfm * f[i, k]
+
+
+@njit(cache=True, error_model="numpy")
+def smallest_safe_dt(v, f, rmass, mask, groupbit, n, xmax, ftm2v, big):
+    """fix dt/reset: the largest dt for which no group atom moves more than xmax, from its
+    velocity (xmax/|v|), its force (√(2·xmax·m/|f|)) and the resulting displacement."""
+    dtmin = big
+    for i in range(n):
+        if mask[i] & groupbit:
+            massinv = 1.0 / rmass[i]
+            vsq = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
+            fsq = f[i, 0] * f[i, 0] + f[i, 1] * f[i, 1] + f[i, 2] * f[i, 2]
+            dtv = big
+            dtf = big
+            if vsq > 0.0:
+                dtv = xmax / math.sqrt(vsq)
+            if fsq > 0.0:
+                dtf = math.sqrt(2.0 * xmax / (ftm2v * math.sqrt(fsq) * massinv))
+            dt = min(dtv, dtf)
+            dtsq = dt * dt
+            delx = dt * v[i, 0] + 0.5 * dtsq * massinv * f[i, 0] * ftm2v
+            dely = dt * v[i, 1] + 0.5 * dtsq * massinv * f[i, 1] * ftm2v
+            delz = dt * v[i, 2] + 0.5 * dtsq * massinv * f[i, 2] * ftm2v
+            delr = math.sqrt(delx * delx + dely * dely + delz * delz)
+            if delr > xmax:
+                dt *= xmax / delr
+            dtmin = min(dtmin, dt)
+    return dtmin

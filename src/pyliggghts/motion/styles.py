@@ -368,7 +368,40 @@ def fix_move(sim, cmd, fid, group):
     return mf.MoveFix(fid, group, _origins(sim, group), style, sim.system.step, FixValues(sim, fid, "move"))
 
 
+def fix_dt_reset(sim, cmd, fid, group):
+    words = cmd.args
+    if len(words) < 7:
+        raise _illegal(cmd, "dt/reset", "expected fix ID group dt/reset N Tmin Tmax Xmax [units box|lattice]")
+    every = _integer(words[3], "dt/reset", "N")
+    if every <= 0:
+        raise _illegal(words[3], "dt/reset", "N must be > 0")
+    tmin = _null_or_number(words[4], "dt/reset", "Tmin")
+    tmax = _null_or_number(words[5], "dt/reset", "Tmax")
+    xmax = _number(words[6], "dt/reset", "Xmax")
+    if (tmin is not None and tmin < 0.0) or (tmax is not None and tmax < 0.0) or \
+            (tmin is not None and tmax is not None and tmin >= tmax) or xmax <= 0.0:
+        raise _illegal(words[4], "dt/reset", "needs 0 <= Tmin < Tmax and Xmax > 0")
+    k = 7
+    while k < len(words):
+        if words[k].text != "units" or k + 1 >= len(words) or words[k + 1].text not in ("box", "lattice"):
+            raise _illegal(words[k], "dt/reset", "the only keyword is 'units box|lattice'")
+        if words[k + 1].text == "lattice":
+            if sim.lattice is None:
+                raise DeckError.at(words[k + 1].span, "Use of fix dt/reset with undefined lattice")
+            xmax *= sim.lattice.spacing[0]
+        k += 2
+
+    def on_change(step, dt):  # the elapsed time up to now at the old time step (Update::update_time)
+        sim.atime = sim.atime + (step - sim.atimestep) * sim.system.dt
+        sim.atimestep = step
+
+    fix = mf.DtResetFix(fid, group, every, tmin, tmax, xmax, on_change)
+    fix.laststep = sim.system.step
+    return fix
+
+
 STYLES = {
+    "dt/reset": fix_dt_reset,
     "addforce": fix_addforce,
     "setforce": fix_setforce,
     "aveforce": fix_aveforce,
