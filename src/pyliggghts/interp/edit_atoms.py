@@ -15,7 +15,8 @@ from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.insert.keywords import is_prime
 from pyliggghts.insert.marsaglia import Marsaglia, coordinate_seed
 from pyliggghts.insert.random import ParkMiller
-from pyliggghts.interp.words import _box, _need, _yes_no, handler
+from pyliggghts.interp.words import _need, _yes_no, handler
+from pyliggghts.output import log as logout
 
 
 def _number(word, command: str) -> float:
@@ -299,3 +300,72 @@ def do_displace_atoms(sim, cmd):
                 x[i, 2] = point[2] + c[2] + disp[2]
     dom = s.domain
     _remap(x, st.image, np.asarray(dom.lo, float), np.asarray(dom.hi, float), dom.periodic)
+
+
+# ---- replicate ------------------------------------------------------------------------------
+
+
+def _box_line(label: str, lo, hi) -> str:
+    return "%sorthogonal box = (%g %g %g) to (%g %g %g)\n" % (label, *lo, *hi)
+
+
+@handler("replicate")
+def do_replicate(sim, cmd):
+    """LIGGGHTS 3.8's replicate: `nx ny nz offset dx dy dz [shift sx sy sz]`. The box grows to
+    n·L from its shifted low corner; block (i, j, k) (k fastest) holds copies of the shifted
+    atoms moved by (i·dx, j·dy, k·dz), each ID raised by the atom count before the block."""
+    s = sim.system
+    if s.domain is None:
+        raise DeckError.at(cmd.span, "Replicate command before simulation box is defined")
+    words = cmd.args
+    if len(words) <= 7 and not (len(words) == 7 and words[3].text == "offset"):
+        raise DeckError.at(cmd.span, "Illegal replicate command: expected nx ny nz offset dx dy dz "
+                                     "[shift sx sy sz]")
+    counts = []
+    for w in words[:3]:
+        try:
+            counts.append(int(w.text))
+        except ValueError:
+            raise DeckError.at(w.span, f"Illegal replicate command: '{w.text}' is not an integer") from None
+    if words[3].text != "offset":
+        raise DeckError.at(words[3].span, "Could not find offset keyword in replicate command")
+    size = [_number(w, "replicate") for w in words[4:7]]
+    shift = [0.0, 0.0, 0.0]
+    if len(words) > 7:
+        if words[7].text != "shift" or len(words) != 11:
+            raise DeckError.at(words[7].span, "Invalid replicate command: the only option is 'shift sx sy sz'")
+        shift = [_number(w, "replicate") for w in words[8:11]]
+    if min(counts) <= 0:
+        raise DeckError.at(words[0].span, "Illegal replicate command: counts must be > 0")
+    if s.dimension == 2 and counts[2] != 1:
+        raise DeckError.at(words[2].span, "Cannot replicate 2d simulation in z dimension")
+    dom = s.domain
+    if any(counts[k] > 1 and not dom.periodic[k] for k in range(3)):
+        sim.out.both(logout.warning_line("Replicating in a non-periodic dimension", "./src/replicate.cpp:112"))
+    sim.out.screen_only("Replicating atoms ...\n")
+    lo, hi = np.array(dom.lo, float), np.array(dom.hi, float)
+    prd = hi - lo
+    sim.out.both(_box_line("  old: ", lo, hi))
+    new_lo = np.array([lo[k] + shift[k] for k in range(3)])
+    new_hi = np.array([new_lo[k] + counts[k] * prd[k] for k in range(3)])
+    sim.out.both(_box_line("  new: ", new_lo, new_hi))
+    sim.out.both(_box_line("  fin: ", new_lo, new_hi))
+    dom.lo, dom.hi = new_lo, new_hi
+    st = s.state
+    n0 = st.n
+    for k in range(3):
+        st.x[:, k] += shift[k]
+    for i in range(counts[0]):
+        for j in range(counts[1]):
+            for k in range(counts[2]):
+                if i + j + k == 0:
+                    continue
+                offset = st.n
+                rows = st.append(n0)
+                for name, array in st.arrays.items():
+                    array[rows] = array[:n0]
+                x = st.arrays["x"]
+                x[rows, 0] += i * size[0]
+                x[rows, 1] += j * size[1]
+                x[rows, 2] += k * size[2]
+                st.arrays["tag"][rows] += offset
