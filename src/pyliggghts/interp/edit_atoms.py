@@ -369,3 +369,120 @@ def do_replicate(sim, cmd):
                 x[rows, 1] += j * size[1]
                 x[rows, 2] += k * size[2]
                 st.arrays["tag"][rows] += offset
+
+
+# ---- change_box -----------------------------------------------------------------------------
+
+
+def _boundary_pair(word) -> tuple[str, str]:
+    text = word.text
+    pair = (text[0], text[0]) if len(text) == 1 else (text[0], text[1]) if len(text) == 2 else (None, None)
+    if pair[0] is None or pair[0] not in "pfsm" or pair[1] not in "pfsm" or ((pair[0] == "p") != (pair[1] == "p")):
+        raise DeckError.at(word.span, f"Illegal change_box command: invalid boundary style '{text}'")
+    return pair
+
+
+def _change_box_ops(words, dimension: int):
+    """The operations in order and the index of the first option word."""
+    ops, k = [], 1
+    while k < len(words):
+        key = words[k].text
+        if key in ("x", "y", "z"):
+            dim = "xyz".index(key)
+            if dimension == 2 and dim == 2:
+                raise DeckError.at(words[k].span, "Cannot change_box in z dimension for 2d simulation")
+            flavor = words[k + 1].text if k + 1 < len(words) else ""
+            need = {"final": 4, "delta": 4, "scale": 3}.get(flavor)
+            if flavor == "volume":
+                raise DeckError.at(words[k + 1].span, "change_box ... volume is not supported yet")
+            if need is None or k + need > len(words):
+                raise DeckError.at(words[k].span, f"Illegal change_box command: {key} final lo hi | delta dlo dhi "
+                                                  f"| scale factor")
+            ops.append((key, dim, flavor, [_number(w, "change_box") for w in words[k + 2:k + need]]))
+            k += need
+        elif key in ("xy", "xz", "yz", "triclinic"):
+            raise DeckError.at(words[k].span, "Cannot change box tilt factors for orthogonal box")
+        elif key == "ortho":
+            ops.append(("ortho",))
+            k += 1
+        elif key == "boundary":
+            if k + 4 > len(words):
+                raise DeckError.at(words[k].span, "Illegal change_box command: boundary needs three styles")
+            ops.append(("boundary", tuple(_boundary_pair(w) for w in words[k + 1:k + 4])))
+            k += 4
+        elif key in ("set", "remap"):
+            ops.append((key,))
+            k += 1
+        elif key == "force":
+            k += 1
+        else:
+            break
+    if not ops:
+        raise DeckError.at(words[0].span, "Illegal change_box command: no operation")
+    return ops, k
+
+
+@handler("change_box")
+def do_change_box(sim, cmd):
+    """change_box group x|y|z final|delta|scale ..., boundary, remap, set, units box|lattice
+    (orthogonal boxes): the box changes op by op; `remap` maps the group's atoms from the box
+    saved last (start, `set`, previous `remap`) into the current one; at the end periodic
+    coordinates are wrapped into the new box."""
+    s = sim.system
+    if s.domain is None:
+        raise DeckError.at(cmd.span, "Change_box command before simulation box is defined")
+    _need(cmd, 2, "change_box group-ID parameter args ...")
+    words = cmd.args
+    group = _group_of(sim, words[0], "change_box")
+    ops, k = _change_box_ops(words, s.dimension)
+    opts = _options(words[k:], ("units",), "change_box")
+    scale = np.ones(3)
+    if "units" in opts:
+        if opts["units"].text not in ("box", "lattice"):
+            raise DeckError.at(opts["units"].span, "Illegal change_box command: units box or lattice")
+        if opts["units"].text == "lattice":
+            if sim.lattice is None:
+                raise DeckError.at(opts["units"].span, "Use of change_box with undefined lattice")
+            scale = np.array(sim.lattice.spacing, float)
+    sim.out.screen_only("Changing box ...\n")
+    dom = s.domain
+    st = s.state
+    lo, hi = np.array(dom.lo, float), np.array(dom.hi, float)
+    _remap(st.x, st.image, lo, hi, dom.periodic)  # Domain::pbc in the old box
+    saved = (lo.copy(), 1.0 / (hi - lo))
+    members = s.group_mask(group)
+    for op in ops:
+        if op[0] in ("x", "y", "z"):
+            _, d, flavor, values = op
+            if flavor == "final":
+                lo[d], hi[d] = scale[d] * values[0], scale[d] * values[1]
+            elif flavor == "delta":
+                lo[d] += scale[d] * values[0]
+                hi[d] += scale[d] * values[1]
+            else:
+                mid = 0.5 * (lo[d] + hi[d])
+                lo_delta, hi_delta = lo[d] - mid, hi[d] - mid
+                lo[d], hi[d] = mid + values[0] * lo_delta, mid + values[0] * hi_delta
+            sim.out.both(_box_line("  ", lo, hi))
+        elif op[0] == "ortho":
+            sim.out.both(_box_line("  ", lo, hi))
+        elif op[0] == "boundary":
+            old = dom.periodic
+            dom.boundary = op[1]
+            if s.dimension == 2 and not dom.periodic[2]:
+                raise DeckError.at(cmd.span, "Cannot change box z boundary to nonperiodic for a 2d simulation")
+            for d in range(3):
+                if old[d] and not dom.periodic[d]:  # image flags of a dimension no longer periodic
+                    st.image[:, d] = 0
+            sim.boundary = op[1]
+        elif op[0] == "set":
+            saved = (lo.copy(), 1.0 / (hi - lo))
+        else:  # remap: fractional coordinates of the saved box, placed in the current one
+            prd = hi - lo
+            for i in np.flatnonzero(members).tolist():
+                for d in range(3):
+                    lam = saved[1][d] * (st.x[i, d] - saved[0][d])
+                    st.x[i, d] = prd[d] * lam + lo[d]
+            saved = (lo.copy(), 1.0 / (hi - lo))
+    dom.lo, dom.hi = lo, hi
+    _remap(st.x, st.image, lo, hi, dom.periodic)
