@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from pyliggghts.deck.errors import DeckError, did_you_mean
+from pyliggghts.geometry.atom_edits import overlap_deletions, remap_periodic, removal_order, rotate_about_axis
 from pyliggghts.insert.keywords import is_prime
 from pyliggghts.insert.marsaglia import Marsaglia, coordinate_seed
 from pyliggghts.insert.random import ParkMiller
@@ -66,69 +67,6 @@ def _options(words, keys, command: str) -> dict:
 
 
 # ---- delete_atoms --------------------------------------------------------------------------
-
-
-def overlap_deletions(x, tag, in1, in2, cut: float, lo, hi, periodic) -> np.ndarray:
-    """bool[n]: 3.8's choice of atoms to delete so no (group1, group2) pair is closer than
-    `cut`. Atom i (in index order) goes when some j ≠ i of group 2 is within the cutoff that is
-    not already deleted; a partner across a periodic boundary counts unless both are in both
-    groups and i has the larger ID."""
-    n = len(x)
-    prd = hi - lo
-    cutsq = cut * cut
-    cell = max(cut, 1e-300)
-    keys = np.floor((x - lo) / cell).astype(np.int64)
-    bins: dict[tuple, list[int]] = {}
-    for i in range(n):
-        bins.setdefault(tuple(keys[i]), []).append(i)
-    ncell = np.maximum(np.ceil(prd / cell).astype(np.int64), 1)
-    dead = np.zeros(n, bool)
-    offsets = [(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)]
-    for i in range(n):
-        if not in1[i]:
-            continue
-        for off in offsets:
-            key = keys[i] + off
-            for k in range(3):
-                if periodic[k]:
-                    key[k] %= ncell[k]
-            for j in bins.get(tuple(key), ()):
-                if j == i or not in2[j]:
-                    continue
-                d = x[i] - x[j]
-                direct = float(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) < cutsq
-                if direct:
-                    if dead[j]:
-                        continue
-                else:
-                    for k in range(3):
-                        if periodic[k]:
-                            d[k] -= prd[k] * round(d[k] / prd[k])
-                    if float(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) >= cutsq:
-                        continue
-                    if in2[i] and in1[j] and tag[i] > tag[j]:
-                        continue
-                dead[i] = True
-                break
-            if dead[i]:
-                break
-    return dead
-
-
-def removal_order(dead: np.ndarray) -> np.ndarray:
-    """New atom k = old atom order[k] after 3.8's removal: a deleted atom's slot takes the last
-    atom, whose own mark moves with it."""
-    idx = list(range(len(dead)))
-    marks = dead.tolist()
-    i, nlocal = 0, len(idx)
-    while i < nlocal:
-        if marks[i]:
-            idx[i] = idx[nlocal - 1]
-            marks[i] = marks[nlocal - 1]
-            nlocal -= 1
-        else:
-            i += 1
-    return np.array(idx[:nlocal], np.int64)
 
 
 def _marked(sim, cmd) -> tuple[np.ndarray, list]:
@@ -204,22 +142,6 @@ def do_delete_atoms(sim, cmd):
 # ---- displace_atoms -------------------------------------------------------------------------
 
 
-def _remap(x, image, lo, hi, periodic) -> None:
-    """Domain::remap: periodic coordinates back into [lo, hi), the image counts kept."""
-    prd = hi - lo
-    for k in range(3):
-        if not periodic[k]:
-            continue
-        for i in range(len(x)):
-            while x[i, k] < lo[k]:
-                x[i, k] += prd[k]
-                image[i, k] -= 1
-            while x[i, k] >= hi[k]:
-                x[i, k] -= prd[k]
-                image[i, k] += 1
-            x[i, k] = max(x[i, k], lo[k])
-
-
 def _axis(word, command: str) -> int:
     if word.text not in ("x", "y", "z"):
         raise DeckError.at(word.span, f"Illegal {command} command: expected x, y or z, not '{word.text}'")
@@ -286,20 +208,9 @@ def do_displace_atoms(sim, cmd):
         if length == 0.0:
             raise DeckError.at(words[5].span, "Zero length rotation vector with displace_atoms")
         r = [axis[k] / length for k in range(3)]
-        sine, cosine = math.sin(math.pi * theta / 180.0), math.cos(math.pi * theta / 180.0)
-        for i in members:
-            d = [x[i, k] - point[k] for k in range(3)]
-            ddotr = d[0] * r[0] + d[1] * r[1] + d[2] * r[2]
-            c = [ddotr * r[k] for k in range(3)]
-            a = [d[k] - c[k] for k in range(3)]
-            b = [r[1] * a[2] - r[2] * a[1], r[2] * a[0] - r[0] * a[2], r[0] * a[1] - r[1] * a[0]]
-            disp = [a[k] * cosine + b[k] * sine for k in range(3)]
-            x[i, 0] = point[0] + c[0] + disp[0]
-            x[i, 1] = point[1] + c[1] + disp[1]
-            if s.dimension == 3:
-                x[i, 2] = point[2] + c[2] + disp[2]
+        rotate_about_axis(x, members, point, r, math.pi * theta / 180.0, s.dimension == 3)
     dom = s.domain
-    _remap(x, st.image, np.asarray(dom.lo, float), np.asarray(dom.hi, float), dom.periodic)
+    remap_periodic(x, st.image, np.asarray(dom.lo, float), np.asarray(dom.hi, float), dom.periodic)
 
 
 # ---- replicate ------------------------------------------------------------------------------
@@ -448,7 +359,7 @@ def do_change_box(sim, cmd):
     dom = s.domain
     st = s.state
     lo, hi = np.array(dom.lo, float), np.array(dom.hi, float)
-    _remap(st.x, st.image, lo, hi, dom.periodic)  # Domain::pbc in the old box
+    remap_periodic(st.x, st.image, lo, hi, dom.periodic)  # Domain::pbc in the old box
     saved = (lo.copy(), 1.0 / (hi - lo))
     members = s.group_mask(group)
     for op in ops:
@@ -485,4 +396,4 @@ def do_change_box(sim, cmd):
                     st.x[i, d] = prd[d] * lam + lo[d]
             saved = (lo.copy(), 1.0 / (hi - lo))
     dom.lo, dom.hi = lo, hi
-    _remap(st.x, st.image, lo, hi, dom.periodic)
+    remap_periodic(st.x, st.image, lo, hi, dom.periodic)
