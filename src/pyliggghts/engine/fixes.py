@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import ClassVar
 
 import numpy as np
 
@@ -26,6 +27,8 @@ from pyliggghts.engine.state import group_flags
 @dataclass(frozen=True)
 class NveSphereFix(Fix):
     """fix nve/sphere: velocity Verlet of translation and rotation (engine/integrate.py)."""
+
+    style: ClassVar[str] = "nve/sphere"
 
     id: str
     group: str
@@ -54,6 +57,8 @@ def gravity_acceleration(magnitude: float, direction) -> tuple[float, float, flo
 @dataclass(frozen=True)
 class GravityFix(Fix):
     """Adds m·(g·ĝ) to every atom of the group, ĝ = direction/|direction|."""
+
+    style: ClassVar[str] = "gravity"
 
     id: str
     group: str
@@ -85,6 +90,8 @@ class WallGranFix(Fix):
     wall_type: 0-based material type of the wall; shear: None or (axis 0..2, velocity).
     Its run state (kernel, per-atom contact histories) is `run.walls[id]`.
     """
+
+    style: ClassVar[str] = "wall/gran"
 
     id: str
     group: str
@@ -177,6 +184,8 @@ def _carry_wall_history(system, wall: WallState, atoms: np.ndarray) -> None:
 class FreezeFix(Fix):
     """Zeroes force, torque (and so velocity) of the group; m_eff uses the partner's mass."""
 
+    style: ClassVar[str] = "freeze"
+
     id: str
     group: str
 
@@ -192,6 +201,8 @@ class FreezeFix(Fix):
 class ViscousFix(Fix):
     """Adds −gamma·v to the force of each atom in the group."""
 
+    style: ClassVar[str] = "viscous"
+
     id: str
     group: str
     gamma: float
@@ -205,6 +216,8 @@ class ViscousFix(Fix):
 @dataclass(frozen=True)
 class WallReflectFix(Fix):
     """Reflects atoms crossing box faces: faces = ((axis, 'lo'|'hi', position), ...)."""
+
+    style: ClassVar[str] = "wall/reflect"
 
     id: str
     group: str

@@ -621,3 +621,45 @@ def do_write_dump(sim, cmd):
         dump.close()
         sim.dumps.clear()
         sim.dumps.update(saved)
+
+
+@handler("info")
+def do_info(sim, cmd):
+    """`info [sections] [out screen|log|append F|overwrite F]`: a report of the deck's objects."""
+    from pyliggghts.output import info
+
+    wanted, target, words, k = set(), ("scr", None), cmd.args, 0
+    while k < len(words):
+        w = words[k].text
+        if w[:3] == "out" and k + 1 < len(words) and words[k + 1].text[:3] in ("scr", "log"):
+            target, k = (words[k + 1].text[:3], None), k + 2
+        elif w[:3] == "out" and k + 2 < len(words) and words[k + 1].text[:3] in ("app", "ove"):
+            target, k = (words[k + 1].text[:3], words[k + 2].text), k + 3
+        else:
+            name = info.section_of(w)
+            if name is None:
+                sim.out.both(logout.warning_line("Ignoring unknown or incorrect info command flag"))
+            wanted |= set(info.SECTIONS) if name == "all" else {name}
+            k += 1
+    s = sim.system
+    elapsed = time.strftime("%H:%M:%S", time.gmtime(time.process_time()))
+    data = {"system": {"units": s.units, "atom_style": s.atom_style, "natoms": s.state.n, "ntypes": s.n_types,
+                       "dimension": s.dimension,
+                       "box": None if s.domain is None else (s.domain.lo, s.domain.hi, s.domain.boundary)},
+            "groups": sorted(s.groups.items(), key=lambda item: item[1]),
+            "regions": [(r, type(reg.shape).__name__.lower(), "in" if reg.side_in else "out")
+                        for r, reg in sim.regions.items()],
+            "computes": [(c.id, c.style, c.group) for c in sim.computes.values()],
+            "dumps": [(d.id, getattr(d, "path", ""), {"DumpCustomVTK": "custom/vtk"}.get(type(d).__name__, "custom"),
+                       d.group, d.every) for d in sim.dumps.values()],
+            "fixes": [(f.id, getattr(f, "style", type(f).__name__), f.group) for f in s.fixes],
+            "variables": [(v.name, v.style, " ".join(map(str, v.values))) for v in sim.variables.variables.values()],
+            "time": (elapsed, elapsed)}
+    text = info.info_text(wanted, data)
+    if target[0] == "scr":
+        sim.out.screen_only(text)
+    elif target[0] == "log":
+        sim.out.log_only(text)
+    elif sim.dry is None:
+        with open(sim._path(target[1]), "a" if target[0] == "app" else "w") as fh:
+            fh.write(text)

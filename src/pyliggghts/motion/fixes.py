@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -85,6 +85,8 @@ class _ForceFix(Fix):
 class AddForceFix(_ForceFix):
     """fix addforce: adds (fx, fy, fz) to each selected atom; f_ID = energy, f_ID[k] = Σf before."""
 
+    style: ClassVar[str] = "addforce"
+
     def __init__(self, fid, group, comps, region=None, values=None, energy: str | None = None):
         super().__init__(fid, group, comps, region, values)
         self.energy = energy
@@ -111,6 +113,8 @@ class AddForceFix(_ForceFix):
 class SetForceFix(_ForceFix):
     """fix setforce: sets the non-NULL components; f_ID[k] = Σf before."""
 
+    style: ClassVar[str] = "setforce"
+
     def __init__(self, fid, group, comps, region=None, values=None):
         super().__init__(fid, group, comps, region, values)
         self.sums = np.zeros(3)
@@ -131,6 +135,8 @@ class SetForceFix(_ForceFix):
 class AveForceFix(_ForceFix):
     """fix aveforce: every selected atom gets the average force plus (fx, fy, fz) in the
     non-NULL components; f_ID[k] = Σf before."""
+
+    style: ClassVar[str] = "aveforce"
 
     def post_force(self, system, run) -> None:
         k = _kernels()
@@ -159,6 +165,10 @@ class ProjectForceFix(Fix):
     direction: tuple[float, float, float]
     keep_line: bool
 
+    @property
+    def style(self) -> str:
+        return "lineforce" if self.keep_line else "planeforce"
+
     def post_force(self, system, run) -> None:
         st = system.state
         _kernels().project_force(st.f, st.mask, run.group_bits[self.group], st.n,
@@ -168,6 +178,8 @@ class ProjectForceFix(Fix):
 @dataclass(frozen=True)
 class ViscousByTypeFix(Fix):
     """fix viscous ... scale: f −= γ_type·v, γ_type = γ·scale_type."""
+
+    style: ClassVar[str] = "viscous"
 
     id: str
     group: str
@@ -200,6 +212,8 @@ def spring_force(k_spring, dx, dy, dz, r0):
 class SpringFix(Fix):
     """fix spring tether (to a point) or couple (to a second group's centre of mass); NULL
     components are left free. The group masses are taken at every run's setup."""
+
+    style: ClassVar[str] = "spring"
 
     def __init__(self, fid, group, k_spring, center, r0, group2=None):
         self.id, self.group = fid, group
@@ -298,6 +312,8 @@ class _OriginFix(Fix):
 class SpringSelfFix(_OriginFix):
     """fix spring/self: each atom tied to where it was when the fix was defined."""
 
+    style: ClassVar[str] = "spring/self"
+
     def __init__(self, fid, group, origins, k_spring, flags):
         super().__init__(fid, group, origins)
         self.k_spring, self.flags = k_spring, np.array(flags, np.uint8)
@@ -316,6 +332,8 @@ class SpringSelfFix(_OriginFix):
 class BuoyancyFix(Fix):
     """fix buoyancy: the weight of the displaced fluid (density, free surface at `level`
     along axis `dim`), opposite to gravity; `gravity` gives the gravity fix's vector."""
+
+    style: ClassVar[str] = "buoyancy"
 
     def __init__(self, fid, group, density, level, dim, region, gravity):
         self.id, self.group = fid, group
@@ -341,6 +359,8 @@ class BuoyancyFix(Fix):
 class MomentumFix(Fix):
     """fix momentum N: every N steps (end_of_step) removes the group's centre-of-mass velocity
     (components flagged in `linear`) and/or its rigid rotation (`angular`)."""
+
+    style: ClassVar[str] = "momentum"
 
     def __init__(self, fid, group, every, linear, angular):
         self.id, self.group = fid, group
@@ -371,6 +391,8 @@ class NveLimitFix(Fix):
     """fix nve/limit absolute|radius_ratio X: velocity Verlet of translation with each step's
     displacement capped at X (or X·R); f_ID counts the capped velocities since the run began."""
 
+    style: ClassVar[str] = "nve/limit"
+
     def __init__(self, fid, group, xlimit, relative):
         self.id, self.group, self.xlimit, self.relative = fid, group, xlimit, relative
         self.ncount = 0
@@ -397,6 +419,8 @@ class NveLimitFix(Fix):
 @dataclass(frozen=True)
 class NveNoforceFix(Fix):
     """fix nve/noforce: x += dt·v, velocities untouched."""
+
+    style: ClassVar[str] = "nve/noforce"
 
     id: str
     group: str
@@ -425,9 +449,11 @@ class MoveFix(_OriginFix):
     """fix move: positions (and velocities) prescribed from the reference positions taken at
     its definition, as functions of the time since then; NULL components follow the forces."""
 
+    style: ClassVar[str] = "move"
+
     def __init__(self, fid, group, origins, style: MoveStyle, time_origin: int, values=None):
         super().__init__(fid, group, origins)
-        self.style, self.time_origin, self.values = style, time_origin, values
+        self.motion, self.time_origin, self.values = style, time_origin, values
         s = style
         if s.kind in ("wiggle", "rotate"):
             self.omega_rotate = 2.0 * math.pi / s.period
@@ -445,7 +471,7 @@ class MoveFix(_OriginFix):
         k = _kernels()
         st = system.state
         n = st.n
-        s = self.style
+        s = self.motion
         dt = system.dt
         delta = (system.step - self.time_origin) * dt
         prd, periodic = _box_arrays(system)
@@ -500,6 +526,8 @@ class DtResetFix(Fix):
     time step becomes the largest with which no group atom moves more than Xmax, bounded by
     Tmin/Tmax (None: no bound). `on_change(step, dt)` books the elapsed time before the change;
     f_ID is the step of the last change."""
+
+    style: ClassVar[str] = "dt/reset"
 
     BIG = 1.0e20
 

@@ -430,8 +430,8 @@ def _variable_names(fix) -> list[tuple[str, tuple[str, ...]]]:
         return out
     if isinstance(fix, mf.AveForceFix):
         return [(c.variable, ("equal",)) for c in fix.comps if c.variable]
-    if isinstance(fix, mf.MoveFix) and fix.style.kind == "variable":
-        return [(name, ("equal", "atom")) for name in fix.style.displacements + fix.style.velocities if name]
+    if isinstance(fix, mf.MoveFix) and fix.motion.kind == "variable":
+        return [(name, ("equal", "atom")) for name in fix.motion.displacements + fix.motion.velocities if name]
     return []
 
 
