@@ -104,3 +104,51 @@ def rotate_about_axis(x, members, point, r, angle: float, move_z: bool) -> None:
         x[i, 1] = point[1] + c[1] + disp[1]
         if move_z:
             x[i, 2] = point[2] + c[2] + disp[2]
+
+
+def remove_rigid_rotation(x_unwrapped, v, rmass, members) -> None:
+    """velocity zero angular: v −= ω × (x − x_cm) with ω = I⁻¹·L of the members about their
+    centre of mass (LAMMPS's Group::xcm, angmom, inertia, omega; sums in index order)."""
+    total = 0.0
+    for i in members:
+        total += rmass[i]
+    cm = [0.0, 0.0, 0.0]
+    for i in members:
+        for k in range(3):
+            cm[k] += x_unwrapped[i, k] * rmass[i]
+    if total > 0.0:
+        cm = [c / total for c in cm]
+    lmom = [0.0, 0.0, 0.0]
+    t = [[0.0] * 3 for _ in range(3)]
+    for i in members:
+        dx, dy, dz = (x_unwrapped[i, k] - cm[k] for k in range(3))
+        m = rmass[i]
+        lmom[0] += m * (dy * v[i, 2] - dz * v[i, 1])
+        lmom[1] += m * (dz * v[i, 0] - dx * v[i, 2])
+        lmom[2] += m * (dx * v[i, 1] - dy * v[i, 0])
+    for i in members:
+        dx, dy, dz = (x_unwrapped[i, k] - cm[k] for k in range(3))
+        m = rmass[i]
+        t[0][0] += m * (dy * dy + dz * dz)
+        t[1][1] += m * (dx * dx + dz * dz)
+        t[2][2] += m * (dx * dx + dy * dy)
+        t[0][1] -= m * dx * dy
+        t[1][2] -= m * dy * dz
+        t[0][2] -= m * dx * dz
+    t[1][0], t[2][1], t[2][0] = t[0][1], t[1][2], t[0][2]
+    inv = [[t[1][1] * t[2][2] - t[1][2] * t[2][1], -(t[0][1] * t[2][2] - t[0][2] * t[2][1]),
+            t[0][1] * t[1][2] - t[0][2] * t[1][1]],
+           [-(t[1][0] * t[2][2] - t[1][2] * t[2][0]), t[0][0] * t[2][2] - t[0][2] * t[2][0],
+            -(t[0][0] * t[1][2] - t[0][2] * t[1][0])],
+           [t[1][0] * t[2][1] - t[1][1] * t[2][0], -(t[0][0] * t[2][1] - t[0][1] * t[2][0]),
+            t[0][0] * t[1][1] - t[0][1] * t[1][0]]]
+    det = (t[0][0] * t[1][1] * t[2][2] + t[0][1] * t[1][2] * t[2][0] + t[0][2] * t[1][0] * t[2][1]
+           - t[0][0] * t[1][2] * t[2][1] - t[0][1] * t[1][0] * t[2][2] - t[2][0] * t[1][1] * t[0][2])
+    if det > 0.0:
+        inv = [[value / det for value in row] for row in inv]
+    w = [inv[a][0] * lmom[0] + inv[a][1] * lmom[1] + inv[a][2] * lmom[2] for a in range(3)]
+    for i in members:
+        dx, dy, dz = (x_unwrapped[i, k] - cm[k] for k in range(3))
+        v[i, 0] -= w[1] * dz - w[2] * dy
+        v[i, 1] -= w[2] * dx - w[0] * dz
+        v[i, 2] -= w[0] * dy - w[1] * dx

@@ -16,6 +16,7 @@ from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.engine.state import Domain
 from pyliggghts.geometry import regions as reg
+from pyliggghts.geometry.atom_edits import remove_rigid_rotation
 from pyliggghts.geometry.lattice import BASIS, Lattice, inside_box
 from pyliggghts.geometry.tet_mesh import TetMesh, duplicate_pair, place_points
 from pyliggghts.variables import UNKNOWN, VariableError
@@ -557,10 +558,10 @@ def do_velocity(sim, cmd):
     style = _word(cmd, 1, "velocity group style args")
     if style.text == "create":
         raise DeckError.at(style.span, "velocity create does not exist in LIGGGHTS 3.8 (styles: set, ramp, zero)")
-    kind = _choice(style, ("set", "ramp", "zero"), "velocity style")
+    kind = _choice(style, ("set", "setAngular", "ramp", "zero"), "velocity style")
     state = sim.system.state
     mask = sim.system.group_mask(group)
-    nargs = {"set": 3, "ramp": 6, "zero": 1}[kind]
+    nargs = {"set": 3, "setAngular": 3, "ramp": 6, "zero": 1}[kind]
     _need(cmd, 2 + nargs, f"velocity group {kind} args")
     opts = {"sum": False, "units": "box"}
     rest = cmd.args[2 + nargs:]
@@ -579,12 +580,16 @@ def do_velocity(sim, cmd):
             raise DeckError.at(cmd.span, "velocity units lattice needs a lattice command")
         scale = np.array(sim.lattice.spacing)
     args = cmd.args[2:2 + nargs]
+    if kind == "setAngular":  # 3.8 sets angmom, which granular atoms do not have
+        raise DeckError.at(style.span, "setAngular requires the atom property 'angmom' as defined by atom_style "
+                                       "ellipsoid (LIGGGHTS 3.8: spheres have no angmom)")
     if kind == "set":
+        target = state.v
         for d in range(3):
             if args[d].text == "NULL":
                 continue
             value = _per_atom(sim, args[d], state.n) * scale[d]
-            state.v[mask, d] = state.v[mask, d] + value[mask] if opts["sum"] else value[mask]
+            target[mask, d] = target[mask, d] + value[mask] if opts["sum"] else value[mask]
     elif kind == "ramp":
         vdim = "xyz".index(_choice(args[0], ("vx", "vy", "vz"), "ramp component")[1])
         vlo, vhi = _float(sim, args[1], "vlo") * scale[vdim], _float(sim, args[2], "vhi") * scale[vdim]
@@ -595,9 +600,12 @@ def do_velocity(sim, cmd):
         state.v[mask, vdim] = state.v[mask, vdim] + value[mask] if opts["sum"] else value[mask]
     else:
         _choice(args[0], ("linear", "angular"), "zero style")
+        if not mask.any():
+            raise DeckError.at(cmd.args[0].span, "Cannot zero momentum of no atoms")
         if args[0].text == "angular":
-            raise DeckError.at(args[0].span, "velocity zero angular is not supported (only zero linear)")
-        if mask.any():
+            prd = sim.system.domain.hi - sim.system.domain.lo
+            remove_rigid_rotation(state.x + state.image * prd, state.v, state.rmass, np.flatnonzero(mask).tolist())
+        else:
             state.v[mask] -= _centre_of_mass(state.v, state.rmass, mask)
 
 
