@@ -20,6 +20,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from pyliggghts.engine.fix import Fix
+from pyliggghts.engine.fixes import GravityFix
 
 
 def _kernels():
@@ -331,19 +332,18 @@ class SpringSelfFix(_OriginFix):
 
 class BuoyancyFix(Fix):
     """fix buoyancy: the weight of the displaced fluid (density, free surface at `level`
-    along axis `dim`), opposite to gravity; `gravity` gives the gravity fix's vector."""
+    along axis `dim`), opposite to the deck's one fix gravity."""
 
     style: ClassVar[str] = "buoyancy"
 
-    def __init__(self, fid, group, density, level, dim, region, gravity):
+    def __init__(self, fid, group, density, level, dim, region):
         self.id, self.group = fid, group
         self.density, self.level, self.dim, self.region = density, level, dim, region
-        self.gravity = gravity  # () -> (gx, gy, gz)
         self.total = 0.0
 
     def post_force(self, system, run) -> None:
         st = system.state
-        g = self.gravity()
+        g = next(f for f in system.fixes if isinstance(f, GravityFix)).acceleration
         gmag = math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
         direction = g[self.dim]
         direction = direction / abs(direction)

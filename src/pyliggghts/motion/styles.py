@@ -264,13 +264,7 @@ def fix_buoyancy(sim, cmd, fid, group):
         raise DeckError.at(cmd.span, f"Fix buoyancy (id {fid}): you have to specify 'dim'")
     if abs(density) < 1e-6:
         raise DeckError.at(cmd.span, f"Fix buoyancy (id {fid}): you have to specify 'density'")
-    fixes = sim.system.fixes
-
-    def gravity():
-        g = next(f for f in fixes if isinstance(f, GravityFix))
-        return g.acceleration
-
-    return mf.BuoyancyFix(fid, group, density, level, dim, region, gravity)
+    return mf.BuoyancyFix(fid, group, density, level, dim, region)
 
 
 def fix_momentum(sim, cmd, fid, group):
@@ -368,6 +362,19 @@ def fix_move(sim, cmd, fid, group):
     return mf.MoveFix(fid, group, _origins(sim, group), style, sim.system.step, FixValues(sim, fid, "move"))
 
 
+@dataclass
+class ElapsedTime:
+    """Books the elapsed time up to `step` at the old time step before fix dt/reset changes
+    it (Update::update_time): thermo `time` = atime + (step − atimestep)·dt."""
+
+    sim: Any
+
+    def __call__(self, step: int, dt: float) -> None:
+        sim = self.sim
+        sim.atime = sim.atime + (step - sim.atimestep) * sim.system.dt
+        sim.atimestep = step
+
+
 def fix_dt_reset(sim, cmd, fid, group):
     words = cmd.args
     if len(words) < 7:
@@ -391,11 +398,7 @@ def fix_dt_reset(sim, cmd, fid, group):
             xmax *= sim.lattice.spacing[0]
         k += 2
 
-    def on_change(step, dt):  # the elapsed time up to now at the old time step (Update::update_time)
-        sim.atime = sim.atime + (step - sim.atimestep) * sim.system.dt
-        sim.atimestep = step
-
-    fix = mf.DtResetFix(fid, group, every, tmin, tmax, xmax, on_change)
+    fix = mf.DtResetFix(fid, group, every, tmin, tmax, xmax, ElapsedTime(sim))
     fix.laststep = sim.system.step
     return fix
 
