@@ -644,6 +644,7 @@ def do_info(sim, cmd):
     s = sim.system
     elapsed = time.strftime("%H:%M:%S", time.gmtime(time.process_time()))
     data = {"system": {"units": s.units, "atom_style": s.atom_style, "natoms": s.state.n, "ntypes": s.n_types,
+                       "pair_style": "gran" if s.pair is not None else "none",
                        "dimension": s.dimension,
                        "box": None if s.domain is None else (s.domain.lo, s.domain.hi, s.domain.boundary)},
             "groups": sorted(s.groups.items(), key=lambda item: item[1]),

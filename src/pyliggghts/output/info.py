@@ -26,7 +26,8 @@ def info_text(wanted: set[str], data: dict) -> str:
     if "system" in wanted:
         s = data["system"]
         out.append(f"\nSystem information:\nUnits      = {s['units']}\nAtom style = {s['atom_style']}\n"
-                   f"Atom map   = array\nAtoms = {s['natoms']},  types = {s['ntypes']},  style = {s['atom_style']}\n")
+                   f"Atom map   = array\nAtoms = {s['natoms']},  types = {s['ntypes']},  style = {s['pair_style']}\n"
+                   "Kspace style = none\n")
         if s["box"] is None:
             out.append("\nBox has not yet been created\n")
         else:
