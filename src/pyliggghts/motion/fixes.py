@@ -561,3 +561,86 @@ class DtResetFix(Fix):
 
     def global_scalar(self):
         return float(self.laststep)
+
+
+@dataclass(frozen=True)
+class DeformDim:
+    """One box dimension of fix deform: style final (lo, hi), delta (dlo, dhi), scale (s),
+    vel (v), erate (rate) or trate (rate)."""
+
+    style: str
+    values: tuple[float, ...]
+
+
+class DeformFix(Fix):
+    """fix deform N x|y|z style ... [remap x|none]: every N steps (end_of_step) each deformed
+    dimension of the box goes to its target at this step (linear in the run's step from its
+    start value to its end value; trate exponential in time); with remap x the group's atoms
+    keep their fractional coordinates. Start values are the box at each run's setup, or at the
+    fix's definition when the run has `start`/`stop` (`bounds()` gives begin and end steps)."""
+
+    style: ClassVar[str] = "deform"
+
+    def __init__(self, fid, group, every, dims, remap, box0, bounds):
+        self.id, self.group, self.every = fid, group, every
+        self.dims, self.remap = dims, remap  # dims: {axis: DeformDim}
+        self.box0 = box0  # (lo, hi) when the fix was defined
+        self.bounds = bounds  # () -> (firststep, beginstep, endstep)
+        self.start = self.stop = None
+
+    def setup(self, system, run) -> None:
+        first, begin, end = self.bounds()
+        dom = system.domain
+        delt = (end - begin) * system.dt
+        lo = np.array(dom.lo, float) if first == begin else np.array(self.box0[0], float)
+        hi = np.array(dom.hi, float) if first == begin else np.array(self.box0[1], float)
+        self.start, self.stop = (lo.copy(), hi.copy()), (lo.copy(), hi.copy())
+        for d, spec in self.dims.items():
+            self.stop[0][d], self.stop[1][d] = _deform_stop(spec, lo[d], hi[d], delt)
+        self.begin, self.end = begin, end
+
+    def end_of_step(self, system, run) -> None:
+        if system.step % self.every:
+            return
+        dom = system.domain
+        delta = float(system.step - self.begin)
+        if delta != 0.0:
+            delta /= self.end - self.begin
+        lo, hi = np.array(dom.lo, float), np.array(dom.hi, float)
+        new_lo, new_hi = lo.copy(), hi.copy()
+        for d, spec in self.dims.items():
+            lo0, hi0 = self.start[0][d], self.start[1][d]
+            if spec.style == "trate":
+                delt = (system.step - self.begin) * system.dt
+                mid = 0.5 * (lo0 + hi0)
+                grown = (hi0 - lo0) * math.exp(spec.values[0] * delt)
+                new_lo[d], new_hi[d] = mid - 0.5 * grown, mid + 0.5 * grown
+            else:
+                new_lo[d] = lo0 + delta * (self.stop[0][d] - lo0)
+                new_hi[d] = hi0 + delta * (self.stop[1][d] - hi0)
+        if self.remap:
+            st = system.state
+            members = system.group_mask(self.group)
+            inv = 1.0 / (hi - lo)
+            prd = new_hi - new_lo
+            for d in range(3):
+                lam = inv[d] * (st.x[members, d] - lo[d])
+                st.x[members, d] = prd[d] * lam + new_lo[d]
+        dom.lo, dom.hi = new_lo, new_hi
+
+
+def _deform_stop(spec: DeformDim, lo: float, hi: float, delt: float) -> tuple[float, float]:
+    """The box bounds at the end of the run (FixDeform::init)."""
+    v = spec.values
+    if spec.style == "final":
+        return v[0], v[1]
+    if spec.style == "delta":
+        return lo + v[0], hi + v[1]
+    if spec.style == "scale":
+        return 0.5 * (lo + hi) - 0.5 * v[0] * (hi - lo), 0.5 * (lo + hi) + 0.5 * v[0] * (hi - lo)
+    if spec.style == "vel":
+        return lo - 0.5 * delt * v[0], hi + 0.5 * delt * v[0]
+    if spec.style == "erate":
+        return lo - 0.5 * delt * v[0] * (hi - lo), hi + 0.5 * delt * v[0] * (hi - lo)
+    grown = (hi - lo) * math.exp(v[0] * delt)  # trate
+    return 0.5 * (lo + hi) - 0.5 * grown, 0.5 * (lo + hi) + 0.5 * grown

@@ -403,7 +403,70 @@ def fix_dt_reset(sim, cmd, fid, group):
     return fix
 
 
+@dataclass
+class RunSteps:
+    """(firststep, beginstep, endstep) of the run being set up, as fix deform reads them."""
+
+    sim: Any
+
+    def __call__(self) -> tuple[int, int, int]:
+        return self.sim.run_bounds_steps[0], *self.sim.run_ramp_steps
+
+
+_DEFORM_COUNTS = {"final": 2, "delta": 2, "scale": 1, "vel": 1, "erate": 1, "trate": 1}
+
+
+def fix_deform(sim, cmd, fid, group):
+    words = cmd.args
+    if len(words) < 4:
+        raise _illegal(cmd, "deform", "expected fix ID group deform N x|y|z style args ... [keyword value]")
+    every = _integer(words[3], "deform", "N")
+    if every <= 0:
+        raise _illegal(words[3], "deform", "N must be > 0")
+    dims, remap, scale, k = {}, True, 1.0, 4
+    while k < len(words):
+        key = words[k].text
+        if key in ("x", "y", "z"):
+            style = words[k + 1].text if k + 1 < len(words) else ""
+            if style in ("volume", "wiggle", "variable"):
+                raise DeckError.at(words[k + 1].span, f"fix deform {style} is not supported yet")
+            count = _DEFORM_COUNTS.get(style)
+            if count is None or k + 2 + count > len(words):
+                raise _illegal(words[k], "deform", f"{key} needs final lo hi | delta dlo dhi | scale f | vel v | "
+                                                   "erate r | trate r")
+            values = tuple(_number(w, "deform", f"a {style} value") for w in words[k + 2:k + 2 + count])
+            dims["xyz".index(key)] = mf.DeformDim(style, values)
+            k += 2 + count
+        elif key in ("xy", "xz", "yz"):
+            raise DeckError.at(words[k].span, "Cannot use fix deform tilt on an orthogonal box")
+        elif key in ("remap", "units", "flip") and k + 1 < len(words):
+            value = words[k + 1].text
+            if key == "remap":
+                if value == "v":
+                    raise DeckError.at(words[k + 1].span, "fix deform remap v is not supported yet (x or none)")
+                if value not in ("x", "none"):
+                    raise _illegal(words[k + 1], "deform", "remap x|v|none")
+                remap = value == "x"
+            elif key == "units":
+                if value not in ("box", "lattice"):
+                    raise _illegal(words[k + 1], "deform", "units box|lattice")
+                if value == "lattice":
+                    raise DeckError.at(words[k + 1].span, "fix deform units lattice is not supported (use units box)")
+            k += 2
+        else:
+            raise _illegal(words[k], "deform", f"unknown keyword '{key}'")
+    dom = sim.system.domain
+    if any(dom.periodic):
+        raise DeckError.at(cmd.args[2].span, "fix deform of a periodic box is not supported yet (pyliggghts deforms "
+                                             "boxes with f/s/m boundaries)")
+    if any(f.id != fid and isinstance(f, mf.DeformFix) for f in sim.system.fixes):
+        raise DeckError.at(cmd.args[2].span, "More than one fix deform")
+    box0 = (np.array(dom.lo, float), np.array(dom.hi, float))
+    return mf.DeformFix(fid, group, every, dims, remap, box0, RunSteps(sim))
+
+
 STYLES = {
+    "deform": fix_deform,
     "dt/reset": fix_dt_reset,
     "addforce": fix_addforce,
     "setforce": fix_setforce,
