@@ -459,6 +459,8 @@ def fix_deform(sim, cmd, fid, group):
     if any(dom.periodic):
         raise DeckError.at(cmd.args[2].span, "fix deform of a periodic box is not supported yet (pyliggghts deforms "
                                              "boxes with f/s/m boundaries)")
+    if any(side in "sm" for d in dims for side in dom.boundary[d]):
+        raise DeckError.at(cmd.args[2].span, "Cannot use fix deform on a shrink-wrapped boundary")
     if any(f.id != fid and isinstance(f, mf.DeformFix) for f in sim.system.fixes):
         raise DeckError.at(cmd.args[2].span, "More than one fix deform")
     box0 = (np.array(dom.lo, float), np.array(dom.hi, float))
