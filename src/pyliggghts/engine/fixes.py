@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import ClassVar
 
 import numpy as np
 
@@ -26,6 +27,8 @@ from pyliggghts.engine.state import group_flags
 @dataclass(frozen=True)
 class NveSphereFix(Fix):
     """fix nve/sphere: velocity Verlet of translation and rotation (engine/integrate.py)."""
+
+    style: ClassVar[str] = "nve/sphere"
 
     id: str
     group: str
@@ -54,6 +57,8 @@ def gravity_acceleration(magnitude: float, direction) -> tuple[float, float, flo
 @dataclass(frozen=True)
 class GravityFix(Fix):
     """Adds m·(g·ĝ) to every atom of the group, ĝ = direction/|direction|."""
+
+    style: ClassVar[str] = "gravity"
 
     id: str
     group: str
@@ -86,6 +91,8 @@ class WallGranFix(Fix):
     temperature: None or the wall's fixed temperature (its heat goes to fix heat/gran's heatFlux,
     engine/heat.py). Its run state (kernel, per-atom contact histories) is `run.walls[id]`.
     """
+
+    style: ClassVar[str] = "wall/gran"
 
     id: str
     group: str
@@ -183,6 +190,8 @@ def _carry_wall_history(system, wall: WallState, atoms: np.ndarray) -> None:
 class FreezeFix(Fix):
     """Zeroes force, torque (and so velocity) of the group; m_eff uses the partner's mass."""
 
+    style: ClassVar[str] = "freeze"
+
     id: str
     group: str
 
@@ -198,6 +207,8 @@ class FreezeFix(Fix):
 class ViscousFix(Fix):
     """Adds −gamma·v to the force of each atom in the group."""
 
+    style: ClassVar[str] = "viscous"
+
     id: str
     group: str
     gamma: float
@@ -211,6 +222,8 @@ class ViscousFix(Fix):
 @dataclass(frozen=True)
 class WallReflectFix(Fix):
     """Reflects atoms crossing box faces: faces = ((axis, 'lo'|'hi', position), ...)."""
+
+    style: ClassVar[str] = "wall/reflect"
 
     id: str
     group: str

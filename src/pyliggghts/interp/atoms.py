@@ -16,6 +16,7 @@ from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError, did_you_mean
 from pyliggghts.engine.state import Domain
 from pyliggghts.geometry import regions as reg
+from pyliggghts.geometry.atom_edits import remove_rigid_rotation
 from pyliggghts.geometry.lattice import BASIS, Lattice, inside_box
 from pyliggghts.geometry.tet_mesh import TetMesh, duplicate_pair, place_points
 from pyliggghts.variables import UNKNOWN, VariableError
@@ -339,7 +340,7 @@ def do_write_data(sim, cmd):
 
 # ---- set, group, velocity --------------------------------------------------------------
 
-_SET_KEYS = ("type", "diameter", "density", "mass", "x", "y", "z", "vx", "vy", "vz",
+_SET_KEYS = ("type", "type/fraction", "diameter", "density", "mass", "x", "y", "z", "vx", "vy", "vz",
              "omegax", "omegay", "omegaz", "image", "property/atom")
 
 
@@ -408,11 +409,44 @@ def do_set(sim, cmd):
                 if cmd.args[k + 1 + d].text != "NULL":
                     state.image[sel, d] = _int(cmd.args[k + 1 + d], "image flag")
             k += 4
+        elif key == "type/fraction":
+            _need(cmd, k + 4, "type/fraction type fraction seed")
+            changed = _set_type_fraction(sim, sel, *cmd.args[k + 1:k + 4])
+            sim.out.both("  %d settings made for %s\n" % (changed, key))
+            k += 4
+            continue
         else:
             value = _per_atom(sim, _word(cmd, k + 1, f"{key} value"), state.n)[sel]
             _set_values(sim, key, sel, value, cmd.args[k + 1])
             k += 2
         sim.out.both("  %d settings made for %s\n" % (int(sel.sum()), key))
+
+
+def _set_type_fraction(sim, sel, type_word, fraction_word, seed_word) -> int:
+    """3.8's set type/fraction: each selected atom draws from a Park–Miller stream seeded by a
+    hash of (seed, its position) and takes the new type when the draw is <= fraction."""
+    from pyliggghts.insert.marsaglia import coordinate_seed
+    from pyliggghts.insert.random import ParkMiller
+
+    newtype = _int(type_word, "type/fraction type")
+    fraction = _float(sim, fraction_word, "type/fraction fraction")
+    seed = _int(seed_word, "type/fraction seed")
+    if not 1 <= newtype <= sim.system.n_types or not 0.0 <= fraction <= 1.0:
+        raise DeckError.at(type_word.span, "Invalid value in set command (type/fraction type fraction seed)")
+    if seed <= 0:
+        raise DeckError.at(seed_word.span, "Invalid random number seed in set command")
+    state = sim.system.state
+    rng = ParkMiller(1)
+    changed = 0
+    for i in np.flatnonzero(sel).tolist():
+        rng.reset(coordinate_seed(seed, state.x[i]))
+        for _ in range(5):
+            rng.uniform()
+        if rng.uniform() > fraction:
+            continue
+        state.type[i] = newtype - 1
+        changed += 1
+    return changed
 
 
 def _set_values(sim, key, sel, value, word):
@@ -529,10 +563,10 @@ def do_velocity(sim, cmd):
     style = _word(cmd, 1, "velocity group style args")
     if style.text == "create":
         raise DeckError.at(style.span, "velocity create does not exist in LIGGGHTS 3.8 (styles: set, ramp, zero)")
-    kind = _choice(style, ("set", "ramp", "zero"), "velocity style")
+    kind = _choice(style, ("set", "setAngular", "ramp", "zero"), "velocity style")
     state = sim.system.state
     mask = sim.system.group_mask(group)
-    nargs = {"set": 3, "ramp": 6, "zero": 1}[kind]
+    nargs = {"set": 3, "setAngular": 3, "ramp": 6, "zero": 1}[kind]
     _need(cmd, 2 + nargs, f"velocity group {kind} args")
     opts = {"sum": False, "units": "box"}
     rest = cmd.args[2 + nargs:]
@@ -551,12 +585,16 @@ def do_velocity(sim, cmd):
             raise DeckError.at(cmd.span, "velocity units lattice needs a lattice command")
         scale = np.array(sim.lattice.spacing)
     args = cmd.args[2:2 + nargs]
+    if kind == "setAngular":  # 3.8 sets angmom, which granular atoms do not have
+        raise DeckError.at(style.span, "setAngular requires the atom property 'angmom' as defined by atom_style "
+                                       "ellipsoid (LIGGGHTS 3.8: spheres have no angmom)")
     if kind == "set":
+        target = state.v
         for d in range(3):
             if args[d].text == "NULL":
                 continue
             value = _per_atom(sim, args[d], state.n) * scale[d]
-            state.v[mask, d] = state.v[mask, d] + value[mask] if opts["sum"] else value[mask]
+            target[mask, d] = target[mask, d] + value[mask] if opts["sum"] else value[mask]
     elif kind == "ramp":
         vdim = "xyz".index(_choice(args[0], ("vx", "vy", "vz"), "ramp component")[1])
         vlo, vhi = _float(sim, args[1], "vlo") * scale[vdim], _float(sim, args[2], "vhi") * scale[vdim]
@@ -567,9 +605,12 @@ def do_velocity(sim, cmd):
         state.v[mask, vdim] = state.v[mask, vdim] + value[mask] if opts["sum"] else value[mask]
     else:
         _choice(args[0], ("linear", "angular"), "zero style")
+        if not mask.any():
+            raise DeckError.at(cmd.args[0].span, "Cannot zero momentum of no atoms")
         if args[0].text == "angular":
-            raise DeckError.at(args[0].span, "velocity zero angular is not supported (only zero linear)")
-        if mask.any():
+            prd = sim.system.domain.hi - sim.system.domain.lo
+            remove_rigid_rotation(state.x + state.image * prd, state.v, state.rmass, np.flatnonzero(mask).tolist())
+        else:
             state.v[mask] -= _centre_of_mass(state.v, state.rmass, mask)
 
 

@@ -669,3 +669,81 @@ def write_dumps(sim, setup: bool = False) -> float:
                                                      f"step {s.step}, dump {dump.id})")
             dump.next_step = nxt
     return time.perf_counter() - t0
+
+
+@handler("write_dump")
+def do_write_dump(sim, cmd):
+    """`write_dump group style file args [modify dump_modify-args]`: one snapshot of the current
+    step by a dump made for it (ID WRITE_DUMP), then closed."""
+    from pyliggghts.deck.commands import Command
+
+    _need(cmd, 3, "write_dump group style file [args] [modify ...]")
+    words = list(cmd.args)
+    cut = next((k for k, w in enumerate(words) if w.text == "modify"), len(words))
+    one = Word("1", words[1].span)
+    made = Command("dump", (Word("WRITE_DUMP", cmd.span), words[0], words[1], one, *words[2:cut]), cmd.span)
+    group = _group(sim, words[0])
+    style = words[1].text
+    if style not in DUMP_STYLES:
+        raise style_problem("dump", style, words[1].span, DUMP_STYLES)
+    _need(made, 5, "write_dump group style file columns ...")
+    dump = DUMP_STYLES[style](sim, made, "WRITE_DUMP", group, 1)
+    saved = dict(sim.dumps)
+    sim.dumps.clear()
+    sim.dumps["WRITE_DUMP"] = dump
+    try:
+        if cut < len(words):
+            do_dump_modify(sim, Command("dump_modify", (Word("WRITE_DUMP", cmd.span), *words[cut + 1:]), cmd.span))
+        if sim.dry is None:
+            s = sim.system
+            try:
+                dump.write(s.step, s.state, s.domain, s.group_mask(group), lambda c: dump_extra(sim, c))
+            except ValueError as exc:
+                raise DeckError.at(cmd.span, f"write_dump: {exc}") from None
+    finally:
+        dump.close()
+        sim.dumps.clear()
+        sim.dumps.update(saved)
+
+
+@handler("info")
+def do_info(sim, cmd):
+    """`info [sections] [out screen|log|append F|overwrite F]`: a report of the deck's objects."""
+    from pyliggghts.output import info
+
+    wanted, target, words, k = set(), ("scr", None), cmd.args, 0
+    while k < len(words):
+        w = words[k].text
+        if w[:3] == "out" and k + 1 < len(words) and words[k + 1].text[:3] in ("scr", "log"):
+            target, k = (words[k + 1].text[:3], None), k + 2
+        elif w[:3] == "out" and k + 2 < len(words) and words[k + 1].text[:3] in ("app", "ove"):
+            target, k = (words[k + 1].text[:3], words[k + 2].text), k + 3
+        else:
+            name = info.section_of(w)
+            if name is None:
+                sim.out.both(logout.warning_line("Ignoring unknown or incorrect info command flag"))
+            wanted |= set(info.SECTIONS) if name == "all" else {name}
+            k += 1
+    s = sim.system
+    elapsed = time.strftime("%H:%M:%S", time.gmtime(time.process_time()))
+    data = {"system": {"units": s.units, "atom_style": s.atom_style, "natoms": s.state.n, "ntypes": s.n_types,
+                       "pair_style": "gran" if s.pair is not None else "none",
+                       "dimension": s.dimension,
+                       "box": None if s.domain is None else (s.domain.lo, s.domain.hi, s.domain.boundary)},
+            "groups": sorted(s.groups.items(), key=lambda item: item[1]),
+            "regions": [(r, type(reg.shape).__name__.lower(), "in" if reg.side_in else "out")
+                        for r, reg in sim.regions.items()],
+            "computes": [(c.id, c.style, c.group) for c in sim.computes.values()],
+            "dumps": [(d.id, getattr(d, "path", ""), {"DumpCustomVTK": "custom/vtk"}.get(type(d).__name__, "custom"),
+                       d.group, d.every) for d in sim.dumps.values()],
+            "fixes": [(f.id, getattr(f, "style", type(f).__name__), f.group) for f in s.fixes],
+            "variables": [(v.name, v.style, " ".join(map(str, v.values))) for v in sim.variables.variables.values()],
+            "time": (elapsed, elapsed)}
+    text = info.info_text(wanted, data)
+    if target[0] == "scr":
+        sim.out.screen_only(text)
+    elif target[0] == "log":
+        sim.out.log_only(text)
+    elif sim.dry is None:
+        with open(sim._path(target[1]), "a" if target[0] == "app" else "w") as fh:
+            fh.write(text)
