@@ -7,6 +7,7 @@ from collections.abc import Mapping
 
 from pyliggghts.deck.commands import Command
 from pyliggghts.insert.distribution import DISTRIBUTION_STYLES, Distribution
+from pyliggghts.insert.multisphere_template import MultisphereTemplate
 from pyliggghts.insert.pack import InsertPack
 from pyliggghts.insert.rate_region import InsertRateRegion
 from pyliggghts.insert.stream import InsertStream
@@ -14,6 +15,7 @@ from pyliggghts.insert.templates import ParticleTemplate
 
 CONSTRUCTORS = {
     "particletemplate/sphere": lambda cmd, ctx: ParticleTemplate.from_command(cmd),
+    "particletemplate/multisphere": lambda cmd, ctx: MultisphereTemplate.from_command(cmd, ctx["path"]),
     **{style: (lambda cmd, ctx: Distribution.from_command(cmd, ctx["fixes"]))
        for style in DISTRIBUTION_STYLES},
     "insert/pack": lambda cmd, ctx: InsertPack.from_command(
@@ -28,12 +30,14 @@ CONSTRUCTORS = {
 
 def build_fix(command: Command, *, fixes: Mapping[str, object], regions: Mapping[str, object],
               step: int = 0, groups: Mapping[str, int] | None = None, dt: float = 1.0,
-              meshes: Mapping[str, object] | None = None, fix_styles: Mapping[str, str] | None = None):
+              meshes: Mapping[str, object] | None = None, fix_styles: Mapping[str, str] | None = None,
+              path=lambda name: name):
     """The insertion object of `fix ID group STYLE ...` (STYLE = command.args[2]), which must
     be one of CONSTRUCTORS. `fixes`/`regions` map ids to objects defined so far, `step` is the
     current timestep, `groups` maps group names to mask bits, `dt` the timestep size, `meshes`
-    the mesh fix ids to their TriMesh, `fix_styles` every fix id to its style."""
+    the mesh fix ids to their TriMesh, `fix_styles` every fix id to its style, `path` resolves a
+    file name the command reads against the deck's folder."""
     style = command.args[2].text
     ctx = {"fixes": fixes, "regions": regions, "step": step, "groups": groups, "dt": dt,
-           "meshes": meshes or {}, "fix_styles": fix_styles or {}}
+           "meshes": meshes or {}, "fix_styles": fix_styles or {}, "path": path}
     return CONSTRUCTORS[style](command, ctx)

@@ -15,6 +15,7 @@ import numpy as np
 from pyliggghts.deck.commands import Command
 from pyliggghts.insert.keywords import ArgReader
 from pyliggghts.insert.random import ParkMiller
+from pyliggghts.insert.multisphere_template import MultisphereTemplate
 from pyliggghts.insert.templates import ParticleTemplate
 
 DISTRIBUTION_STYLES = (
@@ -117,8 +118,8 @@ class Distribution:
                 )
             word = reader.next("template id")
             template = fixes.get(word.text)
-            if not isinstance(template, ParticleTemplate):
-                kind = "is not a particletemplate/sphere" if template is not None else "does not exist"
+            if not isinstance(template, (ParticleTemplate, MultisphereTemplate)):
+                kind = "is not a particle template" if template is not None else "does not exist"
                 raise reader.error(f"particle template fix '{word.text}' {kind}", word)
             if template in templates:
                 raise reader.error(f"template '{word.text}' is used twice", word)
@@ -150,6 +151,10 @@ class Distribution:
     @property
     def min_radius(self) -> float:
         return min(t.min_radius for t in self.templates)
+
+    @property
+    def has_clumps(self) -> bool:
+        return any(isinstance(t, MultisphereTemplate) for t in self.templates)
 
     def split(self, n: int, exact: bool = True) -> np.ndarray:
         """Particles per template (template index order) for an event of n particles."""

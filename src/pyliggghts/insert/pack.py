@@ -154,6 +154,11 @@ def lookup_distribution(reader: ArgReader, fixes: Mapping[str, object], fix_id: 
         word = next((w for w in reader.args if w.text == fix_id), None)
         kind = "is not a particledistribution/discrete" if found is not None else "does not exist"
         raise reader.error(f"distributiontemplate '{fix_id}' {kind}", word)
+    if found.has_clumps:
+        word = next((w for w in reader.args if w.text == fix_id), None)
+        raise DeckError.at(word.span if word is not None else reader.command.span,
+                           f"not supported yet: inserting multisphere clumps (distribution '{fix_id}' "
+                           "holds a particletemplate/multisphere)")
     return found
 
 

@@ -163,7 +163,7 @@ def _fix_insertion(sim, cmd, fid, group):
     s = sim.system
     styles = {f.id: getattr(f, "style", "") for f in s.fixes}
     obj = build_fix(cmd, fixes=sim.insert_objects, regions=sim.regions, step=s.step, groups=s.groups, dt=s.dt,
-                    meshes=s.meshes, fix_styles=styles)
+                    meshes=s.meshes, fix_styles=styles, path=sim._path)
     sim.insert_objects[fid] = obj
     if isinstance(obj, Fix):
         return obj
