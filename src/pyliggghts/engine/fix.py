@@ -35,6 +35,9 @@ Besides hooks a fix may declare (class attributes / methods with defaults here):
     particle_templates()      (type, largest radius) of particles it will create, so the
                               neighbour cutoff covers them from the setup on
     global_vector()           the values `f_ID[i]` reads (None: the fix computes none)
+    exclude_pairs(system, run, first, neighbors, n)   the half list without the pairs it
+                              excludes (fix multisphere: pairs inside one body), right after
+                              each build and before the histories are restored
     global_freq     steps between two evaluations of that vector (0: every step)
 """
 
@@ -96,6 +99,9 @@ class Fix:
     def global_vector(self):
         return None
 
+    def exclude_pairs(self, system, run, first, neighbors, n):
+        return first, neighbors
+
 
 def overrides(fix: Fix, name: str) -> bool:
     """True when `fix`'s class defines hook or query `name` itself (not the base's default)."""
@@ -116,6 +122,7 @@ class FixHooks:
     final_integrate: list[Fix] = field(default_factory=list)
     end_of_step: list[Fix] = field(default_factory=list)
     reneighbor: list[Fix] = field(default_factory=list)  # fixes with forces_reneighbor
+    exclusions: list[Fix] = field(default_factory=list)  # fixes with exclude_pairs
     templates: list[tuple[int, float]] = field(default_factory=list)
     frozen_groups: list[str] = field(default_factory=list)
     stateful: list[Fix] = field(default_factory=list)
@@ -130,6 +137,8 @@ class FixHooks:
                     getattr(hooks, name).append(fix)
             if overrides(fix, "forces_reneighbor"):
                 hooks.reneighbor.append(fix)
+            if overrides(fix, "exclude_pairs"):
+                hooks.exclusions.append(fix)
             hooks.templates += fix.particle_templates()
             if fix.freezes:
                 hooks.frozen_groups.append(fix.group)

@@ -68,7 +68,9 @@ class GravityFix(Fix):
         st = system.state
         a = st.arrays
         gx, gy, gz = self.acceleration
-        run.ops.add_gravity(a["f"], a["rmass"], a["mask"], run.group_bits[self.group], st.n, gx, gy, gz)
+        # clump members are left alone: fix multisphere gives their body M·g
+        mask = a["mask"] if run.clumps is None else run.clumps.free_mask_rows  # refreshed at each build
+        run.ops.add_gravity(a["f"], a["rmass"], mask, run.group_bits[self.group], st.n, gx, gy, gz)
 
 
 # a candidate list must hold every atom that can reach the wall before the next rebuild; the

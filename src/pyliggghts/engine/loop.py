@@ -377,6 +377,8 @@ def _reneighbor(system: System, run_state: RunState, stats: RunStats, *, setup: 
         far = np.argmax(np.abs(st.x - 0.5 * (lo + hi)).max(axis=1)) if n else 0
         raise RunError(system.step, "too many neighbour bins: a particle is far outside the box",
                        [st.tag[far]] if n else [])
+    for fix in run_state.hooks.exclusions:  # pairs a fix keeps out of the list (inside one clump)
+        first, neighbors = fix.exclude_pairs(system, run_state, first, neighbors, n)
     if run_state.store is None:  # the previous build failed part-way
         run_state.store = empty_store(run_state.pair_kernel.history_size if run_state.pair_kernel is not None else 0)
     hsize = run_state.store[2].shape[1]

@@ -112,6 +112,7 @@ class RunState:
     drift_limit: float = 0.0  # (skin/2)²: a larger drift in one step stops the run
     report: np.ndarray = field(default_factory=lambda: np.full(2, -1, np.int64))  # nve's blow-up report
     owned: tuple | None = None  # the owned-atom views of this force evaluation (owned_arrays)
+    clumps: Any = None  # the deck's fix multisphere (engine/multisphere.py), set by its setup
     # messages of the fixes (insertion INFO lines; a (screen, log) pair where the two differ):
     # to on_message when set, else kept here
     on_message: Callable[[str], None] | None = None
@@ -178,4 +179,5 @@ class RunState:
         copy.walls = {fid: dataclasses.replace(w, kernel=None) for fid, w in copy.walls.items()}
         copy.mesh_kernels = {}
         return dataclasses.replace(copy, pair_kernel=None, pair_token=None, ops=None, chunk_plan=None,
-                                   hooks=FixHooks(), group_bits={}, owned=None, on_message=None, messages=[])
+                                   hooks=FixHooks(), group_bits={}, owned=None, on_message=None, messages=[],
+                                   clumps=None)

@@ -349,6 +349,10 @@ class MultisphereTemplate:
     def expected_mass(self) -> float:
         return self.shape.mass
 
+    def generate(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """Bounding radius and density of n clumps (3.8 draws nothing for a clump)."""
+        return np.full(n, self.shape.r_bound), np.full(n, self.shape.density)
+
     def get_state(self):
         return self.rng.get_state()
 

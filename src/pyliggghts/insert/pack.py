@@ -148,17 +148,18 @@ def read_general_keywords(reader: ArgReader, stop: tuple[str, ...],
     return InsertOptions(**opts)
 
 
-def lookup_distribution(reader: ArgReader, fixes: Mapping[str, object], fix_id: str) -> Distribution:
+def lookup_distribution(reader: ArgReader, fixes: Mapping[str, object], fix_id: str,
+                        clumps_ok: bool = False) -> Distribution:
     found = fixes.get(fix_id)
     if not isinstance(found, Distribution):
         word = next((w for w in reader.args if w.text == fix_id), None)
         kind = "is not a particledistribution/discrete" if found is not None else "does not exist"
         raise reader.error(f"distributiontemplate '{fix_id}' {kind}", word)
-    if found.has_clumps:
+    if found.has_clumps and not clumps_ok:
         word = next((w for w in reader.args if w.text == fix_id), None)
         raise DeckError.at(word.span if word is not None else reader.command.span,
-                           f"not supported yet: inserting multisphere clumps (distribution '{fix_id}' "
-                           "holds a particletemplate/multisphere)")
+                           f"not supported yet: inserting multisphere clumps with {reader.command.args[2].text} "
+                           f"(distribution '{fix_id}' holds a particletemplate/multisphere; insert/pack can)")
     return found
 
 
@@ -294,6 +295,7 @@ class InsertFixBase(Fix):
         self._is_setup = False
         self.span = None  # where the fix was defined (set by from_command), for messages
         self.mask = self._mask(group_bits or {"all": 0})
+        self.clumps = None  # the deck's fix multisphere when the distribution holds clumps (setup)
 
     def _mask(self, group_bits: Mapping[str, int]) -> np.int32:
         names = {"all", self.group, self.distribution.group,
@@ -359,6 +361,13 @@ class InsertFixBase(Fix):
 
     # ---- the fix hooks ------------------------------------------------------------------
     def setup(self, system, run) -> None:
+        if self.distribution.has_clumps:
+            from pyliggghts.engine.multisphere import find_clumps
+
+            self.clumps = find_clumps(system)
+            if self.clumps is None:
+                raise DeckError.at(self.span, f"fix {self.id} {self.style}: Multi-sphere particle inserted: "
+                                   "You have to use exactly one fix multisphere")
         run.emit(self.prepare(system.domain, system.step))
 
     def pre_exchange(self, system, run) -> None:
@@ -415,10 +424,21 @@ class InsertFixBase(Fix):
         if state.n == 0:
             return 0, 0.0, 0.0
         inside = self.region.inside(np.ascontiguousarray(state.x))
+        bodies = None
+        if self.clumps is not None:  # members count through their body, by its centre of mass
+            inside &= self.clumps.free_mask(state) != 0
+            bodies = self.clumps.bodies
         r = state.radius[inside]
         volume = np.cumsum(FOUR_THIRDS_PI * r * r * r)[-1] if len(r) else 0.0
         mass = np.cumsum(state.rmass[inside])[-1] if len(r) else 0.0
-        return int(np.count_nonzero(inside)), float(volume), float(mass)
+        count = int(np.count_nonzero(inside))
+        if bodies is not None and bodies.n:
+            held = self.region.inside(np.ascontiguousarray(bodies.xcm))
+            for b in np.flatnonzero(held):
+                volume += bodies.volume[b]
+                mass += bodies.masstotal[b]
+                count += 1
+        return count, float(volume), float(mass)
 
     def velocity(self) -> np.ndarray:
         """Insertion velocity; uniform: v₀ + (Δv·2)·(u − 0.5), gaussian: v₀ + Δv·g (x, y, z)."""
@@ -476,6 +496,8 @@ class InsertFixBase(Fix):
         if wanted == 0:
             return None
         self.events += 1
+        if self.distribution.has_clumps:
+            return self.insert_clumps(step, state, domain, which, maxtry, reason)
 
         box_lo, box_hi = np.asarray(domain.lo, float), np.asarray(domain.hi, float)
         reg_lo, reg_hi = self.region.bounding_box()
@@ -514,6 +536,105 @@ class InsertFixBase(Fix):
                 f"{reason})")
         return report
 
+    def insert_clumps(self, step: int, state: ParticleState, domain: Domain, which, maxtry: int,
+                      reason: str) -> InsertReport:
+        """An event of clumps (and spheres) from the distribution's list `which`.
+
+        Per try as for spheres, with the bounding radius for the box-border test and all_in;
+        then the velocity draws; then every member x_j = p + (d₀·ex + d₁·ey + d₂·ez) against
+        the partners (existing atoms, then the members placed so far). Accepted clumps append
+        their members (rmass = the body's mass) and a body to fix multisphere.
+        """
+        from pyliggghts.insert.multisphere_template import MultisphereTemplate
+        from pyliggghts.insert.placement import EXHAUSTED, FOUND, CandidateStream, PartnerGrid, grid_overlaps, \
+            scan_candidates
+
+        o = self.options
+        templates = self.distribution.templates
+        wanted = len(which)
+        box_lo, box_hi = np.asarray(domain.lo, float), np.asarray(domain.hi, float)
+        reg_lo, reg_hi = self.region.bounding_box()
+        lo, hi = np.maximum(reg_lo, box_lo), np.minimum(reg_hi, box_hi)
+        reach = self.distribution.max_radius
+        sphere_max = max(t.max_sphere_radius if isinstance(t, MultisphereTemplate) else t.max_radius
+                         for t in templates)
+        capacity = sum(t.nspheres if isinstance(t, MultisphereTemplate) else 1 for t in (templates[i] for i in which))
+        x_old, r_old = existing_partners(state, domain, 2.0 * reach)
+        grid = PartnerGrid(x_old, r_old, capacity, lo - reach, hi + reach, sphere_max)
+        stream = CandidateStream(self.region, self.region_rng, lo, hi, o.all_in)
+        border = o.overlapcheck and self.check_border
+        accepted = []
+        tries = 0
+        for k in range(wanted):
+            t = templates[which[k]]
+            clump = isinstance(t, MultisphereTemplate)
+            rb = t.shape.r_bound if clump else t.max_radius
+            radii = t.shape.radius if clump else np.array([t.radius.a])
+            found = None
+            while found is None:
+                status, last, n_v, tries = scan_candidates(
+                    stream.points, stream.ok(rb), stream.pos, rb, box_lo, box_hi, border, False, tries, maxtry,
+                    grid.x, grid.radius, grid.grid_lo, grid.inv_cell, grid.ncell, grid.head, grid.next_in_cell)
+                stream.pos = last + 1
+                v = None
+                for _ in range(n_v):
+                    v = self.velocity()
+                if status == EXHAUSTED:
+                    break
+                if status != FOUND:
+                    stream.refill()
+                    continue
+                p = stream.points[last].copy()
+                members = member_positions(p, t.shape) if clump else p.reshape(1, 3)
+                if o.overlapcheck and any(
+                        grid_overlaps(members[j], radii[j], grid.x, grid.radius, grid.grid_lo, grid.inv_cell,
+                                      grid.ncell, grid.head, grid.next_in_cell) for j in range(len(radii))):
+                    continue
+                found = (p, v, members)
+            if found is None:
+                break
+            for j in range(len(radii)):
+                grid.add(found[2][j], radii[j])
+            accepted.append((t, found))
+        stream.rewind()
+
+        mass = 0.0
+        for t, (p, v, members) in accepted:
+            mass += self.append_clump(state, t, p, v, members)
+        placed = len(accepted)
+        self.n_inserted += placed
+        self.mass_inserted += mass
+        report = InsertReport(step, wanted, placed, mass, self.n_inserted, self.mass_inserted)
+        report.lines.append(f"INFO: Particle insertion {self.id}: inserted {placed} particle "
+                            f"templates (mass {mass:e}) at step {step}")
+        report.lines.append(f" - a total of {self.n_inserted} particle templates (mass "
+                            f"{self.mass_inserted:e}) inserted so far.")
+        if placed < wanted:
+            report.lines.append(
+                "WARNING: Particle insertion: Less insertions than requested "
+                f"({placed} of {wanted}: all {maxtry} tries (maxattempt {o.maxattempt}) used; {reason})")
+        return report
+
+    def append_clump(self, state: ParticleState, template, p, v, members) -> float:
+        """The members of one accepted particle (a clump, or a sphere) at the end of the arrays;
+        returns its mass."""
+        from pyliggghts.insert.multisphere_template import MultisphereTemplate
+
+        if not isinstance(template, MultisphereTemplate):
+            r = np.array([template.radius.a])
+            rho = np.array([template.density.a])
+            i = self.distribution.templates.index(template)
+            return self.append_atoms(state, np.array([i]), members, np.asarray(v).reshape(1, 3), r, rho)
+        s = template.shape
+        k = len(s.radius)
+        first = state.max_tag() + 1
+        start = state.n
+        state.append(k, tag=np.arange(first, first + k, dtype=np.int64), type=np.int32(template.type),
+                     mask=self.mask, x=members, v=0.0, omega=0.0, radius=s.radius, rmass=s.mass,
+                     density=s.density)
+        self.clumps.add_body(state, start, template, p, v, np.array(self.options.omega, dtype=np.float64))
+        return float(s.mass)
+
     def append_atoms(self, state: ParticleState, which, x, v, radius, density) -> float:
         """New atoms at the end of the arrays, ids max+1, max+2, ... in list order; returns
         the inserted mass."""
@@ -527,6 +648,16 @@ class InsertFixBase(Fix):
                      mask=self.mask, x=x, v=v, omega=np.array(self.options.omega),
                      radius=radius, rmass=mass, density=density)
         return float(np.cumsum(mass)[-1])
+
+
+def member_positions(p, shape) -> np.ndarray:
+    """x_j = p + (d₀·ex + d₁·ey + d₂·ez), per component in that order (3.8's
+    local_coosys_to_cartesian; the template's axes, identity orientation)."""
+    d = shape.displace
+    out = np.empty_like(d)
+    for c in range(3):
+        out[:, c] = p[c] + (d[:, 0] * shape.ex[c] + d[:, 1] * shape.ey[c] + d[:, 2] * shape.ez[c])
+    return out
 
 
 def existing_partners(state: ParticleState, domain: Domain, extra: float):
@@ -575,7 +706,7 @@ class InsertPack(InsertFixBase):
         reader = ArgReader(command, 3, f"fix {words[0].text if words else '?'} insert/pack")
         options = read_general_keywords(reader, PACK_KEYWORDS)
         target = read_pack_keywords(reader)
-        distribution = lookup_distribution(reader, fixes, options.distribution)
+        distribution = lookup_distribution(reader, fixes, options.distribution, clumps_ok=True)
         region = lookup_region(reader, regions, target.region)
         fix = cls(words[0].text, words[1].text, options, target, distribution, region, step, groups)
         fix.span = words[0].span

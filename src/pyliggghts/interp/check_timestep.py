@@ -70,7 +70,11 @@ class FixCheckTimestepGran(Fix):
         for i in idx:
             t = int(st.type[i])
             t_r = min(t_r, rayleigh_time(float(st.radius[i]), float(st.density[i]), youngs[t], poisson[t]))
-            t_h = min(t_h, hertz_time(float(st.radius[i]), float(st.rmass[i]), youngs[t], poisson[t], v_rel))
+            r, rho = float(st.radius[i]), float(st.density[i])
+            # 3.8 takes the sphere's mass from radius and density, not rmass (a clump member's
+            # rmass is its body's)
+            mass = 4.0 * r * r * r * math.pi / 3.0 * rho
+            t_h = min(t_h, hertz_time(r, mass, youngs[t], poisson[t], v_rel))
         dt = system.dt
         return dt / t_r, dt / t_h, v_rel * dt / system.neighbor.skin, v_rel
 

@@ -239,6 +239,18 @@ def _fix_adapt(sim, cmd, fid, group):
     return FixAdapt(sim, fid, group, every, variable, scale)
 
 
+def _fix_multisphere(sim, cmd, fid, group):
+    """`fix ID group multisphere`: one per deck; 3.8's keywords (allow_group_and_set,
+    allow_heatsource, CAddRhoFluid) concern coupling and are not supported."""
+    from pyliggghts.engine.multisphere import FixMultisphere, find_clumps
+
+    if len(cmd.args) > 3:
+        raise DeckError.at(cmd.args[3].span, f"not supported yet: fix multisphere keyword '{cmd.args[3].text}'")
+    if find_clumps(sim.system) is not None:
+        raise DeckError.at(cmd.args[2].span, "Fix multisphere: only one fix multisphere is supported")
+    return FixMultisphere(fid, group)
+
+
 # The one fix-style table: style → builder(sim, cmd, fid, group) -> Fix (engine/fix.py). A new
 # fix is its class plus one line here.
 FIX_STYLES = {
@@ -254,6 +266,7 @@ FIX_STYLES = {
     "property/global": _fix_property_global,
     "check/timestep/gran": make_check_timestep,
     "move/mesh": fix_move_mesh,
+    "multisphere": _fix_multisphere,
     # particle templates, distributions, insert/pack, insert/rate/region, insert/stream (pyliggghts.insert)
     **{style: _fix_insertion for style in INSERT_CONSTRUCTORS},
     # LIGGGHTS 2.x wall styles (wall/gran/hertz/history, ...): config.validate translates them
@@ -403,21 +416,29 @@ def compute_scalar_or_vector(sim, comp, per_atom: bool):
 def _compute_now(sim, comp, per_atom: bool):
     from pyliggghts.output.reductions import ordered_sum, spin_sum_masked  # numba: only when computed
 
+    from pyliggghts.engine.multisphere import find_clumps
+
     state = sim.system.state
     mask = sim.system.group_mask(comp.group)
+    clumps = find_clumps(sim.system)
+    # clump members are not spheres of their own to compute ke and erotate/sphere
+    atom_mask = state.mask if clumps is None else clumps.free_mask(state)
     if comp.style == "erotate/sphere":
         groupbit = np.int32(1 << sim.system.groups[comp.group])
         total = spin_sum_masked(np.ascontiguousarray(state.omega, dtype=np.float64),
                                 np.ascontiguousarray(state.radius, dtype=np.float64),
                                 np.ascontiguousarray(state.rmass, dtype=np.float64),
-                                np.ascontiguousarray(state.mask, dtype=np.int32), groupbit)
+                                np.ascontiguousarray(atom_mask, dtype=np.int32), groupbit)
         return total * (0.5 * thermomod.MVV2E.get(sim.system.units, 1.0) * 0.4), True
     if comp.style == "temp":  # intensive
         return thermomod.group_temperature(state.v, state.rmass, state.mask, 1 << sim.system.groups[comp.group],
                                            temperature_dof(sim, comp), sim.system.units), False
     if comp.style == "ke":  # the thermo ke sum over the group's atoms, local order (numba)
         groupbit = 1 << sim.system.groups[comp.group]
-        return thermomod.group_ke(state.v, state.rmass, state.mask, groupbit, sim.system.units), True
+        ke = thermomod.group_ke(state.v, state.rmass, atom_mask, groupbit, sim.system.units)
+        if clumps is not None:  # every body, whatever the group (3.8's compute ke)
+            ke += clumps.kinetic_energy(thermomod.MVV2E.get(sim.system.units, 1.0))
+        return ke, True
     if comp.style == "property/atom":
         cols = []
         for name in comp.args:

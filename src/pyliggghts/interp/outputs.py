@@ -10,6 +10,7 @@ import numpy as np
 
 from pyliggghts.deck.commands import Word
 from pyliggghts.deck.errors import DeckError, Diagnostic, did_you_mean
+from pyliggghts.engine.multisphere import find_clumps
 from pyliggghts.interp.state import ThermoKe
 from pyliggghts.variables import UNKNOWN, VariableError
 from pyliggghts.interp.vocabulary import LIGGGHTS_NAMES, style_problem, thermo_keyword_problem
@@ -75,6 +76,10 @@ def keyword_value(sim, name: str):
     if name in ("tpcpu", "spcpu"):
         return _per_cpu_second(sim, name)
     if name == "ke":
+        clumps = find_clumps(s)
+        if clumps is not None:  # free spheres, then each body's ½M|vcm|² (3.8's compute ke)
+            return (thermomod.group_ke(state.v, state.rmass, clumps.free_mask(state), 1, s.units)
+                    + clumps.kinetic_energy(thermomod.MVV2E.get(s.units, 1.0)))
         return thermomod.translational_ke(state.v, state.rmass, s.units)
     if dom is None:
         return None

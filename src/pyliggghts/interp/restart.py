@@ -44,6 +44,10 @@ def _rebuild_kernels(system) -> None:
 def write_restart(sim, path: str) -> None:
     """The System (its run state as the end of a run leaves it) under "system", the other
     saved DeckState fields under "sim", the variables under "variables"."""
+    from pyliggghts.engine.multisphere import find_clumps
+
+    if find_clumps(sim.system) is not None:  # as in 3.8's public version
+        raise fmt.RestartError("Multisphere write_restart is not available (fix multisphere holds clumps)")
     run_state = sim.system.run_state.for_restart(sim.system.state, in_run=sim.in_run)
     system = dataclasses.replace(sim.system, run_state=run_state)
     root = {"system": system, "sim": {name: getattr(sim, name) for name in restart_fields() if name != "system"},

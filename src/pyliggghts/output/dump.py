@@ -69,7 +69,9 @@ def atom_column(state: ParticleState, domain: Domain, name: str) -> np.ndarray |
     if name in ("angmomx", "angmomy", "angmomz"):
         k = "xyz".index(name[-1])
         return 0.4 * state.rmass * state.radius * state.radius * state.omega[:, k]
-    if name == "mol":
+    if name == "mol":  # the body id of a clump member (fix multisphere keeps it), else 0
+        if "molecule" in state.arrays:
+            return state.arrays["molecule"][: state.n]
         return np.zeros(state.n, dtype=np.int64)
     if name in ("q", "mux", "muy", "muz", "mu"):
         return np.zeros(state.n)

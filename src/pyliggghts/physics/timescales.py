@@ -42,8 +42,16 @@ def hertz_time(mass, r_eff, youngs, poisson, speed):
 
 
 def liggghts_hertz_time(radius, mass, youngs, poisson, speed):
-    """LIGGGHTS 3.8's check/timestep/gran: the particle mass m, r_eff = r/2."""
-    return hertz_time(mass, 0.5 * radius, youngs, poisson, speed)
+    """LIGGGHTS 3.8's check/timestep/gran: the particle mass m, r_eff = r/2, and Y* as 3.8's
+    material table has it, 1/((1 − ν²)/Y + (1 − ν²)/Y) (not Y/(2(1 − ν²)): the last bits differ)."""
+    y_eff = 1.0 / ((1.0 - poisson * poisson) / youngs + (1.0 - poisson * poisson) / youngs)
+    denominator = 0.5 * radius * y_eff * y_eff * speed
+    if np.ndim(denominator) == 0:
+        if denominator == 0.0:
+            return math.inf
+        return 2.87 * (mass * mass / denominator) ** 0.2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return 2.87 * (mass * mass / denominator) ** 0.2
 
 
 def twin_hertz_time(radius, mass, youngs, poisson, speed):

@@ -1,0 +1,283 @@
+"""fix multisphere: the rigid clumps of a deck and their integration (docs/multisphere.md §3).
+
+The clumps' state is `BodyState` (one row per body, insertion order = 3.8's body order);
+which atoms belong to which body is `Members` (keyed by atom tag, so sorting and insertion of
+other atoms cannot disturb it). Each rebuild the fix derives `body_row` (atom → body row, −1 for
+a free sphere) and the members' body-frame offsets in the current atom order.
+
+The hooks, in 3.8's order: initial_integrate (bodies: half kick, drift, Richardson rotation;
+members placed from their body), the neighbour list without pairs inside one body
+(`exclude_pairs`), post_force in the setup only (the body forces the first step starts from),
+final_integrate (member forces and torques summed in atom order plus M·g, half kick, member
+velocities). Fix gravity leaves member atoms alone (`free_mask`). Importing this module loads
+no numba; the loops are in engine/multisphere_kernels.py, loaded at the first run.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pyliggghts.engine.errors import RunError
+from pyliggghts.engine.fix import Fix
+
+
+_KERNELS = None
+
+
+def _kernels():
+    """engine/multisphere_kernels (numba), imported at the first use."""
+    global _KERNELS
+    if _KERNELS is None:
+        from pyliggghts.engine import multisphere_kernels
+
+        _KERNELS = multisphere_kernels
+    return _KERNELS
+
+
+def _rows(k: int, width: int | None = None, dtype=np.float64) -> np.ndarray:
+    return np.zeros((k,) if width is None else (k, width), dtype=dtype)
+
+
+@dataclass
+class BodyState:
+    """Per body: tag (1-based id), clump type, centre of mass xcm, vcm, fcm, torque, angular
+    momentum angmom, angular velocity omega (space frame), quat (w, i, j, k), principal moments
+    inertia, principal axes ex, ey, ez (space frame), masstotal, density, volume, r_bound,
+    xcm_to_xbound (body frame), nrigid (member count), fflag/tflag (integrated components)."""
+
+    tag: np.ndarray = field(default_factory=lambda: _rows(0, dtype=np.int64))
+    clump_type: np.ndarray = field(default_factory=lambda: _rows(0, dtype=np.int32))
+    xcm: np.ndarray = field(default_factory=lambda: _rows(0, 3))
+    vcm: np.ndarray = field(default_factory=lambda: _rows(0, 3))
+    fcm: np.ndarray = field(default_factory=lambda: _rows(0, 3))
+    torque: np.ndarray = field(default_factory=lambda: _rows(0, 3))
+    angmom: np.ndarray = field(default_factory=lambda: _rows(0, 3))
+    omega: np.ndarray = field(default_factory=lambda: _rows(0, 3))
+    quat: np.ndarray = field(default_factory=lambda: _rows(0, 4))
+    inertia: np.ndarray = field(default_factory=lambda: _rows(0, 3))
+    ex: np.ndarray = field(default_factory=lambda: _rows(0, 3))
+    ey: np.ndarray = field(default_factory=lambda: _rows(0, 3))
+    ez: np.ndarray = field(default_factory=lambda: _rows(0, 3))
+    masstotal: np.ndarray = field(default_factory=lambda: _rows(0))
+    density: np.ndarray = field(default_factory=lambda: _rows(0))
+    volume: np.ndarray = field(default_factory=lambda: _rows(0))
+    r_bound: np.ndarray = field(default_factory=lambda: _rows(0))
+    xcm_to_xbound: np.ndarray = field(default_factory=lambda: _rows(0, 3))
+    nrigid: np.ndarray = field(default_factory=lambda: _rows(0, dtype=np.int64))
+    fflag: np.ndarray = field(default_factory=lambda: _rows(0, 3, np.bool_))
+    tflag: np.ndarray = field(default_factory=lambda: _rows(0, 3, np.bool_))
+
+    @property
+    def n(self) -> int:
+        return len(self.tag)
+
+    def append(self, **rows) -> None:
+        """One body; every field given (a row each)."""
+        for name in self.__dataclass_fields__:
+            current = getattr(self, name)
+            row = np.asarray(rows[name], dtype=current.dtype).reshape((1, *current.shape[1:]))
+            setattr(self, name, np.concatenate([current, row]))
+
+
+@dataclass
+class Members:
+    """Member atoms in insertion order: atom tag (ascending), body row, body-frame offset
+    (3.8's displace), volume weight."""
+
+    tag: np.ndarray = field(default_factory=lambda: _rows(0, dtype=np.int64))
+    body: np.ndarray = field(default_factory=lambda: _rows(0, dtype=np.int64))
+    displace: np.ndarray = field(default_factory=lambda: _rows(0, 3))
+    volume_weight: np.ndarray = field(default_factory=lambda: _rows(0))
+
+    def extend(self, tags, body, displace, weights) -> None:
+        self.tag = np.concatenate([self.tag, np.asarray(tags, np.int64)])
+        self.body = np.concatenate([self.body, np.asarray(body, np.int64)])
+        self.displace = np.concatenate([self.displace, np.asarray(displace, np.float64).reshape(-1, 3)])
+        self.volume_weight = np.concatenate([self.volume_weight, np.asarray(weights, np.float64)])
+
+    def rows_for(self, atom_tags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(body row int64[n] (−1: free sphere), displace float64[n,3]) in the given atom order."""
+        n = len(atom_tags)
+        body_row = np.full(n, -1, np.int64)
+        displace = np.zeros((n, 3))
+        if len(self.tag) and n:
+            pos = np.minimum(np.searchsorted(self.tag, atom_tags), len(self.tag) - 1)
+            hit = self.tag[pos] == atom_tags
+            body_row[hit] = self.body[pos[hit]]
+            displace[hit] = self.displace[pos[hit]]
+        return body_row, displace
+
+
+class FixMultisphere(Fix):
+    """`fix ID group multisphere`: owns the bodies (kept across runs) and integrates them."""
+
+    style = "multisphere"
+
+    def __init__(self, id: str, group: str) -> None:
+        self.id = id
+        self.group = group
+        self.bodies = BodyState()
+        self.members = Members()
+        self.body_row = np.empty(0, np.int64)  # per atom, current order (refreshed each rebuild)
+        self.displace = np.empty((0, 3))
+        self.free_mask_rows = np.empty(0, np.int32)
+        self._tags_seen: np.ndarray | None = None
+        self.gravity = (0.0, 0.0, 0.0)  # fix gravity's acceleration (set at each run setup)
+
+    def __eq__(self, other) -> bool:  # one object per deck line: identity
+        return self is other
+
+    __hash__ = object.__hash__
+
+    # ---- per-atom views ------------------------------------------------------------------
+    def refresh_rows(self, state, force: bool = False) -> None:
+        """body_row, displace and the gravity mask in the current atom order. The order changes
+        only when the list is rebuilt (sort, insertion, lost atoms): the hooks there force the
+        refresh, the per-step hooks use the rows as they are, and anything else (thermo between
+        runs) compares the tags first."""
+        tags = state.arrays["tag"][: state.n]
+        if not force and self._tags_seen is not None and len(self._tags_seen) == len(tags) \
+                and np.array_equal(self._tags_seen, tags):
+            return
+        self.body_row, self.displace = self.members.rows_for(tags)
+        self.free_mask_rows = np.where(self.body_row >= 0, 0, state.arrays["mask"][: state.n]).astype(np.int32)
+        # the `mol` column: the body id of a member, −1 for a free sphere (3.8's atom->molecule);
+        # kept among the state's arrays so that sorting and growth carry it
+        molecule = np.full(len(state.arrays["tag"]), -1, np.int64)
+        if self.bodies.n:
+            member = self.body_row >= 0
+            molecule[: state.n][member] = self.bodies.tag[self.body_row[member]]
+        state.arrays["molecule"] = molecule
+        self._tags_seen = tags.copy()
+
+    def free_mask(self, state) -> np.ndarray:
+        """The atoms' group masks with member atoms cleared (what fix gravity and the sphere
+        sums of compute ke / erotate/sphere use)."""
+        self.refresh_rows(state)
+        return self.free_mask_rows
+
+    # ---- bodies from an insertion ------------------------------------------------------
+    def add_body(self, state, first_atom: int, template, position, velocity, omega) -> None:
+        """A body from `template` (insert.multisphere_template.MultisphereTemplate) whose members
+        were appended at atoms first_atom .. first_atom + N − 1; sets their x, v, ω (set_xv)."""
+        from pyliggghts.physics import rigid_body
+
+        mk = _kernels()
+        s = template.shape
+        tag = int(self.bodies.tag.max()) + 1 if self.bodies.n else 1
+        q = np.zeros(4)
+        rigid_body.exyz_to_q(s.ex, s.ey, s.ez, q)
+        w = np.asarray(omega, np.float64)
+        angmom = np.zeros(3)
+        rigid_body.omega_to_angmom(w, s.ex, s.ey, s.ez, s.inertia, angmom)
+        row = self.bodies.n
+        self.bodies.append(tag=tag, clump_type=template.clump_type, xcm=position, vcm=velocity, fcm=np.zeros(3),
+                           torque=np.zeros(3), angmom=angmom, omega=w, quat=q, inertia=s.inertia, ex=s.ex, ey=s.ey,
+                           ez=s.ez, masstotal=s.mass, density=s.density, volume=s.volume, r_bound=s.r_bound,
+                           xcm_to_xbound=s.xcm_to_xbound, nrigid=len(s.radius), fflag=template.fflag,
+                           tflag=template.tflag)
+        k = len(s.radius)
+        sl = slice(first_atom, first_atom + k)
+        a = state.arrays
+        self.members.extend(a["tag"][sl], np.full(k, row), s.displace, s.volume_weight)
+        b = self.bodies
+        mk.set_members(a["x"][sl], a["v"][sl], a["omega"][sl], np.full(k, row, np.int64), s.displace, b.xcm, b.vcm,
+                       b.omega, b.ex, b.ey, b.ez, k, True)
+        self._tags_seen = None
+
+    # ---- the hooks ---------------------------------------------------------------------
+    def setup(self, system, run) -> None:
+        if system.domain is not None and system.domain.periodic.any():
+            raise RunError(system.step, "not supported yet: fix multisphere in a periodic box")
+        if system.newton:
+            raise RunError(system.step, f"Fix multisphere (id {self.id}): requires newton 'off'")
+        run.clumps = self
+        self.gravity = self._gravity(system)
+
+    def exclude_pairs(self, system, run, first, neighbors, n):
+        """The half list without pairs inside one body (3.8's `neigh_modify exclude molecule`)."""
+        mk = _kernels()
+        self.refresh_rows(system.state, force=True)
+        if not self.bodies.n:
+            return first, neighbors
+        body_tag = np.full(len(first) - 1, -1, np.int64)
+        body_tag[:n] = np.where(self.body_row >= 0, self.bodies.tag[np.maximum(self.body_row, 0)], -1)
+        return mk.drop_same_body_pairs(first, neighbors, body_tag, n)
+
+    def post_neighbor(self, system, run) -> None:
+        self.refresh_rows(system.state, force=True)
+        counts = np.bincount(self.body_row[self.body_row >= 0], minlength=self.bodies.n)
+        if self.bodies.n and np.any(counts != self.bodies.nrigid):
+            lost = self.bodies.tag[counts != self.bodies.nrigid]
+            raise RunError(system.step, "not supported yet: a multisphere body lost member atoms (body ids "
+                           f"{', '.join(str(t) for t in lost[:5])})")
+
+    def initial_integrate(self, system, run) -> None:
+        mk = _kernels()
+        b = self.bodies
+        if not b.n:
+            return
+        dt = system.dt
+        mk.bodies_initial(b.xcm, b.vcm, b.fcm, b.torque, b.angmom, b.omega, b.quat, b.inertia, b.ex, b.ey, b.ez,
+                          b.masstotal, b.fflag, b.tflag, b.n, dt, 0.5 * dt, 0.5 * dt)
+        self._place_members(system, positions=True)
+
+    def post_force(self, system, run) -> None:
+        if run.in_setup:  # 3.8's setup sums the setup forces; during steps final_integrate does
+            self._gather(system)
+
+    def final_integrate(self, system, run) -> None:
+        mk = _kernels()
+        b = self.bodies
+        if not b.n:
+            return
+        self._gather(system)
+        mk.bodies_final(b.vcm, b.fcm, b.torque, b.angmom, b.omega, b.inertia, b.ex, b.ey, b.ez, b.masstotal,
+                        b.fflag, b.tflag, b.n, 0.5 * system.dt)
+        self._place_members(system, positions=False)
+
+    # ---- helpers -----------------------------------------------------------------------
+    @staticmethod
+    def _gravity(system) -> tuple[float, float, float]:
+        from pyliggghts.engine.fixes import GravityFix
+
+        for fix in system.fixes:
+            if isinstance(fix, GravityFix):
+                return fix.acceleration
+        return (0.0, 0.0, 0.0)
+
+    def _gather(self, system) -> None:
+        mk = _kernels()
+        b = self.bodies
+        if not b.n:
+            return
+        st = system.state
+        a = st.arrays
+        gx, gy, gz = self.gravity
+        mk.gather_forces(a["f"], a["torque"], a["x"], self.body_row, st.n, b.xcm, b.masstotal, b.fcm, b.torque,
+                         b.n, gx, gy, gz)
+
+    def _place_members(self, system, positions: bool) -> None:
+        mk = _kernels()
+        st = system.state
+        a = st.arrays
+        b = self.bodies
+        mk.set_members(a["x"], a["v"], a["omega"], self.body_row, self.displace, b.xcm, b.vcm, b.omega, b.ex, b.ey,
+                       b.ez, st.n, positions)
+
+    # ---- energies (thermo ke, compute ke/multisphere, erotate/multisphere) --------------
+    def kinetic_energy(self, mvv2e: float = 1.0) -> float:
+        """½·mvv2e·Σ M·|vcm|², body order."""
+        mk = _kernels()
+        b = self.bodies
+        return 0.5 * mvv2e * float(mk.bodies_kinetic_sum(b.vcm, b.masstotal, b.n)) if b.n else 0.0
+
+
+def find_clumps(system) -> FixMultisphere | None:
+    """The deck's fix multisphere (3.8 allows one), or None."""
+    for fix in system.fixes:
+        if isinstance(fix, FixMultisphere):
+            return fix
+    return None
