@@ -275,6 +275,16 @@ class FixMultisphere(Fix):
         return 0.5 * mvv2e * float(mk.bodies_kinetic_sum(b.vcm, b.masstotal, b.n)) if b.n else 0.0
 
 
+    def rotational_energy(self) -> float:
+        """½·Σ I_k·ω_k² with ω_body = (R(q)ᵀL)/I, body order (3.8's extract_rke)."""
+        b = self.bodies
+        return 0.5 * float(_kernels().bodies_rotational_sum(b.quat, b.angmom, b.inertia, b.n)) if b.n else 0.0
+
+    def angular_momentum(self) -> np.ndarray:
+        """Σ L over the bodies (space frame, about each centre of mass)."""
+        return self.bodies.angmom.sum(axis=0) if self.bodies.n else np.zeros(3)
+
+
 def find_clumps(system) -> FixMultisphere | None:
     """The deck's fix multisphere (3.8 allows one), or None."""
     for fix in system.fixes:

@@ -141,3 +141,40 @@ def bodies_kinetic_sum(vcm, masstotal, nbody):
     for b in range(nbody):
         total += masstotal[b] * (vcm[b, 0] * vcm[b, 0] + vcm[b, 1] * vcm[b, 1] + vcm[b, 2] * vcm[b, 2])
     return total
+
+
+@njit(**_OPTS)
+def bodies_rotational_sum(quat, angmom, inertia, nbody):
+    """Σ ((I₀ω₀)ω₀ + (I₁ω₁)ω₁) + (I₂ω₂)ω₂, ω = (R(q)ᵀ L)/I (0 where I = 0), body order."""
+    total = 0.0
+    for b in range(nbody):
+        q = quat[b]
+        w2 = q[0] * q[0]
+        i2 = q[1] * q[1]
+        j2 = q[2] * q[2]
+        k2 = q[3] * q[3]
+        twoij = 2.0 * q[1] * q[2]
+        twoik = 2.0 * q[1] * q[3]
+        twojk = 2.0 * q[2] * q[3]
+        twoiw = 2.0 * q[1] * q[0]
+        twojw = 2.0 * q[2] * q[0]
+        twokw = 2.0 * q[3] * q[0]
+        r00 = w2 + i2 - j2 - k2
+        r01 = twoij - twokw
+        r02 = twojw + twoik
+        r10 = twoij + twokw
+        r11 = w2 - i2 + j2 - k2
+        r12 = twojk - twoiw
+        r20 = twoik - twojw
+        r21 = twojk + twoiw
+        r22 = w2 - i2 - j2 + k2
+        m = angmom[b]
+        w0 = r00 * m[0] + r10 * m[1] + r20 * m[2]
+        w1 = r01 * m[0] + r11 * m[1] + r21 * m[2]
+        wz = r02 * m[0] + r12 * m[1] + r22 * m[2]
+        I = inertia[b]
+        w0 = 0.0 if I[0] == 0.0 else w0 / I[0]
+        w1 = 0.0 if I[1] == 0.0 else w1 / I[1]
+        wz = 0.0 if I[2] == 0.0 else wz / I[2]
+        total += I[0] * w0 * w0 + I[1] * w1 * w1 + I[2] * wz * wz
+    return total

@@ -30,7 +30,7 @@ COMPUTE, FIX, VARIABLE = "c", "f", "v"
 
 def compute_outputs(comp) -> tuple[bool, int, bool, bool]:
     """(has a global scalar, global vector length (0: none), scalar extensive, vector extensive)."""
-    if comp.style in ("erotate/sphere", "ke"):
+    if comp.style in ("erotate/sphere", "ke", "ke/multisphere", "erotate/multisphere"):
         return True, 0, True, False
     if comp.style == "temp":
         return True, 6, False, True

@@ -297,7 +297,9 @@ def do_unfix(sim, cmd):
 
 
 REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
-COMPUTE_STYLES = ("erotate/sphere", "ke", "property/atom", "reduce", "temp")
+COMPUTE_STYLES = ("erotate/multisphere", "erotate/sphere", "ke", "ke/multisphere", "property/atom", "reduce",
+                  "temp")
+CLUMP_COMPUTES = ("erotate/multisphere", "ke/multisphere")  # need a fix multisphere, take no arguments
 PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "vy", "vz", "fx", "fy", "fz",
                  "omegax", "omegay", "omegaz", "tqx", "tqy", "tqz", "radius", "diameter", "density",
                  "ix", "iy", "iz", "angmomx", "angmomy", "angmomz")
@@ -322,6 +324,13 @@ def do_compute(sim, cmd):
     if style == "temp" and args:
         raise DeckError.at(cmd.args[len(cmd.args) - len(args)].span, "Illegal compute temp command "
                                                                      "(compute ID group temp takes no arguments)")
+    if style in CLUMP_COMPUTES:
+        from pyliggghts.engine.multisphere import find_clumps
+
+        if args:
+            raise DeckError.at(cmd.args[3].span, f"Compute {style} (id {cid}): takes no arguments")
+        if find_clumps(sim.system) is None:
+            raise DeckError.at(cmd.args[2].span, f"Compute {style} (id {cid}): fix multisphere does not exist")
     if style == "property/atom":
         if not args:
             raise DeckError.at(cmd.span, "compute property/atom needs at least one attribute")
@@ -423,6 +432,10 @@ def _compute_now(sim, comp, per_atom: bool):
     clumps = find_clumps(sim.system)
     # clump members are not spheres of their own to compute ke and erotate/sphere
     atom_mask = state.mask if clumps is None else clumps.free_mask(state)
+    if comp.style == "ke/multisphere":  # ½·mvv2e·Σ M|vcm|² over every body (the group plays no part)
+        return clumps.kinetic_energy(thermomod.MVV2E.get(sim.system.units, 1.0)), True
+    if comp.style == "erotate/multisphere":  # ½·Σ I·ω_body², no unit factor (as 3.8)
+        return clumps.rotational_energy(), True
     if comp.style == "erotate/sphere":
         groupbit = np.int32(1 << sim.system.groups[comp.group])
         total = spin_sum_masked(np.ascontiguousarray(state.omega, dtype=np.float64),
