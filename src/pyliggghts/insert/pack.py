@@ -294,8 +294,18 @@ class InsertFixBase(Fix):
         self.events = 0
         self._is_setup = False
         self.span = None  # where the fix was defined (set by from_command), for messages
-        self.mask = self._mask(group_bits or {"all": 0})
+        self.group_bits = dict(group_bits or {"all": 0})
+        self.mask = self._mask(self.group_bits)
         self.clumps = None  # the deck's fix multisphere when the distribution holds clumps (setup)
+
+    def template_mask(self, template) -> np.int32:
+        """What 3.8 gives a particle of `template`: all | the insert fix's, the distribution's and
+        this template's groups (not the other templates')."""
+        bits = 0
+        for name in {"all", self.group, self.distribution.group, template.group}:
+            if name in self.group_bits:
+                bits |= 1 << self.group_bits[name]
+        return np.int32(bits)
 
     def _mask(self, group_bits: Mapping[str, int]) -> np.int32:
         names = {"all", self.group, self.distribution.group,
@@ -379,7 +389,8 @@ class InsertFixBase(Fix):
         return self.is_event(step)
 
     def particle_templates(self) -> list[tuple[int, float]]:
-        return [(t.type, t.max_radius) for t in self.distribution.templates]
+        # the neighbour cutoff sees a clump's largest member, not its bounding sphere (3.8's max_rad)
+        return [(t.type, getattr(t, "max_sphere_radius", t.max_radius)) for t in self.distribution.templates]
 
     def prepare(self, domain: Domain, step: int) -> list[str]:
         """Run setup. The first time: reset the region generator to seed + 12 and measure the
@@ -624,14 +635,19 @@ class InsertFixBase(Fix):
             r = np.array([template.radius.a])
             rho = np.array([template.density.a])
             i = self.distribution.templates.index(template)
-            return self.append_atoms(state, np.array([i]), members, np.asarray(v).reshape(1, 3), r, rho)
+            mask = self.mask
+            self.mask = self.template_mask(template)
+            try:
+                return self.append_atoms(state, np.array([i]), members, np.asarray(v).reshape(1, 3), r, rho)
+            finally:
+                self.mask = mask
         s = template.shape
         k = len(s.radius)
         first = state.max_tag() + 1
         start = state.n
         state.append(k, tag=np.arange(first, first + k, dtype=np.int64), type=np.int32(template.type),
-                     mask=self.mask, x=members, v=0.0, omega=0.0, radius=s.radius, rmass=s.mass,
-                     density=s.density)
+                     mask=self.template_mask(template), x=members, v=0.0, omega=0.0, radius=s.radius,
+                     rmass=s.mass, density=s.density)
         self.clumps.add_body(state, start, template, p, v, np.array(self.options.omega, dtype=np.float64))
         return float(s.mass)
 
