@@ -123,3 +123,17 @@ def test_bad_templates_are_refused_at_the_word(tail, message):
     with pytest.raises(DeckError) as err:
         MultisphereTemplate.from_command(command_from_line(line))
     assert message in str(err.value)
+
+
+def test_insert_stream_refuses_clumps():
+    from pyliggghts.insert.keywords import ArgReader
+    from pyliggghts.insert.pack import lookup_distribution
+
+    t = MultisphereTemplate.from_command(command_from_line(DUMBBELL))
+    d = Distribution.from_command(command_from_line(
+        "fix pdd1 all particledistribution/discrete 15485867 1 pts1 1.0"), {"pts1": t})
+    cmd = command_from_line("fix ins all insert/stream seed 32452843 distributiontemplate pdd1 nparticles 1")
+    with pytest.raises(DeckError) as err:
+        lookup_distribution(ArgReader(cmd, 3, "fix ins insert/stream"), {"pdd1": d}, "pdd1")
+    assert "not supported yet: inserting multisphere clumps with insert/stream" in str(err.value)
+    assert lookup_distribution(ArgReader(cmd, 3, "fix ins insert/pack"), {"pdd1": d}, "pdd1", clumps_ok=True) is d

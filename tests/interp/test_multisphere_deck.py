@@ -63,8 +63,6 @@ def test_inserted_clump_energies(tmp_path):
 
 
 @pytest.mark.parametrize("tail,message", [
-    ("fix ins all insert/rate/region seed 32452843 distributiontemplate pdd1 nparticles 1 particlerate 100 "
-     "insert_every 100 overlapcheck yes region bc\n", "not supported yet: inserting multisphere clumps"),
     (PACK + "fix integr all multisphere allow_group_and_set yes\n", "not supported yet: fix multisphere keyword"),
     (PACK + "fix integr all multisphere\nfix again all multisphere\n", "only one fix multisphere"),
     ("compute k all ke/multisphere\n", "fix multisphere does not exist"),

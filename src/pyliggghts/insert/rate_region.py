@@ -67,7 +67,7 @@ class InsertRateRegion(InsertFixBase):
             raise reader.error("'insert_every' must be a number of steps for insert/rate/region "
                                "('once' is for insert/pack)", reader.command.args[2])
         target = _read_region_keywords(reader, rate_words)
-        distribution = lookup_distribution(reader, fixes, options.distribution)
+        distribution = lookup_distribution(reader, fixes, options.distribution, clumps_ok=True)
         region = lookup_region(reader, regions, target.region)
         fix = cls(words[0].text, words[1].text, options, target, distribution, region, step,
                   groups, dt)
@@ -97,6 +97,10 @@ class InsertRateRegion(InsertFixBase):
                          f"every {self.options.insert_every} steps - particle rate {rate:f}  "
                          f"(mass rate {rate * self.distribution.mass_expect:e})"]
         return lines
+
+    def forces_reneighbor(self, step: int) -> bool:
+        # once the total is inserted, 3.8 schedules no further event (next_reneighbor = 0)
+        return self.is_event(step) and self.n_inserted < self.total_particles
 
     def maybe_insert(self, step: int, state: ParticleState, domain: Domain) -> InsertReport | None:
         """Called in pre_exchange of every step; inserts on event steps until the total is done."""
