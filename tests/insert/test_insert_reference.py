@@ -51,6 +51,7 @@ SINGLE = {
     "one": 20,        # one template, block region, all_in, overlap check
     "two": 20,        # two templates 0.4/0.6 (exact split 11 + 9, large first)
     "three": 37,      # three templates, vel uniform
+    "orient": 37,     # the same with orientation random (3 insertion draws per try after the velocity)
     "numberbased": 37,  # the same with particledistribution/discrete/numberbased
     "uncorr": 36,     # random_distribute uncorrelated
     "cyly": 64,       # cylinder along y, volumefraction_region, vel gaussian, ntry_mc 20000

@@ -159,23 +159,25 @@ class FixMultisphere(Fix):
         return self.free_mask_rows
 
     # ---- bodies from an insertion ------------------------------------------------------
-    def add_body(self, state, first_atom: int, template, position, velocity, omega) -> None:
+    def add_body(self, state, first_atom: int, template, position, velocity, omega, axes=None) -> None:
         """A body from `template` (insert.multisphere_template.MultisphereTemplate) whose members
-        were appended at atoms first_atom .. first_atom + N − 1; sets their x, v, ω (set_xv)."""
+        were appended at atoms first_atom .. first_atom + N − 1; sets their x, v, ω (set_xv).
+        `axes`: its principal axes (ex, ey, ez) when inserted turned, else the template's."""
         from pyliggghts.physics import rigid_body
 
         mk = _kernels()
         s = template.shape
+        ex, ey, ez = (np.asarray(a, np.float64) for a in (axes if axes is not None else (s.ex, s.ey, s.ez)))
         tag = int(self.bodies.tag.max()) + 1 if self.bodies.n else 1
         q = np.zeros(4)
-        rigid_body.exyz_to_q(s.ex, s.ey, s.ez, q)
+        rigid_body.exyz_to_q(ex, ey, ez, q)
         w = np.asarray(omega, np.float64)
         angmom = np.zeros(3)
-        rigid_body.omega_to_angmom(w, s.ex, s.ey, s.ez, s.inertia, angmom)
+        rigid_body.omega_to_angmom(w, ex, ey, ez, s.inertia, angmom)
         row = self.bodies.n
         self.bodies.append(tag=tag, clump_type=template.clump_type, xcm=position, vcm=velocity, fcm=np.zeros(3),
-                           torque=np.zeros(3), angmom=angmom, omega=w, quat=q, inertia=s.inertia, ex=s.ex, ey=s.ey,
-                           ez=s.ez, masstotal=s.mass, density=s.density, volume=s.volume, r_bound=s.r_bound,
+                           torque=np.zeros(3), angmom=angmom, omega=w, quat=q, inertia=s.inertia, ex=ex, ey=ey,
+                           ez=ez, masstotal=s.mass, density=s.density, volume=s.volume, r_bound=s.r_bound,
                            xcm_to_xbound=s.xcm_to_xbound, nrigid=len(s.radius), fflag=template.fflag,
                            tflag=template.tflag)
         k = len(s.radius)

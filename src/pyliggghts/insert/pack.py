@@ -39,7 +39,7 @@ FOUR_THIRDS_PI = 4.0 * math.pi / 3.0
 
 GENERAL_KEYWORDS = (
     "seed", "distributiontemplate", "verbose", "maxattempt", "insert_every", "start",
-    "overlapcheck", "all_in", "random_distribute", "compress_tags", "vel", "omega",
+    "overlapcheck", "all_in", "random_distribute", "compress_tags", "vel", "omega", "orientation",
 )
 PACK_KEYWORDS = (
     "region", "volumefraction_region", "particles_in_region", "mass_in_region",
@@ -68,6 +68,8 @@ class InsertOptions:
     vel: tuple[float, float, float] = (0.0, 0.0, 0.0)
     vel_spread: tuple[float, float, float] = (0.0, 0.0, 0.0)
     omega: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    quat_random: bool = False  # orientation random: a unit quaternion per try (3 insertion draws)
+    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)  # orientation constant / template
 
 
 @dataclass(frozen=True)
@@ -139,6 +141,15 @@ def read_general_keywords(reader: ArgReader, stop: tuple[str, ...],
         elif key == "omega":
             reader.choice(key, ("constant",))
             opts["omega"] = tuple(reader.float_("omega constant") for _ in range(3))
+        elif key == "orientation":
+            style = reader.choice(key, ("random", "template", "constant"))
+            opts["quat_random"] = style == "random"
+            if style == "constant":
+                qword = reader.args[reader.pos] if reader.more() else None
+                q = tuple(reader.float_("orientation constant") for _ in range(4))
+                if abs(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] - 1.0) > 1e-10:
+                    raise reader.error("quaternion not valid", qword)
+                opts["quat"] = q
         else:
             raise reader.unknown(word, GENERAL_KEYWORDS + tuple(extra) + stop)
     for needed in ("seed", "distribution"):
@@ -461,6 +472,16 @@ class InsertFixBase(Fix):
                              for k in range(3)])
         return np.array([o.vel[k] + o.vel_spread[k] * self.rng.gaussian() for k in range(3)])
 
+    def orientation(self) -> tuple[float, float, float, float]:
+        """The try's orientation: random_unit_quat from the insertion generator, after the
+        velocity: h₁ = √(1 − u₁), h₂ = √u₁, q = (h₁ sin 2πu₂, h₁ cos 2πu₂, h₂ sin 2πu₃, h₂ cos 2πu₃)."""
+        if not self.options.quat_random:
+            return self.options.quat
+        u1, u2, u3 = self.rng.uniform(), self.rng.uniform(), self.rng.uniform()
+        h1, h2 = math.sqrt(1.0 - u1), math.sqrt(u1)
+        return (h1 * math.sin(2.0 * math.pi * u2), h1 * math.cos(2.0 * math.pi * u2),
+                h2 * math.sin(2.0 * math.pi * u3), h2 * math.cos(2.0 * math.pi * u3))
+
     def place_one(self, r, stream: CandidateStream, grid: PartnerGrid, box_lo, box_hi,
                   tries: int, maxtry: int):
         """((position, velocity) or None, tries) for one sphere of radius r.
@@ -488,6 +509,7 @@ class InsertFixBase(Fix):
         v = None
         for _ in range(n_velocity):
             v = self.velocity()
+            self.orientation()
         if status == EXHAUSTED:
             return None, tries
         return (stream.points[last].copy(), v), tries
@@ -587,21 +609,23 @@ class InsertFixBase(Fix):
                     stream.points, stream.ok(rb), stream.pos, rb, box_lo, box_hi, border, False, tries, maxtry,
                     grid.x, grid.radius, grid.grid_lo, grid.inv_cell, grid.ncell, grid.head, grid.next_in_cell)
                 stream.pos = last + 1
-                v = None
+                v = q = None
                 for _ in range(n_v):
                     v = self.velocity()
+                    q = self.orientation()
                 if status == EXHAUSTED:
                     break
                 if status != FOUND:
                     stream.refill()
                     continue
                 p = stream.points[last].copy()
-                members = member_positions(p, t.shape) if clump else p.reshape(1, 3)
+                axes = rotated_axes(t.shape, q) if clump else None
+                members = member_positions(p, t.shape, axes) if clump else p.reshape(1, 3)
                 if o.overlapcheck and any(
                         grid_overlaps(members[j], radii[j], grid.x, grid.radius, grid.grid_lo, grid.inv_cell,
                                       grid.ncell, grid.head, grid.next_in_cell) for j in range(len(radii))):
                     continue
-                found = (p, v, members)
+                found = (p, v, members, axes)
             if found is None:
                 break
             for j in range(len(radii)):
@@ -610,8 +634,8 @@ class InsertFixBase(Fix):
         stream.rewind()
 
         mass = 0.0
-        for t, (p, v, members) in accepted:
-            mass += self.append_clump(state, t, p, v, members)
+        for t, (p, v, members, axes) in accepted:
+            mass += self.append_clump(state, t, p, v, members, axes)
         placed = len(accepted)
         self.n_inserted += placed
         self.mass_inserted += mass
@@ -626,7 +650,7 @@ class InsertFixBase(Fix):
                 f"({placed} of {wanted}: all {maxtry} tries (maxattempt {o.maxattempt}) used; {reason})")
         return report
 
-    def append_clump(self, state: ParticleState, template, p, v, members) -> float:
+    def append_clump(self, state: ParticleState, template, p, v, members, axes=None) -> float:
         """The members of one accepted particle (a clump, or a sphere) at the end of the arrays;
         returns its mass."""
         from pyliggghts.insert.multisphere_template import MultisphereTemplate
@@ -648,7 +672,7 @@ class InsertFixBase(Fix):
         state.append(k, tag=np.arange(first, first + k, dtype=np.int64), type=np.int32(template.type),
                      mask=self.template_mask(template), x=members, v=0.0, omega=0.0, radius=s.radius,
                      rmass=s.mass, density=s.density)
-        self.clumps.add_body(state, start, template, p, v, np.array(self.options.omega, dtype=np.float64))
+        self.clumps.add_body(state, start, template, p, v, np.array(self.options.omega, dtype=np.float64), axes)
         return float(s.mass)
 
     def append_atoms(self, state: ParticleState, which, x, v, radius, density) -> float:
@@ -666,13 +690,33 @@ class InsertFixBase(Fix):
         return float(np.cumsum(mass)[-1])
 
 
-def member_positions(p, shape) -> np.ndarray:
+def quat_product(a, b) -> tuple[float, float, float, float]:
+    """a·b: (a₀b₀ − a₁b₁ − a₂b₂ − a₃b₃, a₀b₁ + b₀a₁ + a₂b₃ − a₃b₂, a₀b₂ + b₀a₂ + a₃b₁ − a₁b₃,
+    a₀b₃ + b₀a₃ + a₁b₂ − a₂b₁), left to right (3.8's quatquat)."""
+    return (a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+            a[0] * b[1] + b[0] * a[1] + a[2] * b[3] - a[3] * b[2],
+            a[0] * b[2] + b[0] * a[2] + a[3] * b[1] - a[1] * b[3],
+            a[0] * b[3] + b[0] * a[3] + a[1] * b[2] - a[2] * b[1])
+
+
+def rotated_axes(shape, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The template's principal axes turned by q: v' = q·(0, v)·q* (3.8's vec_quat_rotate)."""
+    conj = (q[0], -q[1], -q[2], -q[3])
+    out = []
+    for axis in (shape.ex, shape.ey, shape.ez):
+        r = quat_product(quat_product(q, (0.0, axis[0], axis[1], axis[2])), conj)
+        out.append(np.array(r[1:], dtype=np.float64))
+    return tuple(out)
+
+
+def member_positions(p, shape, axes=None) -> np.ndarray:
     """x_j = p + (d₀·ex + d₁·ey + d₂·ez), per component in that order (3.8's
-    local_coosys_to_cartesian; the template's axes, identity orientation)."""
+    local_coosys_to_cartesian), with the axes of this orientation (default: the template's)."""
+    ex, ey, ez = axes if axes is not None else (shape.ex, shape.ey, shape.ez)
     d = shape.displace
     out = np.empty_like(d)
     for c in range(3):
-        out[:, c] = p[c] + (d[:, 0] * shape.ex[c] + d[:, 1] * shape.ey[c] + d[:, 2] * shape.ez[c])
+        out[:, c] = p[c] + (d[:, 0] * ex[c] + d[:, 1] * ey[c] + d[:, 2] * ez[c])
     return out
 
 

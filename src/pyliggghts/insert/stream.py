@@ -132,6 +132,9 @@ class InsertStream(InsertFixBase):
         reader = ArgReader(command, 3, f"fix {words[0].text if words else '?'} insert/stream")
         rate_words: dict = {}
         options = read_general_keywords(reader, STREAM_KEYWORDS, _rate_keyword_readers(rate_words))
+        if options.quat_random:
+            word = next((w for w in words if w.text == "orientation"), words[2])
+            raise DeckError.at(word.span, "not supported yet: insert/stream with 'orientation random'")
         every_given = "insert_every" in command.arg_texts()[:reader.pos]
         if every_given and options.insert_every == 0:
             raise reader.error("'insert_every' must be > 0", words[2])
