@@ -66,6 +66,7 @@ def test_inserted_clump_energies(tmp_path):
     (PACK + "fix integr all multisphere allow_group_and_set yes\n", "not supported yet: fix multisphere keyword"),
     (PACK + "fix integr all multisphere\nfix again all multisphere\n", "only one fix multisphere"),
     ("compute k all ke/multisphere\n", "fix multisphere does not exist"),
+    ("fix integr all multisphere\nunfix integr\n", "may not be unfixed"),
 ])
 def test_refused_at_the_line(tmp_path, tail, message):
     with pytest.raises(DeckError) as err:

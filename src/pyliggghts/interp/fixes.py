@@ -286,6 +286,9 @@ def do_unfix(sim, cmd):
                                              "command is active on mesh")
     # 3.8 checks the dumps first, then the movers (FixMeshSurface::pre_delete, FixMesh::pre_delete)
     move_mesh_unfix_checks(sim, fid, cmd.span)
+    if any(f.id == fid and getattr(f, "style", "") == "multisphere" for f in sim.system.fixes):
+        raise DeckError.at(cmd.args[0].span, f"Fix multisphere (id {fid}): this fix may not be unfixed as it holds "
+                                             "all the internal data for multi-spheres")
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
     sim.system.meshes.pop(fid, None)
     if isinstance(sim.insert_objects.get(fid), InsertStream):
