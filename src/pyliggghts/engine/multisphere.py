@@ -73,12 +73,12 @@ class BodyState:
     def n(self) -> int:
         return len(self.tag)
 
-    def append(self, **rows) -> None:
-        """One body; every field given (a row each)."""
+    def extend(self, rows: dict) -> None:
+        """New bodies: `rows` maps every field to a list of rows (one per body)."""
         for name in self.__dataclass_fields__:
             current = getattr(self, name)
-            row = np.asarray(rows[name], dtype=current.dtype).reshape((1, *current.shape[1:]))
-            setattr(self, name, np.concatenate([current, row]))
+            new = np.asarray(rows[name], dtype=current.dtype).reshape((-1, *current.shape[1:]))
+            setattr(self, name, np.concatenate([current, new]))
 
 
 @dataclass
@@ -159,34 +159,51 @@ class FixMultisphere(Fix):
         return self.free_mask_rows
 
     # ---- bodies from an insertion ------------------------------------------------------
-    def add_body(self, state, first_atom: int, template, position, velocity, omega, axes=None) -> None:
-        """A body from `template` (insert.multisphere_template.MultisphereTemplate) whose members
-        were appended at atoms first_atom .. first_atom + N − 1; sets their x, v, ω (set_xv).
-        `axes`: its principal axes (ex, ey, ez) when inserted turned, else the template's."""
+    def add_bodies(self, state, entries) -> None:
+        """Bodies of one insertion event, `entries` = [(first_atom, template, position, velocity,
+        omega, axes)] in insertion order: template an insert.multisphere_template.MultisphereTemplate
+        whose N members were appended at atoms first_atom .. first_atom + N − 1; axes its turned
+        principal axes (ex, ey, ez) or None for the template's. Ids continue from the largest;
+        quat = exyz_to_q(axes), L = P·(I·(Pᵀω)); the members get x, v, ω from their body (set_xv)."""
         from pyliggghts.physics import rigid_body
 
-        mk = _kernels()
-        s = template.shape
-        ex, ey, ez = (np.asarray(a, np.float64) for a in (axes if axes is not None else (s.ex, s.ey, s.ez)))
-        tag = int(self.bodies.tag.max()) + 1 if self.bodies.n else 1
-        q = np.zeros(4)
-        rigid_body.exyz_to_q(ex, ey, ez, q)
-        w = np.asarray(omega, np.float64)
-        angmom = np.zeros(3)
-        rigid_body.omega_to_angmom(w, ex, ey, ez, s.inertia, angmom)
-        row = self.bodies.n
-        self.bodies.append(tag=tag, clump_type=template.clump_type, xcm=position, vcm=velocity, fcm=np.zeros(3),
-                           torque=np.zeros(3), angmom=angmom, omega=w, quat=q, inertia=s.inertia, ex=ex, ey=ey,
-                           ez=ez, masstotal=s.mass, density=s.density, volume=s.volume, r_bound=s.r_bound,
-                           xcm_to_xbound=s.xcm_to_xbound, nrigid=len(s.radius), fflag=template.fflag,
-                           tflag=template.tflag)
-        k = len(s.radius)
-        sl = slice(first_atom, first_atom + k)
+        if not entries:
+            return
+        names = tuple(BodyState.__dataclass_fields__)
+        rows: dict = {name: [] for name in names}
+        tags, member_rows, displace, weights = [], [], [], []
+        next_tag = int(self.bodies.tag.max()) + 1 if self.bodies.n else 1
+        for k, (first_atom, template, position, velocity, omega, axes) in enumerate(entries):
+            s = template.shape
+            ex, ey, ez = (np.asarray(a, np.float64) for a in (axes if axes is not None else (s.ex, s.ey, s.ez)))
+            q = np.zeros(4)
+            rigid_body.exyz_to_q(ex, ey, ez, q)
+            w = np.asarray(omega, np.float64)
+            angmom = np.zeros(3)
+            rigid_body.omega_to_angmom(w, ex, ey, ez, s.inertia, angmom)
+            body = dict(tag=next_tag + k, clump_type=template.clump_type, xcm=position, vcm=velocity,
+                        fcm=np.zeros(3), torque=np.zeros(3), angmom=angmom, omega=w, quat=q, inertia=s.inertia,
+                        ex=ex, ey=ey, ez=ez, masstotal=s.mass, density=s.density, volume=s.volume,
+                        r_bound=s.r_bound, xcm_to_xbound=s.xcm_to_xbound, nrigid=len(s.radius),
+                        fflag=template.fflag, tflag=template.tflag)
+            for name in names:
+                rows[name].append(body[name])
+            n_members = len(s.radius)
+            tags.append(state.arrays["tag"][first_atom:first_atom + n_members])
+            member_rows.append(np.full(n_members, self.bodies.n + k, np.int64))
+            displace.append(s.displace)
+            weights.append(s.volume_weight)
+        self.bodies.extend(rows)
+        self.members.extend(np.concatenate(tags), np.concatenate(member_rows), np.concatenate(displace),
+                            np.concatenate(weights))
+        # the event's atoms (free spheres among them keep their values): x, v, ω from the bodies
+        start = entries[0][0]
         a = state.arrays
-        self.members.extend(a["tag"][sl], np.full(k, row), s.displace, s.volume_weight)
+        sl = slice(start, state.n)
+        body_row, offsets = self.members.rows_for(a["tag"][sl])
         b = self.bodies
-        mk.set_members(a["x"][sl], a["v"][sl], a["omega"][sl], np.full(k, row, np.int64), s.displace, b.xcm, b.vcm,
-                       b.omega, b.ex, b.ey, b.ez, k, True)
+        _kernels().set_members(a["x"][sl], a["v"][sl], a["omega"][sl], body_row, offsets, b.xcm, b.vcm, b.omega,
+                               b.ex, b.ey, b.ez, state.n - start, True)
         self._tags_seen = None
 
     # ---- the hooks ---------------------------------------------------------------------
@@ -204,7 +221,8 @@ class FixMultisphere(Fix):
         self.refresh_rows(system.state, force=True)
         if not self.bodies.n:
             return first, neighbors
-        body_tag = np.full(len(first) - 1, -1, np.int64)
+        size = max(len(first) - 1, int(neighbors.max()) + 1 if len(neighbors) else 0)
+        body_tag = np.full(size, -1, np.int64)  # ghosts (periodic images) would stay −1: refused in setup
         body_tag[:n] = np.where(self.body_row >= 0, self.bodies.tag[np.maximum(self.body_row, 0)], -1)
         return mk.drop_same_body_pairs(first, neighbors, body_tag, n)
 

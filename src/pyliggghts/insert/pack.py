@@ -634,8 +634,10 @@ class InsertFixBase(Fix):
         stream.rewind()
 
         mass = 0.0
+        bodies = []
         for t, (p, v, members, axes) in accepted:
-            mass += self.append_clump(state, t, p, v, members, axes)
+            mass += self.append_clump(state, t, p, v, members, axes, bodies)
+        self.clumps.add_bodies(state, bodies)
         placed = len(accepted)
         self.n_inserted += placed
         self.mass_inserted += mass
@@ -650,9 +652,10 @@ class InsertFixBase(Fix):
                 f"({placed} of {wanted}: all {maxtry} tries (maxattempt {o.maxattempt}) used; {reason})")
         return report
 
-    def append_clump(self, state: ParticleState, template, p, v, members, axes=None) -> float:
+    def append_clump(self, state: ParticleState, template, p, v, members, axes, bodies: list) -> float:
         """The members of one accepted particle (a clump, or a sphere) at the end of the arrays;
-        returns its mass."""
+        a clump's body goes to `bodies` (fix multisphere adds the event's bodies at once).
+        Returns its mass."""
         from pyliggghts.insert.multisphere_template import MultisphereTemplate
 
         if not isinstance(template, MultisphereTemplate):
@@ -672,7 +675,7 @@ class InsertFixBase(Fix):
         state.append(k, tag=np.arange(first, first + k, dtype=np.int64), type=np.int32(template.type),
                      mask=self.template_mask(template), x=members, v=0.0, omega=0.0, radius=s.radius,
                      rmass=s.mass, density=s.density)
-        self.clumps.add_body(state, start, template, p, v, np.array(self.options.omega, dtype=np.float64), axes)
+        bodies.append((start, template, p, v, np.array(self.options.omega, dtype=np.float64), axes))
         return float(s.mass)
 
     def append_atoms(self, state: ParticleState, which, x, v, radius, density) -> float:
