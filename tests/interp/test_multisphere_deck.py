@@ -28,7 +28,8 @@ fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
 pair_style gran model hertz tangential history
 pair_coeff * *
 timestep 0.00001
-fix pts1 all particletemplate/multisphere 15485863 atom_type 1 density constant 2500 nspheres 2 ntry 20000 spheres -0.004 0. 0. 0.005 0.004 0.001 0. 0.004 type 1
+fix pts1 all particletemplate/multisphere 15485863 atom_type 1 density constant 2500 nspheres 2 ntry 20000 &
+    spheres -0.004 0. 0. 0.005 0.004 0.001 0. 0.004 type 1
 fix pdd1 all particledistribution/discrete 15485867 1 pts1 1.0
 region bc block -0.02 0.02 -0.02 0.02 0.08 0.12 units box
 """
