@@ -39,6 +39,9 @@ Besides hooks a fix may declare (class attributes / methods with defaults here):
                               their forces (insert/stream's atoms before release), or None: a deep
                               overlap with such an atom is the prescription's, not a blow-up, so
                               it does not stop the run
+    exclude_pairs(system, run, first, neighbors, n)   the half list without the pairs it
+                              excludes (fix multisphere: pairs inside one body), right after
+                              each build and before the histories are restored
     global_freq     steps between two evaluations of that vector (0: every step)
 """
 
@@ -103,6 +106,9 @@ class Fix:
     def prescribed_atoms(self, system):
         return None
 
+    def exclude_pairs(self, system, run, first, neighbors, n):
+        return first, neighbors
+
 
 def overrides(fix: Fix, name: str) -> bool:
     """True when `fix`'s class defines hook or query `name` itself (not the base's default)."""
@@ -123,6 +129,7 @@ class FixHooks:
     final_integrate: list[Fix] = field(default_factory=list)
     end_of_step: list[Fix] = field(default_factory=list)
     reneighbor: list[Fix] = field(default_factory=list)  # fixes with forces_reneighbor
+    exclusions: list[Fix] = field(default_factory=list)  # fixes with exclude_pairs
     templates: list[tuple[int, float]] = field(default_factory=list)
     frozen_groups: list[str] = field(default_factory=list)
     stateful: list[Fix] = field(default_factory=list)
@@ -137,6 +144,8 @@ class FixHooks:
                     getattr(hooks, name).append(fix)
             if overrides(fix, "forces_reneighbor"):
                 hooks.reneighbor.append(fix)
+            if overrides(fix, "exclude_pairs"):
+                hooks.exclusions.append(fix)
             hooks.templates += fix.particle_templates()
             if fix.freezes:
                 hooks.frozen_groups.append(fix.group)

@@ -39,7 +39,7 @@ FOUR_THIRDS_PI = 4.0 * math.pi / 3.0
 
 GENERAL_KEYWORDS = (
     "seed", "distributiontemplate", "verbose", "maxattempt", "insert_every", "start",
-    "overlapcheck", "all_in", "random_distribute", "compress_tags", "vel", "omega",
+    "overlapcheck", "all_in", "random_distribute", "compress_tags", "vel", "omega", "orientation",
 )
 PACK_KEYWORDS = (
     "region", "volumefraction_region", "particles_in_region", "mass_in_region",
@@ -68,6 +68,8 @@ class InsertOptions:
     vel: tuple[float, float, float] = (0.0, 0.0, 0.0)
     vel_spread: tuple[float, float, float] = (0.0, 0.0, 0.0)
     omega: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    quat_random: bool = False  # orientation random: a unit quaternion per try (3 insertion draws)
+    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)  # orientation constant / template
 
 
 @dataclass(frozen=True)
@@ -139,6 +141,15 @@ def read_general_keywords(reader: ArgReader, stop: tuple[str, ...],
         elif key == "omega":
             reader.choice(key, ("constant",))
             opts["omega"] = tuple(reader.float_("omega constant") for _ in range(3))
+        elif key == "orientation":
+            style = reader.choice(key, ("random", "template", "constant"))
+            opts["quat_random"] = style == "random"
+            if style == "constant":
+                qword = reader.args[reader.pos] if reader.more() else None
+                q = tuple(reader.float_("orientation constant") for _ in range(4))
+                if abs(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] - 1.0) > 1e-10:
+                    raise reader.error("quaternion not valid", qword)
+                opts["quat"] = q
         else:
             raise reader.unknown(word, GENERAL_KEYWORDS + tuple(extra) + stop)
     for needed in ("seed", "distribution"):
@@ -148,12 +159,19 @@ def read_general_keywords(reader: ArgReader, stop: tuple[str, ...],
     return InsertOptions(**opts)
 
 
-def lookup_distribution(reader: ArgReader, fixes: Mapping[str, object], fix_id: str) -> Distribution:
+def lookup_distribution(reader: ArgReader, fixes: Mapping[str, object], fix_id: str,
+                        clumps_ok: bool = False) -> Distribution:
     found = fixes.get(fix_id)
     if not isinstance(found, Distribution):
         word = next((w for w in reader.args if w.text == fix_id), None)
         kind = "is not a particledistribution/discrete" if found is not None else "does not exist"
         raise reader.error(f"distributiontemplate '{fix_id}' {kind}", word)
+    if found.has_clumps and not clumps_ok:
+        word = next((w for w in reader.args if w.text == fix_id), None)
+        raise DeckError.at(word.span if word is not None else reader.command.span,
+                           f"not supported yet: inserting multisphere clumps with {reader.command.args[2].text} "
+                           f"(distribution '{fix_id}' holds a particletemplate/multisphere; insert/pack and "
+                           "insert/rate/region can)")
     return found
 
 
@@ -288,7 +306,18 @@ class InsertFixBase(Fix):
         self.events = 0
         self._is_setup = False
         self.span = None  # where the fix was defined (set by from_command), for messages
-        self.mask = self._mask(group_bits or {"all": 0})
+        self.group_bits = dict(group_bits or {"all": 0})
+        self.mask = self._mask(self.group_bits)
+        self.clumps = None  # the deck's fix multisphere when the distribution holds clumps (setup)
+
+    def template_mask(self, template) -> np.int32:
+        """What 3.8 gives a particle of `template`: all | the insert fix's, the distribution's and
+        this template's groups (not the other templates')."""
+        bits = 0
+        for name in {"all", self.group, self.distribution.group, template.group}:
+            if name in self.group_bits:
+                bits |= 1 << self.group_bits[name]
+        return np.int32(bits)
 
     def _mask(self, group_bits: Mapping[str, int]) -> np.int32:
         names = {"all", self.group, self.distribution.group,
@@ -354,6 +383,13 @@ class InsertFixBase(Fix):
 
     # ---- the fix hooks ------------------------------------------------------------------
     def setup(self, system, run) -> None:
+        if self.distribution.has_clumps:
+            from pyliggghts.engine.multisphere import find_clumps
+
+            self.clumps = find_clumps(system)
+            if self.clumps is None:
+                raise DeckError.at(self.span, f"fix {self.id} {self.style}: Multi-sphere particle inserted: "
+                                   "You have to use exactly one fix multisphere")
         run.emit(self.prepare(system.domain, system.step))
 
     def pre_exchange(self, system, run) -> None:
@@ -365,7 +401,8 @@ class InsertFixBase(Fix):
         return self.is_event(step)
 
     def particle_templates(self) -> list[tuple[int, float]]:
-        return [(t.type, t.max_radius) for t in self.distribution.templates]
+        # the neighbour cutoff sees a clump's largest member, not its bounding sphere (3.8's max_rad)
+        return [(t.type, getattr(t, "max_sphere_radius", t.max_radius)) for t in self.distribution.templates]
 
     def prepare(self, domain: Domain, step: int) -> list[str]:
         """Run setup. The first time: reset the region generator to seed + 12 and measure the
@@ -410,10 +447,21 @@ class InsertFixBase(Fix):
         if state.n == 0:
             return 0, 0.0, 0.0
         inside = self.region.inside(np.ascontiguousarray(state.x))
+        bodies = None
+        if self.clumps is not None:  # members count through their body, by its centre of mass
+            inside &= self.clumps.free_mask(state) != 0
+            bodies = self.clumps.bodies
         r = state.radius[inside]
         volume = np.cumsum(FOUR_THIRDS_PI * r * r * r)[-1] if len(r) else 0.0
         mass = np.cumsum(state.rmass[inside])[-1] if len(r) else 0.0
-        return int(np.count_nonzero(inside)), float(volume), float(mass)
+        count = int(np.count_nonzero(inside))
+        if bodies is not None and bodies.n:
+            held = self.region.inside(np.ascontiguousarray(bodies.xcm))
+            for b in np.flatnonzero(held):
+                volume += bodies.volume[b]
+                mass += bodies.masstotal[b]
+                count += 1
+        return count, float(volume), float(mass)
 
     def velocity(self) -> np.ndarray:
         """Insertion velocity; uniform: v₀ + (Δv·2)·(u − 0.5), gaussian: v₀ + Δv·g (x, y, z)."""
@@ -424,6 +472,16 @@ class InsertFixBase(Fix):
             return np.array([o.vel[k] + (o.vel_spread[k] * 2.0) * (self.rng.uniform() - 0.5)
                              for k in range(3)])
         return np.array([o.vel[k] + o.vel_spread[k] * self.rng.gaussian() for k in range(3)])
+
+    def orientation(self) -> tuple[float, float, float, float]:
+        """The try's orientation: random_unit_quat from the insertion generator, after the
+        velocity: h₁ = √(1 − u₁), h₂ = √u₁, q = (h₁ sin 2πu₂, h₁ cos 2πu₂, h₂ sin 2πu₃, h₂ cos 2πu₃)."""
+        if not self.options.quat_random:
+            return self.options.quat
+        u1, u2, u3 = self.rng.uniform(), self.rng.uniform(), self.rng.uniform()
+        h1, h2 = math.sqrt(1.0 - u1), math.sqrt(u1)
+        return (h1 * math.sin(2.0 * math.pi * u2), h1 * math.cos(2.0 * math.pi * u2),
+                h2 * math.sin(2.0 * math.pi * u3), h2 * math.cos(2.0 * math.pi * u3))
 
     def place_one(self, r, stream: CandidateStream, grid: PartnerGrid, box_lo, box_hi,
                   tries: int, maxtry: int):
@@ -452,6 +510,7 @@ class InsertFixBase(Fix):
         v = None
         for _ in range(n_velocity):
             v = self.velocity()
+            self.orientation()
         if status == EXHAUSTED:
             return None, tries
         return (stream.points[last].copy(), v), tries
@@ -471,6 +530,8 @@ class InsertFixBase(Fix):
         if wanted == 0:
             return None
         self.events += 1
+        if self.distribution.has_clumps:
+            return self.insert_clumps(step, state, domain, which, maxtry, reason)
 
         box_lo, box_hi = np.asarray(domain.lo, float), np.asarray(domain.hi, float)
         reg_lo, reg_hi = self.region.bounding_box()
@@ -509,6 +570,115 @@ class InsertFixBase(Fix):
                 f"{reason})")
         return report
 
+    def insert_clumps(self, step: int, state: ParticleState, domain: Domain, which, maxtry: int,
+                      reason: str) -> InsertReport:
+        """An event of clumps (and spheres) from the distribution's list `which`.
+
+        Per try as for spheres, with the bounding radius for the box-border test and all_in;
+        then the velocity draws; then every member x_j = p + (d₀·ex + d₁·ey + d₂·ez) against
+        the partners (existing atoms, then the members placed so far). Accepted clumps append
+        their members (rmass = the body's mass) and a body to fix multisphere.
+        """
+        from pyliggghts.insert.multisphere_template import MultisphereTemplate
+        from pyliggghts.insert.placement import EXHAUSTED, FOUND, CandidateStream, PartnerGrid, grid_overlaps, \
+            scan_candidates
+
+        o = self.options
+        templates = self.distribution.templates
+        wanted = len(which)
+        box_lo, box_hi = np.asarray(domain.lo, float), np.asarray(domain.hi, float)
+        reg_lo, reg_hi = self.region.bounding_box()
+        lo, hi = np.maximum(reg_lo, box_lo), np.minimum(reg_hi, box_hi)
+        reach = self.distribution.max_radius
+        sphere_max = max(t.max_sphere_radius if isinstance(t, MultisphereTemplate) else t.max_radius
+                         for t in templates)
+        capacity = sum(t.nspheres if isinstance(t, MultisphereTemplate) else 1 for t in (templates[i] for i in which))
+        x_old, r_old = existing_partners(state, domain, 2.0 * reach)
+        grid = PartnerGrid(x_old, r_old, capacity, lo - reach, hi + reach, sphere_max)
+        stream = CandidateStream(self.region, self.region_rng, lo, hi, o.all_in)
+        border = o.overlapcheck and self.check_border
+        accepted = []
+        tries = 0
+        for k in range(wanted):
+            t = templates[which[k]]
+            clump = isinstance(t, MultisphereTemplate)
+            rb = t.shape.r_bound if clump else t.max_radius
+            radii = t.shape.radius if clump else np.array([t.radius.a])
+            found = None
+            while found is None:
+                status, last, n_v, tries = scan_candidates(
+                    stream.points, stream.ok(rb), stream.pos, rb, box_lo, box_hi, border, False, tries, maxtry,
+                    grid.x, grid.radius, grid.grid_lo, grid.inv_cell, grid.ncell, grid.head, grid.next_in_cell)
+                stream.pos = last + 1
+                v = q = None
+                for _ in range(n_v):
+                    v = self.velocity()
+                    q = self.orientation()
+                if status == EXHAUSTED:
+                    break
+                if status != FOUND:
+                    stream.refill()
+                    continue
+                p = stream.points[last].copy()
+                axes = rotated_axes(t.shape, q) if clump else None
+                members = member_positions(p, t.shape, axes) if clump else p.reshape(1, 3)
+                if o.overlapcheck and any(
+                        grid_overlaps(members[j], radii[j], grid.x, grid.radius, grid.grid_lo, grid.inv_cell,
+                                      grid.ncell, grid.head, grid.next_in_cell) for j in range(len(radii))):
+                    continue
+                found = (p, v, members, axes)
+            if found is None:
+                break
+            for j in range(len(radii)):
+                grid.add(found[2][j], radii[j])
+            accepted.append((t, found))
+        stream.rewind()
+
+        mass = 0.0
+        bodies = []
+        for t, (p, v, members, axes) in accepted:
+            mass += self.append_clump(state, t, p, v, members, axes, bodies)
+        self.clumps.add_bodies(state, bodies)
+        placed = len(accepted)
+        self.n_inserted += placed
+        self.mass_inserted += mass
+        report = InsertReport(step, wanted, placed, mass, self.n_inserted, self.mass_inserted)
+        report.lines.append(f"INFO: Particle insertion {self.id}: inserted {placed} particle "
+                            f"templates (mass {mass:e}) at step {step}")
+        report.lines.append(f" - a total of {self.n_inserted} particle templates (mass "
+                            f"{self.mass_inserted:e}) inserted so far.")
+        if placed < wanted:
+            report.lines.append(
+                "WARNING: Particle insertion: Less insertions than requested "
+                f"({placed} of {wanted}: all {maxtry} tries (maxattempt {o.maxattempt}) used; {reason})")
+        return report
+
+    def append_clump(self, state: ParticleState, template, p, v, members, axes, bodies: list) -> float:
+        """The members of one accepted particle (a clump, or a sphere) at the end of the arrays;
+        a clump's body goes to `bodies` (fix multisphere adds the event's bodies at once).
+        Returns its mass."""
+        from pyliggghts.insert.multisphere_template import MultisphereTemplate
+
+        if not isinstance(template, MultisphereTemplate):
+            r = np.array([template.radius.a])
+            rho = np.array([template.density.a])
+            i = self.distribution.templates.index(template)
+            mask = self.mask
+            self.mask = self.template_mask(template)
+            try:
+                return self.append_atoms(state, np.array([i]), members, np.asarray(v).reshape(1, 3), r, rho)
+            finally:
+                self.mask = mask
+        s = template.shape
+        k = len(s.radius)
+        first = state.max_tag() + 1
+        start = state.n
+        state.append(k, tag=np.arange(first, first + k, dtype=np.int64), type=np.int32(template.type),
+                     mask=self.template_mask(template), x=members, v=0.0, omega=0.0, radius=s.radius,
+                     rmass=s.mass, density=s.density)
+        bodies.append((start, template, p, v, np.array(self.options.omega, dtype=np.float64), axes))
+        return float(s.mass)
+
     def append_atoms(self, state: ParticleState, which, x, v, radius, density) -> float:
         """New atoms at the end of the arrays, ids max+1, max+2, ... in list order; returns
         the inserted mass."""
@@ -522,6 +692,36 @@ class InsertFixBase(Fix):
                      mask=self.mask, x=x, v=v, omega=np.array(self.options.omega),
                      radius=radius, rmass=mass, density=density)
         return float(np.cumsum(mass)[-1])
+
+
+def quat_product(a, b) -> tuple[float, float, float, float]:
+    """a·b: (a₀b₀ − a₁b₁ − a₂b₂ − a₃b₃, a₀b₁ + b₀a₁ + a₂b₃ − a₃b₂, a₀b₂ + b₀a₂ + a₃b₁ − a₁b₃,
+    a₀b₃ + b₀a₃ + a₁b₂ − a₂b₁), left to right (3.8's quatquat)."""
+    return (a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+            a[0] * b[1] + b[0] * a[1] + a[2] * b[3] - a[3] * b[2],
+            a[0] * b[2] + b[0] * a[2] + a[3] * b[1] - a[1] * b[3],
+            a[0] * b[3] + b[0] * a[3] + a[1] * b[2] - a[2] * b[1])
+
+
+def rotated_axes(shape, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The template's principal axes turned by q: v' = q·(0, v)·q* (3.8's vec_quat_rotate)."""
+    conj = (q[0], -q[1], -q[2], -q[3])
+    out = []
+    for axis in (shape.ex, shape.ey, shape.ez):
+        r = quat_product(quat_product(q, (0.0, axis[0], axis[1], axis[2])), conj)
+        out.append(np.array(r[1:], dtype=np.float64))
+    return tuple(out)
+
+
+def member_positions(p, shape, axes=None) -> np.ndarray:
+    """x_j = p + (d₀·ex + d₁·ey + d₂·ez), per component in that order (3.8's
+    local_coosys_to_cartesian), with the axes of this orientation (default: the template's)."""
+    ex, ey, ez = axes if axes is not None else (shape.ex, shape.ey, shape.ez)
+    d = shape.displace
+    out = np.empty_like(d)
+    for c in range(3):
+        out[:, c] = p[c] + (d[:, 0] * ex[c] + d[:, 1] * ey[c] + d[:, 2] * ez[c])
+    return out
 
 
 def existing_partners(state: ParticleState, domain: Domain, extra: float):
@@ -570,7 +770,7 @@ class InsertPack(InsertFixBase):
         reader = ArgReader(command, 3, f"fix {words[0].text if words else '?'} insert/pack")
         options = read_general_keywords(reader, PACK_KEYWORDS)
         target = read_pack_keywords(reader)
-        distribution = lookup_distribution(reader, fixes, options.distribution)
+        distribution = lookup_distribution(reader, fixes, options.distribution, clumps_ok=True)
         region = lookup_region(reader, regions, target.region)
         fix = cls(words[0].text, words[1].text, options, target, distribution, region, step, groups)
         fix.span = words[0].span

@@ -175,7 +175,7 @@ def _fix_insertion(sim, cmd, fid, group):
     s = sim.system
     styles = {f.id: getattr(f, "style", "") for f in s.fixes}
     obj = build_fix(cmd, fixes=sim.insert_objects, regions=sim.regions, step=s.step, groups=s.groups, dt=s.dt,
-                    meshes=s.meshes, fix_styles=styles)
+                    meshes=s.meshes, fix_styles=styles, path=sim._path)
     sim.insert_objects[fid] = obj
     if sim.foreign_restart is not None:
         claim_insertion(sim, obj)
@@ -253,6 +253,18 @@ def _fix_adapt(sim, cmd, fid, group):
     return FixAdapt(sim, fid, group, every, variable, scale)
 
 
+def _fix_multisphere(sim, cmd, fid, group):
+    """`fix ID group multisphere`: one per deck; 3.8's keywords (allow_group_and_set,
+    allow_heatsource, CAddRhoFluid) concern coupling and are not supported."""
+    from pyliggghts.engine.multisphere import FixMultisphere, find_clumps
+
+    if len(cmd.args) > 3:
+        raise DeckError.at(cmd.args[3].span, f"not supported yet: fix multisphere keyword '{cmd.args[3].text}'")
+    if find_clumps(sim.system) is not None:
+        raise DeckError.at(cmd.args[2].span, "Fix multisphere: only one fix multisphere is supported")
+    return FixMultisphere(fid, group)
+
+
 # The one fix-style table: style → builder(sim, cmd, fid, group) -> Fix (engine/fix.py). A new
 # fix is its class plus one line here.
 FIX_STYLES = {
@@ -273,6 +285,7 @@ FIX_STYLES = {
     # addforce, setforce, aveforce, lineforce, planeforce, viscous, spring, spring/self, buoyancy,
     # momentum, nve/limit, nve/noforce, move (motion/styles.py)
     **MOTION_STYLES,
+    "multisphere": _fix_multisphere,
     # particle templates, distributions, insert/pack, insert/rate/region, insert/stream (pyliggghts.insert)
     **{style: _fix_insertion for style in INSERT_CONSTRUCTORS},
     # LIGGGHTS 2.x wall styles (wall/gran/hertz/history, ...): config.validate translates them
@@ -292,6 +305,9 @@ def do_unfix(sim, cmd):
                                              "command is active on mesh")
     # 3.8 checks the dumps first, then the movers (FixMeshSurface::pre_delete, FixMesh::pre_delete)
     move_mesh_unfix_checks(sim, fid, cmd.span)
+    if any(f.id == fid and getattr(f, "style", "") == "multisphere" for f in sim.system.fixes):
+        raise DeckError.at(cmd.args[0].span, f"Fix multisphere (id {fid}): this fix may not be unfixed as it holds "
+                                             "all the internal data for multi-spheres")
     for f in sim.system.fixes:
         if f.id == fid and isinstance(f, PropertyAtomFix):
             f.detach(sim.system.state)
@@ -306,7 +322,9 @@ def do_unfix(sim, cmd):
 
 
 REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
-COMPUTE_STYLES = ("erotate/sphere", "ke", "property/atom", "reduce", "temp")
+COMPUTE_STYLES = ("erotate/multisphere", "erotate/sphere", "ke", "ke/multisphere", "property/atom", "reduce",
+                  "temp")
+CLUMP_COMPUTES = ("erotate/multisphere", "ke/multisphere")  # need a fix multisphere, take no arguments
 PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "vy", "vz", "fx", "fy", "fz",
                  "omegax", "omegay", "omegaz", "tqx", "tqy", "tqz", "radius", "diameter", "density",
                  "ix", "iy", "iz", "angmomx", "angmomy", "angmomz")
@@ -331,6 +349,13 @@ def do_compute(sim, cmd):
     if style == "temp" and args:
         raise DeckError.at(cmd.args[len(cmd.args) - len(args)].span, "Illegal compute temp command "
                                                                      "(compute ID group temp takes no arguments)")
+    if style in CLUMP_COMPUTES:
+        from pyliggghts.engine.multisphere import find_clumps
+
+        if args:
+            raise DeckError.at(cmd.args[3].span, f"Compute {style} (id {cid}): takes no arguments")
+        if find_clumps(sim.system) is None:
+            raise DeckError.at(cmd.args[2].span, f"Compute {style} (id {cid}): fix multisphere does not exist")
     if style == "property/atom":
         if not args:
             raise DeckError.at(cmd.span, "compute property/atom needs at least one attribute")
@@ -425,21 +450,33 @@ def compute_scalar_or_vector(sim, comp, per_atom: bool):
 def _compute_now(sim, comp, per_atom: bool):
     from pyliggghts.output.reductions import ordered_sum, spin_sum_masked  # numba: only when computed
 
+    from pyliggghts.engine.multisphere import find_clumps
+
     state = sim.system.state
     mask = sim.system.group_mask(comp.group)
+    clumps = find_clumps(sim.system)
+    # clump members are not spheres of their own to compute ke and erotate/sphere
+    atom_mask = state.mask if clumps is None else clumps.free_mask(state)
+    if comp.style == "ke/multisphere":  # ½·mvv2e·Σ M|vcm|² over every body (the group plays no part)
+        return clumps.kinetic_energy(thermomod.MVV2E.get(sim.system.units, 1.0)), True
+    if comp.style == "erotate/multisphere":  # ½·Σ I·ω_body², no unit factor (as 3.8)
+        return clumps.rotational_energy(), True
     if comp.style == "erotate/sphere":
         groupbit = np.int32(1 << sim.system.groups[comp.group])
         total = spin_sum_masked(np.ascontiguousarray(state.omega, dtype=np.float64),
                                 np.ascontiguousarray(state.radius, dtype=np.float64),
                                 np.ascontiguousarray(state.rmass, dtype=np.float64),
-                                np.ascontiguousarray(state.mask, dtype=np.int32), groupbit)
+                                np.ascontiguousarray(atom_mask, dtype=np.int32), groupbit)
         return total * (0.5 * thermomod.MVV2E.get(sim.system.units, 1.0) * 0.4), True
     if comp.style == "temp":  # intensive
         return thermomod.group_temperature(state.v, state.rmass, state.mask, 1 << sim.system.groups[comp.group],
                                            temperature_dof(sim, comp), sim.system.units), False
     if comp.style == "ke":  # the thermo ke sum over the group's atoms, local order (numba)
         groupbit = 1 << sim.system.groups[comp.group]
-        return thermomod.group_ke(state.v, state.rmass, state.mask, groupbit, sim.system.units), True
+        ke = thermomod.group_ke(state.v, state.rmass, atom_mask, groupbit, sim.system.units)
+        if clumps is not None:  # every body, whatever the group (3.8's compute ke)
+            ke += clumps.kinetic_energy(thermomod.MVV2E.get(sim.system.units, 1.0))
+        return ke, True
     if comp.style == "property/atom":
         cols = []
         for name in comp.args:
