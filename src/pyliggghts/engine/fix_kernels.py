@@ -89,6 +89,7 @@ def blowup_scan(x, f, torque, radius, nlocal, first, neighbors):
                 out[1] = i
                 out[2] = j
                 return out
+    return out
 
 
 @njit(cache=True)
@@ -111,5 +112,4 @@ def deep_overlap_scan(x, radius, nlocal, first, neighbors, owner, skip):
                 out[0] = i
                 out[1] = j
                 return out
-    return out
     return out
