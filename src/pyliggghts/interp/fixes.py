@@ -133,12 +133,11 @@ def _fix_wall_gran(sim, cmd, fid, group):
         whitelist_warning(sim, wall.contact)
     if wall.geometry[0] == "mesh":
         return _mesh_wall(sim, cmd, wall)
-    fix = enginefix.WallGranFix(wall.id, wall.group, wall.contact, wall.geometry, wall.wall_type, wall.shear)
+    fix = enginefix.WallGranFix(wall.id, wall.group, wall.contact, wall.geometry, wall.wall_type, wall.shear,
+                                wall.temperature)
     if sim.foreign_restart is not None:
         claim_wall(sim, fix, history_size(wall.contact), cmd.span)
     return fix
-    return enginefix.WallGranFix(wall.id, wall.group, wall.contact, wall.geometry, wall.wall_type, wall.shear,
-                                 wall.temperature)
 
 
 def _mesh_wall(sim, cmd, wall):
