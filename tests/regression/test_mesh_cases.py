@@ -26,3 +26,22 @@ def test_the_hopper_discharges_through_the_outlet():
     last = next(line for line in reversed(log) if line.strip().startswith("15000 "))
     step, atoms, ke, mass, particles, rate = last.split()
     assert int(atoms) == 238 and int(particles) == 56 and float(mass) > 0.0
+
+
+def test_store_force_keeps_each_atoms_wall_forces_byte_for_byte(tmp_path):
+    """`store_force yes` on a mesh wall (a sphere on a fold touches both faces: 3.8 sums the
+    two contacts' forces triangle by triangle) and on a primitive floor: the per-atom vectors
+    force_walls and force_floor in the dump are LIGGGHTS's own bytes, and they are not zero."""
+    import io
+    import shutil
+
+    from pyliggghts.interp.interpreter import run_file
+
+    case = "mesh_store_force"
+    shutil.copytree(ROOT / "inputs" / case, tmp_path, dirs_exist_ok=True)
+    run_file(f"in.{case}", cwd=str(tmp_path), screen=io.StringIO())
+    ref = _read(REFS / case / f"dump.{case}")
+    assert (tmp_path / f"dump.{case}").read_bytes() == ref
+    rows = [line.split() for line in ref.decode().splitlines() if len(line.split()) == 16]
+    assert sum(any(float(w) != 0.0 for w in r[10:13]) for r in rows) > 10
+    assert sum(any(float(w) != 0.0 for w in r[13:16]) for r in rows) > 10

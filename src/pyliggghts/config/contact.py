@@ -120,7 +120,8 @@ class WallSpec:
     geometry: ("xplane"|"yplane"|"zplane", position) or
               ("xcylinder"|"ycylinder"|"zcylinder", radius, c1, c2)
     wall_type: 0-based material type of the wall; shear: None or (axis 0..2, velocity);
-    temperature: None or the wall's fixed temperature (heat exchange with fix heat/gran).
+    temperature: None or the wall's fixed temperature (heat exchange with fix heat/gran);
+    store_force: each atom's force from the wall is kept in the per-atom vector force_<ID>.
     """
 
     id: str
@@ -130,3 +131,4 @@ class WallSpec:
     wall_type: int
     shear: tuple[int, float] | None = None
     temperature: float | None = None
+    store_force: bool = False

@@ -345,6 +345,7 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
             problems.raise_if_any()
     options: dict[str, bool] = {}
     wall_type = geometry = shear = temperature = None
+    store_force = False
     seen_primitive = False
     given: set[str] = set()  # 2.x keywords seen
     while k < len(words):
@@ -386,8 +387,8 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
             if k + 1 >= len(words) or words[k + 1].text not in ("yes", "no"):
                 span = words[k + 1].span if k + 1 < len(words) else word.span
                 problems.error(span, "'store_force' needs yes or no")
-            elif words[k + 1].text == "yes":  # 3.8 then keeps each atom's wall force: not built here
-                problems.items.append(not_supported(word.span, "fix wall/gran store_force yes"))
+            else:  # each atom's force from this wall, as the per-atom vector force_<ID>
+                store_force = words[k + 1].text == "yes"
             k += 2
         elif text in UNSUPPORTED_WALL_KEYWORDS:
             problems.items.append(not_supported(word.span, f"fix wall/gran {text}"))
@@ -420,7 +421,7 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
                                                               "wall's temperature)"))
         problems.raise_if_any(warnings)
     return WallSpec(fix_id.text, group.text, spec.with_options(**options), geometry, wall_type, shear,
-                    temperature)
+                    temperature, store_force)
 
 
 # ---------------------------------------------------------------------------------------

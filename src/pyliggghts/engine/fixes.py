@@ -91,7 +91,9 @@ class WallGranFix(Fix):
               ("xcylinder"|"ycylinder"|"zcylinder", radius, c1, c2)
     wall_type: 0-based material type of the wall; shear: None or (axis 0..2, velocity);
     temperature: None or the wall's fixed temperature (its heat goes to fix heat/gran's heatFlux,
-    engine/heat.py). Its run state (kernel, per-atom contact histories) is `run.walls[id]`.
+    engine/heat.py); force_store: with `store_force yes`, the property/atom fix force_<ID> that
+    receives each atom's force from this wall. Its run state (kernel, per-atom contact
+    histories) is `run.walls[id]`.
     """
 
     style: ClassVar[str] = "wall/gran"
@@ -103,8 +105,12 @@ class WallGranFix(Fix):
     wall_type: int
     shear: tuple[int, float] | None = None
     temperature: float | None = None
+    force_store: Fix | None = None
 
     carries_state = True
+
+    def companions(self) -> list[Fix]:
+        return [] if self.force_store is None else [self.force_store]
 
     def make_kernel(self, materials):
         from pyliggghts.engine.kernels import WallKernel  # numba: only when a run needs it
@@ -133,8 +139,12 @@ class WallGranFix(Fix):
         wall = run.walls[self.id]
         n = system.state.n
         x, v, omega, radius, rmass, type_, f, torque = run.owned_arrays(system.state)
+        before = f[:n].copy() if self.force_store is not None else None
         wall.kernel.compute(x, v, omega, radius, rmass, type_, wall.in_group, n, wall.history, system.dt,
                             not run.in_setup, f, torque, atoms=wall.atoms, threaded=run.ops.threaded)
+        if before is not None:
+            # one contact per atom: 3.8's sum from zero of f − f_before over the contact is this
+            np.subtract(f[:n], before, out=self.force_store.values(system.state))
         if self.temperature is not None:
             from pyliggghts.engine.heat import add_wall_heat
 

@@ -134,10 +134,22 @@ def _fix_wall_gran(sim, cmd, fid, group):
     if wall.geometry[0] == "mesh":
         return _mesh_wall(sim, cmd, wall)
     fix = enginefix.WallGranFix(wall.id, wall.group, wall.contact, wall.geometry, wall.wall_type, wall.shear,
-                                wall.temperature)
+                                wall.temperature, _force_store(sim, wall))
     if sim.foreign_restart is not None:
         claim_wall(sim, fix, history_size(wall.contact), cmd.span)
     return fix
+
+
+def _force_store(sim, wall):
+    """`store_force yes`: 3.8 creates `fix force_<ID> all property/atom force_<ID> vector no no
+    no 0 0 0` right after the wall, which the wall fills with each atom's force from it."""
+    if not wall.store_force:
+        return None
+    name = f"force_{wall.id}"
+    store = PropertyAtomFix(name, "all", name, True, (0.0, 0.0, 0.0), False, False, False)
+    sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != name]
+    store.attach(sim.system.state)
+    return store
 
 
 def _mesh_wall(sim, cmd, wall):
@@ -154,7 +166,7 @@ def _mesh_wall(sim, cmd, wall):
         if mid not in sim.system.meshes:
             raise DeckError.at(span, f"Fix wall/gran (id {wall.id}): the fix belonging to the id you provided is "
                                      f"not of type mesh ('{mid}')")
-    fix = MeshWallFix(wall.id, wall.group, wall.contact, tuple(ids))
+    fix = MeshWallFix(wall.id, wall.group, wall.contact, tuple(ids), _force_store(sim, wall))
     if sim.foreign_restart is not None:
         claim_mesh_wall(sim, fix, history_size(wall.contact), cmd.span)
     return fix

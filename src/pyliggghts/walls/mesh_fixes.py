@@ -275,12 +275,18 @@ def mesh_lists(mesh: TriMesh, system, in_group: np.ndarray) -> tuple:
 @dataclass(frozen=True)
 class MeshWallFix(Fix):
     """`fix wall/gran <model> mesh n_meshes N meshes ID...`: the meshes as walls of the group,
-    each triangle of the mesh's own material type, with this fix's contact law."""
+    each triangle of the mesh's own material type, with this fix's contact law; force_store:
+    with `store_force yes`, the property/atom fix force_<ID> receiving each atom's force from
+    these meshes."""
 
     id: str
     group: str
     contact: ContactSpec
     meshes: tuple[str, ...]
+    force_store: Fix | None = None
+
+    def companions(self) -> list[Fix]:
+        return [] if self.force_store is None else [self.force_store]
 
     def make_kernel(self, materials):
         from pyliggghts.walls.mesh_contact import MeshKernel  # numba: only when a run needs it
@@ -311,12 +317,16 @@ class MeshWallFix(Fix):
     def post_force(self, system, run) -> None:
         kernel = run.mesh_kernels[self.id][1]
         x, v, omega, radius, rmass, type_, f, torque = run.owned_arrays(system.state)
+        stored = None
+        if self.force_store is not None:
+            stored = self.force_store.values(system.state)
+            stored[:] = 0.0
         for mid in self.meshes:
             mesh = system.meshes[mid]
             contacts = run.mesh_contacts[mid]
             surface = mesh_fix(system, mid)
             records = None
-            if surface.loads is not None:
+            if surface.loads is not None or stored is not None:
                 from pyliggghts.walls.mesh_contact import ContactRecords
 
                 if contacts.records is None or len(contacts.records.tri) < len(contacts.tri_index):
@@ -329,7 +339,13 @@ class MeshWallFix(Fix):
                 raise RunError(system.step, "mesh contact history: an atom touches more triangles than list it "
                                             "(internal error)", [system.state.tag[status]])
             if records is not None and records.count:
-                _add_loads(system, surface, mesh, contacts, records)
+                if surface.loads is not None:
+                    _add_loads(system, surface, mesh, contacts, records)
+                if stored is not None:
+                    # 3.8 adds each contact's f − f_before as it visits them: triangle by triangle
+                    m = records.count
+                    order = triangle_visit_order(records.tri[:m], records.atom[:m], contacts.atom_bins)
+                    np.add.at(stored, records.atom[:m][order], records.force[:m][order])
 
 
 def triangle_visit_order(triangles: np.ndarray, atoms: np.ndarray, atom_bins: np.ndarray) -> np.ndarray:
