@@ -286,6 +286,8 @@ class InsertFixBase(Fix):
         self.n_inserted = 0
         self.mass_inserted = 0.0
         self.events = 0
+        self.finished = False  # a total reached: no further events, no forced rebuilds
+        self.exact_number = options.exact  # the final event of a total is split exactly
         self._is_setup = False
         self.span = None  # where the fix was defined (set by from_command), for messages
         self.mask = self._mask(group_bits or {"all": 0})
@@ -308,6 +310,7 @@ class InsertFixBase(Fix):
             "volume_region": self.volume_region, "volume_local": self.volume_local,
             "n_inserted": self.n_inserted, "mass_inserted": self.mass_inserted,
             "events": self.events, "is_setup": self._is_setup, "first_step": self.first_step,
+            "finished": self.finished, "exact_number": self.exact_number,
         }
 
     def set_state(self, saved: dict) -> None:
@@ -317,10 +320,12 @@ class InsertFixBase(Fix):
         self.n_inserted, self.mass_inserted = saved["n_inserted"], saved["mass_inserted"]
         self.events, self._is_setup = saved["events"], saved["is_setup"]
         self.first_step = saved["first_step"]
+        self.finished = bool(saved.get("finished", False))
+        self.exact_number = bool(saved.get("exact_number", self.options.exact))
 
     # ---- schedule ----------------------------------------------------------------------
     def is_event(self, step: int) -> bool:
-        if step < self.first_step:
+        if step < self.first_step or self.finished:
             return False
         if self.options.insert_every == 0:
             return step == self.first_step
@@ -328,6 +333,8 @@ class InsertFixBase(Fix):
 
     def next_event_step(self, step: int) -> int | None:
         """The first event step >= `step` (None if no event is left)."""
+        if self.finished:
+            return None
         if step <= self.first_step:
             return self.first_step
         every = self.options.insert_every
@@ -363,6 +370,11 @@ class InsertFixBase(Fix):
 
     def forces_reneighbor(self, step: int) -> bool:
         return self.is_event(step)
+
+    def reset_timestep(self, system, new_step: int, old_step: int) -> None:
+        """`reset_timestep`: the event schedule moves with the step (3.8 shifts its next
+        insertion step by the same amount)."""
+        self.first_step += new_step - old_step
 
     def particle_templates(self) -> list[tuple[int, float]]:
         return [(t.type, t.max_radius) for t in self.distribution.templates]
@@ -464,9 +476,9 @@ class InsertFixBase(Fix):
         o = self.options
         if self.box_can_change(domain):
             self.compute_volume(domain)
-        if not o.exact and self.volume_region > 0.0:
+        if not self.exact_number and self.volume_region > 0.0:
             n = int((self.volume_local / self.volume_region) * n + self.rng.uniform())
-        which, radius, density = self.distribution.generate(n, o.exact)
+        which, radius, density = self.distribution.generate(n, self.exact_number)
         wanted = len(which)
         if wanted == 0:
             return None

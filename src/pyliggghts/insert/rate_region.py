@@ -99,23 +99,27 @@ class InsertRateRegion(InsertFixBase):
         return lines
 
     def maybe_insert(self, step: int, state: ParticleState, domain: Domain) -> InsertReport | None:
-        """Called in pre_exchange of every step; inserts on event steps until the total is done."""
+        """Called in pre_exchange of every rebuild step; inserts on event steps. The event
+        that reaches the total ends the schedule (no later event, no forced rebuild); one
+        that inserts nothing keeps it going unless the total is already reached."""
         if not self.is_event(step):
             return None
         total = self.total_particles
-        if self.n_inserted >= total:
-            return None
+        bounded = not math.isinf(total)
+        ninsert = int(total) if bounded else 0
         n = int(self.particles_per_event + self.rng.uniform())
-        if not math.isinf(total) and self.n_inserted + n > total:
-            n = int(total) - self.n_inserted
-        n = max(n, 0)
-        maxtry = n * self.options.maxattempt
-        if n == 0:
-            if self.box_can_change(domain):
-                self.compute_volume(domain)
-            return None
-        return self.insert(step, state, domain, n, maxtry,
-                           f"region {self.target.region} too full for the overlap check")
+        if bounded and self.n_inserted + n >= ninsert:
+            n = max(ninsert - self.n_inserted, 0)
+            self.exact_number = True
+        report = self.insert(step, state, domain, n, n * self.options.maxattempt,
+                             f"region {self.target.region} too full for the overlap check")
+        if bounded and self.n_inserted >= ninsert:
+            self.finished = True
+        if report is None:
+            return InsertReport(step, 0, 0, 0.0, self.n_inserted, self.mass_inserted, [
+                "WARNING: Particle insertion: Inserting no particle - check particle insertion "
+                "settings (./src/fix_insert.cpp:703)"])
+        return report
 
 
 def _rate_keyword_readers(rate_words: dict) -> dict:
