@@ -318,6 +318,16 @@ CASES["cylinder_shear_axis"] = Case(
     pair="model hertz tangential history",
     walls=[("model hertz tangential history rolling_friction cdt", "zcylinder 0.02 0.0 0.0", "shear z 0.3", 2)],
     steps=3000)
+CASES["cylinder_spin_x"] = Case(  # an x cylinder turning about its axis (shear across it)
+    "cylinder_spin_x", [wall_atom(x=(0.003, 0.0101, 0.0143), v=(0.1, 0.2, 0.3), omega=(5.0, 0.0, -8.0))],
+    pair="model hertz tangential history",
+    walls=[("model hertz tangential history", "xcylinder 0.02 -0.002 0.001", "shear z 2.5", 2)],
+    gravity=(9.81, (0.0, 0.6, 0.8)), steps=3000)
+CASES["cylinder_spin_z"] = Case(  # the z cylinder, shear along y
+    "cylinder_spin_z", [wall_atom(x=(-0.0112, 0.0121, 0.002), v=(-0.2, 0.25, 0.05))],
+    pair="model hertz tangential history",
+    walls=[("model hertz tangential history", "zcylinder 0.02 0.001 0.0", "shear y -3.0", 2)],
+    gravity=(9.81, (-0.6, 0.8, 0.0)), steps=3000)
 CASES["cylinder_on_axis_then_plane"] = Case(  # a degenerate on-axis "contact", then a floor
     "cylinder_on_axis_then_plane", [wall_atom(x=(0.0, 0.0, 0.0052), v=(0.0, 0.0, -0.2), omega=(0.0, 0.0, 5.0))],
     pair="model hertz tangential history",

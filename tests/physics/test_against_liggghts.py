@@ -16,7 +16,8 @@ import pytest
 from .liggghts_cases import CASES, normalised_difference
 
 DEFAULT = ["hertz_history", "hooke_viscous", "hertz_sjkr_treduce", "hertz_epsd", "wall_hertz", "wall_hooke_cdt",
-           "wall_sjkr2", "cylinder_inside", "cylinder_outside_y", "wall_shear", "wall_initial_overlap_epsd"]
+           "wall_sjkr2", "cylinder_inside", "cylinder_outside_y", "wall_shear", "wall_initial_overlap_epsd",
+           "cylinder_spin_x", "cylinder_spin_z"]
 SELECTED = list(CASES) if os.environ.get("PYLIGGGHTS_ALL_CASES") else DEFAULT
 
 

@@ -56,6 +56,7 @@ from pyliggghts.engine.plan import (
     COEFFICIENT_FIELDS,
     CYLINDER,
     PLANE,
+    SPINNING_CYLINDER,
     KernelPlan,
     TypePairParameters,
     contact_coefficients,
@@ -564,6 +565,25 @@ def wall_gap(geometry_kind, axis, position, cylinder_radius, center_b, center_c,
 
 
 @njit(inline="always")
+def spinning_wall_velocity(axis, spin, center_b, center_c, x_i):
+    """Surface velocity of a cylinder turning about its axis: spin × r, with spin the vector
+    (shear speed along the axis) and r the offset from the axis as 3.8 lays it out, the two
+    off-axis offsets in the order (axis+1, axis+2) filling the slots other than the axis
+    (for a y cylinder that puts the z offset in the x slot and the x offset in the z slot)."""
+    b = x_i[(axis + 1) % 3] - center_b
+    c = x_i[(axis + 2) % 3] - center_c
+    if axis == 0:
+        r = (0.0, b, c)
+    elif axis == 1:
+        r = (b, 0.0, c)
+    else:
+        r = (b, c, 0.0)
+    return (spin[1] * r[2] - spin[2] * r[1],
+            spin[2] * r[0] - spin[0] * r[2],
+            spin[0] * r[1] - spin[1] * r[0])
+
+
+@njit(inline="always")
 def wall_response(model, p, d, gap, radius_i, mass_i, v_i, omega_i,
                   wall_velocity, history, dt, update_history):
     """One atom touching a wall (gap D ≤ 0): (ΔF, Δτ_i, history'). The wall is a body of
@@ -612,10 +632,15 @@ def compute_wall_forces(model, geometry_kind, c,
                 history[q, col] = 0.0
             continue
         state = read_history(model, history, q)
+        if geometry_kind == SPINNING_CYLINDER:
+            v_wall = spinning_wall_velocity(axis, wall_velocity, center_b, center_c,
+                                            (x[i, 0], x[i, 1], x[i, 2]))
+        else:
+            v_wall = wall_velocity
         df, dti, state = wall_response(
             model, type_pair_parameters(c, type_[i], wall_type), d, gap,
             radius_i, rmass[i], (v[i, 0], v[i, 1], v[i, 2]), (omega[i, 0], omega[i, 1], omega[i, 2]),
-            wall_velocity, state, dt, update_history)
+            v_wall, state, dt, update_history)
         write_history(model, history, q, state)
         for a in range(3):
             f[i, a] += df[a]
@@ -640,10 +665,15 @@ def compute_wall_forces_threaded(model, geometry_kind, c, axis, position, cylind
                 history[q, col] = 0.0
             continue
         state = read_history(model, history, q)
+        if geometry_kind == SPINNING_CYLINDER:
+            v_wall = spinning_wall_velocity(axis, wall_velocity, center_b, center_c,
+                                            (x[i, 0], x[i, 1], x[i, 2]))
+        else:
+            v_wall = wall_velocity
         df, dti, state = wall_response(
             model, type_pair_parameters(c, type_[i], wall_type), d, gap,
             radius_i, rmass[i], (v[i, 0], v[i, 1], v[i, 2]), (omega[i, 0], omega[i, 1], omega[i, 2]),
-            wall_velocity, state, dt, update_history)
+            v_wall, state, dt, update_history)
         write_history(model, history, q, state)
         for a in range(3):
             f[i, a] += df[a]
@@ -758,9 +788,11 @@ class WallKernel:
         if shear is not None:
             shear_axis, speed = int(shear[0]), float(shear[1])
             if self.geometry_kind == CYLINDER and shear_axis != self.axis:
-                # a rotating cylinder mantle; LIGGGHTS's behaviour there is unverified
-                raise ValueError("shear of a cylinder wall is supported only along its own axis")
-            velocity[shear_axis] = speed
+                # 3.8 turns the mantle about the axis: the speed is an angular velocity
+                self.geometry_kind = SPINNING_CYLINDER
+                velocity[self.axis] = speed
+            else:
+                velocity[shear_axis] = speed
         self.wall_velocity = tuple(velocity)
         self._literals = (self.plan.code, self.geometry_kind)
         self._fixed = (self.coefficients, self.axis,

@@ -22,6 +22,7 @@ from pyliggghts.config.registry import HISTORY_ORDER, SUBMODELS, chosen, history
 # Wall geometry kinds (literal ids of the wall kernel).
 PLANE = 0
 CYLINDER = 1
+SPINNING_CYLINDER = 2  # `shear` across a cylinder's axis: the mantle turns about the axis
 AXES = {"x": 0, "y": 1, "z": 2}
 
 ID_BITS = 6  # per family: up to 64 sub-models each

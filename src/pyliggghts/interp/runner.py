@@ -12,7 +12,6 @@ import time
 import numpy as np
 
 from pyliggghts.advisor import advise_system
-from pyliggghts.config import validate
 from pyliggghts.deck.errors import DeckError, Diagnostic
 from pyliggghts.engine.errors import RunError
 from pyliggghts.engine.fixes import WallGranFix
@@ -183,19 +182,6 @@ def _message(sim, line) -> None:
         sim.out.both(text)
 
 
-def _wall_problems(sim) -> list[Diagnostic]:
-    """Wall setups the engine cannot build: a cylinder sheared across its own axis (LIGGGHTS
-    3.8 runs it, as a rotating mantle; pyliggghts has no such wall motion)."""
-    problems = []
-    for f in sim.system.fixes:
-        if isinstance(f, WallGranFix) and f.shear is not None and f.geometry[0].endswith("cylinder"):
-            if f.shear[0] != "xyz".index(f.geometry[0][0]):
-                span = sim.wall_spans.get(f.id)
-                problems.append(validate.not_supported(span, f"fix wall/gran shear of a {f.geometry[0]} along "
-                                                             f"{'xyz'[f.shear[0]]} (only along its axis)"))
-    return problems
-
-
 def _wear_tables(sim) -> list[Diagnostic]:
     """`wear finnie` meshes read k_finnie (property/global peratomtypepair) at each run."""
     problems = []
@@ -229,7 +215,6 @@ def setup_run(sim) -> None:
         s.materials = build_materials(sim)
     except DeckError as exc:
         problems.extend(exc.diagnostics)
-    problems.extend(_wall_problems(sim))
     problems.extend(_wear_tables(sim))
     if any(p.severity == "error" for p in problems):
         raise DeckError(problems)
