@@ -61,14 +61,22 @@ class Environment(Protocol):
     def group_function(self, name: str, args: list[str]) -> float: ...
 
 
+def _c_format(fmt: str, value) -> str:
+    """printf of a double: glibc writes a nan with its sign bit set as '-nan'."""
+    value = float(value)
+    if math.isnan(value):
+        return "-nan" if math.copysign(1.0, value) < 0.0 else "nan"
+    return fmt % value
+
+
 def format_equal(value) -> str:
     """Text of an equal-style value in `${name}` substitution (%.15g)."""
-    return "%.15g" % float(value)
+    return _c_format("%.15g", value)
 
 
 def format_immediate(value) -> str:
     """Text of an immediate `$(expr)` value (%.20g, as 3.8 prints it)."""
-    return "%.20g" % float(value)
+    return _c_format("%.20g", value)
 
 
 # ---- tokens ---------------------------------------------------------------------------
@@ -117,8 +125,25 @@ def _tokenize(text: str) -> list[tuple[str, str]]:
 # ---- math functions -------------------------------------------------------------------
 
 
+def _c_result(fn_array, *args) -> float:
+    """What C's libm gives where Python's math raises (overflow: ±inf, outside the
+    domain: nan), taken from numpy's version of the function."""
+    with np.errstate(all="ignore"):
+        return float(fn_array(*(np.float64(a) for a in args)))
+
+
 def _per(fn_scalar, fn_array):
-    return lambda a: fn_array(a) if isinstance(a, np.ndarray) else fn_scalar(a)
+    """fn_scalar (libm, as 3.8 computes) on floats, fn_array on arrays; C's inf/nan where
+    Python would raise."""
+    def f(a):
+        if isinstance(a, np.ndarray):
+            with np.errstate(all="ignore"):
+                return fn_array(a)
+        try:
+            return fn_scalar(a)
+        except (OverflowError, ValueError):
+            return _c_result(fn_array, a)
+    return f
 
 
 def _checked_sqrt(a):
@@ -135,9 +160,19 @@ def _checked_log(fn_scalar, fn_array, what):
     return f
 
 
+def _checked_unit(fn_scalar, fn_array, what):
+    def f(a):
+        if np.any(np.abs(np.asarray(a)) > 1.0):
+            raise VariableError(f"{what} of invalid value in variable formula")
+        return fn_array(a) if isinstance(a, np.ndarray) else fn_scalar(a)
+    return f
+
+
 def _round(a):
     # C's MYROUND: floor(a + 0.5)
-    return np.floor(a + 0.5) if isinstance(a, np.ndarray) else float(math.floor(a + 0.5))
+    if isinstance(a, np.ndarray):
+        return np.floor(a + 0.5)
+    return a + 0.5 if math.isinf(a) or math.isnan(a) else float(math.floor(a + 0.5))
 
 
 _UNARY_FUNCTIONS: dict[str, Callable] = {
@@ -149,13 +184,17 @@ _UNARY_FUNCTIONS: dict[str, Callable] = {
     "sin": _per(math.sin, np.sin),
     "cos": _per(math.cos, np.cos),
     "tan": _per(math.tan, np.tan),
-    "asin": _per(math.asin, np.arcsin),
-    "acos": _per(math.acos, np.arccos),
+    "asin": _checked_unit(math.asin, np.arcsin, "Arcsin"),
+    "acos": _checked_unit(math.acos, np.arccos, "Arccos"),
     "atan": _per(math.atan, np.arctan),
     "ceil": _per(lambda a: float(math.ceil(a)), np.ceil),
     "floor": _per(lambda a: float(math.floor(a)), np.floor),
     "round": _round,
 }
+
+# functions taking formulas as arguments, and how many
+_CALLS = {**{name: 1 for name in _UNARY_FUNCTIONS}, "atan2": 2, "ramp": 2, "stagger": 2,
+          "logfreq": 3, "stride": 3}
 
 _CONSTANTS = {"PI": math.pi}
 
@@ -191,11 +230,23 @@ def _binary(op: str, a, b):
     if op == "%":
         if np.any(np.asarray(b) == 0.0):
             raise VariableError("Modulo 0 in variable formula")
-        return np.fmod(a, b) if arrays else math.fmod(a, b)
+        if arrays:
+            with np.errstate(all="ignore"):
+                return np.fmod(a, b)
+        try:
+            return math.fmod(a, b)
+        except ValueError:  # fmod(inf, b): C gives nan
+            return _c_result(np.fmod, a, b)
     if op == "^":
         if np.any(np.asarray(b) == 0.0):
             raise VariableError("Power by 0 in variable formula")
-        return np.power(a, b) if arrays else math.pow(a, b)
+        if arrays:
+            with np.errstate(all="ignore"):
+                return np.power(a, b)
+        try:
+            return math.pow(a, b)
+        except (OverflowError, ValueError):  # C: ±inf beyond the range, nan off the domain
+            return _c_result(np.power, a, b)
     if op == "<":
         return _truth(a < b)
     if op == "<=":
@@ -216,7 +267,10 @@ def _binary(op: str, a, b):
 
 
 class _Parser:
-    """Precedence climbing over the token list; evaluates as it parses."""
+    """Operator-precedence evaluation over the token list with explicit stacks (no recursion
+    per nesting level: thousands of parentheses or unary signs cost no Python frames).
+    Unary '-' and '!' bind tighter than every binary operator; binary operators are
+    left-associative, `_BINARY` gives their precedence."""
 
     def __init__(self, text: str, store: "VariableStore", env: Environment | None, per_atom: bool):
         self.text = text
@@ -242,32 +296,137 @@ class _Parser:
     def parse(self):
         if not self.tokens:
             raise self.error("empty formula")
-        value = self.expression(0)
-        if self.pos != len(self.tokens):
-            raise self.error(f"unexpected '{self.peek()[1]}'")
-        return value
-
-    def expression(self, min_prec: int):
-        left = self.unary()
-        while True:
-            kind, op = self.peek()
-            if kind != "op" or op not in _BINARY or _BINARY[op] < min_prec:
-                return left
+        values: list = []
+        # entries: ("unary", op) | ("binary", op) | ("(",) | ("call", name, n_args)
+        ops: list[tuple] = []
+        want_operand = True
+        while self.pos < len(self.tokens):
+            kind, val = self.peek()
+            if want_operand:
+                if kind == "op" and val in ("-", "!"):
+                    self.pos += 1
+                    ops.append(("unary", val))
+                elif kind == "(":
+                    self.pos += 1
+                    ops.append(("(",))
+                elif kind == "name" and val in _CALLS and self._next_is("("):
+                    self.pos += 2
+                    ops.append(("call", val, 1))
+                else:
+                    values.append(self.operand())
+                    self._apply_unary(values, ops)
+                    want_operand = False
+                continue
             self.pos += 1
-            right = self.expression(_BINARY[op] + 1)  # left-associative
-            left = _binary(op, left, right)
+            if kind == "op" and val in _BINARY:
+                self._reduce(values, ops, _BINARY[val])
+                ops.append(("binary", val))
+                want_operand = True
+            elif kind == ",":
+                self._reduce(values, ops, 0)
+                if not ops or ops[-1][0] != "call":
+                    raise self.error("unexpected ','")
+                _, name, n = ops.pop()
+                ops.append(("call", name, n + 1))
+                want_operand = True
+            elif kind == ")":
+                self._reduce(values, ops, 0)
+                if not ops or ops[-1][0] not in ("(", "call"):
+                    raise self.error("unexpected ')'")
+                top = ops.pop()
+                if top[0] == "call":
+                    n = top[2]
+                    args = values[len(values) - n:]
+                    del values[len(values) - n:]
+                    values.append(self.call(top[1], args))
+                self._apply_unary(values, ops)
+            else:
+                raise self.error(f"unexpected '{val}'")
+        if want_operand:
+            raise self.error("expected a value")
+        self._reduce(values, ops, 0)
+        if ops:
+            raise self.error("expected )")
+        return values[0]
 
-    def unary(self):
-        kind, op = self.peek()
-        if kind == "op" and op in ("-", "!"):
-            self.pos += 1
-            value = self.unary()
+    def _next_is(self, kind: str) -> bool:
+        return self.pos + 1 < len(self.tokens) and self.tokens[self.pos + 1][0] == kind
+
+    @staticmethod
+    def _apply_unary(values: list, ops: list) -> None:
+        """The unary signs written before the operand just completed, innermost first."""
+        while ops and ops[-1][0] == "unary":
+            op = ops.pop()[1]
+            value = values[-1]
             if value is UNKNOWN:
-                return UNKNOWN
+                continue
             if op == "-":
-                return -value
-            return _truth(np.asarray(value) == 0.0) if isinstance(value, np.ndarray) else _truth(value == 0.0)
-        return self.primary()
+                values[-1] = -value
+            else:
+                values[-1] = (_truth(np.asarray(value) == 0.0) if isinstance(value, np.ndarray)
+                              else _truth(value == 0.0))
+
+    @staticmethod
+    def _reduce(values: list, ops: list, min_prec: int) -> None:
+        """Apply the pending binary operators of precedence >= min_prec (left-associative)."""
+        while ops and ops[-1][0] == "binary" and _BINARY[ops[-1][1]] >= min_prec:
+            op = ops.pop()[1]
+            right = values.pop()
+            values[-1] = _binary(op, values[-1], right)
+
+    def operand(self):
+        """A number, variable, compute/fix value, constant, keyword, `name[ID]` or a group
+        function (whose arguments are names, not formulas)."""
+        kind, val = self.take()
+        if kind == "num":
+            return float(val)
+        if kind != "name":
+            raise self.error(f"unexpected '{val}'")
+        nxt = self.peek()[0]
+        if val.startswith("v_"):
+            return self.store.reference(val[2:], self.env, per_atom=self.per_atom)
+        if val.startswith(("c_", "f_")):
+            index = None
+            if nxt == "[":
+                self.take("[")
+                index = int(self.take("num")[1])
+                self.take("]")
+            if self.env is None:
+                raise VariableError(f"'{val}' needs a running simulation")
+            return self.env.compute_value(val, index, self.per_atom)
+        if nxt == "(":
+            if val in _GROUP_FUNCTIONS:
+                args = self.arguments()
+                if self.env is None:
+                    raise VariableError(f"group function '{val}()' needs a running simulation")
+                return self.env.group_function(val, args)
+            raise VariableError(f"Invalid math/group function '{val}()' in variable formula")
+        if nxt == "[":
+            return self.atom_by_id(val)
+        if val in _CONSTANTS:
+            return _CONSTANTS[val]
+        if self.per_atom and val in ATOM_KEYWORDS and self.env is not None:
+            return self.env.atom_value(val)
+        if self.env is not None:
+            value = self.env.thermo_keyword(val)
+            if value is not None:
+                return value
+        raise VariableError(f"Invalid thermo keyword '{val}' in variable formula")
+
+    def call(self, name: str, args: list):
+        """A math or time function applied to its evaluated arguments."""
+        if len(args) != _CALLS[name]:
+            raise VariableError(f"Invalid math function syntax in variable formula: {name}() takes "
+                                f"{_CALLS[name]} argument{'s' if _CALLS[name] > 1 else ''}, got {len(args)}")
+        if name in _UNARY_FUNCTIONS:
+            value = args[0]
+            return UNKNOWN if value is UNKNOWN else _UNARY_FUNCTIONS[name](value)
+        if name == "atan2":
+            y, x = args
+            if x is UNKNOWN or y is UNKNOWN:
+                return UNKNOWN
+            return np.arctan2(y, x) if isinstance(y, np.ndarray) or isinstance(x, np.ndarray) else math.atan2(y, x)
+        return self.time_function(name, args)
 
     def arguments(self) -> list[str]:
         """Raw text of comma-separated arguments up to the matching ')'."""
@@ -288,42 +447,6 @@ class _Parser:
                 continue
             current.append(val)
 
-    def primary(self):
-        kind, val = self.take()
-        if kind == "num":
-            return float(val)
-        if kind == "(":
-            value = self.expression(0)
-            self.take(")")
-            return value
-        if kind != "name":
-            raise self.error(f"unexpected '{val}'")
-        nxt = self.peek()[0]
-        if val.startswith("v_"):
-            return self.store.reference(val[2:], self.env, per_atom=self.per_atom)
-        if val.startswith(("c_", "f_")):
-            index = None
-            if nxt == "[":
-                self.take("[")
-                index = int(self.take("num")[1])
-                self.take("]")
-            if self.env is None:
-                raise VariableError(f"'{val}' needs a running simulation")
-            return self.env.compute_value(val, index, self.per_atom)
-        if nxt == "(":
-            return self.function(val)
-        if nxt == "[":
-            return self.atom_by_id(val)
-        if val in _CONSTANTS:
-            return _CONSTANTS[val]
-        if self.per_atom and val in ATOM_KEYWORDS and self.env is not None:
-            return self.env.atom_value(val)
-        if self.env is not None:
-            value = self.env.thermo_keyword(val)
-            if value is not None:
-                return value
-        raise VariableError(f"Invalid thermo keyword '{val}' in variable formula")
-
     def atom_by_id(self, name: str):
         """`x[ID]`: the value of the atom with tag ID (0 when no atom has it, as 3.8 gives)."""
         self.take("[")
@@ -340,37 +463,7 @@ class _Parser:
             raise VariableError(f"'{name}[{text}]' needs a running simulation")
         return self.env.atom_value_by_id(name, atom_id)
 
-    def function(self, name: str):
-        if name in _UNARY_FUNCTIONS:
-            self.take("(")
-            value = self.expression(0)
-            self.take(")")
-            return UNKNOWN if value is UNKNOWN else _UNARY_FUNCTIONS[name](value)
-        if name == "atan2":
-            self.take("(")
-            y = self.expression(0)
-            self.take(",")
-            x = self.expression(0)
-            self.take(")")
-            if x is UNKNOWN or y is UNKNOWN:
-                return UNKNOWN
-            return np.arctan2(y, x) if isinstance(y, np.ndarray) or isinstance(x, np.ndarray) else math.atan2(y, x)
-        if name in ("ramp", "stagger", "logfreq", "stride"):
-            return self.time_function(name)
-        if name in _GROUP_FUNCTIONS:
-            args = self.arguments()
-            if self.env is None:
-                raise VariableError(f"group function '{name}()' needs a running simulation")
-            return self.env.group_function(name, args)
-        raise VariableError(f"Invalid math/group function '{name}()' in variable formula")
-
-    def time_function(self, name: str):
-        self.take("(")
-        args = [self.expression(0)]
-        while self.peek()[0] == ",":
-            self.take(",")
-            args.append(self.expression(0))
-        self.take(")")
+    def time_function(self, name: str, args: list):
         env = self.env
         step = env.thermo_keyword("step") if env else 0.0
         if step is UNKNOWN or any(a is UNKNOWN for a in args):
@@ -448,6 +541,8 @@ class VariableStore:
     """All variables of one interpreter. Command-line `-var` values are index variables."""
 
     variables: dict[str, Variable] = field(default_factory=dict)
+    # during one evaluation: the values of the equal/atom variables it depends on
+    _known: dict | None = field(default=None, repr=False, compare=False)
 
     @classmethod
     def from_command_line(cls, pairs: dict[str, object] | None) -> "VariableStore":
@@ -551,9 +646,9 @@ class VariableStore:
         if var.style == "atom":
             if not per_atom:
                 raise VariableError(f"Atom-style variable '{name}' used in an equal-style formula")
-            return evaluate_formula(var.values[0], self, env, per_atom=True)
+            return evaluate_formula(var.values[0], self, env, per_atom=True, name=name)
         if var.style == "equal":
-            return evaluate_formula(var.values[0], self, env, per_atom=per_atom)
+            return evaluate_formula(var.values[0], self, env, per_atom=per_atom, name=name)
         text = var.text() if var.style != "getenv" else os.environ.get(var.values[0], "")
         try:
             return float(text)
@@ -570,7 +665,12 @@ class VariableStore:
         if var.style == "atom":
             if not per_atom:
                 raise VariableError(f"Atom-style variable '{name}' used in an equal-style formula")
+            if self._known is not None and name in self._known:
+                return self._known[name]
             return evaluate_formula(var.values[0], self, env, per_atom=True)
+        if var.style == "equal" and self._known is not None and name in self._known:
+            value = self._known[name]
+            return UNKNOWN if value is UNKNOWN else c_atof(format_equal(value))
         try:
             return c_atof(self.text(name, env))
         except UnknownValue:
@@ -590,8 +690,49 @@ def c_atof(text: str) -> float:
     return float(m.group(0)) if m else 0.0
 
 
-def evaluate_formula(text: str, store: VariableStore, env: Environment | None, per_atom: bool = False):
-    """Value of a LAMMPS formula (float; float64[n] if per_atom and it reads atom data)."""
+def _referenced(text: str) -> list[str]:
+    """Names of the variables a formula reads (v_name), in order; none if it does not parse."""
+    try:
+        return [val[2:] for kind, val in _tokenize(text) if kind == "name" and val.startswith("v_")]
+    except VariableError:
+        return []
+
+
+def _evaluate_dependencies(text: str, store: VariableStore, env: Environment | None,
+                           per_atom: bool, root: str | None) -> dict:
+    """Values of the equal- and atom-style variables a formula reads, directly or through
+    others, each evaluated once after the ones it reads (a depth-first walk with its own
+    stack: a chain of thousands of variables needs no recursion). A variable that reads
+    itself, directly or around a loop, is an error."""
+    known: dict = {}
+    store._known = known
+    path = [root] if root else []
+    stack = [(None, iter(_referenced(text)), per_atom)]  # (variable, names left, per-atom?)
+    while stack:
+        _, names, context = stack[-1]
+        for name in names:
+            var = store.variables.get(name)
+            if var is None or name in known or var.style not in ("equal", "atom"):
+                continue
+            if var.style == "atom" and not context:
+                continue  # reference() says why an atom value cannot be read here
+            if name in path:
+                loop = path[path.index(name):] + [name]
+                raise VariableError("Variable has circular dependency: "
+                                    + " -> ".join(f"v_{n}" for n in loop))
+            path.append(name)
+            stack.append((name, iter(_referenced(var.values[0])), var.style == "atom"))
+            break
+        else:
+            name = stack.pop()[0]
+            if name is not None:
+                path.pop()
+                var = store.variables[name]
+                known[name] = _evaluate_text(var.values[0], store, env, var.style == "atom")
+    return known
+
+
+def _evaluate_text(text: str, store: VariableStore, env: Environment | None, per_atom: bool):
     value = _Parser(text, store, env, per_atom).parse()
     if value is UNKNOWN:
         return UNKNOWN
@@ -601,3 +742,17 @@ def evaluate_formula(text: str, store: VariableStore, env: Environment | None, p
         raise VariableError(f"Per-atom value in equal-style variable formula '{text}' "
                             "(use an atom-style variable, or compute reduce)")
     return value
+
+
+def evaluate_formula(text: str, store: VariableStore, env: Environment | None, per_atom: bool = False,
+                     name: str | None = None):
+    """Value of a LAMMPS formula (float; float64[n] if per_atom and it reads atom data);
+    `name`: the variable whose formula it is (to report a loop back to it)."""
+    if store._known is not None:
+        return _evaluate_text(text, store, env, per_atom)
+    try:
+        _evaluate_dependencies(text, store, env, per_atom, name)
+        return _evaluate_text(text, store, env, per_atom)
+    finally:
+        store._known = None
+
