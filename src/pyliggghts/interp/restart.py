@@ -30,8 +30,11 @@ import os
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.io import restart as fmt
 
+from pyliggghts.engine.runstate import RunState
+from pyliggghts.engine.system import System
+from pyliggghts.engine.restart_check import fresh_run_state, system_problem
 from pyliggghts.interp.state import RestartSchedule, restart_fields
-from pyliggghts.variables import UnknownValue
+from pyliggghts.variables import UnknownValue, Variable
 from pyliggghts.interp.words import _int, _need, _word, handler
 
 
@@ -51,16 +54,46 @@ def write_restart(sim, path: str) -> None:
     fmt.save(path, root, sim=sim)
 
 
+def _same_kind(value, current) -> bool:
+    """A stored field has the type the interpreter keeps there (numbers may be int or float)."""
+    if value is None or current is None:
+        return True
+    numbers = (int, float)
+    if type(value) in numbers and type(current) in numbers:
+        return True
+    return isinstance(value, type(current)) or isinstance(current, type(value))
+
+
 def read_restart(sim, path: str) -> None:
+    """Everything is checked before any of it replaces the interpreter's state."""
     root = fmt.load(path, sim=sim)
+    if set(root) != {"system", "sim", "variables"} or not isinstance(root["sim"], dict) \
+            or not isinstance(root["variables"], dict):
+        raise fmt.RestartError(f"{path}: the restart file's contents are not what write_restart writes")
     system = root["system"]
-    if sim.dry is None:  # a dry run compiles no kernel
-        _rebuild_kernels(system)
-    sim.system = system
+    if isinstance(system, System) and isinstance(system.run_state, RunState):
+        system = dataclasses.replace(system, run_state=fresh_run_state(system.run_state))
+    problem = system_problem(system)
+    if problem is not None:
+        raise fmt.RestartError(f"{path} is damaged: {problem}")
     saved = set(restart_fields())
     for name, value in root["sim"].items():
         if name not in saved:
             raise fmt.RestartError(f"the file stores '{name}', which this pyliggghts does not keep")
+        current = getattr(sim, name)
+        if not _same_kind(value, current):
+            raise fmt.RestartError(f"{path} is damaged: '{name}' is a {type(value).__name__}, "
+                                   f"expected a {type(current).__name__}")
+    for name, var in root["variables"].items():
+        if not isinstance(var, Variable) or not isinstance(name, str):
+            raise fmt.RestartError(f"{path} is damaged: variable '{name}' is not a variable")
+    if sim.dry is None:  # a dry run compiles no kernel
+        try:
+            _rebuild_kernels(system)
+        except (TypeError, ValueError, AttributeError, KeyError, IndexError) as exc:
+            raise fmt.RestartError(f"{path} is damaged: its fixes cannot be set up again ({exc})") from None
+    sim.system = system
+    for name, value in root["sim"].items():
         setattr(sim, name, value)
     for name, var in root["variables"].items():
         sim.variables.variables.setdefault(name, var)

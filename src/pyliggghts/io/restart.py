@@ -28,7 +28,9 @@ import enum
 import importlib
 import io
 import json
+import os
 import zipfile
+import zlib
 from typing import Any
 
 import numpy as np
@@ -178,8 +180,29 @@ def save(path: str, root: dict, *, sim=None) -> None:
     meta = json.dumps({"magic": MAGIC, "schema": SCHEMA, "root": body}, allow_nan=True)
     buffer = io.BytesIO()
     np.savez(buffer, __meta__=np.frombuffer(meta.encode(), dtype=np.uint8), **enc.arrays)
-    with open(path, "wb") as f:
-        f.write(buffer.getvalue())
+    write_atomically(path, buffer.getvalue())
+
+
+def write_atomically(path: str, data: bytes) -> None:
+    """The file appears whole or not at all: written under a hidden temporary name in the
+    same folder, then renamed (a full disk leaves no cut file that `read_restart r.*` would
+    pick). OSError as open/write give it; the temporary file is removed."""
+    folder, name = os.path.split(path)
+    temporary = os.path.join(folder, f".{name}.partial-{os.getpid()}")
+    try:
+        with open(temporary, "wb") as f:
+            f.write(data)
+        os.replace(temporary, path)
+    except BaseException:
+        try:
+            os.unlink(temporary)
+        except OSError:
+            pass
+        raise
+
+
+NOT_OURS = ("is not a pyliggghts restart file (pyliggghts reads only restart files its own "
+            "write_restart wrote; LIGGGHTS's binary restart files cannot be read)")
 
 
 def load(path: str, *, sim=None) -> dict:
@@ -188,14 +211,32 @@ def load(path: str, *, sim=None) -> dict:
             arrays = {k: z[k] for k in z.files}
     except FileNotFoundError:
         raise RestartError(f"Cannot open restart file {path}") from None
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
-        raise RestartError(f"{path} is not a pyliggghts restart file ({exc})") from None
+    except IsADirectoryError:
+        raise RestartError(f"Cannot open restart file {path}: it is a folder") from None
+    except PermissionError:
+        raise RestartError(f"Cannot open restart file {path}: permission denied") from None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, KeyError):
+        # numpy's own text (pickles, magic strings) would only confuse: one line instead
+        if os.path.isfile(path) and os.path.getsize(path) == 0:
+            raise RestartError(f"{path} is empty (not a pyliggghts restart file)") from None
+        raise RestartError(f"{path} {NOT_OURS}") from None
     if "__meta__" not in arrays:
         raise RestartError(f"{path} is not a pyliggghts restart file (no description)")
-    meta = json.loads(arrays.pop("__meta__").tobytes().decode())
-    if meta.get("magic") != MAGIC:
+    try:
+        meta = json.loads(arrays.pop("__meta__").tobytes().decode())
+    except (ValueError, UnicodeDecodeError, RecursionError):
+        raise RestartError(f"{path}: the restart file's description is damaged") from None
+    if not isinstance(meta, dict) or meta.get("magic") != MAGIC:
         raise RestartError(f"{path} is not a pyliggghts restart file")
     if meta.get("schema") != SCHEMA:
         raise RestartError(f"{path} has restart schema {meta.get('schema')}; this pyliggghts reads schema {SCHEMA}")
+    if not isinstance(meta.get("root"), dict):
+        raise RestartError(f"{path}: the restart file's description is damaged (no contents)")
     dec = _Decoder(arrays, sim)
-    return {name: dec.decode(value) for name, value in meta["root"].items()}
+    try:
+        return {name: dec.decode(value) for name, value in meta["root"].items()}
+    except RestartError as exc:
+        raise RestartError(f"{path}: {exc}") from None
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError, RecursionError, OverflowError):
+        # an edited description: entries of the wrong kind, missing arrays or references
+        raise RestartError(f"{path}: the restart file's description is damaged (edited by hand?)") from None
