@@ -76,6 +76,15 @@ class Simulation:
 
     def __init__(self, interpreter: Interpreter | None = None, **options):
         self.interpreter = interpreter if interpreter is not None else Interpreter(**options)
+        self.closed = False  # after close(): views still read, commands are refused
+
+    def _open(self) -> Interpreter:
+        """The interpreter, for a command; a closed Simulation would reopen its dumps and log
+        from the start (mode "w"), so it refuses."""
+        if self.closed:
+            raise RuntimeError("this Simulation is closed (its dumps and log are finished): "
+                               "start a new one to run more")
+        return self.interpreter
 
     # ---- construction ------------------------------------------------------------------
     @classmethod
@@ -100,11 +109,13 @@ class Simulation:
 
     def resume(self) -> None:
         """Execute the rest of a deck opened with `until_run=True` (its runs included)."""
-        self.interpreter.drive(stop_before=None)
+        self._open().drive(stop_before=None)
 
     def close(self) -> None:
-        """Close every dump and the log."""
-        self.interpreter.close()
+        """Close every dump and the log; later commands, runs and setters are refused."""
+        if not self.closed:
+            self.interpreter.close()
+        self.closed = True
 
     def __enter__(self):
         return self
@@ -123,14 +134,14 @@ class Simulation:
         """Execute deck text (several lines; `include`, `jump SELF`, `label` work as in a deck).
         Errors raise DeckError located at `<command>:line`. A deck paused by `until_run`
         stays paused: its remaining lines are not run."""
-        self.interpreter.commands(text)
+        self._open().commands(text)
 
     def command(self, text: str) -> None:
         """Execute one deck command given as text, e.g. `"fix g all gravity 9.81 vector 0 0 -1"`
         (variables substituted, echoed to the log). It runs in the context of the deck being
         read, which is what `if ... then "jump SELF loop"` needs; for several lines or flow
         control of their own use `commands`."""
-        self.interpreter.command(text)
+        self._open().command(text)
 
     def run(self, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         """`run nsteps [pre no] [post no]`: the deck command (same log lines, thermo, dumps)."""
@@ -182,10 +193,17 @@ class Simulation:
 
     # ---- changing the state between runs -------------------------------------------------
     def _rows(self, ids) -> np.ndarray:
+        self._open()
         st = self.system.state
         if ids is None:
             return np.arange(st.n)
-        ids = np.atleast_1d(np.asarray(ids, dtype=np.int64))
+        given = np.atleast_1d(np.asarray(ids))
+        if given.ndim != 1 or given.dtype == object or not (
+                np.issubdtype(given.dtype, np.integer)
+                or (np.issubdtype(given.dtype, np.floating) and np.all(np.isfinite(given))
+                    and np.all(given == np.round(given)))):
+            raise ValueError(f"atom ids must be whole numbers (a list of ids), got {ids!r}")
+        ids = given.astype(np.int64)
         sorter = np.argsort(st.tag, kind="stable")
         pos = np.minimum(np.searchsorted(st.tag, ids, sorter=sorter), max(st.n - 1, 0))
         rows = sorter[pos] if st.n else pos
@@ -197,10 +215,9 @@ class Simulation:
     def _set_vectors(self, name: str, ids, values) -> None:
         rows = self._rows(ids)
         values = np.asarray(values, dtype=np.float64)
-        try:
-            values = np.broadcast_to(values, (len(rows), 3))
-        except ValueError:
-            raise ValueError(f"{name}: expected shape (3,) or ({len(rows)}, 3), got {values.shape}") from None
+        if values.shape not in ((), (3,), (len(rows), 3)):  # one value, one vector or one per atom
+            raise ValueError(f"{name}: expected one number, shape (3,) or ({len(rows)}, 3), got {values.shape}")
+        values = np.broadcast_to(values, (len(rows), 3))
         if not np.isfinite(values).all():
             raise ValueError(f"{name}: values must be finite")
         getattr(self.system.state, name)[rows] = values

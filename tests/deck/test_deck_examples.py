@@ -100,7 +100,7 @@ def test_old_models_deck_maps_positional_pair_style_and_rejects_only_unsupported
     assert [(d.line, d.message) for d in report.errors] == [
         (25, "not supported yet: LAMMPS-style positional coefficients in fix wall/gran"),
         (26, "not supported yet: LAMMPS-style positional coefficients in fix wall/gran"),
-        (31, "not supported yet: fix pour"),
+        (31, "not supported yet: fix pour (use fix insert/pack, insert/rate/region or insert/stream)"),
     ]
 
 

@@ -527,7 +527,7 @@ CASES = [
         {21: 'fix integr all nve/limit 0.001'},
         '',
         [
-            'in.bad:21:16: error: not supported yet: fix nve/limit',
+            'in.bad:21:16: error: not supported yet: fix nve/limit (use fix nve/sphere with a smaller time step)',
         ],
         id='unsupported_fix_style',
     ),

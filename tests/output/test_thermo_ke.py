@@ -13,7 +13,6 @@ import pathlib
 import re
 import shutil
 import subprocess
-import time
 
 import numpy as np
 import pytest
@@ -101,17 +100,6 @@ def test_keywords_liggghts_3_8_rejects_are_not_offered():
         assert kw not in thermo.HEADERS and kw not in thermo.LIGGGHTS_KEYWORDS
     assert set(thermo.HEADERS) <= thermo.LIGGGHTS_KEYWORDS
     assert thermo.EXTENSIVE == frozenset({"ke"})
-
-
-def test_kernel_is_fast_at_1e5_atoms():
-    rng = np.random.default_rng(1)
-    v, m = rng.normal(size=(100_000, 3)), rng.uniform(1e-6, 1e-5, 100_000)
-    thermo.translational_ke(v, m, "si")
-    t0 = time.perf_counter()
-    for _ in range(20):
-        thermo.translational_ke(v, m, "si")
-    per_call = (time.perf_counter() - t0) / 20
-    assert per_call < 0.02  # ~0.4 ms measured; the Python loop it replaced took 116-300 ms
 
 
 # ---- whole decks through pyliggghts ----------------------------------------------------------

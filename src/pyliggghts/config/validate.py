@@ -90,7 +90,7 @@ def parse_selectors(words: Sequence[Word], problems: Problems, where: str) -> tu
                      "rolling": "rolling friction", "surface": "surface"}[family]
             problems.error(value.span,
                            f"unknown {label} model '{value.text}'"
-                           f"{did_you_mean(value.text, list(names) + list(UNSUPPORTED_SUBMODELS.get(family, ())))}",
+                           f"{did_you_mean(value.text, list(names))}",
                            f"choices: {_choice_text(family)}")
             chosen.setdefault("unsupported", value.text)
         k += 2

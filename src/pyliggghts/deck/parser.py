@@ -120,8 +120,10 @@ def substitute(line: LogicalLine, lookup: Callable[[str], str]) -> LogicalLine:
             try:
                 value = lookup(name)
             except KeyError:
-                shown = name if name.startswith("$(") else name
-                raise DeckError.at(line.span_at(k, end), f"undefined variable '{shown}'") from None
+                hint = (None if name.startswith("$(") else
+                        f"define it in the deck ('variable {name} index VALUE') or give it on the command "
+                        f"line: -var {name} VALUE")
+                raise DeckError.at(line.span_at(k, end), f"undefined variable '{name}'", hint) from None
             where = line.position(k)
             out.append(value)
             positions.extend([where] * len(value))

@@ -132,7 +132,8 @@ def run(system: System, nsteps: int, *, pre: bool = True,
     run_state.group_bits = {name: np.int32(1 << bit) for name, bit in system.groups.items()}
     nb = system.neighbor
     run_state.inertia = inertia_factor(system.dimension)
-    run_state.drift_limit = (0.5 * nb.skin) * (0.5 * nb.skin)
+    # skin 0 (3.8 runs it, rebuilding whenever an atom moved): no one-step drift limit
+    run_state.drift_limit = (0.5 * nb.skin) * (0.5 * nb.skin) if nb.skin > 0.0 else math.inf
     run_state.in_setup = False  # _setup sets it for its own forces
     if continuing:
         if run_state.ops is None:  # read back from a restart file

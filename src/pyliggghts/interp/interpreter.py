@@ -45,7 +45,7 @@ class Interpreter:
 
     __slots__ = state_fields()
 
-    max_jumps = 100_000  # a `jump` loop taken more often than this is an endless loop (DeckError)
+    max_jumps = 100_000  # one `jump` line taken more often in one loop: an endless loop (DeckError)
     max_include_depth = 20  # nested `include` files (as --check); deeper is a cycle or a mistake
 
     def __init__(self, *, variables: dict | None = None, log_file: str | None = "log.liggghts",
@@ -193,11 +193,13 @@ class Interpreter:
 
     def jump(self, target: str, label: str | None, span: SourceSpan) -> None:
         """`jump file|SELF [label]`: read `target` from its start, or from after `label`."""
-        if self.skip_jump:
+        site = (span.file, span.line) if span is not None else None
+        if self.skip_jump:  # the loop of this jump ended: a later loop through it counts afresh
             self.skip_jump = False
+            self.jumps.pop(site, None)
             return
-        self.jumps += 1
-        if self.jumps > self.max_jumps:
+        taken = self.jumps[site] = self.jumps.get(site, 0) + 1
+        if taken > self.max_jumps:
             raise DeckError.at(span, f"jump taken more than {self.max_jumps} times: the loop never ends",
                                "end it with 'next' on a finite variable (next skips the jump once the "
                                "variable is exhausted) or an 'if' around the jump")

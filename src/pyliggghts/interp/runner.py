@@ -66,6 +66,18 @@ def do_run_command(sim, cmd):
     do_run(sim, n, pre=opts["pre"], post=opts["post"])
 
 
+# a lost atom stops the run when the time step is above the Rayleigh time and the kinetic
+# energy has grown this much since the run began
+BLOW_UP_RAYLEIGH = 1.0
+BLOW_UP_GROWTH = 10.0
+KE_SAMPLE_EVERY = 50
+
+
+def _kinetic_energy(state) -> float:
+    v = state.v
+    return float(0.5 * np.sum(state.rmass * np.einsum("ij,ij->i", v, v))) if state.n else 0.0
+
+
 class RunStopped(RunError, DeckError):
     """A blow-up during `run`: still a RunError (step, atom ids), and a DeckError at the `run`
     line so the CLI prints `file:line: error: ...` and exits 2 instead of a traceback. `text`
@@ -310,9 +322,22 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True) -> None:
         lost = state["natoms"] - s.state.n
         if lost > 0:
             sim.lost.add(lost, step)
+            ke_max = max(state["ke_max"], _kinetic_energy(s.state))
+            growth = ke_max / state["ke0"] if state["ke0"] > 0.0 else 0.0
+            if (advice is not None and (advice.rayleigh_fraction or 0.0) > BLOW_UP_RAYLEIGH
+                    and growth > BLOW_UP_GROWTH):
+                # energy from nowhere and atoms leaving at a time step above the Rayleigh time:
+                # a blow-up, not physics
+                raise RunError(step, f"{lost} atom{'s' if lost > 1 else ''} thrown out of the box after the "
+                                     f"kinetic energy grew {growth:.3g}-fold in this run (the contacts "
+                                     "gain energy at this time step)")
             # LIGGGHTS 3.8 prints no per-loss WARNING even with `lost warn` [obs]: its atom count is
             # updated where atoms are deleted, so thermo's check never sees a difference
         state["natoms"] = s.state.n
+        if "ke0" not in state:
+            state["ke0"] = state["ke_max"] = _kinetic_energy(s.state)
+        elif step % KE_SAMPLE_EVERY == 0:  # the largest kinetic energy of the run, sampled
+            state["ke_max"] = max(state["ke_max"], _kinetic_energy(s.state))
         if not state["setup_done"]:
             output_setup()
             if step == start:

@@ -192,7 +192,7 @@ class SessionState:
     dry: DryRun | None = None  # --check: read and validate every line, run and write nothing
     frames: list[Frame] = field(default_factory=list)  # the files being read, innermost last
     skip_jump: bool = False  # `next` exhausted a variable: skip the next `jump`
-    jumps: int = 0  # jumps taken (an endless loop is an error)
+    jumps: dict[tuple, int] = field(default_factory=dict)  # jump line -> times taken since its loop last ended
     current_span: SourceSpan | None = None  # the command being executed
     parsed_files: dict[tuple, tuple] = field(default_factory=dict)  # (path, mtime, size) → (lines, raw)
     thermo_rows: list[tuple] = field(default_factory=list)  # (run index, keywords, values) of each row

@@ -82,10 +82,55 @@ LIGGGHTS_NAMES: dict[str, frozenset[str]] = {
 }
 
 
+# What pyliggghts has instead of a LIGGGHTS 3.8 name it lacks ("not supported yet: X; use Y")
+ALTERNATIVES: dict[str, str] = {
+    "fix nve": "fix nve/sphere",
+    "fix nve/limit": "fix nve/sphere with a smaller time step",
+    "fix pour": "fix insert/pack, insert/rate/region or insert/stream",
+    "fix move/mesh/gran": "fix move/mesh",
+    "fix wall/region": "fix wall/gran with a primitive (plane, cylinder) or a mesh wall",
+    "fix setforce": "fix freeze (zero force and torque)",
+    "fix aveforce": "fix freeze (zero force and torque)",
+    "fix ave/spatial": "fix ave/time of compute reduce values",
+    "fix ave/histo": "fix ave/time of compute reduce values",
+    "fix ave/atom": "dump custom of the per-atom values",
+    "fix print": "print inside a loop between runs, or thermo_style custom with v_ variables",
+    "fix store/force": "dump custom fx fy fz",
+    "compute erotate": "compute erotate/sphere",
+    "compute erotate/sphere/atom": "compute erotate/sphere (total) or dump custom omegax omegay omegaz",
+    "compute ke/atom": "compute ke (total) or dump custom vx vy vz mass",
+    "compute com": "the variable functions xcm(group,dim) and vcm(group,dim)",
+    "compute gyration": "the variable function gyration(group)",
+    "compute reduce/region": "compute reduce on a group made from the region (group ID region REG)",
+    "compute pe": "compute ke and erotate/sphere (granular contacts store no potential energy)",
+    "dump atom": "dump custom id type x y z",
+    "dump xyz": "dump custom id type x y z",
+    "dump atom/vtk": "dump custom/vtk",
+    "dump custom/vtm": "dump custom/vtk",
+    "dump mesh/vtm": "dump mesh/vtk",
+    "dump local/gran/vtk": "the Python API's sim.contacts()",
+    "region cone": "region cylinder or a mesh/tet region",
+    "region wedge": "a mesh/tet region",
+    "region prism": "region block or a mesh/tet region",
+    "region intersect": "a mesh/tet region",
+    "region union": "a mesh/tet region",
+    "region plane": "region block with INF bounds",
+    "run_style": "no run_style line: pyliggghts always integrates as run_style verlet",
+    "write_dump": "a dump and run 0",
+    "displace_atoms": "set atom ID x X y Y z Z",
+    "delete_atoms": "a smaller region in create_atoms or an insertion fix",
+}
+
+
+def _not_supported(span, what: str) -> DeckError:
+    alternative = ALTERNATIVES.get(what)
+    return DeckError([not_supported(span, what + (f" (use {alternative})" if alternative else ""))])
+
+
 def name_problem(kind: str, word, supported) -> DeckError:
     """The error for a `kind` name (see LIGGGHTS_NAMES) that is not among `supported`."""
     if word.text in LIGGGHTS_NAMES[kind]:
-        return DeckError([not_supported(word.span, f"{kind} {word.text}")])
+        return _not_supported(word.span, f"{kind} {word.text}")
     return DeckError.at(word.span, f"unknown {kind} '{word.text}'{did_you_mean(word.text, supported)} "
                                    f"(choices: {', '.join(supported)})")
 
@@ -95,17 +140,16 @@ def command_problem(name: str, span: SourceSpan | None, supported) -> DeckError:
     if len(name) > 80:  # garbage (a 10 MB line): no fuzzy match, no 10 MB message
         return DeckError.at(span, f"unknown command '{name[:40]}...' ({len(name)} characters)")
     if name in LIGGGHTS_COMMANDS:
-        return DeckError([not_supported(span, name)])
-    known = sorted(LIGGGHTS_COMMANDS | set(supported))
-    return DeckError.at(span, f"unknown command '{name}'{did_you_mean(name, known)}")
+        return _not_supported(span, name)
+    # suggestions only among names that would run
+    return DeckError.at(span, f"unknown command '{name}'{did_you_mean(name, sorted(supported))}")
 
 
 def style_problem(kind: str, style: str, span: SourceSpan | None, supported) -> DeckError:
     """The error for a `kind` (fix, compute, dump, region) style that is not among `supported`."""
     if style in LIGGGHTS_STYLES[kind]:
-        return DeckError([not_supported(span, f"{kind} {style}")])
-    known = sorted(LIGGGHTS_STYLES[kind] | set(supported))
-    return DeckError.at(span, f"unknown {kind} style '{style}'{did_you_mean(style, known)}")
+        return _not_supported(span, f"{kind} {style}")
+    return DeckError.at(span, f"unknown {kind} style '{style}'{did_you_mean(style, sorted(supported))}")
 
 
 # LAMMPS keywords LIGGGHTS 3.8 dropped (no temperature, pressure or potential-energy tally) [obs]

@@ -4,6 +4,8 @@ the word parsers that turn a bad word into a DeckError pointing at it.
 
 from __future__ import annotations
 
+import math
+
 from typing import Callable
 
 from pyliggghts.deck.commands import Command, Word
@@ -48,9 +50,17 @@ def _float(sim, word: Word, what: str) -> float:
         except VariableError as exc:
             raise DeckError.at(word.span, str(exc)) from None
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
         raise DeckError.at(word.span, f"{what} must be a number, not '{text}'") from None
+    if not math.isfinite(value) and not text.strip(_FLOAT_CHARS) == "":
+        # 3.8 reads numbers from digits, signs, '.' and exponents only: nan and inf are refused
+        raise DeckError.at(word.span, f"Expected floating point parameter in input script or data file: "
+                                      f"{what} must be a finite number, not '{text}'")
+    return value
+
+
+_FLOAT_CHARS = "0123456789+-.eE"
 
 
 def _int(word: Word, what: str) -> int:

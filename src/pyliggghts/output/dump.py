@@ -18,7 +18,7 @@ from typing import Callable
 import numpy as np
 
 from pyliggghts.engine.state import Domain, ParticleState
-from pyliggghts.output.log import OutputFileError, discard, open_output, write_output
+from pyliggghts.output.log import OutputFileError, discard, open_exclusive, open_output, write_output
 
 INT_COLUMNS = frozenset({"id", "type", "ix", "iy", "iz", "mol", "id_multisphere", "proc", "procp1"})
 
@@ -179,7 +179,7 @@ class DumpCustom:
             return open_output(name, "w", "dump file")
         if self._file is None:
             make_folder(self.path)
-            self._file = open_output(self.path, "a" if self.append else "w", "dump file")
+            self._file = open_exclusive(self.path, "a" if self.append else "w", "dump file")
         return self._file
 
     def write(self, step: int, state: ParticleState, domain: Domain, mask: np.ndarray,

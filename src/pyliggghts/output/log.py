@@ -8,7 +8,9 @@ histograms, neighbour counters) is built by `run_summary`.
 
 from __future__ import annotations
 
+import errno
 import os
+import stat
 import sys
 import time
 from dataclasses import dataclass, field
@@ -65,6 +67,26 @@ def open_output(path: str, mode: str, what: str):
         return open(path, mode)
     except OSError as exc:
         raise OutputFileError(exc.errno, f"cannot open {what} '{path}': {exc.strerror}") from None
+
+
+def open_exclusive(path: str, mode: str, what: str):
+    """open_output for a file one run keeps writing (a dump): it is locked while open, so a
+    second run writing the same file, in another process or a second dump of this deck, is
+    refused instead of interleaving its frames. Opened for appending first, so that a refused
+    open does not truncate the other run's file."""
+    handle = open_output(path, "a", what)
+    try:
+        import fcntl
+        fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except (BlockingIOError, PermissionError):
+        handle.close()
+        raise OutputFileError(errno.EBUSY, f"cannot write {what} '{path}': another run is writing it "
+                                           "(two runs, or two dumps of one deck, given one file name)") from None
+    except (ImportError, OSError):  # no locks here (another OS, some network file systems)
+        pass
+    if mode == "w" and stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
+        handle.truncate(0)
+    return handle
 
 
 @dataclass
