@@ -188,9 +188,10 @@ def test_regions_of_the_interpreter_work_through_the_fallback(name):
 def test_rate_region_setup_line_matches_liggghts():
     deck = load_deck(DATA / "in.rate2")
     fix = deck.inserters[0]
-    assert fix.prepare(deck.domain, 0)[1] == (
-        "INFO: Particle insertion ins: 21.695063 particles every 150 steps - particle rate "
-        "14463.375491  (mass rate 2.000000e+01)")
+    screen, log = fix.prepare(deck.domain, 0)[1]
+    assert screen == ("INFO: Particle insertion ins: 21.695063 particles every 150 steps - particle rate "
+                      "14463.375491  (mass rate 2.000000e+01)")
+    assert log == screen.replace("  (mass rate", ", (mass rate")
     assert int(fix.total_particles) == 28  # mass 0.04 / expected particle mass
 
 

@@ -88,14 +88,26 @@ class InsertRateRegion(InsertFixBase):
         rate = t.rate / self.distribution.mass_expect if t.rate_is_mass else t.rate
         return rate * self.options.insert_every * self.dt
 
-    def prepare(self, domain: Domain, step: int) -> list[str]:
+    def prepare(self, domain: Domain, step: int) -> list:
+        """Run setup (insert/pack's), with 3.8's rate lines the first time: the first as a
+        (screen, log file) pair (the log has a comma before "(mass rate"), then, for a finite
+        total, the particles, their mass and the steps the insertion takes."""
         first = not self._is_setup
         lines = super().prepare(domain, step)
-        if first:
-            rate = self.particles_per_event / (self.options.insert_every * self.dt)
-            lines[1:] = [f"INFO: Particle insertion {self.id}: {self.particles_per_event:f} particles "
-                         f"every {self.options.insert_every} steps - particle rate {rate:f}  "
-                         f"(mass rate {rate * self.distribution.mass_expect:e})"]
+        if not first:
+            return lines
+        per, every = self.particles_per_event, self.options.insert_every
+        rate = per / (every * self.dt)
+        screen = (f"INFO: Particle insertion {self.id}: {per:f} particles every {every} steps - particle rate "
+                  f"{rate:f}  (mass rate {rate * self.distribution.mass_expect:e})")
+        lines[1:] = [(screen, screen.replace("  (mass rate", ", (mass rate"))]
+        total = self.total_particles
+        if not math.isinf(total):
+            ninsert = int(total)
+            final = (self.first_step if ninsert <= per
+                     else int(self.first_step + int(float(ninsert) / per) * float(every)))
+            lines.append(f"      {ninsert} particles (mass {ninsert * self.distribution.mass_expect:e}) "
+                         f"within {final - self.first_step} steps")
         return lines
 
     def maybe_insert(self, step: int, state: ParticleState, domain: Domain) -> InsertReport | None:
