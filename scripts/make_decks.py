@@ -1204,6 +1204,197 @@ print "after ${{T}} ${{Tg}} ${{x1}} ${{x4}} ${{x6}}"
 """
 
 
+def fidelity_cases() -> dict[str, str]:
+    """Insertion fixes after their totals, reset_timestep of an insertion schedule, a spinning
+    drum (a cylinder sheared across its axis) and a zero neighbour skin."""
+    return {
+        "insert_rate_exhausted": """# case: insert_rate_exhausted
+# exercises: two fix insert/rate/region that run out of particles (nparticles 40 at 20 per event every 400 steps; mass 0.02 from start 1201 every 300 steps, last event capped) and a fix insert/pack insert_every once; after a total is reached no event forces a neighbour rebuild (Neighbor list builds as 3.8), 3 runs
+# tolerance: 1e-12
+
+atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+
+region reg block -0.05 0.05 -0.05 0.05 0 0.15 units box
+create_box 1 reg
+neighbor 0.002 bin
+neigh_modify delay 0
+
+fix m1 all property/global youngsModulus peratomtype 5.e6
+fix m2 all property/global poissonsRatio peratomtype 0.45
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.3
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
+
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep 0.00001
+
+fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix floor all wall/gran model hertz tangential history primitive type 1 zplane 0.0
+
+fix pts1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.004
+fix pdd1 all particledistribution/discrete 32452843 1 pts1 1.0
+
+region top block -0.04 0.04 -0.04 0.04 0.10 0.14 units box
+region mid block -0.04 0.04 -0.04 0.04 0.05 0.09 units box
+region low block -0.04 0.04 -0.04 0.04 0.01 0.04 units box
+fix insA all insert/rate/region seed 49979687 distributiontemplate pdd1 nparticles 40 particlerate 5000 insert_every 400 overlapcheck yes vel constant 0.0 0.0 -0.5 region top ntry_mc 4000
+fix insB all insert/rate/region seed 67867967 distributiontemplate pdd1 mass 0.02 particlerate 2500 insert_every 300 start 1201 overlapcheck yes vel constant 0.0 0.0 0.0 region mid ntry_mc 4000
+fix insC all insert/pack seed 86028121 distributiontemplate pdd1 insert_every once overlapcheck yes particles_in_region 5 region low ntry_mc 4000
+
+fix integr all nve/sphere
+
+thermo_style custom step atoms ke
+thermo 200
+thermo_modify lost ignore norm no
+dump d all custom 400 dump.insert_rate_exhausted id type mass radius x y z vx vy vz fx fy fz omegax omegay omegaz
+dump_modify d sort id format "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
+
+run 1
+run 1999
+run 1600
+""",
+        "insert_rate_reset_timestep": """# case: insert_rate_reset_timestep
+# exercises: fix insert/rate/region (3 templates, all_in) with reset_timestep between two runs: the event schedule moves with the step (events at 1, 101, then 1051, 1151, ... until 70), 2000 steps
+# tolerance: 1e-12
+
+atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+region reg block -0.05 0.05 -0.05 0.05 0. 0.1 units box
+create_box 3 reg
+neighbor 0.002 bin
+neigh_modify delay 0
+fix m1 all property/global youngsModulus peratomtype 5.e6 5.e6 5.e6
+fix m2 all property/global poissonsRatio peratomtype 0.45 0.45 0.45
+fix m3 all property/global coefficientRestitution peratomtypepair 3 0.3 0.3 0.3 0.3 0.3 0.3 0.3 0.3 0.3
+fix m4 all property/global coefficientFriction peratomtypepair 3 0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep 0.00001
+fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix zwall all wall/gran model hertz tangential history primitive type 1 zplane 0.0
+fix pts1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.004
+fix pts2 all particletemplate/sphere 15485867 atom_type 2 density constant 2600 radius constant 0.006
+fix pts3 all particletemplate/sphere 32452843 atom_type 3 density constant 2700 radius constant 0.005
+fix pdd1 all particledistribution/discrete 67867967 3 pts1 0.2 pts2 0.5 pts3 0.3
+region ins block -0.03 0.03 -0.03 0.03 0.06 0.09 units box
+fix ins all insert/rate/region seed 49979687 distributiontemplate pdd1 nparticles 70 particlerate 12345 insert_every 100 overlapcheck yes all_in yes vel constant 0.0 0.0 -1.0 region ins ntry_mc 4000
+fix integr all nve/sphere
+
+thermo_style custom step atoms ke
+thermo 100
+thermo_modify norm no
+dump d all custom 100 dump.insert_rate_reset_timestep id type radius mass x y z vx vy vz
+dump_modify d format "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g" sort id
+run 150
+reset_timestep 1000
+
+run 1850
+""",
+        "wall_drum_spin": """# case: wall_drum_spin
+# exercises: a spinning drum: primitive ycylinder wall (inside) with shear x 0.314 across its axis (3.8 moves the mantle with spin x offset from the axis, its offsets laid out in 3.8's slot order), yplane end walls, 40 particles from insert/pack under gravity, 2 runs
+# tolerance: 1e-12
+
+atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+
+region reg block -0.06 0.06 0 0.04 -0.06 0.06 units box
+create_box 1 reg
+neighbor 0.002 bin
+neigh_modify delay 0
+
+fix m1 all property/global youngsModulus peratomtype 5.e6
+fix m2 all property/global poissonsRatio peratomtype 0.45
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
+
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep 0.00001
+
+fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix drum all wall/gran model hertz tangential history primitive type 1 ycylinder 0.05 0.0 0.0 shear x 0.314
+fix end0 all wall/gran model hertz tangential history primitive type 1 yplane 0.0
+fix end1 all wall/gran model hertz tangential history primitive type 1 yplane 0.04
+
+fix pts1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.004
+fix pdd1 all particledistribution/discrete 32452843 1 pts1 1.0
+region fill block -0.025 0.025 0.005 0.035 -0.045 -0.01 units box
+fix ins all insert/pack seed 49979687 distributiontemplate pdd1 insert_every once overlapcheck yes particles_in_region 40 region fill ntry_mc 4000
+
+fix integr all nve/sphere
+
+thermo_style custom step atoms ke
+thermo 250
+thermo_modify norm no
+dump d all custom 500 dump.wall_drum_spin id type mass radius x y z vx vy vz fx fy fz omegax omegay omegaz
+dump_modify d sort id format "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
+
+run 1
+run 5999
+""",
+        "neighbor_zero_skin": """# case: neighbor_zero_skin
+# exercises: neighbor 0 bin (skin 0): a rebuild at every step an atom moved, every one counted dangerous, 3 spheres on a zplane wall, hertz + history
+# tolerance: 1e-12
+
+atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+
+region reg block -0.1 0.1 -0.1 0.1 -0.1 0.1 units box
+create_box 2 reg
+neighbor 0 bin
+neigh_modify delay 0 every 1 check yes
+
+fix m1 all property/global youngsModulus peratomtype 5.e6 1.e7
+fix m2 all property/global poissonsRatio peratomtype 0.45 0.3
+fix m3 all property/global coefficientRestitution peratomtypepair 2 0.5 0.7 0.7 0.9
+fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.3 0.3 0.4
+fix m10 all property/global coefficientRollingFriction peratomtypepair 2 0.05 0.04 0.04 0.03
+fix m11 all property/global coefficientRollingViscousDamping peratomtypepair 2 0.3 0.2 0.2 0.1
+fix m12 all property/global rollingStiffness scalar 3.0
+
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep 2e-06
+
+create_atoms 1 single 0 0 0.00499 units box
+create_atoms 2 single 0.002694 0.000898 0.01352 units box
+create_atoms 1 single 0.0095 0.001 0.00449 units box
+set atom 1 diameter 0.01 density 2500 vx 0 vy 0 vz 0 omegax 0 omegay 10 omegaz 0
+set atom 2 diameter 0.008 density 2000 vx 0.05 vy 0 vz -0.01 omegax 0 omegay 0 omegaz 0
+set atom 3 diameter 0.009 density 2500 vx -0.05 vy 0 vz 0 omegax 0 omegay -5 omegaz 0
+
+fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix wall0 all wall/gran model hertz tangential history primitive type 2 zplane 0.0
+fix integr all nve/sphere
+
+thermo 200
+thermo_style custom step atoms ke
+dump d all custom 100 dump.neighbor_zero_skin id x y z vx vy vz fx fy fz
+dump_modify d sort id format "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
+thermo_modify lost ignore norm no
+
+run 2000
+""",
+    }
+
+
 def main(argv=None) -> None:
     import argparse
     ap = argparse.ArgumentParser(description="write the regression decks")
@@ -1219,6 +1410,7 @@ def main(argv=None) -> None:
     decks["tutorial_hysteresis"] = tutorial_hysteresis_deck()
     decks["mesh_tet_region"] = mesh_tet_region_deck()
     decks["temp_ave_time"] = temp_ave_time_deck()
+    decks.update(fidelity_cases())
     stream = insert_stream_cases()
     decks.update(stream)
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))

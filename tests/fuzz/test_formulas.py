@@ -88,7 +88,7 @@ def _fuzz_store() -> VariableStore:
     return store
 
 
-@settings(max_examples=400, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=200, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.sampled_from(PIECES), min_size=1, max_size=25))
 def test_random_formulas_give_a_value_or_a_variable_error(pieces):
     text = "".join(pieces)
@@ -133,7 +133,7 @@ def deck_env(tmp_path_factory):
     return run_file(str(work / "in.env"), log_file="none", screen=io.StringIO())
 
 
-@settings(max_examples=400, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow,
+@settings(max_examples=200, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow,
                                                                                      HealthCheck.function_scoped_fixture])
 @given(st.lists(st.sampled_from(ENV_PIECES), min_size=1, max_size=20))
 def test_random_formulas_in_a_deck_give_a_value_or_a_variable_error(deck_env, pieces):

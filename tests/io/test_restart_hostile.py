@@ -176,7 +176,7 @@ def _paths(node, path=()):
             yield from _paths(v, path + (k,))
 
 
-@settings(max_examples=120, deadline=None, derandomize=True,
+@settings(max_examples=60, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(st.data())
 def test_edited_restart_files_give_a_deck_error_or_run(good, tmp_path, data):

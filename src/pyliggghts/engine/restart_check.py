@@ -9,6 +9,7 @@ that is not as write_restart leaves it, as text, or None.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import types
 import typing
 
@@ -187,6 +188,7 @@ def fresh_run_state(rs: RunState) -> RunState:
     return dataclasses.replace(rs, hooks=FixHooks(), group_bits={}, **_SCRATCH)
 
 
+@functools.cache
 def _hints(cls) -> dict:
     try:
         return typing.get_type_hints(cls)
