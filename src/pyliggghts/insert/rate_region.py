@@ -88,14 +88,26 @@ class InsertRateRegion(InsertFixBase):
         rate = t.rate / self.distribution.mass_expect if t.rate_is_mass else t.rate
         return rate * self.options.insert_every * self.dt
 
-    def prepare(self, domain: Domain, step: int) -> list[str]:
+    def prepare(self, domain: Domain, step: int) -> list:
+        """Run setup (insert/pack's), with 3.8's rate lines the first time: the first as a
+        (screen, log file) pair (the log has a comma before "(mass rate"), then, for a finite
+        total, the particles, their mass and the steps the insertion takes."""
         first = not self._is_setup
         lines = super().prepare(domain, step)
-        if first:
-            rate = self.particles_per_event / (self.options.insert_every * self.dt)
-            lines[1:] = [f"INFO: Particle insertion {self.id}: {self.particles_per_event:f} particles "
-                         f"every {self.options.insert_every} steps - particle rate {rate:f}  "
-                         f"(mass rate {rate * self.distribution.mass_expect:e})"]
+        if not first:
+            return lines
+        per, every = self.particles_per_event, self.options.insert_every
+        rate = per / (every * self.dt)
+        screen = (f"INFO: Particle insertion {self.id}: {per:f} particles every {every} steps - particle rate "
+                  f"{rate:f}  (mass rate {rate * self.distribution.mass_expect:e})")
+        lines[1:] = [(screen, screen.replace("  (mass rate", ", (mass rate"))]
+        total = self.total_particles
+        if not math.isinf(total):
+            ninsert = int(total)
+            final = (self.first_step if ninsert <= per
+                     else int(self.first_step + int(float(ninsert) / per) * float(every)))
+            lines.append(f"      {ninsert} particles (mass {ninsert * self.distribution.mass_expect:e}) "
+                         f"within {final - self.first_step} steps")
         return lines
 
     def forces_reneighbor(self, step: int) -> bool:
@@ -103,23 +115,27 @@ class InsertRateRegion(InsertFixBase):
         return self.is_event(step) and self.n_inserted < self.total_particles
 
     def maybe_insert(self, step: int, state: ParticleState, domain: Domain) -> InsertReport | None:
-        """Called in pre_exchange of every step; inserts on event steps until the total is done."""
+        """Called in pre_exchange of every rebuild step; inserts on event steps. The event
+        that reaches the total ends the schedule (no later event, no forced rebuild); one
+        that inserts nothing keeps it going unless the total is already reached."""
         if not self.is_event(step):
             return None
         total = self.total_particles
-        if self.n_inserted >= total:
-            return None
+        bounded = not math.isinf(total)
+        ninsert = int(total) if bounded else 0
         n = int(self.particles_per_event + self.rng.uniform())
-        if not math.isinf(total) and self.n_inserted + n > total:
-            n = int(total) - self.n_inserted
-        n = max(n, 0)
-        maxtry = n * self.options.maxattempt
-        if n == 0:
-            if self.box_can_change(domain):
-                self.compute_volume(domain)
-            return None
-        return self.insert(step, state, domain, n, maxtry,
-                           f"region {self.target.region} too full for the overlap check")
+        if bounded and self.n_inserted + n >= ninsert:
+            n = max(ninsert - self.n_inserted, 0)
+            self.exact_number = True
+        report = self.insert(step, state, domain, n, n * self.options.maxattempt,
+                             f"region {self.target.region} too full for the overlap check")
+        if bounded and self.n_inserted >= ninsert:
+            self.finished = True
+        if report is None:
+            return InsertReport(step, 0, 0, 0.0, self.n_inserted, self.mass_inserted, [
+                "WARNING: Particle insertion: Inserting no particle - check particle insertion "
+                "settings (./src/fix_insert.cpp:703)"])
+        return report
 
 
 def _rate_keyword_readers(rate_words: dict) -> dict:

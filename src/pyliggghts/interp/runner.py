@@ -12,7 +12,6 @@ import time
 import numpy as np
 
 from pyliggghts.advisor import advise_system
-from pyliggghts.config import validate
 from pyliggghts.deck.errors import DeckError, Diagnostic
 from pyliggghts.engine.errors import RunError
 from pyliggghts.engine.fixes import WallGranFix
@@ -97,6 +96,18 @@ def do_run_command(sim, cmd):
         sim.current_span = cmd.span
         left -= steps
         first = False
+
+
+# a lost atom stops the run when the time step is above the Rayleigh time and the kinetic
+# energy has grown this much since the run began
+BLOW_UP_RAYLEIGH = 1.0
+BLOW_UP_GROWTH = 10.0
+KE_SAMPLE_EVERY = 50
+
+
+def _kinetic_energy(state) -> float:
+    v = state.v
+    return float(0.5 * np.sum(state.rmass * np.einsum("ij,ij->i", v, v))) if state.n else 0.0
 
 
 class RunStopped(RunError, DeckError):
@@ -257,19 +268,6 @@ def _message(sim, line) -> None:
         sim.out.both(text)
 
 
-def _wall_problems(sim) -> list[Diagnostic]:
-    """Wall setups the engine cannot build: a cylinder sheared across its own axis (LIGGGHTS
-    3.8 runs it, as a rotating mantle; pyliggghts has no such wall motion)."""
-    problems = []
-    for f in sim.system.fixes:
-        if isinstance(f, WallGranFix) and f.shear is not None and f.geometry[0].endswith("cylinder"):
-            if f.shear[0] != "xyz".index(f.geometry[0][0]):
-                span = sim.wall_spans.get(f.id)
-                problems.append(validate.not_supported(span, f"fix wall/gran shear of a {f.geometry[0]} along "
-                                                             f"{'xyz'[f.shear[0]]} (only along its axis)"))
-    return problems
-
-
 def _wear_tables(sim) -> list[Diagnostic]:
     """`wear finnie` meshes read k_finnie (property/global peratomtypepair) at each run."""
     problems = []
@@ -303,7 +301,6 @@ def setup_run(sim) -> None:
         s.materials = build_materials(sim)
     except DeckError as exc:
         problems.extend(exc.diagnostics)
-    problems.extend(_wall_problems(sim))
     problems.extend(_wear_tables(sim))
     problems.extend(heat_tables(sim))
     if any(p.severity == "error" for p in problems):
@@ -412,9 +409,22 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
         lost = state["natoms"] - s.state.n
         if lost > 0:
             sim.lost.add(lost, step)
+            ke_max = max(state["ke_max"], _kinetic_energy(s.state))
+            growth = ke_max / state["ke0"] if state["ke0"] > 0.0 else 0.0
+            if (advice is not None and (advice.rayleigh_fraction or 0.0) > BLOW_UP_RAYLEIGH
+                    and growth > BLOW_UP_GROWTH):
+                # energy from nowhere and atoms leaving at a time step above the Rayleigh time:
+                # a blow-up, not physics
+                raise RunError(step, f"{lost} atom{'s' if lost > 1 else ''} thrown out of the box after the "
+                                     f"kinetic energy grew {growth:.3g}-fold in this run (the contacts "
+                                     "gain energy at this time step)")
             # LIGGGHTS 3.8 prints no per-loss WARNING even with `lost warn` [obs]: its atom count is
             # updated where atoms are deleted, so thermo's check never sees a difference
         state["natoms"] = s.state.n
+        if "ke0" not in state:
+            state["ke0"] = state["ke_max"] = _kinetic_energy(s.state)
+        elif step % KE_SAMPLE_EVERY == 0:  # the largest kinetic energy of the run, sampled
+            state["ke_max"] = max(state["ke_max"], _kinetic_energy(s.state))
         if not state["setup_done"]:
             output_setup()
             if step == start:
