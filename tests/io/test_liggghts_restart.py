@@ -81,10 +81,10 @@ def test_the_stream_tutorials_file(tmp_path):
     path = tmp_path / "liggghts.restart"
     path.write_bytes(gzip.decompress(STREAM.read_bytes()))
     r = read_liggghts_restart(str(path))
-    assert (r.step, r.natoms, r.boundary) == (59001, 600, (("m", "m"),) * 3)
+    assert (r.step, r.natoms, r.boundary) == (100001, 1200, (("m", "m"),) * 3)
     assert r.groups == ["all", "nve_group"] and set(np.unique(r.mask)) <= {1, 3}
     ins = r.global_fix("ins", "insert/stream").values
-    assert ins[1:4].tolist() == [600.0, 1.0, 60001.0]  # inserted, first and next insertion step
+    assert ins[1:4].tolist() == [1200.0, 1.0, 120001.0]  # inserted, first and next insertion step
     assert r.global_fix("pts1", "particletemplate/sphere").values.tolist() == [1.0, 15485863.0, 15485863.0]
     release = r.peratom_fix("release_fix_insert_stream", "property/atom")
     assert np.all(np.diff(release.start) == 14)
