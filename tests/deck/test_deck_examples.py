@@ -121,11 +121,23 @@ def test_liggghts_also_rejects_the_fix_styles_we_call_unknown(tmp_path):
 INPUTS = Path(__file__).resolve().parents[2] / "inputs"
 
 
+# decks that read a restart file another deck writes: LIGGGHTS's own file, kept with the
+# tutorial's references, is put where the deck reads it
+RESTART_INPUTS = {"tutorials/insert_stream/in.insert_stream_reset_timestep": ("post/liggghts.restart",
+                                                      "tutorials_insert_stream_reset_timestep/liggghts.restart.gz")}
+
+
 @pytest.mark.skipif(not INPUTS.is_dir(), reason="no inputs/ folder")
-def test_every_project_input_deck_is_valid():
+def test_every_project_input_deck_is_valid(tmp_path):
     decks = sorted(INPUTS.rglob("in.*"))
     assert decks
     for path in decks:
+        if path.relative_to(INPUTS).as_posix() in RESTART_INPUTS:
+            target, ref = RESTART_INPUTS[path.relative_to(INPUTS).as_posix()]
+            copy = tmp_path / path.parent.name
+            shutil.copytree(path.parent, copy)
+            (copy / target).write_bytes(gzip.decompress((INPUTS.parent / "reference_outputs" / ref).read_bytes()))
+            path = copy / path.name
         report = analyse(path, cwd=str(path.parent))  # run where the deck is, as its data files are
         assert report.ok, "\n".join(d.render() for d in report.errors)
         assert report.runs >= 1 and report.summary, path

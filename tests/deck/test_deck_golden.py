@@ -524,10 +524,10 @@ CASES = [
         id='unknown_fix_style',
     ),
     pytest.param(
-        {21: 'fix integr all nve/limit 0.001'},
+        {21: 'fix integr all pour 100 1 4767548'},
         '',
         [
-            'in.bad:21:16: error: not supported yet: fix nve/limit (use fix nve/sphere with a smaller time step)',
+            'in.bad:21:16: error: not supported yet: fix pour (use fix insert/pack, insert/rate/region or insert/stream)',
         ],
         id='unsupported_fix_style',
     ),

@@ -330,10 +330,11 @@ def wall_from_fix(cmd: Command, n_types: int, *, warnings: list[Diagnostic] | No
         raise DeckError.at(_end_span(cmd), "fix needs an ID, a group and a style")
     fix_id, group, style = cmd.args[0], cmd.args[1], cmd.args[2]
     words = cmd.args[3:]
-    if style.text == "wall/gran" and words and legacy.looks_positional(words[0]):
-        # the coefficients would need a wall material type of their own; ask for the 3.x form
+    if words and legacy.looks_positional(words[0]):
+        # the coefficients would need a wall material type of their own (neither the run nor
+        # `pyliggghts translate` can invent one): ask for the 3.x form
         raise DeckError.at(words[0].span, "not supported yet: LAMMPS-style positional coefficients in "
-                                          "fix wall/gran",
+                                          f"fix {style.text}",
                            "write it in 3.x form, e.g. fix w all wall/gran model hertz/stiffness "
                            "tangential history primitive type 1 zplane 0.0")
     legacy_style = style.text != "wall/gran"
