@@ -136,6 +136,7 @@ def test_every_project_input_deck_is_valid(tmp_path):
             target, ref = RESTART_INPUTS[path.relative_to(INPUTS).as_posix()]
             copy = tmp_path / path.parent.name
             shutil.copytree(path.parent, copy)
+            (copy / target).parent.mkdir(parents=True, exist_ok=True)
             (copy / target).write_bytes(gzip.decompress((INPUTS.parent / "reference_outputs" / ref).read_bytes()))
             path = copy / path.name
         report = analyse(path, cwd=str(path.parent))  # run where the deck is, as its data files are
