@@ -25,7 +25,7 @@ def _error(tmp_path, monkeypatch, line: str) -> str:
     ("compute e all erotate", "not supported yet: compute erotate (use compute erotate/sphere)"),
     ("dump d all atom 1 f", "not supported yet: dump atom (use dump custom id type x y z)"),
     ("region r cone z 0 0 1 2 0 1", "not supported yet: region cone (use region cylinder or a mesh/tet region)"),
-    ("fix a all addforce 1 0 0", "not supported yet: fix addforce\n"),  # no alternative: none named
+    ("fix a all ave/correlate 1 1 1 c_x", "not supported yet: fix ave/correlate\n"),  # no alternative: none named
 ])
 def test_not_supported_names_the_alternative(tmp_path, monkeypatch, line, message):
     assert message in _error(tmp_path, monkeypatch, line)
@@ -36,7 +36,7 @@ def test_not_supported_names_the_alternative(tmp_path, monkeypatch, line, messag
     ("minimise", None),  # minimize is a 3.8 command pyliggghts lacks: not suggested
     ("fix n all nvee", None),  # nve is unsupported: not suggested
     ("compute e all erotate/spher", "did you mean 'erotate/sphere'?"),
-    ("dump d all atom/vkt 1 f", "did you mean 'custom/vtk'?"),  # not atom/vtk, which is unsupported
+    ("dump d all atom/vkt 1 f", "did you mean 'custom/vtm'?"),  # not atom/vtk, which is unsupported
     ("region r wedgee 0 0 1", None),
 ])
 def test_did_you_mean_suggests_only_supported_names(tmp_path, monkeypatch, line, suggestion):

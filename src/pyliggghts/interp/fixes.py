@@ -333,8 +333,9 @@ def do_unfix(sim, cmd):
 
 
 REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
-COMPUTE_STYLES = ("erotate/multisphere", "erotate/sphere", "ke", "ke/multisphere", "property/atom", "reduce",
-                  "temp")
+COMPUTE_STYLES = ("erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke", "ke/atom", "ke/multisphere",
+                  "property/atom", "reduce", "temp")
+PER_ATOM_COMPUTES = ("erotate/sphere/atom", "ke/atom", "property/atom")
 CLUMP_COMPUTES = ("erotate/multisphere", "ke/multisphere")  # need a fix multisphere, take no arguments
 PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "vy", "vz", "fx", "fy", "fz",
                  "omegax", "omegay", "omegaz", "tqx", "tqy", "tqz", "radius", "diameter", "density",
@@ -360,6 +361,8 @@ def do_compute(sim, cmd):
     if style == "temp" and args:
         raise DeckError.at(cmd.args[len(cmd.args) - len(args)].span, "Illegal compute temp command "
                                                                      "(compute ID group temp takes no arguments)")
+    if style in ("ke/atom", "erotate/sphere/atom") and args:
+        raise DeckError.at(cmd.args[3].span, f"Illegal compute {style} command (it takes no arguments)")
     if style in CLUMP_COMPUTES:
         from pyliggghts.engine.multisphere import find_clumps
 
@@ -453,7 +456,7 @@ def compute_scalar_or_vector(sim, comp, per_atom: bool):
             return kept[2], kept[3]
         return _compute_now(sim, comp, per_atom)
     value, extensive = _compute_now(sim, comp, per_atom)
-    if comp.style != "property/atom":  # per-atom arrays are not kept (atoms may come and go)
+    if comp.style not in PER_ATOM_COMPUTES:  # per-atom arrays are not kept (atoms may come and go)
         sim.compute_invoked[comp.id] = (comp, step, value, extensive)
     return value, extensive
 
@@ -488,6 +491,8 @@ def _compute_now(sim, comp, per_atom: bool):
         if clumps is not None:  # every body, whatever the group (3.8's compute ke)
             ke += clumps.kinetic_energy(thermomod.MVV2E.get(sim.system.units, 1.0))
         return ke, True
+    if comp.style in ("ke/atom", "erotate/sphere/atom"):
+        return _energy_per_atom(sim, comp, atom_mask), False
     if comp.style == "property/atom":
         cols = []
         for name in comp.args:
@@ -512,6 +517,24 @@ def _compute_now(sim, comp, per_atom: bool):
             out.append(float(vals.max()) if len(vals) else -1e20)
     extensive = mode == "sum"
     return (out[0] if len(out) == 1 else np.array(out)), extensive
+
+
+def _energy_per_atom(sim, comp, atom_mask) -> np.ndarray:
+    """ke/atom: ½·mvv2e·m·|v|²; erotate/sphere/atom: |ω|²·r·r·m·(½·mvv2e·0.4), in 3.8's
+    operation order; 0 outside the group and for clump members."""
+    state = sim.system.state
+    n = state.n
+    chosen = (atom_mask[:n] & np.int32(1 << sim.system.groups[comp.group])) != 0
+    mvv2e = thermomod.MVV2E.get(sim.system.units, 1.0)
+    m = state.rmass[:n]
+    if comp.style == "ke/atom":
+        v = state.v[:n]
+        value = 0.5 * mvv2e * m * (v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2])
+    else:
+        w, r = state.omega[:n], state.radius[:n]
+        value = (w[:, 0] * w[:, 0] + w[:, 1] * w[:, 1] + w[:, 2] * w[:, 2]) * r * r * m
+        value *= 0.5 * mvv2e * 0.4
+    return np.where(chosen, value, 0.0)
 
 
 def _reduce_input(sim, ref: str) -> np.ndarray:

@@ -19,7 +19,8 @@ from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.interp.words import _choice, _group, _int, _need, _word, _yes_no, handler
-from pyliggghts.interp.fixes import compute_scalar_or_vector, compute_vector, during_run, has_vector, reference_value
+from pyliggghts.interp.fixes import (PER_ATOM_COMPUTES, compute_scalar_or_vector, compute_vector, during_run,
+                                     has_vector, reference_value)
 
 
 # ---- thermo -------------------------------------------------------------------------------
@@ -205,10 +206,10 @@ def _thermo_row(sim) -> tuple:
                     vector, extensive = compute_vector(sim, comp)
                     values.append(vector[index - 1] / natoms if norm and extensive else vector[index - 1])
                     continue
-                value, extensive = compute_scalar_or_vector(sim, comp, False)
-                if comp.style == "property/atom":
+                if comp.style in PER_ATOM_COMPUTES:
                     raise DeckError.at(sim.current_span, f"Thermo compute '{base[2:]}' is per-atom; thermo needs a "
                                                          "global value (reduce it with compute reduce)")
+                value, extensive = compute_scalar_or_vector(sim, comp, False)
                 value = value if index is None else value[index - 1]
             else:
                 value = reference_value(sim, base, index, False)

@@ -97,8 +97,6 @@ ALTERNATIVES: dict[str, str] = {
     "fix print": "print inside a loop between runs, or thermo_style custom with v_ variables",
     "fix store/force": "dump custom fx fy fz",
     "compute erotate": "compute erotate/sphere",
-    "compute erotate/sphere/atom": "compute erotate/sphere (total) or dump custom omegax omegay omegaz",
-    "compute ke/atom": "compute ke (total) or dump custom vx vy vz mass",
     "compute com": "the variable functions xcm(group,dim) and vcm(group,dim)",
     "compute gyration": "the variable function gyration(group)",
     "compute reduce/region": "compute reduce on a group made from the region (group ID region REG)",
