@@ -125,15 +125,26 @@ def test_bad_templates_are_refused_at_the_word(tail, message):
     assert message in str(err.value)
 
 
-def test_insert_stream_refuses_clumps():
-    from pyliggghts.insert.keywords import ArgReader
-    from pyliggghts.insert.pack import lookup_distribution
+def test_insert_stream_takes_clumps_with_constant_velocity_and_no_overlap_check():
+    from pyliggghts.geometry.mesh import TriMesh
+    from pyliggghts.insert.stream import InsertStream
 
     t = MultisphereTemplate.from_command(command_from_line(DUMBBELL))
     d = Distribution.from_command(command_from_line(
         "fix pdd1 all particledistribution/discrete 15485867 1 pts1 1.0"), {"pts1": t})
-    cmd = command_from_line("fix ins all insert/stream seed 32452843 distributiontemplate pdd1 nparticles 1")
+    square = np.array([[[-0.1, -0.1, 0.15], [0.1, -0.1, 0.15], [0.1, 0.1, 0.15]],
+                       [[-0.1, -0.1, 0.15], [0.1, 0.1, 0.15], [-0.1, 0.1, 0.15]]])
+    face = {"face": TriMesh(square, np.array([2, 9]))}
+    head = "fix ins all insert/stream seed 32452843 distributiontemplate pdd1 nparticles 6 particlerate 100 "
+    tail = " insert_every 1000 insertion_face face"
+
+    def build(middle):
+        return InsertStream.from_command(command_from_line(head + middle + tail), {"pdd1": d}, face, dt=1e-5)
+
+    assert build("vel constant 0.2 0.1 -5. overlapcheck no").distribution is d
     with pytest.raises(DeckError) as err:
-        lookup_distribution(ArgReader(cmd, 3, "fix ins insert/stream"), {"pdd1": d}, "pdd1")
-    assert "not supported yet: inserting multisphere clumps with insert/stream" in str(err.value)
-    assert lookup_distribution(ArgReader(cmd, 3, "fix ins insert/pack"), {"pdd1": d}, "pdd1", clumps_ok=True) is d
+        build("vel constant 0.2 0.1 -5. overlapcheck yes")
+    assert "not supported yet: insert/stream of multisphere clumps with 'overlapcheck yes'" in str(err.value)
+    with pytest.raises(DeckError) as err:
+        build("vel uniform 0.2 0.1 -5. 0.1 0.1 0.1 overlapcheck no")
+    assert "only supports constant velocity" in str(err.value)

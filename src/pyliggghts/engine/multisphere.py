@@ -45,7 +45,9 @@ class BodyState:
     """Per body: tag (1-based id), clump type, centre of mass xcm, vcm, fcm, torque, angular
     momentum angmom, angular velocity omega (space frame), quat (w, i, j, k), principal moments
     inertia, principal axes ex, ey, ez (space frame), masstotal, density, volume, r_bound,
-    xcm_to_xbound (body frame), nrigid (member count), fflag/tflag (integrated components)."""
+    xcm_to_xbound (body frame), nrigid (member count), fflag/tflag (integrated components);
+    for a body from insert/stream its release step start_step (−1: free) and the velocity
+    v_integrate it drifts with until then."""
 
     tag: np.ndarray = field(default_factory=lambda: _rows(0, dtype=np.int64))
     clump_type: np.ndarray = field(default_factory=lambda: _rows(0, dtype=np.int32))
@@ -68,6 +70,8 @@ class BodyState:
     nrigid: np.ndarray = field(default_factory=lambda: _rows(0, dtype=np.int64))
     fflag: np.ndarray = field(default_factory=lambda: _rows(0, 3, np.bool_))
     tflag: np.ndarray = field(default_factory=lambda: _rows(0, 3, np.bool_))
+    start_step: np.ndarray = field(default_factory=lambda: _rows(0, dtype=np.int64))
+    v_integrate: np.ndarray = field(default_factory=lambda: _rows(0, 3))
 
     @property
     def n(self) -> int:
@@ -185,7 +189,7 @@ class FixMultisphere(Fix):
                         fcm=np.zeros(3), torque=np.zeros(3), angmom=angmom, omega=w, quat=q, inertia=s.inertia,
                         ex=ex, ey=ey, ez=ez, masstotal=s.mass, density=s.density, volume=s.volume,
                         r_bound=s.r_bound, xcm_to_xbound=s.xcm_to_xbound, nrigid=len(s.radius),
-                        fflag=template.fflag, tflag=template.tflag)
+                        fflag=template.fflag, tflag=template.tflag, start_step=-1, v_integrate=np.zeros(3))
             for name in names:
                 rows[name].append(body[name])
             n_members = len(s.radius)
@@ -240,8 +244,15 @@ class FixMultisphere(Fix):
         if not b.n:
             return
         dt = system.dt
+        held = self._held(system)
+        kept = self._keep(held, ("vcm", "xcm", "angmom", "omega", "quat", "ex", "ey", "ez"))
         mk.bodies_initial(b.xcm, b.vcm, b.fcm, b.torque, b.angmom, b.omega, b.quat, b.inertia, b.ex, b.ey, b.ez,
                           b.masstotal, b.fflag, b.tflag, b.n, dt, 0.5 * dt, 0.5 * dt)
+        if kept:
+            self._restore(held, kept)
+            # a body not yet released by its stream only drifts with v_integrate
+            b.vcm[held] = b.v_integrate[held]
+            b.xcm[held] = b.xcm[held] + dt * b.vcm[held]
         self._place_members(system, positions=True)
 
     def post_force(self, system, run) -> None:
@@ -254,9 +265,54 @@ class FixMultisphere(Fix):
         if not b.n:
             return
         self._gather(system)
+        held = self._held(system)
+        kept = self._keep(held, ("vcm", "angmom", "omega"))
         mk.bodies_final(b.vcm, b.fcm, b.torque, b.angmom, b.omega, b.inertia, b.ex, b.ey, b.ez, b.masstotal,
                         b.fflag, b.tflag, b.n, 0.5 * system.dt)
+        if kept:
+            self._restore(held, kept)
         self._place_members(system, positions=False)
+
+    # ---- insert/stream: bodies carried to the face, then released ------------------------
+    def calc_n_steps(self, row: int, step: int, dt: float, p_ref, normal, v_normal_mag: float) -> int:
+        """Steps until body `row` reaches the face: its start step if it has one, else
+        trunc(((p_ref − xcm)·n)/(|v_n|·dt)) (no tiny added, unlike a sphere's), which becomes its
+        start step; the body then drifts with v_n."""
+        b = self.bodies
+        if b.start_step[row] >= 0:
+            return int(b.start_step[row]) - step
+        rel = (p_ref[0] - b.xcm[row, 0], p_ref[1] - b.xcm[row, 1], p_ref[2] - b.xcm[row, 2])
+        dist = rel[0] * normal[0] + rel[1] * normal[1] + rel[2] * normal[2]
+        n_steps = int(dist / (v_normal_mag * dt))
+        b.start_step[row] = n_steps + step
+        return n_steps
+
+    def set_v_integrate(self, row: int, v_normal) -> None:
+        self.bodies.v_integrate[row] = v_normal
+
+    def release(self, row: int, step: int, v, omega) -> None:
+        """The stream's release of body `row`: vcm and ω set (L stays), integrated from now on."""
+        b = self.bodies
+        if b.start_step[row] >= 0 and step >= b.start_step[row]:
+            b.vcm[row] = v
+            b.omega[row] = omega
+            b.start_step[row] = -1
+
+    def _held(self, system) -> np.ndarray | None:
+        b = self.bodies
+        if not any(getattr(f, "style", "") == "insert/stream" for f in system.fixes):
+            return None
+        held = system.step < b.start_step
+        return held if held.any() else None
+
+    def _keep(self, held, names) -> dict | None:
+        if held is None:
+            return None
+        return {name: getattr(self.bodies, name)[held].copy() for name in names}
+
+    def _restore(self, held, kept: dict) -> None:
+        for name, rows in kept.items():
+            getattr(self.bodies, name)[held] = rows
 
     # ---- helpers -----------------------------------------------------------------------
     @staticmethod

@@ -170,8 +170,8 @@ def lookup_distribution(reader: ArgReader, fixes: Mapping[str, object], fix_id: 
         word = next((w for w in reader.args if w.text == fix_id), None)
         raise DeckError.at(word.span if word is not None else reader.command.span,
                            f"not supported yet: inserting multisphere clumps with {reader.command.args[2].text} "
-                           f"(distribution '{fix_id}' holds a particletemplate/multisphere; insert/pack and "
-                           "insert/rate/region can)")
+                           f"(distribution '{fix_id}' holds a particletemplate/multisphere; insert/pack, "
+                           "insert/rate/region and insert/stream can)")
     return found
 
 

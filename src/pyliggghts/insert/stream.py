@@ -139,7 +139,14 @@ class InsertStream(InsertFixBase):
         if every_given and options.insert_every == 0:
             raise reader.error("'insert_every' must be > 0", words[2])
         target = _read_stream_keywords(reader, rate_words, meshes, mesh_fixes or {}, dt)
-        distribution = lookup_distribution(reader, fixes, options.distribution)
+        distribution = lookup_distribution(reader, fixes, options.distribution, clumps_ok=True)
+        if distribution.has_clumps and options.vel_style != "constant":
+            raise DeckError.at(command.span, f"Fix insert/stream (id {words[0].text}): Currently only fix "
+                               "insert/stream with multisphere particles only supports constant velocity")
+        if distribution.has_clumps and options.overlapcheck:
+            word = next((w for w in words if w.text == "overlapcheck"), words[2])
+            raise DeckError.at(word.span, "not supported yet: insert/stream of multisphere clumps with "
+                               "'overlapcheck yes' (use 'overlapcheck no')")
         if options.start is not None and options.start < step + 1:
             word = next(w for w in words if w.text == "start")
             raise reader.error("'start' step can not be before current step", word)
@@ -165,6 +172,13 @@ class InsertStream(InsertFixBase):
 
     # ---- the fix hooks -----------------------------------------------------------------
     def setup(self, system, run) -> None:
+        if self.distribution.has_clumps:
+            from pyliggghts.engine.multisphere import find_clumps
+
+            self.clumps = find_clumps(system)
+            if self.clumps is None:
+                raise DeckError.at(self.span, f"fix {self.id} {self.style}: Multi-sphere particle inserted: "
+                                   "You have to use exactly one fix multisphere")
         release_array(system.state)
         self.dt = system.dt  # the release steps of later events use the current timestep
         first = [f for f in system.fixes if isinstance(f, InsertStream)]
@@ -187,8 +201,17 @@ class InsertStream(InsertFixBase):
         a = st.arrays
         if RELEASE not in a or st.n == 0:
             return
+        body_row = self._body_rows(st)
+        rows = np.full(st.n, -1, np.int64) if body_row is None else body_row
         move_unreleased(system.step, system.dt, self.groupbit, a["mask"], a[RELEASE], a["x"], a["v"], a["omega"],
-                        a["f"], a["torque"], st.n)
+                        a["f"], a["torque"], st.n, rows)
+        if body_row is not None:
+            # members on their release step release their body (the first one does it)
+            rd = a[RELEASE][:st.n]
+            due = (body_row >= 0) & ((a["mask"][:st.n] & self.groupbit) != 0) & (rd[:, 3] != 0.0) \
+                & ~((rd[:, 3] < 1e-13) & (rd[:, 3] > -1e-13)) & ((rd[:, 4] + 1e-14).astype(np.int64) == system.step)
+            for i in np.flatnonzero(due):
+                self.clumps.release(int(body_row[i]), system.step, rd[i, 8:11].copy(), rd[i, 11:14].copy())
 
     def prescribed_atoms(self, system):
         """The group's atoms held on their insertion path this step (end_of_step sets their x, v,
@@ -399,7 +422,10 @@ class InsertStream(InsertFixBase):
         which, radius, density = which[:placed], radius[:placed], density[:placed]
         velocity = np.broadcast_to(self.v_normal, (placed, 3))
         first = state.n
-        mass = self._append(state, which, positions, velocity, radius, density)
+        if self.distribution.has_clumps:
+            mass = self._append_clumps(state, which, positions)
+        else:
+            mass = self._append(state, which, positions, velocity, radius, density)
         self._release_data(state, first, step)
         self.events += 1
         self.n_inserted += placed
@@ -422,6 +448,30 @@ class InsertStream(InsertFixBase):
             return 0.0
         mass = self.append_atoms(state, which, positions, velocity, radius, density)
         state.arrays["omega"][state.n - len(which):state.n] = 0.0
+        return mass
+
+    def _append_clumps(self, state, which, positions) -> float:
+        """Clumps (and spheres) at the placed centres, moving with v_n and no spin; the event's
+        bodies go to fix multisphere at once."""
+        from pyliggghts.insert.multisphere_template import MultisphereTemplate
+        from pyliggghts.insert.pack import member_positions, rotated_axes
+
+        mass = 0.0
+        bodies: list = []
+        zero = np.zeros(3)
+        for k in range(len(which)):
+            t = self.distribution.templates[which[k]]
+            p = positions[k]
+            start = state.n
+            if isinstance(t, MultisphereTemplate):
+                axes = rotated_axes(t.shape, self.orientation())
+                mass += self.append_clump(state, t, p, self.v_normal.copy(), member_positions(p, t.shape, axes),
+                                          axes, bodies)
+                bodies[-1] = bodies[-1][:4] + (zero, axes)
+            else:
+                mass += self.append_clump(state, t, p, self.v_normal.copy(), p.reshape(1, 3), None, bodies)
+                state.arrays["omega"][start:state.n] = 0.0
+        self.clumps.add_bodies(state, bodies)
         return mass
 
     def _place(self, state: ParticleState, domain: Domain, radius: np.ndarray, maxtry: int) -> np.ndarray:
@@ -483,6 +533,13 @@ class InsertStream(InsertFixBase):
         keep = idx[on_face]
         return np.ascontiguousarray(x[keep]), np.ascontiguousarray(r[keep])
 
+    def _body_rows(self, state) -> np.ndarray | None:
+        """Per atom the row of its body in fix multisphere (−1: a free sphere), or None."""
+        if self.clumps is None:
+            return None
+        rows, _ = self.clumps.members.rows_for(state.arrays["tag"][:state.n])
+        return rows
+
     def _release_data(self, state: ParticleState, first: int, step: int) -> None:
         """x_ins, insertion step, release step, v_n, insertion velocity and spin of atoms first.. ."""
         n = state.n
@@ -491,10 +548,17 @@ class InsertStream(InsertFixBase):
         rd = release_array(state)
         x = state.arrays["x"]
         scale = self.v_normal_mag * self.dt
+        body_row = self._body_rows(state)
         for i in range(first, n):
-            rel = self.p_ref - x[i]
-            dist = _dot(rel, self.normal)
-            n_steps = int((dist + TINY) / scale)
+            if body_row is not None and body_row[i] >= 0:
+                # a member waits for its body, whose centre of mass sets the release step
+                n_steps = self.clumps.calc_n_steps(int(body_row[i]), step, self.dt, self.p_ref, self.normal,
+                                                   self.v_normal_mag)
+                self.clumps.set_v_integrate(int(body_row[i]), self.v_normal)
+            else:
+                rel = self.p_ref - x[i]
+                dist = _dot(rel, self.normal)
+                n_steps = int((dist + TINY) / scale)
             rd[i, 0:3] = x[i]
             rd[i, 3] = float(step)
             rd[i, 4] = float(step + n_steps)

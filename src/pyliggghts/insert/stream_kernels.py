@@ -225,9 +225,10 @@ def points_on_face(points, nodes):
 
 
 @njit(cache=True, error_model="numpy")
-def move_unreleased(step, dt, groupbit, mask, release, x, v, omega, f, torque, n):
+def move_unreleased(step, dt, groupbit, mask, release, x, v, omega, f, torque, n, body_row):
     """Until its release step an inserted atom sits at x_ins + v_n·((step − i_step)·dt) with
-    v = v_n, ω = 0, f = τ = 0; at the release step it gets the insertion v and ω instead."""
+    v = v_n, ω = 0, f = τ = 0; at the release step it gets the insertion v and ω instead. A
+    clump member (body_row ≥ 0) is left alone on its release step: its body is released."""
     for i in range(n):
         if not (mask[i] & groupbit):
             continue
@@ -237,6 +238,8 @@ def move_unreleased(step, dt, groupbit, mask, release, x, v, omega, f, torque, n
         i_step = int(rd[3] + 1e-14)
         r_step = int(rd[4] + 1e-14)
         if step > r_step:
+            continue
+        if r_step == step and body_row[i] >= 0:
             continue
         elapsed = (step - i_step) * dt
         for k in range(3):
