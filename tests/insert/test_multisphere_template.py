@@ -125,7 +125,7 @@ def test_bad_templates_are_refused_at_the_word(tail, message):
     assert message in str(err.value)
 
 
-def test_insert_stream_takes_clumps_with_constant_velocity_and_no_overlap_check():
+def test_insert_stream_takes_clumps_with_constant_velocity_only():
     from pyliggghts.geometry.mesh import TriMesh
     from pyliggghts.insert.stream import InsertStream
 
@@ -142,9 +142,7 @@ def test_insert_stream_takes_clumps_with_constant_velocity_and_no_overlap_check(
         return InsertStream.from_command(command_from_line(head + middle + tail), {"pdd1": d}, face, dt=1e-5)
 
     assert build("vel constant 0.2 0.1 -5. overlapcheck no").distribution is d
-    with pytest.raises(DeckError) as err:
-        build("vel constant 0.2 0.1 -5. overlapcheck yes")
-    assert "not supported yet: insert/stream of multisphere clumps with 'overlapcheck yes'" in str(err.value)
+    assert build("vel constant 0.2 0.1 -5. overlapcheck yes").options.overlapcheck
     with pytest.raises(DeckError) as err:
         build("vel uniform 0.2 0.1 -5. 0.1 0.1 0.1 overlapcheck no")
     assert "only supports constant velocity" in str(err.value)

@@ -143,10 +143,6 @@ class InsertStream(InsertFixBase):
         if distribution.has_clumps and options.vel_style != "constant":
             raise DeckError.at(command.span, f"Fix insert/stream (id {words[0].text}): Currently only fix "
                                "insert/stream with multisphere particles only supports constant velocity")
-        if distribution.has_clumps and options.overlapcheck:
-            word = next((w for w in words if w.text == "overlapcheck"), words[2])
-            raise DeckError.at(word.span, "not supported yet: insert/stream of multisphere clumps with "
-                               "'overlapcheck yes' (use 'overlapcheck no')")
         if options.start is not None and options.start < step + 1:
             word = next(w for w in words if w.text == "start")
             raise reader.error("'start' step can not be before current step", word)
@@ -416,7 +412,11 @@ class InsertStream(InsertFixBase):
                          f"insert particles to insert: \nMax. bounding sphere diameter is "
                          f"{2.0 * self.distribution.max_radius:f}, sub-domain extent in {'xyz'[dim]} direction is "
                          f"only {extent[dim]:f}  ({WHERE}:730)")
-        positions = self._place(state, domain, radius, wanted * self.options.maxattempt)
+        if self.distribution.has_clumps and self.options.overlapcheck:
+            positions, self.placed_axes = self._place_clumps(state, domain, which, radius,
+                                                             wanted * self.options.maxattempt)
+        else:
+            positions, self.placed_axes = self._place(state, domain, radius, wanted * self.options.maxattempt), None
         lines += ["WARNING: 'All_in yes' did not succeed (./src/tri_mesh_planar_I.h:95)"] * self.gave_up
         placed = len(positions)
         which, radius, density = which[:placed], radius[:placed], density[:placed]
@@ -464,7 +464,8 @@ class InsertStream(InsertFixBase):
             p = positions[k]
             start = state.n
             if isinstance(t, MultisphereTemplate):
-                axes = rotated_axes(t.shape, self.orientation())
+                axes = self.placed_axes[k] if self.placed_axes is not None else rotated_axes(t.shape,
+                                                                                              self.orientation())
                 mass += self.append_clump(state, t, p, self.v_normal.copy(), member_positions(p, t.shape, axes),
                                           axes, bodies)
                 bodies[-1] = bodies[-1][:4] + (zero, axes)
@@ -501,10 +502,70 @@ class InsertStream(InsertFixBase):
         self.gave_up = int(gave_up)
         return out[:placed].copy()
 
+    def _place_clumps(self, state: ParticleState, domain: Domain, which, radius: np.ndarray, maxtry: int):
+        """The overlap-checked candidate loop for clumps (and spheres): each particle's centre
+        drawn with its bounding radius as for spheres, then every member x_j tested against the
+        partners; an accepted particle's members join them. Returns (centres, turned axes)."""
+        from pyliggghts.insert.multisphere_template import MultisphereTemplate
+        from pyliggghts.insert.pack import member_positions, rotated_axes
+        from pyliggghts.insert.placement import PartnerGrid, grid_overlaps
+        from pyliggghts.insert.stream_kernels import candidate, dist_subbox_borders, in_subdomain
+
+        o = self.options
+        templates = self.distribution.templates
+        mesh_rng = mesh_generator(self.mesh)
+        check_lo, check_hi = _subdomain_checks(domain)
+        sub_lo, sub_hi = np.asarray(domain.lo, float), np.asarray(domain.hi, float)
+        x_old, r_old = self._partners(state, domain)
+        lo, hi = self._overlap_box(domain)
+        capacity = sum(len(templates[i].shape.radius) if isinstance(templates[i], MultisphereTemplate) else 1
+                       for i in which)
+        grid = PartnerGrid(x_old, r_old, capacity, lo, hi, self._max_member_radius())
+        m = self.mesh
+        near = planar_edge_lists(m) if o.all_in else (np.zeros(m.n), np.full((m.n, 6), -1), np.full((m.n, 6), -1))
+        face = (m.area_acc, m.nodes, m.edge_vec, m.edge_len, m.edge_norm, *near)
+        mesh_seed, seed = np.int64(mesh_rng.seed), np.int64(self.rng.seed)
+        gave_up = np.zeros(1, dtype=np.int64)
+        p = np.empty(3)
+        centres, axes_list = [], []
+        ntry = 0
+        while ntry < maxtry and len(centres) < len(which):
+            t = templates[which[len(centres)]]
+            clump = isinstance(t, MultisphereTemplate)
+            rad = float(radius[len(centres)])
+            radii = t.shape.radius if clump else np.array([rad])
+            found = None
+            while found is None and ntry < maxtry:
+                while True:
+                    mesh_seed, seed = candidate(mesh_seed, seed, rad, True, o.all_in, face, self.normal,
+                                                self.ext_min, self.ext_max, p, gave_up)
+                    ntry += 1
+                    if not (ntry < maxtry and (not in_subdomain(p, check_lo, check_hi)
+                                               or dist_subbox_borders(p, sub_lo, sub_hi) < rad)):
+                        break
+                if ntry < maxtry:
+                    axes = rotated_axes(t.shape, self.orientation()) if clump else None
+                    members = member_positions(p, t.shape, axes) if clump else p.reshape(1, 3).copy()
+                    if not any(grid_overlaps(members[j], radii[j], grid.x, grid.radius, grid.grid_lo, grid.inv_cell,
+                                             grid.ncell, grid.head, grid.next_in_cell) for j in range(len(radii))):
+                        found = (p.copy(), axes)
+                        for j in range(len(radii)):
+                            grid.add(members[j], radii[j])
+            if found is not None:
+                centres.append(found[0])
+                axes_list.append(found[1])
+        mesh_rng.seed, self.rng.seed = int(mesh_seed), int(seed)
+        self.gave_up = int(gave_up[0])
+        return np.array(centres).reshape(-1, 3), axes_list
+
+    def _max_member_radius(self) -> float:
+        """3.8's maxrad: the largest sphere of any template (a clump's largest member)."""
+        return max(getattr(t, "max_sphere_radius", t.max_radius) for t in self.distribution.templates)
+
     def _overlap_box(self, domain: Domain) -> tuple[np.ndarray, np.ndarray]:
         """The box of the overlap partners: the face box extruded by −(L + 6·r_max) along n,
         cut to the sub-box, grown by 3·r_max + 2·r_bound."""
-        r_max = self.distribution.max_radius
+        r_max = self._max_member_radius()
         delta = -(self.extrude_length + 2.0 * (3.0 * r_max))
         lo = np.minimum(self.face_lo, self.face_lo + delta * self.normal)
         hi = np.maximum(self.face_hi, self.face_hi + delta * self.normal)
@@ -522,7 +583,7 @@ class InsertStream(InsertFixBase):
         if len(r) == 0:
             return x, r
         lo, hi = self._overlap_box(domain)
-        r_max = self.distribution.max_radius
+        r_max = self._max_member_radius()
         rel = x - self.p_ref
         d = rel[:, 0] * self.normal[0] + rel[:, 1] * self.normal[1] + rel[:, 2] * self.normal[2]
         near = ~(d > r_max) & ~(d < -(self.extrude_length + 3.0 * r_max))
