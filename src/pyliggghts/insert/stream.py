@@ -19,6 +19,10 @@ One event at step s (pre_exchange of a forced rebuild), as LIGGGHTS 3.8 draws it
     x_ins, s, release step s + trunc(((p_ref − x)·n + 1e-14)/(|v_n|·dt)), v_n, v, ω.
 
 IE = trunc((L + 1e-14)/(dt·|v_n|)) when L is given; else L = d·dt·|v_n| with d = IE by default.
+
+Clumps (particletemplate/multisphere, `vel constant` only): the centre is drawn with the
+bounding radius, members are tested one by one with the overlap check, the body starts with
+v_n and no spin and waits for its centre of mass (fix multisphere drifts it, docs/multisphere.md §5).
 """
 
 from __future__ import annotations
