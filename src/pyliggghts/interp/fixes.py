@@ -19,6 +19,7 @@ from pyliggghts.interp.move_mesh import fix_move_mesh, unfix_checks as move_mesh
 from pyliggghts.interp.state import Compute
 from pyliggghts.variables import VariableError
 from pyliggghts.io import data as datafile
+from pyliggghts.output import displacement
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import thermo as thermomod
 
@@ -333,9 +334,10 @@ def do_unfix(sim, cmd):
 
 
 REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
-COMPUTE_STYLES = ("erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke", "ke/atom", "ke/multisphere",
-                  "property/atom", "reduce", "temp")
-PER_ATOM_COMPUTES = ("erotate/sphere/atom", "ke/atom", "property/atom")
+COMPUTE_STYLES = ("com", "displace/atom", "erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke",
+                  "ke/atom", "ke/multisphere", "msd", "property/atom", "reduce", "temp")
+PER_ATOM_COMPUTES = ("displace/atom", "erotate/sphere/atom", "ke/atom", "property/atom")
+VECTOR_LENGTH = {"temp": 6, "com": 3, "msd": 4}  # computes with a global vector, its length
 CLUMP_COMPUTES = ("erotate/multisphere", "ke/multisphere")  # need a fix multisphere, take no arguments
 PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "vy", "vz", "fx", "fy", "fz",
                  "omegax", "omegay", "omegaz", "tqx", "tqy", "tqz", "radius", "diameter", "density",
@@ -361,8 +363,10 @@ def do_compute(sim, cmd):
     if style == "temp" and args:
         raise DeckError.at(cmd.args[len(cmd.args) - len(args)].span, "Illegal compute temp command "
                                                                      "(compute ID group temp takes no arguments)")
-    if style in ("ke/atom", "erotate/sphere/atom") and args:
+    if style in ("ke/atom", "erotate/sphere/atom", "com", "displace/atom") and args:
         raise DeckError.at(cmd.args[3].span, f"Illegal compute {style} command (it takes no arguments)")
+    if style == "msd":
+        _msd_options(cmd)
     if style in CLUMP_COMPUTES:
         from pyliggghts.engine.multisphere import find_clumps
 
@@ -385,7 +389,51 @@ def do_compute(sim, cmd):
         for w in cmd.args[4:]:
             if not w.text.startswith(("c_", "f_", "v_")):
                 _choice(w, REDUCE_INPUTS, "compute reduce input")
-    sim.computes[cid] = Compute(cid, group, style, args, cmd.span)
+    comp = Compute(cid, group, style, args, cmd.span)
+    if style in ("displace/atom", "msd"):
+        _store_reference(sim, comp)
+    sim.computes[cid] = comp
+
+
+def _msd_options(cmd) -> None:
+    rest = cmd.args[3:]
+    for k in range(0, len(rest), 2):
+        if rest[k].text != "com":
+            raise DeckError.at(rest[k].span, "Illegal compute msd command (the only keyword is 'com yes|no')")
+        if k + 1 >= len(rest):
+            raise DeckError.at(rest[k].span, "Illegal compute msd command ('com' needs yes or no)")
+        _choice(rest[k + 1], ("yes", "no"), "compute msd com value")
+
+
+def _reference_name(comp) -> str:
+    return comp.id + "_COMPUTE_STORE"
+
+
+def _store_reference(sim, comp) -> None:
+    """The group's unwrapped positions now (0 for the others), kept per atom so they follow
+    the atoms as LIGGGHTS's fix STORE does; msd with `com yes` keeps them relative to the
+    centre of mass."""
+    s = sim.system
+    if s.domain is None:
+        raise DeckError.at(comp.span, f"Compute {comp.style} command before simulation box is defined")
+    state = s.state
+    chosen = s.group_mask(comp.group)
+    prd = s.domain.hi - s.domain.lo
+    reference = np.where(chosen[:, None], displacement.unwrapped(state.x, state.image, prd), 0.0)
+    if comp.style == "msd" and _msd_com(comp):
+        cm = displacement.centre_of_mass(state.x, state.image, prd, state.rmass, chosen,
+                                         displacement.group_mass(state.rmass, chosen))
+        reference[chosen] -= cm
+    name = _reference_name(comp)
+    state.add_property(name, np.zeros(3))
+    state.arrays[name][: state.n] = reference
+
+
+def _msd_com(comp) -> bool:
+    com = False
+    for k in range(0, len(comp.args), 2):
+        com = comp.args[k + 1] == "yes"
+    return com
 
 
 @handler("uncompute")
@@ -393,7 +441,9 @@ def do_uncompute(sim, cmd):
     cid = _word(cmd, 0, "uncompute ID").text
     if cid not in sim.computes:
         raise DeckError.at(cmd.args[0].span, f"Could not find compute ID '{cid}' to delete")
-    del sim.computes[cid]
+    comp = sim.computes.pop(cid)
+    if comp.style in ("displace/atom", "msd"):
+        sim.system.state.drop_property(_reference_name(comp))
 
 
 def during_run(sim) -> bool:
@@ -413,10 +463,13 @@ def temperature_dof(sim, comp) -> float:
 
 
 def setup_computes(sim) -> None:
-    """What a run's setup does to the computes: temp counts its group's atoms."""
+    """What a run's setup does to the computes: temp and msd count their group's atoms, com
+    and msd weigh them."""
     for comp in sim.computes.values():
-        if comp.style == "temp":
+        if comp.style in ("temp", "msd"):
             comp.natoms = int(sim.system.group_mask(comp.group).sum())
+        if comp.style in ("com", "msd"):
+            comp.masstotal = displacement.group_mass(sim.system.state.rmass, sim.system.group_mask(comp.group))
 
 
 def compute_vector(sim, comp) -> tuple[np.ndarray, bool]:
@@ -428,16 +481,37 @@ def compute_vector(sim, comp) -> tuple[np.ndarray, bool]:
     if not during_run(sim) and kept is not None and kept[0] is comp and kept[1] == step:
         return kept[2], kept[3]
     state = sim.system.state
-    value = thermomod.group_ke_tensor(state.v, state.rmass, state.mask, 1 << sim.system.groups[comp.group],
-                                      sim.system.units)
+    if comp.style == "temp":
+        value = thermomod.group_ke_tensor(state.v, state.rmass, state.mask, 1 << sim.system.groups[comp.group],
+                                          sim.system.units)
+        extensive = True
+    else:
+        value, extensive = _motion_vector(sim, comp), False
     if during_run(sim):
-        sim.compute_invoked[key] = (comp, step, value, True)
-    return value, True
+        sim.compute_invoked[key] = (comp, step, value, extensive)
+    return value, extensive
+
+
+def _motion_vector(sim, comp) -> np.ndarray:
+    """com: the group's centre of mass, unwrapped; msd: its mean squared displacement from the
+    reference (less the centre of mass with `com yes`). Intensive, as in 3.8."""
+    s = sim.system
+    state = s.state
+    chosen = s.group_mask(comp.group)
+    prd = s.domain.hi - s.domain.lo
+    masstotal = comp.masstotal if comp.masstotal is not None else displacement.group_mass(state.rmass, chosen)
+    if comp.style == "com":
+        return displacement.centre_of_mass(state.x, state.image, prd, state.rmass, chosen, masstotal)
+    cm = displacement.centre_of_mass(state.x, state.image, prd, state.rmass, chosen, masstotal) \
+        if _msd_com(comp) else np.zeros(3)
+    count = comp.natoms if comp.natoms is not None else int(chosen.sum())
+    reference = getattr(state, _reference_name(comp))
+    return displacement.mean_squared_displacement(state.x, state.image, prd, reference, chosen, cm, count)
 
 
 def has_vector(comp) -> bool:
     """Does c_ID[i] index the compute's own global vector (not a reduce list)?"""
-    return comp.style == "temp"
+    return comp.style in VECTOR_LENGTH
 
 
 def compute_scalar_or_vector(sim, comp, per_atom: bool):
@@ -493,6 +567,13 @@ def _compute_now(sim, comp, per_atom: bool):
         return ke, True
     if comp.style in ("ke/atom", "erotate/sphere/atom"):
         return _energy_per_atom(sim, comp, atom_mask), False
+    if comp.style == "displace/atom":
+        prd = sim.system.domain.hi - sim.system.domain.lo
+        return displacement.displacement_rows(state.x, state.image, prd, getattr(state, _reference_name(comp)),
+                                              mask), False
+    if comp.style in VECTOR_LENGTH:  # c_ID without an index names no scalar
+        raise DeckError.at(sim.current_span, f"Compute {comp.id} ({comp.style}) computes a global vector: "
+                                             f"use c_{comp.id}[1..{VECTOR_LENGTH[comp.style]}]")
     if comp.style == "property/atom":
         cols = []
         for name in comp.args:

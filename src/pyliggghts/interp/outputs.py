@@ -19,8 +19,8 @@ from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.interp.words import _choice, _group, _int, _need, _word, _yes_no, handler
-from pyliggghts.interp.fixes import (PER_ATOM_COMPUTES, compute_scalar_or_vector, compute_vector, during_run,
-                                     has_vector, reference_value)
+from pyliggghts.interp.fixes import (PER_ATOM_COMPUTES, VECTOR_LENGTH, compute_scalar_or_vector, compute_vector,
+                                     during_run, has_vector, reference_value)
 
 
 # ---- thermo -------------------------------------------------------------------------------
@@ -49,7 +49,8 @@ def dry_reference_value(sim, ref: str, index: int | None, per_atom: bool):
         return UNKNOWN
     if name not in sim.computes:
         raise VariableError(f"Could not find compute ID '{name}'")
-    if index is not None and has_vector(sim.computes[name]) and not 1 <= index <= 6:
+    if index is not None and has_vector(sim.computes[name]) and \
+            not 1 <= index <= VECTOR_LENGTH[sim.computes[name].style]:
         raise VariableError(f"Variable formula compute vector is accessed out-of-range ('c_{name}[{index}]')")
     return UNKNOWN
 
@@ -240,7 +241,8 @@ def _thermo_key_problem(sim, w: Word) -> Diagnostic | None:
                                       f"{did_you_mean(name, sim.computes)}",
                               hint="define the compute before thermo_style")
         index = key[2:].partition("[")[2].rstrip("]")
-        if key[0] == "c" and index.isdigit() and has_vector(sim.computes[name]) and not 1 <= int(index) <= 6:
+        if key[0] == "c" and index.isdigit() and has_vector(sim.computes[name]) and \
+                not 1 <= int(index) <= VECTOR_LENGTH[sim.computes[name].style]:
             return Diagnostic(w.span, "Thermo compute vector is accessed out-of-range")
         fixes = [f.id for f in sim.system.fixes]
         if key[0] == "f" and name not in fixes:

@@ -58,7 +58,8 @@ class Frame:
 class Compute:
     """A `compute` of the deck. For style temp: `dynamic` (recount the group's atoms at every
     evaluation), `extra_dof` (degrees of freedom taken off, None: the dimension) and `natoms`,
-    the group's atom count at the last run setup (None before the first run)."""
+    the group's atom count at the last run setup (None before the first run); com and msd
+    also keep the group's mass from then in `masstotal`."""
 
     id: str
     group: str
@@ -68,6 +69,7 @@ class Compute:
     dynamic: bool = False
     extra_dof: int | None = None
     natoms: int | None = None
+    masstotal: float | None = None
 
 
 def default_computes() -> dict[str, Compute]:

@@ -97,7 +97,6 @@ ALTERNATIVES: dict[str, str] = {
     "fix print": "print inside a loop between runs, or thermo_style custom with v_ variables",
     "fix store/force": "dump custom fx fy fz",
     "compute erotate": "compute erotate/sphere",
-    "compute com": "the variable functions xcm(group,dim) and vcm(group,dim)",
     "compute gyration": "the variable function gyration(group)",
     "compute reduce/region": "compute reduce on a group made from the region (group ID region REG)",
     "compute pe": "compute ke and erotate/sphere (granular contacts store no potential energy)",

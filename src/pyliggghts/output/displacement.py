@@ -1,0 +1,58 @@
+"""Centre of mass and displacements from a reference, on unwrapped coordinates (compute com,
+displace/atom and msd). Sums run one atom at a time in storage order, as LIGGGHTS loops."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def unwrapped(x: np.ndarray, image: np.ndarray, prd: np.ndarray) -> np.ndarray:
+    """x + image·L per axis (orthogonal box)."""
+    return x + image * prd
+
+
+def group_mass(rmass: np.ndarray, chosen: np.ndarray) -> float:
+    total = 0.0
+    for m in rmass[chosen].tolist():
+        total += m
+    return total
+
+
+def centre_of_mass(x, image, prd, rmass, chosen, masstotal: float) -> np.ndarray:
+    """Σ m·x_unwrapped / masstotal (masstotal taken by the caller; 0 leaves the plain sum)."""
+    xu = unwrapped(x, image, prd)[chosen].tolist()
+    m = rmass[chosen].tolist()
+    p = [0.0, 0.0, 0.0]
+    for xi, mi in zip(xu, m):
+        p[0] += xi[0] * mi
+        p[1] += xi[1] * mi
+        p[2] += xi[2] * mi
+    if masstotal > 0.0:
+        p = [p[0] / masstotal, p[1] / masstotal, p[2] / masstotal]
+    return np.array(p)
+
+
+def displacement_rows(x, image, prd, reference, chosen) -> np.ndarray:
+    """[dx, dy, dz, |d|] per atom from its reference, 0 outside the group."""
+    d = unwrapped(x, image, prd) - reference
+    out = np.zeros((len(x), 4))
+    out[:, :3] = d
+    out[:, 3] = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2])
+    out[~chosen] = 0.0
+    return out
+
+
+def mean_squared_displacement(x, image, prd, reference, chosen, cm, count: int) -> np.ndarray:
+    """[<dx²>, <dy²>, <dz²>, <|d|²>] over the group, d = x_unwrapped − cm − reference."""
+    xu = (unwrapped(x, image, prd)[chosen] - cm).tolist()
+    ref = reference[chosen].tolist()
+    msd = [0.0, 0.0, 0.0, 0.0]
+    for (ux, uy, uz), (rx, ry, rz) in zip(xu, ref):
+        dx, dy, dz = ux - rx, uy - ry, uz - rz
+        msd[0] += dx * dx
+        msd[1] += dy * dy
+        msd[2] += dz * dz
+        msd[3] += dx * dx + dy * dy + dz * dz
+    if count:
+        msd = [v / count for v in msd]
+    return np.array(msd)
