@@ -47,3 +47,13 @@ def test_displacement_is_zero_at_creation_and_msd_its_mean_square(tmp_path):
 def test_misuse_is_one_clear_error(tmp_path, tail, message):
     with pytest.raises(DeckError, match=message):
         run_text(_deck(tail), cwd=str(tmp_path), screen=io.StringIO())
+
+
+@pytest.mark.parametrize("tail, message", [
+    ("compute c all contact/atom cutoff 1\n", "expecting keyword 'skin'"),
+    ("compute c all contact/atom skin\n", "skin takes one value"),
+    ("compute c all contact/atom\nthermo_style custom step c_c\nrun 0\n", "is per-atom"),
+])
+def test_contact_atom_misuse_is_one_clear_error(tmp_path, tail, message):
+    with pytest.raises(DeckError, match=message):
+        run_text(_deck(tail), cwd=str(tmp_path), screen=io.StringIO())

@@ -334,9 +334,9 @@ def do_unfix(sim, cmd):
 
 
 REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
-COMPUTE_STYLES = ("com", "displace/atom", "erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke",
+COMPUTE_STYLES = ("com", "contact/atom", "displace/atom", "erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke",
                   "ke/atom", "ke/multisphere", "msd", "property/atom", "reduce", "temp")
-PER_ATOM_COMPUTES = ("displace/atom", "erotate/sphere/atom", "ke/atom", "property/atom")
+PER_ATOM_COMPUTES = ("contact/atom", "displace/atom", "erotate/sphere/atom", "ke/atom", "property/atom")
 VECTOR_LENGTH = {"temp": 6, "com": 3, "msd": 4}  # computes with a global vector, its length
 CLUMP_COMPUTES = ("erotate/multisphere", "ke/multisphere")  # need a fix multisphere, take no arguments
 PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "vy", "vz", "fx", "fy", "fz",
@@ -367,6 +367,8 @@ def do_compute(sim, cmd):
         raise DeckError.at(cmd.args[3].span, f"Illegal compute {style} command (it takes no arguments)")
     if style == "msd":
         _msd_options(cmd)
+    if style == "contact/atom":
+        _contact_skin(cmd)
     if style in CLUMP_COMPUTES:
         from pyliggghts.engine.multisphere import find_clumps
 
@@ -403,6 +405,18 @@ def _msd_options(cmd) -> None:
         if k + 1 >= len(rest):
             raise DeckError.at(rest[k].span, "Illegal compute msd command ('com' needs yes or no)")
         _choice(rest[k + 1], ("yes", "no"), "compute msd com value")
+
+
+def _contact_skin(cmd) -> float:
+    """contact/atom's optional `skin value` (0 without it)."""
+    rest = cmd.args[3:]
+    if not rest:
+        return 0.0
+    if rest[0].text != "skin":
+        raise DeckError.at(rest[0].span, "Illegal compute contact/atom command, expecting keyword 'skin'")
+    if len(rest) != 2:
+        raise DeckError.at(rest[0].span, "Illegal compute contact/atom command (skin takes one value)")
+    return _float(None, rest[1], "contact/atom skin")
 
 
 def _reference_name(comp) -> str:
@@ -571,6 +585,12 @@ def _compute_now(sim, comp, per_atom: bool):
         prd = sim.system.domain.hi - sim.system.domain.lo
         return displacement.displacement_rows(state.x, state.image, prd, getattr(state, _reference_name(comp)),
                                               mask), False
+    if comp.style == "contact/atom":
+        if sim.system.pair is None:
+            raise DeckError.at(comp.span, "Compute contact/atom requires a pair style be defined")
+        d = sim.system.domain
+        skin = float(comp.args[1]) if comp.args else 0.0
+        return displacement.contact_counts(state.x, state.radius, mask, d.hi - d.lo, d.periodic, skin), False
     if comp.style in VECTOR_LENGTH:  # c_ID without an index names no scalar
         raise DeckError.at(sim.current_span, f"Compute {comp.id} ({comp.style}) computes a global vector: "
                                              f"use c_{comp.id}[1..{VECTOR_LENGTH[comp.style]}]")

@@ -56,3 +56,29 @@ def mean_squared_displacement(x, image, prd, reference, chosen, cm, count: int) 
     if count:
         msd = [v / count for v in msd]
     return np.array(msd)
+
+
+def contact_counts(x, radius, chosen, prd, periodic, skin: float) -> np.ndarray:
+    """compute contact/atom: per atom, the neighbours (periodic images included) within
+    r_i + r_j + skin. As 3.8 walks the half neighbour list, a pair of owned atoms counts for
+    both only when the lower-indexed one is in the group; an image pair counts for the owned
+    atom when it is in the group (the image's own tally is dropped with newton off)."""
+    n = len(x)
+    counts = np.zeros(n)
+    axes = [(-1, 0, 1) if periodic[k] else (0,) for k in range(3)]
+    shifts = [np.array([a, b, c]) * prd for a in axes[0] for b in axes[1] for c in axes[2]]
+    for i in np.flatnonzero(chosen).tolist():
+        for shift in shifts:
+            owned = not shift.any()
+            others = np.arange(i + 1, n) if owned else np.arange(n)
+            if not len(others):
+                continue
+            xj = x[others] if owned else x[others] + shift
+            d = x[i] - xj
+            rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+            radsum = radius[i] + radius[others] + skin
+            touching = others[rsq <= radsum * radsum]
+            counts[i] += len(touching)
+            if owned:
+                counts[touching] += 1.0
+    return counts
