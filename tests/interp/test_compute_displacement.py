@@ -51,9 +51,23 @@ def test_misuse_is_one_clear_error(tmp_path, tail, message):
 
 @pytest.mark.parametrize("tail, message", [
     ("compute c all contact/atom cutoff 1\n", "expecting keyword 'skin'"),
+    ("compute c all contact/atom/gran skin x\n", "contact/atom skin must be a number"),
     ("compute c all contact/atom skin\n", "skin takes one value"),
     ("compute c all contact/atom\nthermo_style custom step c_c\nrun 0\n", "is per-atom"),
 ])
 def test_contact_atom_misuse_is_one_clear_error(tmp_path, tail, message):
     with pytest.raises(DeckError, match=message):
         run_text(_deck(tail), cwd=str(tmp_path), screen=io.StringIO())
+
+
+def test_contact_counts_between_runs_use_the_last_list(tmp_path):
+    sim = run_text(_deck("compute c all contact/atom\ncompute g all contact/atom/gran\nrun 0\n"),
+                   cwd=str(tmp_path), screen=io.StringIO())
+    from pyliggghts.interp.fixes import compute_scalar_or_vector
+    from pyliggghts.output.displacement import contact_counts
+
+    st, d = sim.system.state, sim.system.domain
+    listed, _ = compute_scalar_or_vector(sim, sim.computes["c"], True)
+    direct = contact_counts(st.x, st.radius, np.ones(st.n, bool), d.hi - d.lo, d.periodic, 0.0)
+    assert listed.tolist() == direct.tolist()
+    assert compute_scalar_or_vector(sim, sim.computes["g"], True)[0].tolist() == direct.tolist()

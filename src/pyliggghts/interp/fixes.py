@@ -20,6 +20,7 @@ from pyliggghts.interp.state import Compute
 from pyliggghts.variables import VariableError
 from pyliggghts.io import data as datafile
 from pyliggghts.output import displacement
+from pyliggghts.output import log as logout
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import thermo as thermomod
 
@@ -334,9 +335,9 @@ def do_unfix(sim, cmd):
 
 
 REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
-COMPUTE_STYLES = ("com", "contact/atom", "displace/atom", "erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke",
+COMPUTE_STYLES = ("com", "contact/atom", "contact/atom/gran", "displace/atom", "erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke",
                   "ke/atom", "ke/multisphere", "msd", "property/atom", "reduce", "temp")
-PER_ATOM_COMPUTES = ("contact/atom", "displace/atom", "erotate/sphere/atom", "ke/atom", "property/atom")
+PER_ATOM_COMPUTES = ("contact/atom", "contact/atom/gran", "displace/atom", "erotate/sphere/atom", "ke/atom", "property/atom")
 VECTOR_LENGTH = {"temp": 6, "com": 3, "msd": 4}  # computes with a global vector, its length
 CLUMP_COMPUTES = ("erotate/multisphere", "ke/multisphere")  # need a fix multisphere, take no arguments
 PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "vy", "vz", "fx", "fy", "fz",
@@ -367,7 +368,7 @@ def do_compute(sim, cmd):
         raise DeckError.at(cmd.args[3].span, f"Illegal compute {style} command (it takes no arguments)")
     if style == "msd":
         _msd_options(cmd)
-    if style == "contact/atom":
+    if style in ("contact/atom", "contact/atom/gran"):
         _contact_skin(cmd)
     if style in CLUMP_COMPUTES:
         from pyliggghts.engine.multisphere import find_clumps
@@ -474,6 +475,14 @@ def temperature_dof(sim, comp) -> float:
         int(s.group_mask(comp.group).sum())
     extra = s.dimension if comp.extra_dof is None else comp.extra_dof
     return float(s.dimension * natoms) - float(extra)
+
+
+def compute_init_warnings(sim) -> list[str]:
+    """The warnings of the computes' init at a run: each contact/atom warns when there are
+    several (3.8 counts the style by name, so contact/atom/gran is not counted)."""
+    count = sum(comp.style == "contact/atom" for comp in sim.computes.values())
+    line = logout.warning_line("More than one compute contact/atom", "./src/compute_contact_atom.cpp:120")
+    return [line] * count if count > 1 else []
 
 
 def setup_computes(sim) -> None:
@@ -585,12 +594,20 @@ def _compute_now(sim, comp, per_atom: bool):
         prd = sim.system.domain.hi - sim.system.domain.lo
         return displacement.displacement_rows(state.x, state.image, prd, getattr(state, _reference_name(comp)),
                                               mask), False
-    if comp.style == "contact/atom":
+    if comp.style in ("contact/atom", "contact/atom/gran"):
         if sim.system.pair is None:
             raise DeckError.at(comp.span, "Compute contact/atom requires a pair style be defined")
         d = sim.system.domain
         skin = float(comp.args[1]) if comp.args else 0.0
-        return displacement.contact_counts(state.x, state.radius, mask, d.hi - d.lo, d.periodic, skin), False
+        touching_too = comp.style == "contact/atom/gran" and history_size(sim.system.pair) > 0
+        rs = sim.system.run_state
+        if rs.first is not None and len(rs.first) == state.n + 1:  # the run's list (and touch flags)
+            ntotal = state.n + len(rs.ghost_owner)
+            return displacement.listed_contact_counts(state.arrays["x"][:ntotal], state.arrays["radius"][:ntotal],
+                                                      state.n, rs.first, rs.neighbors, mask, skin,
+                                                      rs.touch if touching_too else None), False
+        return displacement.contact_counts(state.x, state.radius, mask, d.hi - d.lo, d.periodic, skin,
+                                           touching_too), False
     if comp.style in VECTOR_LENGTH:  # c_ID without an index names no scalar
         raise DeckError.at(sim.current_span, f"Compute {comp.id} ({comp.style}) computes a global vector: "
                                              f"use c_{comp.id}[1..{VECTOR_LENGTH[comp.style]}]")

@@ -28,7 +28,7 @@ from pyliggghts.interp.liggghts_restart import claim_pair_history
 from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.pair import build_materials, pair_setup_problems
 from pyliggghts.interp import ave_time
-from pyliggghts.interp.fixes import setup_computes
+from pyliggghts.interp.fixes import compute_init_warnings, setup_computes
 from pyliggghts.interp.heat import heat_tables, set_up_properties
 from pyliggghts.motion.styles import init_problems as motion_init_problems
 from pyliggghts.interp.outputs import _row_text, write_dumps
@@ -372,6 +372,8 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
         if s.pair is not None and s.neighbor.delay != 0:
             sim.out.both(logout.warning_line("It is heavily recommended to use 'neigh_modify delay 0' with "
                                              "granular pair styles", "./src/pair_gran.cpp:237"))
+        for line in compute_init_warnings(sim):
+            sim.out.both(line)
     if setup_output:
         ave_time.run_init(sim)
     sim.has_run = True

@@ -58,11 +58,14 @@ def mean_squared_displacement(x, image, prd, reference, chosen, cm, count: int) 
     return np.array(msd)
 
 
-def contact_counts(x, radius, chosen, prd, periodic, skin: float) -> np.ndarray:
+def contact_counts(x, radius, chosen, prd, periodic, skin: float, touching_too: bool = False) -> np.ndarray:
     """compute contact/atom: per atom, the neighbours (periodic images included) within
     r_i + r_j + skin. As 3.8 walks the half neighbour list, a pair of owned atoms counts for
     both only when the lower-indexed one is in the group; an image pair counts for the owned
-    atom when it is in the group (the image's own tally is dropped with newton off)."""
+    atom when it is in the group (the image's own tally is dropped with newton off).
+    `touching_too` (contact/atom/gran with a history pair) also counts the pairs the last force
+    evaluation saw touching, r² < (r_i + r_j)²: the overlap now, where no run list holds 3.8's
+    flags (which stay set after a touch while the pair stays listed)."""
     n = len(x)
     counts = np.zeros(n)
     axes = [(-1, 0, 1) if periodic[k] else (0,) for k in range(3)]
@@ -77,8 +80,33 @@ def contact_counts(x, radius, chosen, prd, periodic, skin: float) -> np.ndarray:
             d = x[i] - xj
             rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
             radsum = radius[i] + radius[others] + skin
-            touching = others[rsq <= radsum * radsum]
+            near = rsq <= radsum * radsum
+            if touching_too:
+                contact = radius[i] + radius[others]
+                near |= rsq < contact * contact
+            touching = others[near]
             counts[i] += len(touching)
             if owned:
                 counts[touching] += 1.0
+    return counts
+
+
+def listed_contact_counts(x_all, radius_all, nlocal: int, first, neighbors, chosen, skin: float,
+                          touch=None) -> np.ndarray:
+    """contact_counts over the run's half neighbour list (ghosts after the owned atoms):
+    each listed pair within r_i + r_j + skin, or flagged in `touch` when given, counts for
+    both atoms when its first atom is in the group; a ghost's count is dropped."""
+    m = int(first[nlocal])
+    owner = np.repeat(np.arange(nlocal), np.diff(first[: nlocal + 1]))
+    other = neighbors[:m]
+    d = x_all[owner] - x_all[other]
+    rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+    radsum = radius_all[owner] + radius_all[other] + skin
+    hit = rsq <= radsum * radsum
+    if touch is not None:
+        hit |= touch[:m] != 0
+    hit &= chosen[owner]
+    counts = np.bincount(owner[hit], minlength=nlocal).astype(np.float64)
+    owned = other[hit]
+    counts += np.bincount(owned[owned < nlocal], minlength=nlocal)
     return counts
