@@ -52,6 +52,10 @@ def test_misuse_is_one_clear_error(tmp_path, tail, message):
 @pytest.mark.parametrize("tail, message", [
     ("compute c all contact/atom cutoff 1\n", "expecting keyword 'skin'"),
     ("compute c all contact/atom/gran skin x\n", "contact/atom skin must be a number"),
+    ("compute c all coord/atom\n", "needs a cutoff"),
+    ("compute c all coord/atom 0.01 mix maybe\n", "coord/atom mix value"),
+    ("compute c all coord/atom 0.01 1 3\n", "type range out of bounds"),
+    ("compute c all coord/atom 0.5\ndump d all custom 1 d.txt c_c\nrun 0\n", "longer than neigh cutoff"),
     ("compute c all contact/atom skin\n", "skin takes one value"),
     ("compute c all contact/atom\nthermo_style custom step c_c\nrun 0\n", "is per-atom"),
 ])

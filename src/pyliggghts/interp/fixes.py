@@ -32,7 +32,7 @@ from pyliggghts.interp.liggghts_restart import claim_insertion, claim_mesh_wall,
 from pyliggghts.interp.mesh import MESH_STYLES, fix_massflow_mesh, fix_mesh_surface
 from pyliggghts.interp.pair import whitelist_warning
 from pyliggghts.interp.vocabulary import style_problem
-from pyliggghts.interp.words import _box, _choice, _float, _group, _int, _need, _word, _yes_no, handler
+from pyliggghts.interp.words import _box, _choice, _float, _group, _int, _need, _type_range, _word, _yes_no, handler
 
 
 # ---- fixes and computes -----------------------------------------------------------------
@@ -335,9 +335,9 @@ def do_unfix(sim, cmd):
 
 
 REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
-COMPUTE_STYLES = ("com", "contact/atom", "contact/atom/gran", "displace/atom", "erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke",
+COMPUTE_STYLES = ("com", "contact/atom", "contact/atom/gran", "coord/atom", "displace/atom", "erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke",
                   "ke/atom", "ke/multisphere", "msd", "property/atom", "reduce", "temp")
-PER_ATOM_COMPUTES = ("contact/atom", "contact/atom/gran", "displace/atom", "erotate/sphere/atom", "ke/atom", "property/atom")
+PER_ATOM_COMPUTES = ("contact/atom", "contact/atom/gran", "coord/atom", "displace/atom", "erotate/sphere/atom", "ke/atom", "property/atom")
 VECTOR_LENGTH = {"temp": 6, "com": 3, "msd": 4}  # computes with a global vector, its length
 CLUMP_COMPUTES = ("erotate/multisphere", "ke/multisphere")  # need a fix multisphere, take no arguments
 PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "vy", "vz", "fx", "fy", "fz",
@@ -370,6 +370,7 @@ def do_compute(sim, cmd):
         _msd_options(cmd)
     if style in ("contact/atom", "contact/atom/gran"):
         _contact_skin(cmd)
+    options = _coord_options(sim, cmd) if style == "coord/atom" else None
     if style in CLUMP_COMPUTES:
         from pyliggghts.engine.multisphere import find_clumps
 
@@ -392,7 +393,7 @@ def do_compute(sim, cmd):
         for w in cmd.args[4:]:
             if not w.text.startswith(("c_", "f_", "v_")):
                 _choice(w, REDUCE_INPUTS, "compute reduce input")
-    comp = Compute(cid, group, style, args, cmd.span)
+    comp = Compute(cid, group, style, args, cmd.span, options=options)
     if style in ("displace/atom", "msd"):
         _store_reference(sim, comp)
     sim.computes[cid] = comp
@@ -418,6 +419,26 @@ def _contact_skin(cmd) -> float:
     if len(rest) != 2:
         raise DeckError.at(rest[0].span, "Illegal compute contact/atom command (skin takes one value)")
     return _float(None, rest[1], "contact/atom skin")
+
+
+def _coord_options(sim, cmd) -> tuple[float, list[tuple[int, int]], bool]:
+    """coord/atom's `cutoff [mix yes|no | typerange ...]`: (cutoff, type ranges, mix)."""
+    rest = cmd.args[3:]
+    if not rest:
+        raise DeckError.at(cmd.span, "Illegal compute coord/atom command (it needs a cutoff)")
+    cutoff = _float(sim, rest[0], "coord/atom cutoff")
+    n_types = sim.system.n_types
+    if len(rest) == 1:
+        return cutoff, [(1, n_types)], False
+    if len(rest) == 3 and rest[1].text == "mix":
+        return cutoff, [(1, n_types)], _choice(rest[2], ("yes", "no"), "coord/atom mix value") == "yes"
+    ranges = []
+    for w in rest[1:]:
+        lo, hi = _type_range(w, n_types)
+        if lo < 1 or hi > n_types or lo > hi:
+            raise DeckError.at(w.span, "Illegal compute coord/atom command (type range out of bounds)")
+        ranges.append((lo, hi))
+    return cutoff, ranges, False
 
 
 def _reference_name(comp) -> str:
@@ -480,9 +501,13 @@ def temperature_dof(sim, comp) -> float:
 def compute_init_warnings(sim) -> list[str]:
     """The warnings of the computes' init at a run: each contact/atom warns when there are
     several (3.8 counts the style by name, so contact/atom/gran is not counted)."""
-    count = sum(comp.style == "contact/atom" for comp in sim.computes.values())
-    line = logout.warning_line("More than one compute contact/atom", "./src/compute_contact_atom.cpp:120")
-    return [line] * count if count > 1 else []
+    lines = []
+    for style, where in (("contact/atom", "./src/compute_contact_atom.cpp:120"),
+                         ("coord/atom", "./src/compute_coord_atom.cpp:166")):
+        count = sum(comp.style == style for comp in sim.computes.values())
+        if count > 1:
+            lines += [logout.warning_line(f"More than one compute {style}", where)] * count
+    return lines
 
 
 def setup_computes(sim) -> None:
@@ -608,6 +633,8 @@ def _compute_now(sim, comp, per_atom: bool):
                                                       rs.touch if touching_too else None), False
         return displacement.contact_counts(state.x, state.radius, mask, d.hi - d.lo, d.periodic, skin,
                                            touching_too), False
+    if comp.style == "coord/atom":
+        return _coordination(sim, comp, mask), False
     if comp.style in VECTOR_LENGTH:  # c_ID without an index names no scalar
         raise DeckError.at(sim.current_span, f"Compute {comp.id} ({comp.style}) computes a global vector: "
                                              f"use c_{comp.id}[1..{VECTOR_LENGTH[comp.style]}]")
@@ -635,6 +662,20 @@ def _compute_now(sim, comp, per_atom: bool):
             out.append(float(vals.max()) if len(vals) else -1e20)
     extensive = mode == "sum"
     return (out[0] if len(out) == 1 else np.array(out)), extensive
+
+
+def _coordination(sim, comp, mask) -> np.ndarray:
+    s = sim.system
+    if s.pair is None:
+        raise DeckError.at(comp.span, "Compute coord/atom requires a pair style be defined")
+    cutoff, ranges, mix = comp.options
+    reach = s.run_state.cutneighmax
+    if reach > 0.0 and cutoff > reach:
+        raise DeckError.at(comp.span, "Compute coord/atom cutoff is longer than neigh cutoff")
+    state = s.state
+    counts = displacement.coordination_counts(state.x, state.type + 1, mask, s.domain.hi - s.domain.lo,
+                                              s.domain.periodic, cutoff * cutoff, ranges, mix)
+    return counts[:, 0] if len(ranges) == 1 else counts
 
 
 def _energy_per_atom(sim, comp, atom_mask) -> np.ndarray:

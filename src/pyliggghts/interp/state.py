@@ -70,6 +70,7 @@ class Compute:
     extra_dof: int | None = None
     natoms: int | None = None
     masstotal: float | None = None
+    options: Any = None  # the style's parsed arguments (coord/atom: cutoff, type ranges, mix)
 
 
 def default_computes() -> dict[str, Compute]:

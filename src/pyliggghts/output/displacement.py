@@ -110,3 +110,30 @@ def listed_contact_counts(x_all, radius_all, nlocal: int, first, neighbors, chos
     owned = other[hit]
     counts += np.bincount(owned[owned < nlocal], minlength=nlocal)
     return counts
+
+
+def coordination_counts(x, type_, chosen, prd, periodic, cutsq: float, ranges, mix: bool) -> np.ndarray:
+    """compute coord/atom: per atom of the group and per type range, the other atoms (periodic
+    images included) with r² < cutsq whose type lies in the range; `mix yes` (one range only)
+    leaves out partners of the atom's own type. Types 1-based as in the deck. float64[n, len(ranges)],
+    0 outside the group."""
+    n = len(x)
+    counts = np.zeros((n, len(ranges)))
+    axes = [(-1, 0, 1) if periodic[k] else (0,) for k in range(3)]
+    shifts = [np.array([a, b, c]) * prd for a in axes[0] for b in axes[1] for c in axes[2]]
+    everyone = np.arange(n)
+    for i in np.flatnonzero(chosen).tolist():
+        for shift in shifts:
+            owned = not shift.any()
+            others = everyone[everyone != i] if owned else everyone
+            if not len(others):
+                continue
+            d = x[i] - (x[others] if owned else x[others] + shift)
+            rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+            near = rsq < cutsq
+            if mix:
+                near &= type_[others] != type_[i]
+            jtype = type_[others]
+            for m, (lo, hi) in enumerate(ranges):
+                counts[i, m] += np.count_nonzero(near & (jtype >= lo) & (jtype <= hi))
+    return counts
