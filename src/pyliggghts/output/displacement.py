@@ -3,6 +3,8 @@ displace/atom and msd). Sums run one atom at a time in storage order, as LIGGGHT
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -68,27 +70,39 @@ def contact_counts(x, radius, chosen, prd, periodic, skin: float, touching_too: 
     flags (which stay set after a touch while the pair stays listed)."""
     n = len(x)
     counts = np.zeros(n)
+    if n == 0:
+        return counts
+    pos, owner, owned = _images_along_x(x, prd, periodic)
+    reach = (2.0 * float(radius.max()) + max(skin, 0.0)) * (1.0 + 1e-12) + 1e-300
+    lo = np.searchsorted(pos[:, 0], x[:, 0] - reach, side="left")
+    hi = np.searchsorted(pos[:, 0], x[:, 0] + reach, side="right")
+    for i in np.flatnonzero(chosen).tolist():
+        window = slice(lo[i], hi[i])
+        keep = ~owned[window] | (owner[window] > i)  # owned partners: the pair is i's when i is the lower
+        others, mine = owner[window][keep], owned[window][keep]
+        d = x[i] - pos[window][keep]
+        rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+        radsum = radius[i] + radius[others] + skin
+        near = rsq <= radsum * radsum
+        if touching_too:
+            contact = radius[i] + radius[others]
+            near |= rsq < contact * contact
+        counts[i] += np.count_nonzero(near)
+        np.add.at(counts, others[near & mine], 1.0)
+    return counts
+
+
+def _images_along_x(x, prd, periodic):
+    """Every atom once per periodic shift (27 at most), sorted by x: image positions, the
+    owning atom's index, and whether the entry is the atom itself (no shift)."""
+    n = len(x)
     axes = [(-1, 0, 1) if periodic[k] else (0,) for k in range(3)]
     shifts = [np.array([a, b, c]) * prd for a in axes[0] for b in axes[1] for c in axes[2]]
-    for i in np.flatnonzero(chosen).tolist():
-        for shift in shifts:
-            owned = not shift.any()
-            others = np.arange(i + 1, n) if owned else np.arange(n)
-            if not len(others):
-                continue
-            xj = x[others] if owned else x[others] + shift
-            d = x[i] - xj
-            rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
-            radsum = radius[i] + radius[others] + skin
-            near = rsq <= radsum * radsum
-            if touching_too:
-                contact = radius[i] + radius[others]
-                near |= rsq < contact * contact
-            touching = others[near]
-            counts[i] += len(touching)
-            if owned:
-                counts[touching] += 1.0
-    return counts
+    pos = np.concatenate([x if not shift.any() else x + shift for shift in shifts])
+    owner = np.tile(np.arange(n), len(shifts))
+    owned = np.concatenate([np.full(n, not shift.any()) for shift in shifts])
+    order = np.argsort(pos[:, 0], kind="stable")
+    return pos[order], owner[order], owned[order]
 
 
 def listed_contact_counts(x_all, radius_all, nlocal: int, first, neighbors, chosen, skin: float,
@@ -116,24 +130,25 @@ def coordination_counts(x, type_, chosen, prd, periodic, cutsq: float, ranges, m
     """compute coord/atom: per atom of the group and per type range, the other atoms (periodic
     images included) with r² < cutsq whose type lies in the range; `mix yes` (one range only)
     leaves out partners of the atom's own type. Types 1-based as in the deck. float64[n, len(ranges)],
-    0 outside the group."""
+    0 outside the group. Candidates come from a window of the images sorted along x."""
     n = len(x)
     counts = np.zeros((n, len(ranges)))
-    axes = [(-1, 0, 1) if periodic[k] else (0,) for k in range(3)]
-    shifts = [np.array([a, b, c]) * prd for a in axes[0] for b in axes[1] for c in axes[2]]
-    everyone = np.arange(n)
+    if n == 0:
+        return counts
+    pos, owner, owned = _images_along_x(x, prd, periodic)
+    reach = math.sqrt(cutsq) * (1.0 + 1e-12) + 1e-300  # a window wider than the cutoff, never narrower
+    lo = np.searchsorted(pos[:, 0], x[:, 0] - reach, side="left")
+    hi = np.searchsorted(pos[:, 0], x[:, 0] + reach, side="right")
     for i in np.flatnonzero(chosen).tolist():
-        for shift in shifts:
-            owned = not shift.any()
-            others = everyone[everyone != i] if owned else everyone
-            if not len(others):
-                continue
-            d = x[i] - (x[others] if owned else x[others] + shift)
-            rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
-            near = rsq < cutsq
-            if mix:
-                near &= type_[others] != type_[i]
-            jtype = type_[others]
-            for m, (lo, hi) in enumerate(ranges):
-                counts[i, m] += np.count_nonzero(near & (jtype >= lo) & (jtype <= hi))
+        window = slice(lo[i], hi[i])
+        keep = ~(owned[window] & (owner[window] == i))
+        others = owner[window][keep]
+        d = x[i] - pos[window][keep]
+        rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+        near = rsq < cutsq
+        jtype = type_[others]
+        if mix:
+            near &= jtype != type_[i]
+        for m, (tlo, thi) in enumerate(ranges):
+            counts[i, m] += np.count_nonzero(near & (jtype >= tlo) & (jtype <= thi))
     return counts
