@@ -19,6 +19,8 @@ from pyliggghts.interp.move_mesh import fix_move_mesh, unfix_checks as move_mesh
 from pyliggghts.interp.state import Compute
 from pyliggghts.variables import VariableError
 from pyliggghts.io import data as datafile
+from pyliggghts.output import displacement
+from pyliggghts.output import log as logout
 from pyliggghts.output import dump as dumpmod
 from pyliggghts.output import thermo as thermomod
 
@@ -30,7 +32,7 @@ from pyliggghts.interp.liggghts_restart import claim_insertion, claim_mesh_wall,
 from pyliggghts.interp.mesh import MESH_STYLES, fix_massflow_mesh, fix_mesh_surface
 from pyliggghts.interp.pair import whitelist_warning
 from pyliggghts.interp.vocabulary import style_problem
-from pyliggghts.interp.words import _box, _choice, _float, _group, _int, _need, _word, _yes_no, handler
+from pyliggghts.interp.words import _box, _choice, _float, _group, _int, _need, _type_range, _word, _yes_no, handler
 
 
 # ---- fixes and computes -----------------------------------------------------------------
@@ -333,9 +335,10 @@ def do_unfix(sim, cmd):
 
 
 REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
-COMPUTE_STYLES = ("erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke", "ke/atom", "ke/multisphere",
-                  "property/atom", "reduce", "temp")
-PER_ATOM_COMPUTES = ("erotate/sphere/atom", "ke/atom", "property/atom")
+COMPUTE_STYLES = ("com", "contact/atom", "contact/atom/gran", "coord/atom", "displace/atom", "erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke",
+                  "ke/atom", "ke/multisphere", "msd", "property/atom", "reduce", "temp")
+PER_ATOM_COMPUTES = ("contact/atom", "contact/atom/gran", "coord/atom", "displace/atom", "erotate/sphere/atom", "ke/atom", "property/atom")
+VECTOR_LENGTH = {"temp": 6, "com": 3, "msd": 4}  # computes with a global vector, its length
 CLUMP_COMPUTES = ("erotate/multisphere", "ke/multisphere")  # need a fix multisphere, take no arguments
 PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "vy", "vz", "fx", "fy", "fz",
                  "omegax", "omegay", "omegaz", "tqx", "tqy", "tqz", "radius", "diameter", "density",
@@ -361,8 +364,13 @@ def do_compute(sim, cmd):
     if style == "temp" and args:
         raise DeckError.at(cmd.args[len(cmd.args) - len(args)].span, "Illegal compute temp command "
                                                                      "(compute ID group temp takes no arguments)")
-    if style in ("ke/atom", "erotate/sphere/atom") and args:
+    if style in ("ke/atom", "erotate/sphere/atom", "com", "displace/atom") and args:
         raise DeckError.at(cmd.args[3].span, f"Illegal compute {style} command (it takes no arguments)")
+    if style == "msd":
+        _msd_options(cmd)
+    if style in ("contact/atom", "contact/atom/gran"):
+        _contact_skin(cmd)
+    options = _coord_options(sim, cmd) if style == "coord/atom" else None
     if style in CLUMP_COMPUTES:
         from pyliggghts.engine.multisphere import find_clumps
 
@@ -385,7 +393,83 @@ def do_compute(sim, cmd):
         for w in cmd.args[4:]:
             if not w.text.startswith(("c_", "f_", "v_")):
                 _choice(w, REDUCE_INPUTS, "compute reduce input")
-    sim.computes[cid] = Compute(cid, group, style, args, cmd.span)
+    comp = Compute(cid, group, style, args, cmd.span, options=options)
+    if style in ("displace/atom", "msd"):
+        _store_reference(sim, comp)
+    sim.computes[cid] = comp
+
+
+def _msd_options(cmd) -> None:
+    rest = cmd.args[3:]
+    for k in range(0, len(rest), 2):
+        if rest[k].text != "com":
+            raise DeckError.at(rest[k].span, "Illegal compute msd command (the only keyword is 'com yes|no')")
+        if k + 1 >= len(rest):
+            raise DeckError.at(rest[k].span, "Illegal compute msd command ('com' needs yes or no)")
+        _choice(rest[k + 1], ("yes", "no"), "compute msd com value")
+
+
+def _contact_skin(cmd) -> float:
+    """contact/atom's optional `skin value` (0 without it)."""
+    rest = cmd.args[3:]
+    if not rest:
+        return 0.0
+    if rest[0].text != "skin":
+        raise DeckError.at(rest[0].span, "Illegal compute contact/atom command, expecting keyword 'skin'")
+    if len(rest) != 2:
+        raise DeckError.at(rest[0].span, "Illegal compute contact/atom command (skin takes one value)")
+    return _float(None, rest[1], "contact/atom skin")
+
+
+def _coord_options(sim, cmd) -> tuple[float, list[tuple[int, int]], bool]:
+    """coord/atom's `cutoff [mix yes|no | typerange ...]`: (cutoff, type ranges, mix)."""
+    rest = cmd.args[3:]
+    if not rest:
+        raise DeckError.at(cmd.span, "Illegal compute coord/atom command (it needs a cutoff)")
+    cutoff = _float(sim, rest[0], "coord/atom cutoff")
+    n_types = sim.system.n_types
+    if len(rest) == 1:
+        return cutoff, [(1, n_types)], False
+    if len(rest) == 3 and rest[1].text == "mix":
+        return cutoff, [(1, n_types)], _choice(rest[2], ("yes", "no"), "coord/atom mix value") == "yes"
+    ranges = []
+    for w in rest[1:]:
+        lo, hi = _type_range(w, n_types)
+        if lo < 1 or hi > n_types or lo > hi:
+            raise DeckError.at(w.span, "Illegal compute coord/atom command (type range out of bounds)")
+        ranges.append((lo, hi))
+    return cutoff, ranges, False
+
+
+def _reference_name(comp) -> str:
+    return comp.id + "_COMPUTE_STORE"
+
+
+def _store_reference(sim, comp) -> None:
+    """The group's unwrapped positions now (0 for the others), kept per atom so they follow
+    the atoms as LIGGGHTS's fix STORE does; msd with `com yes` keeps them relative to the
+    centre of mass."""
+    s = sim.system
+    if s.domain is None:
+        raise DeckError.at(comp.span, f"Compute {comp.style} command before simulation box is defined")
+    state = s.state
+    chosen = s.group_mask(comp.group)
+    prd = s.domain.hi - s.domain.lo
+    reference = np.where(chosen[:, None], displacement.unwrapped(state.x, state.image, prd), 0.0)
+    if comp.style == "msd" and _msd_com(comp):
+        cm = displacement.centre_of_mass(state.x, state.image, prd, state.rmass, chosen,
+                                         displacement.group_mass(state.rmass, chosen))
+        reference[chosen] -= cm
+    name = _reference_name(comp)
+    state.add_property(name, np.zeros(3))
+    state.arrays[name][: state.n] = reference
+
+
+def _msd_com(comp) -> bool:
+    com = False
+    for k in range(0, len(comp.args), 2):
+        com = comp.args[k + 1] == "yes"
+    return com
 
 
 @handler("uncompute")
@@ -393,7 +477,9 @@ def do_uncompute(sim, cmd):
     cid = _word(cmd, 0, "uncompute ID").text
     if cid not in sim.computes:
         raise DeckError.at(cmd.args[0].span, f"Could not find compute ID '{cid}' to delete")
-    del sim.computes[cid]
+    comp = sim.computes.pop(cid)
+    if comp.style in ("displace/atom", "msd"):
+        sim.system.state.drop_property(_reference_name(comp))
 
 
 def during_run(sim) -> bool:
@@ -412,11 +498,26 @@ def temperature_dof(sim, comp) -> float:
     return float(s.dimension * natoms) - float(extra)
 
 
+def compute_init_warnings(sim) -> list[str]:
+    """The warnings of the computes' init at a run: each contact/atom warns when there are
+    several (3.8 counts the style by name, so contact/atom/gran is not counted)."""
+    lines = []
+    for style, where in (("contact/atom", "./src/compute_contact_atom.cpp:120"),
+                         ("coord/atom", "./src/compute_coord_atom.cpp:166")):
+        count = sum(comp.style == style for comp in sim.computes.values())
+        if count > 1:
+            lines += [logout.warning_line(f"More than one compute {style}", where)] * count
+    return lines
+
+
 def setup_computes(sim) -> None:
-    """What a run's setup does to the computes: temp counts its group's atoms."""
+    """What a run's setup does to the computes: temp and msd count their group's atoms, com
+    and msd weigh them."""
     for comp in sim.computes.values():
-        if comp.style == "temp":
+        if comp.style in ("temp", "msd"):
             comp.natoms = int(sim.system.group_mask(comp.group).sum())
+        if comp.style in ("com", "msd"):
+            comp.masstotal = displacement.group_mass(sim.system.state.rmass, sim.system.group_mask(comp.group))
 
 
 def compute_vector(sim, comp) -> tuple[np.ndarray, bool]:
@@ -428,16 +529,37 @@ def compute_vector(sim, comp) -> tuple[np.ndarray, bool]:
     if not during_run(sim) and kept is not None and kept[0] is comp and kept[1] == step:
         return kept[2], kept[3]
     state = sim.system.state
-    value = thermomod.group_ke_tensor(state.v, state.rmass, state.mask, 1 << sim.system.groups[comp.group],
-                                      sim.system.units)
+    if comp.style == "temp":
+        value = thermomod.group_ke_tensor(state.v, state.rmass, state.mask, 1 << sim.system.groups[comp.group],
+                                          sim.system.units)
+        extensive = True
+    else:
+        value, extensive = _motion_vector(sim, comp), False
     if during_run(sim):
-        sim.compute_invoked[key] = (comp, step, value, True)
-    return value, True
+        sim.compute_invoked[key] = (comp, step, value, extensive)
+    return value, extensive
+
+
+def _motion_vector(sim, comp) -> np.ndarray:
+    """com: the group's centre of mass, unwrapped; msd: its mean squared displacement from the
+    reference (less the centre of mass with `com yes`). Intensive, as in 3.8."""
+    s = sim.system
+    state = s.state
+    chosen = s.group_mask(comp.group)
+    prd = s.domain.hi - s.domain.lo
+    masstotal = comp.masstotal if comp.masstotal is not None else displacement.group_mass(state.rmass, chosen)
+    if comp.style == "com":
+        return displacement.centre_of_mass(state.x, state.image, prd, state.rmass, chosen, masstotal)
+    cm = displacement.centre_of_mass(state.x, state.image, prd, state.rmass, chosen, masstotal) \
+        if _msd_com(comp) else np.zeros(3)
+    count = comp.natoms if comp.natoms is not None else int(chosen.sum())
+    reference = getattr(state, _reference_name(comp))
+    return displacement.mean_squared_displacement(state.x, state.image, prd, reference, chosen, cm, count)
 
 
 def has_vector(comp) -> bool:
     """Does c_ID[i] index the compute's own global vector (not a reduce list)?"""
-    return comp.style == "temp"
+    return comp.style in VECTOR_LENGTH
 
 
 def compute_scalar_or_vector(sim, comp, per_atom: bool):
@@ -493,6 +615,29 @@ def _compute_now(sim, comp, per_atom: bool):
         return ke, True
     if comp.style in ("ke/atom", "erotate/sphere/atom"):
         return _energy_per_atom(sim, comp, atom_mask), False
+    if comp.style == "displace/atom":
+        prd = sim.system.domain.hi - sim.system.domain.lo
+        return displacement.displacement_rows(state.x, state.image, prd, getattr(state, _reference_name(comp)),
+                                              mask), False
+    if comp.style in ("contact/atom", "contact/atom/gran"):
+        if sim.system.pair is None:
+            raise DeckError.at(comp.span, "Compute contact/atom requires a pair style be defined")
+        d = sim.system.domain
+        skin = float(comp.args[1]) if comp.args else 0.0
+        touching_too = comp.style == "contact/atom/gran" and history_size(sim.system.pair) > 0
+        rs = sim.system.run_state
+        if rs.first is not None and len(rs.first) == state.n + 1:  # the run's list (and touch flags)
+            ntotal = state.n + len(rs.ghost_owner)
+            return displacement.listed_contact_counts(state.arrays["x"][:ntotal], state.arrays["radius"][:ntotal],
+                                                      state.n, rs.first, rs.neighbors, mask, skin,
+                                                      rs.touch if touching_too else None), False
+        return displacement.contact_counts(state.x, state.radius, mask, d.hi - d.lo, d.periodic, skin,
+                                           touching_too), False
+    if comp.style == "coord/atom":
+        return _coordination(sim, comp, mask), False
+    if comp.style in VECTOR_LENGTH:  # c_ID without an index names no scalar
+        raise DeckError.at(sim.current_span, f"Compute {comp.id} ({comp.style}) computes a global vector: "
+                                             f"use c_{comp.id}[1..{VECTOR_LENGTH[comp.style]}]")
     if comp.style == "property/atom":
         cols = []
         for name in comp.args:
@@ -517,6 +662,20 @@ def _compute_now(sim, comp, per_atom: bool):
             out.append(float(vals.max()) if len(vals) else -1e20)
     extensive = mode == "sum"
     return (out[0] if len(out) == 1 else np.array(out)), extensive
+
+
+def _coordination(sim, comp, mask) -> np.ndarray:
+    s = sim.system
+    if s.pair is None:
+        raise DeckError.at(comp.span, "Compute coord/atom requires a pair style be defined")
+    cutoff, ranges, mix = comp.options
+    reach = s.run_state.cutneighmax
+    if reach > 0.0 and cutoff > reach:
+        raise DeckError.at(comp.span, "Compute coord/atom cutoff is longer than neigh cutoff")
+    state = s.state
+    counts = displacement.coordination_counts(state.x, state.type + 1, mask, s.domain.hi - s.domain.lo,
+                                              s.domain.periodic, cutoff * cutoff, ranges, mix)
+    return counts[:, 0] if len(ranges) == 1 else counts
 
 
 def _energy_per_atom(sim, comp, atom_mask) -> np.ndarray:
