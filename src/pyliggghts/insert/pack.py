@@ -675,12 +675,7 @@ class InsertFixBase(Fix):
             r = np.array([template.radius.a])
             rho = np.array([template.density.a])
             i = self.distribution.templates.index(template)
-            mask = self.mask
-            self.mask = self.template_mask(template)
-            try:
-                return self.append_atoms(state, np.array([i]), members, np.asarray(v).reshape(1, 3), r, rho)
-            finally:
-                self.mask = mask
+            return self.append_atoms(state, np.array([i]), members, np.asarray(v).reshape(1, 3), r, rho)
         s = template.shape
         k = len(s.radius)
         first = state.max_tag() + 1
@@ -697,11 +692,13 @@ class InsertFixBase(Fix):
         n = len(which)
         if n == 0:
             return 0.0
-        types = np.array([self.distribution.templates[i].type for i in which], dtype=np.int32)
+        templates = self.distribution.templates
+        types = np.array([templates[i].type for i in which], dtype=np.int32)
+        masks = np.array([self.template_mask(templates[i]) for i in which], dtype=np.int32)
         mass = sphere_mass(radius, density)
         first = state.max_tag() + 1
         state.append(n, tag=np.arange(first, first + n, dtype=np.int64), type=types,
-                     mask=self.mask, x=x, v=v, omega=np.array(self.options.omega),
+                     mask=masks, x=x, v=v, omega=np.array(self.options.omega),
                      radius=radius, rmass=mass, density=density)
         return float(np.cumsum(mass)[-1])
 
