@@ -16,6 +16,7 @@ jit.compile_physics()  # the rigid-body laws as numba dispatchers before the loo
 _angmom_to_omega = rigid_body.angmom_to_omega
 _richardson = rigid_body.richardson
 _q_to_exyz = rigid_body.q_to_exyz
+_rotation_matrix = rigid_body.rotation_matrix
 
 _OPTS = dict(cache=True, error_model="numpy")
 
@@ -148,26 +149,7 @@ def bodies_rotational_sum(quat, angmom, inertia, nbody):
     """Σ ((I₀ω₀)ω₀ + (I₁ω₁)ω₁) + (I₂ω₂)ω₂, ω = (R(q)ᵀ L)/I (0 where I = 0), body order."""
     total = 0.0
     for b in range(nbody):
-        q = quat[b]
-        w2 = q[0] * q[0]
-        i2 = q[1] * q[1]
-        j2 = q[2] * q[2]
-        k2 = q[3] * q[3]
-        twoij = 2.0 * q[1] * q[2]
-        twoik = 2.0 * q[1] * q[3]
-        twojk = 2.0 * q[2] * q[3]
-        twoiw = 2.0 * q[1] * q[0]
-        twojw = 2.0 * q[2] * q[0]
-        twokw = 2.0 * q[3] * q[0]
-        r00 = w2 + i2 - j2 - k2
-        r01 = twoij - twokw
-        r02 = twojw + twoik
-        r10 = twoij + twokw
-        r11 = w2 - i2 + j2 - k2
-        r12 = twojk - twoiw
-        r20 = twoik - twojw
-        r21 = twojk + twoiw
-        r22 = w2 - i2 - j2 + k2
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_matrix(quat[b])
         m = angmom[b]
         w0 = r00 * m[0] + r10 * m[1] + r20 * m[2]
         w1 = r01 * m[0] + r11 * m[1] + r21 * m[2]

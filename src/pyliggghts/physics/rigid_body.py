@@ -180,8 +180,8 @@ def omega_to_angmom(w, ex, ey, ez, idiag, m):
 
 
 @law
-def mq_to_omega(m, q, moments, w):
-    """ω from L and q through the rotation matrix R(q): ω = R·((Rᵀ L)/I)."""
+def rotation_matrix(q):
+    """R(q) of a unit quaternion (w, i, j, k), row by row (3.8's quat_to_mat)."""
     w2 = q[0] * q[0]
     i2 = q[1] * q[1]
     j2 = q[2] * q[2]
@@ -201,6 +201,13 @@ def mq_to_omega(m, q, moments, w):
     r20 = twoik - twojw
     r21 = twojk + twoiw
     r22 = w2 - i2 - j2 + k2
+    return r00, r01, r02, r10, r11, r12, r20, r21, r22
+
+
+@law
+def mq_to_omega(m, q, moments, w):
+    """ω from L and q through the rotation matrix R(q): ω = R·((Rᵀ L)/I)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_matrix(q)
     b0 = r00 * m[0] + r10 * m[1] + r20 * m[2]
     b1 = r01 * m[0] + r11 * m[1] + r21 * m[2]
     b2 = r02 * m[0] + r12 * m[1] + r22 * m[2]
