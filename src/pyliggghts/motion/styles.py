@@ -293,9 +293,8 @@ def fix_momentum(sim, cmd, fid, group):
             raise _illegal(words[k], "momentum", f"unknown keyword '{key}' (linear, angular)")
     if linear is None and not angular:
         raise _illegal(cmd, "momentum", "needs 'linear' or 'angular'")
-    # after a run of a dry run the atoms are unknown (insertion did not happen): no verdict
-    atoms_known = sim.dry is None or sim.dry.runs == 0
-    if atoms_known and not sim.system.group_mask(group).any():
+    atoms_unknown = sim.dry is not None and sim.dry.atoms_unknown  # --check after a run: no verdict
+    if not atoms_unknown and not sim.system.group_mask(group).any():
         raise DeckError.at(cmd.args[1].span, "Fix momentum group has no atoms")
     return mf.MomentumFix(fid, group, every, linear, angular)
 
