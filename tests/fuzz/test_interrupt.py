@@ -30,7 +30,9 @@ def test_sigint_finishes_the_frame_and_closes_the_files(tmp_path):
             time.sleep(0.1)
         assert dump.exists() and dump.stat().st_size >= 20000, "the run never got going"
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=60)
+        # generous: on a cold kernel cache, with other test workers busy, the end of the run may
+        # still compile its last kernels after the signal (once took over 60 s in CI conditions)
+        out, err = proc.communicate(timeout=300)
     finally:
         if proc.poll() is None:
             proc.kill()
