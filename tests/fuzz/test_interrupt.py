@@ -12,6 +12,10 @@ from pathlib import Path
 from .hostile import ROOT, assert_dump_complete, deck_text
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_sigint_finishes_the_frame_and_closes_the_files(tmp_path):
     # a run far longer than the test waits (the deck's own run ends in about a second, and
     # a SIGINT sent after it would find the process already done)
@@ -20,8 +24,11 @@ def test_sigint_finishes_the_frame_and_closes_the_files(tmp_path):
     text = text.replace("thermo 1000", "thermo 100")
     (tmp_path / "in.deck").write_text(text)
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    # a test run started in the background of a non-interactive shell (`pytest &`) ignores SIGINT,
+    # and a child inherits that: give the child the default, as an interactive terminal would
     proc = subprocess.Popen([sys.executable, "-m", "pyliggghts", "-in", "in.deck", "-screen", "none"],
-                            cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint)
     dump = tmp_path / "dump.hertz_e1"
     try:
         deadline = time.time() + 120
@@ -31,8 +38,8 @@ def test_sigint_finishes_the_frame_and_closes_the_files(tmp_path):
         assert dump.exists() and dump.stat().st_size >= 20000, "the run never got going"
         proc.send_signal(signal.SIGINT)
         # generous: on a cold kernel cache, with other test workers busy, the end of the run may
-        # still compile its last kernels after the signal (once took over 60 s in CI conditions)
-        out, err = proc.communicate(timeout=300)
+        # still compile its last kernels after the signal
+        out, err = proc.communicate(timeout=180)
     finally:
         if proc.poll() is None:
             proc.kill()
