@@ -40,6 +40,8 @@ class CohesionModel(enum.StrEnum):
     OFF = "off"
     SJKR = "sjkr"
     SJKR2 = "sjkr2"
+    EASO = "easo/capillary/viscous"
+    WASHINO = "washino/capillary/viscous"
 
 
 class RollingModel(enum.StrEnum):
@@ -80,6 +82,8 @@ class ContactSpec:
     absolute_damping: bool = option("absolute_damping")
     tangential_reduce: bool = option("tangential_reduce")
     torsion_torque: bool = option("torsionTorque")
+    limit_liquid_content: bool = option("limitLiquidContent")
+    modify_lb_volume: bool = option("modifyLbVolume")
 
     def __post_init__(self):
         for name in SELECTORS:  # plain strings inside (enum members compare equal to them)

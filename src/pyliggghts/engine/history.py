@@ -70,9 +70,10 @@ def save_pair_history(first, neighbors, history, touch, tag, nlocal, signs=None)
 
 @njit(cache=True, error_model="numpy")
 def restore_pair_history(first, neighbors, x, radius, tag, nlocal, row_start, partner, values,
-                         history, touch):
+                         history, touch, contact_factor=1.0):
     """Fill `history` (float64[m, size]) and `touch` (uint8[m]) for a freshly built list: a saved
-    history comes back only if the pair overlaps now, r² < (R_i + R_j)²; the rest is zero."""
+    history comes back only if the pair is within the contact distance now,
+    r² < ((R_i + R_j)·f)² (f = 1: it overlaps); the rest is zero."""
     size = history.shape[1]
     max_tag = len(row_start) - 2
     for i in range(nlocal):
@@ -85,7 +86,7 @@ def restore_pair_history(first, neighbors, x, radius, tag, nlocal, row_start, pa
                 dy = x[i, 1] - x[j, 1]
                 dz = x[i, 2] - x[j, 2]
                 rsq = dx * dx + dy * dy + dz * dz
-                radsum = radius[i] + radius[j]
+                radsum = (radius[i] + radius[j]) * contact_factor
                 if rsq < radsum * radsum:
                     tj = tag[j]
                     for p in range(row_start[ti], row_start[ti + 1]):
@@ -182,7 +183,7 @@ def _rows_of_tags(row_tag, tag, nlocal):
 @njit(cache=True, error_model="numpy")
 def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, old_first, old_neighbors,
                                  old_history, old_touch, old_tag, rev_start, rev_pair, rev_partner,
-                                 history, touch, signs=None):
+                                 history, touch, signs=None, contact_factor=1.0):
     """`restore_pair_history` from a `save_pair_history_by_atom` store: the row of atom i is that
     of the old atom with tag[i] (`_rows_of_tags`); tag[j] is looked up first among the row's
     reverse entries (whose value is the negated old history), then among the touched entries
@@ -204,7 +205,7 @@ def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, old_f
                 dy = x[i, 1] - x[j, 1]
                 dz = x[i, 2] - x[j, 2]
                 rsq = dx * dx + dy * dy + dz * dz
-                radsum = radius[i] + radius[j]
+                radsum = (radius[i] + radius[j]) * contact_factor
                 if rsq < radsum * radsum:
                     tj = tag[j]
                     for q in range(rev_start[r], rev_start[r + 1]):
@@ -235,14 +236,17 @@ def restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, old_f
     return duplicates
 
 
-def restore_from_store(first, neighbors, x, radius, tag, nlocal, store, history, touch, signs=None) -> None:
+def restore_from_store(first, neighbors, x, radius, tag, nlocal, store, history, touch, signs=None,
+                       contact_factor: float = 1.0) -> None:
     """`restore_pair_history` from either layout: a tag-keyed store (3 arrays, from
     `save_pair_history` or `empty_store`, signed when saved) or a by-atom store (8 arrays, from
     `save_pair_history_by_atom`, signed here with `signs`). Both restore the same values."""
     if len(store) != 3:
-        restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, *store, history, touch, signs)
+        restore_pair_history_by_atom(first, neighbors, x, radius, tag, nlocal, *store, history, touch, signs,
+                                     float(contact_factor))
     else:
-        restore_pair_history(first, neighbors, x, radius, tag, nlocal, *store, history, touch)
+        restore_pair_history(first, neighbors, x, radius, tag, nlocal, *store, history, touch,
+                             float(contact_factor))
 
 
 def empty_store(size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -47,6 +47,8 @@ from pyliggghts.engine.history import empty_store, restore_from_store, save_pair
 from pyliggghts.engine.integrate import inertia_factor, nve_sphere_final, nve_sphere_initial
 from pyliggghts.engine.neighbor import (build_half_list, make_stencil, max_displacement_exceeds,
                                         neighbor_bin_grid, neighbor_cutoff, radius_aware_exceeds)
+from pyliggghts.engine.liquid import LIQUID_CONTENT, LIQUID_FLUX
+from pyliggghts.engine.plan import contact_distance_factor, has_bridge
 from pyliggghts.engine.periodic import fill_ghosts, find_ghosts, update_ghosts, wrap_positions
 from pyliggghts.engine.runstate import PerAtomOps, RunState
 from pyliggghts.engine.sort import lost_atom_order, spatial_sort_order
@@ -89,6 +91,10 @@ class RunStats:
 # ---- kernels (module functions so tests can substitute their own) -------------------------
 
 def make_pair_kernel(spec, materials):
+    if has_bridge(spec):  # numba kernels of the liquid bridges: only decks that use one
+        from pyliggghts.engine.bridge_kernels import BridgePairKernel
+
+        return BridgePairKernel(spec, materials)
     from pyliggghts.engine.kernels import PairKernel
 
     return PairKernel(spec, materials)
@@ -251,6 +257,9 @@ def _setup(system: System, run_state: RunState, stats: RunStats) -> None:
             run_state.pair_token = token
     else:
         run_state.pair_kernel, run_state.pair_token = None, None
+    if system.pair is not None:
+        run_state.contact_distance_factor = max(run_state.contact_distance_factor,
+                                                contact_distance_factor(system.pair, system.materials))
     hsize = run_state.pair_kernel.history_size if run_state.pair_kernel is not None else 0
     # 1. save the histories of the previous run (keyed by tags, so changes between runs are harmless)
     if run_state.list_tags is not None and run_state.first is not None:
@@ -271,7 +280,8 @@ def _setup(system: System, run_state: RunState, stats: RunStats) -> None:
     run_state.previous_walls = {}
     # neighbour cutoff from the current radii and the particles fixes will insert (LIGGGHTS's init)
     nb = system.neighbor
-    run_state.cutneighmax = neighbor_cutoff(st.radius, st.type, system.n_types, nb.skin, hooks.templates)
+    run_state.cutneighmax = neighbor_cutoff(st.radius, st.type, system.n_types, nb.skin, hooks.templates,
+                                            run_state.contact_distance_factor)
     if st.n and not np.isfinite(st.x).all():
         bad = np.nonzero(~np.isfinite(st.x).all(axis=1))[0]
         raise RunError(system.step, "non-finite position", st.tag[bad[:10]])
@@ -373,7 +383,8 @@ def _reneighbor(system: System, run_state: RunState, stats: RunStats, *, setup: 
     stencil = make_stencil(width, run_state.cutneighmax, system.dimension)
     x_all = a["x"][:ntotal]
     first, neighbors, nbins = build_half_list(x_all, a["radius"][:ntotal], n, ntotal, lo, hi, nbin,
-                                              bininv, stencil, nb.skin, _MAX_BINS)
+                                              bininv, stencil, nb.skin, _MAX_BINS,
+                                              run_state.contact_distance_factor)
     if nbins < 0:
         far = np.argmax(np.abs(st.x - 0.5 * (lo + hi)).max(axis=1)) if n else 0
         raise RunError(system.step, "too many neighbour bins: a particle is far outside the box",
@@ -387,12 +398,14 @@ def _reneighbor(system: System, run_state: RunState, stats: RunStats, *, setup: 
     touch = np.zeros(len(neighbors), np.uint8)
     restore_from_store(first, neighbors, x_all, a["radius"][:ntotal], a["tag"][:ntotal], n,
                        run_state.store, history, touch,
-                       run_state.pair_kernel.history_signs if run_state.pair_kernel is not None else np.ones(hsize))
+                       run_state.pair_kernel.history_signs if run_state.pair_kernel is not None else np.ones(hsize),
+                       run_state.contact_distance_factor)
     run_state.store = None  # releases the old list
     run_state.first, run_state.neighbors, run_state.history, run_state.touch = first, neighbors, history, touch
     # threads only pay off with enough atoms: every parallel loop costs a start-up, and on a
     # busy machine a descheduled thread stalls each one (milliseconds a step on small decks)
-    threaded_now = run_state.threads > 1 and n >= THREADED_MIN_ATOMS
+    threaded_now = (run_state.threads > 1 and n >= THREADED_MIN_ATOMS
+                    and not getattr(run_state.pair_kernel, "bridge", False))  # bridges: serial pair loop
     ops = _THREADED if threaded_now else _SERIAL
     if run_state.threads > 1 and (setup or ops is not run_state.ops):  # say whether -threads N is in effect
         run_state.emit([f"pyliggghts: {run_state.threads} threads for {n} atoms" if threaded_now else
@@ -506,7 +519,10 @@ def _compute_forces(system: System, run_state: RunState, *, timings: dict) -> No
                 a["rmass"][:ntotal], a["type"][:ntotal], run_state.frozen, n, run_state.first,
                 run_state.neighbors, run_state.history, run_state.touch, system.dt, not run_state.in_setup,
                 f, torque)
-        if run_state.chunk_plan is not None:  # same additions in the same order: bit-identical
+        if getattr(run_state.pair_kernel, "bridge", False):
+            run_state.pair_kernel.compute_bridge(*args, _ghosted(a[LIQUID_CONTENT], n, run_state),
+                                                 a[LIQUID_FLUX], run_state.contact_distance_factor)
+        elif run_state.chunk_plan is not None:  # same additions in the same order: bit-identical
             run_state.pair_kernel.compute_threaded(*args, run_state.chunk_plan)
         else:
             run_state.pair_kernel.compute(*args)
@@ -514,6 +530,13 @@ def _compute_forces(system: System, run_state: RunState, *, timings: dict) -> No
     run_state.owned = None  # sliced again for this evaluation's fixes (owned_arrays)
     for fix in run_state.hooks.post_force:
         fix.post_force(system, run_state)
+
+
+def _ghosted(values: np.ndarray, n: int, run_state: RunState) -> np.ndarray:
+    """A per-atom property for the owned atoms and their ghosts (which carry their owner's)."""
+    if run_state.nghost:
+        return np.concatenate([values[:n], values[run_state.ghost_owner]])
+    return values[:n]
 
 
 def _check_forces(system: System, run_state: RunState, step: int) -> None:

@@ -14,10 +14,10 @@ from numba import njit
 
 
 def neighbor_cutoff(radius: np.ndarray, type_: np.ndarray, n_types: int, skin: float,
-                    extra=()) -> float:
-    """cutneighmax = max over type pairs (I, J) of √((Rmax_I + Rmax_J)²) + skin, Rmax_T the
+                    extra=(), contact_factor: float = 1.0) -> float:
+    """cutneighmax = max over type pairs (I, J) of √(((Rmax_I + Rmax_J)·f)²) + skin, Rmax_T the
     largest radius among the current atoms of type T (0 for types without atoms) and among the
-    `extra` (type, radius) pairs (templates of insertion fixes)."""
+    `extra` (type, radius) pairs (templates of insertion fixes), f the contact distance factor."""
     extra = list(extra)
     n_types = max(n_types, int(type_.max()) + 1 if len(type_) else 1,
                   max((t + 1 for t, _ in extra), default=1))
@@ -29,7 +29,7 @@ def neighbor_cutoff(radius: np.ndarray, type_: np.ndarray, n_types: int, skin: f
     cut = 0.0
     for a in range(n_types):
         for b in range(n_types):
-            s = rmax[a] + rmax[b]
+            s = (rmax[a] + rmax[b]) * contact_factor
             cut = max(cut, math.sqrt(s * s) + skin)
     return cut
 
@@ -111,10 +111,11 @@ def coord_to_bin(xk, lo, hi, nbin, bininv):
     return int((xk - lo) * bininv) - 1
 
 
-def build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, skin, max_bins):
+def build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, skin, max_bins,
+                    contact_factor=1.0):
     """Granular half list, newton off: for each owned i in index order, for each stencil offset,
     for each atom j of that bin in increasing index, keep j if j > i and
-    (dx·dx + dy·dy) + dz·dz ≤ ((R_i + R_j) + skin)².
+    (dx·dx + dy·dy) + dz·dz ≤ ((R_i + R_j)·f + skin)², f the contact distance factor.
 
     `x`: float64[ntotal, 3] (owned then ghosts). Returns (first: int64[nlocal + 1],
     neighbors: int64[m], nbins_used); nbins_used < 0 means the bin grid would exceed max_bins.
@@ -122,7 +123,7 @@ def build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, sk
     capacity = max(64, 8 * nlocal)
     while True:
         first, neighbors, m, nb = _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv,
-                                                   stencil, skin, max_bins, capacity)
+                                                   stencil, skin, max_bins, capacity, float(contact_factor))
         if m >= 0 or nb < 0:
             return first, neighbors[: max(m, 0)].copy(), nb
         capacity *= 4
@@ -223,7 +224,8 @@ def _row_top(top, width):
 
 
 @njit(cache=True, error_model="numpy")
-def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, skin, max_bins, capacity):
+def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, skin, max_bins, capacity,
+                     contact_factor):
     """The build into a fixed `capacity`; returns m = −1 if it does not fit (the caller retries:
     a growable array inside the hot loop would cost numba reference counting per pair).
 
@@ -269,7 +271,7 @@ def _build_half_list(x, radius, nlocal, ntotal, lo, hi, nbin, bininv, stencil, s
                     dy = yi - xs[p, 1]
                     dz = zi - xs[p, 2]
                     rsq = dx * dx + dy * dy + dz * dz
-                    cut = (ri + rs[p]) + skin
+                    cut = (ri + rs[p]) * contact_factor + skin
                     if rsq <= cut * cut:
                         if m == capacity:
                             return first, neighbors, -1, nb

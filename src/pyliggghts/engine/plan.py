@@ -76,10 +76,9 @@ class KernelPlan:
 
 def make_plan(spec: ContactSpec) -> KernelPlan:
     models = chosen(spec)
-    wide = [f"{m.family} {m.keyword}" for m in models.values() if m.widens_cutoff]
-    if wide:  # its surfacesClose would need pairs beyond contact in the list
-        raise ValueError(f"{', '.join(wide)} acts beyond touching spheres; the neighbour list and the "
-                         "kernels only visit touching pairs")
+    wide = [f"{m.family} {m.keyword}" for m in models.values() if m.widens_cutoff and m.contact_distance is None]
+    if wide:  # its close step needs pairs beyond contact in the list, as far as it says
+        raise ValueError(f"{', '.join(wide)} acts beyond touching spheres but declares no contact distance")
     columns, signs = [], []
     offset = 0
     for family in HISTORY_ORDER:
@@ -91,6 +90,22 @@ def make_plan(spec: ContactSpec) -> KernelPlan:
             signs += [-1.0 if column.flips else 1.0] * column.size
     assert offset == sum(s.stop - s.start for s in history_layout(spec).values())
     return KernelPlan(encode(spec), offset, tuple(columns), tuple(signs))
+
+
+def contact_distance_factor(spec: ContactSpec, materials: MaterialTable) -> float:
+    """The factor on R_i + R_j up to which pairs are visited (LIGGGHTS's contact distance
+    factor): 1, or the largest any chosen sub-model registers."""
+    factor = 1.0
+    options = spec.options()
+    for model in chosen(spec).values():
+        if model.contact_distance is not None:
+            factor = max(factor, model.contact_distance(materials, options))
+    return factor
+
+
+def has_bridge(spec: ContactSpec) -> bool:
+    """Whether the spec's cohesion is a liquid bridge (per-atom liquid, close pairs)."""
+    return chosen(spec)["cohesion"].bridge
 
 
 def _coefficient_fields() -> dict[str, bool]:

@@ -76,6 +76,9 @@ class RunState:
     per_atom: dict[str, Any] = field(default_factory=dict)  # fix id -> per-atom fix data with follow(order)
     # the neighbour list and its pair histories
     cutneighmax: float = 0.0
+    # LIGGGHTS's contact distance factor: pairs are listed (and their history kept) up to
+    # this factor on R_i + R_j; only grows (a liquid-bridge model registers 1.1·maxSeparation)
+    contact_distance_factor: float = 1.0
     first: np.ndarray | None = None
     neighbors: np.ndarray | None = None
     history: np.ndarray | None = None

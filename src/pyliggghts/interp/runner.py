@@ -30,6 +30,7 @@ from pyliggghts.interp.pair import build_materials, pair_setup_problems
 from pyliggghts.interp import ave_time
 from pyliggghts.interp.fixes import compute_init_warnings, setup_computes
 from pyliggghts.interp.heat import heat_tables, set_up_properties
+from pyliggghts.interp.liquid import liquid_setup
 from pyliggghts.motion.styles import init_problems as motion_init_problems
 from pyliggghts.interp.outputs import _row_text, write_dumps
 from pyliggghts.interp.restart import write_periodic
@@ -303,6 +304,7 @@ def setup_run(sim) -> None:
         problems.extend(exc.diagnostics)
     problems.extend(_wear_tables(sim))
     problems.extend(heat_tables(sim))
+    problems.extend(liquid_setup(sim))
     if any(p.severity == "error" for p in problems):
         raise DeckError(problems)
     _check_finite(sim)

@@ -26,6 +26,11 @@ FAMILIES = ("surface", "normal", "cohesion", "tangential", "rolling")
 STEP_SIGNATURES = {
     "normal": "(p, r_eff, m_eff, overlap, v_n, history, update_history) -> (F_n, k_n, k_t, γ_n, γ_t, history)",
     "cohesion": "(p, f_n, r, radius_i, radius_j) -> (F_coh, F_n seen by friction)",
+    # a liquid-bridge cohesion model (bridge=True) has two steps instead (physics/liquid_bridge.py)
+    "cohesion bridge, touching": ("(p, f_n, r, radius_i, radius_j, normal, v_n, vtr, c_i, c_j, w_i, w_j, history) "
+                                  "-> (F, T_i, T_j, F_n seen by friction, history)"),
+    "cohesion bridge, close": ("(p, d, r², radius_i, radius_j, v_rel, omega_i, omega_j, w_i, w_j, history, dt) "
+                               "-> (has force, F, T_i, T_j, history, liquid flux_i, liquid flux_j)"),
     "tangential": "(p, normal, vtr, k_t, gamma_t, f_n, history, dt, update_history) -> (F_t, history)",
     "rolling": ("(p, normal, omega_rel, k_n, k_t, f_n, overlap, r_eff, radius_i, mass_i, radius_j, mass_j, "
                 "history, dt, update_history) -> (T_rolling, history)"),
@@ -105,7 +110,11 @@ class SubModel:
     (never reuse one); caller: what LIGGGHTS prints in "as requested by <caller>"; options: the
     on/off keyword names (ContactSpec fields) it accepts; requirements: its material properties
     in LIGGGHTS's check order; coefficients: the type-pair tables its step reads; history: its
-    per-contact columns; widens_cutoff: True if it acts beyond touching (none of those yet);
+    per-contact columns; widens_cutoff: True if it acts beyond touching, then
+    contact_distance(materials, options) is the factor on R_i + R_j the neighbour list must reach
+    (LIGGGHTS's contact distance factor); bridge: a liquid-bridge cohesion model, whose
+    make_step returns (touching step, close step) and whose steps read the per-atom
+    surfaceLiquidContent and add to liquidFlux;
     whitelist: (normal models) LIGGGHTS 3.8's compiled combinations, {tangential: "cohesion/rolling
     ..."}, the others print a warning; make_step(options, wall): the per-contact step.
     """
@@ -119,6 +128,8 @@ class SubModel:
     coefficients: tuple[Coefficient, ...] = ()
     history: tuple[History, ...] = ()
     widens_cutoff: bool = False
+    contact_distance: Callable[..., float] | None = None
+    bridge: bool = False
     whitelist: dict[str, str] = field(default_factory=dict)
     make_step: Callable[[dict[str, bool], bool], Callable] | None = None
 

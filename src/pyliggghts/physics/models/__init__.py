@@ -12,7 +12,7 @@ REGISTERED = (
     "hooke", "hertz", "hooke_stiffness", "hertz_stiffness",
     "hooke_hysteresis",
     "tangential_no_history", "tangential_history",
-    "sjkr", "sjkr2",
+    "sjkr", "sjkr2", "easo_capillary_viscous", "washino_capillary_viscous",
     "cdt", "epsd", "epsd2", "epsd3",
 )
 MODULES = tuple(import_module(f"{__name__}.{name}") for name in REGISTERED)
