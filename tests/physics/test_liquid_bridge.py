@@ -1,6 +1,6 @@
 """Liquid-bridge cohesion (easo/ and washino/capillary/viscous): the laws against the manual's
 equations, the force of a stretched bridge against LIGGGHTS 3.8's dumps (reference_outputs/
-bridge_easo, bridge_washino: the binary's force along the centre line at each separation), the
+wet_easo, wet_washino: the binary's force along the centre line at each separation), the
 liquid a broken bridge hands back, and the `--check` messages of 3.8."""
 
 from __future__ import annotations
@@ -101,7 +101,7 @@ def _normal_force_rows(case):
     return rows
 
 
-@pytest.mark.parametrize("case", ["bridge_easo", "bridge_washino"])
+@pytest.mark.parametrize("case", ["wet_easo", "wet_washino"])
 def test_stretched_bridge_force_matches_the_binary(case):
     """Along the centre line the viscous tangential part vanishes: F·n = F_cap + F_vn. The
     binary's F·n at each dumped separation against the laws (the velocity at the force
@@ -111,7 +111,7 @@ def test_stretched_bridge_force_matches_the_binary(case):
     rows = _normal_force_rows(case)
     assert len(rows) >= 15
     for gap, f_n_binary, vi, vj, n in rows:
-        if case == "bridge_easo":
+        if case == "wet_easo":
             bond = _easo_bond(ri, rj, CONTENT, CONTENT)[0]
             f_cap = easo_capillary_force(GAMMA, ri, rj, gap, bond, THETA_EFF, True)
         else:
@@ -126,7 +126,7 @@ def test_stretched_bridge_force_matches_the_binary(case):
 def test_broken_easo_bridge_shares_its_liquid_like_the_binary():
     """After the break each particle has w + (share·V_bond − kept)/(1333.333333 π R³): the
     binary's contents, bit for bit."""
-    frame = _frames("bridge_easo")[-1]
+    frame = _frames("wet_easo")[-1]
     last = {name: frame.column(name) for name in frame.columns}
     contents = dict(zip(last["id"].astype(int), last["f_surfaceLiquidContent"]))
     ri, rj = SPHERES[0][0], SPHERES[1][0]
@@ -144,7 +144,7 @@ def test_broken_easo_bridge_shares_its_liquid_like_the_binary():
 
 # ---- --check: 3.8's refusals ---------------------------------------------------------------
 
-DECK = (ROOT / "inputs" / "bridge_easo" / "in.bridge_easo").read_text()
+DECK = (ROOT / "inputs" / "wet_easo" / "in.wet_easo").read_text()
 
 
 def _errors(text):
