@@ -71,7 +71,8 @@ def _bridge_steps(code: int):
 def bridge_contact_response(model, p, normal, overlap, r, r_eff, m_eff, radius_i, radius_j, mass_i, mass_j,
                             contact_radius_i, contact_radius_j, v_n, vtr, omega_rel, liquid_i, liquid_j,
                             history, dt, update_history):
-    """kernels.contact_response for a touching pair with a liquid bridge: (ΔF, Δτ_i, Δτ_j, history')."""
+    """kernels.contact_response for a touching pair with a liquid bridge: (ΔF, Δτ_i, Δτ_j, history',
+    w_i', w_j') (the liquid contents after the model's limit)."""
     raise TypeError("only callable from numba-compiled code (resolved by the @overload below)")
 
 
@@ -101,9 +102,9 @@ def _bridge_contact_response(model, p, normal, overlap, r, r_eff, m_eff, radius_
         df_x = 0.0 + f_n * normal[0]
         df_y = 0.0 + f_n * normal[1]
         df_z = 0.0 + f_n * normal[2]
-        dfc, tci, tcj, f_n, h_cohesion = COHESION(p, f_n, r, radius_i, radius_j, normal, v_n, vtr,
-                                                  contact_radius_i, contact_radius_j, liquid_i, liquid_j,
-                                                  h_cohesion)
+        dfc, tci, tcj, f_n, h_cohesion, liquid_i, liquid_j = COHESION(
+            p, f_n, r, radius_i, radius_j, normal, v_n, vtr, contact_radius_i, contact_radius_j, liquid_i, liquid_j,
+            h_cohesion)
         df_x += dfc[0]
         df_y += dfc[1]
         df_z += dfc[2]
@@ -135,7 +136,7 @@ def _bridge_contact_response(model, p, normal, overlap, r, r_eff, m_eff, radius_
             dtj_y += tr[1]
             dtj_z += tr[2]
         return ((df_x, df_y, df_z), (dti_x, dti_y, dti_z), (dtj_x, dtj_y, dtj_z),
-                (h_surface, h_normal, h_cohesion, h_tangential, h_rolling))
+                (h_surface, h_normal, h_cohesion, h_tangential, h_rolling), liquid_i, liquid_j)
 
     return impl
 
@@ -143,7 +144,7 @@ def _bridge_contact_response(model, p, normal, overlap, r, r_eff, m_eff, radius_
 def bridge_close_response(model, p, d, rsq, radius_i, radius_j, v_rel, omega_i, omega_j, liquid_i, liquid_j,
                           history, dt):
     """A pair within the contact distance, not touching: (has force, ΔF, Δτ_i, Δτ_j, history',
-    flux_i, flux_j); every family but the cohesion gets its history zeroed (3.8's surfacesClose)."""
+    flux_i, flux_j, w_i', w_j'); every family but the cohesion gets its history zeroed (3.8's surfacesClose)."""
     raise TypeError("only callable from numba-compiled code (resolved by the @overload below)")
 
 
@@ -156,9 +157,10 @@ def _bridge_close_response(model, p, d, rsq, radius_i, radius_j, v_rel, omega_i,
     zs, zn, zt, zr = (_zeros(n) for n in (n_s, n_n, n_t, n_r))
 
     def impl(model, p, d, rsq, radius_i, radius_j, v_rel, omega_i, omega_j, liquid_i, liquid_j, history, dt):
-        has_force, df, dti, dtj, h_cohesion, flux_i, flux_j = close(
+        has_force, df, dti, dtj, h_cohesion, flux_i, flux_j, liquid_i, liquid_j = close(
             p, d, rsq, radius_i, radius_j, v_rel, omega_i, omega_j, liquid_i, liquid_j, history[2], dt)
-        return has_force, df, dti, dtj, (zs(), zn(), h_cohesion, zt(), zr()), flux_i, flux_j
+        return (has_force, df, dti, dtj, (zs(), zn(), h_cohesion, zt(), zr()), flux_i, flux_j,
+                liquid_i, liquid_j)
 
     return impl
 
@@ -190,7 +192,8 @@ def compute_bridge_pair_forces(model, c, x, v, omega, radius, rmass, type_, froz
                                liquid, liquid_flux, close_factor_sq):
     """compute_pair_forces (engine/kernels.py) with liquid bridges.
 
-    liquid: float64[ntotal] surface liquid content (ghosts: their owner's); liquid_flux:
+    liquid: float64[ntotal] surface liquid content (ghosts: their owner's; a model's limit lowers
+    the values in place, as 3.8 does to its per-atom array); liquid_flux:
     float64[≥ nlocal], receives the owned atoms' flux of broken bridges; close_factor_sq: the
     contact distance factor squared (pairs with (R_i+R_j)² ≤ r² < f²(R_i+R_j)² are close)."""
     literally(model)
@@ -214,17 +217,21 @@ def compute_bridge_pair_forces(model, c, x, v, omega, radius, rmass, type_, froz
                         overlap_pair[0] = i
                         overlap_pair[1] = j
                 state = read_history(model, history, k)
-                df, dti, dtj, state = bridge_pair_response(
+                df, dti, dtj, state, liquid_i, liquid_j = bridge_pair_response(
                     model, p, d, rsq, radius_i, radius_j, rmass[i], rmass[j], frozen[i] != 0, frozen[j] != 0,
                     v_rel, omega_i, omega_j, liquid[i], liquid[j], state, dt, update_history)
                 write_history(model, history, k, state)
+                liquid[i] = liquid_i
+                liquid[j] = liquid_j
             elif rsq < close_factor_sq * radsum * radsum:
                 touch[k] = 1
                 state = read_history(model, history, k)
-                has_force, df, dti, dtj, state, flux_i, flux_j = bridge_close_response(
+                has_force, df, dti, dtj, state, flux_i, flux_j, liquid_i, liquid_j = bridge_close_response(
                     model, p, d, rsq, radius_i, radius_j, v_rel, omega_i, omega_j, liquid[i], liquid[j],
                     state, dt)
                 write_history(model, history, k, state)
+                liquid[i] = liquid_i
+                liquid[j] = liquid_j
                 liquid_flux[i] += flux_i
                 if j < nlocal:
                     liquid_flux[j] += flux_j

@@ -520,8 +520,10 @@ def _compute_forces(system: System, run_state: RunState, *, timings: dict) -> No
                 run_state.neighbors, run_state.history, run_state.touch, system.dt, not run_state.in_setup,
                 f, torque)
         if getattr(run_state.pair_kernel, "bridge", False):
-            run_state.pair_kernel.compute_bridge(*args, _ghosted(a[LIQUID_CONTENT], n, run_state),
-                                                 a[LIQUID_FLUX], run_state.contact_distance_factor)
+            liquid = _ghosted(a[LIQUID_CONTENT], n, run_state)
+            run_state.pair_kernel.compute_bridge(*args, liquid, a[LIQUID_FLUX], run_state.contact_distance_factor)
+            if run_state.nghost:  # the model's limit may have lowered owned contents
+                a[LIQUID_CONTENT][:n] = liquid[:n]
         elif run_state.chunk_plan is not None:  # same additions in the same order: bit-identical
             run_state.pair_kernel.compute_threaded(*args, run_state.chunk_plan)
         else:

@@ -182,19 +182,21 @@ def volume_share(radius_i, radius_j):
 
 # ---- the steps (built by the models' make_step; compiled into the pair kernel) --------------
 
-def make_bridge_steps(bond_volumes, touching_capillary, close_capillary, forms_apart: bool, options):
+def make_bridge_steps(bond_volumes, touching_capillary, close_capillary, forms_apart: bool, options,
+                      limits_content: bool = False):
     """(touching step, close step) of a liquid-bridge model from its laws:
 
     bond_volumes(p, R_i, R_j, w_i, w_j) → (V_bond1000, kept_i, kept_j) (kept: what each particle
     would keep of the bridge's liquid, subtracted from its share when it breaks);
     touching_capillary(p, R_i, R_j, d, V_bond1000, θ*), close_capillary(...) → F_cap (< 0);
     forms_apart: a bridge forms when a pair comes within its rupture distance (washino), else
-    only at contact (easo).
+    only at contact (easo); limits_content: each step first lowers w_i, w_j to the types'
+    maxLiquidContent (p.max_liquid_i, p.max_liquid_j), which the kernel stores back.
 
     touching: (p, f_n, r, R_i, R_j, n, v_n, vtr, c_i, c_j, w_i, w_j, history)
-              → (ΔF, Δτ_i, Δτ_j, F_n seen by friction, history);
+              → (ΔF, Δτ_i, Δτ_j, F_n seen by friction, history, w_i, w_j);
     close:    (p, d, r², R_i, R_j, v_rel, ω_i, ω_j, w_i, w_j, history, dt)
-              → (has force, ΔF, Δτ_i, Δτ_j, history, flux_i, flux_j).
+              → (has force, ΔF, Δτ_i, Δτ_j, history, flux_i, flux_j, w_i, w_j).
     """
     from pyliggghts.physics.jit import step_function
     from pyliggghts.physics.geometry import contact_point_velocity, pair_rotation_term
@@ -202,14 +204,25 @@ def make_bridge_steps(bond_volumes, touching_capillary, close_capillary, forms_a
 
     REDUCE = options["tangential_reduce"]
     FORMS_APART = forms_apart
+    LIMIT = limits_content
     ZERO = (0.0, 0.0, 0.0)
+
+    @step_function
+    def limited(p, liquid_i, liquid_j):
+        if LIMIT:
+            if liquid_i > p.max_liquid_i:
+                liquid_i = p.max_liquid_i
+            if liquid_j > p.max_liquid_j:
+                liquid_j = p.max_liquid_j
+        return liquid_i, liquid_j
 
     @step_function
     def touching(p, f_n, r, radius_i, radius_j, normal, v_n, vtr, contact_radius_i, contact_radius_j,
                  liquid_i, liquid_j, history):
+        liquid_i, liquid_j = limited(p, liquid_i, liquid_j)
         bond, kept_i, kept_j = bond_volumes(p, radius_i, radius_j, liquid_i, liquid_j)
         if bond < 1e-14:
-            return ZERO, ZERO, ZERO, f_n, (1.0,)
+            return ZERO, ZERO, ZERO, f_n, (1.0,), liquid_i, liquid_j
         r_eff = effective_radius(radius_i, radius_j)
         dist = r - (radius_i + radius_j)
         f_cap = touching_capillary(p, radius_i, radius_j, dist, bond, p.contact_angle_eff)
@@ -224,13 +237,14 @@ def make_bridge_steps(bond_volumes, touching_capillary, close_capillary, forms_a
         df = (f_normal * normal[0] + f_t[0], f_normal * normal[1] + f_t[1], f_normal * normal[2] + f_t[2])
         dti = (-contact_radius_i * t[0], -contact_radius_i * t[1], -contact_radius_i * t[2])
         dtj = (-contact_radius_j * t[0], -contact_radius_j * t[1], -contact_radius_j * t[2])
-        return df, dti, dtj, f_n, (1.0,)
+        return df, dti, dtj, f_n, (1.0,), liquid_i, liquid_j
 
     @step_function
     def close(p, d, rsq, radius_i, radius_j, v_rel, omega_i, omega_j, liquid_i, liquid_j, history, dt):
         bridged = history[0] == 1.0
         if not FORMS_APART and not bridged:
-            return False, ZERO, ZERO, ZERO, history, 0.0, 0.0
+            return False, ZERO, ZERO, ZERO, history, 0.0, 0.0, liquid_i, liquid_j
+        liquid_i, liquid_j = limited(p, liquid_i, liquid_j)
         r = math.sqrt(rsq)
         dist = r - (radius_i + radius_j)
         bond, kept_i, kept_j = bond_volumes(p, radius_i, radius_j, liquid_i, liquid_j)
@@ -238,15 +252,15 @@ def make_bridge_steps(bond_volumes, touching_capillary, close_capillary, forms_a
         state = bridge_state(dist, rupture_distance(cae, bond),
                              (p.max_separation_ratio - 1.0) * (radius_i + radius_j), bridged)
         if state == 0:
-            return False, ZERO, ZERO, ZERO, history, 0.0, 0.0
+            return False, ZERO, ZERO, ZERO, history, 0.0, 0.0, liquid_i, liquid_j
         if state == 2:
             share = volume_share(radius_i, radius_j)
             inv_dt = 1.0 / dt
             flux_i = returned_flux(share, bond, kept_i, radius_i, inv_dt)
             flux_j = returned_flux(1.0 - share, bond, kept_j, radius_j, inv_dt)
-            return False, ZERO, ZERO, ZERO, (0.0,), flux_i, flux_j
+            return False, ZERO, ZERO, ZERO, (0.0,), flux_i, flux_j, liquid_i, liquid_j
         if bond < 1e-14:
-            return False, ZERO, ZERO, ZERO, (1.0,), 0.0, 0.0
+            return False, ZERO, ZERO, ZERO, (1.0,), 0.0, 0.0, liquid_i, liquid_j
         r_eff = effective_radius(radius_i, radius_j)
         f_cap = close_capillary(p, radius_i, radius_j, dist, bond, cae)
         rinv = 1.0 / r
@@ -265,6 +279,6 @@ def make_bridge_steps(bond_volumes, touching_capillary, close_capillary, forms_a
         df = (f_normal * normal[0] + f_t[0], f_normal * normal[1] + f_t[1], f_normal * normal[2] + f_t[2])
         dti = (-radius_i * t[0], -radius_i * t[1], -radius_i * t[2])
         dtj = (-radius_j * t[0], -radius_j * t[1], -radius_j * t[2])
-        return True, df, dti, dtj, (1.0,), 0.0, 0.0
+        return True, df, dti, dtj, (1.0,), 0.0, 0.0, liquid_i, liquid_j
 
     return touching, close

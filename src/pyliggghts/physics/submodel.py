@@ -28,9 +28,9 @@ STEP_SIGNATURES = {
     "cohesion": "(p, f_n, r, radius_i, radius_j) -> (F_coh, F_n seen by friction)",
     # a liquid-bridge cohesion model (bridge=True) has two steps instead (physics/liquid_bridge.py)
     "cohesion bridge, touching": ("(p, f_n, r, radius_i, radius_j, normal, v_n, vtr, c_i, c_j, w_i, w_j, history) "
-                                  "-> (F, T_i, T_j, F_n seen by friction, history)"),
+                                  "-> (F, T_i, T_j, F_n seen by friction, history, w_i, w_j)"),
     "cohesion bridge, close": ("(p, d, r², radius_i, radius_j, v_rel, omega_i, omega_j, w_i, w_j, history, dt) "
-                               "-> (has force, F, T_i, T_j, history, liquid flux_i, liquid flux_j)"),
+                               "-> (has force, F, T_i, T_j, history, liquid flux_i, liquid flux_j, w_i, w_j)"),
     "tangential": "(p, normal, vtr, k_t, gamma_t, f_n, history, dt, update_history) -> (F_t, history)",
     "rolling": ("(p, normal, omega_rel, k_n, k_t, f_n, overlap, r_eff, radius_i, mass_i, radius_j, mass_j, "
                 "history, dt, update_history) -> (T_rolling, history)"),
