@@ -185,3 +185,19 @@ def test_check_refuses_a_bridge_on_a_wall():
     text = DECK.replace("fix integr all nve/sphere\n", "fix w all wall/gran model hertz tangential history cohesion "
                         "easo/capillary/viscous primitive type 1 zplane -0.02\nfix integr all nve/sphere\n")
     assert any("not supported yet: cohesion easo/capillary/viscous in fix w" in e for e in _errors(text))
+
+
+def test_limit_liquid_content_replaces_the_separation_ratio_as_3_8_prints_it():
+    """`limitLiquidContent on`: 1 + max_T ½ d_rupture,T/R_min; the binary's warning line in
+    reference_outputs/wet_washino_limit/log.liggghts, and its dump: type 1 cut to 0.0008."""
+    from pyliggghts.config.materials import MaterialTable
+    from pyliggghts.physics.models.washino_capillary_viscous import limited_separation_ratio
+
+    materials = MaterialTable(2, {"max_liquid_content": np.array([0.0008, 0.002]),
+                                  "contact_angle": np.array([30.0, 50.0])})
+    ratio = limited_separation_ratio(materials, {"limit_liquid_content": True}, 0.004, 0.005)
+    log = (ROOT / "reference_outputs" / "wet_washino_limit" / "log.liggghts").read_text()
+    assert f"overwritten by {ratio:e} (was 1.030000e+00)" in log
+    assert f"{ratio:e}" == "1.070136e+00"
+    frame = _frames("wet_washino_limit")[0]
+    assert frame.column("f_surfaceLiquidContent").tolist() == [0.0008, 0.001]
