@@ -52,7 +52,9 @@ def test_keyword_table_matches_liggghts_applicability():
     kw = registry.KEYWORDS
     assert kw["viscous"].accepted_by[0] == "hooke" and kw["viscous"].family == "normal"
     assert kw["absolute_damping"].accepted_by == ("hooke/stiffness",)
-    assert kw["tangential_reduce"].accepted_by == ("sjkr", "sjkr2")
+    assert kw["tangential_reduce"].accepted_by == ("sjkr", "sjkr2", "easo/capillary/viscous",
+                                                   "washino/capillary/viscous")
+    assert kw["limitLiquidContent"].accepted_by == kw["modifyLbVolume"].accepted_by == ("washino/capillary/viscous",)
     assert kw["torsionTorque"].accepted_by == ("cdt", "epsd", "epsd2", "epsd3")
     assert set(kw) == set(option_keywords())
 
