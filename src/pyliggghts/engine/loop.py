@@ -521,7 +521,13 @@ def _compute_forces(system: System, run_state: RunState, *, timings: dict) -> No
                 f, torque)
         if getattr(run_state.pair_kernel, "bridge", False):
             liquid = _ghosted(a[LIQUID_CONTENT], n, run_state)
+            if run_state.in_setup:  # no communication yet: each ghost slot keeps its last value
+                stale = run_state.ghost_liquid[: run_state.nghost]
+                liquid[n:] = 0.0
+                liquid[n:n + len(stale)] = stale
             run_state.pair_kernel.compute_bridge(*args, liquid, a[LIQUID_FLUX], run_state.contact_distance_factor)
+            if not run_state.in_setup:
+                run_state.ghost_liquid = liquid[n:].copy()
             if run_state.nghost:  # the model's limit may have lowered owned contents
                 a[LIQUID_CONTENT][:n] = liquid[:n]
         elif run_state.chunk_plan is not None:  # same additions in the same order: bit-identical

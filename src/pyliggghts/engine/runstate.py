@@ -79,6 +79,9 @@ class RunState:
     # LIGGGHTS's contact distance factor: pairs are listed (and their history kept) up to
     # this factor on R_i + R_j; only grows (a liquid-bridge model registers 1.1·maxSeparation)
     contact_distance_factor: float = 1.0
+    # the ghosts' surface liquid content, by ghost slot, as last communicated (3.8 sends it at
+    # the start of each step, not in the setup: a setup's ghosts see what their slot held)
+    ghost_liquid: np.ndarray = field(default_factory=lambda: np.empty(0))
     first: np.ndarray | None = None
     neighbors: np.ndarray | None = None
     history: np.ndarray | None = None
