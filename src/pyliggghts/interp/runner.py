@@ -464,7 +464,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
     finally:
         sim.in_run = False
         sim.out.end_progress()
-    if not state["setup_done"]:
+    if not state["setup_done"] and not getattr(engine, "quiet", False):  # ranks > 0 of mpirun write nothing
         output_setup()
     seconds = getattr(stats, "loop_time", 0.0) or time.perf_counter() - sim.run_started
     sim.last_stats = stats
