@@ -34,6 +34,15 @@ def launched_by_mpirun() -> int:
     return 0
 
 
+def launcher_rank() -> int:
+    """This process's rank as the MPI launcher set it (before MPI is initialised), 0 if none."""
+    for name in ("OMPI_COMM_WORLD_RANK", "PMI_RANK"):
+        value = os.environ.get(name, "").strip()
+        if value.isdigit():
+            return int(value)
+    return 0
+
+
 class MpiTransport:
     """COMM_WORLD of mpi4py, pickled collectives."""
 

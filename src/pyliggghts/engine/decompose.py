@@ -298,6 +298,7 @@ class DecomposedRun:
         self.sub.comm_seconds, self.sub.comm_bytes = 0.0, 0
         triggersq = 0.25 * nb.skin * nb.skin
         report = run_state.report
+        lost_events = len(stats.lost)
         for _ in range(int(nsteps)):
             system.step += 1
             step = system.step
@@ -340,7 +341,8 @@ class DecomposedRun:
             self._check_forces(system, run_state, step)
             for fix in hooks.end_of_step:
                 fix.end_of_step(system, run_state)
-            self._output(system, on_step, timings)
+            self._output(system, on_step, timings, force=len(stats.lost) != lost_events)
+            lost_events = len(stats.lost)
         self._finish(system, run_state, stats)
         stats.loop_time = time.perf_counter() - t_loop
         timings["other"] = max(0.0, stats.loop_time - sum(v for k, v in timings.items() if k != "other"))
@@ -433,7 +435,7 @@ class DecomposedRun:
         if self.grid is not None:
             grid = tuple(self.grid)
         else:
-            fixed = tuple(getattr(system, "processors", (0, 0, 0)))
+            fixed = tuple(system.processors)
             grid = factor_grid(size, system.domain.hi - system.domain.lo, system.dimension, fixed)
         if grid[0] * grid[1] * grid[2] != size:
             raise NotDecomposable(system.step, f"processor grid {grid} does not match {size} ranks")
@@ -801,9 +803,16 @@ class DecomposedRun:
             i, j = kernel.overlap_pair
             raise RunError(step, "overlap larger than the smaller particle radius", self.sub.tag[[i, j]])
 
-    def _output(self, system, on_step, timings) -> None:
-        """Rank 0 calls the interpreter's output with the whole state gathered in key order."""
+    def _output(self, system, on_step, timings, force: bool = True) -> None:
+        """Rank 0 calls the interpreter's output with the whole state gathered in key order, at
+        the steps where it has something to do (rank 0 decides: its interpreter writes)."""
         t0 = time.perf_counter()
+        if not force:
+            due = getattr(on_step, "output_due", None)
+            mine = self.rank == 0 and on_step is not None and (due is None or due(system.step))
+            if not self.transport.bcast(mine):
+                timings["output"] += time.perf_counter() - t0
+                return
         full = self._gather(system, root_only=True)
         if self.rank == 0 and on_step is not None:
             local = system.state

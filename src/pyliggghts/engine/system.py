@@ -62,6 +62,7 @@ class System:
     newton: bool = True  # LIGGGHTS default: newton pair on (granular shear history needs `newton off`)
     comm_vel: bool = False
     lost: str = "ignore"  # thermo_modify lost ignore|warn|error
+    processors: tuple[int, int, int] = (0, 0, 0)  # `processors` grid under mpirun (0 = *)
     threads: int = 1  # engine threads (-threads N); results are bit-identical for any count
     run_state: RunState = field(default_factory=RunState)  # engine-private, carried across runs
 

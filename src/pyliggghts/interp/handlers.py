@@ -128,11 +128,26 @@ def do_dimension(sim, cmd):
 
 @handler("processors")
 def do_processors(sim, cmd):
+    """`processors Px Py Pz` (each a count or *): the grid of sub-domains under mpirun."""
     _need(cmd, 3, "three processor counts")
+    ranks = getattr(getattr(sim.engine_run, "transport", None), "size", 1)
+    grid = []
     for w in cmd.args[:3]:
-        if w.text not in ("1", "*"):
-            raise DeckError.at(w.span, "not supported yet: processors other than 1 (pyliggghts runs on one "
-                                       "process: use 'processors 1 1 1' or *)")
+        if w.text == "*":
+            grid.append(0)
+        elif w.text.isdigit() and int(w.text) > 0:
+            grid.append(int(w.text))
+        else:
+            raise DeckError.at(w.span, f"Illegal processors command: '{w.text}' is not a positive count or *")
+    fixed = [p for p in grid if p]
+    product = 1
+    for p in fixed:
+        product *= p
+    if (len(fixed) == 3 and product != ranks) or ranks % product:
+        raise DeckError.at(cmd.args[0].span, f"Specified processors != physical processors: processors "
+                                             f"{' '.join(w.text for w in cmd.args[:3])} on {ranks} "
+                                             f"process{'es' if ranks > 1 else ''} (mpirun -np {ranks})")
+    sim.system.processors = tuple(grid)
 
 
 @handler("timestep")

@@ -350,6 +350,8 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
         return
     if sim.engine_run is not None:
         engine = sim.engine_run
+        if hasattr(engine, "quiet") and sim.periodic_restart is not None:  # a decomposed run
+            raise DeckError.at(sim.current_span, "restart files during a run are not supported under mpirun yet")
     else:
         try:
             engine = _engine_run()
@@ -446,6 +448,14 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
             sim.out.flush()
         interrupt.check()
 
+    def output_due(step: int) -> bool:
+        """Whether on_step(step) writes or samples anything (a decomposed run gathers the atoms
+        on rank 0 only for such steps; lost atoms are its own reason)."""
+        return (not state["setup_done"] or step == start + nsteps or step % KE_SAMPLE_EVERY == 0
+                or (sim.thermo_style.every > 0 and step % sim.thermo_style.every == 0)
+                or any(d.due(step) for d in sim.dumps.values()))
+
+    on_step.output_due = output_due
     interrupt = _DeferInterrupt()
     watch = _compile_watch(sim, meter)
     try:

@@ -241,6 +241,11 @@ def _run_deck(path: str, opts: Options) -> int:
     if clash is not None:  # refused before anything is opened
         print(f"pyliggghts: error: {clash}", file=sys.stderr)
         return 2
+    try:
+        engine_run = _mpi_engine()
+    except RuntimeError as exc:  # mpirun without mpi4py
+        print(f"pyliggghts: error: {exc}", file=sys.stderr)
+        return 2
     screen = sys.stdout
     handle = None
     sim = None
@@ -249,8 +254,11 @@ def _run_deck(path: str, opts: Options) -> int:
             screen = None
         elif opts.screen != "-":
             handle = screen = open_output(opts.screen, "w", "screen file")
-        sim = run_file(path, variables=opts.variables, log_file=opts.log, screen=screen, echo=opts.echo,
-                       threads=opts.threads, progress=opts.progress)
+        log_file = opts.log
+        if engine_run is not None and engine_run.quiet:  # ranks > 0: rank 0 writes every output
+            screen, log_file = None, None
+        sim = run_file(path, variables=opts.variables, log_file=log_file, screen=screen, echo=opts.echo,
+                       threads=opts.threads, progress=opts.progress, engine_run=engine_run)
     except OutputFileError as exc:  # -screen or -log cannot be opened
         print(f"pyliggghts: error: {exc.strerror}", file=sys.stderr)
         return 2
@@ -266,6 +274,25 @@ def _run_deck(path: str, opts: Options) -> int:
             print(f"pyliggghts: the screen output could not be written ({lost.strerror}); the log and "
                   f"the other output files are complete", file=sys.stderr)
     return 0
+
+
+def _mpi_engine():
+    """Under `mpirun -np P` (P > 1) the decomposed engine over MPI, else None (a serial run
+    never imports mpi4py). Ranks above 0 keep their numba cache in a folder of their own, so
+    no two processes write one cache file."""
+    from pyliggghts.engine.comm import launched_by_mpirun, launcher_rank
+
+    if launched_by_mpirun() <= 1:
+        return None
+    rank = launcher_rank()
+    if rank > 0:
+        base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.expanduser("~"), ".cache",
+                                                                 "pyliggghts-numba")
+        os.environ["NUMBA_CACHE_DIR"] = os.path.join(base, f"rank-{rank}")
+    from pyliggghts.engine.comm import MpiTransport
+    from pyliggghts.engine.decompose import DecomposedRun
+
+    return DecomposedRun(MpiTransport())
 
 
 def main(argv: list[str] | None = None) -> int:

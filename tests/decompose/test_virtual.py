@@ -1,0 +1,124 @@
+"""The domain decomposition in one process (tools/virtual.run_virtual: P sub-domains as P thread
+ranks over the same comm code paths as mpirun): dumps bit-identical to LIGGGHTS 3.8's
+reference_outputs for 1, 2, 3 and 7 sub-domains with uneven cuts, through sorts, rebuilds,
+periodic images, wall histories and lost atoms; what it does not carry is refused."""
+
+from __future__ import annotations
+
+import io
+import pathlib
+import shutil
+
+import numpy as np
+import pytest
+
+from pyliggghts.deck.errors import DeckError
+from pyliggghts.engine.decompose import Brick, factor_grid
+from pyliggghts.tools.compare import compare_dumps, compare_logs
+from pyliggghts.tools.virtual import run_virtual
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+REFS = ROOT / "reference_outputs"
+
+
+def run_case(tmp_path, case, nsub, *, grid=None, fractions=None, steps=None):
+    work = tmp_path / case
+    shutil.copytree(ROOT / "inputs" / case, work)
+    deck = work / f"in.{case}"
+    if steps is not None:  # a shorter run: the reference's frames up to `steps` must match
+        text = deck.read_text()
+        last = text.rstrip().splitlines()[-1]
+        assert last.startswith("run ")
+        deck.write_text(text.rstrip()[: -len(last)] + f"run {steps}\n")
+    run_virtual(deck.name, nsub, grid=grid, fractions=fractions, cwd=str(work), log_file=str(work / "log.liggghts"),
+                screen=io.StringIO())
+    return work
+
+
+def assert_bit_identical_frames(case, work, frames):
+    ref = REFS / case / f"dump.{case}"
+    if not ref.exists():
+        ref = ref.with_name(ref.name + ".gz")
+    rep = compare_dumps(ref, work / f"dump.{case}", rtol=0.0, atol=0.0)
+    assert len(rep.frames) == frames and not rep.frames_only_in_b
+    for frame in rep.frames:
+        assert not frame.missing_in_a and not frame.missing_in_b, frame.timestep
+        assert frame.n_identical == frame.n_values, f"{case}: step {frame.timestep} differs\n{rep.table()}"
+
+
+def test_two_sphere_collision_across_a_cut_equals_liggghts_for_1_and_2_subdomains(tmp_path):
+    """The two spheres sit at z = 0, on an uneven cut: they pass between the sub-domains, their
+    contact history (shear and rolling springs, flipped by the sort) travels with them."""
+    for nsub, fractions, grid in ((1, None, (1, 1, 1)), (2, ([], [], [0.5000001]), (1, 1, 2))):
+        work = run_case(tmp_path / str(nsub), "history_sort_flip", nsub, grid=grid, fractions=fractions)
+        assert_bit_identical_frames("history_sort_flip", work, 31)
+        assert compare_logs(REFS / "history_sort_flip" / "log.liggghts", work / "log.liggghts", rtol=2e-7).ok
+
+
+def test_periodic_bed_with_a_sort_equals_liggghts_on_3_uneven_subdomains(tmp_path):
+    """300 spheres, boundary p p f, two walls: images across the periodic faces, the sort at
+    step 1000 renumbering the keys, rebuilds every few steps."""
+    work = run_case(tmp_path, "many_periodic", 3, grid=(3, 1, 1), fractions=([0.2, 0.65], [], []), steps=1000)
+    assert_bit_identical_frames("many_periodic", work, 3)
+
+
+def test_cylinder_losing_atoms_equals_liggghts_on_7_subdomains(tmp_path):
+    """200 spheres fall out of an open cylinder (31 lost by step 2000): the serial deletion
+    order is replayed on the keys; cylinder-wall histories move with their atoms."""
+    work = run_case(tmp_path, "many_cylinder_lost", 7, grid=(7, 1, 1),
+                    fractions=([0.3, 0.4, 0.45, 0.5, 0.55, 0.7], [], []), steps=2000)
+    assert_bit_identical_frames("many_cylinder_lost", work, 9)
+
+
+def test_six_walls_and_mixed_models_equal_liggghts_on_2_by_2_subdomains(tmp_path):
+    work = run_case(tmp_path, "many_mixed_options", 4, grid=(2, 2, 1), fractions=([0.45], [0.6], []), steps=1000)
+    assert_bit_identical_frames("many_mixed_options", work, 3)
+
+
+def test_default_grid_is_lammps_least_surface_factorisation():
+    assert factor_grid(4, (1.0, 1.0, 1.0)) == (1, 2, 2)
+    assert factor_grid(4, (4.0, 1.0, 1.0)) == (4, 1, 1)
+    assert factor_grid(6, (3.0, 2.0, 1.0)) == (3, 2, 1)
+    assert factor_grid(8, (1.0, 1.0, 1.0), fixed=(0, 0, 1)) == (2, 4, 1)
+    with pytest.raises(ValueError):
+        factor_grid(6, (1.0, 1.0, 1.0), fixed=(4, 0, 0))
+
+
+def test_brick_puts_a_position_on_a_cut_in_the_upper_subdomain():
+    brick = Brick((2, 1, 1), (np.array([0.25]), np.array([]), np.array([])))
+    lo, hi = np.zeros(3), np.array([4.0, 1.0, 1.0])
+    x = np.array([[0.999999, 0.5, 0.5], [1.0, 0.5, 0.5], [3.9, 0.9, 0.1]])
+    assert brick.rank_of(x, lo, hi).tolist() == [0, 1, 1]
+    sublo, subhi = brick.sub_box(1, lo, hi)
+    assert sublo.tolist() == [1.0, 0.0, 0.0] and subhi.tolist() == [4.0, 1.0, 1.0]
+
+
+def test_lost_atom_keys_replay_the_serial_deletion_order():
+    from pyliggghts.engine.decompose_kernels import first_outside_dim, keys_after_loss
+    from pyliggghts.engine.sort import lost_atom_order
+
+    rng = np.random.default_rng(7)
+    x = rng.uniform(-1.2, 1.2, (500, 3))
+    lo, hi = -np.ones(3), np.ones(3)
+    order, lost = lost_atom_order(x, len(x), lo, hi)
+    dim = first_outside_dim(x, len(x), lo, hi)
+    out = np.flatnonzero(dim >= 0)
+    new_key, removed = keys_after_loss(len(x), out[::-1].copy(), dim[out[::-1]].copy())
+    assert removed.tolist() == lost.tolist()
+    assert np.flatnonzero(new_key >= 0)[np.argsort(new_key[new_key >= 0])].tolist() == order.tolist()
+
+
+def test_insertion_is_refused_under_decomposition_not_run_wrongly(tmp_path):
+    deck = tmp_path / "in.pack"
+    deck.write_text((ROOT / "inputs" / "history_sort_flip" / "in.history_sort_flip").read_text().replace(
+        "fix integr all nve/sphere", "fix integr all nve/sphere\nfix lim all nve/limit absolute 0.001"))
+    with pytest.raises(Exception, match="not supported under mpirun yet"):
+        run_virtual(deck.name, 2, cwd=str(tmp_path), log_file=None)
+
+
+def test_processors_grid_must_match_the_ranks(tmp_path):
+    deck = tmp_path / "in.procs"
+    text = (ROOT / "inputs" / "history_sort_flip" / "in.history_sort_flip").read_text()
+    deck.write_text(text.replace("units si", "units si\nprocessors 3 * 1"))
+    with pytest.raises(DeckError, match="Specified processors != physical processors"):
+        run_virtual(deck.name, 2, cwd=str(tmp_path), log_file=None)
