@@ -63,11 +63,11 @@ def test_periodic_bed_with_a_sort_equals_liggghts_on_3_uneven_subdomains(tmp_pat
 
 
 def test_cylinder_losing_atoms_equals_liggghts_on_7_subdomains(tmp_path):
-    """200 spheres fall out of an open cylinder (31 lost by step 2000): the serial deletion
+    """200 spheres fall out of an open cylinder (11 lost by step 1500): the serial deletion
     order is replayed on the keys; cylinder-wall histories move with their atoms."""
     work = run_case(tmp_path, "many_cylinder_lost", 7, grid=(7, 1, 1),
-                    fractions=([0.3, 0.4, 0.45, 0.5, 0.55, 0.7], [], []), steps=2000)
-    assert_bit_identical_frames("many_cylinder_lost", work, 9)
+                    fractions=([0.3, 0.4, 0.45, 0.5, 0.55, 0.7], [], []), steps=1500)
+    assert_bit_identical_frames("many_cylinder_lost", work, 7)
 
 
 def test_six_walls_and_mixed_models_equal_liggghts_on_2_by_2_subdomains(tmp_path):

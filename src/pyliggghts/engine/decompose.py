@@ -313,19 +313,25 @@ class DecomposedRun:
                 raise RunError(step, f"a particle moved more than half the neighbour skin "
                                      f"({0.5 * nb.skin:g}) in one step", [st.tag[report[1]]])
             t0 = time.perf_counter()
-            rebuild = False
             run_state.ago += 1
-            if run_state.ago >= nb.delay and run_state.ago % nb.every == 0:
-                if not nb.check:
-                    rebuild = True
-                else:
-                    deltasq = triggersq
-                    if system.domain.shrink_wrapped:
-                        deltasq = _box_trigger_sq(system, run_state)
-                    mine = bool(run_state.ops.displacement_exceeds(st.arrays["x"], run_state.xhold, st.n, deltasq))
-                    rebuild = any(self.transport.allgather(mine))  # MAX over the ranks
-                    if rebuild and run_state.ago == max(nb.every, nb.delay):
-                        run_state.dangerous += 1
+            decide = run_state.ago >= nb.delay and run_state.ago % nb.every == 0
+            mine = False
+            if decide and nb.check:
+                deltasq = triggersq
+                if system.domain.shrink_wrapped:
+                    deltasq = _box_trigger_sq(system, run_state)
+                mine = bool(run_state.ops.displacement_exceeds(st.arrays["x"], run_state.xhold, st.n, deltasq))
+            # one collective a step: the rebuild decision (MAX over the ranks), rank 0's word
+            # on whether this step writes output, and the ghosts' forward communication (used
+            # unless the step rebuilds)
+            t1 = time.perf_counter()
+            due0 = self._output_due(on_step, step)
+            got = self.transport.alltoall([(mine, due0, buf) for buf in self._forward_parcels(system)])
+            self.sub.comm_seconds += time.perf_counter() - t1
+            rebuild = decide and (not nb.check or any(g[0] for g in got))
+            output_due = got[0][1]
+            if decide and nb.check and rebuild and run_state.ago == max(nb.every, nb.delay):
+                run_state.dangerous += 1
             timings["neigh"] += time.perf_counter() - t0
             if rebuild:
                 self._reneighbor(system, run_state, stats)
@@ -333,7 +339,7 @@ class DecomposedRun:
                 self._post_neighbor(system, run_state)
             else:
                 t0 = time.perf_counter()
-                self._forward(system)
+                self._unpack_forward(system, [g[2] for g in got])
                 timings["comm"] += time.perf_counter() - t0
             self._forces(system, run_state, timings)
             for fix in hooks.final_integrate:
@@ -341,7 +347,7 @@ class DecomposedRun:
             self._check_forces(system, run_state, step)
             for fix in hooks.end_of_step:
                 fix.end_of_step(system, run_state)
-            self._output(system, on_step, timings, force=len(stats.lost) != lost_events)
+            self._output(system, on_step, timings, due=output_due or len(stats.lost) != lost_events)
             lost_events = len(stats.lost)
         self._finish(system, run_state, stats)
         stats.loop_time = time.perf_counter() - t_loop
@@ -735,9 +741,9 @@ class DecomposedRun:
         stats.timings["neigh"] += time.perf_counter() - t0
 
     # ---- every step ------------------------------------------------------------------------
-    def _forward(self, system) -> None:
-        """Ghost x (shifted images), v, ω from their owners, in the order of the borders."""
-        t0 = time.perf_counter()
+    def _forward_parcels(self, system) -> list:
+        """Per rank d: x (images shifted), v, ω of the atoms d holds as ghosts, float64[m, 9]
+        in the order of the borders (None when d holds none of them)."""
         st = system.state
         sub = self.sub
         a = st.arrays
@@ -756,7 +762,12 @@ class DecomposedRun:
             buf = np.concatenate([xs, a["v"][atoms], a["omega"][atoms]], axis=1)
             sub.comm_bytes += buf.nbytes
             parcels.append(buf)
-        received = [p for p in self.transport.alltoall(parcels) if p is not None]
+        return parcels
+
+    def _unpack_forward(self, system, received) -> None:
+        st = system.state
+        a = st.arrays
+        received = [p for p in received if p is not None]
         n = st.n
         g = n
         for buf in received:
@@ -765,7 +776,6 @@ class DecomposedRun:
             a["v"][g: g + m] = buf[:, 3:6]
             a["omega"][g: g + m] = buf[:, 6:9]
             g += m
-        sub.comm_seconds += time.perf_counter() - t0
 
     def _forces(self, system, run_state, timings) -> None:
         st = system.state
@@ -803,16 +813,19 @@ class DecomposedRun:
             i, j = kernel.overlap_pair
             raise RunError(step, "overlap larger than the smaller particle radius", self.sub.tag[[i, j]])
 
-    def _output(self, system, on_step, timings, force: bool = True) -> None:
+    def _output_due(self, on_step, step: int) -> bool:
+        """Rank 0's answer (the others' is ignored): does on_step(step) write or sample?"""
+        if self.rank != 0 or on_step is None:
+            return False
+        due = getattr(on_step, "output_due", None)
+        return due is None or bool(due(step))
+
+    def _output(self, system, on_step, timings, due: bool = True) -> None:
         """Rank 0 calls the interpreter's output with the whole state gathered in key order, at
         the steps where it has something to do (rank 0 decides: its interpreter writes)."""
+        if not due:
+            return
         t0 = time.perf_counter()
-        if not force:
-            due = getattr(on_step, "output_due", None)
-            mine = self.rank == 0 and on_step is not None and (due is None or due(system.step))
-            if not self.transport.bcast(mine):
-                timings["output"] += time.perf_counter() - t0
-                return
         full = self._gather(system, root_only=True)
         if self.rank == 0 and on_step is not None:
             local = system.state
