@@ -21,6 +21,9 @@ MPIRUN = shutil.which("mpirun")
 pytestmark = [pytest.mark.mpi,
               pytest.mark.skipif(MPIRUN is None or importlib.util.find_spec("mpi4py") is None,
                                  reason="needs mpirun and mpi4py (pip install 'pyliggghts[mpi]')")]
+# more ranks than the CI's two cores: each such run takes ~40 s warm, so they are opt-in
+FULL = pytest.mark.skipif(os.environ.get("PYLIGGGHTS_MPI_TESTS") != "1",
+                          reason="set PYLIGGGHTS_MPI_TESTS=1 for the 3- and 4-rank mpirun runs")
 
 
 def mpirun(tmp_path, case, nranks, steps=None, extra=()):
@@ -54,11 +57,13 @@ def test_mpirun_2_ranks_two_sphere_collision_equals_liggghts(tmp_path):
                                                       "log.liggghts"]  # rank 1 wrote nothing
 
 
+@FULL  # three processes starting on two cores: ~40 s
 def test_mpirun_3_ranks_periodic_bed_equals_liggghts(tmp_path):
     work = mpirun(tmp_path, "many_periodic", 3, steps=500, extra=("--oversubscribe",))
     same_frames("many_periodic", work, 2)
 
 
+@FULL
 def test_mpirun_4_oversubscribed_ranks_on_a_2x2_grid_equal_liggghts(tmp_path):
     """The default grid of 4 ranks in the cubic box is 1×2×2: both spheres start on the y and
     z cuts and cross them."""
@@ -66,7 +71,7 @@ def test_mpirun_4_oversubscribed_ranks_on_a_2x2_grid_equal_liggghts(tmp_path):
     same_frames("history_sort_flip", work, 7)
 
 
-@pytest.mark.slow
+@FULL
 def test_mpirun_4_oversubscribed_ranks_lose_atoms_as_liggghts(tmp_path):
     work = mpirun(tmp_path, "many_cylinder_lost", 4, steps=1500, extra=("--oversubscribe",))
     same_frames("many_cylinder_lost", work, 7)

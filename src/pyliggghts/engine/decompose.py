@@ -857,7 +857,7 @@ class DecomposedRun:
         st = system.state
         walls = {fid: w.by_tag(st.tag) for fid, w in run_state.walls.items()}
         parts = self.transport.allgather((rows, walls, len(run_state.neighbors) if run_state.neighbors is not None
-                                          else 0, self.last_comm))
+                                          else 0, (sub.comm_seconds, sub.comm_bytes)))
         full = self._gather(system, root_only=False)
         st.n = 0
         st.arrays = full.arrays
@@ -885,6 +885,12 @@ class DecomposedRun:
         stats.n_neighbors = int(sum(p[2] for p in parts))
         stats.n_ghosts = sub.n_images
         sub.view = np.empty(0, np.int64)
+        if stats.nsteps and self.transport.size > 1:  # the cost of the decomposition, for the log
+            seconds = max(p[3][0] for p in parts) / stats.nsteps
+            nbytes = sum(p[3][1] for p in parts) / stats.nsteps
+            run_state.emit([f"pyliggghts: {self.transport.size} ranks, grid {' '.join(map(str, self.brick.grid))}: "
+                            f"step communication {seconds:.3g} s/step (slowest rank), forward "
+                            f"{nbytes / 1024.0:.4g} KiB/step (all ranks)"])
 
 
 def _gather_root(transport, obj):
