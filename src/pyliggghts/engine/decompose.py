@@ -313,8 +313,11 @@ class DecomposedRun:
                 raise RunError(step, f"a particle moved more than half the neighbour skin "
                                      f"({0.5 * nb.skin:g}) in one step", [st.tag[report[1]]])
             t0 = time.perf_counter()
-            run_state.ago += 1
-            decide = run_state.ago >= nb.delay and run_state.ago % nb.every == 0
+            # a fix's event (insertion) forces a rebuild before `ago` is counted
+            forced = any(fix.forces_reneighbor(step) for fix in hooks.reneighbor)
+            if not forced:
+                run_state.ago += 1
+            decide = not forced and run_state.ago >= nb.delay and run_state.ago % nb.every == 0
             mine = False
             if decide and nb.check:
                 deltasq = triggersq
@@ -328,13 +331,13 @@ class DecomposedRun:
             due0 = self._output_due(on_step, step)
             got = self.transport.alltoall([(mine, due0, buf) for buf in self._forward_parcels(system)])
             self.sub.comm_seconds += time.perf_counter() - t1
-            rebuild = decide and (not nb.check or any(g[0] for g in got))
+            rebuild = forced or (decide and (not nb.check or any(g[0] for g in got)))
             output_due = got[0][1]
             if decide and nb.check and rebuild and run_state.ago == max(nb.every, nb.delay):
                 run_state.dangerous += 1
             timings["neigh"] += time.perf_counter() - t0
             if rebuild:
-                self._reneighbor(system, run_state, stats)
+                self._reneighbor(system, run_state, stats, insert=forced)
                 run_state.builds += 1
                 self._post_neighbor(system, run_state)
             else:
@@ -454,13 +457,15 @@ class DecomposedRun:
             fix.post_neighbor(system, run_state)
 
     # ---- reneighbouring ------------------------------------------------------------------
-    def _reneighbor(self, system, run_state, stats) -> None:
+    def _reneighbor(self, system, run_state, stats, *, insert: bool) -> None:
         st = system.state
         dom = system.domain
         sub = self.sub
         t0 = time.perf_counter()
         sub.rows = self._owned_rows(system, run_state)
         run_state.first = run_state.neighbors = run_state.history = run_state.touch = None
+        if insert and run_state.hooks.pre_exchange:
+            self._insert(system, run_state)
         a = st.arrays
         periodic = np.array(dom.periodic, dtype=np.bool_)
         if periodic.any():
@@ -484,6 +489,34 @@ class DecomposedRun:
         stats.timings["comm"] += time.perf_counter() - t0
         self._borders(system, run_state, stats)
         self._build(system, run_state, stats)
+
+    def _insert(self, system, run_state) -> None:
+        """pre_exchange on an event step (insertion): every rank runs the fixes on the whole
+        state, gathered, so one random stream draws the serial candidates against all atoms;
+        each rank keeps the new atoms (keys N, N+1, ...) that fall in its sub-domain."""
+        sub = self.sub
+        local = system.state
+        full = self._gather(system, root_only=False)
+        system.state = full
+        try:
+            for fix in run_state.hooks.pre_exchange:
+                fix.pre_exchange(system, run_state)
+        finally:
+            system.state = local
+        added = full.n - sub.natoms
+        if added <= 0:
+            return
+        dom = system.domain
+        new = np.arange(sub.natoms, full.n)
+        mine = new[self.brick.rank_of(full.x[sub.natoms:], dom.lo, dom.hi) == self.rank]
+        if len(mine):
+            start = local.n
+            local.reserve(start + len(mine))
+            for k, v in local.arrays.items():
+                v[start: start + len(mine)] = full.arrays[k][mine]
+            local.n += len(mine)
+            sub.keys = np.concatenate([sub.keys, mine.astype(np.int64)])
+        sub.natoms = full.n
 
     def _owned_rows(self, system, run_state) -> Rows:
         """The owned atoms' partner rows of the current list (complete: every pair of an owned
@@ -947,12 +980,19 @@ def _box_trigger_sq(system, run_state) -> float:
     return delta * delta
 
 
+# insertion fixes (insert/): the decomposed run calls their pre_exchange on the gathered state
+_INSERTION = ("insert/pack", "insert/rate/region")
+
+
 def refuse_unsupported(system, pre: bool) -> None:
     """Stop before the first step on what a decomposed run does not carry yet."""
     def refuse(what: str):
         raise NotDecomposable(system.step, f"{what} is not supported under mpirun yet (run it on one process)")
 
     for fix in system.fixes:
+        if getattr(fix, "style", None) in _INSERTION and not getattr(getattr(fix, "distribution", None),
+                                                                    "has_clumps", False):
+            continue
         if not isinstance(fix, SUPPORTED_FIXES):
             refuse(f"fix {getattr(fix, 'style', type(fix).__name__)} ({fix.id})")
         if isinstance(fix, builtin.WallGranFix) and (fix.temperature is not None or fix.force_store is not None):
@@ -968,4 +1008,5 @@ def refuse_unsupported(system, pre: bool) -> None:
 
 
 # fixes without run-time action that a decomposed run may carry (they only hold deck words)
-_INERT_OK = ("property/global",)
+_INERT_OK = ("property/global", "particletemplate/sphere", "particledistribution/discrete",
+             "particledistribution/discrete/massbased", "particledistribution/discrete/numberbased")
