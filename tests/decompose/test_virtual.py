@@ -75,6 +75,14 @@ def test_six_walls_and_mixed_models_equal_liggghts_on_2_by_2_subdomains(tmp_path
     assert_bit_identical_frames("many_mixed_options", work, 3)
 
 
+def test_insertion_over_two_runs_equals_liggghts_on_3_subdomains(tmp_path):
+    """insert/pack of two templates in a `run 1`, then a freeze and a second run: one random
+    stream for all ranks, the new atoms kept where they fall."""
+    work = run_case(tmp_path, "insert_template_groups", 3, grid=(3, 1, 1), fractions=([0.3, 0.5], [], []),
+                    steps=1000)
+    assert_bit_identical_frames("insert_template_groups", work, 2)
+
+
 def test_default_grid_is_lammps_least_surface_factorisation():
     assert factor_grid(4, (1.0, 1.0, 1.0)) == (1, 2, 2)
     assert factor_grid(4, (4.0, 1.0, 1.0)) == (4, 1, 1)
@@ -108,7 +116,7 @@ def test_lost_atom_keys_replay_the_serial_deletion_order():
     assert np.flatnonzero(new_key >= 0)[np.argsort(new_key[new_key >= 0])].tolist() == order.tolist()
 
 
-def test_insertion_is_refused_under_decomposition_not_run_wrongly(tmp_path):
+def test_an_unsupported_fix_is_refused_under_decomposition_not_run_wrongly(tmp_path):
     deck = tmp_path / "in.pack"
     deck.write_text((ROOT / "inputs" / "history_sort_flip" / "in.history_sort_flip").read_text().replace(
         "fix integr all nve/sphere", "fix integr all nve/sphere\nfix lim all nve/limit absolute 0.001"))
