@@ -130,3 +130,34 @@ def test_processors_grid_must_match_the_ranks(tmp_path):
     deck.write_text(text.replace("units si", "units si\nprocessors 3 * 1"))
     with pytest.raises(DeckError, match="Specified processors != physical processors"):
         run_virtual(deck.name, 2, cwd=str(tmp_path), log_file=None)
+
+
+def test_mpirun_without_mpi4py_stops_with_the_install_advice(tmp_path, monkeypatch, capsys):
+    import sys
+
+    from pyliggghts.tools import cli
+
+    deck = tmp_path / "in.deck"
+    deck.write_text("units si\n")
+    monkeypatch.setenv("OMPI_COMM_WORLD_SIZE", "2")
+    monkeypatch.setenv("OMPI_COMM_WORLD_RANK", "0")
+    monkeypatch.setitem(sys.modules, "mpi4py", None)  # import mpi4py raises ImportError
+    assert cli.main([str(deck), "-log", "none", "-screen", "none"]) == 2
+    err = capsys.readouterr().err
+    assert "started by mpirun but mpi4py is not installed: pip install 'pyliggghts[mpi]'" in err
+
+
+def test_a_serial_run_never_imports_mpi4py(tmp_path):
+    import subprocess
+    import sys
+
+    deck = tmp_path / "in.short"
+    deck.write_text((ROOT / "inputs" / "history_sort_flip" / "in.history_sort_flip").read_text().replace(
+        "run 3000", "run 10"))
+    code = ("import sys, io\nfrom pyliggghts.interp.interpreter import run_file\n"
+            f"run_file({str(deck)!r}, cwd={str(tmp_path)!r}, log_file=None, screen=io.StringIO())\n"
+            "print('mpi4py' in sys.modules)\n")
+    env = dict(__import__("os").environ)
+    env["PYTHONPATH"] = str(ROOT / "src")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+    assert out.stdout.strip().splitlines()[-1] == "False", out.stderr[-2000:]
