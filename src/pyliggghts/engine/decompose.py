@@ -32,6 +32,7 @@ Decks outside what this covers (insertion, meshes, most fixes, `run N pre no`) s
 from __future__ import annotations
 
 import math
+import sys
 import time
 from dataclasses import dataclass, field
 
@@ -262,18 +263,21 @@ class DecomposedRun:
         return self.transport.rank > 0
 
     def __call__(self, system, nsteps: int, *, pre: bool = True, on_step=None) -> RunStats:
+        refuse_unsupported(system, pre)  # every rank alike, before any communication
         try:
             return self._run(system, nsteps, pre, on_step)
         except CommAborted:
             raise
-        except BaseException:
+        except BaseException as exc:
+            # one rank failed (a blow-up seen by its atoms only): say so, then stop them all
+            print(f"pyliggghts rank {self.rank}: run stopped at step {system.step}: {exc}", file=sys.stderr,
+                  flush=True)
             self.transport.abort()
             raise
 
     # ---- the run -------------------------------------------------------------------------
     def _run(self, system, nsteps, pre, on_step) -> RunStats:
         t_start = time.perf_counter()
-        refuse_unsupported(system, pre)
         stats = RunStats(nsteps=int(nsteps))
         timings = stats.timings
         st = system.state
