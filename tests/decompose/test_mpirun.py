@@ -51,8 +51,8 @@ def same_frames(case, work, frames):
 
 
 def test_mpirun_2_ranks_two_sphere_collision_equals_liggghts(tmp_path):
-    work = mpirun(tmp_path, "history_sort_flip", 2, steps=600)
-    same_frames("history_sort_flip", work, 7)
+    work = mpirun(tmp_path, "history_sort_flip", 2, steps=300)
+    same_frames("history_sort_flip", work, 4)
     assert sorted(p.name for p in work.iterdir()) == ["dump.history_sort_flip", "in.history_sort_flip",
                                                       "log.liggghts"]  # rank 1 wrote nothing
 

@@ -866,11 +866,17 @@ class DecomposedRun:
         full = self._gather(system, root_only=True)
         if self.rank == 0 and on_step is not None:
             local = system.state
+            run_state = system.run_state
+            kept = run_state.first, run_state.neighbors, run_state.ghost_owner
+            # the output sees the serial state; nothing may read this rank's list against it
             system.state = full
+            run_state.first = run_state.neighbors = None
+            run_state.ghost_owner = np.empty(0, np.int64)
             try:
                 on_step(system.step)
             finally:
                 system.state = local
+                run_state.first, run_state.neighbors, run_state.ghost_owner = kept
         timings["output"] += time.perf_counter() - t0
 
     def _gather(self, system, *, root_only: bool) -> ParticleState | None:

@@ -350,8 +350,13 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
         return
     if sim.engine_run is not None:
         engine = sim.engine_run
-        if hasattr(engine, "quiet") and sim.periodic_restart is not None:  # a decomposed run
-            raise DeckError.at(sim.current_span, "restart files during a run are not supported under mpirun yet")
+        if hasattr(engine, "quiet"):  # a decomposed run: what its gathered output cannot give yet
+            if sim.periodic_restart is not None:
+                raise DeckError.at(sim.current_span, "restart files during a run are not supported under mpirun yet")
+            listed = [c.id for c in sim.computes.values() if c.style in ("contact/atom", "contact/atom/gran")]
+            if listed:
+                raise DeckError.at(sim.current_span, f"compute {listed[0]} (contact counts from the neighbour list) "
+                                                     "is not supported under mpirun yet")
     else:
         try:
             engine = _engine_run()
