@@ -83,6 +83,26 @@ def test_insertion_over_two_runs_equals_liggghts_on_3_subdomains(tmp_path):
     assert_bit_identical_frames("insert_template_groups", work, 2)
 
 
+LONG = pytest.mark.skipif(__import__("os").environ.get("PYLIGGGHTS_MPI_TESTS") != "1",
+                          reason="set PYLIGGGHTS_MPI_TESTS=1 for the whole-deck decomposition runs (~1 min each)")
+
+
+@LONG
+def test_cohesion_tutorial_with_shrink_wrapped_box_equals_liggghts_on_2_subdomains(tmp_path):
+    """boundary m m m (cuts move with the box), insert/pack at steps 1 and 3001, sjkr cohesion,
+    a zcylinder and a zplane wall, compute erotate/sphere in thermo; 5001 steps."""
+    work = run_case(tmp_path, "tutorial_cohesion", 2)
+    assert_bit_identical_frames("tutorial_cohesion", work, 10)
+    assert compare_logs(REFS / "tutorial_cohesion" / "log.liggghts", work / "log.liggghts", rtol=2e-7).ok
+
+
+@LONG
+def test_rate_region_and_pack_over_three_runs_equal_liggghts_on_2_by_2_subdomains(tmp_path):
+    work = run_case(tmp_path, "insert_rate_exhausted", 4, grid=(2, 2, 1), fractions=([0.4], [0.55], []))
+    assert_bit_identical_frames("insert_rate_exhausted", work, 10)
+    assert compare_logs(REFS / "insert_rate_exhausted" / "log.liggghts", work / "log.liggghts", rtol=2e-7).ok
+
+
 def test_default_grid_is_lammps_least_surface_factorisation():
     assert factor_grid(4, (1.0, 1.0, 1.0)) == (1, 2, 2)
     assert factor_grid(4, (4.0, 1.0, 1.0)) == (4, 1, 1)

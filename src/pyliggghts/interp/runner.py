@@ -492,7 +492,8 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
         seconds, nsteps, s.state.n, pair_time=parts[0], neigh_time=parts[1], comm_time=parts[2],
         output_time=parts[3],
         nghost=getattr(stats, "n_ghosts", 0), neighbors=getattr(stats, "n_neighbors", 0),
-        builds=getattr(stats, "neighbor_builds", 0), dangerous=getattr(stats, "dangerous_builds", 0), post=post))
+        builds=getattr(stats, "neighbor_builds", 0), dangerous=getattr(stats, "dangerous_builds", 0), post=post,
+        procs=getattr(getattr(engine, "transport", None), "size", 1)))
     if sim.lost.count:
         sim.out.both(logout.lost_line(sim.lost.count, sim.lost.first_step, sim.lost.last_step))
     sim.out.flush()

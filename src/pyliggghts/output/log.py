@@ -268,17 +268,17 @@ def histogram_block(label: str, value: float) -> str:
             + "Histogram: 1 0 0 0 0 0 0 0 0 0\n")
 
 
-def loop_line(seconds: float, nsteps: int, natoms: int) -> str:
-    return "Loop time of %g on 1 procs for %d steps with %d atoms, finish time %s\n\n" % (
-        seconds, nsteps, natoms, ctime())
+def loop_line(seconds: float, nsteps: int, natoms: int, procs: int = 1) -> str:
+    return "Loop time of %g on %d procs for %d steps with %d atoms, finish time %s\n\n" % (
+        seconds, procs, nsteps, natoms, ctime())
 
 
 def run_summary(seconds: float, nsteps: int, natoms: int, *, pair_time: float = 0.0,
                 neigh_time: float = 0.0, comm_time: float = 0.0, output_time: float = 0.0,
                 nghost: int = 0, neighbors: int = 0, builds: int = 0, dangerous: int = 0,
-                post: bool = True) -> str:
+                post: bool = True, procs: int = 1) -> str:
     """The text LIGGGHTS prints after a run (without `post no` it is the full block)."""
-    out = [loop_line(seconds, nsteps, natoms)]
+    out = [loop_line(seconds, nsteps, natoms, procs)]
     if not post:
         return "".join(out)
     other = seconds - pair_time - neigh_time - comm_time - output_time
