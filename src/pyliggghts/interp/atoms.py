@@ -326,7 +326,7 @@ def do_write_data(sim, cmd):
     dom = _box(sim, cmd)
     sim.out.screen_only("System init for write_data ...\n")
     name = word.text.replace("*", str(sim.system.step))
-    if sim.dry is not None:  # a dry run writes nothing
+    if sim.dry is not None or getattr(sim.engine_run, "quiet", False):  # a dry run, mpirun ranks > 0
         return
     text = datafile.data_text(sim.system.state, dom, sim.system.n_types, sim.system.step, logout.VERSION)
     fh = logout.open_output(sim._path(name), "w", "data file")

@@ -179,6 +179,8 @@ def do_shell(sim, cmd):
         sim.cwd = sim._path(target.text)
         return
     actions = {"mkdir": os.mkdir, "rm": os.unlink, "rmdir": os.rmdir}
+    if name != "putenv" and getattr(sim.engine_run, "quiet", False):
+        return  # under mpirun rank 0 alone changes files and runs commands
     if name in actions:
         for arg in args:
             try:

@@ -122,6 +122,8 @@ def do_write_restart(sim, cmd):
     if sim.dry is not None:  # a dry run writes nothing
         sim.dry.written.add(path)
         return
+    if getattr(sim.engine_run, "quiet", False):  # under mpirun rank 0 writes it
+        return
     try:
         write_restart(sim, path)
     except fmt.RestartError as exc:
