@@ -46,7 +46,8 @@ from pyliggghts.engine.fix import FixHooks
 from pyliggghts.engine.history import empty_store, restore_pair_history, save_pair_history
 from pyliggghts.engine.integrate import inertia_factor
 from pyliggghts.engine.loop import _MAX_BINS, _SERIAL, RunStats, make_pair_kernel
-from pyliggghts.engine.neighbor import build_half_list, make_stencil, neighbor_bin_grid, neighbor_cutoff
+from pyliggghts.engine.neighbor import (build_half_list, make_stencil, neighbor_bin_grid, neighbor_cutoff,
+                                        radius_aware_exceeds)
 from pyliggghts.engine.periodic import find_ghosts, wrap_positions
 from pyliggghts.engine.sort import lost_atom_order, sort_bin_grid, spatial_sort_order
 from pyliggghts.engine.state import ParticleState, group_flags
@@ -223,6 +224,7 @@ class SubDomain:
     natoms: int = 0  # atoms in the whole system (the serial N)
     keys: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))  # owned atoms' serial keys
     ghost_keys: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
+    ghost_source: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))  # owner key of each ghost
     rows: Rows | None = None  # pair-history rows of the owned atoms (at a rebuild)
     # forward communication: to rank d, the local atoms send_atoms[d] shifted by send_shift[d]
     send_atoms: list = field(default_factory=list)
@@ -325,9 +327,16 @@ class DecomposedRun:
             mine = False
             if decide and nb.check:
                 deltasq = triggersq
-                if system.domain.shrink_wrapped:
+                boxcheck = system.domain.shrink_wrapped
+                if boxcheck:
                     deltasq = _box_trigger_sq(system, run_state)
-                mine = bool(run_state.ops.displacement_exceeds(st.arrays["x"], run_state.xhold, st.n, deltasq))
+                if hooks.varies_radius:
+                    delta = math.sqrt(deltasq) if not boxcheck else _box_trigger_delta(system, run_state)
+                    mine = bool(radius_aware_exceeds(st.arrays["x"], run_state.xhold, st.arrays["radius"],
+                                                     run_state.rhold, st.n, delta, deltasq))
+                else:
+                    mine = bool(run_state.ops.displacement_exceeds(st.arrays["x"], run_state.xhold, st.n,
+                                                                   deltasq))
             # one collective a step: the rebuild decision (MAX over the ranks), rank 0's word
             # on whether this step writes output, and the ghosts' forward communication (used
             # unless the step rebuilds)
@@ -348,6 +357,7 @@ class DecomposedRun:
                 t0 = time.perf_counter()
                 self._unpack_forward(system, [g[2] for g in got])
                 timings["comm"] += time.perf_counter() - t0
+            self._pre_force(system, run_state)
             self._forces(system, run_state, timings)
             for fix in hooks.final_integrate:
                 fix.final_integrate(system, run_state)
@@ -439,6 +449,7 @@ class DecomposedRun:
         self._build(system, run_state, stats)
         run_state.builds = run_state.dangerous = 0
         self._post_neighbor(system, run_state)
+        self._pre_force(system, run_state)
         self._forces(system, run_state, stats.timings)
         self._check_forces(system, run_state, system.step)
         run_state.in_setup = False
@@ -455,6 +466,36 @@ class DecomposedRun:
         if self.fractions is not None:
             return Brick(grid, tuple(np.asarray(f, float) for f in self.fractions))
         return Brick.uniform(grid)
+
+    def _pre_force(self, system, run_state) -> None:
+        """Fixes between the neighbour decision and the forces (fix adapt). On the steps one
+        acts, every rank runs them on the gathered state (their variables may read any atom),
+        keeps its owned atoms' new values and its ghosts' from their owners, as the serial
+        loop's ghost refresh does."""
+        fixes = run_state.hooks.pre_force
+        if not fixes or not any(_acts_now(fix, system, run_state) for fix in fixes):
+            return
+        sub = self.sub
+        local = system.state
+        full = self._gather(system, root_only=False)
+        system.state = full
+        try:
+            for fix in fixes:
+                fix.pre_force(system, run_state)
+        finally:
+            system.state = local
+        n = local.n
+        ng = len(sub.ghost_keys)
+        a = local.arrays
+        for k, v in a.items():
+            v[:n] = full.arrays[k][sub.keys]
+        src = sub.ghost_source
+        for k in ("radius", "rmass"):
+            a[k][n: n + ng] = full.arrays[k][src]
+        view = sub.view
+        sub.radius = np.ascontiguousarray(a["radius"][view])
+        sub.rmass = np.ascontiguousarray(a["rmass"][view])
+        run_state.owned = None
 
     def _post_neighbor(self, system, run_state) -> None:
         for fix in run_state.hooks.post_neighbor:
@@ -679,7 +720,10 @@ class DecomposedRun:
         for k in range(3):
             s = ent_shift[:, k] != 0
             pos[s, k] = pos[s, k] + ent_shift[s, k] * length[k]
-        cut = _GHOST_MARGIN * run_state.cutneighmax
+        # the serial list holds any pair within (R_i + R_j) + skin its stencil reaches: radii
+        # grown since the setup (fix adapt) can reach beyond the setup's cutoff
+        rmax = max(self.transport.allgather(float(st.radius.max()) if n else 0.0))
+        cut = _GHOST_MARGIN * max(run_state.cutneighmax, 2.0 * rmax + system.neighbor.skin)
         parcels = []
         sub.send_atoms, sub.send_shift = [], []
         a = st.arrays
@@ -698,7 +742,7 @@ class DecomposedRun:
             real = pick < n
             parcels.append((ent_key[pick], pos[pick], a["v"][o].copy(), a["omega"][o].copy(), a["radius"][o].copy(),
                             a["rmass"][o].copy(), a["type"][o].copy(), a["tag"][o].copy(), a["mask"][o].copy(),
-                            sub.rows.select(a["tag"][o[real]])))
+                            sub.rows.select(a["tag"][o[real]]), sub.keys[o]))
         received = [p for p in self.transport.alltoall(parcels) if p is not None]
         ng = sum(len(p[0]) for p in received)
         st.reserve(n + ng)
@@ -711,6 +755,7 @@ class DecomposedRun:
             a["radius"][sl], a["rmass"][sl], a["type"][sl], a["tag"][sl], a["mask"][sl] = p[4], p[5], p[6], p[7], p[8]
             g += m
         sub.ghost_keys = np.concatenate([p[0] for p in received]) if received else np.empty(0, np.int64)
+        sub.ghost_source = np.concatenate([p[10] for p in received]) if received else np.empty(0, np.int64)
         hsize = sub.rows.values.shape[1]
         self._ghost_rows = Rows.merge([p[9] for p in received], hsize)
         run_state.ghost_owner = np.full(ng, -1, np.int64)
@@ -981,13 +1026,27 @@ def _shrink_wrap(system, run_state, xmin, xmax) -> None:
 
 
 def _box_trigger_sq(system, run_state) -> float:
+    delta = _box_trigger_delta(system, run_state)
+    return delta * delta
+
+
+def _box_trigger_delta(system, run_state) -> float:
+    """As engine/loop.py: δ = 0.5·(skin − (|Δlo| + |Δhi|)) since the last build."""
     lo_hold, hi_hold = run_state.box_hold
     dlo = np.asarray(system.domain.lo, float) - lo_hold
     dhi = np.asarray(system.domain.hi, float) - hi_hold
     d1 = math.sqrt(dlo[0] * dlo[0] + dlo[1] * dlo[1] + dlo[2] * dlo[2])
     d2 = math.sqrt(dhi[0] * dhi[0] + dhi[1] * dhi[1] + dhi[2] * dhi[2])
-    delta = 0.5 * (system.neighbor.skin - (d1 + d2))
-    return delta * delta
+    return 0.5 * (system.neighbor.skin - (d1 + d2))
+
+
+def _acts_now(fix, system, run_state) -> bool:
+    """Whether a pre_force fix acts this step: fix adapt at every setup and on multiples of
+    its N (N = 0: setup only)."""
+    every = getattr(fix, "every", None)
+    if every is None:
+        return True
+    return run_state.in_setup or (every != 0 and system.step % every == 0)
 
 
 # insertion fixes (insert/): the decomposed run calls their pre_exchange on the gathered state
@@ -1002,6 +1061,8 @@ def refuse_unsupported(system, pre: bool) -> None:
     for fix in system.fixes:
         if getattr(fix, "style", None) in _INSERTION and not getattr(getattr(fix, "distribution", None),
                                                                     "has_clumps", False):
+            continue
+        if type(fix).__name__ == "FixAdapt":  # interp's fix adapt: run on the gathered state
             continue
         if not isinstance(fix, SUPPORTED_FIXES):
             refuse(f"fix {getattr(fix, 'style', type(fix).__name__)} ({fix.id})")
