@@ -25,8 +25,10 @@ otherwise forward communication of x, v, ω of the ghosts → forces → post_fo
 final_integrate → end_of_step → output. Between runs every rank holds the whole serial state
 again (gathered at the end of each run), so the deck's commands run unchanged on every rank.
 
-Decks outside what this covers (insertion, meshes, most fixes, `run N pre no`) stop with a
-"not supported under mpirun yet" error before the first step.
+Insertion events and fix adapt's steps run their fixes on the whole state, gathered on every
+rank (one random stream, any variable), and each rank keeps its own atoms' results. Decks
+outside what this covers (insert/stream, multisphere, meshes, most fixes, `run N pre no`)
+stop with a "not supported under mpirun yet" error before the first step.
 """
 
 from __future__ import annotations
