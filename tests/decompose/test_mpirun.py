@@ -75,3 +75,11 @@ def test_mpirun_4_oversubscribed_ranks_on_a_2x2_grid_equal_liggghts(tmp_path):
 def test_mpirun_4_oversubscribed_ranks_lose_atoms_as_liggghts(tmp_path):
     work = mpirun(tmp_path, "many_cylinder_lost", 4, steps=1500, extra=("--oversubscribe",))
     same_frames("many_cylinder_lost", work, 7)
+
+
+@FULL
+def test_mpirun_3_ranks_packing_tutorial_insertion_and_growth_equal_liggghts(tmp_path):
+    """insert/pack, fix adapt, boundary m m m, three runs: dumps and thermo of LIGGGHTS."""
+    work = mpirun(tmp_path, "tutorial_packing", 3, extra=("--oversubscribe",))
+    same_frames("tutorial_packing", work, 12)
+    assert compare_logs(REFS / "tutorial_packing" / "log.liggghts", work / "log.liggghts", rtol=2e-7).ok
