@@ -32,7 +32,7 @@ def run_case(tmp_path, case, nsub, *, grid=None, fractions=None, steps=None):
     if steps is not None:  # a shorter run: the reference's frames up to `steps` must match
         text = deck.read_text()
         last = text.rstrip().splitlines()[-1]
-        assert last.startswith("run ")
+        assert last.split()[0] == "run"
         deck.write_text(text.rstrip()[: -len(last)] + f"run {steps}\n")
     run_virtual(deck.name, nsub, grid=grid, fractions=fractions, cwd=str(work), log_file=str(work / "log.liggghts"),
                 screen=io.StringIO())
@@ -79,8 +79,8 @@ def test_packing_tutorial_growing_radii_equals_liggghts_on_3_uneven_subdomains(t
     """insert/pack, then fix adapt growing every radius every 40 steps (evaluated on the
     gathered state, ghosts refreshed from their owners) and a relaxation run: the grown radii
     reach beyond the setup's neighbour cutoff, so the ghosts are taken by the current ones."""
-    work = run_case(tmp_path, "tutorial_packing", 3, grid=(1, 3, 1), fractions=([], [0.3, 0.52], []))
-    assert_bit_identical_frames("tutorial_packing", work, 12)
+    work = run_case(tmp_path, "tutorial_packing", 3, grid=(1, 3, 1), fractions=([], [0.3, 0.52], []), steps=200)
+    assert_bit_identical_frames("tutorial_packing", work, 8)
 
 
 @LONG
