@@ -653,8 +653,7 @@ class DecomposedRun:
         arrivals = [p for p in received if p is not None]
         if arrivals:
             count = sum(len(p[0]) for p in arrivals)
-            start = st.n
-            st.reserve(start + count)
+            st.reserve(st.n + count)
             for p in arrivals:
                 m = len(p[0])
                 for k, v in p[1].items():
@@ -669,7 +668,6 @@ class DecomposedRun:
                     parts.insert(0, wall.pending)
                 if parts:
                     wall.pending = (np.concatenate([t for t, _ in parts]), np.concatenate([r for _, r in parts]))
-            del start
         self._order_by_key(system, run_state)
 
     def _borders(self, system, run_state, stats) -> None:
