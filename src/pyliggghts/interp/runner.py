@@ -352,6 +352,13 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
         return
     if sim.engine_run is not None:
         engine = sim.engine_run
+        if hasattr(engine, "quiet"):  # a decomposed run: what its gathered output cannot give yet
+            if sim.periodic_restart is not None:
+                raise DeckError.at(sim.current_span, "restart files during a run are not supported under mpirun yet")
+            listed = [c.id for c in sim.computes.values() if c.style in ("contact/atom", "contact/atom/gran")]
+            if listed:
+                raise DeckError.at(sim.current_span, f"compute {listed[0]} (contact counts from the neighbour list) "
+                                                     "is not supported under mpirun yet")
     else:
         try:
             engine = _engine_run()
@@ -448,6 +455,14 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
             sim.out.flush()
         interrupt.check()
 
+    def output_due(step: int) -> bool:
+        """Whether on_step(step) writes or samples anything (a decomposed run gathers the atoms
+        on rank 0 only for such steps; lost atoms are its own reason)."""
+        return (not state["setup_done"] or step == start + nsteps or step % KE_SAMPLE_EVERY == 0
+                or (sim.thermo_style.every > 0 and step % sim.thermo_style.every == 0)
+                or any(d.due(step) for d in sim.dumps.values()))
+
+    on_step.output_due = output_due
     interrupt = _DeferInterrupt()
     watch = _compile_watch(sim, meter)
     try:
@@ -466,7 +481,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
     finally:
         sim.in_run = False
         sim.out.end_progress()
-    if not state["setup_done"]:
+    if not state["setup_done"] and not getattr(engine, "quiet", False):  # ranks > 0 of mpirun write nothing
         output_setup()
     seconds = getattr(stats, "loop_time", 0.0) or time.perf_counter() - sim.run_started
     sim.last_stats = stats
@@ -479,7 +494,8 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
         seconds, nsteps, s.state.n, pair_time=parts[0], neigh_time=parts[1], comm_time=parts[2],
         output_time=parts[3],
         nghost=getattr(stats, "n_ghosts", 0), neighbors=getattr(stats, "n_neighbors", 0),
-        builds=getattr(stats, "neighbor_builds", 0), dangerous=getattr(stats, "dangerous_builds", 0), post=post))
+        builds=getattr(stats, "neighbor_builds", 0), dangerous=getattr(stats, "dangerous_builds", 0), post=post,
+        procs=getattr(getattr(engine, "transport", None), "size", 1)))
     if sim.lost.count:
         sim.out.both(logout.lost_line(sim.lost.count, sim.lost.first_step, sim.lost.last_step))
     sim.out.flush()
