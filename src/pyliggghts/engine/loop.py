@@ -506,6 +506,8 @@ def _compute_forces(system: System, run_state: RunState, *, timings: dict) -> No
                 a["rmass"][:ntotal], a["type"][:ntotal], run_state.frozen, n, run_state.first,
                 run_state.neighbors, run_state.history, run_state.touch, system.dt, not run_state.in_setup,
                 f, torque)
+        if run_state.virial_due is not None and run_state.virial_due(system.step):
+            _tally_pair_virial(system, run_state, args)
         if run_state.chunk_plan is not None:  # same additions in the same order: bit-identical
             run_state.pair_kernel.compute_threaded(*args, run_state.chunk_plan)
         else:
@@ -514,6 +516,15 @@ def _compute_forces(system: System, run_state: RunState, *, timings: dict) -> No
     run_state.owned = None  # sliced again for this evaluation's fixes (owned_arrays)
     for fix in run_state.hooks.post_force:
         fix.post_force(system, run_state)
+
+
+def _tally_pair_virial(system: System, run_state: RunState, args: tuple) -> None:
+    """The per-atom pair virial of the evaluation about to run (same inputs, before they
+    change), kept with its step for compute stress/atom."""
+    from pyliggghts.engine.contact_pass import pair_virial
+
+    run_state.pair_virial = (system.step, pair_virial(run_state.pair_kernel, args[:7], args[7], args[8], args[9],
+                                                      args[10], args[12], args[13]))
 
 
 def _check_forces(system: System, run_state: RunState, step: int) -> None:

@@ -117,6 +117,10 @@ class RunState:
     # to on_message when set, else kept here
     on_message: Callable[[str], None] | None = None
     messages: list[str] = field(default_factory=list)
+    # compute stress/atom: the steps whose force evaluation tallies the per-atom pair virial,
+    # and the last tally, (step, float64[n, 6])
+    virial_due: Callable[[int], bool] | None = None
+    pair_virial: tuple | None = None
 
     @property
     def nghost(self) -> int:
@@ -206,4 +210,4 @@ class RunState:
         copy.mesh_kernels = {}
         return dataclasses.replace(copy, pair_kernel=None, pair_token=None, ops=None, chunk_plan=None,
                                    hooks=FixHooks(), group_bits={}, owned=None, on_message=None, messages=[],
-                                   clumps=None)
+                                   clumps=None, virial_due=None, pair_virial=None)

@@ -27,6 +27,7 @@ from pyliggghts.output import thermo as thermomod
 from pyliggghts.config.registry import history_size
 from pyliggghts.engine.property_atom import PropertyAtomFix
 from pyliggghts.interp import heat
+from pyliggghts.interp import local
 from pyliggghts.interp.dryrun import warn
 from pyliggghts.interp.liggghts_restart import claim_insertion, claim_mesh_wall, claim_wall, refuse_unclaimed
 from pyliggghts.interp.mesh import MESH_STYLES, fix_massflow_mesh, fix_mesh_surface
@@ -336,8 +337,10 @@ def do_unfix(sim, cmd):
 
 REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
 COMPUTE_STYLES = ("com", "contact/atom", "contact/atom/gran", "coord/atom", "displace/atom", "erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke",
-                  "ke/atom", "ke/multisphere", "msd", "property/atom", "reduce", "temp")
-PER_ATOM_COMPUTES = ("contact/atom", "contact/atom/gran", "coord/atom", "displace/atom", "erotate/sphere/atom", "ke/atom", "property/atom")
+                  "ke/atom", "ke/multisphere", "msd", "pair/gran/local", "property/atom", "property/local", "reduce",
+                  "stress/atom", "temp")
+PER_ATOM_COMPUTES = ("contact/atom", "contact/atom/gran", "coord/atom", "displace/atom", "erotate/sphere/atom", "ke/atom", "property/atom",
+                     "stress/atom", *local.LOCAL_COMPUTES)
 VECTOR_LENGTH = {"temp": 6, "com": 3, "msd": 4}  # computes with a global vector, its length
 CLUMP_COMPUTES = ("erotate/multisphere", "ke/multisphere")  # need a fix multisphere, take no arguments
 PROPERTY_ATOM = ("id", "type", "mass", "x", "y", "z", "xu", "yu", "zu", "vx", "vy", "vz", "fx", "fy", "fz",
@@ -371,6 +374,12 @@ def do_compute(sim, cmd):
     if style in ("contact/atom", "contact/atom/gran"):
         _contact_skin(cmd)
     options = _coord_options(sim, cmd) if style == "coord/atom" else None
+    if style in ("pair/gran/local", "wall/gran/local"):
+        options = local.pair_local_keywords(sim, cmd)
+    elif style == "stress/atom":
+        options = local.stress_flags(cmd)
+    elif style == "property/local":
+        options = local.property_local_kind(cmd)
     if style in CLUMP_COMPUTES:
         from pyliggghts.engine.multisphere import find_clumps
 
@@ -635,6 +644,10 @@ def _compute_now(sim, comp, per_atom: bool):
                                            touching_too), False
     if comp.style == "coord/atom":
         return _coordination(sim, comp, mask), False
+    if comp.style == "stress/atom":
+        return local.stress_value(sim, comp), False
+    if comp.style in local.LOCAL_COMPUTES:
+        return local.local_value(sim, comp), False
     if comp.style in VECTOR_LENGTH:  # c_ID without an index names no scalar
         raise DeckError.at(sim.current_span, f"Compute {comp.id} ({comp.style}) computes a global vector: "
                                              f"use c_{comp.id}[1..{VECTOR_LENGTH[comp.style]}]")

@@ -19,6 +19,7 @@ from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.interp.words import _choice, _group, _int, _need, _word, _yes_no, handler
+from pyliggghts.interp.local import dump_local
 from pyliggghts.interp.fixes import (PER_ATOM_COMPUTES, VECTOR_LENGTH, compute_scalar_or_vector, compute_vector,
                                      during_run, has_vector, reference_value)
 
@@ -528,6 +529,7 @@ DUMP_STYLES = {
     "stl": _dump_mesh_stl,  # 3.8's alias
     "mesh/vtk": _dump_mesh_vtk,
     "mesh/gran/VTK": _dump_mesh_vtk,  # 3.8's alias (chute_wear writes it)
+    "local": dump_local,
 }
 
 

@@ -29,6 +29,7 @@ from pyliggghts.interp.words import _choice, _int, _word, _yes_no, handler
 from pyliggghts.interp.pair import build_materials, pair_setup_problems
 from pyliggghts.interp import ave_time
 from pyliggghts.interp.fixes import compute_init_warnings, setup_computes
+from pyliggghts.interp.local import local_init_problems, virial_schedule
 from pyliggghts.interp.heat import heat_tables, set_up_properties
 from pyliggghts.motion.styles import init_problems as motion_init_problems
 from pyliggghts.interp.outputs import _row_text, write_dumps
@@ -308,6 +309,7 @@ def setup_run(sim) -> None:
     _check_finite(sim)
     _check_fix_frequencies(sim)
     motion_init_problems(sim)
+    local_init_problems(sim)
 
 
 def _dry_run(sim, nsteps: int) -> None:
@@ -356,6 +358,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
         except ImportError as exc:
             raise DeckError.at(sim.current_span, f"the time-integration engine is not available ({exc})") from None
     s.run_state.on_message = lambda line: _message(sim, line)
+    s.run_state.virial_due = virial_schedule(sim, s.step + nsteps)
     advice = _advice(s)
     if advice is not None and advice.rayleigh_time is not None:
         # screen only: the log stays line-for-line LIGGGHTS's
