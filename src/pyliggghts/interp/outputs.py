@@ -559,7 +559,7 @@ def do_dump_modify(sim, cmd):
     k = 0
     while k < len(args):
         key = _choice(args[k], ("sort", "format", "first", "every", "pad", "append", "flush", "vtk_legacy",
-                                "binary", "compressor"),
+                                "binary", "compressor", "label"),
                       "dump_modify keyword")
         if k + 1 >= len(args):
             raise DeckError.at(args[k].span, f"dump_modify {key} needs a value")
@@ -606,6 +606,10 @@ def do_dump_modify(sim, cmd):
                 raise DeckError.at(value.span, "not supported yet: binary legacy .vtk files of version 4.2")
         elif key in ("binary", "compressor"):
             _vtk_encoding(sim, dump, key, value)
+        elif key == "label":  # dump local's name of its rows
+            if not hasattr(dump, "label"):
+                raise DeckError.at(args[k].span, "Illegal dump_modify command (label applies to dump local)")
+            dump.label = value.text
         k += 2
 
 

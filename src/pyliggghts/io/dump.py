@@ -244,9 +244,12 @@ def _read_frame(lines: _Lines, path: str) -> DumpFrame:
     except (ValueError, IndexError):
         raise DumpFormatError(f"{lines.where()}: bad timestep {word[:40]!r}") from None
     natoms, box, boundary, columns, data = None, None, "", None, None
+    rows_item = "ITEM: ATOMS"  # dump local: ITEM: NUMBER OF ENTRIES, then ITEM: ENTRIES (or its label)
     while lines.peek() is not None and not lines.peek().startswith("ITEM: TIMESTEP"):
         item = lines.take("").strip()
-        if item.startswith("ITEM: NUMBER OF ATOMS"):
+        if item.startswith("ITEM: NUMBER OF ") and not item.startswith("ITEM: NUMBER OF ATOMS"):
+            rows_item = "ITEM: " + item[len("ITEM: NUMBER OF "):].strip()
+        if item.startswith("ITEM: NUMBER OF "):
             word = lines.take("an atom count")
             try:
                 natoms = int(word.split()[0])
@@ -263,7 +266,7 @@ def _read_frame(lines: _Lines, path: str) -> DumpFrame:
             if any(len(r) < width for r in rows):
                 raise DumpFormatError(f"{lines.where(lines.number - 2)}: box bounds need {width} numbers per line")
             box = np.array([r[:width] for r in rows])
-        elif item.startswith("ITEM: ATOMS"):
+        elif item.split()[:2] == rows_item.split()[:2]:
             columns = tuple(item.split()[2:])
             if natoms is None:
                 raise DumpFormatError(f"{lines.where()}: ITEM: ATOMS before ITEM: NUMBER OF ATOMS")

@@ -182,6 +182,8 @@ class DumpLocal(DumpCustom):
         return tuple(words[: len(self.columns)])
 
     def write(self, step: int, state: ParticleState, domain: Domain, mask: np.ndarray, extra=None) -> None:
+        if self.sort_id:
+            raise ValueError("Dump local cannot sort by atom ID")
         given = {c: np.asarray(extra(c), dtype=np.float64) for c in self.columns if c != "index"}
         counts = {len(v) for v in given.values()}
         if len(counts) > 1:
