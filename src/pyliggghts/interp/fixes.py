@@ -374,7 +374,7 @@ def do_compute(sim, cmd):
     if style in ("contact/atom", "contact/atom/gran"):
         _contact_skin(cmd)
     options = _coord_options(sim, cmd) if style == "coord/atom" else None
-    if style in ("pair/gran/local", "wall/gran/local"):
+    if style == "pair/gran/local":
         options = local.pair_local_keywords(sim, cmd)
     elif style == "stress/atom":
         options = local.stress_flags(cmd)

@@ -51,8 +51,6 @@ def pair_local_keywords(sim, cmd) -> tuple[str, ...]:
     keywords = tuple(chosen) if words else localmod.DEFAULT_KEYWORDS
     if sim.system.step > 0:
         raise DeckError.at(cmd.span, f"Compute {style} (id {cid}): Need to define this compute before first run")
-    if style == "wall/gran/local":
-        raise DeckError.at(cmd.args[2].span, "not supported yet: compute wall/gran/local (mesh wall contacts)")
     if sim.system.pair is None:
         raise DeckError.at(cmd.span, "No pair style is defined for compute pair/gran/local")
     if any(c.style == "pair/gran/local" for c in sim.computes.values()):

@@ -1,0 +1,126 @@
+"""compute pair/gran/local, compute stress/atom and dump local: the dumps are LIGGGHTS 3.8's own
+bytes, the columns satisfy the contact geometry the binary's numbers show, and the errors
+point at the word (file:line:col)."""
+
+from __future__ import annotations
+
+import io
+import math
+import pathlib
+import shutil
+
+import numpy as np
+import pytest
+
+from pyliggghts.checker import analyse
+from pyliggghts.io.dump import read_dump
+from pyliggghts.output.local import remap_into_box
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+REFS = ROOT / "reference_outputs"
+BASE = (ROOT / "tests" / "check" / "data" / "base.include").read_text()
+
+
+@pytest.mark.parametrize("case", ["compute_pair_gran_local", "compute_pair_gran_local_keywords",
+                                  "compute_stress_atom"])
+def test_local_and_stress_dumps_are_liggghts_bytes(case, tmp_path):
+    from pyliggghts.interp.interpreter import run_file
+
+    shutil.copytree(ROOT / "inputs" / case, tmp_path, dirs_exist_ok=True)
+    run_file(f"in.{case}", cwd=str(tmp_path), log_file=None, screen=io.StringIO())
+    assert (tmp_path / f"dump.{case}").read_bytes() == (REFS / case / f"dump.{case}").read_bytes()
+
+
+def _frames(case: str):
+    return read_dump(REFS / case / f"dump.{case}")
+
+
+def test_default_columns_hold_an_image_pair_with_its_flag_and_the_remapped_partner():
+    first = _frames("compute_pair_gran_local")[0]
+    assert first.natoms == 6
+    # atoms 8 (y = -0.0255) and 7 (y = 0.0255) touch across periodic y: the row is 8's, the
+    # image of 7 is written back inside the box, the flag says periodic
+    row = first.data[0]
+    assert tuple(row[12:15]) == (8.0, 7.0, 1.0)
+    image = 0.0255 - 0.06  # the ghost of 7, shifted by one period
+    assert tuple(row[0:6]) == (0.0, -0.0255, 0.005, 0.0, image + 0.06, 0.005)
+    assert row[4] != 0.0255  # remapped by adding the period back, not copied from atom 7
+    # the 0.009 distance of image pair (1, 2) across x: area −π/4·(r−2R)(r)(r)(r+2R)/r² with R = 0.005
+    r, radius = 0.009, 0.005
+    area = -math.pi / 4 * ((r - 2 * radius) * r * r * (r + 2 * radius)) / (r * r)
+    assert first.data[1, 24] == pytest.approx(area, rel=1e-12)
+    assert first.data[1, 15] == pytest.approx(6.60873, rel=1e-5)  # the repulsion along +x on atom 2
+
+
+def test_normal_and_tangential_force_add_up_to_the_force_along_the_centre_line():
+    # columns: vel 1-6, id 7-9, force_normal 10-12, force_tangential 13-15, torque 16-18,
+    # torque_normal 19-21, torque_tangential 22-24, delta 25, contactPoint 26-28 (+ index first)
+    frames = _frames("compute_pair_gran_local_keywords")
+    rows = np.concatenate([f.data for f in frames if f.natoms])
+    assert frames[0].columns[0] == "index" and len(rows) > 20
+    fn, ft = rows[:, 10:13], rows[:, 13:16]
+    tn, tt, torque = rows[:, 19:22], rows[:, 22:25], rows[:, 16:19]
+    assert np.abs((tn + tt) - torque).max() <= 1e-12 * np.abs(torque).max()
+    # the tangential part is perpendicular to the normal part; the overlap is positive
+    dots = np.einsum("ij,ij->i", fn, ft)
+    assert np.abs(dots).max() <= 1e-9 * (np.linalg.norm(fn, axis=1) * np.linalg.norm(ft, axis=1)).max()
+    assert (rows[:, 25] > 0).all() and (rows[:, 25] < 0.005).all()
+    assert 3.0 not in rows[:, 7:9]  # atom 3 is outside the compute's group
+
+
+def test_stress_is_minus_the_kinetic_term_without_contacts():
+    frames = _frames("compute_stress_atom")
+    for f in frames:
+        # c_sk[3] = −m·vz·vz: never positive; c_s[3] includes it
+        assert (f.column("c_sk[3]") <= 0).all()
+    first = frames[0]
+    k = list(first.ids).index(9)  # atom 9 flies alone: its stress is its kinetic term only
+    assert first.column("c_s[3]")[k] == first.column("c_sk[3]")[k] == pytest.approx(
+        -(2500 * math.pi / 6 * 0.01 ** 3) * 1.0 * 1.0, rel=1e-12)
+
+
+def test_remap_brings_an_image_back_by_whole_periods():
+    x = np.array([[0.0345, 0.0, -0.0295], [-0.03, 0.03, 0.1]])
+    out = remap_into_box(x, np.array([-0.03, -0.03, 0.0]), np.array([0.03, 0.03, 0.1]), (True, True, False))
+    assert out[0, 0] == 0.0345 - 0.06 and out[1, 0] == -0.03 and out[1, 1] == 0.03 - 0.06
+    assert out[0, 2] == -0.0295  # not periodic: kept
+
+
+def _first_error(text: str, tmp_path):
+    deck = tmp_path / "in.deck"
+    deck.write_text(text)
+    errors = analyse(deck.name, cwd=str(tmp_path)).errors
+    assert errors, "expected --check to reject the deck"
+    e = errors[0]
+    return f"{pathlib.Path(e.span.file).name}:{e.span.line}:{e.span.column}", e.message
+
+
+@pytest.mark.parametrize("lines, where, message", [
+    ("compute p all pair/gran/local pos forces\n", "in.deck:22:35",
+     "Compute pair/gran/local (id p): illegal/unrecognized keyword"),
+    ("compute p all pair/gran/local heatFlux\n", "in.deck:22:31",
+     "not supported yet: compute pair/gran/local keyword 'heatFlux'"),
+    ("compute p all wall/gran/local\n", "in.deck:22:15",
+     "not supported yet: compute wall/gran/local"),
+    ("compute p all pair/gran/local\ndump d all local 5 dump.l index c_p[26]\n", "in.deck:23:33",
+     "Dump local compute vector is accessed out-of-range"),
+    ("compute p all pair/gran/local\ndump d all local 5 dump.l index x\n", "in.deck:23:33",
+     "Invalid attribute in dump local command"),
+    ("compute p all pair/gran/local\ndump d all local 5 dump.l index\n", "in.deck:23:1",
+     "Dump local attributes contain no compute or fix"),
+    ("compute s all stress/atom ke wall\n", "in.deck:22:30", "Illegal compute stress/atom command"),
+    ("compute q all property/local ptype1 natom2\n", "in.deck:22:37",
+     "Compute property/local cannot use these inputs together"),
+])
+def test_check_points_at_the_bad_word(lines, where, message, tmp_path):
+    assert _first_error(BASE + lines + "run 10\n", tmp_path) == (where, message)
+
+
+def test_check_accepts_the_local_outputs(tmp_path):
+    deck = tmp_path / "in.deck"
+    deck.write_text(BASE + "compute p all pair/gran/local force_normal contactPoint verbose\n"
+                           "compute s all stress/atom\n"
+                           "dump d all local 5 dump.l index c_p[1] c_p[6]\ndump_modify d label CONTACTS\n"
+                           "dump e all custom 5 dump.s id c_s[1]\nrun 10\n")
+    assert analyse(deck.name, cwd=str(tmp_path)).ok
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.deck"]
