@@ -338,7 +338,7 @@ def do_unfix(sim, cmd):
 REDUCE_INPUTS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
 COMPUTE_STYLES = ("com", "contact/atom", "contact/atom/gran", "coord/atom", "displace/atom", "erotate/multisphere", "erotate/sphere", "erotate/sphere/atom", "ke",
                   "ke/atom", "ke/multisphere", "msd", "pair/gran/local", "property/atom", "property/local", "reduce",
-                  "stress/atom", "temp")
+                  "stress/atom", "temp", "wall/gran/local")
 PER_ATOM_COMPUTES = ("contact/atom", "contact/atom/gran", "coord/atom", "displace/atom", "erotate/sphere/atom", "ke/atom", "property/atom",
                      "stress/atom", *local.LOCAL_COMPUTES)
 VECTOR_LENGTH = {"temp": 6, "com": 3, "msd": 4}  # computes with a global vector, its length
@@ -374,7 +374,7 @@ def do_compute(sim, cmd):
     if style in ("contact/atom", "contact/atom/gran"):
         _contact_skin(cmd)
     options = _coord_options(sim, cmd) if style == "coord/atom" else None
-    if style == "pair/gran/local":
+    if style in ("pair/gran/local", "wall/gran/local"):
         options = local.pair_local_keywords(sim, cmd)
     elif style == "stress/atom":
         options = local.stress_flags(cmd)

@@ -10,8 +10,9 @@ import numpy as np
 from pyliggghts.config.registry import history_size
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.output import local as localmod
+from pyliggghts.output import log as logout
 
-LOCAL_COMPUTES = ("pair/gran/local", "property/local")  # computes with local rows (dump local reads them)
+LOCAL_COMPUTES = ("pair/gran/local", "property/local", "wall/gran/local")  # computes with local rows (dump local reads them)
 NOT_YET = ("heatFlux", "ms_id")  # pair/gran/local keywords pyliggghts does not compute
 STRESS_KEYWORDS = ("ke", "pair", "bond", "angle", "dihedral", "improper", "kspace", "fix", "virial")
 # compute property/local attributes by kind (3.8's compute_property_local.cpp)
@@ -51,21 +52,87 @@ def pair_local_keywords(sim, cmd) -> tuple[str, ...]:
     keywords = tuple(chosen) if words else localmod.DEFAULT_KEYWORDS
     if sim.system.step > 0:
         raise DeckError.at(cmd.span, f"Compute {style} (id {cid}): Need to define this compute before first run")
-    if sim.system.pair is None:
-        raise DeckError.at(cmd.span, "No pair style is defined for compute pair/gran/local")
-    if any(c.style == "pair/gran/local" for c in sim.computes.values()):
-        raise DeckError.at(cmd.span, "Pair gran allows only one compute of type pair/local")
-    if "history" in keywords and history_size(sim.system.pair) == 0:
+    if style == "wall/gran/local":
+        wall = mesh_wall_fix(sim, warn=True)
+        if wall is None:
+            raise DeckError.at(cmd.span, "Compute wall/gran/local requires a fix of type wall/gran using one or more "
+                                         "mesh walls. This fix has to come before the compute in the script")
+        if "contactPoint" in keywords:  # 3.8 leaves those columns of a wall row unwritten
+            raise DeckError.at(cmd.span, "not supported yet: compute wall/gran/local keyword 'contactPoint'")
+        hsize = history_size(wall.contact)
+    else:
+        if sim.system.pair is None:
+            raise DeckError.at(cmd.span, "No pair style is defined for compute pair/gran/local")
+        if any(c.style == "pair/gran/local" for c in sim.computes.values()):
+            raise DeckError.at(cmd.span, "Pair gran allows only one compute of type pair/local")
+        hsize = history_size(sim.system.pair)
+    if "history" in keywords and hsize == 0:
         raise DeckError.at(cmd.span, "Compute pair/gran/local or wall/gran/local can not calculate history values "
                                      "since pair or wall style does not compute them")
     return keywords
+
+
+def mesh_wall_fix(sim, warn: bool = False):
+    """The wall fix a wall/gran/local reports: 3.8 takes the last fix wall/gran with meshes
+    (and warns once if there are primitive ones)."""
+    from pyliggghts.engine.fixes import WallGranFix
+    from pyliggghts.walls.mesh_fixes import MeshWallFix
+
+    found, primitive = None, False
+    for fix in sim.system.fixes:
+        if isinstance(fix, MeshWallFix):
+            found = fix
+        elif isinstance(fix, WallGranFix):
+            primitive = True
+    if warn and primitive:
+        sim.out.both(logout.warning_line("Compute wall/gran/local detected primitive wall, output will only happen "
+                                         "for mesh wall - particle pairs", "./src/compute_pair_gran_local.cpp:263"))
+    return found
 
 
 def local_columns(sim, comp) -> int:
     """size_local_cols of a local compute (0: a local vector)."""
     if comp.style == "pair/gran/local":
         return localmod.local_width(comp.options, history_size(sim.system.pair) if sim.system.pair else 0)
+    if comp.style == "wall/gran/local":
+        wall = mesh_wall_fix(sim)
+        return localmod.local_width(comp.options, history_size(wall.contact) if wall is not None else 0)
     return 0 if len(comp.args) == 1 else len(comp.args)
+
+
+def wall_local_value(sim, comp) -> np.ndarray:
+    """float64[rows, cols]: the mesh contacts of the wall fix re-evaluated now, mesh by mesh
+    in the fix's order, each in 3.8's triangle-major order."""
+    s = sim.system
+    rs = s.run_state
+    state = s.state
+    ncols = local_columns(sim, comp)
+    wall = mesh_wall_fix(sim)
+    if wall is None or wall.id not in rs.mesh_kernels:
+        return np.zeros((0, ncols))
+    from pyliggghts.walls.mesh_fixes import mesh_fix, triangle_visit_order
+    from pyliggghts.walls.mesh_local import mesh_rows  # numba: only when computed
+
+    kernel = rs.mesh_kernels[wall.id][1]
+    n = state.n
+    a = state.arrays
+    x, v, omega, radius, rmass, type_ = (a[k][:n] for k in ("x", "v", "omega", "radius", "rmass", "type"))
+    in_group = s.group_mask(comp.group)[:n]
+    blocks = [np.zeros((0, ncols))]
+    for index, mid in enumerate(wall.meshes):
+        contacts = rs.mesh_contacts.get(mid)
+        if contacts is None or len(contacts.tri_first) != n + 1:
+            continue
+        try:
+            rows = mesh_rows(kernel, s.meshes[mid], mesh_fix(s, mid).wall_type, contacts, x, v, omega, radius, rmass,
+                             type_, n, s.dt)
+        except ValueError as exc:
+            raise DeckError.at(sim.current_span, f"compute {comp.id}: {exc}") from None
+        order = triangle_visit_order(rows["tri"], rows["atom"], contacts.atom_bins)
+        order = order[in_group[rows["atom"][order]]]
+        rows = {k: arr[order] for k, arr in rows.items()}
+        blocks.append(localmod.wall_local_array(rows, index, comp.options, x, v, radius, state.tag))
+    return np.concatenate(blocks, axis=0)
 
 
 def pair_local_value(sim, comp) -> np.ndarray:
@@ -123,10 +190,14 @@ def property_local_init_problem(sim, comp) -> str | None:
 
 def local_init_problems(sim) -> None:
     """The computes' init at a run: a property/local stops it (its kinds left are neigh and
-    pair, which need a pair style with single())."""
+    pair, which need a pair style with single()); a wall/gran/local looks for its wall again
+    (with its warning)."""
     for comp in sim.computes.values():
         if comp.style == "property/local":
             raise DeckError.at(comp.span, property_local_init_problem(sim, comp))
+        if comp.style == "wall/gran/local" and mesh_wall_fix(sim, warn=True) is None:
+            raise DeckError.at(comp.span, "Compute wall/gran/local requires a fix of type wall/gran using one or "
+                                          "more mesh walls. This fix has to come before the compute in the script")
 
 
 # ---- compute stress/atom ------------------------------------------------------------------
@@ -242,13 +313,13 @@ def dump_local(sim, cmd, did: str, group: str, every: int):
 def local_value(sim, comp) -> np.ndarray:
     """The rows of a local compute now, evaluated once per step (every column of a dump reads
     the same rows, as 3.8's invoked flag does)."""
-    if comp.style != "pair/gran/local":
+    if comp.style == "property/local":
         raise DeckError.at(comp.span, property_local_init_problem(sim, comp))
     step = sim.system.step
     kept = sim.compute_invoked.get(comp.id)
     if kept is not None and kept[0] is comp and kept[1] == step:
         return kept[2]
-    value = pair_local_value(sim, comp)
+    value = pair_local_value(sim, comp) if comp.style == "pair/gran/local" else wall_local_value(sim, comp)
     if sim.in_run:
         sim.compute_invoked[comp.id] = (comp, step, value, False)
     return value

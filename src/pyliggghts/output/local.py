@@ -147,6 +147,51 @@ def pair_local_array(c: PairContacts, keywords, x: np.ndarray, v: np.ndarray, ra
     return np.concatenate([np.asarray(p, dtype=np.float64) for p in parts], axis=1)
 
 
+def wall_local_array(rows: dict, mesh_index: int, keywords, x: np.ndarray, v: np.ndarray, radius: np.ndarray,
+                     tag: np.ndarray) -> np.ndarray:
+    """float64[q, ncols]: the wall/gran/local columns of one mesh's contacts (rows from
+    walls/mesh_local.py, in 3.8's order): pos is the contact point x_i − d then x_i, vel the
+    wall's velocity there then v_i, id (mesh index in the wall fix, triangle id, atom ID);
+    the normal of the split is −d/r with r = R_i − (−gap); contactArea (R_i² − r²)·π, delta
+    R_i − √(r²)."""
+    chosen = set(keywords)
+    atom = rows["atom"]
+    x_i, r_i, d = x[atom], radius[atom], rows["d"]
+    r = r_i - (-rows["gap"])
+    rinv = 1.0 / r
+    normal = -(d * rinv[:, None])
+    rsq = r * r
+    parts = []
+    for key in _ROW_ORDER:
+        if key not in chosen:
+            continue
+        if key == "pos":
+            parts += [x_i - d, x_i]
+        elif key == "vel":
+            parts += [rows["w"], v[atom]]
+        elif key == "id":
+            parts.append(np.stack([np.full(len(atom), float(mesh_index)), rows["tri"].astype(np.float64),
+                                   tag[atom].astype(np.float64)], axis=1))
+        elif key in ("force", "torque"):  # 3.8 scales the torque by an area ratio of 1
+            parts.append(rows[key])
+        elif key in ("force_normal", "force_tangential", "torque_normal", "torque_tangential"):
+            vec = rows["force" if key.startswith("force") else "torque"]
+            mag = vec[:, 0] * normal[:, 0] + vec[:, 1] * normal[:, 1] + vec[:, 2] * normal[:, 2]
+            along = mag[:, None] * normal
+            parts.append(along if key.endswith("normal") else vec - along)
+        elif key == "history":
+            parts.append(rows["history"])
+        elif key == "contactArea":
+            parts.append(((r_i * r_i - rsq) * math.pi)[:, None])
+        elif key == "delta":
+            parts.append((r_i - np.sqrt(rsq))[:, None])
+        else:
+            raise ValueError(f"compute wall/gran/local: '{key}' is not supported yet")
+    if not parts:
+        return np.zeros((len(atom), 0))
+    return np.concatenate([np.asarray(p, dtype=np.float64) for p in parts], axis=1)
+
+
 def local_frame_text(step: int, domain: Domain, label: str, columns: tuple[str, ...], values: list[np.ndarray],
                      formats: tuple[str, ...]) -> str:
     """One dump local frame (values: one array per column, all of one length)."""
