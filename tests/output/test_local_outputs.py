@@ -22,7 +22,7 @@ BASE = (ROOT / "tests" / "check" / "data" / "base.include").read_text()
 
 
 @pytest.mark.parametrize("case", ["compute_pair_gran_local", "compute_pair_gran_local_keywords",
-                                  "compute_stress_atom"])
+                                  "compute_stress_atom", "compute_wall_gran_local"])
 def test_local_and_stress_dumps_are_liggghts_bytes(case, tmp_path):
     from pyliggghts.interp.interpreter import run_file
 
@@ -79,6 +79,19 @@ def test_stress_is_minus_the_kinetic_term_without_contacts():
         -(2500 * math.pi / 6 * 0.01 ** 3) * 1.0 * 1.0, rel=1e-12)
 
 
+def test_wall_rows_put_the_contact_point_on_the_mesh_and_split_the_force_along_its_normal():
+    # columns: pos 1-6, vel 7-12, id 13-15, force 16-18, force_normal 19-21, force_tangential 22-24,
+    # torque 25-27, torque_normal 28-30, torque_tangential 31-33, history 34-36, contactArea 37, delta 38
+    rows = np.concatenate([f.data for f in _frames("compute_wall_gran_local") if f.natoms])
+    assert len(rows) > 20 and set(rows[:, 14]) <= {1.0, 2.0, 3.0} and set(rows[:, 12]) == {0.0}
+    gap = np.linalg.norm(rows[:, 3:6] - rows[:, 0:3], axis=1)  # centre to contact point = R − δ
+    assert np.allclose(gap, 0.05 - rows[:, 37], rtol=0, atol=1e-15)
+    assert np.allclose(rows[:, 18:21] + rows[:, 21:24], rows[:, 15:18], rtol=0, atol=1e-12)
+    # contact area (R² − r²)·π = π(2Rδ − δ²)
+    delta = rows[:, 37]
+    assert np.allclose(rows[:, 36], math.pi * (2 * 0.05 * delta - delta * delta), rtol=1e-9, atol=0)
+
+
 def test_remap_brings_an_image_back_by_whole_periods():
     x = np.array([[0.0345, 0.0, -0.0295], [-0.03, 0.03, 0.1]])
     out = remap_into_box(x, np.array([-0.03, -0.03, 0.0]), np.array([0.03, 0.03, 0.1]), (True, True, False))
@@ -100,8 +113,9 @@ def _first_error(text: str, tmp_path):
      "Compute pair/gran/local (id p): illegal/unrecognized keyword"),
     ("compute p all pair/gran/local heatFlux\n", "in.deck:22:31",
      "not supported yet: compute pair/gran/local keyword 'heatFlux'"),
-    ("compute p all wall/gran/local\n", "in.deck:22:15",
-     "not supported yet: compute wall/gran/local"),
+    ("compute p all pair/gran/local contactPoint\ncompute w all wall/gran/local\n", "in.deck:23:1",
+     "Compute wall/gran/local requires a fix of type wall/gran using one or more mesh walls. This fix has to come "
+     "before the compute in the script"),
     ("compute p all pair/gran/local\ndump d all local 5 dump.l index c_p[26]\n", "in.deck:23:33",
      "Dump local compute vector is accessed out-of-range"),
     ("compute p all pair/gran/local\ndump d all local 5 dump.l index x\n", "in.deck:23:33",

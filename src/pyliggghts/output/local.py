@@ -150,13 +150,14 @@ def pair_local_array(c: PairContacts, keywords, x: np.ndarray, v: np.ndarray, ra
 def wall_local_array(rows: dict, mesh_index: int, keywords, x: np.ndarray, v: np.ndarray, radius: np.ndarray,
                      tag: np.ndarray) -> np.ndarray:
     """float64[q, ncols]: the wall/gran/local columns of one mesh's contacts (rows from
-    walls/mesh_local.py, in 3.8's order): pos is the contact point x_i − d then x_i, vel the
+    walls/mesh_local.py, in 3.8's order), d = −(cp − x_i): pos is x_i − d then x_i, vel the
     wall's velocity there then v_i, id (mesh index in the wall fix, triangle id, atom ID);
     the normal of the split is −d/r with r = R_i − (−gap); contactArea (R_i² − r²)·π, delta
     R_i − √(r²)."""
     chosen = set(keywords)
     atom = rows["atom"]
-    x_i, r_i, d = x[atom], radius[atom], rows["d"]
+    x_i, r_i = x[atom], radius[atom]
+    d = -(rows["cp"] - x_i)  # 3.8 negates the particle→contact vector (so 0 becomes −0)
     r = r_i - (-rows["gap"])
     rinv = 1.0 / r
     normal = -(d * rinv[:, None])

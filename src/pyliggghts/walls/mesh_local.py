@@ -23,8 +23,8 @@ def mesh_contact_rows(model, c, wall_type,
                       neigh_faces, node_velocity, has_velocity, precision, curvature,
                       x, v, omega, radius, rmass, type_, nlocal, tri_first, tri_index,
                       nneighs, partner, keep, history, dt,
-                      out_atom, out_tri, out_d, out_gap, out_w, out_force, out_torque, out_history):
-    """Per touching contact q: atom, triangle, d = x_i − cp, the gap, the wall velocity, ΔF,
+                      out_atom, out_tri, out_cp, out_gap, out_w, out_force, out_torque, out_history):
+    """Per touching contact q: atom, triangle, the contact point cp, the gap, the wall velocity, ΔF,
     Δτ_i and the history after the call (partner, keep, history: copies, changed here as the
     force loop changes its own). Returns the number of contacts, or −1 − i if atom i ran out
     of slots."""
@@ -103,7 +103,7 @@ def mesh_contact_rows(model, c, wall_type,
             out_tri[n_out] = t
             out_gap[n_out] = gap
             for a in range(3):
-                out_d[n_out, a] = d[a]
+                out_cp[n_out, a] = cp[a]
                 out_w[n_out, a] = w[a]
                 out_force[n_out, a] = df[a]
                 out_torque[n_out, a] = dti[a]
@@ -116,20 +116,20 @@ _ENTRIES: dict = {}
 
 def mesh_rows(kernel, mesh, wall_type: int, contacts, x, v, omega, radius, rmass, type_, n: int, dt: float) -> dict:
     """The touching contacts of one mesh now (mesh_contact_rows on copies of its slots), in
-    the force loop's atom-major order: dict of arrays atom, tri, d, gap, w, force, torque,
+    the force loop's atom-major order: dict of arrays atom, tri, cp, gap, w, force, torque,
     history."""
     c = contacts.partner.shape[1]
     hsize = kernel.history_size
     history = (contacts.history.reshape(-1, hsize) if hsize else np.zeros((len(contacts.partner) * c, 0))).copy()
     m = len(contacts.tri_index)
-    out = dict(atom=np.empty(m, np.int64), tri=np.empty(m, np.int64), d=np.empty((m, 3)), gap=np.empty(m),
+    out = dict(atom=np.empty(m, np.int64), tri=np.empty(m, np.int64), cp=np.empty((m, 3)), gap=np.empty(m),
                w=np.empty((m, 3)), force=np.empty((m, 3)), torque=np.empty((m, 3)), history=np.empty((m, hsize)))
     args = (int(wall_type), mesh.nodes, mesh.center, mesh.rbound, mesh.edge_vec, mesh.edge_len,
             mesh.surface_norm, mesh.obtuse, mesh.edge_active, mesh.corner_active, mesh.neigh_faces,
             mesh.node_velocity, bool(mesh.has_velocity), float(mesh.precision), float(mesh.curvature),
             x, v, omega, radius, rmass, type_, int(n), contacts.tri_first, contacts.tri_index,
             contacts.nneighs, contacts.partner.copy(), contacts.keep.copy(), history, float(dt),
-            out["atom"], out["tri"], out["d"], out["gap"], out["w"], out["force"], out["torque"], out["history"])
+            out["atom"], out["tri"], out["cp"], out["gap"], out["w"], out["force"], out["torque"], out["history"])
     cache = _ENTRIES.setdefault(kernel.plan.code, {})
     count = _entry_point(mesh_contact_rows, kernel._literals, kernel._fixed, args, cache)(
         *kernel._literals, *kernel._fixed, *args)
