@@ -315,12 +315,12 @@ def local_value(sim, comp) -> np.ndarray:
     the same rows, as 3.8's invoked flag does)."""
     if comp.style == "property/local":
         raise DeckError.at(comp.span, property_local_init_problem(sim, comp))
-    step = sim.system.step
-    kept = sim.compute_invoked.get(comp.id)
-    if kept is not None and kept[0] is comp and kept[1] == step:
+    key, step = comp.id + "[local]", sim.system.step
+    kept = sim.compute_invoked.get(key)
+    if sim.in_run and kept is not None and kept[0] is comp and kept[1] == step and kept[3] == sim.run_count:
         return kept[2]
     value = pair_local_value(sim, comp) if comp.style == "pair/gran/local" else wall_local_value(sim, comp)
-    if sim.in_run:
-        sim.compute_invoked[comp.id] = (comp, step, value, False)
+    if sim.in_run:  # (compute, step, rows, run): a run's setup at the same step evaluates again
+        sim.compute_invoked[key] = (comp, step, value, sim.run_count)
     return value
 
