@@ -22,7 +22,8 @@ BASE = (ROOT / "tests" / "check" / "data" / "base.include").read_text()
 
 
 @pytest.mark.parametrize("case", ["compute_pair_gran_local", "compute_pair_gran_local_keywords",
-                                  "compute_stress_atom", "compute_wall_gran_local"])
+                                  "compute_stress_atom", "compute_wall_gran_local",
+                                  "compute_pair_gran_local_heat"])
 def test_local_and_stress_dumps_are_liggghts_bytes(case, tmp_path):
     from pyliggghts.interp.interpreter import run_file
 
@@ -111,8 +112,10 @@ def _first_error(text: str, tmp_path):
 @pytest.mark.parametrize("lines, where, message", [
     ("compute p all pair/gran/local pos forces\n", "in.deck:22:35",
      "Compute pair/gran/local (id p): illegal/unrecognized keyword"),
-    ("compute p all pair/gran/local heatFlux\n", "in.deck:22:31",
-     "not supported yet: compute pair/gran/local keyword 'heatFlux'"),
+    ("compute p all pair/gran/local heatFlux\n", "in.deck:22:1",
+     "Compute pair/gran/local can not calculate heat flux values since no fix heat/gran/conduction not compute them"),
+    ("compute p all pair/gran/local ms_id\n", "in.deck:22:31",
+     "not supported yet: compute pair/gran/local keyword 'ms_id'"),
     ("compute p all pair/gran/local contactPoint\ncompute w all wall/gran/local\n", "in.deck:23:1",
      "Compute wall/gran/local requires a fix of type wall/gran using one or more mesh walls. This fix has to come "
      "before the compute in the script"),

@@ -7,12 +7,16 @@ numbers; neither writes a history, a force or a touch flag.
 
 - `touching_contacts`: LIGGGHTS's re-evaluation for pair/gran/local at output time, with the
   current positions and velocities and the histories used but not advanced.
+- `contact_heat_flux`: fix heat/gran/conduction's flux through each reported contact, with
+  its loop's arithmetic (engine/heat_kernels.conduct_pairs).
 - `tally_pair_virial`: run just before the step's own force evaluation (same inputs, same
   history update flag), each contact adds ½·d⊗ΔF (d = x_i − x_j) to its owned atoms, in list
   order, i before j, as Pair::ev_tally_xyz does with newton off.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import literally, njit
@@ -25,6 +29,10 @@ from pyliggghts.engine.kernels import (
     type_pair_parameters,
     write_history,
 )
+from pyliggghts.physics import heat as heat_laws
+from pyliggghts.physics.jit import compile_physics
+
+compile_physics()  # physics/heat.py's laws are numba dispatchers from here on
 
 
 @njit(**JIT)
@@ -104,6 +112,35 @@ def tally_pair_virial(model, c,
                 vatom[j, 3] += 0.5 * w3
                 vatom[j, 4] += 0.5 * w4
                 vatom[j, 5] += 0.5 * w5
+
+
+@njit(**JIT)
+def contact_heat_flux(x, radius, type_, temperature, pair_i, pair_j, conductivity, overlap_ratio, area_mode,
+                      fixed_area, area_correction, flux):
+    """flux[q] = (T_j − T_i)·h of contact (pair_i[q], pair_j[q]) (indices over owned atoms
+    and ghosts; temperature over both); area_mode 0 overlap, 1 constant, 2 projection."""
+    for q in range(len(pair_i)):
+        i = pair_i[q]
+        j = pair_j[q]
+        delx = x[i, 0] - x[j, 0]
+        dely = x[i, 1] - x[j, 1]
+        delz = x[i, 2] - x[j, 2]
+        rsq = delx * delx + dely * dely + delz * delz
+        radi = radius[i]
+        radj = radius[j]
+        radsum = radi + radj
+        r = math.sqrt(rsq)
+        ti, tj = type_[i], type_[j]
+        if area_mode == 0:
+            if area_correction:
+                r = heat_laws.corrected_distance(r, radsum, overlap_ratio[ti, tj])
+            area = heat_laws.overlap_contact_area(r, radi, radj)
+        elif area_mode == 1:
+            area = fixed_area
+        else:
+            area = heat_laws.projection_contact_area(radi, radj)
+        hc = heat_laws.contact_conductance(conductivity[ti], conductivity[tj], area)
+        flux[q] = (temperature[j] - temperature[i]) * hc
 
 
 _ENTRIES: dict = {}

@@ -101,6 +101,9 @@ class HeatGranFix(Fix):
     # walls whose heat exchange 3.8 has switched on: at a wall's first run setup its force
     # comes before its heat initialisation, so that setup adds no wall heat
     heated_walls: set = field(default_factory=set)
+    # (step, float64[nghost]): the ghosts' temperatures this step's conduction used (3.8's ghosts
+    # keep them until the next communication; compute pair/gran/local's heatFlux reads them)
+    ghost_temperature: tuple | None = field(default=None, repr=False)
 
     def companions(self) -> list[Fix]:
         """The fixes 3.8 creates with this one, in its fix order after it."""
@@ -126,6 +129,7 @@ class HeatGranFix(Fix):
             owner = run.ghost_owner
             temperature = np.concatenate([temperature[:n], temperature[owner]])
             mask = np.concatenate([mask[:n], mask[owner]])
+            self.ghost_temperature = (system.step, temperature[n:])
         t = self.tables
         _kernels().conduct_pairs(a["x"], a["radius"], a["type"], mask, run.group_bits[self.group], n, run.first,
                                  run.neighbors, temperature, t.conductivity, t.overlap_ratio, self.area_mode,

@@ -13,7 +13,7 @@ from pyliggghts.output import local as localmod
 from pyliggghts.output import log as logout
 
 LOCAL_COMPUTES = ("pair/gran/local", "property/local", "wall/gran/local")  # computes with local rows (dump local reads them)
-NOT_YET = ("heatFlux", "ms_id")  # pair/gran/local keywords pyliggghts does not compute
+NOT_YET = ("ms_id",)  # pair/gran/local keywords pyliggghts does not compute
 STRESS_KEYWORDS = ("ke", "pair", "bond", "angle", "dihedral", "improper", "kspace", "fix", "virial")
 # compute property/local attributes by kind (3.8's compute_property_local.cpp)
 PROPERTY_KINDS = {
@@ -59,6 +59,8 @@ def pair_local_keywords(sim, cmd) -> tuple[str, ...]:
                                          "mesh walls. This fix has to come before the compute in the script")
         if "contactPoint" in keywords:  # 3.8 leaves those columns of a wall row unwritten
             raise DeckError.at(cmd.span, "not supported yet: compute wall/gran/local keyword 'contactPoint'")
+        if "heatFlux" in keywords:
+            raise DeckError.at(cmd.span, "not supported yet: compute wall/gran/local keyword 'heatFlux'")
         hsize = history_size(wall.contact)
     else:
         if sim.system.pair is None:
@@ -66,10 +68,52 @@ def pair_local_keywords(sim, cmd) -> tuple[str, ...]:
         if any(c.style == "pair/gran/local" for c in sim.computes.values()):
             raise DeckError.at(cmd.span, "Pair gran allows only one compute of type pair/local")
         hsize = history_size(sim.system.pair)
+        if "heatFlux" in keywords:
+            heat = heat_fix(sim)
+            if heat is None:
+                raise DeckError.at(cmd.span, "Compute pair/gran/local can not calculate heat flux values since no "
+                                             "fix heat/gran/conduction not compute them")
+            if heat.group != cmd.args[1].text:
+                raise DeckError.at(cmd.span, "Compute pair/gran/local group and fix heat/gran/conduction group "
+                                             "cannot be different")
     if "history" in keywords and hsize == 0:
         raise DeckError.at(cmd.span, "Compute pair/gran/local or wall/gran/local can not calculate history values "
                                      "since pair or wall style does not compute them")
     return keywords
+
+
+def heat_fix(sim):
+    """The last fix heat/gran[/conduction] (3.8 takes the last one)."""
+    from pyliggghts.engine.heat import HeatGranFix
+
+    found = None
+    for fix in sim.system.fixes:
+        if isinstance(fix, HeatGranFix):
+            found = fix
+    return found
+
+
+def _heat_flux(sim, chosen, arrays, owner) -> np.ndarray:
+    """The conduction flux of each selected contact (fix heat/gran/conduction's law)."""
+    from pyliggghts.engine.contact_pass import contact_heat_flux
+    from pyliggghts.engine.heat import TEMPERATURE
+
+    heat = heat_fix(sim)
+    tables = heat.tables
+    n = sim.system.state.n
+    temperature = sim.system.state.arrays[TEMPERATURE][owner]
+    # a ghost keeps the temperature of its last communication (the last conduction step's),
+    # 0 before the first one, as 3.8's ghost copies do
+    kept = heat.ghost_temperature
+    if kept is None:
+        temperature[n:] = 0.0
+    elif len(kept[1]) == len(owner) - n:
+        temperature[n:] = kept[1]
+    flux = np.empty(len(chosen.i))
+    contact_heat_flux(arrays[0], arrays[3], arrays[5], np.ascontiguousarray(temperature), chosen.i, chosen.j,
+                      tables.conductivity, tables.overlap_ratio, int(heat.area_mode), float(heat.fixed_area),
+                      bool(heat.area_correction), flux)
+    return flux
 
 
 def mesh_wall_fix(sim, warn: bool = False):
@@ -158,6 +202,8 @@ def pair_local_value(sim, comp) -> np.ndarray:
     tag = state.tag[owner]
     in_group = s.group_mask(comp.group)[owner]
     chosen = localmod.select_pairs(contacts, in_group, tag, n)
+    if "heatFlux" in comp.options:
+        chosen.heat_flux = _heat_flux(sim, chosen, arrays, owner)
     return localmod.pair_local_array(chosen, comp.options, a["x"][:ntotal], a["v"][:ntotal], a["radius"][:ntotal],
                                      tag, n, s.domain)
 

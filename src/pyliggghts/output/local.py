@@ -88,6 +88,7 @@ class PairContacts:
     force: np.ndarray  # float64[q, 3]
     torque: np.ndarray  # float64[q, 3]
     history: np.ndarray  # float64[q, history_size]
+    heat_flux: np.ndarray | None = None  # float64[q]: heatFlux, filled for the selected rows
 
 
 def select_pairs(contacts: PairContacts, in_group: np.ndarray, tag: np.ndarray, nlocal: int) -> PairContacts:
@@ -140,6 +141,8 @@ def pair_local_array(c: PairContacts, keywords, x: np.ndarray, v: np.ndarray, ra
             parts.append(((r_i + r_j) - r)[:, None])
         elif key == "contactPoint":
             parts.append((x_i * r_j[:, None] + x_j * r_i[:, None]) / (r_i + r_j)[:, None])
+        elif key == "heatFlux" and c.heat_flux is not None:
+            parts.append(c.heat_flux[:, None])
         else:
             raise ValueError(f"compute pair/gran/local: '{key}' is not supported yet")
     if not parts:
