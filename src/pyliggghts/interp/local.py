@@ -57,6 +57,9 @@ def pair_local_keywords(sim, cmd) -> tuple[str, ...]:
         if wall is None:
             raise DeckError.at(cmd.span, "Compute wall/gran/local requires a fix of type wall/gran using one or more "
                                          "mesh walls. This fix has to come before the compute in the script")
+        if any(c.style == "wall/gran/local" for c in sim.computes.values()):
+            raise DeckError.at(cmd.span, f"Fix wall/gran (id {wall.id}): Fix wall/gran allows only one compute of type "
+                                         "wall/gran/local")
         if "contactPoint" in keywords:  # 3.8 leaves those columns of a wall row unwritten
             raise DeckError.at(cmd.span, "not supported yet: compute wall/gran/local keyword 'contactPoint'")
         if "heatFlux" in keywords:
