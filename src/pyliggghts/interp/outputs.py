@@ -19,6 +19,7 @@ from pyliggghts.output import log as logout
 from pyliggghts.output import thermo as thermomod
 
 from pyliggghts.interp.words import _choice, _group, _int, _need, _word, _yes_no, handler
+from pyliggghts.interp.local import dump_local
 from pyliggghts.interp.fixes import (PER_ATOM_COMPUTES, VECTOR_LENGTH, compute_scalar_or_vector, compute_vector,
                                      during_run, has_vector, reference_value)
 
@@ -528,6 +529,7 @@ DUMP_STYLES = {
     "stl": _dump_mesh_stl,  # 3.8's alias
     "mesh/vtk": _dump_mesh_vtk,
     "mesh/gran/VTK": _dump_mesh_vtk,  # 3.8's alias (chute_wear writes it)
+    "local": dump_local,
 }
 
 
@@ -557,7 +559,7 @@ def do_dump_modify(sim, cmd):
     k = 0
     while k < len(args):
         key = _choice(args[k], ("sort", "format", "first", "every", "pad", "append", "flush", "vtk_legacy",
-                                "binary", "compressor"),
+                                "binary", "compressor", "label"),
                       "dump_modify keyword")
         if k + 1 >= len(args):
             raise DeckError.at(args[k].span, f"dump_modify {key} needs a value")
@@ -604,6 +606,10 @@ def do_dump_modify(sim, cmd):
                 raise DeckError.at(value.span, "not supported yet: binary legacy .vtk files of version 4.2")
         elif key in ("binary", "compressor"):
             _vtk_encoding(sim, dump, key, value)
+        elif key == "label":  # dump local's name of its rows
+            if not hasattr(dump, "label"):
+                raise DeckError.at(args[k].span, "Illegal dump_modify command (label applies to dump local)")
+            dump.label = value.text
         k += 2
 
 
