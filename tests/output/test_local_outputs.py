@@ -141,3 +141,15 @@ def test_check_accepts_the_local_outputs(tmp_path):
                            "dump e all custom 5 dump.s id c_s[1]\nrun 10\n")
     assert analyse(deck.name, cwd=str(tmp_path)).ok
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.deck"]
+
+
+@pytest.mark.parametrize("style", ["stress/atom", "pair/gran/local"])
+def test_a_liquid_bridge_deck_refuses_the_contact_outputs_at_their_line(style, tmp_path):
+    # their contact pass sees touching pairs only, while a bridge also pulls pairs apart
+    for f in (ROOT / "inputs" / "wet_easo").iterdir():
+        shutil.copy(f, tmp_path)
+    lines = (tmp_path / "in.wet_easo").read_text().splitlines()
+    at = max(k for k, line in enumerate(lines) if line.startswith("pair_coeff")) + 1
+    lines.insert(at, f"compute c all {style}")
+    assert _first_error("\n".join(lines) + "\n", tmp_path) == (
+        f"in.deck:{at + 1}:1", f"compute {style} with a liquid-bridge cohesion model is not supported yet")

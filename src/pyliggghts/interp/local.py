@@ -9,6 +9,7 @@ import numpy as np
 
 from pyliggghts.config.registry import history_size
 from pyliggghts.deck.errors import DeckError
+from pyliggghts.engine.plan import has_bridge
 from pyliggghts.output import local as localmod
 from pyliggghts.output import log as logout
 
@@ -241,7 +242,12 @@ def local_init_problems(sim) -> None:
     """The computes' init at a run: a property/local stops it (its kinds left are neigh and
     pair, which need a pair style with single()); a wall/gran/local looks for its wall again
     (with its warning)."""
+    wet = sim.system.pair is not None and has_bridge(sim.system.pair)
     for comp in sim.computes.values():
+        if wet and comp.style in ("pair/gran/local", "stress/atom"):
+            # their contact pass re-evaluates touching pairs only: a liquid bridge acts apart too
+            raise DeckError.at(comp.span, f"compute {comp.style} with a liquid-bridge cohesion model is not "
+                                          "supported yet")
         if comp.style == "property/local":
             raise DeckError.at(comp.span, property_local_init_problem(sim, comp))
         if comp.style == "wall/gran/local" and mesh_wall_fix(sim, warn=True) is None:
