@@ -83,6 +83,12 @@ class FixAveTime(Fix):
             return self.extensive[0 if index is None else index - 1]
         return self.extensive[0]
 
+    def init_run(self, step: int) -> None:
+        self.average.catch_up(step)
+
+    def sample_at_setup(self, system) -> None:
+        self.end_of_step(system, None)
+
     def end_of_step(self, system, run) -> None:
         if system.step != self.average.nvalid:
             return
@@ -119,17 +125,21 @@ class FixAveTime(Fix):
 
 
 def run_init(sim) -> None:
-    """What a run's init does to the ave/time fixes (called at a full setup only)."""
+    """What a run's init does to the sampling fixes (ave/time, ave/atom, ...; called at a full
+    setup only): a next sampling step already passed starts their period over."""
     for fix in sim.system.fixes:
-        if isinstance(fix, FixAveTime):
-            fix.average.catch_up(sim.system.step)
+        init = getattr(fix, "init_run", None)
+        if init is not None:
+            init(sim.system.step)
 
 
 def setup_sample(sim) -> None:
-    """3.8's FixAveTime::setup: the setup step is sampled when it is one of the fix's steps."""
+    """3.8's setup of the sampling fixes, in fix order: the setup step is sampled when it is
+    one of the fix's steps."""
     for fix in sim.system.fixes:
-        if isinstance(fix, FixAveTime) and sim.system.step == fix.nvalid:
-            fix.end_of_step(sim.system, None)
+        sample = getattr(fix, "sample_at_setup", None)
+        if sample is not None:
+            sample(sim.system)
 
 
 # ---- the command ---------------------------------------------------------------------------

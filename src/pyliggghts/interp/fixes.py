@@ -322,7 +322,7 @@ def do_unfix(sim, cmd):
         raise DeckError.at(cmd.args[0].span, f"Fix multisphere (id {fid}): this fix may not be unfixed as it holds "
                                              "all the internal data for multi-spheres")
     for f in sim.system.fixes:
-        if f.id == fid and isinstance(f, PropertyAtomFix):
+        if f.id == fid and hasattr(f, "detach"):  # its per-atom arrays go with it
             f.detach(sim.system.state)
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
     sim.system.meshes.pop(fid, None)
@@ -717,7 +717,7 @@ def reference_value(sim, ref: str, index: int | None, per_atom: bool):
         return sim.variables.evaluate(name, sim, per_atom=per_atom)
     if kind == "f_":
         fix = next((f for f in sim.system.fixes if f.id == name), None)
-        if isinstance(fix, PropertyAtomFix):
+        if hasattr(fix, "per_atom"):
             if not per_atom:
                 raise VariableError(f"fix '{name}' computes per-atom values: reduce them with compute reduce")
             try:

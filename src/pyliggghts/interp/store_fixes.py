@@ -1,0 +1,137 @@
+"""`fix print` (a text substituted and printed every N steps) and `fix store/force` (each atom's
+force at its place in the post_force order, a per-atom vector f_ID[1..3]).
+
+fix print: `fix ID group print N "text" [file F | append F] [screen yes|no] [title T]`. The
+text is substituted again at each end of step that is a multiple of N (never at a run's setup)
+and written to screen, log and the file. The file starts with "# Fix print output for fix ID"
+or the title (title `none`: no first line).
+
+fix store/force: at every post_force (the setup's included) in deck order, so it holds the
+forces added by the pair and the fixes before it; atoms outside the group hold 0.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from pyliggghts.deck.errors import DeckError
+from pyliggghts.engine.fix import Fix
+from pyliggghts.interp.fixes import FIX_STYLES
+from pyliggghts.interp.flow import _resubstitute
+from pyliggghts.interp.words import _int, _need
+from pyliggghts.variables import VariableError
+
+PRINT_ILLEGAL = "Illegal fix print command"
+
+
+class FixPrint(Fix):
+    def __init__(self, sim, fid: str, group: str, every: int, text, path: str | None, screen: bool):
+        self.sim, self.id, self.group, self.style = sim, fid, group, "print"
+        self.every, self.text, self.path, self.screen = every, text, path, screen
+
+    def end_of_step(self, system, run) -> None:
+        if system.step % self.every:
+            return
+        try:
+            line = _resubstitute(self.sim, self.text) + "\n"
+        except (DeckError, VariableError) as exc:
+            raise DeckError.at(self.sim.current_span, f"fix {self.id} print: {exc}") from None
+        if self.screen:
+            self.sim.out.both(line)
+        if self.path is not None:
+            with open(self.path, "a") as fh:
+                fh.write(line)
+
+    def global_vector(self):
+        return None
+
+
+def make_print(sim, cmd, fid: str, group: str) -> FixPrint:
+    _need(cmd, 5, 'fix ID group print N "text" [file F | append F] [screen yes|no] [title T]')
+    a = cmd.args
+    every = _int(a[3], "fix print N")
+    if every <= 0:
+        raise DeckError.at(a[3].span, f"{PRINT_ILLEGAL}: N must be > 0")
+    path_word, mode, screen, title = None, "w", True, None
+    k = 5
+    while k < len(a):
+        key = a[k].text
+        if key not in ("file", "append", "screen", "title"):
+            raise DeckError.at(a[k].span, f"{PRINT_ILLEGAL}: unknown keyword '{key}' (file, append, screen, title)")
+        if k + 1 >= len(a):
+            raise DeckError.at(a[k].span, f"{PRINT_ILLEGAL}: '{key}' needs a value")
+        value = a[k + 1]
+        if key in ("file", "append"):
+            path_word, mode = value, "w" if key == "file" else "a"
+        elif key == "screen":
+            if value.text not in ("yes", "no"):
+                raise DeckError.at(value.span, f"{PRINT_ILLEGAL}: screen must be yes or no")
+            screen = value.text == "yes"
+        else:
+            title = value.text
+        k += 2
+    path = sim._path(path_word.text) if path_word is not None else None
+    if path is not None:
+        _open_output(sim, path, mode, path_word, "" if title == "none" else
+                     (title if title is not None else f"# Fix print output for fix {fid}") + "\n")
+    return FixPrint(sim, fid, group, every, a[4], path, screen)
+
+
+def _open_output(sim, path: str, mode: str, word, header: str) -> None:
+    """Create (or, mode "a", extend) a fix's output file with its header; a dry run only checks
+    the file could be written."""
+    problem = f"Cannot open fix print file {word.text}"
+    if sim.dry is not None:
+        folder = os.path.dirname(os.path.abspath(path))
+        if not (os.path.isdir(folder) and os.access(folder, os.W_OK)) or os.path.isdir(path):
+            raise DeckError.at(word.span, problem)
+        return
+    try:
+        with open(path, mode) as fh:
+            fh.write(header)
+    except OSError:
+        raise DeckError.at(word.span, problem) from None
+
+
+class FixStoreForce(Fix):
+    """f_ID[1..3]: the force of each group atom at this fix's post_force, 0 for the others;
+    kept per atom (state.arrays) so that sorting keeps it with its atom."""
+
+    def __init__(self, fid: str, group: str):
+        self.id, self.group, self.style = fid, group, "store/force"
+        self.key = f"fix_store_force_{fid}"
+
+    def attach(self, state) -> None:
+        state.add_property(self.key, np.zeros(3))
+
+    def detach(self, state) -> None:
+        state.drop_property(self.key)
+
+    def post_force(self, system, run) -> None:
+        state = system.state
+        n = state.n
+        chosen = system.group_mask(self.group)[:n]
+        store = state.arrays[self.key]
+        store[:n] = np.where(chosen[:, None], state.arrays["f"][:n], 0.0)
+
+    def per_atom(self, state, index: int | None) -> np.ndarray:
+        if index is None or not 1 <= index <= 3:
+            raise ValueError(f"fix {self.id} is a per-atom vector of 3: use f_{self.id}[1..3]")
+        return state.arrays[self.key][: state.n, index - 1]
+
+    per_atom_columns = 3
+
+    def global_vector(self):
+        return None
+
+
+def make_store_force(sim, cmd, fid: str, group: str) -> FixStoreForce:
+    fix = FixStoreForce(fid, group)
+    fix.attach(sim.system.state)
+    return fix
+
+
+FIX_STYLES["print"] = make_print
+FIX_STYLES["store/force"] = make_store_force
