@@ -63,6 +63,16 @@ def deck_dumps(deck: pathlib.Path) -> list[str]:
             + [m.group(1) for m in re.finditer(r"^\s*write_dump\s+\S+\s+\S+\s+(\S+)", text, re.M)])
 
 
+def deck_fix_files(deck: pathlib.Path) -> list[str]:
+    """Files the averaging and printing fixes write (`fix ... ave/time|ave/spatial|ave/histo|
+    ave/euler|print ... file|append F`), compared byte for byte."""
+    found = []
+    for m in re.finditer(r"^\s*fix\s+\S+\s+\S+\s+(?:ave/\S+|print)\s(.*)$", deck.read_text(), re.M):
+        words = re.findall(r'"[^"]*"|\'[^\']*\'|\S+', m.group(1).split("#")[0])
+        found += [words[k + 1] for k in range(len(words) - 1) if words[k] in ("file", "append")]
+    return list(dict.fromkeys(found))
+
+
 VTK_SUFFIXES = (".vtk", ".vtp", ".vtu", ".pvtp", ".pvtu", ".vtm")
 
 
@@ -134,8 +144,13 @@ def make_case(binary: str, deck: pathlib.Path) -> dict:
                     name_in_case = target.relative_to(out).as_posix()
                     dumps.append(name_in_case)
                     frames[name_in_case] = data.count(b"ITEM: TIMESTEP")
+            files = deck_fix_files(deck)
+            for name in files:
+                (out / name).write_bytes((pathlib.Path(tmp) / name).read_bytes())
             (out / "log.liggghts").write_bytes(log_bytes)  # as written, nothing masked
             manifest.update(dumps=dumps, frames=frames, log="log.liggghts")
+            if files:
+                manifest["files"] = files
     (out / "case.json").write_text(json.dumps(manifest, indent=2) + "\n")
     return manifest
 

@@ -3,7 +3,7 @@ with the real LIGGGHTS 3.8 output committed next to it.
 
 - `test_case_matches_reference`: runs the case's deck with pyliggghts in a scratch directory
   (`interp.interpreter.run_file`) and compares every dump of the reference (matched by step and
-  atom id; VTK files byte for byte) and the thermo table. Anything above the case tolerance (1e-12 normalised for the
+  atom id; VTK files and the fixes' own files, manifest "files", byte for byte) and the thermo table. Anything above the case tolerance (1e-12 normalised for the
   exact cases) fails, naming the case, the options it exercises and the first step/column.
   A 2.x-syntax deck (manifest field "reference") is compared with the 3.x case it names.
 - `test_reference_is_current` (marked `liggghts`, skipped without the binary): re-runs the real
@@ -80,6 +80,12 @@ def test_case_matches_reference(case, tmp_path):
         rep = compare_dumps(ref_dir / name, ours, rtol=tol, atol=0.0)
         if not rep.ok:
             problems.append(f"dump {ours.name} differs from LIGGGHTS 3.8 above {tol:g}:\n" + rep.table())
+    for name in ref.get("files", []):  # the fixes' own files (ave/*, print): byte for byte
+        ours = work / name
+        if not ours.exists():
+            problems.append(f"fix output file {name} was not written")
+        elif ours.read_bytes() != (ref_dir / name).read_bytes():
+            problems.append(f"fix output file {name} differs from LIGGGHTS 3.8's bytes")
     log = work / "log.liggghts"
     if log.exists():
         rep = compare_logs(ref_dir / ref["log"], log, rtol=max(tol, LOG_RTOL))
@@ -114,6 +120,8 @@ def test_reference_is_current(case, tmp_path):
             continue
         rep = compare_dumps(ref_dir / name, work / name.removesuffix(".gz"), rtol=0.0, atol=0.0)
         assert rep.ok, f"{case['case']}: committed {name} is stale; run scripts/make_references.py\n" + rep.table()
+    for name in case.get("files", []):
+        assert (work / name).read_bytes() == (ref_dir / name).read_bytes(), f"{case['case']}: {name} is stale"
     assert compare_logs(ref_dir / case["log"], work / "log.liggghts", rtol=0.0).ok
 
 
