@@ -91,7 +91,6 @@ ALTERNATIVES: dict[str, str] = {
     "fix wall/region": "fix wall/gran with a primitive (plane, cylinder) or a mesh wall",
     "fix setforce": "fix freeze (zero force and torque)",
     "fix aveforce": "fix freeze (zero force and torque)",
-    "fix ave/histo": "fix ave/time of compute reduce values",
     "compute erotate": "compute erotate/sphere",
     "compute gyration": "the variable function gyration(group)",
     "compute reduce/region": "compute reduce on a group made from the region (group ID region REG)",
