@@ -149,7 +149,9 @@ class FixStoreState(Fix):
     fix is defined, the c_/f_/v_ inputs at the first run's setup; with N > 0 all of them again
     at the end of every step that is a multiple of N. Attributes read 0 outside the group; a
     compute or fix input leaves the other atoms' numbers as they were (a variable zeroes
-    them). `com yes` takes the group's centre of mass from xu, yu, zu."""
+    them). `com yes` takes the group's centre of mass from xu, yu, zu. (3.8 itself often crashes
+when one with N > 0 and c_/f_/v_ inputs is defined before the first run: it asks a compute list
+that does not exist yet; pyliggghts runs such a deck.)"""
 
     def __init__(self, sim, fid: str, group: str, every: int, values: list, com: bool):
         self.sim, self.id, self.group, self.style = sim, fid, group, "store/state"
