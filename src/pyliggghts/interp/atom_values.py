@@ -18,6 +18,13 @@ VECTOR_ATTRIBUTES = {"x": ("x", 0), "y": ("x", 1), "z": ("x", 2), "vx": ("v", 0)
                      "fx": ("f", 0), "fy": ("f", 1), "fz": ("f", 2)}
 
 
+def need_words(cmd, count: int, style: str, usage: str) -> None:
+    """3.8's "Illegal fix STYLE command" for a command with fewer than `count` words."""
+    if len(cmd.args) < count:
+        where = cmd.args[-1].span if cmd.args else cmd.span
+        raise DeckError.at(where, f"Illegal fix {style} command: expected {usage}")
+
+
 def is_reference(text: str) -> bool:
     return text[:2] in ("c_", "f_", "v_")
 

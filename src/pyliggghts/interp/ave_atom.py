@@ -15,9 +15,9 @@ import numpy as np
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.engine.fix import Fix
 from pyliggghts.interp.atom_values import ATTRIBUTE, VECTOR_ATTRIBUTES, check_reference, is_reference
-from pyliggghts.interp.atom_values import parse_reference, per_atom_value
+from pyliggghts.interp.atom_values import need_words, parse_reference, per_atom_value
 from pyliggghts.interp.fixes import FIX_STYLES
-from pyliggghts.interp.words import _int, _need
+from pyliggghts.interp.words import _int
 from pyliggghts.output.time_average import next_valid
 
 ILLEGAL = "Illegal fix ave/atom command"
@@ -90,7 +90,7 @@ class FixAveAtom(Fix):
 
 
 def make_fix(sim, cmd, fid: str, group: str) -> FixAveAtom:
-    _need(cmd, 7, "fix ID group ave/atom Nevery Nrepeat Nfreq value1 [value2 ...]")
+    need_words(cmd, 7, "ave/atom", "fix ID group ave/atom Nevery Nrepeat Nfreq value1 [value2 ...]")
     a = cmd.args
     nevery = _int(a[3], "ave/atom Nevery")
     nrepeat = _int(a[4], "ave/atom Nrepeat")

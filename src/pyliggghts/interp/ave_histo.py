@@ -13,7 +13,8 @@ In vector mode 3.8 reuses the value counter while binning a fix's global vector,
 after such an f_ID are skipped when the vector is at least as long as the rest of the list;
 pyliggghts does the same. 3.8 also takes every c_ (f_) input's kind from the first value's
 compute (fix). Not supported: a c_ or f_ input when the first value is not of the same sort
-(3.8 crashes), f_ID[i] of a per-atom fix array (3.8 reads another column); global arrays (c_ID[i] / f_ID[i] in vector mode) and local values do not exist here.
+(3.8 crashes), f_ID[i] of a per-atom fix array (3.8 reads another column); global arrays
+(c_ID[i] / f_ID[i] in vector mode) and local values do not exist here.
 """
 
 from __future__ import annotations
@@ -25,10 +26,10 @@ import numpy as np
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.engine.fix import Fix
 from pyliggghts.interp.atom_values import ATTRIBUTE, COMPUTE, FIX, VECTOR_ATTRIBUTES, compute_columns, fix_columns
-from pyliggghts.interp.atom_values import is_reference, parse_reference, per_atom_value
+from pyliggghts.interp.atom_values import is_reference, need_words, parse_reference, per_atom_value
 from pyliggghts.interp.ave_time import compute_outputs, fix_outputs
 from pyliggghts.interp.fixes import FIX_STYLES, compute_scalar_or_vector, compute_vector, has_vector
-from pyliggghts.interp.words import _float, _int, _need
+from pyliggghts.interp.words import _float, _int
 from pyliggghts.output.histogram import Histogram, header_text
 from pyliggghts.output.time_average import append_text, next_valid
 from pyliggghts.variables import VariableError
@@ -132,7 +133,8 @@ class FixAveHisto(Fix):
 
 
 def make_fix(sim, cmd, fid: str, group: str) -> FixAveHisto:
-    _need(cmd, 10, "fix ID group ave/histo Nevery Nrepeat Nfreq lo hi Nbin value1 [value2 ...] [keyword value ...]")
+    need_words(cmd, 10, "ave/histo", "fix ID group ave/histo Nevery Nrepeat Nfreq lo hi Nbin value1 [value2 ...] "
+                                     "[keyword value ...]")
     a = cmd.args
     nevery = _int(a[3], "ave/histo Nevery")
     nrepeat = _int(a[4], "ave/histo Nrepeat")

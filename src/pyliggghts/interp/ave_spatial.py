@@ -19,9 +19,10 @@ import numpy as np
 
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.engine.fix import Fix
-from pyliggghts.interp.atom_values import ATTRIBUTE, check_reference, is_reference, parse_reference, per_atom_value
+from pyliggghts.interp.atom_values import ATTRIBUTE, check_reference, is_reference, need_words, parse_reference
+from pyliggghts.interp.atom_values import per_atom_value
 from pyliggghts.interp.fixes import FIX_STYLES
-from pyliggghts.interp.words import _float, _int, _need
+from pyliggghts.interp.words import _float, _int
 from pyliggghts.output.spatial_average import DENSITY_MASS, DENSITY_NUMBER, Axis, SpatialAverage, header_text
 from pyliggghts.output.time_average import append_text, next_valid
 
@@ -148,7 +149,8 @@ class FixAveSpatial(Fix):
 
 
 def make_fix(sim, cmd, fid: str, group: str) -> FixAveSpatial:
-    _need(cmd, 6, "fix ID group ave/spatial Nevery Nrepeat Nfreq dim origin delta ... value ... [keyword value ...]")
+    need_words(cmd, 6, "ave/spatial", "fix ID group ave/spatial Nevery Nrepeat Nfreq dim origin delta ... value ... "
+                                      "[keyword value ...]")
     a = cmd.args
     nevery = _int(a[3], "ave/spatial Nevery")
     nrepeat = _int(a[4], "ave/spatial Nrepeat")

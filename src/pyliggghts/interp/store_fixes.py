@@ -19,10 +19,10 @@ import numpy as np
 
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.engine.fix import Fix
-from pyliggghts.interp.atom_values import check_reference, is_reference, parse_reference, per_atom_value
+from pyliggghts.interp.atom_values import check_reference, is_reference, need_words, parse_reference, per_atom_value
 from pyliggghts.interp.fixes import FIX_STYLES
 from pyliggghts.interp.flow import _resubstitute
-from pyliggghts.interp.words import _int, _need
+from pyliggghts.interp.words import _int
 from pyliggghts.output import displacement
 from pyliggghts.output.dump import atom_column
 from pyliggghts.variables import VariableError
@@ -53,7 +53,7 @@ class FixPrint(Fix):
 
 
 def make_print(sim, cmd, fid: str, group: str) -> FixPrint:
-    _need(cmd, 5, 'fix ID group print N "text" [file F | append F] [screen yes|no] [title T]')
+    need_words(cmd, 5, "print", 'fix ID group print N "text" [file F | append F] [screen yes|no] [title T]')
     a = cmd.args
     every = _int(a[3], "fix print N")
     if every <= 0:
@@ -219,7 +219,7 @@ that does not exist yet; pyliggghts runs such a deck.)"""
 
 
 def make_store_state(sim, cmd, fid: str, group: str) -> FixStoreState:
-    _need(cmd, 5, "fix ID group store/state N input1 [input2 ...] [com yes|no]")
+    need_words(cmd, 5, "store/state", "fix ID group store/state N input1 [input2 ...] [com yes|no]")
     a = cmd.args
     every = _int(a[3], "store/state N")
     if every < 0:
