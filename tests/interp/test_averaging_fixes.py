@@ -164,3 +164,18 @@ def test_histogram_extra_bins_take_the_values_outside():
     assert h.coord.tolist() == [0.0, 0.125, 0.375, 0.625, 0.875, 1.0]
     assert h.counts_total.tolist() == [1.0, 1.0, 0.0, 0.0, 0.0, 2.0]  # hi itself goes past the last inner bin
     assert h.stats_total[0] == 4.0
+
+
+# a fix ave/atom has values on its Nfreq steps only; 3.8 stops a reader at another step
+@pytest.mark.parametrize("lines, message", [
+    ("dump d all custom 100 dump.x id f_a\nrun 10", "Dump custom and fix not computed at compatible times"),
+    ("compute r all reduce sum f_a\nthermo_style custom step c_r\nthermo 100\nrun 10",
+     "Fix used in compute reduce not computed at compatible time"),
+    ("compute r all reduce sum f_a\nvariable q equal c_r\nfix p all print 100 \"${q}\"\nrun 200",
+     "Fix used in compute reduce not computed at compatible time"),
+])
+def test_readers_of_ave_atom_at_other_steps_stop(tmp_path, lines, message):
+    deck = BASE.replace("fix c all check/timestep/gran 7 0.1 0.1\n", "atom_modify sort 0 0\n")
+    (tmp_path / "in.deck").write_text(deck + "fix nve all nve/sphere\nfix a all ave/atom 10 1 200 vx\n" + lines + "\n")
+    with pytest.raises(DeckError, match=message):
+        run_file(str(tmp_path / "in.deck"), log_file=None, screen=io.StringIO(), cwd=str(tmp_path))

@@ -702,6 +702,12 @@ def _reduce_input(sim, ref: str) -> np.ndarray:
     if "[" in ref and ref.endswith("]"):
         base, index = ref[:-1].split("[", 1)
         index = int(index)
+    if base.startswith("f_"):  # a per-atom fix with values every N steps (fix ave/atom) only then
+        fix = next((f for f in sim.system.fixes if f.id == base[2:]), None)
+        freq = getattr(fix, "peratom_freq", 1)
+        if freq > 1 and sim.system.step % freq:
+            raise DeckError.at(sim.current_span, f"Fix used in compute reduce not computed at compatible time "
+                                                 f"(fix {fix.id} every {freq} steps, now step {sim.system.step})")
     if base.startswith(("c_", "v_", "f_")):
         return np.asarray(reference_value(sim, base, index, True), dtype=np.float64)
     col = dumpmod.atom_column(state, sim.system.domain, ref)

@@ -188,6 +188,14 @@ def _check_fix_frequencies(sim) -> None:
             raise DeckError.at(sim.current_span, "Thermo and fix not computed at compatible times "
                                                  f"(thermo every {every} steps, fix {fix.id} every {freq}) "
                                                  "(./src/thermo.cpp:288)")
+    for dump in sim.dumps.values():  # a per-atom fix with values every N steps (fix ave/atom): DumpCustom::init
+        bases = {c.split("[")[0][2:] for c in getattr(dump, "columns", ()) if c.startswith("f_")}
+        for fix in sim.system.fixes:
+            freq = getattr(fix, "peratom_freq", 1)
+            if fix.id in bases and dump.every and freq > 1 and dump.every % freq:
+                raise DeckError.at(sim.current_span, "Dump custom and fix not computed at compatible times "
+                                                     f"(dump {dump.id} every {dump.every} steps, fix {fix.id} every "
+                                                     f"{freq})")
 
 
 def _check_finite(sim) -> None:

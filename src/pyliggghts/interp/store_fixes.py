@@ -40,7 +40,7 @@ class FixPrint(Fix):
             return
         try:
             line = _resubstitute(self.sim, self.text) + "\n"
-        except (DeckError, VariableError) as exc:
+        except VariableError as exc:
             raise DeckError.at(self.sim.current_span, f"fix {self.id} print: {exc}") from None
         if self.screen:
             self.sim.out.both(line)

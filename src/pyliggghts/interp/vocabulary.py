@@ -91,6 +91,7 @@ ALTERNATIVES: dict[str, str] = {
     "fix wall/region": "fix wall/gran with a primitive (plane, cylinder) or a mesh wall",
     "fix setforce": "fix freeze (zero force and torque)",
     "fix aveforce": "fix freeze (zero force and torque)",
+    "fix ave/euler": "fix ave/spatial x lower D y lower D z lower D density/mass vx vy vz (cell averages in a file)",
     "compute erotate": "compute erotate/sphere",
     "compute gyration": "the variable function gyration(group)",
     "compute reduce/region": "compute reduce on a group made from the region (group ID region REG)",
