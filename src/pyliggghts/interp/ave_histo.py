@@ -1,7 +1,7 @@
 """`fix ID group ave/histo Nevery Nrepeat Nfreq lo hi Nbin value ... [mode scalar|vector]
 [ave one|running|window M] [start S] [beyond ignore|end|extra] [overwrite] [file F]
-[title1|title2|title3 T]`: parsing, 3.8's checks and the values; output/histogram.py holds the
-bins, the arithmetic and the file.
+[title1|title2|title3 T]`: parsing, 3.8's checks and the values; the fix is
+sampling.average.FixAveHisto, output/histogram.py holds the bins, the arithmetic and the file.
 
 Values are all global (c_ID, c_ID[i], f_ID, f_ID[i], v_name equal-style; `mode vector` takes
 whole global vectors) or all per-atom (x y z vx vy vz fx fy fz, per-atom c_ID[/i], f_ID,
@@ -19,117 +19,21 @@ compute (fix). Not supported: a c_ or f_ input when the first value is not of th
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from pyliggghts.deck.errors import DeckError
-from pyliggghts.engine.fix import Fix
 from pyliggghts.interp.atom_values import ATTRIBUTE, COMPUTE, FIX, VECTOR_ATTRIBUTES, compute_columns, fix_columns
 from pyliggghts.interp.atom_values import is_reference, need_words, parse_reference, per_atom_value
 from pyliggghts.interp.ave_time import compute_outputs, fix_outputs
 from pyliggghts.interp.fixes import FIX_STYLES, compute_scalar_or_vector, compute_vector, has_vector
 from pyliggghts.interp.words import _float, _int
 from pyliggghts.output.histogram import Histogram, header_text
-from pyliggghts.output.time_average import append_text, next_valid
+from pyliggghts.sampling.average import GLOBAL, PERATOM, FixAveHisto
+from pyliggghts.sampling.options import create_fix_file, histo_options
 from pyliggghts.variables import VariableError
 
 ILLEGAL = "Illegal fix ave/histo command"
-GLOBAL, PERATOM = "global", "peratom"
 
-
-class FixAveHisto(Fix):
-    def __init__(self, sim, fid: str, group: str, nevery: int, nrepeat: int, nfreq: int, values: list,
-                 histogram: Histogram, *, kind: str, vector_mode: bool, start: int, path: str | None,
-                 overwrite: bool):
-        self.sim, self.id, self.group, self.style = sim, fid, group, "ave/histo"
-        self.nevery, self.nrepeat, self.nfreq, self.values = nevery, nrepeat, nfreq, values
-        self.histogram, self.kind, self.vector_mode, self.start = histogram, kind, vector_mode, start
-        self.path, self.overwrite = path, overwrite
-        self.filepos = 0
-        self.irepeat = 0
-        self.nvalid = next_valid(sim.system.step, nevery, nrepeat, nfreq, start)
-
-    @property
-    def global_freq(self) -> int:
-        return self.nfreq
-
-    def global_vector(self):
-        return np.array(self.histogram.stats_total, dtype=np.float64)
-
-    def is_extensive(self, index: int | None) -> bool:
-        return False
-
-    def init_run(self, step: int) -> None:
-        if self.nvalid < step:
-            self.irepeat = 0
-            self.nvalid = next_valid(step, self.nevery, self.nrepeat, self.nfreq, self.start)
-
-    def sample_at_setup(self, system) -> None:
-        self.end_of_step(system, None)
-
-    def end_of_step(self, system, run) -> None:
-        step = system.step
-        if step != self.nvalid:
-            return
-        h = self.histogram
-        if self.irepeat == 0:
-            h.start_period()
-        try:
-            i = 0
-            while i < len(self.values):
-                i = self._bin_value(system, i)
-                i += 1
-        except VariableError as exc:
-            raise DeckError.at(self.sim.current_span, f"fix {self.id} ave/histo: {exc}") from None
-        self.irepeat += 1
-        if self.irepeat < self.nrepeat:
-            self.nvalid += self.nevery
-            return
-        self.irepeat = 0
-        self.nvalid = step + self.nfreq - (self.nrepeat - 1) * self.nevery
-        h.finish_period()
-        if self.path is not None:
-            try:
-                append_text(self.path, h.file_text(step), overwrite_at=self.filepos if self.overwrite else None,
-                            truncate=True)
-            except OSError as exc:
-                raise DeckError.at(self.sim.current_span, f"fix {self.id} ave/histo: cannot write {self.path}: "
-                                                          f"{exc.strerror}") from None
-
-    def _bin_value(self, system, i: int) -> int:
-        """Bin value i; returns the value counter as 3.8 leaves it."""
-        kind, name, index = self.values[i]
-        sim, h = self.sim, self.histogram
-        if self.kind == PERATOM:
-            n = system.state.n
-            chosen = system.group_mask(self.group)[:n]
-            h.add(np.asarray(per_atom_value(sim, self.values[i], self.group))[chosen])
-            return i
-        if kind == COMPUTE:
-            comp = sim.computes[name]
-            if self.vector_mode:
-                h.add(compute_vector(sim, comp)[0] if has_vector(comp) else
-                      np.asarray(compute_scalar_or_vector(sim, comp, False)[0], dtype=np.float64))
-            elif index == 0:
-                h.add(np.array([float(compute_scalar_or_vector(sim, comp, False)[0])]))
-            else:
-                vector = compute_vector(sim, comp)[0] if has_vector(comp) else \
-                    np.asarray(compute_scalar_or_vector(sim, comp, False)[0], dtype=np.float64)
-                h.add(np.array([float(vector[index - 1])]))
-            return i
-        if kind == FIX:
-            fix = next(f for f in system.fixes if f.id == name)
-            if self.vector_mode:
-                vector = np.asarray(fix.global_vector(), dtype=np.float64)
-                for value in vector:  # 3.8 counts these with the value counter
-                    h.add(np.array([value]))
-                return len(vector)
-            value = fix.global_scalar() if index == 0 else fix.global_vector()[index - 1]
-            h.add(np.array([float(value)]))
-            return i
-        h.add(np.array([float(sim.variables.evaluate(name, sim))]))
-        return i
 
 
 def make_fix(sim, cmd, fid: str, group: str) -> FixAveHisto:
@@ -149,7 +53,7 @@ def make_fix(sim, cmd, fid: str, group: str) -> FixAveHisto:
         values.append((ATTRIBUTE, w.text, 0) if w.text in VECTOR_ATTRIBUTES else parse_reference(w, ILLEGAL))
         words.append(w)
         k += 1
-    opts = _options(a[k:])
+    opts = histo_options(a[k:])
     if nevery <= 0 or nrepeat <= 0 or nfreq <= 0:
         raise DeckError.at(cmd.span, f"{ILLEGAL}: Nevery, Nrepeat and Nfreq must be > 0")
     if nfreq % nevery or (nrepeat - 1) * nevery >= nfreq:
@@ -181,13 +85,37 @@ def make_fix(sim, cmd, fid: str, group: str) -> FixAveHisto:
     histogram = Histogram(lo, hi, nbins + 2 if opts["beyond"] == "extra" else nbins, beyond=opts["beyond"],
                           ave=opts["ave"], nwindow=opts["nwindow"])
     path = sim._path(opts["file"].text) if opts["file"] is not None else None
-    fix = FixAveHisto(sim, fid, group, nevery, nrepeat, nfreq, values, histogram, kind=kind,
+    read = (lambda v: per_atom_value(sim, v, group)) if kind == PERATOM else (lambda v: _global_numbers(sim, v,
+                                                                                                       vector_mode))
+    fix = FixAveHisto(sim, fid, group, nevery, nrepeat, nfreq, values, histogram, read, kind=kind,
                       vector_mode=vector_mode, start=opts["start"], path=path, overwrite=opts["overwrite"])
     if path is not None:
         header = header_text(fid, opts["titles"])
-        _create_file(sim, path, opts["file"], header)
+        create_fix_file(sim.dry is not None, path, opts["file"], header, "ave/histo")
         fix.filepos = len(header.encode())
     return fix
+
+
+def _global_numbers(sim, value, vector_mode: bool) -> np.ndarray:
+    """The numbers one global input gives to bin now: a scalar, a vector element, or (vector
+    mode) a whole global vector."""
+    kind, name, index = value
+    try:
+        if kind == COMPUTE:
+            comp = sim.computes[name]
+            if vector_mode or index:
+                vector = compute_vector(sim, comp)[0] if has_vector(comp) else \
+                    np.asarray(compute_scalar_or_vector(sim, comp, False)[0], dtype=np.float64)
+                return np.asarray(vector, dtype=np.float64) if vector_mode else np.array([float(vector[index - 1])])
+            return np.array([float(compute_scalar_or_vector(sim, comp, False)[0])])
+        if kind == FIX:
+            fix = next(f for f in sim.system.fixes if f.id == name)
+            if vector_mode:
+                return np.asarray(fix.global_vector(), dtype=np.float64)
+            return np.array([float(fix.global_scalar() if index == 0 else fix.global_vector()[index - 1])])
+        return np.array([float(sim.variables.evaluate(name, sim))])
+    except VariableError as exc:
+        raise DeckError.at(sim.current_span, f"fix ave/histo: {exc}") from None
 
 
 def _value_kind(sim, word, value) -> str:
@@ -272,67 +200,7 @@ def _columns(span, source: str, cols: int, index: int) -> None:
         raise DeckError.at(span, f"Fix ave/histo {source} array is accessed out-of-range")
 
 
-def _create_file(sim, path: str, word, header: str) -> None:
-    problem = f"Cannot open fix ave/histo file {word.text}"
-    if sim.dry is not None:  # --check creates nothing, but sees a file it could not
-        folder = os.path.dirname(os.path.abspath(path))
-        if not (os.path.isdir(folder) and os.access(folder, os.W_OK)) or os.path.isdir(path):
-            raise DeckError.at(word.span, problem)
-        return
-    try:
-        with open(path, "w") as fh:
-            fh.write(header)
-    except OSError:
-        raise DeckError.at(word.span, problem) from None
 
-
-KEYWORDS = ("file", "ave", "start", "mode", "beyond", "overwrite", "title1", "title2", "title3")
-
-
-def _options(rest) -> dict:
-    opts = {"file": None, "ave": "one", "nwindow": 0, "start": 0, "mode": "scalar", "beyond": "ignore",
-            "overwrite": False, "titles": {}}
-    k = 0
-    while k < len(rest):
-        key = rest[k].text
-
-        def value(n=1):
-            if k + n >= len(rest):
-                raise DeckError.at(rest[k].span, f"{ILLEGAL}: '{key}' needs a value")
-            return rest[k + n]
-
-        def choose(word, choices):
-            if word.text not in choices:
-                raise DeckError.at(word.span, f"{ILLEGAL}: {key} must be {' or '.join(choices)}")
-            return word.text
-
-        if key == "file":
-            opts["file"] = value()
-        elif key == "ave":
-            opts["ave"] = choose(value(), ("one", "running", "window"))
-            if opts["ave"] == "window":
-                m_word = value(2)
-                opts["nwindow"] = _int(m_word, "ave window M")
-                if opts["nwindow"] <= 0:
-                    raise DeckError.at(m_word.span, f"{ILLEGAL}: window M must be > 0")
-                k += 1
-        elif key == "start":
-            opts["start"] = _int(value(), "ave/histo start")
-        elif key == "mode":
-            opts["mode"] = choose(value(), ("scalar", "vector"))
-        elif key == "beyond":
-            opts["beyond"] = choose(value(), ("ignore", "end", "extra"))
-        elif key == "overwrite":
-            opts["overwrite"] = True
-            k += 1
-            continue
-        elif key in ("title1", "title2", "title3"):
-            opts["titles"][key] = value().text
-        else:
-            raise DeckError.at(rest[k].span, f"{ILLEGAL}: unknown keyword or value '{key}' (values: x y z vx vy "
-                                             f"vz fx fy fz c_ID f_ID v_name; keywords: {', '.join(KEYWORDS)})")
-        k += 2
-    return opts
 
 
 FIX_STYLES["ave/histo"] = make_fix
