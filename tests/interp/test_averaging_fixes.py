@@ -7,8 +7,10 @@ arithmetic against hand values."""
 from __future__ import annotations
 
 import io
+import os
 import pathlib
 import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -54,7 +56,7 @@ fix sf all store/force
 
 # each line's error as LIGGGHTS 3.8 prints it (ours starts with it and says more); 3.8's
 # "Cannot open" goes to the MPI abort, not the screen
-@pytest.mark.parametrize("line, message", [
+ERROR_LINES = [
     ('fix a all print 0 "x"', 'Illegal fix print command'),
     ('fix a all print 10 "x" screen maybe', 'Illegal fix print command'),
     ('fix a all print 10 "x" bogus 1', 'Illegal fix print command'),
@@ -106,7 +108,14 @@ fix sf all store/force
     ("fix a all ave/histo 10 1 10 0 1 5 f_sf[1] mode vector", "not supported yet: a per-atom fix array column"),
     ("fix a all store/state 10 angmomx", "Fix store/state for atom property that isn't allocated"),
     ("fix a all ave/euler nevery 10 cell_size_relative 3 parallel no", "not supported yet: fix ave/euler"),
-])
+]
+# the binary takes about a second per deck: one line per style unless PYLIGGGHTS_ALL_CASES is set
+BINARY_LINES = ERROR_LINES if os.environ.get("PYLIGGGHTS_ALL_CASES") else \
+    [next(row for row in ERROR_LINES if row[0].split()[3] == style and not row[1].startswith("Cannot"))
+     for style in ("print", "ave/atom", "ave/spatial", "ave/histo", "store/state")]
+
+
+@pytest.mark.parametrize("line, message", ERROR_LINES)
 def test_errors_in_run_and_check(tmp_path, line, message):
     (tmp_path / "in.deck").write_text(BASE + line + "\n")
     with pytest.raises(DeckError) as exc:
@@ -114,6 +123,18 @@ def test_errors_in_run_and_check(tmp_path, line, message):
     assert message in str(exc.value)
     assert f"in.deck:{BASE.count(chr(10)) + 1}:" in str(exc.value)
     assert any(message in d.message for d in analyse(tmp_path / "in.deck", cwd=str(tmp_path)).errors)
+
+
+@pytest.mark.liggghts
+@pytest.mark.parametrize("line, message", BINARY_LINES)
+def test_liggghts_stops_with_these_messages(tmp_path, line, message):
+    if shutil.which("liggghts") is None:
+        pytest.skip("liggghts not installed")
+    if message.startswith(("not supported yet", "Cannot open")):
+        pytest.skip("pyliggghts's own message (3.8 crashes, reads garbage or aborts without one)")
+    (tmp_path / "in.deck").write_text(BASE + line + "\n")
+    proc = subprocess.run(["liggghts", "-in", "in.deck", "-log", "none"], cwd=tmp_path, capture_output=True)
+    assert f"ERROR: {message}" in proc.stdout.decode("latin-1")
 
 
 def test_per_atom_values_are_not_global(tmp_path):
