@@ -200,3 +200,33 @@ def test_readers_of_ave_atom_at_other_steps_stop(tmp_path, lines, message):
     (tmp_path / "in.deck").write_text(deck + "fix nve all nve/sphere\nfix a all ave/atom 10 1 200 vx\n" + lines + "\n")
     with pytest.raises(DeckError, match=message):
         run_file(str(tmp_path / "in.deck"), log_file=None, screen=io.StringIO(), cwd=str(tmp_path))
+
+
+def test_restart_keeps_the_fixes_and_their_values(tmp_path):
+    deck = BASE.replace("fix c all check/timestep/gran 7 0.1 0.1\n", "atom_modify sort 0 0\n") + """
+velocity all set 0.1 0 0
+fix nve all nve/sphere
+fix aa all ave/atom 10 1 100 x vx
+fix ss all store/state 0 x
+fix sp all ave/spatial 10 1 100 x lower 0.5 vx file sp.txt
+fix hi all ave/histo 10 1 100 -1 1 4 vx mode vector file hi.txt
+fix pr all print 100 "x ${e}" screen no file pr.txt
+run 100
+write_restart r.restart
+clear
+read_restart r.restart
+run 100
+variable x1 equal f_hi[1]
+print "total ${x1}"
+"""
+    (tmp_path / "in.deck").write_text(deck)
+    screen = io.StringIO()
+    sim = run_file(str(tmp_path / "in.deck"), log_file=None, screen=screen, cwd=str(tmp_path))
+    state = sim.system.state
+    x = state.x[0, 0]
+    fixes = {f.id: f for f in sim.system.fixes}
+    assert fixes["ss"].per_atom(state, None)[0] == 0.0  # stored at definition, before the first run
+    assert fixes["aa"].per_atom(state, 1)[0] == x  # Nrepeat 1: the position on step 200 itself
+    assert "total 1" in screen.getvalue()
+    assert (tmp_path / "pr.txt").read_text().count("x 1") == 2
+    assert (tmp_path / "sp.txt").read_text().count("\n100 4\n") == 1

@@ -126,3 +126,14 @@ def per_atom_value(sim, value, group: str) -> np.ndarray:
     except VariableError as exc:
         raise DeckError.at(sim.current_span, f"variable {name}: {exc}") from None
     return np.broadcast_to(np.asarray(result, dtype=np.float64), (n,))
+
+
+class AtomReader:
+    """read(value) of a fix: per_atom_value for its group (an object, not a closure, so that
+    write_restart can store the fix)."""
+
+    def __init__(self, sim, group: str):
+        self.sim, self.group = sim, group
+
+    def __call__(self, value) -> np.ndarray:
+        return per_atom_value(self.sim, value, self.group)

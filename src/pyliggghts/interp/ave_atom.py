@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.interp.atom_values import ATTRIBUTE, VECTOR_ATTRIBUTES, check_reference, is_reference
-from pyliggghts.interp.atom_values import need_words, parse_reference, per_atom_value
+from pyliggghts.interp.atom_values import AtomReader, need_words, parse_reference
 from pyliggghts.interp.fixes import FIX_STYLES
 from pyliggghts.interp.words import _int
 from pyliggghts.sampling.average import FixAveAtom
@@ -44,7 +44,7 @@ def make_fix(sim, cmd, fid: str, group: str) -> FixAveAtom:
     for w, value in zip(words, values):
         if value[0] != ATTRIBUTE:
             check_reference(sim, w, value, "ave/atom", nevery)
-    fix = FixAveAtom(sim, fid, group, nevery, nrepeat, nfreq, values, lambda v: per_atom_value(sim, v, group))
+    fix = FixAveAtom(sim, fid, group, nevery, nrepeat, nfreq, values, AtomReader(sim, group))
     fix.attach(sim.system.state)
     return fix
 

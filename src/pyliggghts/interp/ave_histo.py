@@ -23,7 +23,7 @@ import numpy as np
 
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.interp.atom_values import ATTRIBUTE, COMPUTE, FIX, VECTOR_ATTRIBUTES, compute_columns, fix_columns
-from pyliggghts.interp.atom_values import is_reference, need_words, parse_reference, per_atom_value
+from pyliggghts.interp.atom_values import AtomReader, is_reference, need_words, parse_reference
 from pyliggghts.interp.ave_time import compute_outputs, fix_outputs
 from pyliggghts.interp.fixes import FIX_STYLES, compute_scalar_or_vector, compute_vector, has_vector
 from pyliggghts.interp.words import _float, _int
@@ -85,8 +85,7 @@ def make_fix(sim, cmd, fid: str, group: str) -> FixAveHisto:
     histogram = Histogram(lo, hi, nbins + 2 if opts["beyond"] == "extra" else nbins, beyond=opts["beyond"],
                           ave=opts["ave"], nwindow=opts["nwindow"])
     path = sim._path(opts["file"].text) if opts["file"] is not None else None
-    read = (lambda v: per_atom_value(sim, v, group)) if kind == PERATOM else (lambda v: _global_numbers(sim, v,
-                                                                                                       vector_mode))
+    read = AtomReader(sim, group) if kind == PERATOM else GlobalReader(sim, vector_mode)
     fix = FixAveHisto(sim, fid, group, nevery, nrepeat, nfreq, values, histogram, read, kind=kind,
                       vector_mode=vector_mode, start=opts["start"], path=path, overwrite=opts["overwrite"])
     if path is not None:
@@ -96,9 +95,18 @@ def make_fix(sim, cmd, fid: str, group: str) -> FixAveHisto:
     return fix
 
 
+class GlobalReader:
+    """read(value) of a global ave/histo: the numbers one input gives to bin now (a scalar, a
+    vector element, or in vector mode a whole global vector)."""
+
+    def __init__(self, sim, vector_mode: bool):
+        self.sim, self.vector_mode = sim, vector_mode
+
+    def __call__(self, value) -> np.ndarray:
+        return _global_numbers(self.sim, value, self.vector_mode)
+
+
 def _global_numbers(sim, value, vector_mode: bool) -> np.ndarray:
-    """The numbers one global input gives to bin now: a scalar, a vector element, or (vector
-    mode) a whole global vector."""
     kind, name, index = value
     try:
         if kind == COMPUTE:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from pyliggghts.deck.errors import DeckError
 from pyliggghts.interp.atom_values import ATTRIBUTE, check_reference, is_reference, need_words, parse_reference
-from pyliggghts.interp.atom_values import per_atom_value
+from pyliggghts.interp.atom_values import AtomReader
 from pyliggghts.interp.fixes import FIX_STYLES
 from pyliggghts.interp.words import _float, _int
 from pyliggghts.output.spatial_average import DENSITY_MASS, DENSITY_NUMBER, Axis, SpatialAverage, header_text
@@ -79,7 +79,7 @@ def make_fix(sim, cmd, fid: str, group: str) -> FixAveSpatial:
                              norm_all=opts["norm"] == "all", ave=opts["ave"], nwindow=opts["nwindow"])
     path = sim._path(opts["file"].text) if opts["file"] is not None else None
     fix = FixAveSpatial(sim, fid, group, nevery, nrepeat, nfreq, values, average,
-                        lambda v: per_atom_value(sim, v, group),
+                        AtomReader(sim, group),
                         reduced=opts["units"] == "reduced", region=opts["region"], path=path,
                         overwrite=opts["overwrite"], write_step=opts["write_ts"])
     if path is not None:

@@ -16,7 +16,7 @@ This module reads the commands and makes 3.8's checks; the fixes are sampling/st
 from __future__ import annotations
 
 from pyliggghts.deck.errors import DeckError
-from pyliggghts.interp.atom_values import check_reference, is_reference, need_words, parse_reference, per_atom_value
+from pyliggghts.interp.atom_values import AtomReader, check_reference, is_reference, need_words, parse_reference
 from pyliggghts.interp.fixes import FIX_STYLES
 from pyliggghts.interp.flow import _resubstitute
 from pyliggghts.interp.words import _int
@@ -25,6 +25,16 @@ from pyliggghts.sampling.store import FixPrint, FixStoreForce, FixStoreState
 
 PRINT_ILLEGAL = "Illegal fix print command"
 
+
+
+class Substitution:
+    """substitute(word) of fix print: the text with its variables substituted now."""
+
+    def __init__(self, sim):
+        self.sim = sim
+
+    def __call__(self, word) -> str:
+        return _resubstitute(self.sim, word)
 
 
 def make_print(sim, cmd, fid: str, group: str) -> FixPrint:
@@ -55,7 +65,7 @@ def make_print(sim, cmd, fid: str, group: str) -> FixPrint:
     if path is not None:
         header = "" if title == "none" else (title if title is not None else f"# Fix print output for fix {fid}") + "\n"
         create_fix_file(sim.dry is not None, path, path_word, header, "print", mode)
-    return FixPrint(sim, fid, group, every, a[4], path, screen, lambda word: _resubstitute(sim, word))
+    return FixPrint(sim, fid, group, every, a[4], path, screen, Substitution(sim))
 
 
 
@@ -107,7 +117,7 @@ def make_store_state(sim, cmd, fid: str, group: str) -> FixStoreState:
     for w, value in zip(words, values):
         if value[0] != "a":
             check_reference(sim, w, value, "store/state", every)
-    fix = FixStoreState(sim, fid, group, every, values, com, lambda v: per_atom_value(sim, v, group))
+    fix = FixStoreState(sim, fid, group, every, values, com, AtomReader(sim, group))
     fix.attach(sim.system.state)
     if sim.system.domain is not None:
         fix.store(sim.system, attributes=True, references=False)
