@@ -230,3 +230,14 @@ print "total ${x1}"
     assert "total 1" in screen.getvalue()
     assert (tmp_path / "pr.txt").read_text().count("x 1") == 2
     assert (tmp_path / "sp.txt").read_text().count("\n100 4\n") == 1
+
+
+@pytest.mark.parametrize("fix", ["ave/atom 10 1 100 vx", "ave/spatial 10 1 100 x lower 0.5 vx",
+                                 "ave/histo 10 1 100 -1 1 4 vx mode vector", "ave/time 10 1 100 c_t"])
+def test_reset_timestep_past_the_next_sample_stops(tmp_path, fix):
+    deck = BASE.replace("fix c all check/timestep/gran 7 0.1 0.1\n", "atom_modify sort 0 0\n")
+    (tmp_path / "in.deck").write_text(deck + f"fix nve all nve/sphere\nfix a all {fix}\nrun 20\n"
+                                      "reset_timestep 50\nreset_timestep 1000\n")
+    with pytest.raises(DeckError, match=f"Fix {fix.split()[0]} missed timestep") as exc:
+        run_file(str(tmp_path / "in.deck"), log_file=None, screen=io.StringIO(), cwd=str(tmp_path))
+    assert f"in.deck:{deck.count(chr(10)) + 5}:" in str(exc.value)  # the second reset_timestep

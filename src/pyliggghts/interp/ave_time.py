@@ -86,6 +86,11 @@ class FixAveTime(Fix):
     def init_run(self, step: int) -> None:
         self.average.catch_up(step)
 
+    def reset_timestep(self, system, step: int, old: int) -> None:
+        if step > self.average.nvalid:  # 3.8's FixAveTime::reset_timestep
+            raise DeckError.at(self.sim.current_span, f"Fix ave/time missed timestep (reset to {step}, the next "
+                                                      f"sample was due at step {self.average.nvalid})")
+
     def sample_at_setup(self, system) -> None:
         self.end_of_step(system, None)
 

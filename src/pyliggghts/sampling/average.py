@@ -28,6 +28,13 @@ MV2D = {"si": 1.0, "cgs": 1.0, "lj": 1.0, "micro": 1.0, "nano": 1.0, "metal": 1.
 GLOBAL, PERATOM = "global", "peratom"
 
 
+def refuse_missed_step(fix, step: int) -> None:
+    """reset_timestep past the fix's next sampling step: 3.8 stops ("missed timestep")."""
+    if step > fix.nvalid:
+        raise DeckError.at(fix.sim.current_span, f"Fix {fix.style} missed timestep (reset to {step}, the next "
+                                                 f"sample was due at step {fix.nvalid})")
+
+
 class FixAveAtom(Fix):
     """Per-atom averages of `values` (read(value) -> float64[n] for the owned atoms) over
     Nrepeat samples Nevery apart ending on each multiple of Nfreq."""
@@ -53,6 +60,9 @@ class FixAveAtom(Fix):
 
     def detach(self, state) -> None:
         state.drop_property(self.key)
+
+    def reset_timestep(self, system, step: int, old: int) -> None:
+        refuse_missed_step(self, step)
 
     def init_run(self, step: int) -> None:
         if self.nvalid < step:
@@ -120,6 +130,9 @@ class FixAveSpatial(Fix):
 
     def global_vector(self):
         return None
+
+    def reset_timestep(self, system, step: int, old: int) -> None:
+        refuse_missed_step(self, step)
 
     def init_run(self, step: int) -> None:
         if self.region is not None and self.region not in self.sim.regions:
@@ -242,6 +255,9 @@ class FixAveHisto(Fix):
 
     def is_extensive(self, index: int | None) -> bool:
         return False
+
+    def reset_timestep(self, system, step: int, old: int) -> None:
+        refuse_missed_step(self, step)
 
     def init_run(self, step: int) -> None:
         if self.nvalid < step:
