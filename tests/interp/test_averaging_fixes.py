@@ -22,7 +22,8 @@ from pyliggghts.output.histogram import Histogram
 from pyliggghts.output.spatial_average import Axis, SpatialAverage, layers
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-CASES = ["fix_print", "fix_store_force", "fix_store_state", "fix_ave_atom", "fix_ave_spatial", "fix_ave_histo"]
+CASES = ["fix_print", "fix_store_force", "fix_store_state", "fix_ave_atom", "fix_ave_spatial", "fix_ave_histo",
+         "fix_ave_spatial_deform"]
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -241,3 +242,11 @@ def test_reset_timestep_past_the_next_sample_stops(tmp_path, fix):
     with pytest.raises(DeckError, match=f"Fix {fix.split()[0]} missed timestep") as exc:
         run_file(str(tmp_path / "in.deck"), log_file=None, screen=io.StringIO(), cwd=str(tmp_path))
     assert f"in.deck:{deck.count(chr(10)) + 5}:" in str(exc.value)  # the second reset_timestep
+
+
+def test_running_bin_averages_need_reduced_units_when_the_box_changes(tmp_path):
+    deck = ROOT / "inputs" / "fix_ave_spatial_deform" / "in.fix_ave_spatial_deform"
+    text = deck.read_text().replace("vz units reduced ave running", "vz ave running")
+    (tmp_path / "in.deck").write_text(text)
+    with pytest.raises(DeckError, match="Fix ave/spatial settings invalid with changing box size"):
+        run_file(str(tmp_path / "in.deck"), log_file=None, screen=io.StringIO(), cwd=str(tmp_path))

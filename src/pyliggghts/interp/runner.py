@@ -419,8 +419,9 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
         lost = state["natoms"] - s.state.n
         if lost > 0:
             sim.lost.add(lost, step)
-            ke_max = max(state["ke_max"], _kinetic_energy(s.state))
-            growth = ke_max / state["ke0"] if state["ke0"] > 0.0 else 0.0
+            # atoms lost at the setup (before the first sample) come with no energy history
+            ke_max = max(state.get("ke_max", 0.0), _kinetic_energy(s.state))
+            growth = ke_max / state["ke0"] if state.get("ke0", 0.0) > 0.0 else 0.0
             if (advice is not None and (advice.rayleigh_fraction or 0.0) > BLOW_UP_RAYLEIGH
                     and growth > BLOW_UP_GROWTH):
                 # energy from nowhere and atoms leaving at a time step above the Rayleigh time:

@@ -137,6 +137,10 @@ class FixAveSpatial(Fix):
     def init_run(self, step: int) -> None:
         if self.region is not None and self.region not in self.sim.regions:
             raise DeckError.at(self.sim.current_span, "Region ID for fix ave/spatial does not exist")
+        if self.average.ave != "one" and not self.reduced and \
+                any(getattr(f, "style", "") == "deform" for f in self.sim.system.fixes):
+            raise DeckError.at(self.sim.current_span, "Fix ave/spatial settings invalid with changing box size "
+                                                      "(ave running or window over a fix deform needs units reduced)")
         if self.nvalid < step:
             self.irepeat = 0
             self.nvalid = next_valid(step, self.nevery, self.nrepeat, self.nfreq, 0)
@@ -160,6 +164,8 @@ class FixAveSpatial(Fix):
             return
         av = self.average
         if self.irepeat == 0:
+            if any(getattr(f, "style", "") == "deform" for f in system.fixes):  # 3.8's domain->box_change
+                self._setup_bins(system)
             av.start_period()
         state = system.state
         n = state.n
