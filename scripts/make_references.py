@@ -65,11 +65,13 @@ def deck_dumps(deck: pathlib.Path) -> list[str]:
 
 def deck_fix_files(deck: pathlib.Path) -> list[str]:
     """Files the averaging and printing fixes write (`fix ... ave/time|ave/spatial|ave/histo|
-    ave/euler|print ... file|append F`), compared byte for byte."""
+    ave/euler|print ... file|append F`, ave/spatial's `std N1 N2 F`), compared byte for byte."""
     found = []
     for m in re.finditer(r"^\s*fix\s+\S+\s+\S+\s+(?:ave/\S+|print)\s(.*)$", deck.read_text(), re.M):
-        words = re.findall(r'"[^"]*"|\'[^\']*\'|\S+', m.group(1).split("#")[0])
+        words = re.findall(r'"[^"]*"|\'[^\']*\'|\S+', m.group(1))
+        words = words[:next((k for k, w in enumerate(words) if w.startswith("#")), len(words))]  # a comment
         found += [words[k + 1] for k in range(len(words) - 1) if words[k] in ("file", "append")]
+        found += [words[k + 3] for k in range(len(words) - 3) if words[k] == "std"]  # ave/spatial's statistics
     return list(dict.fromkeys(found))
 
 

@@ -104,7 +104,7 @@ ERROR_LINES = [
     ('fix a all store/state 10 v_e', 'Fix store/state variable is not atom-style variable'),
     ('fix a all store/state 10 f_nope', 'Fix ID for fix store/state does not exist'),
     # refused rather than reproduced
-    ("fix a all ave/spatial 10 1 10 z lower 0.1 vx std 1 5 s.txt", "not supported yet: fix ave/spatial std"),
+    ("fix a all ave/spatial 10 1 10 z lower 0.1 vx std 1 5", "Illegal fix ave/spatial command"),
     ("fix a all ave/histo 10 1 10 0 1 5 x c_ke mode vector", "not supported yet: fix ave/histo with a c_ input"),
     ("fix a all ave/histo 10 1 10 0 1 5 f_sf[1] mode vector", "not supported yet: a per-atom fix array column"),
     ("fix a all store/state 10 angmomx", "Fix store/state for atom property that isn't allocated"),
@@ -250,3 +250,16 @@ def test_running_bin_averages_need_reduced_units_when_the_box_changes(tmp_path):
     (tmp_path / "in.deck").write_text(text)
     with pytest.raises(DeckError, match="Fix ave/spatial settings invalid with changing box size"):
         run_file(str(tmp_path / "in.deck"), log_file=None, screen=io.StringIO(), cwd=str(tmp_path))
+
+
+def test_std_statistics_of_the_bins():
+    av = SpatialAverage([Axis(0, "lower", 0.25)], ["vx"])
+    av.setup_bins(np.zeros(3), np.ones(3), np.ones(3), 1.0)
+    av.start_period()
+    av.add_sample(np.array([0, 0, 1, 3]), [np.array([1.0, 3.0, 4.0, 8.0])])
+    av.finish_period(1, 1.0)
+    # bins: counts 2, 1, 0, 1 with means 2, 4, -, 8; N1..N2 = 1..1 keeps bins 1 and 3
+    line = av.std_text(7, 1, 1).split()
+    assert line[:9] == ["7", "4", "4", "2", "1", "0", "1", "2", "1"]
+    assert [float(v) for v in line[9:]] == pytest.approx([4.0, 6.0, np.sqrt(((4.0 - 4.0) ** 2 + (8.0 - 4.0) ** 2) / 2)],
+                                                         rel=1e-5)  # %g

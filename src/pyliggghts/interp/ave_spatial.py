@@ -1,6 +1,6 @@
 """`fix ID group ave/spatial Nevery Nrepeat Nfreq dim origin delta [dim origin delta ...] value ...
 [norm all|sample] [units box|lattice|reduced] [region R] [ave one|running|window M] [overwrite]
-[write_ts yes|no] [file F] [title1|title2|title3 T]`: parsing, 3.8's checks and the per-atom
+[write_ts yes|no] [file F] [title1|title2|title3 T] [std N1 N2 F]`: parsing, 3.8's checks and the per-atom
 values; the fix is sampling.average.FixAveSpatial, output/spatial_average.py holds the bins,
 the arithmetic and the file.
 
@@ -20,6 +20,7 @@ from pyliggghts.interp.atom_values import AtomReader
 from pyliggghts.interp.fixes import FIX_STYLES
 from pyliggghts.interp.words import _float, _int
 from pyliggghts.output.spatial_average import DENSITY_MASS, DENSITY_NUMBER, Axis, SpatialAverage, header_text
+from pyliggghts.output.spatial_average import std_header_text
 from pyliggghts.sampling.average import SPATIAL_ATTRIBUTES, FixAveSpatial
 from pyliggghts.sampling.options import create_fix_file, spatial_options
 
@@ -82,6 +83,11 @@ def make_fix(sim, cmd, fid: str, group: str) -> FixAveSpatial:
                         AtomReader(sim, group),
                         reduced=opts["units"] == "reduced", region=opts["region"], path=path,
                         overwrite=opts["overwrite"], write_step=opts["write_ts"])
+    if opts["std"] is not None:
+        lower, upper, std_word = opts["std"]
+        fix.std = (lower, upper, sim._path(std_word.text))
+        create_fix_file(sim.dry is not None, fix.std[2], std_word,
+                        std_header_text(fid, a[1].text, lower, upper, [w.text for w in words]), "ave/spatial")
     if path is not None:
         header = header_text(fid, a[1].text, len(axes), [w.text for w in words], opts["titles"])
         create_fix_file(sim.dry is not None, path, opts["file"], header, "ave/spatial")
@@ -94,9 +100,6 @@ def _scale(sim, cmd, units: str) -> tuple[float, float, float]:
         return (1.0, 1.0, 1.0)
     lattice = sim.lattice
     return lattice.spacing if lattice is not None else (1.0, 1.0, 1.0)
-
-
-
 
 
 FIX_STYLES["ave/spatial"] = make_fix

@@ -16,11 +16,13 @@ the bin volume. `ave one|running|window M` combine the Nfreq results as fix ave/
 
 File: "# Spatial-averaged data for fix ID and group G", "# Timestep Number-of-bins",
 "# Bin Coord[1 2 3] Ncount value words"; per Nfreq step "step nbins" (unless write_ts no), then
-per bin "  k c1 [c2 c3] count v..." with %g.
+per bin "  k c1 [c2 c3] count v..." with %g. `std N1 N2 F` writes F: per Nfreq step the
+statistics over the bins (std_text).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -219,6 +221,49 @@ class SpatialAverage:
                          + "".join(" %g" % v for v in values[m]) + "\n")
         return "".join(lines)
 
+    def std_text(self, step: int, lower: int, upper: int) -> str:
+        """The `std N1 N2 file` line: over the bins' totals (not divided by the number of
+        periods), the count-weighted mean of each value, then over the bins holding N1..N2
+        atoms their plain mean and standard deviation (divided by the number of periods)."""
+        nb, nv = self.nbins, self.nvalues
+        counts = self.count_total[:nb].tolist()
+        values = self.values_total[:nb].tolist()
+        true_mean, samples_mean, std = [0.0] * nv, [0.0] * nv, [0.0] * nv
+        count_sum = 0.0
+        for i in range(nv):
+            for m in range(nb):
+                true_mean[i] += values[m][i] * counts[m]
+                if i == 0:
+                    count_sum += counts[m]
+            if count_sum != 0:
+                true_mean[i] /= count_sum
+        count_max, n_empty, n_lower, n_higher, n_samples, count_samples = 0.0, 0, 0, 0, 0, 0.0
+        for m in range(nb):
+            c = counts[m]
+            count_max = c if c > count_max else count_max
+            if c == 0:
+                n_empty += 1
+            elif c < lower:
+                n_lower += 1
+            elif c > upper:
+                n_higher += 1
+            else:
+                n_samples += 1
+                count_samples += c
+                for i in range(nv):
+                    samples_mean[i] += values[m][i]
+                    diff = values[m][i] - true_mean[i]
+                    std[i] += diff * diff
+        samples_average = 0.0
+        if n_samples:
+            for i in range(nv):
+                samples_average = count_samples / n_samples
+                samples_mean[i] = samples_mean[i] / n_samples / self.norm
+                std[i] = math.sqrt(std[i] / n_samples) / self.norm
+        return ("%d %g %d %g %d %d %d %d %g" % (step, count_sum, nb, count_max, n_empty, n_lower, n_higher,
+                                                n_samples, samples_average)
+                + "".join(" %g %g %g" % (true_mean[i], samples_mean[i], std[i]) for i in range(nv)) + "\n")
+
     def element(self, i: int, j: int) -> float:
         """f_ID[i][j] (0-based here): coordinates, then the count, then the values."""
         ndim = len(self.axes)
@@ -247,3 +292,10 @@ def header_text(fid: str, group: str, ndim: int, words: list[str], titles: dict)
         elif len(titles[key]) > 1:
             lines.append(titles[key])
     return "".join(line + "\n" for line in lines)
+
+
+def std_header_text(fid: str, group: str, lower: int, upper: int, words: list[str]) -> str:
+    return (f"# Spatial-averaged data for fix {fid} and group {group}\n"
+            f"# Mean and standard deviation for all bins including between N1={lower} and N2={upper} particles\n"
+            "# Timestep  Natoms  Nbins  MaxAtomsPerBin  NbinsEmpty  Nbins<N1  Nbins>N2  Nsamples  NatomsPerSample  "
+            + "".join(f"{{{w}: trueMean samplesMean Std}}   " for w in words) + "\n")

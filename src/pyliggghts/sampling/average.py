@@ -114,8 +114,9 @@ class FixAveSpatial(Fix):
 
     def __init__(self, sim, fid: str, group: str, nevery: int, nrepeat: int, nfreq: int, values: list,
                  average: SpatialAverage, read, *, reduced: bool, region: str | None, path: str | None,
-                 overwrite: bool, write_step: bool):
+                 overwrite: bool, write_step: bool, std: tuple[int, int, str] | None = None):
         self.sim, self.id, self.group, self.style = sim, fid, group, "ave/spatial"
+        self.std = std  # (N1, N2, path) of `std N1 N2 file`
         self.read = read
         self.nevery, self.nrepeat, self.nfreq, self.values, self.average = nevery, nrepeat, nfreq, values, average
         self.reduced, self.region, self.path = reduced, region, path
@@ -192,6 +193,9 @@ class FixAveSpatial(Fix):
             except OSError as exc:
                 raise DeckError.at(self.sim.current_span, f"fix {self.id} ave/spatial: cannot write {self.path}: "
                                                           f"{exc.strerror}") from None
+        if self.std is not None:
+            lower, upper, std_path = self.std
+            append_text(std_path, av.std_text(step, lower, upper))
 
     def _binned_coordinates(self, system, chosen) -> list[np.ndarray]:
         """The selected atoms' coordinates along the binned axes, wrapped where periodic."""

@@ -4,6 +4,7 @@ the creation of a fix's output file with its header, as LIGGGHTS 3.8 reads and o
 from __future__ import annotations
 
 import os
+import re
 
 from pyliggghts.deck.errors import DeckError
 
@@ -27,6 +28,12 @@ def create_fix_file(dry: bool, path: str, word, header: str, style: str, mode: s
         raise DeckError.at(word.span, problem) from None
 
 
+def _atoi(text: str) -> int:
+    """C's atoi: the leading integer of the text, 0 without one."""
+    m = re.match(r"\s*[+-]?\d+", text)
+    return int(m.group(0)) if m else 0
+
+
 def _int_word(word, what: str) -> int:
     try:
         return int(word.text)
@@ -40,7 +47,7 @@ SPATIAL_KEYWORDS = ("norm", "units", "region", "file", "write_ts", "ave", "overw
 def spatial_options(rest, regions) -> dict:
     """The keywords after the values of fix ave/spatial (`regions`: the region IDs there are)."""
     opts = {"norm": "all", "units": "box", "region": None, "file": None, "write_ts": True, "ave": "one",
-            "nwindow": 0, "overwrite": False, "titles": {}}
+            "nwindow": 0, "overwrite": False, "titles": {}, "std": None}
     k = 0
     while k < len(rest):
         key = rest[k].text
@@ -82,8 +89,12 @@ def spatial_options(rest, regions) -> dict:
             continue
         elif key in ("title1", "title2", "title3"):
             opts["titles"][key] = value().text
-        elif key == "std":
-            raise DeckError.at(rest[k].span, "not supported yet: fix ave/spatial std (the per-bin statistics file)")
+        elif key == "std":  # std N1 N2 file: 3.8 reads the limits with atoi
+            if k + 3 >= len(rest):
+                raise DeckError.at(rest[k].span, f"{SPATIAL_ILLEGAL}: std needs N1 N2 and a file")
+            opts["std"] = (_atoi(rest[k + 1].text), _atoi(rest[k + 2].text), rest[k + 3])
+            k += 4
+            continue
         else:
             raise DeckError.at(rest[k].span, f"{SPATIAL_ILLEGAL}: unknown keyword or value '{key}' "
                                              f"(values: vx vy vz fx fy fz density/number density/mass c_ID f_ID "
