@@ -391,6 +391,10 @@ class _Parser:
                 self.take("[")
                 index = int(self.take("num")[1])
                 self.take("]")
+                if self.peek()[0] == "[":  # c_ID[i][j] / f_ID[i][j]: a global array's element
+                    self.take("[")
+                    index = (index, int(self.take("num")[1]))
+                    self.take("]")
             if self.env is None:
                 raise VariableError(f"'{val}' needs a running simulation")
             return self.env.compute_value(val, index, self.per_atom)

@@ -103,6 +103,13 @@ ERROR_LINES = [
     ('fix a all store/state 10 c_t', 'Fix store/state compute does not calculate per-atom values'),
     ('fix a all store/state 10 v_e', 'Fix store/state variable is not atom-style variable'),
     ('fix a all store/state 10 f_nope', 'Fix ID for fix store/state does not exist'),
+    # the global arrays f_ID[i][j] of ave/spatial (1 + dims + values columns) and ave/histo (Nbin x 3)
+    ("fix a all ave/spatial 1 1 1 z lower 0.5 vx\nthermo_style custom step f_a[1][4]\nrun 0",
+     "Thermo fix array is accessed out-of-range"),
+    ("fix a all ave/histo 1 1 1 0 1 3 vx mode vector\nthermo_style custom step f_a[4][1]\nrun 0",
+     "Thermo fix array is accessed out-of-range"),
+    ("fix a all ave/histo 1 1 1 0 1 3 vx mode vector\nvariable q equal f_a[1][4]\nrun 0\nprint ${q}",
+     "Variable formula fix array is accessed out-of-range"),
     # refused rather than reproduced
     ("fix a all ave/spatial 10 1 10 z lower 0.1 vx std 1 5", "Illegal fix ave/spatial command"),
     ("fix a all ave/histo 10 1 10 0 1 5 x c_ke mode vector", "not supported yet: fix ave/histo with a c_ input"),
@@ -122,7 +129,8 @@ def test_errors_in_run_and_check(tmp_path, line, message):
     with pytest.raises(DeckError) as exc:
         run_file(str(tmp_path / "in.deck"), log_file=None, screen=io.StringIO(), cwd=str(tmp_path))
     assert message in str(exc.value)
-    assert f"in.deck:{BASE.count(chr(10)) + 1}:" in str(exc.value)
+    first = BASE.count(chr(10)) + 1  # at one of the snippet's lines
+    assert any(f"in.deck:{first + k}:" in str(exc.value) for k in range(line.count(chr(10)) + 1))
     assert any(message in d.message for d in analyse(tmp_path / "in.deck", cwd=str(tmp_path)).errors)
 
 

@@ -721,6 +721,8 @@ def reference_value(sim, ref: str, index: int | None, per_atom: bool):
     kind, name = ref[:2], ref[2:]
     if kind == "v_":
         return sim.variables.evaluate(name, sim, per_atom=per_atom)
+    if isinstance(index, tuple):
+        return _array_element(sim, kind, name, index)
     if kind == "f_":
         fix = next((f for f in sim.system.fixes if f.id == name), None)
         if hasattr(fix, "per_atom"):
@@ -761,3 +763,20 @@ def reference_value(sim, ref: str, index: int | None, per_atom: bool):
             return value[:, index - 1]
         return float(value[index - 1]) if value.ndim == 1 and comp.style == "reduce" else value
     return value
+
+
+def _array_element(sim, kind: str, name: str, index: tuple[int, int]) -> float:
+    """c_ID[i][j] / f_ID[i][j]: element (i, j) of a fix's global array (fix ave/spatial,
+    ave/histo); 3.8 checks the row against the array's rows, the column against its columns."""
+    i, j = index
+    fix = next((f for f in sim.system.fixes if f.id == name), None) if kind == "f_" else None
+    rows_cols = getattr(fix, "global_array_size", None)
+    if rows_cols is None:
+        what = "compute" if kind == "c_" else "fix"
+        if kind == "c_" and name not in sim.computes or kind == "f_" and fix is None:
+            raise VariableError(f"Invalid {what} ID '{name}' in variable formula")
+        raise VariableError(f"Mismatched {what} in variable formula ('{kind}{name}[{i}][{j}]': it has no global array)")
+    rows, cols = rows_cols()
+    if not 1 <= i <= rows or not 1 <= j <= cols:
+        raise VariableError(f"Variable formula fix array is accessed out-of-range ('f_{name}[{i}][{j}]')")
+    return float(fix.global_array(i, j))

@@ -44,6 +44,13 @@ def dry_reference_value(sim, ref: str, index: int | None, per_atom: bool):
     if kind == "f_":
         if any(f.id == name and (hasattr(f, "state_scalar") or hasattr(f, "per_atom")) for f in sim.system.fixes):
             return UNKNOWN
+        fix = next((f for f in sim.system.fixes if f.id == name and hasattr(f, "global_array")), None)
+        if isinstance(index, tuple) and fix is not None:  # its size is known before the run
+            rows, cols = fix.global_array_size()
+            if not 1 <= index[0] <= rows or not 1 <= index[1] <= cols:
+                raise VariableError(f"Variable formula fix array is accessed out-of-range ('f_{name}[{index[0]}]"
+                                    f"[{index[1]}]')")
+            return UNKNOWN
         if not any(f.id == name and f.global_vector() is not None for f in sim.system.fixes):
             return reference_value(sim, ref, index, per_atom)  # its error
         return UNKNOWN
@@ -198,7 +205,7 @@ def _thermo_row(sim) -> tuple:
             base, index = key, None
             if key.endswith("]"):
                 base, idx = key[:-1].split("[", 1)
-                index = int(idx)
+                index = tuple(int(k) for k in idx.split("][")) if "][" in idx else int(idx)
             if base.startswith("c_"):
                 comp = sim.computes.get(base[2:])
                 if comp is None:
@@ -234,7 +241,9 @@ def _thermo_key_problem(sim, w: Word) -> Diagnostic | None:
         return None
     if key.startswith(("c_", "f_")):
         name = key[2:].split("[")[0]
-        if "][" in key:  # 3.8 reads array elements; pyliggghts has no global arrays yet
+        if "][" in key and not (key[0] == "f" and any(f.id == name and hasattr(f, "global_array")
+                                                       for f in sim.system.fixes)):
+            # 3.8 reads array elements; pyliggghts has the global arrays of fix ave/spatial and ave/histo
             return Diagnostic(w.span, f"not supported yet: array element '{key}' (two indices) in thermo")
         if key[0] == "c" and name not in sim.computes:
             return Diagnostic(w.span, f"Could not find thermo custom compute ID '{name}'"
@@ -245,6 +254,15 @@ def _thermo_key_problem(sim, w: Word) -> Diagnostic | None:
                 not 1 <= int(index) <= VECTOR_LENGTH[sim.computes[name].style]:
             return Diagnostic(w.span, "Thermo compute vector is accessed out-of-range")
         fixes = [f.id for f in sim.system.fixes]
+        if key[0] == "f" and "][" in key:
+            fix = next(f for f in sim.system.fixes if f.id == name)
+            rows, cols = fix.global_array_size()
+            indices = key[:-1].split("[", 1)[1].split("][") if key.endswith("]") else []
+            if len(indices) != 2 or not all(k.isdigit() for k in indices):
+                return Diagnostic(w.span, f"Invalid thermo keyword '{key}': f_ID[i][j] needs two positive integers")
+            i, j = int(indices[0]), int(indices[1])
+            if i > rows or j > cols:
+                return Diagnostic(w.span, "Thermo fix array is accessed out-of-range")
         if key[0] == "f" and name not in fixes:
             return Diagnostic(w.span, f"Could not find thermo custom fix ID '{name}'{did_you_mean(name, fixes)}",
                               hint="define the fix before thermo_style")

@@ -236,7 +236,12 @@ class FixAveSpatial(Fix):
             sample = np.where(system.group_mask(self.group)[:n], sample, 0.0)
         return np.asarray(sample)[chosen]
 
+    def global_array_size(self) -> tuple[int, int]:
+        """(rows, columns) of f_ID[i][j]: 3.8 declares 10⁹ rows (a row past the bins reads 0)."""
+        return 1000000000, len(self.average.axes) + 1 + self.average.nvalues
+
     def global_array(self, i: int, j: int) -> float:
+        """f_ID[i][j] (1-based): bin i's coordinates, count, then its values."""
         return self.average.element(i - 1, j - 1)
 
 
@@ -265,6 +270,18 @@ class FixAveHisto(Fix):
 
     def is_extensive(self, index: int | None) -> bool:
         return False
+
+    def global_array_size(self) -> tuple[int, int]:
+        return self.histogram.nbins, 3
+
+    def global_array(self, i: int, j: int) -> float:
+        """f_ID[i][j] (1-based): bin i's coordinate, count, count/total (0 before any count)."""
+        h = self.histogram
+        if j == 1:
+            return float(h.coord[i - 1])
+        if j == 2:
+            return float(h.counts_total[i - 1])
+        return float(h.counts_total[i - 1] / h.stats_total[0]) if h.stats_total[0] != 0.0 else 0.0
 
     def reset_timestep(self, system, step: int, old: int) -> None:
         refuse_missed_step(self, step)
