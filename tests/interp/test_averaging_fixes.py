@@ -108,7 +108,7 @@ ERROR_LINES = [
      "Thermo fix array is accessed out-of-range"),
     ("fix a all ave/histo 1 1 1 0 1 3 vx mode vector\nthermo_style custom step f_a[4][1]\nrun 0",
      "Thermo fix array is accessed out-of-range"),
-    ("fix a all ave/histo 1 1 1 0 1 3 vx mode vector\nvariable q equal f_a[1][4]\nrun 0\nprint ${q}",
+    ("fix a all ave/histo 1 1 1 0 1 3 vx mode vector\nvariable q equal f_a[1][4]\nprint ${q}",
      "Variable formula fix array is accessed out-of-range"),
     # refused rather than reproduced
     ("fix a all ave/spatial 10 1 10 z lower 0.1 vx std 1 5", "Illegal fix ave/spatial command"),
