@@ -3,7 +3,8 @@ with the real LIGGGHTS 3.8 output committed next to it.
 
 - `test_case_matches_reference`: runs the case's deck with pyliggghts in a scratch directory
   (`interp.interpreter.run_file`) and compares every dump of the reference (matched by step and
-  atom id; VTK files and the fixes' own files, manifest "files", byte for byte) and the thermo table. Anything above the case tolerance (1e-12 normalised for the
+  atom id; VTK files and the fixes' own files, manifest "files", byte for byte) and the thermo
+  table. Anything above the case tolerance (1e-12 normalised for the
   exact cases) fails, naming the case, the options it exercises and the first step/column.
   A 2.x-syntax deck (manifest field "reference") is compared with the 3.x case it names.
 - `test_reference_is_current` (marked `liggghts`, skipped without the binary): re-runs the real

@@ -71,8 +71,9 @@ def make_fix(sim, cmd, fid: str, group: str) -> FixAveHisto:
     for w, value in zip(words, values):
         if value[0] in (COMPUTE, FIX) and values[0][0] != value[0]:
             # 3.8 takes every compute's (fix's) kind from the first value's ID and crashes without one
-            raise DeckError.at(w.span, f"not supported yet: fix ave/histo with a {'c_' if value[0] == COMPUTE else 'f_'}"
-                                       f" input after a different first input (LIGGGHTS 3.8 crashes on it)")
+            prefix = "c_" if value[0] == COMPUTE else "f_"
+            raise DeckError.at(w.span, f"not supported yet: fix ave/histo with a {prefix} input after a different "
+                                       "first input (LIGGGHTS 3.8 crashes on it)")
         this = _value_kind(sim, w, (value[0], values[0][1], 0) if value[0] in (COMPUTE, FIX) else value)
         if kind is None:
             kind = this

@@ -775,7 +775,8 @@ def _array_element(sim, kind: str, name: str, index: tuple[int, int]) -> float:
         what = "compute" if kind == "c_" else "fix"
         if kind == "c_" and name not in sim.computes or kind == "f_" and fix is None:
             raise VariableError(f"Invalid {what} ID '{name}' in variable formula")
-        raise VariableError(f"Mismatched {what} in variable formula ('{kind}{name}[{i}][{j}]': it has no global array)")
+        raise VariableError(f"Mismatched {what} in variable formula ('{kind}{name}[{i}][{j}]': it has no global "
+                            "array)")
     rows, cols = rows_cols()
     if not 1 <= i <= rows or not 1 <= j <= cols:
         raise VariableError(f"Variable formula fix array is accessed out-of-range ('f_{name}[{i}][{j}]')")

@@ -41,7 +41,8 @@ def _int_word(word, what: str) -> int:
         raise DeckError.at(word.span, f"{what} must be an integer, not '{word.text}'") from None
 
 
-SPATIAL_KEYWORDS = ("norm", "units", "region", "file", "write_ts", "ave", "overwrite", "title1", "title2", "title3", "std")
+SPATIAL_KEYWORDS = ("norm", "units", "region", "file", "write_ts", "ave", "overwrite", "title1", "title2", "title3",
+                    "std")
 
 
 def spatial_options(rest, regions) -> dict:
