@@ -323,7 +323,7 @@ def do_unfix(sim, cmd):
         raise DeckError.at(cmd.args[0].span, f"Fix multisphere (id {fid}): this fix may not be unfixed as it holds "
                                              "all the internal data for multi-spheres")
     for f in sim.system.fixes:
-        if f.id == fid and isinstance(f, PropertyAtomFix):
+        if f.id == fid and hasattr(f, "detach"):  # its per-atom arrays go with it
             f.detach(sim.system.state)
     sim.system.fixes[:] = [f for f in sim.system.fixes if f.id != fid]
     sim.system.meshes.pop(fid, None)
@@ -715,6 +715,12 @@ def _reduce_input(sim, ref: str) -> np.ndarray:
     if "[" in ref and ref.endswith("]"):
         base, index = ref[:-1].split("[", 1)
         index = int(index)
+    if base.startswith("f_"):  # a per-atom fix with values every N steps (fix ave/atom) only then
+        fix = next((f for f in sim.system.fixes if f.id == base[2:]), None)
+        freq = getattr(fix, "peratom_freq", 1)
+        if freq > 1 and sim.system.step % freq:
+            raise DeckError.at(sim.current_span, f"Fix used in compute reduce not computed at compatible time "
+                                                 f"(fix {fix.id} every {freq} steps, now step {sim.system.step})")
     if base.startswith(("c_", "v_", "f_")):
         return np.asarray(reference_value(sim, base, index, True), dtype=np.float64)
     col = dumpmod.atom_column(state, sim.system.domain, ref)
@@ -728,9 +734,11 @@ def reference_value(sim, ref: str, index: int | None, per_atom: bool):
     kind, name = ref[:2], ref[2:]
     if kind == "v_":
         return sim.variables.evaluate(name, sim, per_atom=per_atom)
+    if isinstance(index, tuple):
+        return _array_element(sim, kind, name, index)
     if kind == "f_":
         fix = next((f for f in sim.system.fixes if f.id == name), None)
-        if isinstance(fix, PropertyAtomFix):
+        if hasattr(fix, "per_atom"):
             if not per_atom:
                 raise VariableError(f"fix '{name}' computes per-atom values: reduce them with compute reduce")
             try:
@@ -768,3 +776,21 @@ def reference_value(sim, ref: str, index: int | None, per_atom: bool):
             return value[:, index - 1]
         return float(value[index - 1]) if value.ndim == 1 and comp.style == "reduce" else value
     return value
+
+
+def _array_element(sim, kind: str, name: str, index: tuple[int, int]) -> float:
+    """c_ID[i][j] / f_ID[i][j]: element (i, j) of a fix's global array (fix ave/spatial,
+    ave/histo); 3.8 checks the row against the array's rows, the column against its columns."""
+    i, j = index
+    fix = next((f for f in sim.system.fixes if f.id == name), None) if kind == "f_" else None
+    rows_cols = getattr(fix, "global_array_size", None)
+    if rows_cols is None:
+        what = "compute" if kind == "c_" else "fix"
+        if kind == "c_" and name not in sim.computes or kind == "f_" and fix is None:
+            raise VariableError(f"Invalid {what} ID '{name}' in variable formula")
+        raise VariableError(f"Mismatched {what} in variable formula ('{kind}{name}[{i}][{j}]': it has no global "
+                            "array)")
+    rows, cols = rows_cols()
+    if not 1 <= i <= rows or not 1 <= j <= cols:
+        raise VariableError(f"Variable formula fix array is accessed out-of-range ('f_{name}[{i}][{j}]')")
+    return float(fix.global_array(i, j))

@@ -190,6 +190,14 @@ def _check_fix_frequencies(sim) -> None:
             raise DeckError.at(sim.current_span, "Thermo and fix not computed at compatible times "
                                                  f"(thermo every {every} steps, fix {fix.id} every {freq}) "
                                                  "(./src/thermo.cpp:288)")
+    for dump in sim.dumps.values():  # a per-atom fix with values every N steps (fix ave/atom): DumpCustom::init
+        bases = {c.split("[")[0][2:] for c in getattr(dump, "columns", ()) if c.startswith("f_")}
+        for fix in sim.system.fixes:
+            freq = getattr(fix, "peratom_freq", 1)
+            if fix.id in bases and dump.every and freq > 1 and dump.every % freq:
+                raise DeckError.at(sim.current_span, "Dump custom and fix not computed at compatible times "
+                                                     f"(dump {dump.id} every {dump.every} steps, fix {fix.id} every "
+                                                     f"{freq})")
 
 
 def _check_finite(sim) -> None:
@@ -423,8 +431,9 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
         lost = state["natoms"] - s.state.n
         if lost > 0:
             sim.lost.add(lost, step)
-            ke_max = max(state["ke_max"], _kinetic_energy(s.state))
-            growth = ke_max / state["ke0"] if state["ke0"] > 0.0 else 0.0
+            # atoms lost at the setup (before the first sample) come with no energy history
+            ke_max = max(state.get("ke_max", 0.0), _kinetic_energy(s.state))
+            growth = ke_max / state["ke0"] if state.get("ke0", 0.0) > 0.0 else 0.0
             if (advice is not None and (advice.rayleigh_fraction or 0.0) > BLOW_UP_RAYLEIGH
                     and growth > BLOW_UP_GROWTH):
                 # energy from nowhere and atoms leaving at a time step above the Rayleigh time:
