@@ -83,6 +83,12 @@ class GravityFix(Fix):
 _CANDIDATE_MARGIN = 1.1
 
 
+def _fast_mode() -> bool:
+    from pyliggghts.engine.system import fast_mode
+
+    return fast_mode()
+
+
 @dataclass(frozen=True)
 class WallGranFix(Fix):
     """A primitive granular wall with its own contact law (engine/kernels.WallKernel).
@@ -115,7 +121,7 @@ class WallGranFix(Fix):
     def make_kernel(self, materials):
         from pyliggghts.engine.kernels import WallKernel  # numba: only when a run needs it
 
-        return WallKernel(self.contact, materials, self.geometry, self.wall_type, self.shear)
+        return WallKernel(self.contact, materials, self.geometry, self.wall_type, self.shear, fast=_fast_mode())
 
     def setup(self, system, run) -> None:
         """The kernel (kept from the last run for the same wall and material table) and the
@@ -123,6 +129,8 @@ class WallGranFix(Fix):
         old = run.previous_walls.get(self.id)
         reuse = old is not None and old.fix == self and old.materials is system.materials
         kernel = old.kernel if reuse else self.make_kernel(system.materials)
+        if reuse and getattr(kernel, "fast", False) != _fast_mode():  # the mode changed between runs
+            kernel = self.make_kernel(system.materials)
         wall = WallState(self, kernel, np.zeros((0, kernel.history_size)), np.zeros(system.state.n, np.uint8),
                          system.materials)
         saved = run.wall_store.get(self.id)

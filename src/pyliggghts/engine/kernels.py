@@ -73,10 +73,12 @@ from pyliggghts.physics.geometry import (
     plane_wall_gap,
     wall_rotation_term,
 )
-from pyliggghts.physics.jit import compile_physics
+from pyliggghts.physics.jit import compile_physics, fast_twin, register_fast_stub
 from pyliggghts.physics.tangential import tangential_torque
 
-JIT = dict(cache=True, error_model="numpy")
+JIT = dict(cache=True, error_model="numpy", fastmath=False)  # explicit: physics/jit.py says why
+EXACT_OPTIONS = {"error_model": "numpy", "fastmath": False}
+FAST_OPTIONS = {"error_model": "numpy", "fastmath": True}
 compile_physics()  # the sub-models' laws become numba dispatchers from here on
 
 
@@ -110,11 +112,12 @@ def _decoded(code: int):
 
 
 @functools.lru_cache(maxsize=None)
-def _step(model, options: tuple, wall: bool):
+def _step(model, options: tuple, wall: bool, fast: bool = False):
     """The compiled step of one declared sub-model for these option values (shared by the pair,
-    wall and threaded kernels that use it)."""
+    wall and threaded kernels that use it); `fast`: its fastmath twin."""
     compile_physics()  # a physics module imported after this one
-    return model.step(dict(options), wall)
+    step = model.step(dict(options), wall)
+    return fast_twin(step) if fast else step
 
 
 @functools.lru_cache(maxsize=None)
@@ -166,7 +169,7 @@ def read_history(model, history, row):
     raise TypeError("only callable from numba-compiled code (resolved by the @overload below)")
 
 
-@overload(read_history, prefer_literal=True)
+@overload(read_history, prefer_literal=True, inline="always")  # no array handed to a call
 def _read_history(model, history, row):
     (o_s, n_s), (o_n, n_n), (o_c, n_c), (o_t, n_t), (o_r, n_r) = _layout(_literal(model))
     rs, rn, rc, rt, rr = (_column_reader(n) for n in (n_s, n_n, n_c, n_t, n_r))
@@ -182,7 +185,7 @@ def write_history(model, history, row, values):
     raise TypeError("only callable from numba-compiled code (resolved by the @overload below)")
 
 
-@overload(write_history, prefer_literal=True)
+@overload(write_history, prefer_literal=True, inline="always")
 def _write_history(model, history, row, values):
     (o_s, n_s), (o_n, n_n), (o_c, n_c), (o_t, n_t), (o_r, n_r) = _layout(_literal(model))
     ws, wn, wc, wt, wr = (_column_writer(n) for n in (n_s, n_n, n_c, n_t, n_r))
@@ -213,18 +216,32 @@ def contact_response(model, wall, p, normal, overlap, r, r_eff, m_eff,
     raise TypeError("only callable from numba-compiled code (resolved by the @overload below)")
 
 
-@overload(contact_response, prefer_literal=True, jit_options={"error_model": "numpy"})
-def _contact_response(model, wall, p, normal, overlap, r, r_eff, m_eff,
-                      radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
-                      v_n, vtr, omega_rel, history, dt, update_history):
-    models, options = _decoded(_literal(model))
-    WALL = bool(_literal(wall))
+def contact_response_fast(model, wall, p, normal, overlap, r, r_eff, m_eff,
+                          radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
+                          v_n, vtr, omega_rel, history, dt, update_history):
+    """contact_response compiled with fastmath (the `-mode fast` kernels): the same steps'
+    fastmath twins; not bit-identical to it."""
+    raise TypeError("only callable from numba-compiled code (resolved by the @overload below)")
+
+
+def _contact_response_typer(fast: bool):
+    """The overload of contact_response (fast=False) or of contact_response_fast (True)."""
+    def typer(model, wall, p, normal, overlap, r, r_eff, m_eff,
+              radius_i, radius_j, mass_i, mass_j, contact_radius_i, contact_radius_j,
+              v_n, vtr, omega_rel, history, dt, update_history):
+        torque_of = fast_twin(tangential_torque) if fast else tangential_torque
+        return _contact_response(_literal(model), bool(_literal(wall)), fast, torque_of)
+    return typer
+
+
+def _contact_response(code: int, WALL: bool, fast: bool, tangential_torque):
+    models, options = _decoded(code)
 
     def step(family):
         chosen = models[family]
         if chosen.is_off:
             return None
-        return _step(chosen, tuple((k, options[k]) for k in chosen.options), WALL)
+        return _step(chosen, tuple((k, options[k]) for k in chosen.options), WALL, fast)
 
     NORMAL = step("normal")
     COHESION = step("cohesion")
@@ -283,6 +300,11 @@ def _contact_response(model, wall, p, normal, overlap, r, r_eff, m_eff,
                 (h_surface, h_normal, h_cohesion, h_tangential, h_rolling))
 
     return impl
+
+
+overload(contact_response, prefer_literal=True, jit_options=EXACT_OPTIONS)(_contact_response_typer(False))
+overload(contact_response_fast, prefer_literal=True, jit_options=FAST_OPTIONS)(_contact_response_typer(True))
+register_fast_stub(contact_response, contact_response_fast)
 
 
 @njit(inline="always")
@@ -680,6 +702,21 @@ def compute_wall_forces_threaded(model, geometry_kind, c, axis, position, cylind
             torque[i, a] += dti[a]
 
 
+@functools.lru_cache(maxsize=None)
+def fast_kernels() -> dict:
+    """The `-mode fast` kernels: the fastmath twins (physics/jit.py `fast_twin`) of the four
+    loops above, built on first use. Same arguments and loop order; every law, step and
+    geometry function they reach is a fastmath twin too, cached under its own name, so the
+    exact kernels and their caches are never touched."""
+    return {kernel.py_func.__name__: fast_twin(kernel)
+            for kernel in (compute_pair_forces, compute_pair_forces_threaded, compute_wall_forces,
+                           compute_wall_forces_threaded)}
+
+
+def _kernel(exact, fast: bool):
+    return fast_kernels()[exact.py_func.__name__] if fast else exact
+
+
 # ---------------------------------------------------------------------------------------
 # Python side: compile/load one specialisation per argument-type set, call its entry point
 # ---------------------------------------------------------------------------------------
@@ -720,10 +757,14 @@ def _entry_point(dispatcher, literals: tuple[int, ...], fixed: tuple, args: tupl
 
 
 class PairKernel:
-    """Pair forces of one `pair_style gran` law (contract: docs/architecture.md)."""
+    """Pair forces of one `pair_style gran` law (contract: docs/architecture.md). `fast`: the
+    fastmath kernels of `-mode fast` (not bit-identical to LIGGGHTS)."""
 
-    def __init__(self, spec: ContactSpec, materials: MaterialTable):
+    def __init__(self, spec: ContactSpec, materials: MaterialTable, fast: bool = False):
         self.spec = spec
+        self.fast = bool(fast)
+        self._serial = _kernel(compute_pair_forces, self.fast)
+        self._threaded = _kernel(compute_pair_forces_threaded, self.fast)
         self.plan: KernelPlan = make_plan(spec)
         self.coefficients = contact_coefficients(spec, materials)
         self.history_size = self.plan.history_size
@@ -741,7 +782,7 @@ class PairKernel:
         self.overlap_pair[:] = -1
         args = (x, v, omega, radius, rmass, type_, frozen, int(nlocal), first, neighbors, history, touch,
                 float(dt), bool(update_history), f, torque, self.overlap_pair)
-        _entry_point(compute_pair_forces, self._literals, self._fixed, args, self._entries)(
+        _entry_point(self._serial, self._literals, self._fixed, args, self._entries)(
             *self._literals, *self._fixed, *args)
 
     def plan_threads(self, first, neighbors, nlocal, nchunk: int) -> tuple:
@@ -757,16 +798,20 @@ class PairKernel:
         self.overlap_pair[:] = -1
         args = (x, v, omega, radius, rmass, type_, frozen, int(nlocal), first, neighbors, history, touch,
                 float(dt), bool(update_history), f, torque, self.overlap_pair, *plan)
-        _entry_point(compute_pair_forces_threaded, self._literals, self._fixed, args, self._threaded_entries)(
+        _entry_point(self._threaded, self._literals, self._fixed, args, self._threaded_entries)(
             *self._literals, *self._fixed, *args)
 
 
 class WallKernel:
-    """Forces of one primitive `fix wall/gran` (plane or cylinder) with its own law."""
+    """Forces of one primitive `fix wall/gran` (plane or cylinder) with its own law (`fast`: as
+    PairKernel's)."""
 
     def __init__(self, spec: ContactSpec, materials: MaterialTable, geometry: tuple, wall_type: int,
-                 shear=None):
+                 shear=None, fast: bool = False):
         self.spec = spec
+        self.fast = bool(fast)
+        self._serial = _kernel(compute_wall_forces, self.fast)
+        self._threaded = _kernel(compute_wall_forces_threaded, self.fast)
         self.plan: KernelPlan = make_plan(spec)
         self.coefficients = contact_coefficients(spec, materials)
         self.history_size = self.plan.history_size
@@ -811,7 +856,7 @@ class WallKernel:
         args = (x, v, omega, radius, rmass, type_, in_group, int(n), atoms, history, float(dt),
                 bool(update_history), f, torque)
         if threaded:  # the same arithmetic per atom, the atoms split over numba's threads
-            kernel, entries = compute_wall_forces_threaded, self._threaded_entries
+            kernel, entries = self._threaded, self._threaded_entries
         else:
-            kernel, entries = compute_wall_forces, self._entries
+            kernel, entries = self._serial, self._entries
         _entry_point(kernel, self._literals, self._fixed, args, entries)(*self._literals, *self._fixed, *args)

@@ -51,7 +51,7 @@ from pyliggghts.engine.periodic import fill_ghosts, find_ghosts, update_ghosts, 
 from pyliggghts.engine.runstate import PerAtomOps, RunState
 from pyliggghts.engine.sort import lost_atom_order, spatial_sort_order
 from pyliggghts.engine.state import group_flags
-from pyliggghts.engine.system import System
+from pyliggghts.engine.system import System, fast_mode
 
 # LAMMPS's shrink-wrap margin: a fraction of the initial box length on each side
 _SHRINK_SMALL = 1.0e-4
@@ -91,7 +91,7 @@ class RunStats:
 def make_pair_kernel(spec, materials):
     from pyliggghts.engine.kernels import PairKernel
 
-    return PairKernel(spec, materials)
+    return PairKernel(spec, materials, fast=fast_mode())
 
 
 def reattach_kernels(system: System) -> None:
@@ -99,7 +99,7 @@ def reattach_kernels(system: System) -> None:
     run_state = system.run_state
     if system.pair is not None and system.materials is not None:
         run_state.pair_kernel = make_pair_kernel(system.pair, system.materials)
-        run_state.pair_token = (system.pair, id(system.materials))
+        run_state.pair_token = (system.pair, id(system.materials), fast_mode())
     for wall in run_state.walls.values():
         wall.kernel = wall.fix.make_kernel(wall.materials or system.materials)
 
@@ -245,10 +245,13 @@ def _setup(system: System, run_state: RunState, stats: RunStats) -> None:
     run_state.in_setup = True
     # kernels: rebuilt when the law or the material table changed
     if system.pair is not None:
-        token = (system.pair, id(system.materials))
+        token = (system.pair, id(system.materials), fast_mode())
         if run_state.pair_token != token:
             run_state.pair_kernel = make_pair_kernel(system.pair, system.materials)
             run_state.pair_token = token
+            if getattr(run_state.pair_kernel, "fast", False):
+                run_state.emit(["pyliggghts: -mode fast: fastmath contact kernels (results differ from "
+                                "the exact mode and from LIGGGHTS in the last digits)"])
     else:
         run_state.pair_kernel, run_state.pair_token = None, None
     hsize = run_state.pair_kernel.history_size if run_state.pair_kernel is not None else 0

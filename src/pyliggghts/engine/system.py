@@ -7,6 +7,7 @@ bookkeeping) in `System.run_state` (engine/runstate.py), which only engine/* cha
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -17,6 +18,17 @@ from pyliggghts.engine.fix import Fix
 from pyliggghts.engine.runstate import RunState
 from pyliggghts.engine.state import Domain, ParticleState
 from pyliggghts.geometry.mesh import TriMesh
+
+
+# `-mode fast` (the CLI sets it; the API reads it from the environment): fastmath pair and
+# primitive-wall kernels, faster and no longer bit-identical to LIGGGHTS. Never the default.
+MODE_VARIABLE = "PYLIGGGHTS_MODE"
+MODES = ("exact", "fast")
+
+
+def fast_mode() -> bool:
+    """True when the contact kernels built now are the fastmath ones ($PYLIGGGHTS_MODE=fast)."""
+    return os.environ.get(MODE_VARIABLE, "exact") == "fast"
 
 
 @dataclass

@@ -11,7 +11,7 @@ import math
 
 from numba import njit
 
-JIT = dict(cache=True, error_model="numpy")
+JIT = dict(cache=True, error_model="numpy", fastmath=False)  # physics/jit.py says why explicit
 
 # Below this radial distance a particle centre is "on the axis" of a cylinder wall.
 CYLINDER_AXIS_EPSILON = 1e-13

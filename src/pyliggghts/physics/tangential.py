@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from numba import njit
 
-JIT = dict(cache=True, error_model="numpy")
+JIT = dict(cache=True, error_model="numpy", fastmath=False)  # physics/jit.py says why explicit
 
 
 @njit(**JIT)

@@ -1,7 +1,8 @@
 """`pyliggghts`: run a LIGGGHTS deck, or check it without running (`--check`, `-sr`).
 
     pyliggghts [deck] [-in/-i F] [-var/-v NAME V...] [-log/-l F|none] [-screen/-sc F|none]
-               [-echo/-e none|screen|log|both] [-threads N] [-progress no|yes|auto] [-nocite/-nc]
+               [-echo/-e none|screen|log|both] [-threads N] [-progress no|yes|auto] [-mode exact|fast]
+               [-nocite/-nc]
                [--check | -sr | -skiprun]
                [--version] [-h]
 
@@ -44,6 +45,10 @@ options:
                         a live line per run on the terminal (steps, particle-steps/s,
                         atoms, ETA; never in the log); auto (default): when the screen is
                         a terminal; yes: also when the screen is redirected (on stderr)
+  -mode exact|fast      exact (default): bit-identical to LIGGGHTS 3.8; fast: pair and
+                        primitive-wall kernels compiled with fastmath (FMA, reordered
+                        sums): faster, results differ in the last digits and then grow
+                        apart chaotically (bench/speed_vs_error.md); sets $PYLIGGGHTS_MODE
   -nocite, -nc          accepted and ignored
   -nonbuf               accepted and ignored
   --check, -sr, -skiprun
@@ -111,6 +116,7 @@ class Options:
     check: bool = False
     threads: int | None = None
     progress: str = "auto"
+    mode: str | None = None
     version: bool = False
     help: bool = False
 
@@ -176,6 +182,12 @@ def parse_args(argv: list[str]) -> Options:
             if value not in ("no", "yes", "auto"):
                 raise UsageError(f"-progress takes no, yes or auto, not '{value}'")
             opts.progress = value
+            k += 2
+        elif arg in ("-mode", "--mode"):
+            value = _value(argv, k, arg)
+            if value not in ("exact", "fast"):
+                raise UsageError(f"-mode takes exact or fast, not '{value}'")
+            opts.mode = value
             k += 2
         elif arg in ("-nocite", "-nc", "-nonbuf"):
             k += 1
@@ -249,6 +261,8 @@ def _run_deck(path: str, opts: Options) -> int:
             screen = None
         elif opts.screen != "-":
             handle = screen = open_output(opts.screen, "w", "screen file")
+        if opts.mode is not None:  # read by the engine when it builds the contact kernels
+            os.environ["PYLIGGGHTS_MODE"] = opts.mode
         sim = run_file(path, variables=opts.variables, log_file=opts.log, screen=screen, echo=opts.echo,
                        threads=opts.threads, progress=opts.progress)
     except OutputFileError as exc:  # -screen or -log cannot be opened
