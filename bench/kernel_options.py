@@ -1,12 +1,13 @@
 """Cost of contact options: the pair kernel of a hertz-only scene against the same scene
 with (nearly) every option switched on, plus cold and cached compile times.
 
-    PYTHONPATH=src python bench/kernel_options.py [--n 20] [--repeat 7]
+    PYTHONPATH=src python bench/kernel_options.py [--n 20] [--repeat 7] [--fast]
 
 Scene: an n×n×n cubic lattice of equal spheres at 0.99 diameter spacing (every particle
 overlaps its 6 lattice neighbours; 3 contacts per particle in the half list), random
 velocities and spins. The timed call is `PairKernel.compute` with history updates on.
 Compile times are measured in fresh subprocesses with their own NUMBA_CACHE_DIR.
+`--fast` adds each scene's `-mode fast` kernel (fastmath twins, PairKernel(fast=True)).
 """
 
 from __future__ import annotations
@@ -73,10 +74,10 @@ def lattice(n: int, diameter: float = 0.002, seed: int = 1):
     )
 
 
-def time_scene(name: str, scene: dict, repeat: int, calls: int) -> dict:
+def time_scene(name: str, scene: dict, repeat: int, calls: int, fast: bool = False) -> dict:
     from pyliggghts.engine.kernels import PairKernel
 
-    kernel = PairKernel(SCENES[name], materials())
+    kernel = PairKernel(SCENES[name], materials(), fast=fast)
     m = len(scene["neighbors"])
     history = np.zeros((m, kernel.history_size))
     touch = np.zeros(m, np.uint8)
@@ -107,17 +108,17 @@ import pyliggghts.engine.kernels  # numba import and module set-up are not compi
 scene = ko.lattice(3)
 t_import = time.perf_counter() - t
 t = time.perf_counter()
-ko.time_scene(sys.argv[1], scene, 1, 1)
+ko.time_scene(sys.argv[1], scene, 1, 1, fast=sys.argv[2] == "fast")
 print(json.dumps({"import_s": t_import, "first_call_s": time.perf_counter() - t}))
 """
 
 
-def compile_times(name: str, cache_dir: str) -> dict:
+def compile_times(name: str, cache_dir: str, fast: bool = False) -> dict:
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
     code = COMPILE_PROBE % {"bench": os.path.dirname(os.path.abspath(__file__))}
     out = {}
     for label in ("cold", "cached", "cached"):
-        done = subprocess.run([sys.executable, "-c", code, name], env=env, capture_output=True, text=True,
+        done = subprocess.run([sys.executable, "-c", code, name, "fast" if fast else "exact"], env=env, capture_output=True, text=True,
                               check=True)
         seconds = json.loads(done.stdout.strip().splitlines()[-1])["first_call_s"]
         out[label] = min(seconds, out.get(label, seconds))
@@ -130,18 +131,27 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--calls", type=int, default=20)
     parser.add_argument("--no-compile", action="store_true", help="skip the compile-time subprocesses")
+    parser.add_argument("--fast", action="store_true", help="also the -mode fast (fastmath) kernels")
     opts = parser.parse_args()
     scene = lattice(opts.n)
     print(f"{opts.n**3} particles, {len(scene['neighbors'])} listed pairs")
-    results = {name: time_scene(name, scene, opts.repeat, opts.calls) for name in SCENES}
+    runs = [(name, False) for name in SCENES] + ([(name, True) for name in SCENES] if opts.fast else [])
+    label = lambda name, fast: name + (" fast" if fast else "")  # noqa: E731
+    results = {}
+    for _ in range(1 if not opts.fast else 2):  # with --fast: exact and fast alternate, twice
+        for name, fast in runs:
+            r = time_scene(name, scene, opts.repeat, opts.calls, fast)
+            old = results.get(label(name, fast))
+            results[label(name, fast)] = r if old is None or r["median_s"] < old["median_s"] else old
     base = results["hertz_only"]["median_s"]
     if not opts.no_compile:
         shared_cache = tempfile.mkdtemp(prefix="numba-bench-")
-        for name in SCENES:
+        for name, fast in runs:
             # each scene in its own fresh cache: the cold time includes the physics laws
-            results[name].update(compile_times(name, tempfile.mkdtemp(prefix="numba-bench-", dir=shared_cache)))
+            results[label(name, fast)].update(
+                compile_times(name, tempfile.mkdtemp(prefix="numba-bench-", dir=shared_cache), fast))
     for name, r in results.items():
-        line = (f"{name:14s} median {r['median_s'] * 1e3:7.3f} ms/call (min {r['min_s'] * 1e3:7.3f})"
+        line = (f"{name:19s} median {r['median_s'] * 1e3:7.3f} ms/call (min {r['min_s'] * 1e3:7.3f})"
                 f"  {r['median_s'] / r['contacts'] * 1e9:6.1f} ns/contact  x{r['median_s'] / base:4.2f}"
                 f"  history {r['history_size']}")
         if "cold" in r:
