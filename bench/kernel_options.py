@@ -77,7 +77,7 @@ def lattice(n: int, diameter: float = 0.002, seed: int = 1):
 def time_scene(name: str, scene: dict, repeat: int, calls: int, fast: bool = False) -> dict:
     from pyliggghts.engine.kernels import PairKernel
 
-    kernel = PairKernel(SCENES[name], materials(), fast=fast)
+    kernel = PairKernel(SCENES[name], materials(), **({"fast": True} if fast else {}))
     m = len(scene["neighbors"])
     history = np.zeros((m, kernel.history_size))
     touch = np.zeros(m, np.uint8)

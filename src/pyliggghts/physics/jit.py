@@ -22,6 +22,7 @@ files in numba's disk cache.
 
 from __future__ import annotations
 
+import math
 import sys
 import types
 
@@ -38,11 +39,40 @@ def law(fn):
     return fn
 
 
+@law
+def sqrt(x):
+    """√x, correctly rounded (IEEE 754). Plain math.sqrt in Python; compiled, it is the CPU's
+    square-root instruction (LLVM's llvm.sqrt), the same bits as the C library's sqrt for every
+    input, without the library call that numba makes for math.sqrt (kept there for errno on
+    x < 0, which LLVM cannot drop unless it proves x ≥ 0)."""
+    return math.sqrt(x)
+
+
+_PLAIN_SQRT = sqrt
+
+
+def _compiled_sqrt():
+    from numba import njit, types as nbtypes
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def llvm_sqrt(typingctx, x):
+        def codegen(context, builder, signature, args):
+            fn = builder.module.declare_intrinsic("llvm.sqrt", [args[0].type])
+            return builder.call(fn, args)
+        return nbtypes.float64(nbtypes.float64), codegen
+
+    @njit(inline="always", **STEP_OPTIONS)
+    def compiled_sqrt(x):
+        return llvm_sqrt(float(x))
+    return compiled_sqrt
+
+
 def _dispatcher(fn):
     if fn not in _COMPILED:
         from numba import njit  # only the engine gets here: --check never imports numba
 
-        _COMPILED[fn] = njit(**LAW_OPTIONS)(fn)
+        _COMPILED[fn] = _compiled_sqrt() if fn is _PLAIN_SQRT else njit(**LAW_OPTIONS)(fn)
     return _COMPILED[fn]
 
 

@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import math
 
-from pyliggghts.physics.jit import law, step_function
+from pyliggghts.physics.jit import law, sqrt, step_function
 from pyliggghts.physics.properties import ROLLING_FRICTION, ROLLING_VISCOUS_DAMPING, table
 from pyliggghts.physics.submodel import Coefficient, History, Requirement
 
 
 @law
 def magnitude(a):
-    return math.sqrt((a[0] * a[0] + a[1] * a[1]) + a[2] * a[2])
+    return sqrt((a[0] * a[0] + a[1] * a[1]) + a[2] * a[2])
 
 
 @law
@@ -52,7 +52,7 @@ def epsd_spring_torque(torque_history, omega_t, k_r, dt, f_n, r_eff, mu_r):
     t_y = torque_history[1] + dtk * omega_t[1]
     t_z = torque_history[2] + dtk * omega_t[2]
     t_max = (math.fabs(f_n) * r_eff) * mu_r
-    t_mag = math.sqrt((t_x * t_x + t_y * t_y) + t_z * t_z)
+    t_mag = sqrt((t_x * t_x + t_y * t_y) + t_z * t_z)
     if t_mag > t_max:
         ratio = t_max / t_mag
         return (t_x * ratio, t_y * ratio, t_z * ratio), True
@@ -62,7 +62,7 @@ def epsd_spring_torque(torque_history, omega_t, k_r, dt, f_n, r_eff, mu_r):
 @law
 def epsd_damping_coefficient(eta, inertia, k_r):
     """Rolling dashpot C = 2 η √(I_r k_r)."""
-    return (eta * 2.0) * math.sqrt(inertia * k_r)
+    return (eta * 2.0) * sqrt(inertia * k_r)
 
 
 FRICTION_REQUIREMENT = Requirement(ROLLING_FRICTION)

@@ -6,9 +6,7 @@ s = √(R*δ), S_n = 2Y*s, S_t = 8G*s, k_n = (4/3)Y* s, k_t = S_t,
 
 from __future__ import annotations
 
-import math
-
-from pyliggghts.physics.jit import law, step_function
+from pyliggghts.physics.jit import law, sqrt, step_function
 from pyliggghts.physics.normal import limit_attraction, normal_force
 from pyliggghts.physics.properties import POISSONS_RATIO, RESTITUTION, YOUNGS_MODULUS
 from pyliggghts.physics.submodel import Coefficient, Requirement, SubModel
@@ -21,12 +19,12 @@ C56 = 0.91287092917527685576
 def hertz_coefficients(y_eff, g_eff, beta, r_eff, m_eff, overlap):
     """Hertz: s = √(R*δ), S_n = 2Y*s, S_t = 8G*s,
     k_n = (4/3)Y* s, k_t = S_t, γ_n = −2√(5/6) β √(S_n m*), γ_t = −2√(5/6) β √(S_t m*)."""
-    s = math.sqrt(r_eff * overlap)
+    s = sqrt(r_eff * overlap)
     s_n = (2.0 * y_eff) * s
     s_t = (8.0 * g_eff) * s
     k_n = ((4.0 / 3.0) * y_eff) * s
-    gamma_n = ((-2.0 * C56) * beta) * math.sqrt(s_n * m_eff)
-    gamma_t = ((-2.0 * C56) * beta) * math.sqrt(s_t * m_eff)
+    gamma_n = ((-2.0 * C56) * beta) * sqrt(s_n * m_eff)
+    gamma_t = ((-2.0 * C56) * beta) * sqrt(s_t * m_eff)
     return k_n, s_t, gamma_n, gamma_t
 
 

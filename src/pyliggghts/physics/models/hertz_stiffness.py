@@ -5,9 +5,7 @@ k_n = p kn, k_t = p kt, γ_n = p m* gamman, γ_t = p m* gammat.
 
 from __future__ import annotations
 
-import math
-
-from pyliggghts.physics.jit import law, step_function
+from pyliggghts.physics.jit import law, sqrt, step_function
 from pyliggghts.physics.models.hooke_stiffness import STIFFNESS_COEFFICIENTS
 from pyliggghts.physics.normal import limit_attraction, normal_force
 from pyliggghts.physics.properties import GAMMAN, GAMMAT, KN, KT
@@ -17,7 +15,7 @@ from pyliggghts.physics.submodel import Requirement, SubModel
 @law
 def hertz_stiffness_coefficients(kn, kt, gamman, gammat, r_eff, m_eff, overlap):
     """hertz/stiffness: p = √(R*δ), k_n = p kn, k_t = p kt, γ_n = p m* gamman, γ_t = p m* gammat."""
-    p = math.sqrt(r_eff * overlap)
+    p = sqrt(r_eff * overlap)
     return p * kn, p * kt, (p * m_eff) * gamman, (p * m_eff) * gammat
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from pyliggghts.physics.jit import law, step_function
+from pyliggghts.physics.jit import law, sqrt, step_function
 from pyliggghts.physics.normal import limit_attraction, normal_force
 from pyliggghts.physics.properties import (
     CHARACTERISTIC_VELOCITY,
@@ -30,7 +30,7 @@ PI = math.pi
 @law
 def hooke_stiffness(y_eff, r_eff, m_eff, v_char):
     """Hooke: k_n = (16/15)√R* Y* · ((15 m* v_c²)/(16 √R* Y*))^(1/5) (no δ dependence)."""
-    s = math.sqrt(r_eff)
+    s = sqrt(r_eff)
     return (((16.0 / 15.0) * s) * y_eff) * math.pow((((15.0 * m_eff) * v_char) * v_char) / ((16.0 * s) * y_eff), 0.2)
 
 
@@ -38,7 +38,7 @@ def hooke_stiffness(y_eff, r_eff, m_eff, v_char):
 def hooke_damping(k_n, m_eff, log_restitution):
     """γ_n = √(4 m* k_n L² / (L² + π²)), L = ln e."""
     l_sq = log_restitution * log_restitution
-    return math.sqrt((((4.0 * m_eff) * k_n) * l_sq) / (l_sq + PI * PI))
+    return sqrt((((4.0 * m_eff) * k_n) * l_sq) / (l_sq + PI * PI))
 
 
 @law

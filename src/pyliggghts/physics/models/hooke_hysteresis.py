@@ -24,7 +24,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from pyliggghts.physics.jit import law, step_function
+from pyliggghts.physics.jit import law, sqrt, step_function
 from pyliggghts.physics.models import hooke
 from pyliggghts.physics.properties import table
 from pyliggghts.physics.submodel import Coefficient, History, Property, Requirement, SubModel
@@ -41,13 +41,13 @@ PLASTICITY_DEPTH = Property("coefficientPlasticityDepth", "plasticity_depth", "p
 def hysteresis_damping(k_n, m_eff, log_restitution):
     """γ_n = √(4 m* k_n / (1 + (π/L)²)), L = ln e (hooke's γ_n, in this model's own form)."""
     ratio = PI / log_restitution
-    return math.sqrt(((4.0 * m_eff) * k_n) / (1.0 + ratio * ratio))
+    return sqrt(((4.0 * m_eff) * k_n) / (1.0 + ratio * ratio))
 
 
 @law
 def adhesion_max_overlap(overlap, k_n, k_c, k2_max, overlap_limit):
     """δ_max after an adhesive step: ½(δ + √(δ² + 4 (k_n + k_c) δ δ_lim / (k₂,max − k_n)))."""
-    root = math.sqrt(overlap * overlap + 4.0 * ((((k_n + k_c) * overlap) * overlap_limit) / (k2_max - k_n)))
+    root = sqrt(overlap * overlap + 4.0 * ((((k_n + k_c) * overlap) * overlap_limit) / (k2_max - k_n)))
     return 0.5 * (overlap + root)
 
 

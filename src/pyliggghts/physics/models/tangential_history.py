@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from pyliggghts.physics.jit import law, step_function
+from pyliggghts.physics.jit import law, sqrt, step_function
 from pyliggghts.physics.properties import FRICTION, table
 from pyliggghts.physics.submodel import Coefficient, History, Requirement, SubModel
 
@@ -31,7 +31,7 @@ def history_tangential_force(shear, vtr, k_t, gamma_t, f_n, mu):
     F_el = −k_t ξ. Sliding when k_t|ξ| > μ|F_n|: F_t = F_el·(μ|F_n|/(k_t|ξ|)), no damping
     (F_t = 0 if |ξ| = 0). Sticking: F_t = F_el − γ_t vtr (the damping is not capped).
     """
-    shear_mag = math.sqrt((shear[0] * shear[0] + shear[1] * shear[1]) + shear[2] * shear[2])
+    shear_mag = sqrt((shear[0] * shear[0] + shear[1] * shear[1]) + shear[2] * shear[2])
     fel_x = -(k_t * shear[0])
     fel_y = -(k_t * shear[1])
     fel_z = -(k_t * shear[2])

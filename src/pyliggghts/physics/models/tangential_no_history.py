@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from pyliggghts.physics.jit import law, step_function
+from pyliggghts.physics.jit import law, sqrt, step_function
 from pyliggghts.physics.properties import FRICTION, table
 from pyliggghts.physics.submodel import Coefficient, Requirement, SubModel
 
@@ -12,7 +12,7 @@ from pyliggghts.physics.submodel import Coefficient, Requirement, SubModel
 @law
 def no_history_tangential_force(vtr, gamma_t, f_n, mu):
     """F_t = −g vtr with g = γ_t, or μ|F_n|/|vtr| when γ_t|vtr| exceeds μ|F_n|."""
-    v_rel = math.sqrt((vtr[0] * vtr[0] + vtr[1] * vtr[1]) + vtr[2] * vtr[2])
+    v_rel = sqrt((vtr[0] * vtr[0] + vtr[1] * vtr[1]) + vtr[2] * vtr[2])
     f_max = mu * math.fabs(f_n)
     if f_max < gamma_t * v_rel:
         g = f_max / v_rel
