@@ -3,6 +3,7 @@ of the pair loop and the whole loop, and how far the results move.
 
     PYTHONPATH=src python bench/fast_mode.py [--n 10000] [--steps 2000] [--reps 3]
                                              [--models hertz,hooke,cdt,sjkr,epsd2]
+                                             [--out bench/speed_vs_error.md | --out none]
 
 Each model runs the bench deck of run_bench.py (the settled bed, gravity, five wall/gran
 planes with the pair's model) for `--steps` steps in both modes, interleaved, one process per
@@ -13,12 +14,15 @@ run, kernels from a warm numba cache (one untimed run per mode first). Reported:
 - kinetic energy: |ke_fast − ke_exact| / ke_exact at every thermo line (every 100 steps),
   max and mean over them, and at step N.
 The exact mode is checked to give LIGGGHTS's result bit for bit elsewhere (run_bench.py,
-tests/regression); here it is the reference.
+tests/regression); here it is the reference. The table replaces the "## Fast mode" section
+of `--out` (speed_vs_error.py keeps that section when it rewrites the file).
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
+import os
 import re
 import statistics
 import subprocess
@@ -82,6 +86,7 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--models", default=",".join(MODELS))
+    ap.add_argument("--out", default=str(HERE / "speed_vs_error.md"))
     opts = ap.parse_args(argv)
     data = rb.settled_bed(opts.n)
     work = Path(tempfile.mkdtemp(prefix="fast-mode-", dir=HERE))
@@ -98,14 +103,32 @@ def main(argv=None) -> int:
         same = all(np.array_equal(r["x"], runs[False][0]["x"]) for r in runs[False][1:])
         pair = statistics.median(r["pair"] for r in runs[False]) / statistics.median(r["pair"] for r in runs[True])
         loop = statistics.median(r["loop"] for r in runs[False]) / statistics.median(r["loop"] for r in runs[True])
-        rows.append((model, pair, loop, diff, same))
+        pair_min = min(r["pair"] for r in runs[False]) / min(r["pair"] for r in runs[True])
+        rows.append((model, pair, loop, diff, same, pair_min))
         print(model, f"pair x{pair:.2f} loop x{loop:.2f}", {k: f"{v:.2e}" for k, v in diff.items()}, flush=True)
-    print(f"\nbed_{opts.n}, {opts.steps} steps, {opts.reps} interleaved repetitions per mode (medians)\n")
-    print("| model | pair speed-up | loop speed-up | positions max | positions mean | ke max | ke mean | ke at N |")
-    print("|---|---|---|---|---|---|---|---|")
-    for model, pair, loop, d, same in rows:
-        print(f"| {MODELS[model]} | {pair:.2f} | {loop:.2f} | {d['x_max']:.1e} | {d['x_mean']:.1e} | "
-              f"{d['ke_max']:.1e} | {d['ke_mean']:.1e} | {d['ke_end']:.1e} |" + ("" if same else " (exact runs differ!)"))
+    table = ["| model | pair speed-up | (of the minima) | loop speed-up | positions max | positions mean | ke max | "
+             "ke mean | ke at N |", "|---|---|---|---|---|---|---|---|---|"]
+    for model, pair, loop, d, same, pair_min in rows:
+        table.append(f"| {MODELS[model]} | {pair:.2f} | {pair_min:.2f} | {loop:.2f} | {d['x_max']:.1e} | {d['x_mean']:.1e} | "
+                     f"{d['ke_max']:.1e} | {d['ke_mean']:.1e} | {d['ke_end']:.1e} |"
+                     + ("" if same else " (exact runs differ!)"))
+    when = datetime.datetime.now(datetime.timezone.utc).strftime("%d %b %Y %H:%M UTC")
+    section = [
+        "## Fast mode\n",
+        f"Command: `PYTHONPATH=src python bench/fast_mode.py {' '.join(argv if argv is not None else sys.argv[1:])}`"
+        f"; {os.cpu_count()} cores, {when}. `-mode fast` (fastmath pair and wall kernels) against the "
+        f"exact mode on the settled bed_{opts.n} (gravity, five wall/gran planes), {opts.steps} steps of "
+        f"dt = {rb.DT:g} s, {opts.reps} interleaved repetitions per mode, medians. Speed-up: exact time / "
+        "fast time of `Pair time` and of `Loop time` (medians; also the ratio of the fastest runs, less "
+        "sensitive to other load on the machine). Positions: |x_fast - x_exact| / d per particle "
+        "(d = 2 mm) at step N, max and mean over the particles. ke: |ke_fast - ke_exact| / ke_exact at "
+        f"every thermo line (every {THERMO_EVERY} steps), max and mean, and at step N.\n",
+        *table, ""]
+    print("\n".join(section))
+    if opts.out != "none":
+        out = Path(opts.out)
+        head = out.read_text().split("## Fast mode", 1)[0].rstrip("\n") + "\n\n" if out.exists() else ""
+        out.write_text(head + "\n".join(section))
     for path in work.iterdir():
         path.unlink()
     work.rmdir()

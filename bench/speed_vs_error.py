@@ -21,8 +21,9 @@ Error: |q - q_ref| / scale against the run at the finest step (0.5 % of T_R, pyl
 Modes: pyliggghts `-threads 1` (reproduces LIGGGHTS 3.8 bit for bit) and `-threads 2` (the
 threaded engine, meant to give the same bits). The script does not assume it: every 2-thread
 run's final dump (positions and velocities at %.17g) is compared with the 1-thread run's, and
-the table says whether they are identical (and, if not, the largest difference). pyliggghts has
-no fastmath, reordered or single-precision build.
+the table says whether they are identical (and, if not, the largest difference). The opt-in
+`-mode fast` (fastmath kernels) is measured by bench/fast_mode.py; its section of the output
+file is kept when this script rewrites the file.
 """
 
 from __future__ import annotations
@@ -229,14 +230,17 @@ def main(argv=None) -> int:
     return 0
 
 
+FAST_SECTION = "## Fast mode"
+
+
 def write_outputs(rows, programs, out: Path, cmdline: str) -> None:
     same = sum(r["threads_diff"] == 0.0 for r in rows)
     lines = ["# Speed against error\n", f"Command: `PYTHONPATH=src {cmdline}`; {os.cpu_count()} cores. "
              f"Rayleigh time T_R = {T_RAYLEIGH:.4g} s; reference run at {REFERENCE:.1%} T_R (pyliggghts, "
              "1 thread). Wall time = `Loop time` (s). Modes: pyliggghts `-threads 1` and `-threads 2`; "
              "'2 = 1 thread' compares the two final dumps (positions, velocities, %.17g) bit for bit "
-             "(`yes`, or the largest absolute difference). pyliggghts offers no fastmath, reordered or "
-             "single-precision mode.\n",
+             "(`yes`, or the largest absolute difference). The opt-in fastmath mode (`-mode fast`) is "
+             "measured separately (section \"Fast mode\" below, bench/fast_mode.py).\n",
              f"pyliggghts -threads 2 identical to -threads 1 in {same} of {len(rows)} runs.\n",
              "| case | dt / T_R | steps | pyliggghts error | pyliggghts s | pyliggghts 2 threads error | "
              "pyliggghts 2 threads s | 2 = 1 thread | LIGGGHTS error | LIGGGHTS s | "
@@ -248,7 +252,10 @@ def write_outputs(rows, programs, out: Path, cmdline: str) -> None:
         lines.append(f"| {r['case']} | {r['fraction']:.0%} | {r['steps']} | {r['pyliggghts'][0]:.3e} | "
                      f"{r['pyliggghts'][1]:.3f} | {two[0]:.3e} | {two[1]:.3f} | {same_cell} | "
                      + (f"{lig[0]:.3e} | {lig[1]:.3f} | {r['diff']:.3g} |" if lig else "– | – | – |"))
-    out.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    md = out.with_suffix(".md")
+    kept = md.read_text().split(FAST_SECTION, 1) if md.exists() else [""]
+    tail = "\n" + FAST_SECTION + kept[1] if len(kept) == 2 else ""  # bench/fast_mode.py's section
+    md.write_text("\n".join(lines) + "\n" + tail)
     import matplotlib
 
     matplotlib.use("Agg")
