@@ -89,7 +89,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(HERE / "speed_vs_error.md"))
     opts = ap.parse_args(argv)
     data = rb.settled_bed(opts.n)
-    work = Path(tempfile.mkdtemp(prefix="fast-mode-", dir=HERE))
+    work = Path(tempfile.mkdtemp(prefix="fast-mode-"))
     rows = []
     for model in opts.models.split(","):
         deck = work / f"in.{model}"

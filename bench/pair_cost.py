@@ -83,7 +83,7 @@ def main(argv=None) -> int:
             configs.append((f"{label} fast", Path(src).resolve(), True))
     data = rb.settled_bed(opts.n)
     contacts = touching_pairs(data)
-    work = Path(tempfile.mkdtemp(prefix="pair-cost-", dir=HERE))
+    work = Path(tempfile.mkdtemp(prefix="pair-cost-"))
     deck = work / "in.bed"
     rb.write_deck(deck, data, opts.pair, opts.steps, rb.walls_of(opts.n))
     print(f"bed_{opts.n} {opts.pair}: {contacts} touching pairs, {opts.steps} steps, {opts.reps} interleaved reps")
