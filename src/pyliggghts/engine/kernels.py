@@ -30,6 +30,14 @@ loop 6-8x slower). So the serial and the threaded loops spell out the same few a
 and writes around the shared scalar functions (`pair_response`, `wall_gap`, `wall_response`);
 one source cannot serve both either: numba's disk cache keys a function by its byte code,
 not by its `parallel` flag.
+The history row's reads and writes (`read_history`, `write_history`) are inline overloads, so
+no array reaches a call at all: the optimised LLVM of the serial and threaded loops has no
+NRT_incref/NRT_decref inside the loop (only at entry and exit) for every model combination.
+
+Fast mode: `fast_kernels()` holds fastmath twins of the four loops (physics/jit.py
+`fast_twin`), used by PairKernel/WallKernel(fast=True) only; `contact_response_fast` is the
+selector they call. The exact code sets fastmath=False explicitly and is never reached from a
+twin.
 
 Per contact the sub-models run in LIGGGHTS's order surface → normal → cohesion →
 tangential → rolling, into per-contact accumulators:
