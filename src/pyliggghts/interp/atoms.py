@@ -52,6 +52,13 @@ def _bound(sim, word: Word, k: int, side: int) -> float:
 def do_region(sim, cmd):
     rid = _word(cmd, 0, "region ID style args").text
     style = _word(cmd, 1, "region ID style args")
+    if style.text == "delete":  # `region ID delete` removes a region (3.8's Domain::delete_region)
+        if len(cmd.args) != 2:
+            raise DeckError.at(cmd.span, "Illegal region command")
+        if rid not in sim.regions:
+            raise DeckError.at(cmd.args[0].span, f"Delete region ID does not exist{did_you_mean(rid, sim.regions)}")
+        del sim.regions[rid]
+        return
     if style.text not in REGION_STYLES:
         raise style_problem("region", style.text, style.span, REGION_STYLES)
     style = style.text

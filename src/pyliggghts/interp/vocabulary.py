@@ -57,7 +57,7 @@ LIGGGHTS_STYLES: dict[str, frozenset[str]] = {
     wall/gran/local
     """.split()),
     "dump": frozenset("""
-    atom atom/vtk custom custom/vtk custom/vtm decomposition/vtk euler/vtk image local
+    atom/vtk custom custom/vtk custom/vtm decomposition/vtk euler/vtk image local
     local/gran/vtk mesh/gran/VTK mesh/stl mesh/vtk mesh/vtm movie stl xyz
     """.split()),
     "region": frozenset("block cone cylinder intersect mesh/tet plane prism sphere union wedge".split()),
@@ -82,6 +82,25 @@ LIGGGHTS_NAMES: dict[str, frozenset[str]] = {
 }
 
 
+# Names LIGGGHTS 3.8's manual lists that Debian's 3.8.0 program lacks as well ("Unknown command",
+# "Invalid ... style" [obs]): refused as not supported yet, saying the real program has none either
+MANUAL_ONLY: dict[str, frozenset[str]] = {
+    "command": frozenset({"neighbor_skin"}),
+    "compute": frozenset({"coord/gran", "msd/nongauss"}),
+    "fix": frozenset("bond/break bond/create nve/superquadric poems rigid/nph rigid/npt rigid/nve rigid/nvt "
+                     "rigid/small".split()),
+    "dump": frozenset({"atom"}),
+    "atom style": frozenset({"bond/gran", "convexhull"}),
+}
+
+
+def _manual_only(span, kind: str, name: str) -> DeckError:
+    what = name if kind == "command" else f"{kind} {name}"
+    alternative = ALTERNATIVES.get(what)
+    return DeckError([not_supported(span, f"{what}: the LIGGGHTS 3.8 manual lists it, but the 3.8.0 program has "
+                                          f"none either" + (f" (use {alternative})" if alternative else ""))])
+
+
 # What pyliggghts has instead of a LIGGGHTS 3.8 name it lacks ("not supported yet: X; use Y")
 ALTERNATIVES: dict[str, str] = {
     "fix nve": "fix nve/sphere",
@@ -100,8 +119,9 @@ ALTERNATIVES: dict[str, str] = {
     "compute gyration": "the variable function gyration(group)",
     "compute reduce/region": "compute reduce on a group made from the region (group ID region REG)",
     "compute pe": "compute ke and erotate/sphere (granular contacts store no potential energy)",
-    "dump atom": "dump custom id type x y z",
-    "dump xyz": "dump custom id type x y z",
+    "dump atom": "dump custom id type xs ys zs, LAMMPS's dump atom columns",
+    "dump image": "dump custom/vtk and a viewer such as ParaView or OVITO",
+    "dump movie": "dump custom/vtk and a viewer such as ParaView or OVITO",
     "dump atom/vtk": "dump custom/vtk",
     "dump custom/vtm": "dump custom/vtk",
     "dump mesh/vtm": "dump mesh/vtk",
@@ -128,6 +148,8 @@ def name_problem(kind: str, word, supported) -> DeckError:
     """The error for a `kind` name (see LIGGGHTS_NAMES) that is not among `supported`."""
     if word.text in LIGGGHTS_NAMES[kind]:
         return _not_supported(word.span, f"{kind} {word.text}")
+    if word.text in MANUAL_ONLY.get(kind, ()):
+        return _manual_only(word.span, kind, word.text)
     return DeckError.at(word.span, f"unknown {kind} '{word.text}'{did_you_mean(word.text, supported)} "
                                    f"(choices: {', '.join(supported)})")
 
@@ -138,6 +160,8 @@ def command_problem(name: str, span: SourceSpan | None, supported) -> DeckError:
         return DeckError.at(span, f"unknown command '{name[:40]}...' ({len(name)} characters)")
     if name in LIGGGHTS_COMMANDS:
         return _not_supported(span, name)
+    if name in MANUAL_ONLY["command"]:
+        return _manual_only(span, "command", name)
     # suggestions only among names that would run
     return DeckError.at(span, f"unknown command '{name}'{did_you_mean(name, sorted(supported))}")
 
@@ -146,6 +170,8 @@ def style_problem(kind: str, style: str, span: SourceSpan | None, supported) -> 
     """The error for a `kind` (fix, compute, dump, region) style that is not among `supported`."""
     if style in LIGGGHTS_STYLES[kind]:
         return _not_supported(span, f"{kind} {style}")
+    if style in MANUAL_ONLY.get(kind, ()):
+        return _manual_only(span, kind, style)
     return DeckError.at(span, f"unknown {kind} style '{style}'{did_you_mean(style, sorted(supported))}")
 
 
