@@ -23,7 +23,8 @@ def _error(tmp_path, monkeypatch, line: str) -> str:
     ("fix p all pour 1", "not supported yet: fix pour (use fix insert/pack, insert/rate/region or insert/stream)"),
     ("fix n all nve", "not supported yet: fix nve (use fix nve/sphere)"),
     ("compute e all erotate", "not supported yet: compute erotate (use compute erotate/sphere)"),
-    ("dump d all atom 1 f", "not supported yet: dump atom (use dump custom id type x y z)"),
+    ("dump d all atom 1 f", "not supported yet: dump atom: the LIGGGHTS 3.8 manual lists it, but the 3.8.0 program "
+                            "has none either (use dump custom with id type xs ys zs"),
     ("region r cone z 0 0 1 2 0 1", "not supported yet: region cone (use region cylinder or a mesh/tet region)"),
     ("fix a all ave/correlate 1 1 1 c_x", "not supported yet: fix ave/correlate\n"),  # no alternative: none named
 ])

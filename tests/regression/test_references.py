@@ -22,6 +22,7 @@ import sys
 
 import pytest
 
+from pyliggghts.io.dump import DumpFormatError
 from pyliggghts.tools.compare import compare_dumps, compare_logs, is_vtk_file, same_vtk_bytes
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -42,6 +43,16 @@ def reference_of(case: dict) -> tuple[pathlib.Path, dict]:
     """Folder and manifest of the LIGGGHTS output this case must reproduce."""
     name = case.get("reference") or case["case"]
     return REFS / name, load(REFS / name / "case.json")
+
+
+def same_text_bytes(ref: pathlib.Path, ours: pathlib.Path) -> bool:
+    """A single dump file (gzipped or not in the references) equal to ours byte for byte."""
+    import gzip
+
+    if "*" in ref.name or not ref.exists():
+        return False
+    data = gzip.decompress(ref.read_bytes()) if ref.suffix == ".gz" else ref.read_bytes()
+    return data == ours.read_bytes()
 
 
 def scratch_copy(case: dict, tmp_path: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path]:
@@ -77,7 +88,13 @@ def test_case_matches_reference(case, tmp_path):
             if not same_vtk_bytes(ref_dir / name, ours):
                 problems.append(f"VTK file {ours.name} differs from LIGGGHTS 3.8's bytes")
             continue
-        rep = compare_dumps(ref_dir / name, ours, rtol=tol, atol=0.0)
+        if same_text_bytes(ref_dir / name, ours):  # identical: within any tolerance (xyz, element columns)
+            continue
+        try:
+            rep = compare_dumps(ref_dir / name, ours, rtol=tol, atol=0.0)
+        except DumpFormatError as exc:  # not a dump of numbers (xyz, element names): its bytes differ
+            problems.append(f"dump {ours.name} differs from LIGGGHTS 3.8's bytes ({exc})")
+            continue
         if not rep.ok:
             problems.append(f"dump {ours.name} differs from LIGGGHTS 3.8 above {tol:g}:\n" + rep.table())
     log = work / "log.liggghts"
@@ -111,6 +128,8 @@ def test_reference_is_current(case, tmp_path):
     for name in case["dumps"]:
         if is_vtk_file(name):
             assert same_vtk_bytes(ref_dir / name, work / name.removesuffix(".gz")), f"{case['case']}: {name} is stale"
+            continue
+        if same_text_bytes(ref_dir / name, work / name.removesuffix(".gz")):
             continue
         rep = compare_dumps(ref_dir / name, work / name.removesuffix(".gz"), rtol=0.0, atol=0.0)
         assert rep.ok, f"{case['case']}: committed {name} is stale; run scripts/make_references.py\n" + rep.table()

@@ -328,7 +328,20 @@ def _column_words(words) -> tuple[str, ...]:
 
 
 def _dump_custom(sim, cmd, did: str, group: str, every: int):
-    return dumpmod.DumpCustom(did, group, every, sim._path(cmd.args[4].text), _columns(cmd))
+    return dumpmod.DumpCustom(did, group, every, sim._path(cmd.args[4].text), _columns(cmd),
+                              n_types=sim.system.n_types)
+
+
+def _dump_xyz(sim, cmd, did: str, group: str, every: int):
+    """dump ID group xyz N file: nothing after the file name (3.8's dump_xyz.cpp)."""
+    if len(cmd.args) != 5:
+        raise DeckError.at(cmd.span, "Illegal dump xyz command: dump ID group xyz N file (no columns)")
+    name = cmd.args[4]
+    if name.text.endswith(".bin") or "%" in name.text:
+        raise DeckError.at(name.span, "Invalid dump xyz filename (no binary '.bin' and no per-processor '%' files)")
+    if name.text.endswith(".gz"):
+        raise DeckError.at(name.span, "not supported yet: gzipped dump xyz files (.gz)")
+    return dumpmod.DumpXYZ(did, group, every, sim._path(name.text), n_types=sim.system.n_types)
 
 
 def _dump_custom_vtk(sim, cmd, did: str, group: str, every: int):
@@ -522,6 +535,7 @@ def _dump_mesh_vtk(sim, cmd, did: str, group: str, every: int):
 # reads the words after the file name itself.
 DUMP_STYLES = {
     "custom": _dump_custom,
+    "xyz": _dump_xyz,
     "custom/vtk": _dump_custom_vtk,
     "custom/vtm": _dump_custom_vtm,
     "mesh/stl": _dump_mesh_stl,
@@ -547,6 +561,46 @@ def do_dump(sim, cmd):
     sim.dumps[did] = DUMP_STYLES[style](sim, cmd, did, group, every)
 
 
+# dump_modify keywords of every dump (3.8's Dump::modify_params and its sort buffer), those of
+# dump custom alone (DumpCustom::modify_param) and the vtk ones; anything else is 3.8's
+# "Illegal dump_modify command" (LAMMPS's scale, image, unwrap, precision included)
+DUMP_MODIFY_KEYS = ("append", "buffer", "every", "fileper", "first", "flush", "format", "nfile", "pad", "sort")
+CUSTOM_MODIFY_KEYS = ("region", "label", "element", "thresh")
+VTK_MODIFY_KEYS = ("vtk_legacy", "binary", "compressor")
+IMAGE_MODIFY_KEYS = frozenset("acolor adiam amap bcolor bdiam backcolor boxcolor color bitrate framerate".split())
+LAMMPS_ONLY_MODIFY = {"scale": "columns xs ys zs (scaled) or x y z", "image": "columns ix iy iz",
+                      "unwrap": "columns xu yu zu", "precision": "a format with more digits"}
+
+
+def _text_dump(dump) -> bool:
+    """A dump custom or xyz text file (the dump_modify options that pick and order atoms)."""
+    return type(dump) in (dumpmod.DumpCustom, dumpmod.DumpXYZ)
+
+
+def _modify_key(dump, word) -> str:
+    key = word.text
+    xyz = isinstance(dump, dumpmod.DumpXYZ)
+    if key in DUMP_MODIFY_KEYS or key in VTK_MODIFY_KEYS:
+        return key
+    if key in CUSTOM_MODIFY_KEYS:
+        if _text_dump(dump) and (not xyz or key == "element"):
+            return key
+        if xyz:
+            raise DeckError.at(word.span, f"Illegal dump_modify command: dump xyz has no '{key}' (dump custom "
+                                          "has it)")
+        raise DeckError.at(word.span, f"not supported yet: dump_modify {key} for this dump style (dump custom "
+                                      "has it)")
+    if key in LAMMPS_ONLY_MODIFY:
+        raise DeckError.at(word.span, f"Illegal dump_modify command: LIGGGHTS 3.8 has no dump_modify '{key}' "
+                                      f"(LAMMPS has it; use {LAMMPS_ONLY_MODIFY[key]})")
+    if key in IMAGE_MODIFY_KEYS:
+        raise DeckError.at(word.span, f"Illegal dump_modify command: '{key}' is a dump image/movie keyword "
+                                      "(not supported yet: dump image and movie)")
+    known = DUMP_MODIFY_KEYS + (("element",) if xyz else CUSTOM_MODIFY_KEYS) + VTK_MODIFY_KEYS
+    raise DeckError.at(word.span, f"Illegal dump_modify command: unknown keyword '{key}'"
+                                  f"{did_you_mean(key, known)}")
+
+
 @handler("dump_modify")
 def do_dump_modify(sim, cmd):
     did = _word(cmd, 0, "dump_modify ID keyword value").text
@@ -554,21 +608,19 @@ def do_dump_modify(sim, cmd):
     if dump is None:
         raise DeckError.at(cmd.args[0].span, f"Could not find dump_modify ID '{did}'{did_you_mean(did, sim.dumps)}")
     args = cmd.args[1:]
+    if not args:
+        raise DeckError.at(cmd.span, "Illegal dump_modify command")
     k = 0
     while k < len(args):
-        key = _choice(args[k], ("sort", "format", "first", "every", "pad", "append", "flush", "vtk_legacy",
-                                "binary", "compressor"),
-                      "dump_modify keyword")
+        key = _modify_key(dump, args[k])
         if k + 1 >= len(args):
             raise DeckError.at(args[k].span, f"dump_modify {key} needs a value")
         value = args[k + 1]
+        if key in ("element", "thresh"):
+            k += _element_or_thresh(sim, dump, key, args[k:])
+            continue
         if key == "sort":
-            if value.text == "off":
-                dump.sort_id = False
-            elif value.text == "id":
-                dump.sort_id = True
-            else:
-                raise DeckError.at(value.span, "only 'sort id' and 'sort off' are supported")
+            _sort(dump, value)
         elif key == "format":
             if value.text in ("float", "int", "line") and k + 2 < len(args):
                 raise DeckError.at(value.span, "Illegal dump_modify command: LIGGGHTS 3.8 takes one format "
@@ -594,8 +646,27 @@ def do_dump_modify(sim, cmd):
                     raise DeckError.at(value.span, "Illegal dump_modify command: every must be > 0")
         elif key == "pad":
             dump.pad = _int(value, "pad")
+            if dump.pad < 0:
+                raise DeckError.at(value.span, "Illegal dump_modify command: pad must be >= 0")
         elif key == "append":
             dump.append = _yes_no(value, "append")
+        elif key in ("buffer", "flush"):  # how 3.8 writes, not what: every frame is whole and flushed here
+            _yes_no(value, key)
+        elif key in ("fileper", "nfile"):  # one processor: one file, the '%' is 0
+            if "%" not in getattr(dump, "path", "") and "%" not in cmd.args[0].text:
+                raise DeckError.at(args[k].span, f"Cannot use dump_modify {key} without % in dump file name")
+            if _int(value, key) <= 0:
+                raise DeckError.at(value.span, "Illegal dump_modify command")
+        elif key == "region":
+            if value.text == "none":
+                dump.region = None
+            elif value.text not in sim.regions:
+                raise DeckError.at(value.span, f"Dump_modify region ID does not exist"
+                                               f"{did_you_mean(value.text, sim.regions)}")
+            else:
+                dump.region = sim.regions[value.text]
+        elif key == "label":
+            dump.label = value.text
         elif key == "vtk_legacy":  # pyliggghts: legacy .vtk version, 5.1 (VTK 9, as Debian's build) or 4.2
             if not hasattr(dump, "legacy_version"):
                 raise DeckError.at(args[k].span, "dump_modify vtk_legacy applies to dump custom/vtk only")
@@ -605,6 +676,68 @@ def do_dump_modify(sim, cmd):
         elif key in ("binary", "compressor"):
             _vtk_encoding(sim, dump, key, value)
         k += 2
+
+
+def _sort(dump, value) -> None:
+    """sort off | id | N | -N (the Nth column, descending when negative)."""
+    if value.text == "off":
+        dump.sort_id = False
+    elif value.text == "id":
+        dump.sort_id, dump.sort_column = True, 0
+    else:
+        column = _int(value, "sort column")
+        if column == 0:
+            raise DeckError.at(value.span, "Illegal dump_modify command: sort 0 (columns count from 1)")
+        if not _text_dump(dump):
+            raise DeckError.at(value.span, "not supported yet: dump_modify sort N for this dump style "
+                                           "(dump custom and xyz have it; sort id works)")
+        if abs(column) > len(dump.columns):
+            raise DeckError.at(value.span, f"Illegal dump_modify command: sort column {abs(column)} of a dump "
+                                           f"with {len(dump.columns)} columns")
+        dump.sort_id, dump.sort_column, dump.sort_descending = True, abs(column), column < 0
+
+
+def _element_or_thresh(sim, dump, key: str, words) -> int:
+    """dump_modify element E1 .. En (one name per type) or thresh attribute op value | none;
+    returns the words used."""
+    if key == "element":
+        n = sim.system.n_types
+        if len(words) < n + 1:
+            raise DeckError.at(words[0].span, f"Dump modify element names do not match atom types ({n} types)")
+        dump.typenames = tuple(w.text for w in words[1: n + 1])
+        return n + 1
+    if words[1].text == "none":
+        dump.thresholds = ()
+        return 2
+    if len(words) < 4:
+        raise DeckError.at(words[0].span, "Illegal dump_modify command: thresh attribute operator value")
+    attribute, op, value = words[1], words[2], words[3]
+    name = attribute.text
+    if name not in THRESH_ATTRIBUTES and not name.startswith(("c_", "f_", "v_")):
+        raise DeckError.at(attribute.span, f"Invalid dump_modify threshhold operator: '{name}' is no attribute"
+                                           f"{did_you_mean(name, THRESH_ATTRIBUTES)}")
+    if name.startswith("v_"):
+        var = sim.variables.variables.get(name[2:])
+        if var is None:
+            raise DeckError.at(attribute.span, "Could not find dump modify variable name")
+        if var.style != "atom":
+            raise DeckError.at(attribute.span, "Dump modify variable is not atom-style variable")
+    if op.text not in dumpmod.DROP_UNLESS:
+        raise DeckError.at(op.span, "Invalid dump_modify threshhold operator (<, <=, >, >=, ==, !=)")
+    dump.thresholds = (*dump.thresholds, (name, op.text, _number(sim, value)))
+    return 4
+
+
+# the dump custom columns 3.8's thresh takes (`element` is a column but no thresh attribute)
+THRESH_ATTRIBUTES = tuple(c for c in dumpmod.BUILTIN_COLUMNS if c != "element")
+
+
+def _number(sim, word) -> float:
+    try:
+        return float(word.text)
+    except ValueError:
+        raise DeckError.at(word.span, f"Expected floating point parameter instead of '{word.text}' in input "
+                                      "script or data file") from None
 
 
 def _vtk_encoding(sim, dump, key: str, value) -> None:

@@ -119,7 +119,7 @@ ALTERNATIVES: dict[str, str] = {
     "compute gyration": "the variable function gyration(group)",
     "compute reduce/region": "compute reduce on a group made from the region (group ID region REG)",
     "compute pe": "compute ke and erotate/sphere (granular contacts store no potential energy)",
-    "dump atom": "dump custom id type xs ys zs, LAMMPS's dump atom columns",
+    "dump atom": "dump custom with id type xs ys zs, the columns of LAMMPS's dump atom",
     "dump image": "dump custom/vtk and a viewer such as ParaView or OVITO",
     "dump movie": "dump custom/vtk and a viewer such as ParaView or OVITO",
     "dump atom/vtk": "dump custom/vtk",
