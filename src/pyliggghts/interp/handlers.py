@@ -19,7 +19,7 @@ from pyliggghts.interp.words import (DEFAULT_DT, DEFAULT_SKIN, HANDLERS, _choice
 
 # the other command families register their handlers in HANDLERS when imported; the names
 # below are what interpreter.py and the Python API use
-from pyliggghts.interp import atoms, ave_time, edit_atoms, fixes, flow, outputs, pair, restart, runner  # noqa: F401
+from pyliggghts.interp import atoms, ave_time, edit_atoms, fix_modify, fixes, flow, outputs, pair, restart, runner  # noqa: F401
 from pyliggghts.interp.atoms import group_function
 from pyliggghts.interp.fixes import FIX_STYLES, reference_value
 from pyliggghts.interp.outputs import dry_reference_value, thermo_value, write_dumps
