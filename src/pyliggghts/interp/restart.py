@@ -10,6 +10,8 @@ torques in the particle arrays), every other `saved` field of `interp.state.Deck
 `fix property/global` commands and their fix ids, pair command, lattice, the elapsed-time
 origin, ...) and the variables (a variable the new deck already defined keeps its new value).
 Not stored, as in LIGGGHTS: dumps, thermo settings, the log, the `restart` command itself.
+The file is not LIGGGHTS 3.8's binary layout (3.8 cannot read it); `write_restart` says so in
+the log ("Writing restart file F: pyliggghts's own format, ..."), where 3.8 prints nothing.
 
 LIGGGHTS 3.8's own restart file keeps far less: after its read_restart the deck must define
 the fixes again (`unfix` of a property/global fix is "Could not find fix ID to delete"), and
@@ -128,6 +130,9 @@ def do_write_restart(sim, cmd):
         raise DeckError.at(cmd.span, f"write_restart: {exc}") from None
     except OSError as exc:
         raise DeckError.at(name.span, f"Cannot open restart file {path}: {exc.strerror}") from None
+    # 3.8 prints nothing here; the file is not 3.8's binary layout, so say which it is
+    sim.out.both(f"Writing restart file {os.path.basename(path)}: pyliggghts's own format, step {sim.system.step}, "
+                 f"{sim.system.state.n} atoms (pyliggghts reads it back; LIGGGHTS 3.8 cannot)\n")
 
 
 @handler("read_restart")
