@@ -42,6 +42,8 @@ def error_of(line: str) -> str:
     ("dump_modify d thresh element > 1", "Invalid dump_modify threshhold operator"),
     ("dump_modify d thresh x >> 1", "Invalid dump_modify threshhold operator"),
     ("dump_modify d thresh v_nope > 1", "Could not find dump modify variable name"),
+    ("dump_modify d thresh c_nope > 1", "Could not find dump modify compute ID"),
+    ("dump_modify d thresh f_nope > 1", "Could not find dump modify fix ID"),
     ("dump_modify d fileper 1", "Cannot use dump_modify fileper without % in dump file name"),
     ("dump_modify d element A", "Dump modify element names do not match atom types"),
     ("dump_modify d region nope", "Dump_modify region ID does not exist"),

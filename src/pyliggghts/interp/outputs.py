@@ -716,6 +716,11 @@ def _element_or_thresh(sim, dump, key: str, words) -> int:
     if name not in THRESH_ATTRIBUTES and not name.startswith(("c_", "f_", "v_")):
         raise DeckError.at(attribute.span, f"Invalid dump_modify threshhold operator: '{name}' is no attribute"
                                            f"{did_you_mean(name, THRESH_ATTRIBUTES)}")
+    base = name[2:].split("[")[0]
+    if name.startswith("c_") and base not in sim.computes:
+        raise DeckError.at(attribute.span, f"Could not find dump modify compute ID{did_you_mean(base, sim.computes)}")
+    if name.startswith("f_") and not _is_fix(sim, base):
+        raise DeckError.at(attribute.span, "Could not find dump modify fix ID")
     if name.startswith("v_"):
         var = sim.variables.variables.get(name[2:])
         if var is None:
