@@ -32,23 +32,24 @@ def run_in(folder: pathlib.Path, deck: str, text: str) -> str:
 
 
 def test_the_init_decks_restart_is_ours_and_continues_as_one_run(tmp_path):
-    init = (CASE / "in.parscale_init").read_text()
-    apart, together = tmp_path / "apart", tmp_path / "together"
-    shutil.copytree(CASE, apart)
+    """One process runs the init deck (which writes the restart at step 3001) and goes on for the
+    next stage; a second one starts from that restart file alone."""
+    together, apart = tmp_path / "together", tmp_path / "apart"
     shutil.copytree(CASE, together)
+    (apart / "post" / "restart").mkdir(parents=True)
 
-    log = run_in(apart, "in.parscale_init", init)
+    log = run_in(together, "in.together", (CASE / "in.parscale_init").read_text() + NEXT)
     restart = apart / RESTART
-    assert restart.exists() and not is_liggghts_restart(str(restart))
+    shutil.copy(together / RESTART, restart)
+    assert not is_liggghts_restart(str(restart))
     assert ("Writing restart file liggghts.restart: pyliggghts's own format, step 3001, 10 atoms "
             "(pyliggghts reads it back; LIGGGHTS 3.8 cannot)") in log
     continued = run_in(apart, "in.next", "read_restart " + RESTART + "\n" + NEXT)
     assert "Reading restart file liggghts.restart: step 3001, 10 atoms" in continued
 
-    run_in(together, "in.together", init + NEXT)
     dumps = compare_dumps(together / "post/dump.next", apart / "post/dump.next", rtol=0.0, atol=0.0)
     assert dumps.ok and [f.timestep for f in dumps.frames] == [3250, 3500, 3750, 4000], dumps.table()
     # the thermo rows of the continued run, as printed
-    rows = [line for line in (together / "log.liggghts").read_text().splitlines()
+    rows = [line for line in log.splitlines()
             if line.split()[:1] in (["3001"], ["3250"], ["3500"], ["3750"], ["4000"], ["4001"])][-6:]
     assert len(rows) == 6 and all(row in continued.splitlines() for row in rows), rows
