@@ -880,7 +880,8 @@ def do_info(sim, cmd):
             "regions": [(r, type(reg.shape).__name__.lower(), "in" if reg.side_in else "out")
                         for r, reg in sim.regions.items()],
             "computes": [(c.id, c.style, c.group) for c in sim.computes.values()],
-            "dumps": [(d.id, getattr(d, "path", ""), {"DumpCustomVTK": "custom/vtk"}.get(type(d).__name__, "custom"),
+            "dumps": [(d.id, getattr(d, "path", ""),
+                       {"DumpCustomVTK": "custom/vtk", "DumpXYZ": "xyz"}.get(type(d).__name__, "custom"),
                        d.group, d.every) for d in sim.dumps.values()],
             "fixes": [(f.id, getattr(f, "style", type(f).__name__), f.group) for f in s.fixes],
             "variables": [(v.name, v.style, " ".join(map(str, v.values))) for v in sim.variables.variables.values()],
