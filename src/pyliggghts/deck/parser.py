@@ -8,11 +8,15 @@ repository's top-level `grammars/`. Any Lark exception becomes a DeckError with 
 from __future__ import annotations
 
 import functools
+import hashlib
 import importlib.resources
+import io
 import os
+import sys
 from pathlib import Path
 from typing import Callable
 
+import lark
 from lark import Lark
 from lark.lexer import PatternRE
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
@@ -21,6 +25,7 @@ from pyliggghts.deck.commands import Command
 from pyliggghts.deck.errors import DeckError, SourceSpan
 from pyliggghts.deck.source import LogicalLine, read_deck, read_text
 from pyliggghts.deck.transform import deck_commands, to_command
+from pyliggghts.user_cache import cache_dir, write_atomically
 
 GRAMMAR_NAME = "liggghts.lark"
 
@@ -37,10 +42,45 @@ def grammar_text() -> str:
     return repo.read_text(encoding="utf-8")
 
 
+PARSER_OPTIONS = dict(parser="lalr", lexer="contextual", propagate_positions=True)
+
+
+def parser_key(text: str) -> str:
+    """What a stored parser was built from: the grammar, the options, Lark's and Python's versions."""
+    stamp = f"{text}\0{sorted(PARSER_OPTIONS.items())}\0{lark.__version__}\0{sys.version_info[:2]}"
+    return hashlib.sha256(stamp.encode("utf-8")).hexdigest()[:24]
+
+
+def _stored_parser(path: Path) -> Lark | None:
+    try:
+        with open(path, "rb") as f:
+            return Lark.load(f)
+    except FileNotFoundError:
+        return None
+    except Exception:  # a truncated or foreign file: build the parser again
+        return None
+
+
+def build_parser(text: str, folder: Path | None) -> Lark:
+    """The LALR parser of `text`, read from `folder` when built there before (building the
+    tables takes longer than a small deck's whole run), else built and stored there."""
+    path = None if folder is None else folder / f"lark-{parser_key(text)}.pickle"
+    if path is not None:
+        parser = _stored_parser(path)
+        if parser is not None:
+            return parser
+    parser = Lark(text, **PARSER_OPTIONS)
+    if path is not None:
+        data = io.BytesIO()
+        parser.save(data)
+        write_atomically(path, data.getvalue())
+    return parser
+
+
 @functools.lru_cache(maxsize=1)
 def grammar() -> Lark:
     """The LALR parser for one logical line (built on first use, then reused)."""
-    return Lark(grammar_text(), parser="lalr", lexer="contextual", propagate_positions=True)
+    return build_parser(grammar_text(), cache_dir())
 
 
 def parse_line(line: LogicalLine) -> Command:

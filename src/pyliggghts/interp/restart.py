@@ -41,6 +41,9 @@ from pyliggghts.interp.words import _int, _need, _word, handler
 
 
 def _rebuild_kernels(system) -> None:
+    from pyliggghts.engine.numba_context import load_numba_context
+
+    load_numba_context()
     from pyliggghts.engine import loop
 
     loop.reattach_kernels(system)
