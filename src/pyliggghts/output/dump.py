@@ -105,6 +105,31 @@ def format_value(fmt: str, value, integer: bool) -> str:
     return fmt % float(value)
 
 
+def printf_values(values, integer: bool) -> list:
+    """A column as the Python numbers its printf cells take: int(value) for the integer
+    columns (as LAMMPS casts them), float(value) for the rest, converted as one array."""
+    a = np.asarray(values)
+    if not integer:
+        return a.astype(np.float64).tolist()
+    if a.dtype.kind in "biu":
+        return a.astype(np.int64).tolist()
+    if a.size and not (np.isfinite(a).all() and np.abs(a).max() < 2.0 ** 63):
+        return [int(v) for v in a.tolist()]  # int() raises on nan/inf, and big values stay exact
+    return np.trunc(a).astype(np.int64).tolist()
+
+
+def rows_text(cells: list[str], lists: list[list], n: int, line_end: str = "\n") -> str:
+    """n rows of the cells (printf formats, one per column) of the column lists, printed by
+    one `%` over the whole table: the row format repeated n times, the values interleaved."""
+    ncols = len(cells)
+    if n == 0 or ncols == 0:
+        return line_end * n
+    flat: list = [None] * (n * ncols)
+    for c, column in enumerate(lists):
+        flat[c::ncols] = column
+    return (("".join(cells) + line_end) * n) % tuple(flat)
+
+
 def frame_text(step: int, domain: Domain, columns: tuple[str, ...], values: list[np.ndarray],
                formats: tuple[str, ...]) -> str:
     """One complete dump frame (values: one array per column, already ordered and filtered)."""
@@ -117,12 +142,8 @@ def frame_text(step: int, domain: Domain, columns: tuple[str, ...], values: list
     for k in range(3):
         out.append("%g %g\n" % (domain.lo[k], domain.hi[k]))
     out.append("ITEM: ATOMS " + "".join(c + " " for c in columns) + "\n")
-    flags = [c in INT_COLUMNS for c in columns]
-    lists = [v.tolist() for v in values]
-    cells = [f + " " for f in formats]
-    for i in range(n):
-        out.append("".join(format_value(cells[c], lists[c][i], flags[c]) for c in range(len(columns))))
-        out.append("\n")
+    lists = [printf_values(v, c in INT_COLUMNS) for c, v in zip(columns, values)]
+    out.append(rows_text([f + " " for f in formats], lists, n))
     return "".join(out)
 
 

@@ -45,7 +45,7 @@ import numpy as np
 
 from pyliggghts.engine.state import Domain, ParticleState
 from pyliggghts.geometry.mesh import TriMesh
-from pyliggghts.output.dump import make_folder
+from pyliggghts.output.dump import make_folder, printf_values
 from pyliggghts.output.log import discard, open_output, write_output
 from pyliggghts.output.vtk import _be, _values_text
 from pyliggghts.output.vtk_xml import Encoding, XmlArray, parallel_text, polydata_text, triangle_cells
@@ -288,7 +288,7 @@ def cells_to_points(arrays: list[MeshArray]) -> list[MeshArray]:
 def _array_text(a: MeshArray, count: int) -> str:
     flat = a.values.reshape(-1)
     if a.kind == "int":
-        return f"{a.name} {a.components} {count} int\n" + _values_text([int(v) for v in flat.tolist()], "%d")
+        return f"{a.name} {a.components} {count} int\n" + _values_text(printf_values(flat, True), "%d")
     if a.kind == "float":
         return f"{a.name} {a.components} {count} float\n" + _values_text(flat.astype(np.float32).astype(np.float64)
                                                                         .tolist(), "%g")

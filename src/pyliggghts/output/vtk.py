@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pyliggghts.engine.state import Domain, ParticleState
-from pyliggghts.output.dump import INT_COLUMNS, DumpCustom, atom_column, make_folder
+from pyliggghts.output.dump import INT_COLUMNS, DumpCustom, atom_column, make_folder, printf_values
 from pyliggghts.output.log import discard, open_output, write_output
 from pyliggghts.output.vtk_xml import (Encoding, XmlArray, multiblock_text, parallel_text, polydata_text,
                                        rectilinear_box_text, unstructured_text, vertex_cells)
@@ -96,14 +96,12 @@ def suffix_problem(path: str) -> str | None:
 
 
 def _values_text(values: list, fmt: str) -> str:
-    """VTK's ASCII array: each value + space, a newline after every 9th value and at the end."""
-    out = []
-    for k, value in enumerate(values):
-        out.append(fmt % value + " ")
-        if (k + 1) % 9 == 0:
-            out.append("\n")
-    out.append("\n")
-    return "".join(out)
+    """VTK's ASCII array: each value + space, a newline after every 9th value and at the end
+    (one `%` over the whole array)."""
+    n = len(values)
+    cell = fmt + " "
+    pattern = (cell * 9 + "\n") * (n // 9) + cell * (n % 9) + "\n"
+    return pattern % tuple(values)
 
 
 def legacy_text(points: np.ndarray, arrays: list[tuple[Field, np.ndarray]], version: str = "5.1") -> str:
@@ -121,13 +119,13 @@ def legacy_text(points: np.ndarray, arrays: list[tuple[Field, np.ndarray]], vers
         out.append(_values_text(list(range(n)), "%d"))
     else:
         out.append(f"VERTICES {n} {2 * n}\n")
-        out.append("".join(f"1 {i} \n" for i in range(n)))
+        out.append(("1 %d \n" * n) % tuple(range(n)))
     out.append(f"POINT_DATA {n}\nFIELD FieldData {len(arrays)}\n")
     for field, data in arrays:
         kind = "int" if field.integer else "double"
         out.append(f"{field.name} {len(field.columns)} {n} {kind}\n")
         flat = data.reshape(-1)
-        values = [int(v) for v in flat.tolist()] if field.integer else flat.astype(np.float64).tolist()
+        values = printf_values(flat, True) if field.integer else flat.astype(np.float64).tolist()
         out.append(_values_text(values, "%d" if field.integer else "%.11g"))
     return "".join(out)
 
