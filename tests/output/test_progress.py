@@ -170,7 +170,8 @@ def test_compile_notice_goes_to_the_progress_terminal_only(tmp_path):
         sim.close()
         assert "compil" not in screen.getvalue()
         logs.append((tmp_path / f"log.{len(logs)}").read_text())
-    assert "compiling contact kernels ... (cached for later runs)\n" in shown[0]
+    assert shown[0].count("compiling kernels for this deck, first run only ... (numba caches them for "
+                          "later runs)\n") == 1
     assert re.search(r"kernels compiled in [\d.]+ s \(not counted in Loop time\)\n", shown[0])
     assert "compil" not in logs[1] and re.search(r"\n +5 +2 +0.000230", logs[1])
     assert TIMES.sub(r"\1", logs[0]) == TIMES.sub(r"\1", logs[1])
@@ -184,3 +185,20 @@ def test_a_compile_during_the_steps_is_taken_out_of_loop_time_and_its_parts():
     assert seconds == 7.0 and parts == [4.0, 1.0, 1.0, 1.0]
     assert without_compile(10.0, [6.0, 1.0, 1.0, 1.0], 0.5) == (9.5, [6.0, 1.0, 1.0, 1.0])
     assert without_compile(1.0, [0.5, 0.5, 0.0, 0.0], 5.0) == (0.0, [0.0, 0.0, 0.0, 0.0])
+
+
+def test_a_terminal_note_once_is_shown_once_and_only_on_a_terminal():
+    from pyliggghts.output.log import Output
+
+    for progress_to, screen in ((Tty(), io.StringIO()), (None, Tty()), (None, io.StringIO())):
+        out = Output(screen=screen, progress_to=progress_to)
+        for _ in range(3):
+            out.terminal_note_once("compiling ...")
+        out.terminal_note("compiled in 1 s")
+        shown = (progress_to or screen).getvalue()
+        if progress_to is None and not screen.isatty():
+            assert shown == ""
+        else:
+            assert shown.count("compiling ...\n") == 1 and shown.count("compiled in 1 s\n") == 1
+        if progress_to is not None:
+            assert screen.getvalue() == ""

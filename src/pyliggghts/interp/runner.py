@@ -226,7 +226,7 @@ def _compile_watch(sim, meter: ProgressMeter | None):
         if meter is not None:
             meter.skip(seconds, time.perf_counter())
 
-    return CompileWatch(on_start=lambda: sim.out.progress_note(progress.compile_notice()), on_end=compiled)
+    return CompileWatch(on_start=lambda: sim.out.terminal_note_once(progress.compile_notice()), on_end=compiled)
 
 
 def without_compile(seconds: float, parts: list[float], compile_seconds: float) -> tuple[float, list[float]]:
@@ -475,7 +475,7 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
     parts = [timings.get("pair", 0.0), timings.get("neigh", 0.0), timings.get("comm", 0.0), state["output_time"]]
     if watch.spans:  # like the setup, a compile during the steps is not in `Loop time`
         seconds, parts = without_compile(seconds, parts, watch.seconds_after(sim.run_started))
-        sim.out.progress_note(progress.compiled_line(watch.seconds))
+        sim.out.terminal_note(progress.compiled_line(watch.seconds))
     sim.out.both(logout.run_summary(
         seconds, nsteps, s.state.n, pair_time=parts[0], neigh_time=parts[1], comm_time=parts[2],
         output_time=parts[3],

@@ -107,6 +107,7 @@ class Output:
     _owned_log: bool = field(default=False, repr=False)
     _progress_shown: bool = field(default=False, repr=False)
     _progress_text: str | None = field(default=None, repr=False)
+    _noted: set = field(default_factory=set, repr=False)
 
     @classmethod
     def open(cls, log_file: str | None, screen: TextIO | None, echo: str = "log") -> "Output":
@@ -190,6 +191,20 @@ class Output:
             self._clear_progress()
             self._to_progress(text.rstrip("\n") + "\n")
             self._show_progress()
+
+    def terminal_note(self, text: str) -> None:
+        """A line on the progress terminal, else on a terminal screen; never on a screen
+        redirected to a file (it stays LIGGGHTS's) nor in the log."""
+        if self.progress_to is not None:
+            self.progress_note(text)
+        elif self.screen_is_terminal():
+            self._to_screen(text.rstrip("\n") + "\n", flush=True)
+
+    def terminal_note_once(self, text: str) -> None:
+        """`terminal_note(text)` the first time this session asks for it."""
+        if text not in self._noted:
+            self._noted.add(text)
+            self.terminal_note(text)
 
     def screen_is_terminal(self) -> bool:
         try:

@@ -129,7 +129,7 @@ class ProgressMeter:
 
 
 def compile_notice() -> str:
-    return "compiling contact kernels ... (cached for later runs)"
+    return "compiling kernels for this deck, first run only ... (numba caches them for later runs)"
 
 
 def compiled_line(seconds: float) -> str:
