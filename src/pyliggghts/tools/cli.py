@@ -7,6 +7,7 @@
 
     pyliggghts compare A B ... | convert DUMP... | plot LOG [A B] | regress in.deck ... | translate in.deck [-o out]
     pyliggghts sweep in.deck --var NAME=SPEC ... [--grid|--zip|--lhs N] [--workers N|--scheduler A]
+    pyliggghts warmup [NAME ...] [--list]
 
 The LIGGGHTS single-dash flags are parsed by hand (argparse cannot express `-var NAME V...`
 ending at the next dash word). Bad input prints `file:line:col: error: ...` with a caret and
@@ -63,6 +64,8 @@ subcommands (each has its own -h):
   sweep in.deck --var NAME=SPEC ...
                         run the deck over many -var values (local pool, Dask, MPI);
                         the results in one table, sweep.csv
+  warmup [NAME...]      compile the common kernels (hertz, hooke, mesh walls) into numba's
+                        cache once, so that first runs start without compiling
 """
 
 # LAMMPS-only options LIGGGHTS 3.8 does not have (its Section_start.html lists the options it takes)
@@ -80,6 +83,7 @@ SUBCOMMANDS = {
     "regress": "pyliggghts.tools.regress:regress_main",
     "translate": "pyliggghts.tools.translate:translate_main",
     "sweep": "pyliggghts.tools.sweep_cli:sweep_main",
+    "warmup": "pyliggghts.tools.warmup:warmup_main",
 }
 
 
