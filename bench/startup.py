@@ -56,10 +56,24 @@ def _tutorial_module():
 
 
 def cap_runs(text: str, cap: int) -> str:
-    """Every literal `run N` (with its options) capped at N <= cap."""
+    """Every literal `run N` capped at N <= cap steps, and `run N upto` at cap steps past the
+    runs before it (the tutorials run straight through: no loops)."""
     if cap <= 0:
         return text
-    return re.sub(r"(?m)^(\s*run\s+)(\d+)", lambda m: m.group(1) + str(min(int(m.group(2)), cap)), text)
+    done = 0
+
+    def capped(m: re.Match) -> str:
+        nonlocal done
+        n = int(m.group(2))
+        if m.group(3):  # upto: a step number, not a count
+            n = min(n, done + cap)
+            done = max(done, n)
+        else:
+            n = min(n, cap)
+            done += n
+        return m.group(1) + str(n) + (m.group(3) or "")
+
+    return re.sub(r"(?m)^(\s*run\s+)(\d+)(\s+upto)?", capped, text)
 
 
 def prepare_cases(where: Path, cap: int, only: list[str] | None) -> dict[str, tuple[Path, bool]]:
@@ -151,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
     programs: dict[str, Path | None] = {"pyliggghts": SRC}
     if args.before or args.before_src:
         label = f"pyliggghts {args.before}" if args.before else "pyliggghts before"
-        programs = {label: extract(args.before) if args.before else Path(args.before_src), **programs}
+        programs = {label: extract(args.before) if args.before else Path(args.before_src).resolve(), **programs}
     if not args.no_liggghts and shutil.which("liggghts"):
         programs["liggghts"] = None
     names = list(programs)

@@ -94,9 +94,7 @@ def warm_deck(name: str) -> tuple[float, float]:
             f.write(_PLATE_STL)
         t0 = time.perf_counter()
         with CompileWatch() as watch:
-            sim = run_text(DECKS[name][1], cwd=folder, name=f"<warmup {name}>", screen=io.StringIO(),
-                           log_file=None)
-            sim.close()
+            run_text(DECKS[name][1], cwd=folder, name=f"<warmup {name}>", screen=io.StringIO(), log_file=None)
         return time.perf_counter() - t0, watch.seconds
 
 
