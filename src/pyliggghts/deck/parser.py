@@ -55,9 +55,7 @@ def _stored_parser(path: Path) -> Lark | None:
     try:
         with open(path, "rb") as f:
             return Lark.load(f)
-    except FileNotFoundError:
-        return None
-    except Exception:  # a truncated or foreign file: build the parser again
+    except Exception:  # none yet, or a truncated or foreign file: build the parser again
         return None
 
 

@@ -248,7 +248,7 @@ def without_compile(seconds: float, parts: list[float], compile_seconds: float) 
 def _engine_run():
     from pyliggghts.engine.numba_context import load_numba_context
 
-    load_numba_context()  # before the first kernel: numba's tables without scipy
+    load_numba_context()  # before the first kernel: numba's tables without its optional probes
     from pyliggghts.engine import loop
 
     return loop.run
