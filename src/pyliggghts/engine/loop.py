@@ -40,6 +40,7 @@ import numba
 import numpy as np
 
 from pyliggghts.engine import fix_kernels as fx
+from pyliggghts.engine.driver import CHECK, DONE, REBUILD, advance, plan_driver
 from pyliggghts.engine.errors import RunError
 from pyliggghts.engine import threaded
 from pyliggghts.engine.fix import FixHooks
@@ -105,7 +106,8 @@ def reattach_kernels(system: System) -> None:
 
 
 def run(system: System, nsteps: int, *, pre: bool = True,
-        on_step: Callable[[int], None] | None = None) -> RunStats:
+        on_step: Callable[[int], None] | None = None,
+        next_output: Callable[[int], int] | None = None) -> RunStats:
     """Advance `system` by `nsteps` steps in LIGGGHTS's order (module docstring).
 
     `on_step(step)` is called after setup (also for `pre no`, where LIGGGHTS still writes the
@@ -113,6 +115,9 @@ def run(system: System, nsteps: int, *, pre: bool = True,
     neighbour list, histories and forces exactly (bit-identical to one longer run); when there
     is no previous run, or the atoms changed since, a full setup is done instead.
     Raises RunError on a blow-up, before on_step of the failing step.
+    `next_output(step)`: the first step after `step` at which on_step acts (writes, samples);
+    when given, the steps before it may run in one compiled call (engine/driver.py), and
+    on_step is then called only at the end of each such call.
     """
     t_start = time.perf_counter()
     stats = RunStats(nsteps=int(nsteps))
@@ -152,52 +157,56 @@ def run(system: System, nsteps: int, *, pre: bool = True,
     for key in timings:
         timings[key] = 0.0
 
-    boxcheck = system.domain.shrink_wrapped
-    triggersq = 0.25 * nb.skin * nb.skin
+    end = system.step + int(nsteps)
+    drive = plan_driver(system, run_state, int(nsteps)) if next_output is not None else None
+    while system.step < end:
+        resume = None
+        if drive is not None:
+            stop = min(end, next_output(system.step))
+            resume = advance(drive, system, run_state, drive.steps_for(stop - system.step),
+                             _trigger_sq(system, run_state), timings)
+            if resume is None:  # no compiled driver for this scene at hand
+                drive = None
+            elif resume == DONE:
+                _output(on_step, system.step, timings)
+                continue
+        _python_step(system, run_state, stats, on_step, resume)
+
+    _finish(system, run_state, stats)
+    stats.loop_time = time.perf_counter() - t_loop
+    timings["other"] = max(0.0, stats.loop_time - sum(v for k, v in timings.items() if k != "other"))
+    return stats
+
+
+def _python_step(system: System, run_state: RunState, stats: RunStats, on_step, resume: int | None) -> None:
+    """One step in the documented order; `resume` (a driver STATUS) continues a step the
+    compiled driver began: REPORT and REBUILD after its integration, CHECK after its
+    final_integrate."""
+    st = system.state
+    nb = system.neighbor
+    hooks = run_state.hooks
+    timings = stats.timings
     report = run_state.report
-    ops = run_state.ops
-    for _ in range(int(nsteps)):
+    if resume is None:
         system.step += 1
-        step = system.step
         # initial integrate and post-integrate
         report[:] = -1
         for fix in hooks.initial_integrate:
             fix.initial_integrate(system, run_state)
         for fix in hooks.post_integrate:
             fix.post_integrate(system, run_state)
+    step = system.step
+    if resume != CHECK:
         if report[0] >= 0:
             raise RunError(step, "non-finite position or velocity", [st.tag[report[0]]])
         if report[1] >= 0:
             raise RunError(step, f"a particle moved more than half the neighbour skin "
                                  f"({0.5 * nb.skin:g}) in one step", [st.tag[report[1]]])
-        # neighbour decision: a fix's event (insertion) forces a rebuild before `ago` is counted
-        t0 = time.perf_counter()
-        rebuild = any(fix.forces_reneighbor(step) for fix in hooks.reneighbor)
-        if not rebuild:
-            run_state.ago += 1
-        if not rebuild and run_state.ago >= nb.delay and run_state.ago % nb.every == 0:
-            if not nb.check:
-                rebuild = True
-            else:
-                n = st.n
-                x = st.arrays["x"]
-                deltasq = triggersq
-                if boxcheck:
-                    deltasq = _box_trigger_sq(system, run_state)
-                if hooks.varies_radius:
-                    delta = math.sqrt(deltasq) if not boxcheck else _box_trigger_delta(system, run_state)
-                    rebuild = bool(radius_aware_exceeds(x, run_state.xhold, st.arrays["radius"], run_state.rhold,
-                                                        n, delta, deltasq))
-                else:
-                    rebuild = bool(ops.displacement_exceeds(x, run_state.xhold, n, deltasq))
-                if rebuild and run_state.ago == max(nb.every, nb.delay):
-                    run_state.dangerous += 1
-        timings["neigh"] += time.perf_counter() - t0
+        rebuild = resume == REBUILD or _rebuild_due(system, run_state, step, timings)
         if rebuild:
             _reneighbor(system, run_state, stats, setup=False)
             run_state.builds += 1
             _post_neighbor(system, run_state)
-            ops = run_state.ops
         else:
             t0 = time.perf_counter()
             _refresh_ghosts(system, run_state, full=False)
@@ -206,15 +215,48 @@ def run(system: System, nsteps: int, *, pre: bool = True,
         _compute_forces(system, run_state, timings=timings)
         for fix in hooks.final_integrate:
             fix.final_integrate(system, run_state)
-        _check_forces(system, run_state, step)
-        for fix in hooks.end_of_step:
-            fix.end_of_step(system, run_state)
-        _output(on_step, step, timings)
+    _check_forces(system, run_state, step)
+    for fix in hooks.end_of_step:
+        fix.end_of_step(system, run_state)
+    _output(on_step, step, timings)
 
-    _finish(system, run_state, stats)
-    stats.loop_time = time.perf_counter() - t_loop
-    timings["other"] = max(0.0, stats.loop_time - sum(v for k, v in timings.items() if k != "other"))
-    return stats
+
+def _rebuild_due(system: System, run_state: RunState, step: int, timings: dict) -> bool:
+    """The neighbour decision: a fix's event (insertion) forces a rebuild before `ago` is
+    counted; then `neigh_modify` delay/every/check and the displacement trigger."""
+    t0 = time.perf_counter()
+    hooks = run_state.hooks
+    nb = system.neighbor
+    st = system.state
+    rebuild = any(fix.forces_reneighbor(step) for fix in hooks.reneighbor)
+    if not rebuild:
+        run_state.ago += 1
+    if not rebuild and run_state.ago >= nb.delay and run_state.ago % nb.every == 0:
+        if not nb.check:
+            rebuild = True
+        else:
+            n = st.n
+            x = st.arrays["x"]
+            deltasq = _trigger_sq(system, run_state)
+            if hooks.varies_radius:
+                shrink = system.domain.shrink_wrapped
+                delta = _box_trigger_delta(system, run_state) if shrink else math.sqrt(deltasq)
+                rebuild = bool(radius_aware_exceeds(x, run_state.xhold, st.arrays["radius"], run_state.rhold,
+                                                    n, delta, deltasq))
+            else:
+                rebuild = bool(run_state.ops.displacement_exceeds(x, run_state.xhold, n, deltasq))
+            if rebuild and run_state.ago == max(nb.every, nb.delay):
+                run_state.dangerous += 1
+    timings["neigh"] += time.perf_counter() - t0
+    return rebuild
+
+
+def _trigger_sq(system: System, run_state: RunState) -> float:
+    """The displacement trigger²: (skin/2)², less the box's motion for shrink-wrapped boxes."""
+    if system.domain.shrink_wrapped:
+        return _box_trigger_sq(system, run_state)
+    skin = system.neighbor.skin
+    return 0.25 * skin * skin
 
 
 _SERIAL = PerAtomOps(False, None, nve_sphere_initial, nve_sphere_final, fx.add_gravity, fx.freeze,

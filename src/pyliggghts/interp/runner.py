@@ -245,6 +245,31 @@ def without_compile(seconds: float, parts: list[float], compile_seconds: float) 
     return seconds - compile_seconds, parts
 
 
+def _next_multiple(step: int, every: int) -> int:
+    return (step // every + 1) * every
+
+
+def next_output_step(sim, step: int, last: int) -> int:
+    """The first step after `step` (at most `last`, the run's end) at which a run's on_step
+    does more than draw the progress line: a dump, a restart file, a thermo row, a
+    kinetic-energy sample."""
+    stops = [last, _next_multiple(step, KE_SAMPLE_EVERY)]
+    if sim.thermo_style.every > 0:
+        stops.append(_next_multiple(step, sim.thermo_style.every))
+    for dump in sim.dumps.values():
+        if dump.every_var is not None:
+            stops.append(dump.next_step if dump.next_step is not None and dump.next_step > step else step + 1)
+        elif dump.every > 0:
+            stops.append(_next_multiple(step, dump.every))
+        else:
+            stops.append(step + 1)
+    schedule = sim.periodic_restart
+    if schedule is not None:
+        stops += [_next_multiple(step, plan[0]) for plan in (schedule.single, schedule.toggle)
+                  if plan is not None and plan[0] > 0]
+    return max(step + 1, min(stops))
+
+
 def _engine_run():
     from pyliggghts.engine import loop
 
@@ -446,11 +471,16 @@ def do_run(sim, nsteps: int, *, pre: bool = True, post: bool = True, start: int 
             sim.out.flush()
         interrupt.check()
 
+    def next_output(step: int) -> int:
+        return next_output_step(sim, step, start + nsteps)
+
+    # the engine's own loop may run the steps between two of these in one compiled call
+    quiet = {"next_output": next_output} if sim.engine_run is None else {}
     interrupt = _DeferInterrupt()
     watch = _compile_watch(sim, meter)
     try:
         with interrupt, watch:
-            stats = engine(s, nsteps, pre=pre, on_step=on_step)
+            stats = engine(s, nsteps, pre=pre, on_step=on_step, **quiet)
     except RunError as exc:
         if isinstance(exc, RunStopped):
             raise
