@@ -18,9 +18,11 @@ It stops early, mid-step, where the Python loop must take over (`status`):
 so the rebuild path, insertion, the errors and every output stay the Python loop's own.
 
 Scenes it covers: a pair style, serial loops, and only the fixes listed above (plain
-wall/gran primitives: no store_force, no wall temperature); any other fix hook (insertion,
-mesh walls, motion fixes, end_of_step fixes, a radius-changing pre_force) keeps the whole run
-on the Python loop (`plan_driver` returns None). `PYLIGGGHTS_STEP_DRIVER=0` forces the
+wall/gran primitives: no store_force, no wall temperature), plus fixes that act in
+pre_exchange only and announce their forced rebuilds (insert/pack, insert/rate/region:
+`Fix.next_reneighbor_step`; the driver stops before each event, the Python loop runs the event
+step); any other fix hook (mesh walls, motion fixes, end_of_step fixes, a radius-changing
+pre_force) keeps the whole run on the Python loop (`plan_driver` returns None). `PYLIGGGHTS_STEP_DRIVER=0` forces the
 Python loop (for comparisons).
 
 One compiled driver per combination of the pair model and the post_force sequence's kinds
@@ -230,8 +232,9 @@ def covers(system, run_state) -> bool:
     hooks = run_state.hooks
     if run_state.pair_kernel is None or run_state.threads > 1 or run_state.clumps is not None:
         return False
-    if (hooks.pre_exchange or hooks.pre_force or hooks.end_of_step or hooks.reneighbor
-            or hooks.exclusions or hooks.varies_radius):
+    # pre_exchange (insertion) acts on rebuild steps only, which the Python loop does; a
+    # forced rebuild (an insertion event) must be known ahead (next_reneighbor_step)
+    if hooks.pre_force or hooks.end_of_step or hooks.exclusions or hooks.varies_radius:
         return False
     if any(type(fix) is not NveSphereFix for fix in hooks.initial_integrate + hooks.final_integrate):
         return False
@@ -268,6 +271,17 @@ class StepDriver:
         if self.step_seconds <= 0.0:
             return min(remaining, 10)
         return max(1, min(remaining, int(CALL_SECONDS / self.step_seconds)))
+
+
+def last_quiet_step(run_state, step: int) -> int:
+    """The last step the driver may run after `step`: the one before the next step at which
+    a fix may force a rebuild (an insertion event), or a step far away."""
+    last = step + (1 << 62)
+    for fix in run_state.hooks.reneighbor:
+        event = fix.next_reneighbor_step(step + 1)
+        if event is not None:
+            last = min(last, event - 1)
+    return last
 
 
 def plan_driver(system, run_state, nsteps: int) -> StepDriver | None:

@@ -32,6 +32,9 @@ Besides hooks a fix may declare (class attributes / methods with defaults here):
     carries_state   it owns per-atom run state (wall histories): `run N pre no` continues
                     the previous run only while these fixes are unchanged
     forces_reneighbor(step)   True on steps that need a neighbour rebuild (insertion events)
+    next_reneighbor_step(step)  the first step >= `step` at which forces_reneighbor may be True
+                              (None: never); the default, `step`, means "any step": the compiled
+                              step driver then leaves every step to the Python loop
     particle_templates()      (type, largest radius) of particles it will create, so the
                               neighbour cutoff covers them from the setup on
     global_vector()           the values `f_ID[i]` reads (None: the fix computes none)
@@ -96,6 +99,9 @@ class Fix:
 
     def forces_reneighbor(self, step: int) -> bool:
         return False
+
+    def next_reneighbor_step(self, step: int) -> int | None:
+        return step
 
     def particle_templates(self) -> list[tuple[int, float]]:
         return []

@@ -23,6 +23,10 @@ So the dump at step n holds x(n), v(n) and the forces computed from x(n) and v(n
 A fix with `varies_radius` (fix adapt) switches on the radius-aware rebuild trigger: a
 rebuild when a radius changed by more than what the skin still allows.
 
+Given `next_output`, the steps up to the next output or insertion event run in one compiled
+call where engine/driver.py covers the scene (the same order and kernels, bit-identical);
+a rebuild, an error check that fires, or an event step hands the step back to this loop.
+
 Everything the loop keeps between steps and runs is `system.run_state` (engine/runstate.py):
 the neighbour list with its histories for `run N pre no`, the tag-keyed history store, wall
 histories by tag, the initial box of `m` boundaries. Messages of fixes (INFO lines) go to
@@ -40,7 +44,7 @@ import numba
 import numpy as np
 
 from pyliggghts.engine import fix_kernels as fx
-from pyliggghts.engine.driver import CHECK, DONE, REBUILD, advance, plan_driver
+from pyliggghts.engine.driver import CHECK, DONE, REBUILD, advance, last_quiet_step, plan_driver
 from pyliggghts.engine.errors import RunError
 from pyliggghts.engine import threaded
 from pyliggghts.engine.fix import FixHooks
@@ -162,14 +166,15 @@ def run(system: System, nsteps: int, *, pre: bool = True,
     while system.step < end:
         resume = None
         if drive is not None:
-            stop = min(end, next_output(system.step))
-            resume = advance(drive, system, run_state, drive.steps_for(stop - system.step),
-                             _trigger_sq(system, run_state), timings)
-            if resume is None:  # no compiled driver for this scene at hand
-                drive = None
-            elif resume == DONE:
-                _output(on_step, system.step, timings)
-                continue
+            stop = min(end, next_output(system.step), last_quiet_step(run_state, system.step))
+            if stop > system.step:  # else this step is an event's: the Python loop runs it
+                resume = advance(drive, system, run_state, drive.steps_for(stop - system.step),
+                                 _trigger_sq(system, run_state), timings)
+                if resume is None:  # no compiled driver for this scene at hand
+                    drive = None
+                elif resume == DONE:
+                    _output(on_step, system.step, timings)
+                    continue
         _python_step(system, run_state, stats, on_step, resume)
 
     _finish(system, run_state, stats)

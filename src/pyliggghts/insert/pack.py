@@ -407,6 +407,9 @@ class InsertFixBase(Fix):
     def forces_reneighbor(self, step: int) -> bool:
         return self.is_event(step)
 
+    def next_reneighbor_step(self, step: int) -> int | None:
+        return self.next_event_step(step)
+
     def reset_timestep(self, system, new_step: int, old_step: int) -> None:
         """`reset_timestep`: the event schedule moves with the step (3.8 shifts its next
         insertion step by the same amount)."""
