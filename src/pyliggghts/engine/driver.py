@@ -121,8 +121,10 @@ def _apply_op(op, c, wall_tables, x, v, omega, radius, rmass, type_, mask, n, dt
                                     x, v, omega, radius, rmass, type_, op[11], n, op[12], op[13], dt, update_history,
                                     f, torque)
         else:
+            k = table - 1  # a closure constant: wall_tables[k] is a static index into the tuple
+
             def impl(op, c, wall_tables, x, v, omega, radius, rmass, type_, mask, n, dt, update_history, f, torque):
-                compute_wall_forces(op[1], op[2], wall_tables[table - 1], op[4], op[5], op[6], op[7], op[8],
+                compute_wall_forces(op[1], op[2], wall_tables[k], op[4], op[5], op[6], op[7], op[8],
                                     op[9], op[10], x, v, omega, radius, rmass, type_, op[11], n, op[12], op[13],
                                     dt, update_history, f, torque)
     elif kind == FREEZE:  # (kind, bit)
@@ -174,10 +176,10 @@ def drive_steps(model, c, wall_tables, post_force_ops, nve_bits, reflect_bits, r
         if ago >= delay and ago % every == 0:
             if not check:
                 rebuild = True
-            else:
+            else:  # only a checked build counts as dangerous (as the Python loop, and 3.8)
                 rebuild = max_displacement_exceeds(x, xhold, n, trigger_sq)
-            if rebuild and ago == max(every, delay):
-                counters[DANGEROUS] += 1
+                if rebuild and ago == max(every, delay):
+                    counters[DANGEROUS] += 1
         t1 = cycle_count()
         cycles[C_NEIGH] += t1 - t0
         if rebuild:
@@ -263,6 +265,7 @@ class StepDriver:
     table_slots: dict  # wall fix id → 0 (the pair's tables) or k (wall_tables[k - 1])
     wall_tables: tuple
     may_compile: bool  # False: only a driver already compiled (this process or the disk cache)
+    mode: str  # driver_mode() of this run
     step_seconds: float = 0.0  # the last call's wall time per step (sizes the next call)
     entries: dict = field(default_factory=dict)
 
@@ -302,7 +305,7 @@ def plan_driver(system, run_state, nsteps: int) -> StepDriver | None:
         reflect_hi=np.array([f[2] for f in faces], np.uint8),
         reflect_coords=np.array([f[3] for f in faces], np.float64),
         counters=np.zeros(4, np.int64), cycles=np.zeros(4, np.int64), table_slots=slots, wall_tables=tables,
-        may_compile=mode == "always" or nsteps >= AUTO_MIN_STEPS)
+        may_compile=mode == "always" or nsteps >= AUTO_MIN_STEPS, mode=mode)
 
 
 def _same_tables(a, b) -> bool:
@@ -384,7 +387,12 @@ def entry_point(driver: StepDriver, model: int, args: tuple):
         if signature not in drive_steps.overloads and not _cached(signature):
             if not driver.may_compile:
                 return None
-            drive_steps.compile(signature)
+            try:
+                drive_steps.compile(signature)
+            except numba.errors.TypingError:
+                if driver.mode == "always":
+                    raise
+                return None  # a scene the driver cannot type: the Python loop runs it
         entry = drive_steps.overloads[signature].entry_point
         driver.entries[key] = entry
     return entry
