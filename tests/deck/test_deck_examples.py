@@ -26,6 +26,7 @@ REJECTED_BY_LIGGGHTS = (
     "Fix particletemplate/sphere (id pts1): invalid radius random style",  # 3.8 has only 'constant'
     "Fix particletemplate/sphere (id pts2): invalid radius random style",
     "Cannot open restart file",  # a deck continuing the restart file of another one: run that first
+    "Could not create 3d grid of processors",  # a deck for `mpirun -np 2` run on one process
 )
 # variables a deck documents as required on the command line
 DECK_VARIABLES = {"in.particle_particle": {"blockiness1": ["2"], "blockiness2": ["2"], "angle": ["0"]}}

@@ -105,7 +105,8 @@ CASES = [
         {15: 'pair_style gran model hertz tangential history tangential_reduce on'},
         '',
         [
-            "in.bad:15:48: error: 'tangential_reduce' is only accepted with cohesion sjkr or sjkr2 (this one uses cohesion off)",
+            "in.bad:15:48: error: 'tangential_reduce' is only accepted with cohesion sjkr or sjkr2 or "
+            "easo/capillary/viscous or washino/capillary/viscous (this one uses cohesion off)",
         ],
         id='tangential_reduce_without_cohesion',
     ),

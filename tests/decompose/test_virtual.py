@@ -154,11 +154,15 @@ def test_an_unsupported_fix_is_refused_under_decomposition_not_run_wrongly(tmp_p
         run_virtual(deck.name, 2, cwd=str(tmp_path), log_file=None)
 
 
-def test_processors_grid_must_match_the_ranks(tmp_path):
+@pytest.mark.parametrize("grid, message", [
+    ("3 * 1", r"Could not create 3d grid of processors \(./src/procmap.cpp:97\)"),  # 3.8's words, checked
+    ("1 1 1", r"Specified processors != physical processors \(./src/comm.cpp:1952\)"),
+])
+def test_processors_grid_must_match_the_ranks(grid, message, tmp_path):
     deck = tmp_path / "in.procs"
     text = (ROOT / "inputs" / "history_sort_flip" / "in.history_sort_flip").read_text()
-    deck.write_text(text.replace("units si", "units si\nprocessors 3 * 1"))
-    with pytest.raises(DeckError, match="Specified processors != physical processors"):
+    deck.write_text(text.replace("units si", f"units si\nprocessors {grid}"))
+    with pytest.raises(DeckError, match=message):
         run_virtual(deck.name, 2, cwd=str(tmp_path), log_file=None)
 
 

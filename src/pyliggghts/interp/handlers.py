@@ -144,10 +144,14 @@ def do_processors(sim, cmd):
     product = 1
     for p in fixed:
         product *= p
-    if (len(fixed) == 3 and product != ranks) or ranks % product:
-        raise DeckError.at(cmd.args[0].span, f"Specified processors != physical processors: processors "
-                                             f"{' '.join(w.text for w in cmd.args[:3])} on {ranks} "
-                                             f"process{'es' if ranks > 1 else ''} (mpirun -np {ranks})")
+    where = (f"processors {' '.join(w.text for w in cmd.args[:3])} on {ranks} "
+             f"process{'es' if ranks > 1 else ''} (mpirun -np {ranks})")
+    if len(fixed) == 3 and product != ranks:
+        raise DeckError.at(cmd.args[0].span, f"Specified processors != physical processors (./src/comm.cpp:1952): "
+                                             f"{where}")
+    if ranks % product:  # LIGGGHTS's factorisation finds no grid with these counts
+        raise DeckError.at(cmd.args[0].span, f"Could not create 3d grid of processors (./src/procmap.cpp:97): "
+                                             f"{where}")
     sim.system.processors = tuple(grid)
 
 

@@ -101,7 +101,8 @@ def read_restart(sim, path: str) -> None:
     if sim.dry is None:  # a dry run compiles no kernel
         try:
             _rebuild_kernels(system)
-        except (TypeError, ValueError, AttributeError, KeyError, IndexError) as exc:
+        except (TypeError, ValueError, AttributeError, KeyError, IndexError, ArithmeticError) as exc:
+            # an edited material value (say a Poisson ratio of 1e300) overflows the mixing rules
             raise fmt.RestartError(f"{path} is damaged: its fixes cannot be set up again ({exc})") from None
     sim.system = system
     for name, value in root["sim"].items():

@@ -5,6 +5,7 @@ dumps, summary block and the closing line on lost particles.
 from __future__ import annotations
 
 import math
+import os
 import signal
 import threading
 import time
@@ -278,6 +279,25 @@ def next_output_step(sim, step: int, last: int) -> int:
         stops += [_next_multiple(step, plan[0]) for plan in (schedule.single, schedule.toggle)
                   if plan is not None and plan[0] > 0]
     return max(step + 1, min(stops))
+
+
+def mpi_engine_run():
+    """Under `mpirun -np P` (P > 1) the decomposed engine over MPI, else None (a serial run
+    never imports mpi4py). Ranks above 0 keep their numba cache in a folder of their own, so
+    no two processes write one cache file."""
+    from pyliggghts.engine.comm import launched_by_mpirun, launcher_rank
+
+    if launched_by_mpirun() <= 1:
+        return None
+    rank = launcher_rank()
+    if rank > 0:
+        base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.expanduser("~"), ".cache",
+                                                                 "pyliggghts-numba")
+        os.environ["NUMBA_CACHE_DIR"] = os.path.join(base, f"rank-{rank}")
+    from pyliggghts.engine.comm import MpiTransport
+    from pyliggghts.engine.decompose import DecomposedRun
+
+    return DecomposedRun(MpiTransport())
 
 
 def _engine_run():

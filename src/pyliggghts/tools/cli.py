@@ -258,7 +258,9 @@ def _run_deck(path: str, opts: Options) -> int:
         print(f"pyliggghts: error: {clash}", file=sys.stderr)
         return 2
     try:
-        engine_run = _mpi_engine()
+        from pyliggghts.interp.runner import mpi_engine_run
+
+        engine_run = mpi_engine_run()
     except RuntimeError as exc:  # mpirun without mpi4py
         print(f"pyliggghts: error: {exc}", file=sys.stderr)
         return 2
@@ -270,7 +272,7 @@ def _run_deck(path: str, opts: Options) -> int:
             screen = None
         elif opts.screen != "-":
             handle = screen = open_output(opts.screen, "w", "screen file")
-        if opts.mode is not None:  # read by the engine when it builds the contact kernels
+        if opts.mode is not None:  # read where the contact kernels are built
             os.environ["PYLIGGGHTS_MODE"] = opts.mode
         log_file = opts.log
         if engine_run is not None and engine_run.quiet:  # ranks > 0: rank 0 writes every output
@@ -292,25 +294,6 @@ def _run_deck(path: str, opts: Options) -> int:
             print(f"pyliggghts: the screen output could not be written ({lost.strerror}); the log and "
                   f"the other output files are complete", file=sys.stderr)
     return 0
-
-
-def _mpi_engine():
-    """Under `mpirun -np P` (P > 1) the decomposed engine over MPI, else None (a serial run
-    never imports mpi4py). Ranks above 0 keep their numba cache in a folder of their own, so
-    no two processes write one cache file."""
-    from pyliggghts.engine.comm import launched_by_mpirun, launcher_rank
-
-    if launched_by_mpirun() <= 1:
-        return None
-    rank = launcher_rank()
-    if rank > 0:
-        base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.expanduser("~"), ".cache",
-                                                                 "pyliggghts-numba")
-        os.environ["NUMBA_CACHE_DIR"] = os.path.join(base, f"rank-{rank}")
-    from pyliggghts.engine.comm import MpiTransport
-    from pyliggghts.engine.decompose import DecomposedRun
-
-    return DecomposedRun(MpiTransport())
 
 
 def main(argv: list[str] | None = None) -> int:
