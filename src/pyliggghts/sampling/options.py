@@ -45,6 +45,24 @@ SPATIAL_KEYWORDS = ("norm", "units", "region", "file", "write_ts", "ave", "overw
                     "std")
 
 
+def _value_reader(rest, k: int, illegal: str):
+    """value(n): the n-th word after keyword rest[k], or 3.8's error that it needs one."""
+    def value(n=1):
+        if k + n >= len(rest):
+            raise DeckError.at(rest[k].span, f"{illegal}: '{rest[k].text}' needs a value")
+        return rest[k + n]
+    return value
+
+
+def _chooser(key: str, illegal: str):
+    """choose(word, choices): the word if it is one of the choices, else 3.8's error."""
+    def choose(word, choices):
+        if word.text not in choices:
+            raise DeckError.at(word.span, f"{illegal}: {key} must be {' or '.join(choices)}")
+        return word.text
+    return choose
+
+
 def spatial_options(rest, regions) -> dict:
     """The keywords after the values of fix ave/spatial (`regions`: the region IDs there are)."""
     opts = {"norm": "all", "units": "box", "region": None, "file": None, "write_ts": True, "ave": "one",
@@ -53,15 +71,8 @@ def spatial_options(rest, regions) -> dict:
     while k < len(rest):
         key = rest[k].text
 
-        def value(n=1):
-            if k + n >= len(rest):
-                raise DeckError.at(rest[k].span, f"{SPATIAL_ILLEGAL}: '{key}' needs a value")
-            return rest[k + n]
-
-        def choose(word, choices):
-            if word.text not in choices:
-                raise DeckError.at(word.span, f"{SPATIAL_ILLEGAL}: {key} must be {' or '.join(choices)}")
-            return word.text
+        value = _value_reader(rest, k, SPATIAL_ILLEGAL)
+        choose = _chooser(key, SPATIAL_ILLEGAL)
 
         if key == "norm":
             opts["norm"] = choose(value(), ("all", "sample"))
@@ -115,15 +126,8 @@ def histo_options(rest) -> dict:
     while k < len(rest):
         key = rest[k].text
 
-        def value(n=1):
-            if k + n >= len(rest):
-                raise DeckError.at(rest[k].span, f"{HISTO_ILLEGAL}: '{key}' needs a value")
-            return rest[k + n]
-
-        def choose(word, choices):
-            if word.text not in choices:
-                raise DeckError.at(word.span, f"{HISTO_ILLEGAL}: {key} must be {' or '.join(choices)}")
-            return word.text
+        value = _value_reader(rest, k, HISTO_ILLEGAL)
+        choose = _chooser(key, HISTO_ILLEGAL)
 
         if key == "file":
             opts["file"] = value()
